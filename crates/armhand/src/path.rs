@@ -1,0 +1,158 @@
+//! The endpoint path, its time law, and the joint reference `r1` they define.
+//!
+//! Path (paper, section 4): `y = a (tanh(k (x_c − x) + φ) + 1)` for `x` between the start
+//! and the end, with `a = 1/4`, `k = 20 m⁻¹`, `x_c = 0.3 m`, `φ = 0.7` in the paper.
+//! Time law (reconstruction, scenario.md): `x(t) = x_0 + (x_1 − x_0) s(t / T_move)` with the
+//! quintic `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` on `[0, 1]`, 0 before and 1 after. `y(t)` and its
+//! derivatives follow by the chain rule. The joint reference comes from inverse kinematics
+//! with `θ2 ≥ 0`, `θ̇d = J⁻¹ ṗ_d`, `θ̈d = J⁻¹ (p̈_d − J̇ θ̇d)`.
+
+use crate::kinematics::{solve2, IkError, Links};
+use crate::signal::{Jet, Vec2};
+use thiserror::Error;
+
+/// The quintic smooth step `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` on `[0, 1]`, clamped outside, with
+/// its first and second derivatives: `(s, s', s'')`.
+#[inline]
+pub fn quintic(tau: f64) -> (f64, f64, f64) {
+    if tau <= 0.0 {
+        (0.0, 0.0, 0.0)
+    } else if tau >= 1.0 {
+        (1.0, 0.0, 0.0)
+    } else {
+        let t2 = tau * tau;
+        let t3 = t2 * tau;
+        (
+            t3 * (10.0 + tau * (-15.0 + 6.0 * tau)),
+            t2 * (30.0 + tau * (-60.0 + 30.0 * tau)),
+            tau * (60.0 + tau * (-180.0 + 120.0 * tau)),
+        )
+    }
+}
+
+/// The tanh endpoint path and its quintic time law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TanhPath {
+    /// Height scale `a` (m).
+    pub scale: f64,
+    /// Steepness `k` (1/m).
+    pub steepness: f64,
+    /// Centre `x_c` (m).
+    pub centre: f64,
+    /// Phase `φ` (dimensionless).
+    pub phase: f64,
+    /// Start abscissa `x_0` (m).
+    pub x_start: f64,
+    /// End abscissa `x_1` (m).
+    pub x_end: f64,
+    /// Duration of the motion `T_move` (s).
+    pub t_move: f64,
+}
+
+/// The desired endpoint at one instant: position (m), velocity (m/s), acceleration (m/s²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EndpointRef {
+    /// `p_d(t)`, m.
+    pub p: Vec2,
+    /// `ṗ_d(t)`, m/s.
+    pub dp: Vec2,
+    /// `p̈_d(t)`, m/s².
+    pub ddp: Vec2,
+}
+
+impl TanhPath {
+    /// `y(x)`, `dy/dx`, `d²y/dx²` on the path.
+    pub fn shape(&self, x: f64) -> (f64, f64, f64) {
+        let th = (self.steepness * (self.centre - x) + self.phase).tanh();
+        let sech2 = 1.0 - th * th;
+        (
+            self.scale * (th + 1.0),
+            -self.scale * self.steepness * sech2,
+            -2.0 * self.scale * self.steepness * self.steepness * th * sech2,
+        )
+    }
+
+    /// The desired endpoint at time `t` (s).
+    pub fn at(&self, t: f64) -> EndpointRef {
+        let (s, ds, dds) = quintic(t / self.t_move);
+        let span = self.x_end - self.x_start;
+        let x = self.x_start + span * s;
+        let dx = span * ds / self.t_move;
+        let ddx = span * dds / (self.t_move * self.t_move);
+        let (y, dy, ddy) = self.shape(x);
+        EndpointRef {
+            p: Vec2::new(x, y),
+            dp: Vec2::new(dx, dy * dx),
+            ddp: Vec2::new(ddx, ddy * dx * dx + dy * ddx),
+        }
+    }
+}
+
+/// Why the joint reference could not be built at some instant.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum ReferenceError {
+    /// The path leaves the workspace.
+    #[error("path point at t = {t} s: {source}")]
+    OutOfReach {
+        /// time, s.
+        t: f64,
+        /// the inverse-kinematics failure.
+        source: IkError,
+    },
+    /// The path passes through (or too near) a singular configuration.
+    #[error("path point ({x:.6}, {y:.6}) m at t = {t} s is at a singular configuration: |sin θ2| = {sin_q2:.3e}, must be ≥ {bound:.1e}")]
+    Singular {
+        /// time, s.
+        t: f64,
+        /// x, m.
+        x: f64,
+        /// y, m.
+        y: f64,
+        /// `|sin θ2|` there.
+        sin_q2: f64,
+        /// the smallest `|sin θ2|` accepted.
+        bound: f64,
+    },
+}
+
+/// The smallest `|sin θ2|` at which the joint reference is computed: nearer to a singular
+/// configuration `θ̇d = J⁻¹ ṗ_d` amplifies round-off by more than 10⁶.
+pub const MIN_SIN_Q2: f64 = 1e-6;
+
+/// The joint reference `r1(t) = (θd, θ̇d, θ̈d)` as a [`Jet`] (its `iw` is left zero: the
+/// loop integrates the tracking error, not the reference).
+pub fn joint_reference(links: &Links, path: &TanhPath, t: f64) -> Result<Jet, ReferenceError> {
+    let e = path.at(t);
+    let q = links
+        .inverse(&e.p)
+        .map_err(|source| ReferenceError::OutOfReach { t, source })?;
+    let singular = |sin_q2: f64| ReferenceError::Singular {
+        t,
+        x: e.p[0],
+        y: e.p[1],
+        sin_q2,
+        bound: MIN_SIN_Q2,
+    };
+    let sin_q2 = q[1].sin().abs();
+    if sin_q2 < MIN_SIN_Q2 {
+        return Err(singular(sin_q2));
+    }
+    let j = links.jacobian(&q);
+    let dq = solve2(&j, &e.dp).ok_or_else(|| singular(sin_q2))?;
+    let jd = links.jacobian_dot(&q, &dq);
+    let ddq = solve2(&j, &(e.ddp - jd * dq)).ok_or_else(|| singular(sin_q2))?;
+    Ok(Jet::new(q, dq, ddq, Vec2::zeros()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quintic_ends() {
+        assert_eq!(quintic(0.0), (0.0, 0.0, 0.0));
+        assert_eq!(quintic(1.0), (1.0, 0.0, 0.0));
+        let (s, ds, _) = quintic(0.5);
+        assert!((s - 0.5).abs() < 1e-15 && (ds - 1.875).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,702 @@
+//! Scenarios: what is simulated, parsed from a file by the binary, validated here once, and
+//! resolved into a [`Scenario`] that cannot be invalid.
+//!
+//! [`ScenarioSpec`] mirrors the scenario file field by field; every field has the default of
+//! the reference scenario (`shared/design/scenario.md`), and unknown fields are rejected by
+//! the deserializer. [`Scenario::resolve`] checks every bound (naming the field, the value
+//! and the bound), builds the time tables that are the same for every run of the scenario
+//! (the joint reference `r1`, the feedforward `D1(r1)`, the disturbances, the force
+//! reference), and fails before anything runs if the path leaves the workspace or passes a
+//! singular configuration.
+
+use crate::arm::ArmParams;
+use crate::finger::FingerGains;
+use crate::hand::FingerChannel;
+use crate::kinematics::Links;
+use crate::operator::Operator;
+use crate::path::{joint_reference, quintic, ReferenceError, TanhPath};
+use crate::rcf::arm::{ArmRcf, A1, D1};
+use crate::rcf::hand::BranchRule;
+use crate::signal::{Jet, Vec2};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+use thiserror::Error;
+
+/// A sinusoid with a bias: `bias + amplitude · sin(2π · frequency · t)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SineSpec {
+    /// Constant part (the signal's unit).
+    pub bias: f64,
+    /// Amplitude of the sinusoid (the signal's unit).
+    pub amplitude: f64,
+    /// Frequency, Hz.
+    pub frequency: f64,
+}
+
+impl SineSpec {
+    /// The value at time `t` (s).
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        self.bias + self.amplitude * (2.0 * core::f64::consts::PI * self.frequency * t).sin()
+    }
+}
+
+/// The arm: geometry, model and true parameters, controller gains, disturbance torque.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ArmSpec {
+    /// Length of link 1, m.
+    pub l1: f64,
+    /// Length of link 2, m.
+    pub l2: f64,
+    /// Model structural parameters `(Z1, Z2, Z3)` (what the controller knows), kg·m².
+    pub z: [f64; 3],
+    /// Relative deviation `δ` of the true plant, `Z̃_i = (1 + δ_i) Z_i` (dimensionless).
+    pub delta: [f64; 3],
+    /// Proportional gain `Kp` of `A1`, both joints, N·m/rad.
+    pub kp: f64,
+    /// Derivative gain `Kd` of `A1`, both joints, N·m·s/rad.
+    pub kd: f64,
+    /// Integral gain `Ki` of `A1`, both joints, N·m/(rad·s).
+    pub ki: f64,
+    /// Disturbance torque `τ_d(t)` on both joints, N·m (frequency in Hz).
+    pub disturbance: SineSpec,
+}
+
+impl Default for ArmSpec {
+    fn default() -> Self {
+        ArmSpec {
+            l1: 0.29,
+            l2: 0.34,
+            z: [0.4507, 0.1575, 0.1530],
+            delta: [0.5, 0.5, 0.5],
+            kp: 400.0,
+            kd: 40.0,
+            ki: 2000.0,
+            disturbance: SineSpec {
+                bias: 0.5,
+                amplitude: 0.05,
+                frequency: 50.0,
+            },
+        }
+    }
+}
+
+/// The endpoint path `y = scale · (tanh(steepness · (centre − x) + phase) + 1)` and its
+/// quintic time law from `x_start` to `x_end` in `t_move`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PathSpec {
+    /// Height scale, m.
+    pub scale: f64,
+    /// Steepness, 1/m.
+    pub steepness: f64,
+    /// Centre of the step, m.
+    pub centre: f64,
+    /// Phase inside the tanh, dimensionless.
+    pub phase: f64,
+    /// Start abscissa, m.
+    pub x_start: f64,
+    /// End abscissa, m.
+    pub x_end: f64,
+    /// Duration of the motion, s.
+    pub t_move: f64,
+}
+
+impl Default for PathSpec {
+    fn default() -> Self {
+        PathSpec {
+            scale: 0.25,
+            steepness: 20.0,
+            centre: 0.3,
+            phase: 0.7,
+            x_start: 0.0,
+            x_end: 0.6,
+            t_move: 8.0,
+        }
+    }
+}
+
+/// Integration and sampling.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationSpec {
+    /// RK4 step and hand sample period `h`, s.
+    pub step: f64,
+    /// Horizon, s; a whole multiple of `step`.
+    pub horizon: f64,
+    /// Force errors are also summarised over `t ≥ settle_time`, s.
+    pub settle_time: f64,
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        SimulationSpec {
+            step: 1e-3,
+            horizon: 12.0,
+            settle_time: 1.0,
+        }
+    }
+}
+
+/// One finger: identified (model) gains and the deviation of the true gains.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FingerSpec {
+    /// Name, for tables and legends.
+    pub name: String,
+    /// Model gains `[a_1, a_2]` of eq. (5): positive branch (> 0) and negative branch
+    /// (< 0), N/kPa.
+    pub gains: [f64; 2],
+    /// Deviation `[Δ_1, Δ_2]` of the true gains, `ã = a + Δ`, N/kPa.
+    pub delta: [f64; 2],
+}
+
+impl FingerSpec {
+    /// The model gains.
+    pub fn model(&self) -> FingerGains {
+        FingerGains {
+            positive: self.gains[0],
+            negative: self.gains[1],
+        }
+    }
+    /// The true gains `a + Δ`.
+    pub fn truth(&self) -> FingerGains {
+        FingerGains {
+            positive: self.gains[0] + self.delta[0],
+            negative: self.gains[1] + self.delta[1],
+        }
+    }
+}
+
+/// The force reference `r2(t) = preload + (peak − preload)(s((t − rise_start)/rise_time)
+/// − s((t − fall_start)/fall_time))`, with `s` the clamped quintic, the same for every
+/// finger.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ForceReferenceSpec {
+    /// Preload force `F0`, N.
+    pub preload: f64,
+    /// Grasp force `F1`, N.
+    pub peak: f64,
+    /// Start of the rise, s.
+    pub rise_start: f64,
+    /// Duration of the rise, s.
+    pub rise_time: f64,
+    /// Start of the fall, s.
+    pub fall_start: f64,
+    /// Duration of the fall, s.
+    pub fall_time: f64,
+}
+
+impl Default for ForceReferenceSpec {
+    fn default() -> Self {
+        ForceReferenceSpec {
+            preload: 0.05,
+            peak: 0.4,
+            rise_start: 8.5,
+            rise_time: 1.0,
+            fall_start: 10.5,
+            fall_time: 1.0,
+        }
+    }
+}
+
+impl ForceReferenceSpec {
+    /// `r2(t)`, N.
+    pub fn at(&self, t: f64) -> f64 {
+        let up = quintic((t - self.rise_start) / self.rise_time).0;
+        let down = quintic((t - self.fall_start) / self.fall_time).0;
+        self.preload + (self.peak - self.preload) * (up - down)
+    }
+}
+
+/// The micro-hand: design parameter, branch rule, fingers, disturbance, reference.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HandSpec {
+    /// Design parameter `β` of `A2(y) = β y`, dimensionless, `≠ 1` (the paper: in (2, 3)).
+    pub beta: f64,
+    /// Operating branch of `B2⁻¹` and `R`: `"positive"`, `"negative"`, or `"sign-of-error"`
+    /// (eq. 12 as printed; ill-posed, reported as an outcome).
+    pub branch: BranchRule,
+    /// Pressure disturbance `u2d(t)` at the actuator, kPa (frequency in Hz).
+    pub disturbance: SineSpec,
+    /// The force reference, N.
+    pub reference: ForceReferenceSpec,
+    /// The fingers.
+    pub fingers: Vec<FingerSpec>,
+}
+
+impl Default for HandSpec {
+    fn default() -> Self {
+        let finger = |name: &str, a1: f64, a2: f64| FingerSpec {
+            name: name.to_string(),
+            gains: [a1, a2],
+            delta: [0.02, 0.02],
+        };
+        HandSpec {
+            beta: 2.5,
+            branch: BranchRule::Positive,
+            disturbance: SineSpec {
+                bias: 0.02,
+                amplitude: 0.02,
+                frequency: 1.0,
+            },
+            reference: ForceReferenceSpec::default(),
+            fingers: vec![
+                finger("thumb", 0.057468, -0.034316),
+                finger("index", 0.073618, -0.043959),
+                finger("middle", 0.090054, -0.053773),
+            ],
+        }
+    }
+}
+
+/// Limits past which a run is declared diverged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LimitsSpec {
+    /// Largest joint speed `|θ̇_i|`, rad/s.
+    pub max_joint_speed: f64,
+    /// Largest finger force `|F_i|`, N.
+    pub max_force: f64,
+    /// Largest commanded pressure `|p_i|`, kPa.
+    pub max_pressure: f64,
+}
+
+impl Default for LimitsSpec {
+    fn default() -> Self {
+        LimitsSpec {
+            max_joint_speed: 100.0,
+            max_force: 100.0,
+            max_pressure: 1000.0,
+        }
+    }
+}
+
+/// A scenario as written in a file: every field has the reference scenario's default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScenarioSpec {
+    /// A name for reports.
+    pub name: String,
+    /// The arm.
+    pub arm: ArmSpec,
+    /// The endpoint path.
+    pub path: PathSpec,
+    /// Integration and sampling.
+    pub simulation: SimulationSpec,
+    /// The hand.
+    pub hand: HandSpec,
+    /// Divergence limits.
+    pub limits: LimitsSpec,
+}
+
+impl Default for ScenarioSpec {
+    fn default() -> Self {
+        ScenarioSpec {
+            name: "paper".to_string(),
+            arm: ArmSpec::default(),
+            path: PathSpec::default(),
+            simulation: SimulationSpec::default(),
+            hand: HandSpec::default(),
+            limits: LimitsSpec::default(),
+        }
+    }
+}
+
+/// Why a scenario cannot be run. Found before anything runs.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ScenarioError {
+    /// A field is out of its bounds.
+    #[error("`{field}` = {value}: {bound}")]
+    Invalid {
+        /// The field's path in the scenario file, e.g. `arm.l1`.
+        field: String,
+        /// The offending value, as written.
+        value: String,
+        /// The bound it violates.
+        bound: String,
+    },
+    /// The joint reference cannot be built.
+    #[error("`path`: {0}")]
+    Path(#[from] ReferenceError),
+}
+
+fn invalid(
+    field: impl Into<String>,
+    value: impl core::fmt::Debug,
+    bound: impl Into<String>,
+) -> ScenarioError {
+    ScenarioError::Invalid {
+        field: field.into(),
+        value: format!("{value:?}"),
+        bound: bound.into(),
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(invalid(field, v, "must be finite"))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    finite(field, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(field, v, "must be > 0"))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(invalid(field, v, "must be ≥ 0"))
+    }
+}
+
+/// Largest number of steps accepted (memory for the tables grows with it).
+pub const MAX_STEPS: usize = 100_000_000;
+/// Largest number of fingers accepted.
+pub const MAX_FINGERS: usize = 16;
+
+fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), ScenarioError> {
+    let ph = p.physicality();
+    let [z1, z2, z3] = p.z;
+    if ph.z3 <= 0.0 {
+        return Err(invalid(
+            field,
+            value,
+            format!("needs Z3 > 0 for a physical arm; Z3 = {z3}"),
+        ));
+    }
+    if ph.det_margin <= 0.0 {
+        return Err(invalid(
+            field,
+            value,
+            format!(
+                "needs Z3 (Z1 − Z3) > Z2² for M(θ) to be positive definite at every θ; \
+                 Z = ({z1}, {z2}, {z3}) gives Z3 (Z1 − Z3) − Z2² = {:.6e}",
+                ph.det_margin
+            ),
+        ));
+    }
+    if ph.z1_margin <= 0.0 {
+        return Err(invalid(
+            field,
+            value,
+            format!(
+                "needs Z1 > 2 Z2 for positive masses and inertias; Z = ({z1}, {z2}, {z3}) gives \
+                 Z1 − 2 Z2 = {:.6e}",
+                ph.z1_margin
+            ),
+        ));
+    }
+    Ok(())
+}
+
+impl ScenarioSpec {
+    /// Checks every field against its bounds (the first violation is returned).
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let a = &self.arm;
+        positive("arm.l1", a.l1)?;
+        positive("arm.l2", a.l2)?;
+        for (i, &z) in a.z.iter().enumerate() {
+            positive(&format!("arm.z[{i}]"), z)?;
+        }
+        for (i, &d) in a.delta.iter().enumerate() {
+            let f = format!("arm.delta[{i}]");
+            finite(&f, d)?;
+            if d <= -1.0 {
+                return Err(invalid(
+                    f,
+                    d,
+                    "must be > −1 (Z̃ = (1 + δ) Z must stay positive)",
+                ));
+            }
+        }
+        check_physical("arm.z", a.z, ArmParams::new(a.z))?;
+        check_physical("arm.delta", a.delta, ArmParams::new(a.z).perturbed(a.delta))?;
+        non_negative("arm.kp", a.kp)?;
+        non_negative("arm.kd", a.kd)?;
+        non_negative("arm.ki", a.ki)?;
+        finite("arm.disturbance.bias", a.disturbance.bias)?;
+        finite("arm.disturbance.amplitude", a.disturbance.amplitude)?;
+        non_negative("arm.disturbance.frequency", a.disturbance.frequency)?;
+
+        let p = &self.path;
+        finite("path.scale", p.scale)?;
+        finite("path.steepness", p.steepness)?;
+        finite("path.centre", p.centre)?;
+        finite("path.phase", p.phase)?;
+        finite("path.x_start", p.x_start)?;
+        finite("path.x_end", p.x_end)?;
+        positive("path.t_move", p.t_move)?;
+
+        let s = &self.simulation;
+        let h = positive("simulation.step", s.step)?;
+        let horizon = positive("simulation.horizon", s.horizon)?;
+        let n = (horizon / h).round();
+        if (n * h - horizon).abs() > 1e-9 * horizon.max(h) || n < 1.0 {
+            return Err(invalid(
+                "simulation.horizon",
+                horizon,
+                format!(
+                    "must be a whole multiple of simulation.step = {h} s (horizon / step = {})",
+                    horizon / h
+                ),
+            ));
+        }
+        if n > MAX_STEPS as f64 {
+            return Err(invalid(
+                "simulation.horizon",
+                horizon,
+                format!("horizon / step = {n} steps; at most {MAX_STEPS} are accepted"),
+            ));
+        }
+        non_negative("simulation.settle_time", s.settle_time)?;
+        if s.settle_time > horizon {
+            return Err(invalid(
+                "simulation.settle_time",
+                s.settle_time,
+                format!("must be ≤ simulation.horizon = {horizon} s"),
+            ));
+        }
+
+        let hd = &self.hand;
+        let beta = finite("hand.beta", hd.beta)?;
+        if (beta - 1.0).abs() < 1e-12 {
+            return Err(invalid(
+                "hand.beta",
+                beta,
+                "must differ from 1: B2⁻¹(e) = e / ((1 − β) a) is undefined at β = 1",
+            ));
+        }
+        finite("hand.disturbance.bias", hd.disturbance.bias)?;
+        finite("hand.disturbance.amplitude", hd.disturbance.amplitude)?;
+        non_negative("hand.disturbance.frequency", hd.disturbance.frequency)?;
+        let r = &hd.reference;
+        finite("hand.reference.preload", r.preload)?;
+        finite("hand.reference.peak", r.peak)?;
+        finite("hand.reference.rise_start", r.rise_start)?;
+        positive("hand.reference.rise_time", r.rise_time)?;
+        finite("hand.reference.fall_start", r.fall_start)?;
+        positive("hand.reference.fall_time", r.fall_time)?;
+        if hd.fingers.is_empty() || hd.fingers.len() > MAX_FINGERS {
+            return Err(invalid(
+                "hand.fingers",
+                hd.fingers.len(),
+                format!("the hand needs 1 to {MAX_FINGERS} fingers"),
+            ));
+        }
+        for (i, f) in hd.fingers.iter().enumerate() {
+            let g = format!("hand.fingers[{i}].gains");
+            let d = format!("hand.fingers[{i}].delta");
+            finite(&g, f.gains[0])?;
+            finite(&g, f.gains[1])?;
+            finite(&d, f.delta[0])?;
+            finite(&d, f.delta[1])?;
+            if f.gains[0] <= 0.0 {
+                return Err(invalid(&g, f.gains, format!(
+                    "the positive-branch gain a_1 = {} must be > 0 (force grows with positive pressure)", f.gains[0])));
+            }
+            if f.gains[1] >= 0.0 {
+                return Err(invalid(&g, f.gains, format!(
+                    "the negative-branch gain a_2 = {} must be < 0 (force grows as pressure falls below 0)", f.gains[1])));
+            }
+            let t = f.truth();
+            if t.positive <= 0.0 {
+                return Err(invalid(
+                    &d,
+                    f.delta,
+                    format!(
+                        "the true positive-branch gain a_1 + Δ_1 = {} must be > 0",
+                        t.positive
+                    ),
+                ));
+            }
+            if t.negative >= 0.0 {
+                return Err(invalid(
+                    &d,
+                    f.delta,
+                    format!(
+                        "the true negative-branch gain a_2 + Δ_2 = {} must be < 0",
+                        t.negative
+                    ),
+                ));
+            }
+        }
+        let l = &self.limits;
+        positive("limits.max_joint_speed", l.max_joint_speed)?;
+        positive("limits.max_force", l.max_force)?;
+        positive("limits.max_pressure", l.max_pressure)?;
+        Ok(())
+    }
+}
+
+/// Signals that are the same for every run of a scenario, on the grid of RK4 stages.
+///
+/// The arm's tables have `2n + 1` entries at `t_j = j h / 2` (RK4 evaluates the inner loop
+/// at `t_k`, `t_k + h/2` and `t_k + h`); the hand's have `n + 1` entries at `t_k = k h`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tables {
+    /// `2 / h`, for the index of a stage time (1/s).
+    pub inv_half_step: f64,
+    /// The joint reference `r1(t_j)` (rad, rad/s, rad/s²).
+    pub r1: Vec<Jet>,
+    /// The feedforward `D1(r1)(t_j)` on the model (N·m).
+    pub feedforward: Vec<Vec2>,
+    /// The disturbance torque `τ_d(t_j)` on both joints (N·m).
+    pub tau_d: Vec<Vec2>,
+    /// The desired endpoint `p_d(t_k)` (m).
+    pub p_ref: Vec<Vec2>,
+    /// The force reference `r2(t_k)` (N).
+    pub r2: Vec<f64>,
+    /// The pressure disturbance `u2d(t_k)` (kPa).
+    pub u2d: Vec<f64>,
+}
+
+/// A validated scenario with its tables: ready to simulate, and impossible to make invalid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    spec: ScenarioSpec,
+    n: usize,
+    tables: Arc<Tables>,
+}
+
+impl Scenario {
+    /// Validates `spec` and builds its tables.
+    pub fn resolve(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+        spec.validate()?;
+        let h = spec.simulation.step;
+        let n = (spec.simulation.horizon / h).round() as usize;
+        let links = Links {
+            l1: spec.arm.l1,
+            l2: spec.arm.l2,
+        };
+        let path = path_of(&spec.path);
+        let d1 = D1 {
+            model: ArmParams::new(spec.arm.z),
+        };
+        let half = 0.5 * h;
+        let mut r1 = Vec::with_capacity(2 * n + 1);
+        let mut feedforward = Vec::with_capacity(2 * n + 1);
+        let mut tau_d = Vec::with_capacity(2 * n + 1);
+        for j in 0..=2 * n {
+            let t = j as f64 * half;
+            let r = joint_reference(&links, &path, t)?;
+            feedforward.push(d1.apply(&r));
+            r1.push(r);
+            let d = spec.arm.disturbance.at(t);
+            tau_d.push(Vec2::new(d, d));
+        }
+        let times = (0..=n).map(|k| k as f64 * h);
+        let p_ref = times.clone().map(|t| path.at(t).p).collect();
+        let r2 = times.clone().map(|t| spec.hand.reference.at(t)).collect();
+        let u2d = times.map(|t| spec.hand.disturbance.at(t)).collect();
+        Ok(Scenario {
+            spec,
+            n,
+            tables: Arc::new(Tables {
+                inv_half_step: 1.0 / half,
+                r1,
+                feedforward,
+                tau_d,
+                p_ref,
+                r2,
+                u2d,
+            }),
+        })
+    }
+
+    /// The reference scenario of `scenario.md`.
+    pub fn paper() -> Scenario {
+        Scenario::resolve(ScenarioSpec::default()).expect("the default scenario is valid")
+    }
+
+    /// The specification it was resolved from.
+    pub fn spec(&self) -> &ScenarioSpec {
+        &self.spec
+    }
+    /// The tables.
+    pub fn tables(&self) -> &Tables {
+        &self.tables
+    }
+    /// Step `h` (s).
+    pub fn step(&self) -> f64 {
+        self.spec.simulation.step
+    }
+    /// Number of steps `n`; there are `n + 1` samples.
+    pub fn steps(&self) -> usize {
+        self.n
+    }
+    /// Number of samples `n + 1`.
+    pub fn samples(&self) -> usize {
+        self.n + 1
+    }
+    /// Link lengths.
+    pub fn links(&self) -> Links {
+        Links {
+            l1: self.spec.arm.l1,
+            l2: self.spec.arm.l2,
+        }
+    }
+    /// The endpoint path.
+    pub fn path(&self) -> TanhPath {
+        path_of(&self.spec.path)
+    }
+    /// The model parameters `Z`.
+    pub fn arm_model(&self) -> ArmParams {
+        ArmParams::new(self.spec.arm.z)
+    }
+    /// The true parameters `Z̃ = (1 + δ) Z`.
+    pub fn arm_truth(&self) -> ArmParams {
+        self.arm_model().perturbed(self.spec.arm.delta)
+    }
+    /// The inner loop's operators.
+    pub fn arm_rcf(&self) -> ArmRcf {
+        let a = &self.spec.arm;
+        ArmRcf {
+            a1: A1 {
+                kp: Vec2::repeat(a.kp),
+                kd: Vec2::repeat(a.kd),
+                ki: Vec2::repeat(a.ki),
+            },
+            d1: D1 {
+                model: self.arm_model(),
+            },
+        }
+    }
+    /// One closed-loop channel per finger, at `d̂ = 0`.
+    pub fn finger_channels(&self) -> Vec<FingerChannel> {
+        let h = &self.spec.hand;
+        h.fingers
+            .iter()
+            .map(|f| FingerChannel::new(f.model(), f.truth(), h.beta, h.branch))
+            .collect()
+    }
+    /// Divergence limits.
+    pub fn limits(&self) -> &LimitsSpec {
+        &self.spec.limits
+    }
+}
+
+fn path_of(p: &PathSpec) -> TanhPath {
+    TanhPath {
+        scale: p.scale,
+        steepness: p.steepness,
+        centre: p.centre,
+        phase: p.phase,
+        x_start: p.x_start,
+        x_end: p.x_end,
+        t_move: p.t_move,
+    }
+}

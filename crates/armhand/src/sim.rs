@@ -1,0 +1,661 @@
+//! The closed-loop simulation: the arm's ODE, the hand's per-sample loops, the driver, its
+//! outcome, and the recorders that observe it.
+//!
+//! The parts are separate, as in the paper's block diagrams:
+//!
+//! * [`ClosedArm`] is the inner loop as an ODE `ẋ = f(t, x)` with `x = (θ, θ̇, ∫(θd − θ))`,
+//!   `τ = D1(r1) + A1(r1 − θ)` evaluated at every RK4 stage;
+//! * [`FingerChannel`](crate::hand::FingerChannel) is one finger's outer loop, solved
+//!   exactly at `t_k = k h`;
+//! * [`Simulator`] advances both, one sample per [`Simulator::step`], and says why it
+//!   stopped ([`Outcome`]); [`Simulator::run`] is built on `step`;
+//! * a [`Recorder`] watches every sample without the simulator knowing what it keeps:
+//!   [`Metrics`] keeps the summary figures, [`Trajectory`] every signal.
+
+use crate::arm::ArmParams;
+use crate::finger::Branch;
+use crate::hand::{FingerChannel, FingerFailure};
+use crate::operator::Operator;
+use crate::rcf::arm::A1;
+use crate::rk4::{OdeSystem, Rk4};
+use crate::scenario::{Scenario, Tables};
+use crate::signal::{Jet, Vec2};
+use nalgebra::SVector;
+use serde::Serialize;
+
+/// The arm's state `x = (θ1, θ2, θ̇1, θ̇2, ∫(θd1 − θ1), ∫(θd2 − θ2))`.
+pub type ArmState = SVector<f64, 6>;
+
+/// The inner loop as an ODE, reading the reference, the feedforward `D1(r1)` and the
+/// disturbance from the scenario's tables (on the half-step grid of RK4's stages).
+#[derive(Debug, Clone, Copy)]
+pub struct ClosedArm<'a> {
+    /// The true plant `Z̃`.
+    pub truth: ArmParams,
+    /// `A1`.
+    pub a1: A1,
+    /// Time tables.
+    pub tables: &'a Tables,
+}
+
+impl ClosedArm<'_> {
+    /// The index in the half-step tables of time `t`.
+    #[inline]
+    fn index(&self, t: f64) -> usize {
+        ((t * self.tables.inv_half_step).round() as usize).min(self.tables.r1.len() - 1)
+    }
+
+    /// `τ = C1(r1) − A1(θ) = D1(r1) + A1(r1 − θ)` at table index `j` (N·m).
+    #[inline]
+    pub fn torque_at(&self, j: usize, x: &ArmState) -> Vec2 {
+        let r: &Jet = &self.tables.r1[j];
+        let e = Jet {
+            w: Vec2::new(r.w[0] - x[0], r.w[1] - x[1]),
+            dw: Vec2::new(r.dw[0] - x[2], r.dw[1] - x[3]),
+            ddw: Vec2::zeros(),
+            iw: Vec2::new(x[4], x[5]),
+        };
+        self.tables.feedforward[j] + self.a1.apply(&e)
+    }
+
+    /// The control torque at time `t` (N·m).
+    pub fn torque(&self, t: f64, x: &ArmState) -> Vec2 {
+        self.torque_at(self.index(t), x)
+    }
+}
+
+impl OdeSystem<6> for ClosedArm<'_> {
+    #[inline]
+    fn rhs(&self, t: f64, x: &ArmState, dx: &mut ArmState) {
+        let j = self.index(t);
+        let tau = self.torque_at(j, x) + self.tables.tau_d[j];
+        let q = Vec2::new(x[0], x[1]);
+        let dq = Vec2::new(x[2], x[3]);
+        let ddq = self.truth.forward_dynamics(&q, &dq, &tau);
+        let r = &self.tables.r1[j].w;
+        *dx = ArmState::new(dq[0], dq[1], ddq[0], ddq[1], r[0] - q[0], r[1] - q[1]);
+    }
+}
+
+/// Which part of the system a numerical failure happened in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Part {
+    /// The arm (inner loop).
+    Arm,
+    /// Finger `i` (1-based) of the hand (outer loop).
+    Finger(usize),
+}
+
+impl core::fmt::Display for Part {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Part::Arm => write!(f, "arm"),
+            Part::Finger(i) => write!(f, "finger {i}"),
+        }
+    }
+}
+
+/// Why a run ended. Only `Completed` is a success; the others are results too, never panics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Outcome {
+    /// The horizon was reached.
+    Completed {
+        /// the last sample's time, s.
+        t: f64,
+    },
+    /// A state or signal became non-finite or ran past its limit.
+    Diverged {
+        /// time of the first bad sample, s.
+        t: f64,
+        /// where.
+        part: Part,
+        /// which quantity (for instance `"theta_dot_2"`).
+        quantity: &'static str,
+        /// its value, if finite (absent for NaN or infinity).
+        value: Option<f64>,
+        /// the limit it crossed (absent when the value is non-finite).
+        limit: Option<f64>,
+    },
+    /// A finger's algebraic loop has no solution.
+    NoLoopSolution {
+        /// time, s.
+        t: f64,
+        /// finger (1-based).
+        finger: usize,
+    },
+    /// A finger's algebraic loop has several solutions.
+    SeveralLoopSolutions {
+        /// time, s.
+        t: f64,
+        /// finger (1-based).
+        finger: usize,
+        /// the forces of the solutions, N.
+        forces: Vec<f64>,
+    },
+    /// A finger's algebraic loop is singular with a continuum of solutions.
+    LoopContinuum {
+        /// time, s.
+        t: f64,
+        /// finger (1-based).
+        finger: usize,
+    },
+    /// A finger's actuator pressure left the operating branch.
+    OffBranch {
+        /// time, s.
+        t: f64,
+        /// finger (1-based).
+        finger: usize,
+        /// the actuator pressure `v = u_p + u_d`, kPa.
+        pressure: f64,
+        /// the operating branch.
+        branch: Branch,
+    },
+}
+
+impl Outcome {
+    /// Whether the run reached its horizon.
+    pub fn is_completed(&self) -> bool {
+        matches!(self, Outcome::Completed { .. })
+    }
+    /// A short machine name: `completed`, `diverged`, `no-loop-solution`, ….
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Outcome::Completed { .. } => "completed",
+            Outcome::Diverged { .. } => "diverged",
+            Outcome::NoLoopSolution { .. } => "no-loop-solution",
+            Outcome::SeveralLoopSolutions { .. } => "several-loop-solutions",
+            Outcome::LoopContinuum { .. } => "loop-continuum",
+            Outcome::OffBranch { .. } => "off-branch",
+        }
+    }
+}
+
+impl core::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Outcome::Completed { t } => write!(f, "completed at t = {t} s"),
+            Outcome::Diverged {
+                t,
+                part,
+                quantity,
+                value,
+                limit,
+            } => match (value, limit) {
+                (Some(v), Some(l)) => write!(
+                    f,
+                    "diverged at t = {t} s: {part} {quantity} = {v:.6e} exceeds its limit {l:e}"
+                ),
+                _ => write!(f, "diverged at t = {t} s: {part} {quantity} is not finite"),
+            },
+            Outcome::NoLoopSolution { t, finger } => write!(
+                f,
+                "finger {finger}: the algebraic loop has no solution at t = {t} s"
+            ),
+            Outcome::SeveralLoopSolutions { t, finger, forces } => write!(
+                f,
+                "finger {finger}: the algebraic loop has {} solutions at t = {t} s (forces {:?} N); none is picked",
+                forces.len(),
+                forces
+            ),
+            Outcome::LoopContinuum { t, finger } => write!(
+                f,
+                "finger {finger}: the algebraic loop is singular (a continuum of solutions) at t = {t} s"
+            ),
+            Outcome::OffBranch {
+                t,
+                finger,
+                pressure,
+                branch,
+            } => write!(
+                f,
+                "finger {finger}: actuator pressure {pressure:.6} kPa left the {} branch at t = {t} s",
+                branch.name()
+            ),
+        }
+    }
+}
+
+/// One finger's signals at a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FingerSample {
+    /// Force `F_i` (N).
+    pub force: f64,
+    /// Commanded pressure `p_i = u_p` (kPa), before the disturbance.
+    pub pressure: f64,
+}
+
+/// Everything observable at one sample `t_k = k h`.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    /// Sample index `k`.
+    pub k: usize,
+    /// Time `t_k` (s).
+    pub t: f64,
+    /// Joint angles `θ` (rad).
+    pub q: Vec2,
+    /// Joint velocities `θ̇` (rad/s).
+    pub dq: Vec2,
+    /// Joint reference `θd` (rad).
+    pub q_ref: Vec2,
+    /// Endpoint `p = FK(θ)` (m).
+    pub p: Vec2,
+    /// Desired endpoint `p_d` (m).
+    pub p_ref: Vec2,
+    /// Endpoint error `‖p − p_d‖` (m).
+    pub e_xy: f64,
+    /// Control torque `τ(t_k)` (N·m).
+    pub tau: Vec2,
+    /// Force reference `r2(t_k)` (N).
+    pub f_ref: f64,
+    /// Per finger.
+    pub fingers: &'a [FingerSample],
+}
+
+/// An observer of the simulation loop: sees every sample, and the outcome at the end.
+pub trait Recorder {
+    /// Called once per sample, in order.
+    fn record(&mut self, s: &Sample<'_>);
+    /// Called once when the run ends.
+    fn finish(&mut self, _outcome: &Outcome) {}
+}
+
+impl<A: Recorder, B: Recorder> Recorder for (A, B) {
+    fn record(&mut self, s: &Sample<'_>) {
+        self.0.record(s);
+        self.1.record(s);
+    }
+    fn finish(&mut self, o: &Outcome) {
+        self.0.finish(o);
+        self.1.finish(o);
+    }
+}
+
+impl<R: Recorder + ?Sized> Recorder for &mut R {
+    fn record(&mut self, s: &Sample<'_>) {
+        (**self).record(s)
+    }
+    fn finish(&mut self, o: &Outcome) {
+        (**self).finish(o)
+    }
+}
+
+/// A recorder that keeps nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Discard;
+impl Recorder for Discard {
+    fn record(&mut self, _s: &Sample<'_>) {}
+}
+
+/// The closed loop of one scenario, advanced one sample at a time.
+#[derive(Debug, Clone)]
+pub struct Simulator<'a> {
+    scenario: &'a Scenario,
+    arm: ClosedArm<'a>,
+    x: ArmState,
+    k: usize,
+    fingers: Vec<FingerChannel>,
+    samples: Vec<FingerSample>,
+    done: Option<Outcome>,
+}
+
+impl<'a> Simulator<'a> {
+    /// A simulator at `t = 0`: `θ(0) = r1(0)`, `θ̇(0) = 0`, `∫e = 0`, `d̂ = 0`.
+    pub fn new(scenario: &'a Scenario) -> Self {
+        let tables = scenario.tables();
+        let q0 = tables.r1[0].w;
+        let fingers = scenario.finger_channels();
+        let n = fingers.len();
+        Simulator {
+            scenario,
+            arm: ClosedArm {
+                truth: scenario.arm_truth(),
+                a1: scenario.arm_rcf().a1,
+                tables,
+            },
+            x: ArmState::new(q0[0], q0[1], 0.0, 0.0, 0.0, 0.0),
+            k: 0,
+            fingers,
+            samples: vec![FingerSample::default(); n],
+            done: None,
+        }
+    }
+
+    /// The current arm state.
+    pub fn state(&self) -> &ArmState {
+        &self.x
+    }
+
+    /// The current sample index `k`.
+    pub fn index(&self) -> usize {
+        self.k
+    }
+
+    /// Processes sample `k` (hand loops, recording), then integrates the arm to `k + 1`.
+    /// Returns `Some(outcome)` once the run has ended; later calls return it again.
+    pub fn step<R: Recorder + ?Sized>(&mut self, rec: &mut R) -> Option<&Outcome> {
+        if self.done.is_some() {
+            return self.done.as_ref();
+        }
+        let k = self.k;
+        let sc = self.scenario;
+        let tables = sc.tables();
+        let h = sc.step();
+        let t = k as f64 * h;
+        let limits = sc.limits();
+
+        // Outer loop, exactly at t_k.
+        let r2 = tables.r2[k];
+        let ud = tables.u2d[k];
+        for (i, f) in self.fingers.iter_mut().enumerate() {
+            let finger = i + 1;
+            let pt = match f.step(r2, ud) {
+                Ok(pt) => pt,
+                Err(e) => {
+                    let o = match e {
+                        FingerFailure::NoSolution => Outcome::NoLoopSolution { t, finger },
+                        FingerFailure::SeveralSolutions { count, forces } => {
+                            Outcome::SeveralLoopSolutions {
+                                t,
+                                finger,
+                                forces: forces[..count.min(4)].to_vec(),
+                            }
+                        }
+                        FingerFailure::Continuum => Outcome::LoopContinuum { t, finger },
+                        FingerFailure::OffBranch { pressure, branch } => Outcome::OffBranch {
+                            t,
+                            finger,
+                            pressure,
+                            branch,
+                        },
+                    };
+                    return self.finish(o, rec);
+                }
+            };
+            let part = Part::Finger(finger);
+            if let Some(o) = check(t, part, "force", pt.force, limits.max_force)
+                .or_else(|| check(t, part, "pressure", pt.pressure, limits.max_pressure))
+            {
+                return self.finish(o, rec);
+            }
+            self.samples[i] = FingerSample {
+                force: pt.force,
+                pressure: pt.pressure,
+            };
+        }
+
+        // Inner loop at t_k: torque and endpoint.
+        let j = 2 * k;
+        let tau = self.arm.torque_at(j, &self.x);
+        for (c, name) in [(0, "tau_1"), (1, "tau_2")] {
+            if let Some(o) = check(t, Part::Arm, name, tau[c], f64::INFINITY) {
+                return self.finish(o, rec);
+            }
+        }
+        let q = Vec2::new(self.x[0], self.x[1]);
+        let p = sc.links().forward(&q);
+        let p_ref = tables.p_ref[k];
+        rec.record(&Sample {
+            k,
+            t,
+            q,
+            dq: Vec2::new(self.x[2], self.x[3]),
+            q_ref: tables.r1[j].w,
+            p,
+            p_ref,
+            e_xy: (p - p_ref).norm(),
+            tau,
+            f_ref: r2,
+            fingers: &self.samples,
+        });
+
+        if k == sc.samples() - 1 {
+            return self.finish(Outcome::Completed { t }, rec);
+        }
+        Rk4.step(&self.arm, t, h, &mut self.x);
+        self.k += 1;
+        let t1 = self.k as f64 * h;
+        const NAMES: [&str; 6] = [
+            "theta_1",
+            "theta_2",
+            "theta_dot_1",
+            "theta_dot_2",
+            "integral_error_1",
+            "integral_error_2",
+        ];
+        for (c, name) in NAMES.iter().enumerate() {
+            let limit = if c == 2 || c == 3 {
+                limits.max_joint_speed
+            } else {
+                f64::INFINITY
+            };
+            if let Some(o) = check(t1, Part::Arm, name, self.x[c], limit) {
+                return self.finish(o, rec);
+            }
+        }
+        None
+    }
+
+    fn finish<R: Recorder + ?Sized>(&mut self, o: Outcome, rec: &mut R) -> Option<&Outcome> {
+        rec.finish(&o);
+        self.done = Some(o);
+        self.done.as_ref()
+    }
+
+    /// Runs to the end and returns why it stopped.
+    pub fn run<R: Recorder + ?Sized>(mut self, rec: &mut R) -> Outcome {
+        loop {
+            if self.step(rec).is_some() {
+                return self.done.take().expect("set by step");
+            }
+        }
+    }
+}
+
+#[inline]
+fn check(t: f64, part: Part, quantity: &'static str, v: f64, limit: f64) -> Option<Outcome> {
+    if !v.is_finite() {
+        Some(Outcome::Diverged {
+            t,
+            part,
+            quantity,
+            value: None,
+            limit: None,
+        })
+    } else if v.abs() > limit {
+        Some(Outcome::Diverged {
+            t,
+            part,
+            quantity,
+            value: Some(v),
+            limit: Some(limit),
+        })
+    } else {
+        None
+    }
+}
+
+/// Runs a scenario to its end with a recorder.
+pub fn simulate<R: Recorder + ?Sized>(scenario: &Scenario, rec: &mut R) -> Outcome {
+    Simulator::new(scenario).run(rec)
+}
+
+/// A per-finger summary.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FingerMetrics {
+    /// `max |F_i − r2|` over all recorded samples (N).
+    pub force_error_max: f64,
+    /// `max |F_i − r2|` over the samples with `t ≥ settle_time` (N).
+    pub force_error_max_settled: f64,
+    /// Smallest commanded pressure (kPa).
+    pub pressure_min: f64,
+    /// Largest commanded pressure (kPa).
+    pub pressure_max: f64,
+}
+
+/// The summary figures of a run, computed as it goes (no trajectory kept).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Samples recorded.
+    pub samples: usize,
+    /// `max ‖p − p_d‖` (m).
+    pub endpoint_error_max: f64,
+    /// Time of the largest endpoint error (s).
+    pub endpoint_error_max_t: f64,
+    /// RMS of `‖p − p_d‖` over the recorded samples (m).
+    pub endpoint_error_rms: f64,
+    /// `‖p − p_d‖` at the last recorded sample (m).
+    pub endpoint_error_final: f64,
+    /// `max_k |τ_j(t_k)|` per joint (N·m).
+    pub torque_peak: [f64; 2],
+    /// Force error: the largest over the fingers, all samples (N).
+    pub force_error_max: f64,
+    /// Force error: the largest over the fingers, samples with `t ≥ settle_time` (N).
+    pub force_error_max_settled: f64,
+    /// The settle time used (s).
+    pub settle_time: f64,
+    /// Per finger.
+    pub fingers: Vec<FingerMetrics>,
+    #[serde(skip)]
+    sum_sq: f64,
+}
+
+impl Metrics {
+    /// Empty metrics for `fingers` fingers, counting force errors after `settle_time` (s).
+    pub fn new(fingers: usize, settle_time: f64) -> Self {
+        Metrics {
+            samples: 0,
+            endpoint_error_max: 0.0,
+            endpoint_error_max_t: 0.0,
+            endpoint_error_rms: 0.0,
+            endpoint_error_final: 0.0,
+            torque_peak: [0.0; 2],
+            force_error_max: 0.0,
+            force_error_max_settled: 0.0,
+            settle_time,
+            fingers: vec![
+                FingerMetrics {
+                    force_error_max: 0.0,
+                    force_error_max_settled: 0.0,
+                    pressure_min: f64::INFINITY,
+                    pressure_max: f64::NEG_INFINITY,
+                };
+                fingers
+            ],
+            sum_sq: 0.0,
+        }
+    }
+
+    /// Metrics sized for a scenario.
+    pub fn for_scenario(sc: &Scenario) -> Self {
+        Metrics::new(
+            sc.spec().hand.fingers.len(),
+            sc.spec().simulation.settle_time,
+        )
+    }
+}
+
+impl Recorder for Metrics {
+    #[inline]
+    fn record(&mut self, s: &Sample<'_>) {
+        self.samples += 1;
+        if s.e_xy > self.endpoint_error_max {
+            self.endpoint_error_max = s.e_xy;
+            self.endpoint_error_max_t = s.t;
+        }
+        self.sum_sq += s.e_xy * s.e_xy;
+        self.endpoint_error_rms = (self.sum_sq / self.samples as f64).sqrt();
+        self.endpoint_error_final = s.e_xy;
+        for j in 0..2 {
+            self.torque_peak[j] = self.torque_peak[j].max(s.tau[j].abs());
+        }
+        let settled = s.t >= self.settle_time;
+        for (m, f) in self.fingers.iter_mut().zip(s.fingers) {
+            let e = (f.force - s.f_ref).abs();
+            m.force_error_max = m.force_error_max.max(e);
+            self.force_error_max = self.force_error_max.max(e);
+            if settled {
+                m.force_error_max_settled = m.force_error_max_settled.max(e);
+                self.force_error_max_settled = self.force_error_max_settled.max(e);
+            }
+            m.pressure_min = m.pressure_min.min(f.pressure);
+            m.pressure_max = m.pressure_max.max(f.pressure);
+        }
+    }
+}
+
+/// Every signal of a run, one entry per recorded sample (buffers reserved up front).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trajectory {
+    /// `t_k` (s).
+    pub t: Vec<f64>,
+    /// `θ` (rad).
+    pub q: Vec<Vec2>,
+    /// `θd` (rad).
+    pub q_ref: Vec<Vec2>,
+    /// Endpoint (m).
+    pub p: Vec<Vec2>,
+    /// Desired endpoint (m).
+    pub p_ref: Vec<Vec2>,
+    /// `‖p − p_d‖` (m).
+    pub e_xy: Vec<f64>,
+    /// `τ` (N·m).
+    pub tau: Vec<Vec2>,
+    /// `r2` (N).
+    pub f_ref: Vec<f64>,
+    /// Per finger: force (N).
+    pub force: Vec<Vec<f64>>,
+    /// Per finger: commanded pressure (kPa).
+    pub pressure: Vec<Vec<f64>>,
+}
+
+impl Trajectory {
+    /// An empty trajectory with room for `samples` samples of `fingers` fingers.
+    pub fn with_capacity(samples: usize, fingers: usize) -> Self {
+        Trajectory {
+            t: Vec::with_capacity(samples),
+            q: Vec::with_capacity(samples),
+            q_ref: Vec::with_capacity(samples),
+            p: Vec::with_capacity(samples),
+            p_ref: Vec::with_capacity(samples),
+            e_xy: Vec::with_capacity(samples),
+            tau: Vec::with_capacity(samples),
+            f_ref: Vec::with_capacity(samples),
+            force: vec![Vec::with_capacity(samples); fingers],
+            pressure: vec![Vec::with_capacity(samples); fingers],
+        }
+    }
+
+    /// Sized for a scenario.
+    pub fn for_scenario(sc: &Scenario) -> Self {
+        Trajectory::with_capacity(sc.samples(), sc.spec().hand.fingers.len())
+    }
+
+    /// Number of samples recorded.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+impl Recorder for Trajectory {
+    fn record(&mut self, s: &Sample<'_>) {
+        self.t.push(s.t);
+        self.q.push(s.q);
+        self.q_ref.push(s.q_ref);
+        self.p.push(s.p);
+        self.p_ref.push(s.p_ref);
+        self.e_xy.push(s.e_xy);
+        self.tau.push(s.tau);
+        self.f_ref.push(s.f_ref);
+        for (i, f) in s.fingers.iter().enumerate() {
+            self.force[i].push(f.force);
+            self.pressure[i].push(f.pressure);
+        }
+    }
+}

@@ -6,6 +6,7 @@ pub mod arm;
 pub mod finger;
 pub mod hand;
 pub mod kinematics;
+pub mod known;
 pub mod observer;
 pub mod operator;
 pub mod path;

@@ -69,11 +69,40 @@ impl FingerLoop {
     /// ([`FingerChannel::step`] reports an off-branch pressure). With eq. (12)'s
     /// `sgn(e)` rule every piece of `B2⁻¹` and of the plant is tried, and only solutions
     /// that lie on their own pieces count.
+    #[inline]
     pub fn solve(&self, r: f64, dhat: f64, ud: f64) -> LoopSolutions {
         match self.b2_inverse.rule.operating() {
-            Some(b) => self.solve_pieces(r, dhat, ud, &[b], false),
+            Some(b) => self.solve_branch(r, dhat, ud, b),
             None => self.solve_full(r, dhat, ud),
         }
+    }
+
+    /// The declared-branch loop, written straight: one linear equation (the hot path).
+    #[inline]
+    fn solve_branch(&self, r: f64, dhat: f64, ud: f64, b: Branch) -> LoopSolutions {
+        let beta = self.a2.beta;
+        let c = 1.0 / ((1.0 - beta) * self.b2_inverse.model.on(b));
+        let g = self.plant.gains.on(b);
+        let gcb = g * c * beta;
+        let den = 1.0 + gcb;
+        let num = g * (c * r - dhat + ud);
+        if den.abs() <= 1e-12 * (1.0 + gcb.abs()) {
+            let scale = g.abs() * ((c * r).abs() + dhat.abs() + ud.abs());
+            return if num.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
+                LoopSolutions::Continuum
+            } else {
+                LoopSolutions::None
+            };
+        }
+        let y = num / den;
+        let e = r - beta * y;
+        let up = c * e - dhat;
+        LoopSolutions::Unique(LoopPoint {
+            force: y,
+            error: e,
+            pressure: up,
+            actuator_pressure: up + ud,
+        })
     }
 
     /// Every consistent solution of the loop with the true plant's *both* branches (and

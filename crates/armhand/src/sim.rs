@@ -42,7 +42,8 @@ impl ClosedArm<'_> {
     /// The index in the half-step tables of time `t`.
     #[inline]
     fn index(&self, t: f64) -> usize {
-        ((t * self.tables.inv_half_step).round() as usize).min(self.tables.r1.len() - 1)
+        // t ≥ 0, so adding ½ and truncating rounds to nearest, without a libm call.
+        ((t * self.tables.inv_half_step + 0.5) as usize).min(self.tables.r1.len() - 1)
     }
 
     /// `τ = C1(r1) − A1(θ) = D1(r1) + A1(r1 − θ)` at table index `j` (N·m).

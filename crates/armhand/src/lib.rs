@@ -1,6 +1,82 @@
 //! # armhand
 //!
-//! Placeholder crate doc; replaced below.
+//! Design, simulation and analysis of **operator-based robust nonlinear control** by robust
+//! right coprime factorization (RRCF) of a two-link robot arm that carries a soft pneumatic
+//! micro-hand, after the paper *Robust control design of a robot arm-and-hand system using
+//! robust right coprime factorization approach*. This crate computes and does no I/O; the
+//! `armhand` binary (crate `armhand-cli`) owns files, figures and the terminal.
+//!
+//! ## A primer
+//!
+//! **Operators.** A plant or controller is an operator `Q: X → Y` between signal spaces.
+//! Here every operator is causal and can be evaluated one sample at a time
+//! ([`operator::Operator`], [`operator::CausalOperator`]); sums, compositions and inverses
+//! are operators too ([`operator::Sum`], [`operator::Compose`], [`operator::Inverse`]). The
+//! same objects run the simulation's hot loop and the whole-signal identity checks.
+//!
+//! **Right factorization.** A plant `P: U → Y` has a right factorization `P = N D⁻¹` when
+//! there is a *quasi-state* space `W` and stable operators `N: W → Y`, `D: W → U` with `D`
+//! invertible. It is *coprime* when stable controllers `A: Y → U`, `B: U → U` satisfy the
+//! **Bezout identity** `A N + B D = T` with `T` unimodular (invertible, stable, with a stable
+//! inverse) — eq. (3). With the uncertain plant `(N + ΔN) D⁻¹`, the loop stays BIBO stable
+//! if `‖(A(N + ΔN) − A N) M⁻¹‖ < 1` with `M = A N + B D` — eq. (4), *robust* RCF. A
+//! tracking controller `C` with `N T⁻¹ C = I` makes the output follow the reference.
+//!
+//! **The two loops.** The inner loop ([`rcf::arm`]) makes the arm ([`arm`], eqs. 1-2) follow
+//! the joint reference `r1` that inverse kinematics ([`kinematics`]) makes of the endpoint
+//! path ([`path`]). The outer loop ([`rcf::hand`], [`hand`]) makes each finger's force
+//! ([`finger`], eq. 5) follow `r2` with the observers `S`, `R` ([`observer`], Fig. 4(b)).
+//! [`sim`] integrates the arm with [`rk4`] and solves each finger's algebraic loop exactly
+//! at every sample; a run ends with an [`sim::Outcome`], never a panic or a NaN.
+//! [`scenario`] holds every number, with its default, unit and bound.
+//!
+//! ## Paper symbols and code names
+//!
+//! | paper | meaning | code |
+//! |---|---|---|
+//! | `θ`, `θ̇`, `θ̈` | joint angles and derivatives | [`signal::Jet`] `w`, `dw`, `ddw`; [`sim::ArmState`] |
+//! | `M(θ)`, `H(θ̇, θ)` (eq. 2) | inertia matrix, Coriolis-centrifugal vector | [`arm::ArmParams::mass_matrix`], [`arm::ArmParams::coriolis`] |
+//! | `Z1, Z2, Z3` | structural parameters | [`arm::ArmParams`] `z`; `arm.z` in a scenario |
+//! | `Z̃ = Z ± ΔZ` | true arm | [`arm::ArmParams::perturbed`]; `arm.delta` |
+//! | `τ`, `τ_d` | torque, disturbance torque | [`sim::ClosedArm::torque`]; `arm.disturbance` |
+//! | `r1 = (θ1d, θ2d)` | joint reference | [`path::joint_reference`] |
+//! | `N1, D1, A1, B1, T1, C1` | inner loop factorization and controllers | [`rcf::arm`] |
+//! | `y2 = P2(u2)` (eq. 5) | finger force model | [`finger::ForceModel`] |
+//! | `α_{i1}, α_{i2}`, `Δ_{i1}, Δ_{i2}` | finger gains and their uncertainty | [`finger::FingerGains`]; `hand.fingers[i].gains`, `.delta` |
+//! | `D2` (eq. 6), `N2` (eq. 7) | finger factorization | [`rcf::hand::D2`], [`rcf::hand::N2`] |
+//! | `A2` (eq. 11), `B2⁻¹` (eq. 12), `β` | finger controllers | [`rcf::hand::A2`], [`rcf::hand::B2Inverse`]; `hand.beta` |
+//! | `T = A2 N2 + B2 D2` (eq. 13) | Bezout operator of a finger | [`rcf::hand::T2`], [`rcf::hand::T2OnBranch`] |
+//! | `C2 = I` (eq. 20) | tracking controller | [`rcf::hand::C2`] |
+//! | `S`, `R` (eqs. 16, 18, 19) | observers | [`observer::S`], [`observer::R`], [`observer::DisturbanceObserver`] |
+//! | `u_{2d}` | pressure disturbance | `hand.disturbance` |
+//! | `r2 = (F1d, F2d, F3d)` | force reference | [`scenario::ForceReferenceSpec`] |
+//! | `sgn(·)` branch choice | operating branch | [`finger::Branch`], [`rcf::hand::BranchRule`] |
+//!
+//! ## What is the paper's and what is reconstructed
+//!
+//! The arm and finger models, the hand's operators (eqs. 5-20) and the numbers are the
+//! paper's. The arm's controllers `A1, B1, C1` (deferred by the paper to its ref. \[3\]), the
+//! path's time law, the force reference, the step, the direction of each uncertainty, the
+//! one-sample-delay realisation of Fig. 4(b)'s observers and the declared operating branch
+//! are this project's reconstruction, fixed by the reference scenario. Where the printed
+//! equations fail when taken literally (a non-injective `N2`, the sign-of-error branch
+//! choice, condition (15) without the normalisation by `M⁻¹`, a partly non-physical
+//! uncertainty box), the code follows the repaired form and keeps the printed one
+//! available for analysis ([`rcf::hand::BranchRule::SignOfError`], [`hand::FingerLoop::solve_full`]).
+//!
+//! ## Example
+//!
+//! ```
+//! use armhand::scenario::Scenario;
+//! use armhand::sim::{simulate, Metrics};
+//!
+//! let sc = Scenario::paper();
+//! let mut m = Metrics::for_scenario(&sc);
+//! let outcome = simulate(&sc, &mut m);
+//! assert!(outcome.is_completed());
+//! assert!(m.endpoint_error_max < 1e-3); // metres
+//! ```
+#![warn(missing_docs)]
 
 pub mod arm;
 pub mod finger;

@@ -5,7 +5,7 @@
 //!
 //! * [`ClosedArm`] is the inner loop as an ODE `ẋ = f(t, x)` with `x = (θ, θ̇, ∫(θd − θ))`,
 //!   `τ = D1(r1) + A1(r1 − θ)` evaluated at every RK4 stage;
-//! * [`FingerChannel`](crate::hand::FingerChannel) is one finger's outer loop, solved
+//! * [`FingerChannel`] is one finger's outer loop, solved
 //!   exactly at `t_k = k h`;
 //! * [`Simulator`] advances both, one sample per [`Simulator::step`], and says why it
 //!   stopped ([`Outcome`]); [`Simulator::run`] is built on `step`;

@@ -1,4 +1,4 @@
-//! The inner loop's operators (reconstruction; the paper defers them to its ref. [3]).
+//! The inner loop's operators (reconstruction; the paper defers them to its ref. \[3\]).
 //!
 //! Right factorization of the arm, quasi-state `w` in joint space:
 //!

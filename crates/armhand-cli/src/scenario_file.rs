@@ -1,0 +1,254 @@
+//! Scenario files: TOML in, a checked [`Scenario`] out; and the commented TOML that
+//! `armhand scenario` prints (shipped as `scenarios/paper.toml`).
+
+use armhand::scenario::{Scenario, ScenarioSpec, SineSpec};
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::Failure;
+
+/// Reads, parses and resolves a scenario file; `None` gives the embedded default.
+/// Every failure is a [`Failure::BadInput`] naming the file and the field.
+pub fn load(path: Option<&Path>) -> Result<Scenario, Failure> {
+    let spec = match path {
+        None => ScenarioSpec::default(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|e| {
+                Failure::BadInput(format!("cannot read scenario file {}: {e}", p.display()))
+            })?;
+            parse(&text).map_err(|e| Failure::BadInput(format!("{}: {e}", p.display())))?
+        }
+    };
+    let label = path.map_or("the default scenario".to_string(), |p| {
+        p.display().to_string()
+    });
+    Scenario::resolve(spec)
+        .map_err(|e| Failure::BadInput(format!("{label}: invalid scenario: {e}")))
+}
+
+/// Parses scenario TOML (unknown fields are errors; absent fields take their defaults).
+pub fn parse(text: &str) -> Result<ScenarioSpec, String> {
+    toml::from_str::<ScenarioSpec>(text).map_err(|e| e.to_string().trim_end().to_string())
+}
+
+/// A float as TOML writes it: the shortest text that reads back to the same number.
+fn num(v: f64) -> String {
+    let s = format!("{v:?}");
+    if s.contains(['.', 'e', 'E']) || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+fn arr(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|&x| num(x)).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+fn quote(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+/// Writes `key = value  # comment` lines, aligned.
+struct Section<'a> {
+    out: &'a mut String,
+}
+
+impl Section<'_> {
+    fn field(&mut self, key: &str, value: String, doc: &str) {
+        let line = format!("{key} = {value}");
+        let width = 24.max(line.chars().count() + 2);
+        let _ = writeln!(self.out, "{line:<width$}# {doc}");
+    }
+    fn sine(&mut self, s: &SineSpec, unit: &str) {
+        self.field("bias", num(s.bias), unit);
+        self.field("amplitude", num(s.amplitude), unit);
+        self.field("frequency", num(s.frequency), "Hz");
+    }
+}
+
+/// The scenario as a commented TOML file that [`parse`] reads back to the same spec.
+pub fn commented_toml(s: &ScenarioSpec) -> String {
+    let mut out = String::new();
+    out.push_str(
+        "# armhand scenario. Units: SI, pressure in kPa, angles in rad.\n\
+         # Every field may be left out: it then takes the value shown here, the reference\n\
+         # scenario (the paper's numbers where it gives them, the project's choices elsewhere;\n\
+         # see README). Unknown fields are errors.\n\n",
+    );
+    let mut w = Section { out: &mut out };
+    w.field("name", quote(&s.name), "a name for reports");
+
+    w.out
+        .push_str("\n# The two-link arm, M(θ) θ̈ + H(θ̇, θ) = τ + τ_d (paper eqs. 1-2).\n[arm]\n");
+    let a = &s.arm;
+    w.field("l1", num(a.l1), "length of link 1, m (> 0)");
+    w.field("l2", num(a.l2), "length of link 2, m (> 0)");
+    w.field(
+        "z",
+        arr(&a.z),
+        "model Z1, Z2, Z3 (what the controller knows), kg·m²",
+    );
+    w.field(
+        "delta",
+        arr(&a.delta),
+        "true plant Z̃ = (1 + δ) Z per parameter; must stay physical",
+    );
+    w.field(
+        "kp",
+        num(a.kp),
+        "A1 proportional gain, both joints, N·m/rad",
+    );
+    w.field(
+        "kd",
+        num(a.kd),
+        "A1 derivative gain, both joints, N·m·s/rad",
+    );
+    w.field(
+        "ki",
+        num(a.ki),
+        "A1 integral gain, both joints, N·m/(rad·s)",
+    );
+    w.out.push_str("\n# Disturbance torque on both joints: bias + amplitude sin(2π frequency t).\n[arm.disturbance]\n");
+    w.sine(&a.disturbance, "N·m");
+
+    let p = &s.path;
+    w.out.push_str(
+        "\n# Endpoint path y = scale (tanh(steepness (centre − x) + phase) + 1), x from x_start to\n\
+         # x_end along the quintic time law s(t / t_move) = 10τ³ − 15τ⁴ + 6τ⁵.\n[path]\n",
+    );
+    w.field("scale", num(p.scale), "m");
+    w.field("steepness", num(p.steepness), "1/m");
+    w.field("centre", num(p.centre), "m");
+    w.field("phase", num(p.phase), "dimensionless");
+    w.field("x_start", num(p.x_start), "m");
+    w.field("x_end", num(p.x_end), "m");
+    w.field("t_move", num(p.t_move), "duration of the motion, s (> 0)");
+
+    let m = &s.simulation;
+    w.out.push_str(
+        "\n# Classic RK4 at a fixed step; the hand is sampled on the same grid.\n[simulation]\n",
+    );
+    w.field("step", num(m.step), "h, s (> 0)");
+    w.field("horizon", num(m.horizon), "s, a whole multiple of step");
+    w.field(
+        "settle_time",
+        num(m.settle_time),
+        "force errors are also summarised for t ≥ this, s",
+    );
+
+    let h = &s.hand;
+    w.out
+        .push_str("\n# The micro-hand's force loops (paper eqs. 5-20).\n[hand]\n");
+    w.field(
+        "beta",
+        num(h.beta),
+        "A2(y) = β y, dimensionless, ≠ 1 (the paper: 2 < β < 3)",
+    );
+    w.field(
+        "branch",
+        quote(match h.branch {
+            armhand::rcf::hand::BranchRule::Positive => "positive",
+            armhand::rcf::hand::BranchRule::Negative => "negative",
+            armhand::rcf::hand::BranchRule::SignOfError => "sign-of-error",
+        }),
+        "operating branch: \"positive\", \"negative\" or \"sign-of-error\" (eq. 12 as printed)",
+    );
+    w.out.push_str("\n# Pressure disturbance at the actuator: bias + amplitude sin(2π frequency t).\n[hand.disturbance]\n");
+    w.sine(&h.disturbance, "kPa");
+    let r = &h.reference;
+    w.out.push_str(
+        "\n# Force reference, every finger: preload + (peak − preload)(s((t − rise_start)/rise_time)\n\
+         # − s((t − fall_start)/fall_time)), s the quintic clamped to [0, 1].\n[hand.reference]\n",
+    );
+    w.field("preload", num(r.preload), "N");
+    w.field("peak", num(r.peak), "N");
+    w.field("rise_start", num(r.rise_start), "s");
+    w.field("rise_time", num(r.rise_time), "s (> 0)");
+    w.field("fall_start", num(r.fall_start), "s");
+    w.field("fall_time", num(r.fall_time), "s (> 0)");
+    for f in &h.fingers {
+        w.out.push_str("\n# A finger: force = a v, a = gains[0] for pressure v ≥ 0, gains[1] for v < 0 (eq. 5).\n[[hand.fingers]]\n");
+        w.field("name", quote(&f.name), "for tables and legends");
+        w.field("gains", arr(&f.gains), "model [a_1 > 0, a_2 < 0], N/kPa");
+        w.field(
+            "delta",
+            arr(&f.delta),
+            "true gains a + Δ, N/kPa; signs must stay",
+        );
+    }
+
+    let l = &s.limits;
+    w.out
+        .push_str("\n# A run whose state passes these is reported as diverged.\n[limits]\n");
+    w.field("max_joint_speed", num(l.max_joint_speed), "|θ̇_i|, rad/s");
+    w.field("max_force", num(l.max_force), "|F_i|, N");
+    w.field("max_pressure", num(l.max_pressure), "|p_i|, kPa");
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every field is written: a spec whose every number differs from the default reads back
+    /// identical, as a TOML tree and as a spec.
+    #[test]
+    fn commented_toml_round_trips_every_field() {
+        let mut s = ScenarioSpec {
+            name: "other \"quoted\"".into(),
+            ..Default::default()
+        };
+        s.arm.l1 = 0.31;
+        s.arm.l2 = 0.33;
+        s.arm.z = [0.5, 0.1, 0.2];
+        s.arm.delta = [0.1, -0.1, 0.2];
+        s.arm.kp = 401.0;
+        s.arm.kd = 41.0;
+        s.arm.ki = 2001.0;
+        s.arm.disturbance = SineSpec {
+            bias: 0.4,
+            amplitude: 0.06,
+            frequency: 49.0,
+        };
+        s.path.scale = 0.26;
+        s.path.steepness = 21.0;
+        s.path.centre = 0.31;
+        s.path.phase = 0.71;
+        s.path.x_start = 0.01;
+        s.path.x_end = 0.59;
+        s.path.t_move = 7.5;
+        s.simulation.step = 2e-3;
+        s.simulation.horizon = 10.0;
+        s.simulation.settle_time = 1.5;
+        s.hand.beta = 2.6;
+        s.hand.branch = armhand::rcf::hand::BranchRule::SignOfError;
+        s.hand.disturbance = SineSpec {
+            bias: 0.03,
+            amplitude: 0.01,
+            frequency: 2.0,
+        };
+        s.hand.reference.preload = 0.06;
+        s.hand.reference.peak = 0.5;
+        s.hand.reference.rise_start = 8.0;
+        s.hand.reference.rise_time = 0.5;
+        s.hand.reference.fall_start = 9.5;
+        s.hand.reference.fall_time = 0.7;
+        s.hand.fingers.truncate(2);
+        s.hand.fingers[1].delta = [0.01, -0.001];
+        s.limits.max_joint_speed = 50.0;
+        s.limits.max_force = 10.0;
+        s.limits.max_pressure = 500.0;
+        let text = commented_toml(&s);
+        let tree: toml::Value = toml::from_str(&text).unwrap();
+        assert_eq!(tree, toml::Value::try_from(&s).unwrap());
+        assert_eq!(parse(&text).unwrap(), s);
+    }
+
+    #[test]
+    fn unknown_field_is_named() {
+        let e = parse("[arm]\nlength = 1.0\n").unwrap_err();
+        assert!(e.contains("length"), "{e}");
+    }
+}

@@ -1,0 +1,319 @@
+//! The `armhand` binary, run as a user runs it.
+
+use assert_cmd::Command;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+fn armhand() -> Command {
+    Command::cargo_bin("armhand").unwrap()
+}
+
+fn scenario_file(dir: &Path, text: &str) -> PathBuf {
+    let p = dir.join("scenario.toml");
+    fs::write(&p, text).unwrap();
+    p
+}
+
+const OUTPUTS: [&str; 6] = [
+    "run.csv",
+    "summary.json",
+    "fig5.png",
+    "fig5.svg",
+    "fig6.png",
+    "fig6.svg",
+];
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+fn assert_no_non_finite(out: &Path) {
+    for name in ["run.csv", "summary.json", "fig5.svg", "fig6.svg"] {
+        let text = fs::read_to_string(out.join(name)).unwrap().to_lowercase();
+        for bad in ["nan", "inf"] {
+            assert!(
+                !text
+                    .split(|c: char| !c.is_ascii_alphanumeric())
+                    .any(|w| w == bad || w == "infinity"),
+                "{name} contains {bad}"
+            );
+        }
+    }
+}
+
+#[test]
+fn default_run_writes_every_output_and_reproduces_the_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let assert = armhand()
+        .args(["run", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8(assert.get_output().stdout.clone()).unwrap();
+    assert!(
+        stdout.contains("completed") && stdout.contains("9.1913e-4"),
+        "{stdout}"
+    );
+    for f in OUTPUTS {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    assert_eq!(
+        fs::read_dir(&out).unwrap().count(),
+        OUTPUTS.len(),
+        "no stray files"
+    );
+    let csv = fs::read_to_string(out.join("run.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t,q1,q2,q1_ref,q2_ref,x,y,x_ref,y_ref,e_xy,tau1,tau2,F1,F2,F3,F_ref,p1,p2,p3"
+    );
+    assert_eq!(lines.clone().count(), 12_001);
+    assert!(lines.clone().all(|l| l.split(',').count() == 19));
+    assert!(lines.last().unwrap().starts_with("12.0,"));
+    let s = summary(&out);
+    assert_eq!(s["outcome"]["kind"], "completed");
+    assert_eq!(s["program"]["version"], env!("CARGO_PKG_VERSION"));
+    let m = &s["metrics"];
+    assert_eq!(
+        format!("{:.4e}", m["endpoint_error_max_m"].as_f64().unwrap()),
+        "9.1913e-4"
+    );
+    assert_eq!(
+        format!("{:.4e}", m["endpoint_error_rms_m"].as_f64().unwrap()),
+        "1.9134e-4"
+    );
+    assert_eq!(
+        format!("{:.4e}", m["endpoint_error_final_m"].as_f64().unwrap()),
+        "2.3506e-7"
+    );
+    assert_eq!(
+        format!("{:.4e}", m["force_error_max_n"].as_f64().unwrap()),
+        "1.5200e-2"
+    );
+    assert_eq!(
+        format!("{:.4e}", m["force_error_max_settled_n"].as_f64().unwrap()),
+        "2.6497e-4"
+    );
+    assert_eq!(m["fingers"].as_array().unwrap().len(), 3);
+    assert!(
+        m["fingers"][0]["pressure_range_kpa"]["max"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    assert_eq!(s["scenario"]["arm"]["kp"], 400.0);
+    let png = fs::read(out.join("fig5.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert_no_non_finite(&out);
+}
+
+#[test]
+fn same_scenario_gives_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for o in [&a, &b] {
+        armhand()
+            .args(["run", "--quiet", "--out"])
+            .arg(o)
+            .assert()
+            .success();
+    }
+    for f in OUTPUTS {
+        let (x, y) = (fs::read(a.join(f)).unwrap(), fs::read(b.join(f)).unwrap());
+        assert!(x == y, "{f} differs between two runs");
+    }
+}
+
+#[test]
+fn a_scenario_file_is_run_and_every_thins_the_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = scenario_file(
+        dir.path(),
+        "name = \"lighter\"\n[arm]\nkp = 300\ndelta = [0.2, 0.2, 0.2]\n[hand]\nbeta = 2.2\n",
+    );
+    let out = dir.path().join("o");
+    armhand()
+        .arg("run")
+        .arg(&file)
+        .args(["--every", "10", "--quiet", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout("");
+    let csv = fs::read_to_string(out.join("run.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 1201);
+    let s = summary(&out);
+    assert_eq!(s["scenario"]["name"], "lighter");
+    assert_eq!(s["scenario"]["arm"]["kp"], 300.0);
+    assert_eq!(
+        s["scenario"]["arm"]["kd"], 40.0,
+        "absent fields keep their defaults"
+    );
+    let e = s["metrics"]["endpoint_error_max_m"].as_f64().unwrap();
+    assert!(
+        (e - 9.1913e-4).abs() > 1e-6,
+        "a different scenario gives a different result"
+    );
+}
+
+#[test]
+fn scenario_command_prints_the_shipped_file() {
+    let shipped = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/paper.toml");
+    let shipped = fs::read_to_string(shipped).expect("scenarios/paper.toml is shipped");
+    armhand()
+        .arg("scenario")
+        .assert()
+        .success()
+        .stdout(shipped.clone());
+    // and running the shipped file is running the default
+    let dir = tempfile::tempdir().unwrap();
+    let file = scenario_file(dir.path(), &shipped);
+    let out = dir.path().join("o");
+    armhand()
+        .arg("run")
+        .arg(&file)
+        .arg("--quiet")
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    assert_eq!(
+        format!(
+            "{:.4e}",
+            summary(&out)["metrics"]["endpoint_error_max_m"]
+                .as_f64()
+                .unwrap()
+        ),
+        "9.1913e-4"
+    );
+}
+
+/// Runs a bad scenario: exit 2, the message names all of `needles`, and nothing is written.
+fn rejected(toml: &str, needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = scenario_file(dir.path(), toml);
+    let out = dir.path().join("out");
+    let a = armhand()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(2);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    for n in needles {
+        assert!(err.contains(n), "stderr {err:?} lacks {n:?}");
+    }
+    assert!(!out.exists(), "nothing may be written for bad input");
+}
+
+#[test]
+fn bad_scenarios_are_rejected_before_anything_runs() {
+    rejected("[arm]\nlength = 0.3\n", &["unknown field", "length"]);
+    rejected("[arm]\nkp = nan\n", &["arm.kp", "NaN", "finite"]);
+    rejected("[arm]\nl1 = 0.0\n", &["arm.l1", "0.0", "> 0"]);
+    rejected("[arm]\nl2 = -0.34\n", &["arm.l2", "-0.34", "> 0"]);
+    rejected("[simulation]\nstep = 0.0\n", &["simulation.step", "> 0"]);
+    rejected(
+        "[simulation]\nhorizon = 12.0004\n",
+        &["simulation.horizon", "12.0004", "multiple"],
+    );
+    rejected(
+        "[arm]\ndelta = [-0.5, 0.5, -0.5]\n",
+        &["arm.delta", "Z3 (Z1 − Z3) > Z2²"],
+    );
+    rejected("[path]\nx_end = 0.7\n", &["path", "out of reach", "t = "]);
+    rejected(
+        "[path]\nscale = 0.0\nx_start = 0.3\nx_end = 0.62999999999999\n",
+        &["path", "singular", "t = "],
+    );
+    rejected(
+        "[hand]\nbeta = 1.0\n",
+        &["hand.beta", "1.0", "differ from 1"],
+    );
+    rejected(
+        "[[hand.fingers]]\nname = \"f\"\ngains = [0.05, 0.03]\ndelta = [0.0, 0.0]\n",
+        &["hand.fingers[0].gains", "a_2", "< 0"],
+    );
+    rejected(
+        "[[hand.fingers]]\nname = \"f\"\ngains = [0.05, -0.03]\ndelta = [0.0, 0.04]\n",
+        &["hand.fingers[0].delta", "a_2 + Δ_2", "< 0"],
+    );
+    rejected("[simulation\n", &["scenario.toml"]);
+}
+
+#[test]
+fn bad_arguments_are_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    armhand()
+        .args(["run", "--every", "0", "--out"])
+        .arg(&out)
+        .assert()
+        .code(2);
+    armhand()
+        .args(["run", "/nonexistent/scenario.toml", "--out"])
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("cannot read scenario file"));
+    assert!(!out.exists());
+}
+
+#[test]
+fn a_diverging_scenario_ends_with_exit_3_and_a_clean_outcome() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = scenario_file(
+        dir.path(),
+        "[arm]\nkp = 900\nkd = 60\nki = 4000\ndelta = [-0.5, -0.5, -0.5]\n",
+    );
+    let out = dir.path().join("out");
+    let a = armhand()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(3);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("diverged at t = "), "{err}");
+    let s = summary(&out);
+    assert_eq!(s["outcome"]["kind"], "diverged");
+    assert_eq!(s["outcome"]["part"], "arm");
+    let t = s["outcome"]["t"].as_f64().unwrap();
+    assert!(t > 0.0 && t < 12.0, "t = {t}");
+    for f in OUTPUTS {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    assert_no_non_finite(&out);
+    let rows = fs::read_to_string(out.join("run.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert!(rows < 12_001 && rows > 0);
+}
+
+#[test]
+fn the_printed_sign_of_error_branch_rule_ends_with_the_solutions_found() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = scenario_file(dir.path(), "[hand]\nbranch = \"sign-of-error\"\n");
+    let out = dir.path().join("out");
+    let a = armhand()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(3);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("solutions at t = 0 s"), "{err}");
+    let s = summary(&out);
+    assert_eq!(s["outcome"]["kind"], "several-loop-solutions");
+    let finger = s["outcome"]["finger"].as_u64().unwrap();
+    assert!((1..=3).contains(&finger));
+    assert_eq!(s["outcome"]["forces"].as_array().unwrap().len(), 2);
+    assert_no_non_finite(&out);
+}

@@ -317,3 +317,29 @@ fn the_printed_sign_of_error_branch_rule_ends_with_the_solutions_found() {
     assert_eq!(s["outcome"]["forces"].as_array().unwrap().len(), 2);
     assert_no_non_finite(&out);
 }
+
+#[test]
+fn a_pressure_off_the_operating_branch_is_an_outcome() {
+    // A negative force reference needs a negative pressure: off the positive branch.
+    let dir = tempfile::tempdir().unwrap();
+    let file = scenario_file(dir.path(), "[hand.reference]\npreload = -0.05\n");
+    let out = dir.path().join("out");
+    let a = armhand()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(3);
+    let err = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(err.contains("left the positive branch at t = 0 s"), "{err}");
+    let s = summary(&out);
+    assert_eq!(s["outcome"]["kind"], "off-branch");
+    assert_eq!(s["outcome"]["finger"], 1);
+    assert!(s["outcome"]["pressure"].as_f64().unwrap() < 0.0);
+    assert!(
+        s["metrics"]["endpoint_error_max_m"].is_null(),
+        "no sample was recorded"
+    );
+    assert_no_non_finite(&out);
+}

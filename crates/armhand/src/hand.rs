@@ -298,6 +298,22 @@ mod tests {
     }
 
     #[test]
+    fn a_singular_loop_has_no_solution_or_a_continuum() {
+        // ã / a = (β − 1) / β makes 1 + β ã / ((1 − β) a) vanish.
+        let model = FingerGains {
+            positive: 0.057468,
+            negative: -0.034316,
+        };
+        let truth = FingerGains {
+            positive: 0.057468 * 1.5 / 2.5,
+            ..model
+        };
+        let mut f = FingerChannel::new(model, truth, 2.5, BranchRule::Positive);
+        assert_eq!(f.step(0.05, 0.02), Err(FingerFailure::NoSolution));
+        assert_eq!(f.lp.solve(0.0, 0.0, 0.0), LoopSolutions::Continuum);
+    }
+
+    #[test]
     fn full_piecewise_loop_has_a_second_negative_pressure_solution() {
         let f = finger(BranchRule::Positive);
         assert!(matches!(

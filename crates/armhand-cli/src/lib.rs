@@ -6,11 +6,14 @@
 //! horizon (divergence, an algebraic loop without a unique solution, a pressure off the
 //! operating branch), with its outputs written and the outcome in `summary.json`.
 
+pub mod check_cmd;
+pub mod identify_cmd;
 pub mod output;
 pub mod plot;
 pub mod run;
 pub mod scenario_file;
 pub mod summary;
+pub mod sweep_cmd;
 
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
@@ -55,6 +58,17 @@ pub enum Command {
         /// A scenario file to print with its defaults filled in.
         file: Option<PathBuf>,
     },
+    /// Verify the paper's conditions (Bezout, unimodularity, robust stability, tracking,
+    /// well-posedness, physicality) from the operators of a scenario.
+    Check(check_cmd::CheckArgs),
+    /// Run a scenario across its declared uncertainty set.
+    Sweep(sweep_cmd::SweepArgs),
+    /// Join the outputs of sweep shards into one sweep's outputs.
+    Merge(sweep_cmd::MergeArgs),
+    /// Fit the finger gains of eq. (5) from force-pressure measurements.
+    Identify(identify_cmd::IdentifyArgs),
+    /// Write a synthetic force-pressure data set following the paper's protocol.
+    Synth(identify_cmd::SynthArgs),
 }
 
 /// Arguments of `armhand run`.
@@ -106,6 +120,11 @@ where
 fn dispatch(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Run(a) => run::run(&a),
+        Command::Check(a) => check_cmd::check(&a),
+        Command::Sweep(a) => sweep_cmd::sweep(&a),
+        Command::Merge(a) => sweep_cmd::merge(&a),
+        Command::Identify(a) => identify_cmd::identify(&a),
+        Command::Synth(a) => identify_cmd::synth(&a),
         Command::Scenario { file } => {
             let sc = scenario_file::load(file.as_deref())?;
             print!("{}", scenario_file::commented_toml(sc.spec()));

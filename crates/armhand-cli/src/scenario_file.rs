@@ -2,6 +2,7 @@
 //! `armhand scenario` prints (shipped as `scenarios/paper.toml`).
 
 use armhand::scenario::{Scenario, ScenarioSpec, SineSpec};
+use armhand::uncertainty::Method;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -185,6 +186,55 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
     w.field("max_joint_speed", num(l.max_joint_speed), "|θ̇_i|, rad/s");
     w.field("max_force", num(l.max_force), "|F_i|, N");
     w.field("max_pressure", num(l.max_pressure), "|p_i|, kPa");
+
+    let u = &s.uncertainty;
+    w.out.push_str(
+        "\n# The declared uncertainty set: what `check` bounds over and `sweep` samples. A value\n\
+         # replaces the field's value (arm.delta[i] is the true δ_i itself). Per parameter, one of\n\
+         # interval = [lo, hi] (uniform), normal = { mean, std, min, max }, values = [...].\n\
+         # Names: arm.delta[i], hand.fingers[i].delta[b] (b = 0 positive, 1 negative branch),\n\
+         # arm.disturbance.bias/amplitude, hand.disturbance.bias/amplitude, arm.kp/kd/ki, hand.beta.\n\
+         [uncertainty]\n",
+    );
+    w.field(
+        "method",
+        quote(match u.method {
+            Method::MonteCarlo => "monte-carlo",
+            Method::LatinHypercube => "latin-hypercube",
+            Method::Corners => "corners",
+            Method::Grid => "grid",
+        }),
+        "sweep sampling: \"monte-carlo\", \"latin-hypercube\", \"corners\", \"grid\"",
+    );
+    w.field(
+        "levels",
+        u.levels.to_string(),
+        "values per parameter for \"grid\" (≥ 2)",
+    );
+    w.out.push_str("parameters = [\n");
+    for p in &u.parameters {
+        let mut item = format!("  {{ name = {}", quote(&p.name));
+        if let Some(i) = p.interval {
+            let _ = write!(item, ", interval = {}", arr(&i));
+        }
+        if let Some(n) = p.normal {
+            let _ = write!(
+                item,
+                ", normal = {{ mean = {}, std = {}, min = {}, max = {} }}",
+                num(n.mean),
+                num(n.std),
+                num(n.min),
+                num(n.max)
+            );
+        }
+        if let Some(v) = &p.values {
+            let _ = write!(item, ", values = {}", arr(v));
+        }
+        item.push_str(" },");
+        w.out.push_str(&item);
+        w.out.push('\n');
+    }
+    w.out.push_str("]\n");
     out
 }
 
@@ -240,6 +290,18 @@ mod tests {
         s.limits.max_joint_speed = 50.0;
         s.limits.max_force = 10.0;
         s.limits.max_pressure = 500.0;
+        s.uncertainty.method = Method::LatinHypercube;
+        s.uncertainty.levels = 4;
+        s.uncertainty.parameters.truncate(4);
+        s.uncertainty.parameters[1].interval = None;
+        s.uncertainty.parameters[1].normal = Some(armhand::uncertainty::NormalSpec {
+            mean: 0.1,
+            std: 0.2,
+            min: -0.4,
+            max: 0.45,
+        });
+        s.uncertainty.parameters[2].interval = None;
+        s.uncertainty.parameters[2].values = Some(vec![-0.1, 0.0, 0.25]);
         let text = commented_toml(&s);
         let tree: toml::Value = toml::from_str(&text).unwrap();
         assert_eq!(tree, toml::Value::try_from(&s).unwrap());

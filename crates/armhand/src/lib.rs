@@ -91,3 +91,4 @@ pub mod rk4;
 pub mod scenario;
 pub mod signal;
 pub mod sim;
+pub mod uncertainty;

@@ -18,6 +18,7 @@ use crate::path::{joint_reference, quintic, ReferenceError, TanhPath};
 use crate::rcf::arm::{ArmRcf, A1, D1};
 use crate::rcf::hand::BranchRule;
 use crate::signal::{Jet, Vec2};
+use crate::uncertainty::{UncertaintyError, UncertaintySpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use thiserror::Error;
@@ -38,7 +39,17 @@ impl SineSpec {
     /// The value at time `t` (s).
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
-        self.bias + self.amplitude * (2.0 * core::f64::consts::PI * self.frequency * t).sin()
+        self.from_unit(self.unit(t))
+    }
+    /// `sin(2π · frequency · t)`: the part that does not depend on bias and amplitude.
+    #[inline]
+    pub fn unit(&self, t: f64) -> f64 {
+        (2.0 * core::f64::consts::PI * self.frequency * t).sin()
+    }
+    /// `bias + amplitude · unit`.
+    #[inline]
+    pub fn from_unit(&self, unit: f64) -> f64 {
+        self.bias + self.amplitude * unit
     }
 }
 
@@ -292,6 +303,8 @@ pub struct ScenarioSpec {
     pub hand: HandSpec,
     /// Divergence limits.
     pub limits: LimitsSpec,
+    /// The declared uncertainty set (what `check` bounds over and a sweep samples).
+    pub uncertainty: UncertaintySpec,
 }
 
 impl Default for ScenarioSpec {
@@ -303,6 +316,7 @@ impl Default for ScenarioSpec {
             simulation: SimulationSpec::default(),
             hand: HandSpec::default(),
             limits: LimitsSpec::default(),
+            uncertainty: UncertaintySpec::default(),
         }
     }
 }
@@ -320,9 +334,22 @@ pub enum ScenarioError {
         /// The bound it violates.
         bound: String,
     },
+    /// The model or the true arm is not physically realisable (findings.md §4).
+    #[error("`{field}` = {value}: {bound}")]
+    NonPhysical {
+        /// `arm.z` (the model) or `arm.delta` (the true arm).
+        field: String,
+        /// The offending value.
+        value: String,
+        /// The inequality violated, with its figure.
+        bound: String,
+    },
     /// The joint reference cannot be built.
     #[error("`path`: {0}")]
     Path(#[from] ReferenceError),
+    /// The uncertainty declaration is invalid.
+    #[error("{0}")]
+    Uncertainty(#[from] UncertaintyError),
 }
 
 fn invalid(
@@ -368,18 +395,26 @@ pub const MAX_STEPS: usize = 100_000_000;
 /// Largest number of fingers accepted.
 pub const MAX_FINGERS: usize = 16;
 
+fn non_physical(field: &str, value: [f64; 3], bound: String) -> ScenarioError {
+    ScenarioError::NonPhysical {
+        field: field.to_string(),
+        value: format!("{value:?}"),
+        bound,
+    }
+}
+
 fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), ScenarioError> {
     let ph = p.physicality();
     let [z1, z2, z3] = p.z;
     if ph.z3 <= 0.0 {
-        return Err(invalid(
+        return Err(non_physical(
             field,
             value,
             format!("needs Z3 > 0 for a physical arm; Z3 = {z3}"),
         ));
     }
     if ph.det_margin <= 0.0 {
-        return Err(invalid(
+        return Err(non_physical(
             field,
             value,
             format!(
@@ -390,7 +425,7 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
         ));
     }
     if ph.z1_margin <= 0.0 {
-        return Err(invalid(
+        return Err(non_physical(
             field,
             value,
             format!(
@@ -538,6 +573,7 @@ impl ScenarioSpec {
         positive("limits.max_joint_speed", l.max_joint_speed)?;
         positive("limits.max_force", l.max_force)?;
         positive("limits.max_pressure", l.max_pressure)?;
+        self.uncertainty.resolve(hd.fingers.len())?;
         Ok(())
     }
 }
@@ -554,14 +590,15 @@ pub struct Tables {
     pub r1: Vec<Jet>,
     /// The feedforward `D1(r1)(t_j)` on the model (N·m).
     pub feedforward: Vec<Vec2>,
-    /// The disturbance torque `τ_d(t_j)` on both joints (N·m).
-    pub tau_d: Vec<Vec2>,
+    /// `sin(2π f t_j)` of the disturbance torque (`τ_d = bias + amplitude · this`, both
+    /// joints), so that bias and amplitude may vary between runs that share the tables.
+    pub tau_d_unit: Vec<f64>,
     /// The desired endpoint `p_d(t_k)` (m).
     pub p_ref: Vec<Vec2>,
     /// The force reference `r2(t_k)` (N).
     pub r2: Vec<f64>,
-    /// The pressure disturbance `u2d(t_k)` (kPa).
-    pub u2d: Vec<f64>,
+    /// `sin(2π f t_k)` of the pressure disturbance (`u2d = bias + amplitude · this`).
+    pub u2d_unit: Vec<f64>,
 }
 
 /// A validated scenario with its tables: ready to simulate, and impossible to make invalid.
@@ -589,19 +626,18 @@ impl Scenario {
         let half = 0.5 * h;
         let mut r1 = Vec::with_capacity(2 * n + 1);
         let mut feedforward = Vec::with_capacity(2 * n + 1);
-        let mut tau_d = Vec::with_capacity(2 * n + 1);
+        let mut tau_d_unit = Vec::with_capacity(2 * n + 1);
         for j in 0..=2 * n {
             let t = j as f64 * half;
             let r = joint_reference(&links, &path, t)?;
             feedforward.push(d1.apply(&r));
             r1.push(r);
-            let d = spec.arm.disturbance.at(t);
-            tau_d.push(Vec2::new(d, d));
+            tau_d_unit.push(spec.arm.disturbance.unit(t));
         }
         let times = (0..=n).map(|k| k as f64 * h);
         let p_ref = times.clone().map(|t| path.at(t).p).collect();
         let r2 = times.clone().map(|t| spec.hand.reference.at(t)).collect();
-        let u2d = times.map(|t| spec.hand.disturbance.at(t)).collect();
+        let u2d_unit = times.map(|t| spec.hand.disturbance.unit(t)).collect();
         Ok(Scenario {
             spec,
             n,
@@ -609,12 +645,34 @@ impl Scenario {
                 inv_half_step: 1.0 / half,
                 r1,
                 feedforward,
-                tau_d,
+                tau_d_unit,
                 p_ref,
                 r2,
-                u2d,
+                u2d_unit,
             }),
         })
+    }
+
+    /// Another scenario that shares this one's tables when the fields they depend on (links,
+    /// model `Z`, path, step, horizon, disturbance frequencies, force reference) are the
+    /// same, and builds its own otherwise. A sweep varies the uncertain parameters this way
+    /// without recomputing the joint reference or the feedforward.
+    pub fn with_spec(&self, spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+        if tables_key(&spec) != tables_key(&self.spec) {
+            return Scenario::resolve(spec);
+        }
+        spec.validate()?;
+        Ok(Scenario {
+            spec,
+            n: self.n,
+            tables: Arc::clone(&self.tables),
+        })
+    }
+
+    /// Whether two scenarios share their tables (one was made from the other by
+    /// [`Scenario::with_spec`]).
+    pub fn shares_tables_with(&self, other: &Scenario) -> bool {
+        Arc::ptr_eq(&self.tables, &other.tables)
     }
 
     /// The reference scenario of `scenario.md`.
@@ -687,6 +745,17 @@ impl Scenario {
     pub fn limits(&self) -> &LimitsSpec {
         &self.spec.limits
     }
+}
+
+/// The fields the tables depend on.
+fn tables_key(s: &ScenarioSpec) -> impl PartialEq + '_ {
+    (
+        (s.arm.l1, s.arm.l2, s.arm.z),
+        &s.path,
+        (s.simulation.step, s.simulation.horizon),
+        (s.arm.disturbance.frequency, s.hand.disturbance.frequency),
+        &s.hand.reference,
+    )
 }
 
 fn path_of(p: &PathSpec) -> TanhPath {

@@ -36,6 +36,8 @@ pub struct ClosedArm<'a> {
     pub a1: A1,
     /// Time tables.
     pub tables: &'a Tables,
+    /// The disturbance torque's bias and amplitude (N·m), both joints.
+    pub disturbance: crate::scenario::SineSpec,
 }
 
 impl ClosedArm<'_> {
@@ -69,7 +71,8 @@ impl OdeSystem<6> for ClosedArm<'_> {
     #[inline]
     fn rhs(&self, t: f64, x: &ArmState, dx: &mut ArmState) {
         let j = self.index(t);
-        let tau = self.torque_at(j, x) + self.tables.tau_d[j];
+        let d = self.disturbance.from_unit(self.tables.tau_d_unit[j]);
+        let tau = self.torque_at(j, x) + Vec2::new(d, d);
         let q = Vec2::new(x[0], x[1]);
         let dq = Vec2::new(x[2], x[3]);
         let ddq = self.truth.forward_dynamics(&q, &dq, &tau);
@@ -314,6 +317,7 @@ impl<'a> Simulator<'a> {
                 truth: scenario.arm_truth(),
                 a1: scenario.arm_rcf().a1,
                 tables,
+                disturbance: scenario.spec().arm.disturbance,
             },
             x: ArmState::new(q0[0], q0[1], 0.0, 0.0, 0.0, 0.0),
             k: 0,
@@ -348,7 +352,7 @@ impl<'a> Simulator<'a> {
 
         // Outer loop, exactly at t_k.
         let r2 = tables.r2[k];
-        let ud = tables.u2d[k];
+        let ud = sc.spec().hand.disturbance.from_unit(tables.u2d_unit[k]);
         for (i, f) in self.fingers.iter_mut().enumerate() {
             let finger = i + 1;
             let pt = match f.step(r2, ud) {

@@ -12,6 +12,11 @@ fn invalid(edit: impl FnOnce(&mut ScenarioSpec)) -> (String, String, String) {
             field,
             value,
             bound,
+        })
+        | Err(ScenarioError::NonPhysical {
+            field,
+            value,
+            bound,
         }) => (field, value, bound),
         other => panic!("expected an invalid field, got {other:?}"),
     }
@@ -82,6 +87,34 @@ fn a_path_through_a_singular_configuration_is_rejected() {
         "{e:?}"
     );
     assert!(e.to_string().contains("singular"), "{e}");
+}
+
+#[test]
+fn with_spec_shares_tables_only_when_they_would_be_the_same() {
+    let base = Scenario::paper();
+    let mut s = ScenarioSpec::default();
+    s.arm.delta = [0.1, -0.2, 0.3];
+    s.arm.kp = 350.0;
+    s.hand.fingers[0].delta = [0.01, -0.01];
+    s.arm.disturbance.amplitude = 0.1;
+    let v = base.with_spec(s.clone()).unwrap();
+    assert!(v.shares_tables_with(&base));
+    // sharing gives the same run as resolving from scratch
+    let fresh = Scenario::resolve(s.clone()).unwrap();
+    let run = |sc: &Scenario| {
+        let mut m = armhand::sim::Metrics::for_scenario(sc);
+        armhand::sim::simulate(sc, &mut m);
+        m
+    };
+    assert_eq!(run(&v), run(&fresh));
+    s.path.t_move = 7.0;
+    assert!(!base.with_spec(s).unwrap().shares_tables_with(&base));
+    let mut bad = ScenarioSpec::default();
+    bad.arm.delta = [-0.5, 0.5, -0.5];
+    assert!(matches!(
+        base.with_spec(bad),
+        Err(ScenarioError::NonPhysical { .. })
+    ));
 }
 
 #[test]

@@ -1,0 +1,421 @@
+//! The scenario's declared uncertainty set: which parameters are uncertain, and how.
+//!
+//! Each uncertain parameter names a scenario field ([`ParamId`]) and gives its values as an
+//! interval (uniform), a normal with bounds, or a list. The set is what `check` bounds over
+//! and what a sweep samples; a value *replaces* the field's value (for `arm.delta[0]` it is
+//! the true `δ1` itself, not an increment). The default declares the paper's set: each `Z`
+//! within ±50 % of its model value and each finger gain within ±0.02 N/kPa of its model value.
+
+use crate::scenario::ScenarioSpec;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A scenario field that may be declared uncertain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ParamId {
+    /// `arm.delta[i]`: the true arm's `δ_i`, dimensionless.
+    ArmDelta(usize),
+    /// `hand.fingers[i].delta[b]`: finger `i`'s gain deviation `Δ` on branch `b` (0 positive,
+    /// 1 negative), N/kPa.
+    FingerDelta {
+        /// finger index (0-based).
+        finger: usize,
+        /// branch index: 0 positive, 1 negative.
+        branch: usize,
+    },
+    /// `arm.disturbance.bias`, N·m.
+    ArmDisturbanceBias,
+    /// `arm.disturbance.amplitude`, N·m.
+    ArmDisturbanceAmplitude,
+    /// `hand.disturbance.bias`, kPa.
+    HandDisturbanceBias,
+    /// `hand.disturbance.amplitude`, kPa.
+    HandDisturbanceAmplitude,
+    /// `arm.kp`, N·m/rad.
+    ArmKp,
+    /// `arm.kd`, N·m·s/rad.
+    ArmKd,
+    /// `arm.ki`, N·m/(rad·s).
+    ArmKi,
+    /// `hand.beta`, dimensionless.
+    HandBeta,
+}
+
+/// The names that can be declared uncertain (with `i`, `b` indices).
+pub const PARAMETER_NAMES: &str = "arm.delta[i] (i = 0, 1, 2), hand.fingers[i].delta[b] (b = 0 positive, 1 negative), \
+arm.disturbance.bias, arm.disturbance.amplitude, hand.disturbance.bias, hand.disturbance.amplitude, \
+arm.kp, arm.kd, arm.ki, hand.beta";
+
+fn index_of(s: &str, prefix: &str) -> Option<(usize, String)> {
+    let rest = s.strip_prefix(prefix)?;
+    let close = rest.find(']')?;
+    let i = rest[..close].parse().ok()?;
+    Some((i, rest[close + 1..].to_string()))
+}
+
+impl ParamId {
+    /// Parses a field name such as `arm.delta[0]` or `hand.fingers[2].delta[1]`.
+    pub fn parse(name: &str) -> Option<ParamId> {
+        Some(match name {
+            "arm.disturbance.bias" => ParamId::ArmDisturbanceBias,
+            "arm.disturbance.amplitude" => ParamId::ArmDisturbanceAmplitude,
+            "hand.disturbance.bias" => ParamId::HandDisturbanceBias,
+            "hand.disturbance.amplitude" => ParamId::HandDisturbanceAmplitude,
+            "arm.kp" => ParamId::ArmKp,
+            "arm.kd" => ParamId::ArmKd,
+            "arm.ki" => ParamId::ArmKi,
+            "hand.beta" => ParamId::HandBeta,
+            _ => {
+                if let Some((i, rest)) = index_of(name, "arm.delta[") {
+                    if rest.is_empty() && i < 3 {
+                        return Some(ParamId::ArmDelta(i));
+                    }
+                    return None;
+                }
+                let (finger, rest) = index_of(name, "hand.fingers[")?;
+                let (branch, rest) = index_of(&rest, ".delta[")?;
+                if !rest.is_empty() || branch > 1 {
+                    return None;
+                }
+                ParamId::FingerDelta { finger, branch }
+            }
+        })
+    }
+
+    /// The field's name, as [`ParamId::parse`] reads it.
+    pub fn name(&self) -> String {
+        match self {
+            ParamId::ArmDelta(i) => format!("arm.delta[{i}]"),
+            ParamId::FingerDelta { finger, branch } => {
+                format!("hand.fingers[{finger}].delta[{branch}]")
+            }
+            ParamId::ArmDisturbanceBias => "arm.disturbance.bias".into(),
+            ParamId::ArmDisturbanceAmplitude => "arm.disturbance.amplitude".into(),
+            ParamId::HandDisturbanceBias => "hand.disturbance.bias".into(),
+            ParamId::HandDisturbanceAmplitude => "hand.disturbance.amplitude".into(),
+            ParamId::ArmKp => "arm.kp".into(),
+            ParamId::ArmKd => "arm.kd".into(),
+            ParamId::ArmKi => "arm.ki".into(),
+            ParamId::HandBeta => "hand.beta".into(),
+        }
+    }
+
+    /// The field's value in `spec`; `None` for a finger the spec does not have.
+    pub fn get(&self, spec: &ScenarioSpec) -> Option<f64> {
+        Some(match *self {
+            ParamId::ArmDelta(i) => spec.arm.delta[i],
+            ParamId::FingerDelta { finger, branch } => spec.hand.fingers.get(finger)?.delta[branch],
+            ParamId::ArmDisturbanceBias => spec.arm.disturbance.bias,
+            ParamId::ArmDisturbanceAmplitude => spec.arm.disturbance.amplitude,
+            ParamId::HandDisturbanceBias => spec.hand.disturbance.bias,
+            ParamId::HandDisturbanceAmplitude => spec.hand.disturbance.amplitude,
+            ParamId::ArmKp => spec.arm.kp,
+            ParamId::ArmKd => spec.arm.kd,
+            ParamId::ArmKi => spec.arm.ki,
+            ParamId::HandBeta => spec.hand.beta,
+        })
+    }
+
+    /// Sets the field in `spec` (a finger the spec does not have is ignored; validation of
+    /// the uncertainty set rejects it first).
+    pub fn set(&self, spec: &mut ScenarioSpec, v: f64) {
+        match *self {
+            ParamId::ArmDelta(i) => spec.arm.delta[i] = v,
+            ParamId::FingerDelta { finger, branch } => {
+                if let Some(f) = spec.hand.fingers.get_mut(finger) {
+                    f.delta[branch] = v;
+                }
+            }
+            ParamId::ArmDisturbanceBias => spec.arm.disturbance.bias = v,
+            ParamId::ArmDisturbanceAmplitude => spec.arm.disturbance.amplitude = v,
+            ParamId::HandDisturbanceBias => spec.hand.disturbance.bias = v,
+            ParamId::HandDisturbanceAmplitude => spec.hand.disturbance.amplitude = v,
+            ParamId::ArmKp => spec.arm.kp = v,
+            ParamId::ArmKd => spec.arm.kd = v,
+            ParamId::ArmKi => spec.arm.ki = v,
+            ParamId::HandBeta => spec.hand.beta = v,
+        }
+    }
+}
+
+/// A normal distribution truncated to `[min, max]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NormalSpec {
+    /// Mean (the field's unit).
+    pub mean: f64,
+    /// Standard deviation (the field's unit), > 0.
+    pub std: f64,
+    /// Lower bound (the field's unit).
+    pub min: f64,
+    /// Upper bound (the field's unit), > `min`.
+    pub max: f64,
+}
+
+/// How one uncertain parameter's values are given.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Distribution {
+    /// Uniform on `[lo, hi]`.
+    Interval(f64, f64),
+    /// Truncated normal.
+    Normal(NormalSpec),
+    /// One of a list of values, each equally likely.
+    Values(Vec<f64>),
+}
+
+impl Distribution {
+    /// The smallest and largest value it can give.
+    pub fn bounds(&self) -> (f64, f64) {
+        match self {
+            Distribution::Interval(lo, hi) => (*lo, *hi),
+            Distribution::Normal(n) => (n.min, n.max),
+            Distribution::Values(v) => (
+                v.iter().copied().fold(f64::INFINITY, f64::min),
+                v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ),
+        }
+    }
+}
+
+/// One uncertain parameter as written in a scenario file: a `name` and exactly one of
+/// `interval`, `normal`, `values`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertainParameter {
+    /// The field, e.g. `arm.delta[0]`; see [`PARAMETER_NAMES`].
+    pub name: String,
+    /// Uniform on `[lo, hi]` (the field's unit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interval: Option<[f64; 2]>,
+    /// A normal with bounds (the field's unit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<NormalSpec>,
+    /// A list of values (the field's unit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub values: Option<Vec<f64>>,
+}
+
+impl UncertainParameter {
+    /// Uniform on `[lo, hi]`.
+    pub fn interval(name: impl Into<String>, lo: f64, hi: f64) -> Self {
+        UncertainParameter {
+            name: name.into(),
+            interval: Some([lo, hi]),
+            normal: None,
+            values: None,
+        }
+    }
+}
+
+/// How a sweep samples the set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Independent draws, seeded.
+    #[default]
+    MonteCarlo,
+    /// Latin hypercube, seeded.
+    LatinHypercube,
+    /// The corners of the box of bounds (2^d samples).
+    Corners,
+    /// A full grid with `levels` values per parameter.
+    Grid,
+}
+
+/// The `[uncertainty]` part of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct UncertaintySpec {
+    /// How a sweep samples the set: `"monte-carlo"`, `"latin-hypercube"`, `"corners"`, `"grid"`.
+    pub method: Method,
+    /// Values per parameter for `"grid"` (≥ 2).
+    pub levels: usize,
+    /// The uncertain parameters.
+    pub parameters: Vec<UncertainParameter>,
+}
+
+impl Default for UncertaintySpec {
+    fn default() -> Self {
+        let mut parameters: Vec<UncertainParameter> = (0..3)
+            .map(|i| UncertainParameter::interval(format!("arm.delta[{i}]"), -0.5, 0.5))
+            .collect();
+        for f in 0..3 {
+            for b in 0..2 {
+                parameters.push(UncertainParameter::interval(
+                    format!("hand.fingers[{f}].delta[{b}]"),
+                    -0.02,
+                    0.02,
+                ));
+            }
+        }
+        UncertaintySpec {
+            method: Method::MonteCarlo,
+            levels: 3,
+            parameters,
+        }
+    }
+}
+
+/// A checked uncertain parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Uncertain {
+    /// Which field.
+    pub id: ParamId,
+    /// Its values.
+    pub dist: Distribution,
+}
+
+/// Why an uncertainty declaration is invalid.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("`{field}` = {value}: {bound}")]
+pub struct UncertaintyError {
+    /// The field's path, e.g. `uncertainty.parameters[2].interval`.
+    pub field: String,
+    /// The offending value.
+    pub value: String,
+    /// The bound it violates.
+    pub bound: String,
+}
+
+fn err(field: String, value: impl core::fmt::Debug, bound: impl Into<String>) -> UncertaintyError {
+    UncertaintyError {
+        field,
+        value: format!("{value:?}"),
+        bound: bound.into(),
+    }
+}
+
+impl UncertaintySpec {
+    /// Checks the declaration against a scenario with `fingers` fingers and returns the
+    /// parameters, in order.
+    pub fn resolve(&self, fingers: usize) -> Result<Vec<Uncertain>, UncertaintyError> {
+        if self.method == Method::Grid && self.levels < 2 {
+            return Err(err(
+                "uncertainty.levels".into(),
+                self.levels,
+                "must be ≥ 2 for a grid",
+            ));
+        }
+        let mut out: Vec<Uncertain> = Vec::with_capacity(self.parameters.len());
+        for (k, p) in self.parameters.iter().enumerate() {
+            let at = format!("uncertainty.parameters[{k}]");
+            let id = ParamId::parse(&p.name).ok_or_else(|| {
+                err(
+                    format!("{at}.name"),
+                    &p.name,
+                    format!("unknown parameter; the names are {PARAMETER_NAMES}"),
+                )
+            })?;
+            if let ParamId::FingerDelta { finger, .. } = id {
+                if finger >= fingers {
+                    return Err(err(
+                        format!("{at}.name"),
+                        &p.name,
+                        format!(
+                            "the scenario has {fingers} fingers (indices 0 to {})",
+                            fingers.saturating_sub(1)
+                        ),
+                    ));
+                }
+            }
+            if out.iter().any(|u| u.id == id) {
+                return Err(err(format!("{at}.name"), &p.name, "is declared twice"));
+            }
+            let given =
+                p.interval.is_some() as u8 + p.normal.is_some() as u8 + p.values.is_some() as u8;
+            if given != 1 {
+                return Err(err(
+                    at,
+                    &p.name,
+                    "needs exactly one of `interval`, `normal`, `values`",
+                ));
+            }
+            let dist = if let Some([lo, hi]) = p.interval {
+                if !(lo.is_finite() && hi.is_finite()) || lo >= hi {
+                    return Err(err(
+                        format!("{at}.interval"),
+                        [lo, hi],
+                        "needs finite lo < hi",
+                    ));
+                }
+                Distribution::Interval(lo, hi)
+            } else if let Some(n) = p.normal {
+                let ok = [n.mean, n.std, n.min, n.max].iter().all(|v| v.is_finite());
+                if !ok || n.std <= 0.0 || n.min >= n.max {
+                    return Err(err(
+                        format!("{at}.normal"),
+                        n,
+                        "needs finite values, std > 0 and min < max",
+                    ));
+                }
+                Distribution::Normal(n)
+            } else {
+                let v = p.values.clone().unwrap_or_default();
+                if v.is_empty() || v.iter().any(|x| !x.is_finite()) {
+                    return Err(err(
+                        format!("{at}.values"),
+                        &v,
+                        "needs at least one value, all finite",
+                    ));
+                }
+                Distribution::Values(v)
+            };
+            out.push(Uncertain { id, dist });
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip() {
+        for id in [
+            ParamId::ArmDelta(2),
+            ParamId::FingerDelta {
+                finger: 1,
+                branch: 1,
+            },
+            ParamId::HandBeta,
+            ParamId::ArmDisturbanceAmplitude,
+        ] {
+            assert_eq!(ParamId::parse(&id.name()), Some(id));
+        }
+        for bad in [
+            "arm.delta[3]",
+            "hand.fingers[0].delta[2]",
+            "arm.z[0]",
+            "hand.fingers[x].delta[0]",
+        ] {
+            assert_eq!(ParamId::parse(bad), None, "{bad}");
+        }
+    }
+
+    #[test]
+    fn default_is_the_papers_set() {
+        let u = UncertaintySpec::default().resolve(3).unwrap();
+        assert_eq!(u.len(), 9);
+        assert_eq!(u[0].dist.bounds(), (-0.5, 0.5));
+        assert_eq!(u[8].dist.bounds(), (-0.02, 0.02));
+    }
+
+    #[test]
+    fn bad_declarations_are_named() {
+        let mut s = UncertaintySpec::default();
+        s.parameters[1].interval = Some([0.3, 0.3]);
+        assert_eq!(
+            s.resolve(3).unwrap_err().field,
+            "uncertainty.parameters[1].interval"
+        );
+        let mut s = UncertaintySpec::default();
+        s.parameters[0].name = "arm.mass".into();
+        assert!(s
+            .resolve(3)
+            .unwrap_err()
+            .bound
+            .contains("unknown parameter"));
+        assert!(UncertaintySpec::default().resolve(2).is_err());
+    }
+}

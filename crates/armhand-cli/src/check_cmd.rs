@@ -1,17 +1,253 @@
-//! `armhand check` (being built).
+//! `armhand check`: the paper's conditions, computed from a scenario's operators.
 
-use crate::Failure;
+use crate::{scenario_file, summary::PROGRAM, Failure};
+use armhand::check::{
+    check as run_check, explain, CheckReport, CheckSettings, Condition, CONDITIONS,
+};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::PathBuf;
 
 /// Arguments of `armhand check`.
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
     /// Scenario file (TOML); without it, the embedded default scenario.
-    pub scenario: Option<std::path::PathBuf>,
+    pub scenario: Option<PathBuf>,
+    /// Print the report as JSON instead of tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Print what a condition means, in the paper's notation, and exit.
+    #[arg(long, value_name = "CONDITION")]
+    pub explain: Option<String>,
+    /// Show each condition's items and method.
+    #[arg(long, short)]
+    pub verbose: bool,
+    /// Seed of the sampled signals and uncertainty points.
+    #[arg(long, default_value_t = CheckSettings::default().seed)]
+    pub seed: u64,
+    /// Signal pairs per uncertainty point for the arm's Lipschitz estimate.
+    #[arg(long, default_value_t = CheckSettings::default().pairs as u64, value_parser = clap::value_parser!(u64).range(1..10_000))]
+    pub pairs: u64,
+    /// Print the README section "What the paper claims, and what holds" for these scenario
+    /// files (ignores the other options).
+    #[arg(long, num_args = 1.., value_name = "SCENARIO")]
+    pub markdown: Option<Vec<PathBuf>>,
 }
 
-/// Runs `armhand check`.
-pub fn check(_args: &CheckArgs) -> Result<(), Failure> {
-    Err(Failure::Other(anyhow::anyhow!(
-        "`armhand check` is not built yet"
-    )))
+#[derive(Serialize)]
+struct JsonReport<'a> {
+    program: crate::summary::Program,
+    #[serde(flatten)]
+    report: &'a CheckReport,
+}
+
+/// Runs `armhand check`: exit 0 when every counting condition holds, 1 when one fails.
+pub fn check(args: &CheckArgs) -> Result<(), Failure> {
+    if let Some(id) = &args.explain {
+        return match explain(id) {
+            Some(text) => {
+                println!("{id}: {text}");
+                Ok(())
+            }
+            None => Err(Failure::BadInput(format!(
+                "unknown condition `{id}`; the conditions are: {}",
+                CONDITIONS.map(|c| c.0).join(", ")
+            ))),
+        };
+    }
+    if let Some(files) = &args.markdown {
+        print!("{}", markdown(files)?);
+        return Ok(());
+    }
+    let sc = scenario_file::load(args.scenario.as_deref())?;
+    let settings = CheckSettings {
+        seed: args.seed,
+        pairs: args.pairs as usize,
+        ..CheckSettings::default()
+    };
+    let report = run_check(&sc, &settings);
+    if args.json {
+        let j = JsonReport {
+            program: PROGRAM,
+            report: &report,
+        };
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&j).map_err(anyhow::Error::from)?
+        );
+    } else {
+        print!("{}", table(&report, args.verbose));
+    }
+    if report.all_hold {
+        Ok(())
+    } else {
+        Err(Failure::ConditionsFail)
+    }
+}
+
+fn fmt_figure(c: &Condition) -> String {
+    match c.figure {
+        None => "—".into(),
+        Some(v) => {
+            let num = fmt_num(v);
+            if c.unit.is_empty() {
+                num
+            } else {
+                format!("{num} {}", c.unit)
+            }
+        }
+    }
+}
+
+fn fmt_num(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-3..1e4).contains(&a) {
+        let s = format!("{v:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+fn verdict(c: &Condition) -> &'static str {
+    match (c.holds, c.counts) {
+        (true, true) => "holds",
+        (false, true) => "FAILS",
+        (true, false) => "holds (shown)",
+        (false, false) => "fails (shown)",
+    }
+}
+
+/// The terminal tables.
+pub fn table(r: &CheckReport, verbose: bool) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "armhand {} · check · scenario \"{}\"",
+        PROGRAM.version, r.scenario
+    );
+    let mut failing = Vec::new();
+    for l in &r.loops {
+        let _ = writeln!(s, "\n{}", l.name);
+        let _ = writeln!(
+            s,
+            "  {:<26} {:>22}  {:<34} verdict",
+            "condition", "figure", "bound"
+        );
+        for c in &l.conditions {
+            let _ = writeln!(
+                s,
+                "  {:<26} {:>22}  {:<34} {}",
+                c.id,
+                fmt_figure(c),
+                c.bound,
+                verdict(c)
+            );
+            if c.counts && !c.holds {
+                failing.push(format!("{} {}", l.name, c.id));
+            }
+            if verbose {
+                let _ = writeln!(s, "      {}", c.title);
+                let _ = writeln!(s, "      how: {}", c.method);
+                for it in &c.items {
+                    let mark = match it.holds {
+                        Some(true) => " ✓",
+                        Some(false) => " ✗",
+                        None => "",
+                    };
+                    let _ = write!(s, "      · {}: {}{mark}", it.label, fmt_num(it.value));
+                    if let Some(n) = &it.note {
+                        let _ = write!(s, " — {n}");
+                    }
+                    s.push('\n');
+                }
+            }
+        }
+    }
+    let counting = r
+        .loops
+        .iter()
+        .flat_map(|l| &l.conditions)
+        .filter(|c| c.counts)
+        .count();
+    if failing.is_empty() {
+        let _ = writeln!(s, "\nverdict: all {counting} conditions hold");
+    } else {
+        let _ = writeln!(
+            s,
+            "\nverdict: {} of {counting} conditions fail: {}",
+            failing.len(),
+            failing.join(", ")
+        );
+    }
+    let _ = writeln!(
+        s,
+        "(\"shown\": the paper's printed form or a figure for comparison, not part of the verdict; \
+         `armhand check --explain CONDITION` says what each means; --verbose lists the figures behind each)"
+    );
+    s
+}
+
+/// The README section generated from `check` on the given scenario files.
+pub fn markdown(files: &[PathBuf]) -> Result<String, Failure> {
+    let mut s = String::new();
+    s.push_str(
+        "Generated by `armhand check --markdown scenarios/*.toml` (a test keeps it current). \
+         Each cell: the figure `check` computed, and whether the condition holds (✓) or fails (✗); \
+         *italic* rows are the paper's printed forms or figures shown for comparison, not part of \
+         the verdict. `armhand check --explain CONDITION` says how each is computed.\n",
+    );
+    for f in files {
+        let sc = scenario_file::load(Some(f))?;
+        let r = run_check(&sc, &CheckSettings::default());
+        let name = f
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let _ = writeln!(
+            s,
+            "\n**`scenarios/{name}`** — scenario \"{}\": {}\n",
+            r.scenario,
+            if r.all_hold {
+                "every condition holds"
+            } else {
+                "some conditions fail"
+            }
+        );
+        let _ = write!(s, "| condition |");
+        for l in &r.loops {
+            let _ = write!(s, " {} |", l.name);
+        }
+        s.push_str("\n|---|");
+        for _ in &r.loops {
+            s.push_str("---|");
+        }
+        s.push('\n');
+        for (id, _) in CONDITIONS {
+            let cells: Vec<Option<&Condition>> = r.loops.iter().map(|l| l.get(id)).collect();
+            let Some(first) = cells.iter().flatten().next() else {
+                continue;
+            };
+            let label = if first.counts {
+                format!("`{id}`")
+            } else {
+                format!("*`{id}`*")
+            };
+            let _ = write!(s, "| {label} |");
+            for c in cells {
+                match c {
+                    Some(c) => {
+                        let mark = if c.holds { "✓" } else { "✗" };
+                        let _ = write!(s, " {} {mark} |", fmt_figure(c));
+                    }
+                    None => s.push_str(" — |"),
+                }
+            }
+            s.push('\n');
+        }
+    }
+    Ok(s)
 }

@@ -1,7 +1,7 @@
 //! The `armhand` command-line tool. The library crate `armhand` computes; this crate owns
 //! files, figures and the terminal.
 //!
-//! Exit codes: 0 success; 1 an I/O or internal failure; 2 bad input (arguments, scenario
+//! Exit codes: 0 success; 1 an I/O or internal failure, or a `check` condition that fails; 2 bad input (arguments, scenario
 //! file), found before anything runs or is written; 3 a run that ended without reaching its
 //! horizon (divergence, an algebraic loop without a unique solution, a pressure off the
 //! operating branch), with its outputs written and the outcome in `summary.json`.
@@ -27,6 +27,8 @@ pub enum Failure {
     BadInput(String),
     /// The run ended with an outcome other than completion (exit 3).
     Outcome(String),
+    /// `check` found a condition that fails (exit 1, after the report is printed).
+    ConditionsFail,
     /// Anything else: I/O, internal errors (exit 1).
     Other(anyhow::Error),
 }
@@ -110,6 +112,7 @@ where
             eprintln!("armhand: the run did not complete: {m}");
             ExitCode::from(3)
         }
+        Err(Failure::ConditionsFail) => ExitCode::from(1),
         Err(Failure::Other(e)) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)

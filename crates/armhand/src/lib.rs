@@ -79,6 +79,7 @@
 #![warn(missing_docs)]
 
 pub mod arm;
+pub mod check;
 pub mod finger;
 pub mod hand;
 pub mod kinematics;

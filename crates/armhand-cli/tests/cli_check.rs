@@ -1,0 +1,293 @@
+//! `armhand check`: every figure of findings.md comes out of the command, computed from the
+//! scenario it describes, and the README's section is what the command prints.
+
+use assert_cmd::Command;
+use serde_json::Value;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+fn armhand() -> Command {
+    Command::cargo_bin("armhand").unwrap()
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// `armhand check --json` on a scenario given as TOML text (or the default), with its exit code.
+fn check_json(toml: Option<&str>) -> (Value, i32) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cmd = armhand();
+    cmd.arg("check").arg("--json");
+    if let Some(t) = toml {
+        let p = dir.path().join("s.toml");
+        fs::write(&p, t).unwrap();
+        cmd.arg(p);
+    }
+    let out = cmd.output().unwrap();
+    let code = out.status.code().unwrap();
+    (
+        serde_json::from_slice(&out.stdout).expect("check --json prints JSON"),
+        code,
+    )
+}
+
+fn condition<'a>(r: &'a Value, lp: usize, id: &str) -> &'a Value {
+    r["loops"][lp]["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["id"] == id)
+        .unwrap_or_else(|| panic!("no condition {id} in loop {lp}"))
+}
+
+fn item<'a>(c: &'a Value, label_starts: &str) -> &'a Value {
+    c["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|i| i["label"].as_str().unwrap().starts_with(label_starts))
+        .unwrap_or_else(|| panic!("no item {label_starts:?} in {}", c["id"]))
+}
+
+fn digits(v: &Value, n: usize) -> String {
+    format!("{:.*}", n, v.as_f64().unwrap())
+}
+
+#[test]
+fn findings_2_robust_stability_per_branch_and_the_papers_eq_15() {
+    let (r, code) = check_json(None);
+    assert_eq!(code, 1, "the default scenario has failing conditions");
+    let pos = ["0.870", "0.679", "0.555"];
+    let neg = ["1.457", "1.137", "0.930"];
+    for f in 0..3 {
+        let c = condition(&r, f + 1, "robust-stability");
+        assert_eq!(
+            digits(&item(c, "positive branch (operating)")["value"], 3),
+            pos[f]
+        );
+        assert_eq!(
+            digits(&item(c, "negative branch (not operating)")["value"], 3),
+            neg[f]
+        );
+        assert_eq!(c["holds"], true, "the operating (positive) branch decides");
+        let eq15 = condition(&r, f + 1, "robust-stability-eq15");
+        assert_eq!(digits(&eq15["figure"], 3), "0.050");
+        assert_eq!(eq15["counts"], false);
+    }
+    assert_eq!(
+        item(condition(&r, 1, "robust-stability"), "negative")["holds"],
+        false
+    );
+    assert_eq!(
+        item(condition(&r, 3, "robust-stability"), "negative")["holds"],
+        true
+    );
+
+    let (r, code) = check_json(Some("[hand]\nbeta = 3.0\n"));
+    assert_eq!(code, 1);
+    let c = condition(&r, 1, "robust-stability");
+    assert_eq!(digits(&c["figure"], 3), "1.044");
+    assert_eq!(c["holds"], false);
+
+    let text = fs::read_to_string(root().join("scenarios/negative-branch.toml")).unwrap();
+    let (r, _) = check_json(Some(&text));
+    for (f, (v, holds)) in [("1.457", false), ("1.137", false), ("0.930", true)]
+        .iter()
+        .enumerate()
+    {
+        let c = condition(&r, f + 1, "robust-stability");
+        assert_eq!(digits(&c["figure"], 3), *v);
+        assert_eq!(c["holds"], *holds);
+    }
+}
+
+#[test]
+fn findings_1_non_injective_t_and_the_printed_branch_rule() {
+    let (r, _) = check_json(None);
+    for f in 1..=3 {
+        let w = condition(&r, f, "unimodular-whole-space");
+        assert_eq!(w["holds"], false);
+        assert_eq!(w["figure"], 2.0);
+        let soe = condition(&r, f, "well-posed-sign-of-error");
+        assert_eq!(soe["figure"], 2.0, "two solutions for every r > 0");
+        assert_eq!(digits(&item(soe, "solution 1")["value"], 2), "1.00");
+        let wp = condition(&r, f, "well-posed");
+        assert_eq!(
+            (wp["figure"].as_f64(), wp["holds"].as_bool()),
+            (Some(1.0), Some(true))
+        );
+    }
+    let soe = condition(&r, 1, "well-posed-sign-of-error");
+    assert_eq!(digits(&item(soe, "solution 2")["value"], 2), "0.20");
+    let (r, _) = check_json(Some("[hand]\nbeta = 2.1\n"));
+    let soe = condition(&r, 1, "well-posed-sign-of-error");
+    assert_eq!(digits(&item(soe, "solution 2")["value"], 2), "0.25");
+}
+
+#[test]
+fn findings_3_loop_gain_and_the_loop_without_observers() {
+    let (r, _) = check_json(None);
+    let g = condition(&r, 1, "loop-gain");
+    assert_eq!(digits(&g["figure"], 4), "-1.6667");
+    assert_eq!(g["holds"], false);
+    let up = ["0.72", "0.76", "0.79"];
+    let down = ["5.0", "2.3", "1.7"];
+    for f in 0..3 {
+        let t = condition(&r, f + 1, "tracking-true");
+        assert_eq!(
+            digits(
+                &item(
+                    t,
+                    "without observers (Fig. 4(a)), steady y / r at Δ = +0.02"
+                )["value"],
+                2
+            ),
+            up[f]
+        );
+        assert_eq!(
+            digits(
+                &item(
+                    t,
+                    "without observers (Fig. 4(a)), steady y / r at Δ = -0.02"
+                )["value"],
+                1
+            ),
+            down[f]
+        );
+    }
+    // 0 < β < 1/2: negative feedback, contracting under a delay, smaller robustness number.
+    let (r, _) = check_json(Some("[hand]\nbeta = 0.4\n"));
+    let g = condition(&r, 1, "loop-gain");
+    assert!(g["figure"].as_f64().unwrap() > 0.0 && g["holds"] == true);
+    let rs = condition(&r, 1, "robust-stability")["figure"]
+        .as_f64()
+        .unwrap();
+    assert!(rs < 0.870 && rs > 0.0);
+}
+
+#[test]
+fn findings_4_the_arms_box_is_partly_non_physical() {
+    let (r, _) = check_json(None);
+    let p = condition(&r, 0, "physical");
+    assert_eq!(p["figure"], 4.0, "4 of the 8 corners");
+    assert_eq!(p["holds"], false);
+    let frac = item(p, "non-physical fraction")["value"].as_f64().unwrap();
+    assert_eq!(format!("{:.0}", frac * 100.0), "27");
+    let bad: Vec<&str> = p["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|i| i["holds"] == false && i["label"].as_str().unwrap().starts_with("corner"))
+        .map(|i| i["label"].as_str().unwrap())
+        .collect();
+    assert!(bad.contains(&"corner δ = (-0.5, +0.5, -0.5)"), "{bad:?}");
+}
+
+#[test]
+fn the_arm_conditions_are_computed_and_reported_with_their_method() {
+    let (r, _) = check_json(None);
+    assert_eq!(condition(&r, 0, "bezout")["holds"], true);
+    assert_eq!(condition(&r, 0, "unimodular")["holds"], true);
+    assert_eq!(condition(&r, 0, "tracking-model")["holds"], true);
+    let rs = condition(&r, 0, "robust-stability");
+    let method = rs["method"].as_str().unwrap();
+    assert!(
+        method.contains("lower bound")
+            && method.contains("L2[0, 12 s]")
+            && method.contains("pairs"),
+        "{method}"
+    );
+    assert!(item(rs, "ΔN with the disturbance")["note"]
+        .as_str()
+        .unwrap()
+        .starts_with("worst pair"));
+    // Same seed, same figures.
+    let (again, _) = check_json(None);
+    assert_eq!(rs, condition(&again, 0, "robust-stability"));
+}
+
+#[test]
+fn a_design_without_uncertainty_passes_and_exits_0() {
+    // The true arm is the model, no disturbance torque, only the fingers' gains uncertain.
+    let toml = "[arm]\ndelta = [0.0, 0.0, 0.0]\n[arm.disturbance]\nbias = 0.0\namplitude = 0.0\nfrequency = 50.0\n\
+                [uncertainty]\nparameters = [{ name = \"hand.fingers[0].delta[0]\", interval = [-0.01, 0.01] }]\n";
+    let (r, code) = check_json(Some(toml));
+    assert_eq!(
+        r["all_hold"],
+        true,
+        "{}",
+        serde_json::to_string_pretty(&r).unwrap()
+    );
+    assert_eq!(code, 0);
+    assert!(
+        condition(&r, 0, "robust-stability")["figure"]
+            .as_f64()
+            .unwrap()
+            < 1e-6
+    );
+}
+
+#[test]
+fn explain_and_bad_input() {
+    armhand()
+        .args(["check", "--explain", "robust-stability"])
+        .assert()
+        .success()
+        .stdout(predicates::str::contains("‖(A(N + ΔN) − A N) M⁻¹‖ < 1"));
+    armhand()
+        .args(["check", "--explain", "nonsense"])
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("unknown condition `nonsense`"));
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.toml");
+    fs::write(&p, "[hand]\nbeta = 1.0\n").unwrap();
+    armhand().arg("check").arg(&p).assert().code(2);
+    fs::write(
+        &p,
+        "[uncertainty]\nparameters = [{ name = \"arm.mass\", interval = [0.0, 1.0] }]\n",
+    )
+    .unwrap();
+    armhand()
+        .arg("check")
+        .arg(&p)
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("uncertainty.parameters[0].name"));
+    let out = armhand().arg("check").output().unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("verdict: 2 of 20 conditions fail: arm robust-stability, arm physical"),
+        "{text}"
+    );
+}
+
+#[test]
+fn readme_section_is_what_check_prints_on_the_shipped_scenarios() {
+    let readme = fs::read_to_string(root().join("README.md")).unwrap();
+    let (begin, end) = ("<!-- check:begin -->\n", "<!-- check:end -->");
+    let a = readme
+        .find(begin)
+        .expect("README has the check section markers")
+        + begin.len();
+    let b = readme.find(end).unwrap();
+    let mut files: Vec<PathBuf> = fs::read_dir(root().join("scenarios"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    let out = armhand()
+        .arg("check")
+        .arg("--markdown")
+        .args(&files)
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let generated = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        readme[a..b] == generated,
+        "README section is stale: regenerate with `armhand check --markdown scenarios/*.toml`"
+    );
+}

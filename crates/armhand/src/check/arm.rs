@@ -1,0 +1,664 @@
+//! The inner loop's conditions, computed from the operators of [`crate::rcf::arm`].
+
+use super::signals::{Family, SignalGen, TestSignal, FAMILIES};
+use super::{l2, CheckSettings, Condition, Item, LoopReport, TrueRun};
+use crate::arm::ArmParams;
+use crate::operator::Operator;
+use crate::path::joint_reference;
+use crate::rcf::arm::{ArmRcf, TrackingInput, A1};
+use crate::rk4::{OdeSystem, Rk4};
+use crate::scenario::{Scenario, SineSpec, Tables};
+use crate::signal::{Jet, Vec2};
+use crate::uncertainty::ParamId;
+use nalgebra::{SVector, SymmetricEigen};
+use rayon::prelude::*;
+
+/// `T1(w) = M(w) ẅ + H(ẇ, w) + Kd ẇ + Kp w + Ki ∫w`, written out from its definition
+/// (not from the operators), for the Bezout check.
+fn t1_written_out(z: &ArmParams, a: &A1, j: &Jet) -> Vec2 {
+    z.mass_matrix(&j.w) * j.ddw
+        + z.coriolis(&j.w, &j.dw)
+        + a.kd.component_mul(&j.dw)
+        + a.kp.component_mul(&j.w)
+        + a.ki.component_mul(&j.iw)
+}
+
+/// Instants at which whole-signal identities are sampled: 1201 over the horizon.
+fn instants(horizon: f64) -> impl Iterator<Item = f64> + Clone {
+    (0..=1200).map(move |k| horizon * k as f64 / 1200.0)
+}
+
+fn test_quasi_states(sc: &Scenario, s: &CheckSettings, salt: u64) -> Vec<(Family, TestSignal)> {
+    let mut g = SignalGen::new(s.seed ^ salt);
+    let centre = sc.tables().r1[0].w;
+    let horizon = sc.spec().simulation.horizon;
+    FAMILIES
+        .iter()
+        .flat_map(|&f| (0..s.signals).map(move |_| f))
+        .map(|f| (f, g.signal(f, 0.5, horizon, centre)))
+        .collect()
+}
+
+fn bezout(sc: &Scenario, s: &CheckSettings) -> Condition {
+    let rcf = sc.arm_rcf();
+    let t1 = rcf.t1();
+    let horizon = sc.spec().simulation.horizon;
+    let signals = test_quasi_states(sc, s, 0xB0);
+    let mut items = Vec::new();
+    let mut worst: f64 = 0.0;
+    for fam in FAMILIES {
+        let r = signals
+            .iter()
+            .filter(|(f, _)| *f == fam)
+            .flat_map(|(_, sig)| instants(horizon).map(move |t| sig.jet(t)))
+            .map(|j| {
+                let want = t1_written_out(&rcf.d1.model, &rcf.a1, &j);
+                (t1.apply(&j) - want).norm() / (1.0 + want.norm())
+            })
+            .fold(0.0, f64::max);
+        worst = worst.max(r);
+        items.push(Item::verdict(
+            format!("{fam:?} signals").to_lowercase(),
+            r,
+            r <= 1e-12,
+        ));
+    }
+    Condition {
+        id: "bezout",
+        title: "A1 N1 + B1 D1 = T1 (the PD+I-controlled model arm)".into(),
+        figure: Some(worst),
+        unit: "",
+        bound: "≤ 1e-12 (relative)".into(),
+        holds: worst <= 1e-12,
+        counts: true,
+        method: format!(
+            "{} quasi-states per family (random, smooth, step-like), 1201 instants each over {horizon} s",
+            s.signals
+        ),
+        items,
+    }
+}
+
+/// Routh-Hurwitz on the model arm linearised at rest: for every eigenvalue λ of M(θ2),
+/// `λ s³ + Kd s² + Kp s + Ki` must be Hurwitz. Returns the smallest relative margin
+/// `Kd Kp / (λ Ki) − 1` (or `min(Kp, Kd)` when `Ki = 0`), over θ2 on a 1° grid and joints.
+fn routh_hurwitz_margin(z: &ArmParams, a: &A1) -> f64 {
+    let mut worst = f64::INFINITY;
+    for deg in 0..360 {
+        let m = z.mass_matrix(&Vec2::new(0.0, (deg as f64).to_radians()));
+        let lam_max = SymmetricEigen::new(m).eigenvalues.max();
+        for j in 0..2 {
+            let (kp, kd, ki) = (a.kp[j], a.kd[j], a.ki[j]);
+            let margin = if kp <= 0.0 || kd <= 0.0 || ki < 0.0 {
+                -1.0
+            } else if ki == 0.0 {
+                kp.min(kd)
+            } else {
+                kd * kp / (lam_max * ki) - 1.0
+            };
+            worst = worst.min(margin);
+        }
+    }
+    worst
+}
+
+fn unimodular(
+    sc: &Scenario,
+    s: &CheckSettings,
+    inverse_gain: Option<f64>,
+    pairs: usize,
+) -> Condition {
+    let rcf = sc.arm_rcf();
+    let t1 = rcf.t1();
+    let horizon = sc.spec().simulation.horizon;
+    let dt = horizon / 1200.0;
+    let sig = test_quasi_states(sc, s, 0x01);
+    let mut min_ratio = f64::INFINITY;
+    let mut max_ratio: f64 = 0.0;
+    for pair in sig.chunks_exact(2) {
+        let (a, b) = (&pair[0].1, &pair[1].1);
+        let (mut num, mut den) = (0.0, 0.0);
+        for t in instants(horizon) {
+            let (ja, jb) = (a.jet(t), b.jet(t));
+            num += (t1.apply(&ja) - t1.apply(&jb)).norm_squared();
+            let d = ja - jb;
+            den += d.w.norm_squared() + d.dw.norm_squared() + d.ddw.norm_squared();
+        }
+        let ratio = l2([num], dt) / l2([den], dt);
+        min_ratio = min_ratio.min(ratio);
+        max_ratio = max_ratio.max(ratio);
+    }
+    let rh = routh_hurwitz_margin(&rcf.d1.model, &rcf.a1);
+    let inv_ok = inverse_gain.is_some_and(|g| g.is_finite());
+    let injective = min_ratio > 1e-9;
+    let mut items = vec![
+        Item::verdict("injective: smallest ‖T1 wa − T1 wb‖ / ‖wa − wb‖_W over sampled pairs", min_ratio, injective),
+        Item::value("stable: largest ‖T1 wa − T1 wb‖ / ‖wa − wb‖_W over sampled pairs (N·m per rad, W = (w, ẇ, ẅ))", max_ratio),
+        Item::verdict("stable inverse: Routh-Hurwitz margin Kd Kp / (λ_max(M) Ki) − 1 at rest, every θ2", rh, rh > 0.0)
+            .with_note("exact for the arm linearised at rest"),
+    ];
+    match inverse_gain {
+        Some(g) => items.push(
+            Item::verdict("stable inverse: largest ‖T1⁻¹ va − T1⁻¹ vb‖ / ‖va − vb‖ (rad per N·m, L2 on the horizon)", g, inv_ok)
+                .with_note(format!("estimate from {pairs} torque pairs around C1(r1)")),
+        ),
+        None => items.push(
+            Item::verdict("stable inverse: T1⁻¹ diverged on a sampled torque", 0.0, false),
+        ),
+    }
+    Condition {
+        id: "unimodular",
+        title: "T1 invertible, stable, with a stable inverse".into(),
+        figure: Some(min_ratio),
+        unit: "N·m/rad",
+        bound: "> 0; Hurwitz; finite T1⁻¹ gain".into(),
+        holds: injective && rh > 0.0 && inv_ok,
+        counts: true,
+        method: format!(
+            "{} pairs of sampled quasi-states; Routh-Hurwitz on a 1° grid of θ2 (exact for the linearisation); finite-horizon gains are estimates",
+            sig.len() / 2
+        ),
+        items,
+    }
+}
+
+/// The arm's declared δ box: per Z, `(lo, hi)` from the uncertainty set, or the scenario's
+/// value when not declared.
+fn delta_box(sc: &Scenario) -> [(f64, f64); 3] {
+    let spec = sc.spec();
+    let mut b = [(0.0, 0.0); 3];
+    for (i, bi) in b.iter_mut().enumerate() {
+        *bi = (spec.arm.delta[i], spec.arm.delta[i]);
+    }
+    if let Ok(u) = spec.uncertainty.resolve(spec.hand.fingers.len()) {
+        for p in u {
+            if let ParamId::ArmDelta(i) = p.id {
+                b[i] = p.dist.bounds();
+            }
+        }
+    }
+    b
+}
+
+fn corners(b: &[(f64, f64); 3]) -> Vec<[f64; 3]> {
+    let mut out: Vec<[f64; 3]> = Vec::new();
+    for mask in 0..8 {
+        let c = [0, 1, 2].map(|i| if mask >> i & 1 == 1 { b[i].1 } else { b[i].0 });
+        if !out.contains(&c) {
+            out.push(c);
+        }
+    }
+    out
+}
+
+fn physical(sc: &Scenario, s: &CheckSettings) -> Condition {
+    let z = sc.arm_model();
+    let b = delta_box(sc);
+    let mut items = Vec::new();
+    let mut bad_corners = 0;
+    let cs = corners(&b);
+    for c in &cs {
+        let ph = z.perturbed(*c).physicality();
+        let ok = ph.holds();
+        bad_corners += (!ok) as usize;
+        let margin = ph.det_margin.min(ph.z1_margin).min(ph.z3);
+        items.push(
+            Item::verdict(
+                format!("corner δ = ({:+}, {:+}, {:+})", c[0], c[1], c[2]),
+                margin,
+                ok,
+            )
+            .with_note(if ok {
+                "physical".to_string()
+            } else if ph.z3 <= 0.0 {
+                "violates Z3 > 0".to_string()
+            } else if ph.det_margin <= 0.0 {
+                format!("violates Z3 (Z1 − Z3) > Z2²: margin {:.4e}", ph.det_margin)
+            } else {
+                format!("violates Z1 > 2 Z2: margin {:.4e}", ph.z1_margin)
+            }),
+        );
+    }
+    // Non-physical fraction of the box's volume, on a midpoint grid.
+    let n = s.grid.max(1);
+    let span = |i: usize, k: usize| b[i].0 + (b[i].1 - b[i].0) * (k as f64 + 0.5) / n as f64;
+    let mut bad = 0usize;
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                bad += !z
+                    .perturbed([span(0, i), span(1, j), span(2, k)])
+                    .physicality()
+                    .holds() as usize;
+            }
+        }
+    }
+    let fraction = bad as f64 / (n * n * n) as f64;
+    items.push(Item::verdict(
+        "non-physical fraction of the box's volume",
+        fraction,
+        fraction == 0.0,
+    ));
+    Condition {
+        id: "physical",
+        title: "M(θ) positive definite for every θ over the uncertainty set".into(),
+        figure: Some(bad_corners as f64),
+        unit: "corners",
+        bound: format!("= 0 non-physical of {} corners", cs.len()),
+        holds: bad_corners == 0 && fraction == 0.0,
+        counts: true,
+        method: format!(
+            "exact at each corner of the box δ ∈ [{}, {}] × [{}, {}] × [{}, {}]; volume on a {n}³ midpoint grid",
+            b[0].0, b[0].1, b[1].0, b[1].1, b[2].0, b[2].1
+        ),
+        items,
+    }
+}
+
+/// The ODE of one evaluation of `Q(v) = A1(ΔN1(T1⁻¹ v))` with `v = C1(r1) + p`:
+/// state `(w, ẇ, ∫w, ∫r1, θ, θ̇, ∫(θ − w))`. `w = T1⁻¹ v` is the model closed loop;
+/// `θ = P̃(D1 w)` is the true arm (with the disturbance torque when `disturbance` is set)
+/// driven by the model's inverse dynamics along `w`, so that `θ − w = ΔN1 w`.
+struct Eq4<'a> {
+    rcf: ArmRcf,
+    truth: ArmParams,
+    tables: &'a Tables,
+    disturbance: Option<SineSpec>,
+    /// The torque perturbation `p` on the half-step grid of the RK4 stages.
+    p: &'a [Vec2],
+}
+
+type X14 = SVector<f64, 14>;
+
+fn v2(x: &X14, i: usize) -> Vec2 {
+    Vec2::new(x[i], x[i + 1])
+}
+
+impl OdeSystem<14> for Eq4<'_> {
+    fn rhs(&self, t: f64, x: &X14, dx: &mut X14) {
+        let j = ((t * self.tables.inv_half_step + 0.5) as usize).min(self.tables.r1.len() - 1);
+        let r = self.tables.r1[j];
+        let rjet = Jet { iw: v2(x, 6), ..r };
+        // v = C1(r1) + p = A1 N1 (r1) + B1 D1 (r1) + p, with D1(r1) from the table.
+        let v = self.rcf.a1.apply(&rjet) + self.tables.feedforward[j] + self.p[j];
+        let (w, dw, iw) = (v2(x, 0), v2(x, 2), v2(x, 4));
+        let wj = Jet {
+            w,
+            dw,
+            ddw: Vec2::zeros(),
+            iw,
+        };
+        let ddw = self
+            .rcf
+            .d1
+            .model
+            .forward_dynamics(&w, &dw, &(v - self.rcf.a1.apply(&wj)));
+        let u = self.rcf.d1.apply(&Jet { ddw, ..wj });
+        let d = self
+            .disturbance
+            .map_or(0.0, |s| s.from_unit(self.tables.tau_d_unit[j]));
+        let (q, dq) = (v2(x, 8), v2(x, 10));
+        let ddq = self.truth.forward_dynamics(&q, &dq, &(u + Vec2::new(d, d)));
+        let e = q - w;
+        *dx = X14::from_column_slice(&[
+            dw[0], dw[1], ddw[0], ddw[1], w[0], w[1], r.w[0], r.w[1], dq[0], dq[1], ddq[0], ddq[1],
+            e[0], e[1],
+        ]);
+    }
+}
+
+/// `(Q(v)(t_k), w(t_k))` on the grid, or `None` if the evaluation diverged.
+fn eq4_run(
+    sc: &Scenario,
+    truth: ArmParams,
+    p: &[Vec2],
+    disturbance: bool,
+) -> Option<(Vec<Vec2>, Vec<Vec2>)> {
+    let tables = sc.tables();
+    let rcf = sc.arm_rcf();
+    let sys = Eq4 {
+        rcf,
+        truth,
+        tables,
+        disturbance: disturbance.then_some(sc.spec().arm.disturbance),
+        p,
+    };
+    let r0 = tables.r1[0];
+    let mut x = X14::zeros();
+    for (i, v) in [r0.w, r0.dw].iter().enumerate() {
+        x[2 * i] = v[0];
+        x[2 * i + 1] = v[1];
+        x[8 + 2 * i] = v[0];
+        x[9 + 2 * i] = v[1];
+    }
+    let h = sc.step();
+    let n = sc.steps();
+    let mut q = Vec::with_capacity(n + 1);
+    let mut ws = Vec::with_capacity(n + 1);
+    let out = |x: &X14| {
+        rcf.a1.apply(&Jet {
+            w: v2(x, 8) - v2(x, 0),
+            dw: v2(x, 10) - v2(x, 2),
+            ddw: Vec2::zeros(),
+            iw: v2(x, 12),
+        })
+    };
+    for k in 0..=n {
+        if !x.iter().all(|v| v.is_finite()) || x.iter().any(|v| v.abs() > 1e9) {
+            return None;
+        }
+        q.push(out(&x));
+        ws.push(v2(&x, 0));
+        if k < n {
+            Rk4.step(&sys, k as f64 * h, h, &mut x);
+        }
+    }
+    Some((q, ws))
+}
+
+/// The Lipschitz estimate's figures.
+struct Lipschitz {
+    /// Per uncertainty point δ: the largest ratio over the pairs, with and without the
+    /// disturbance torque in ΔN (`None`: an evaluation diverged).
+    per_point: Vec<([f64; 3], Option<(f64, String)>, Option<(f64, String)>)>,
+    /// The largest incremental gain of `T1⁻¹` seen (rad per N·m).
+    inverse_gain: Option<f64>,
+    /// Signal pairs per point.
+    pairs: usize,
+}
+
+/// Estimates `‖(A1(N1 + ΔN1) − A1 N1) T1⁻¹‖` on the horizon, and the incremental gain of
+/// `T1⁻¹`, over uncertainty points × signal pairs, in parallel (the result does not depend
+/// on the number of threads: every task is independent and the reduction is a maximum).
+fn lipschitz(sc: &Scenario, s: &CheckSettings) -> Lipschitz {
+    let b = delta_box(sc);
+    let z = sc.arm_model();
+    let mut points: Vec<[f64; 3]> = corners(&b)
+        .into_iter()
+        .filter(|c| z.perturbed(*c).physicality().holds())
+        .collect();
+    let own = sc.spec().arm.delta;
+    if !points.contains(&own) {
+        points.push(own);
+    }
+    let mut g = SignalGen::new(s.seed ^ 0x5EED);
+    let mut tries = 0;
+    let mut added = 0;
+    while added < s.points && tries < 1000 {
+        tries += 1;
+        let d = [0, 1, 2].map(|i| {
+            if b[i].0 < b[i].1 {
+                g.uniform(b[i].0, b[i].1)
+            } else {
+                b[i].0
+            }
+        });
+        if z.perturbed(d).physicality().holds() {
+            points.push(d);
+            added += 1;
+        }
+    }
+    let horizon = sc.spec().simulation.horizon;
+    // Pairs of torque perturbations around C1(r1), the same at every point: even pairs far
+    // apart (two independent signals), odd pairs near (a signal and a 10 % perturbation of it).
+    let half = 0.5 * sc.step();
+    let stages = sc.tables().r1.len();
+    let tab = |sig: &TestSignal| -> Vec<Vec2> {
+        (0..stages).map(|j| sig.jet(j as f64 * half).w).collect()
+    };
+    let mut signals = Vec::new();
+    for k in 0..s.pairs {
+        let fam = FAMILIES[k % 3];
+        let pa = g.signal(fam, 0.5, horizon, Vec2::zeros());
+        let pb = if k % 2 == 0 {
+            g.signal(FAMILIES[(k + 1) % 3], 0.5, horizon, Vec2::zeros())
+        } else {
+            let q = g.signal(fam, 0.05, horizon, Vec2::zeros());
+            sum_signal(&pa, &q)
+        };
+        signals.push((pa, pb));
+    }
+    let tables: Vec<(Vec<Vec2>, Vec<Vec2>)> =
+        signals.par_iter().map(|(a, b)| (tab(a), tab(b))).collect();
+    let dt = sc.step();
+    let tasks: Vec<(usize, usize, bool)> = (0..points.len())
+        .flat_map(|p| (0..s.pairs).flat_map(move |k| [(p, k, true), (p, k, false)]))
+        .collect();
+    let results: Vec<Option<(f64, f64)>> = tasks
+        .par_iter()
+        .map(|&(p, k, dist)| {
+            let truth = z.perturbed(points[p]);
+            let (ta, tb) = &tables[k];
+            let (qa, wa) = eq4_run(sc, truth, ta, dist)?;
+            let (qb, wb) = eq4_run(sc, truth, tb, dist)?;
+            let dv = l2(
+                ta.iter()
+                    .zip(tb)
+                    .step_by(2)
+                    .map(|(a, b)| (a - b).norm_squared()),
+                dt,
+            );
+            let dq = l2(qa.iter().zip(&qb).map(|(a, b)| (a - b).norm_squared()), dt);
+            let dw = l2(wa.iter().zip(&wb).map(|(a, b)| (a - b).norm_squared()), dt);
+            Some((dq / dv, dw / dv))
+        })
+        .collect();
+    let mut per_point = Vec::new();
+    let mut inverse_gain = Some(0.0f64);
+    for (p, d) in points.iter().enumerate() {
+        let mut best: [Option<(f64, String)>; 2] =
+            [Some((0.0, String::new())), Some((0.0, String::new()))];
+        for ((&(tp, k, dist), r), _) in tasks.iter().zip(&results).zip(0..) {
+            if tp != p {
+                continue;
+            }
+            let slot = &mut best[(!dist) as usize];
+            match (r, slot.as_mut()) {
+                (None, _) => *slot = None,
+                (Some((ratio, wg)), Some(cur)) => {
+                    inverse_gain = inverse_gain.map(|g| g.max(*wg));
+                    if *ratio > cur.0 {
+                        let kind = if k % 2 == 0 { "far" } else { "near" };
+                        *cur = (*ratio, format!("pair {k} ({kind})"));
+                    }
+                }
+                (Some(_), None) => {}
+            }
+            if r.is_none() && dist {
+                inverse_gain = None;
+            }
+        }
+        let [a, b] = best;
+        per_point.push((*d, a, b));
+    }
+    Lipschitz {
+        per_point,
+        inverse_gain,
+        pairs: s.pairs,
+    }
+}
+
+fn sum_signal(a: &TestSignal, b: &TestSignal) -> TestSignal {
+    match (a, b) {
+        (TestSignal::Sines(x), TestSignal::Sines(y)) => {
+            let mut s = x.clone();
+            s.offset += y.offset;
+            s.terms.extend(y.terms.iter().copied());
+            TestSignal::Sines(s)
+        }
+        (
+            TestSignal::Steps { offset, steps },
+            TestSignal::Steps {
+                offset: o2,
+                steps: s2,
+            },
+        ) => TestSignal::Steps {
+            offset: offset + o2,
+            steps: [0, 1].map(|i| steps[i].iter().chain(&s2[i]).copied().collect()),
+        },
+        _ => a.clone(),
+    }
+}
+
+fn robust_stability(sc: &Scenario, s: &CheckSettings) -> (Condition, Option<f64>, usize) {
+    let horizon = sc.spec().simulation.horizon;
+    let est = lipschitz(sc, s);
+    let fmt_d = |d: &[f64; 3]| format!("δ = ({:+.4}, {:+.4}, {:+.4})", d[0], d[1], d[2]);
+    let worst = |which: usize| -> Option<(f64, String)> {
+        let mut w: Option<(f64, String)> = Some((0.0, String::new()));
+        for (d, a, b) in &est.per_point {
+            let x = if which == 0 { a } else { b };
+            match (x, w.as_mut()) {
+                (None, _) => return None,
+                (Some((r, label)), Some(cur)) if *r > cur.0 => {
+                    *cur = (*r, format!("{label} at {}", fmt_d(d)))
+                }
+                _ => {}
+            }
+        }
+        w
+    };
+    let mut items = Vec::new();
+    for (which, what) in [
+        (
+            0,
+            "ΔN with the disturbance torque (as the paper summarises it)",
+        ),
+        (1, "ΔN from the structural uncertainty alone"),
+    ] {
+        items.push(match worst(which) {
+            Some((r, at)) => Item::verdict(format!("{what}: largest ratio"), r, r < 1.0)
+                .with_note(format!("worst pair: {at}")),
+            None => Item::verdict(format!("{what}: an evaluation diverged"), 0.0, false),
+        });
+    }
+    for (d, a, b) in &est.per_point {
+        for (x, what) in [(a, "with the disturbance"), (b, "structural alone")] {
+            items.push(match x {
+                Some((r, label)) => Item::verdict(format!("at {}, {what}", fmt_d(d)), *r, *r < 1.0)
+                    .with_note(format!("worst: {label}")),
+                None => Item::verdict(
+                    format!("at {}, {what}: an evaluation diverged", fmt_d(d)),
+                    0.0,
+                    false,
+                ),
+            });
+        }
+    }
+    let figure = worst(0).map(|w| w.0);
+    let npairs = est.pairs * est.per_point.len();
+    let cond = Condition {
+        id: "robust-stability",
+        title: "‖(A1(N1 + ΔN1) − A1 N1) M⁻¹‖ < 1, M = T1 (eq. 4)".into(),
+        figure,
+        unit: "",
+        bound: "< 1".into(),
+        holds: figure.is_some_and(|f| f < 1.0),
+        counts: true,
+        method: format!(
+            "estimate: Lipschitz ratio ‖Q(va) − Q(vb)‖ / ‖va − vb‖ in L2[0, {horizon} s], Q = A1 ΔN1 T1⁻¹, \
+             ΔN1 = P̃ D1 − N1, over {} signal pairs (random, smooth, step-like torques around C1(r1)) at each of {} \
+             physical points of the δ box ({npairs} pairs); a sampled supremum is a lower bound of the norm",
+            est.pairs,
+            est.per_point.len()
+        ),
+        items,
+    };
+    (cond, est.inverse_gain, npairs)
+}
+
+fn tracking_model(sc: &Scenario) -> Condition {
+    let rcf = sc.arm_rcf();
+    let (links, path) = (sc.links(), sc.path());
+    // The path was checked when the scenario was resolved; the stage times lie on its grid.
+    let r = |t: f64| joint_reference(&links, &path, t).unwrap_or(Jet::default());
+    let input = TrackingInput {
+        rcf: &rcf,
+        reference: r,
+    };
+    let (h, n) = (sc.step(), sc.steps());
+    let r0 = sc.tables().r1[0];
+    let w = rcf.t1_inverse(&input, r0.w, r0.dw, h, n);
+    let worst = w
+        .iter()
+        .enumerate()
+        .map(|(k, wk)| (wk - sc.tables().r1[2 * k].w).norm())
+        .fold(0.0, f64::max);
+    let worst = if worst.is_finite() { worst } else { f64::MAX };
+    Condition {
+        id: "tracking-model",
+        title: "N1 T1⁻¹ C1 = I on the model".into(),
+        figure: Some(worst),
+        unit: "rad",
+        bound: "≤ 1e-8 rad".into(),
+        holds: worst <= 1e-8,
+        counts: true,
+        method: format!(
+            "C1 applied to r1, T1⁻¹ by RK4 at h = {h} s over the horizon; max |w − r1|"
+        ),
+        items: vec![],
+    }
+}
+
+fn tracking_true(run: &TrueRun) -> Condition {
+    Condition {
+        id: "tracking-true",
+        title: "N1 T1⁻¹ C1 = I on the true plant (the simulated closed loop)".into(),
+        figure: Some(run.joint_error_max),
+        unit: "rad",
+        bound: "shown, not required".into(),
+        holds: true,
+        counts: false,
+        method: format!(
+            "the true arm with the disturbance, simulated: max |θ − θd| over {} samples; outcome: {}",
+            run.metrics.samples, run.outcome
+        ),
+        items: vec![Item::value("largest endpoint error ‖p − p_d‖ (m)", run.metrics.endpoint_error_max)],
+    }
+}
+
+/// The arm's report.
+pub fn check_arm(sc: &Scenario, s: &CheckSettings, run: &TrueRun) -> LoopReport {
+    let (rs, inv_gain, pairs) = robust_stability(sc, s);
+    LoopReport {
+        name: "arm".into(),
+        conditions: vec![
+            bezout(sc, s),
+            unimodular(sc, s, inv_gain, pairs),
+            rs,
+            tracking_model(sc),
+            tracking_true(run),
+            physical(sc, s),
+        ],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn delta_n_vanishes_when_the_true_arm_is_the_model() {
+        // With Z̃ = Z and no disturbance, P̃ D1 = N1: θ ≡ w and Q(v) = 0 for every v.
+        let sc = Scenario::paper();
+        let mut g = SignalGen::new(7);
+        let p = g.signal(Family::Random, 0.5, 12.0, Vec2::zeros());
+        let half = 0.5 * sc.step();
+        let tab: Vec<Vec2> = (0..sc.tables().r1.len())
+            .map(|j| p.jet(j as f64 * half).w)
+            .collect();
+        let (q, w) = eq4_run(&sc, sc.arm_model(), &tab, false).unwrap();
+        let worst = q.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        assert!(worst < 1e-9, "{worst:e}");
+        // and T1⁻¹ really moved: w is not the reference
+        let moved = w
+            .iter()
+            .zip(sc.tables().r1.iter().step_by(2))
+            .map(|(a, r)| (a - r.w).norm())
+            .fold(0.0, f64::max);
+        assert!(moved > 1e-4, "{moved:e}");
+        // with the true arm it does not vanish
+        let (q, _) = eq4_run(&sc, sc.arm_truth(), &tab, false).unwrap();
+        assert!(q.iter().map(|v| v.norm()).fold(0.0, f64::max) > 1e-3);
+    }
+}

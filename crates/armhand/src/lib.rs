@@ -82,6 +82,7 @@ pub mod arm;
 pub mod check;
 pub mod finger;
 pub mod hand;
+pub mod identify;
 pub mod kinematics;
 pub mod known;
 pub mod observer;

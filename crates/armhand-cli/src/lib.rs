@@ -7,6 +7,7 @@
 //! operating branch), with its outputs written and the outcome in `summary.json`.
 
 pub mod check_cmd;
+pub mod compare_cmd;
 pub mod identify_cmd;
 pub mod output;
 pub mod plot;
@@ -71,6 +72,8 @@ pub enum Command {
     Identify(identify_cmd::IdentifyArgs),
     /// Write a synthetic force-pressure data set following the paper's protocol.
     Synth(identify_cmd::SynthArgs),
+    /// Run the RRCF design and classical baselines on the same scenario and compare them.
+    Compare(compare_cmd::CompareArgs),
 }
 
 /// Arguments of `armhand run`.
@@ -128,6 +131,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
         Command::Merge(a) => sweep_cmd::merge(&a),
         Command::Identify(a) => identify_cmd::identify(&a),
         Command::Synth(a) => identify_cmd::synth(&a),
+        Command::Compare(a) => compare_cmd::compare(&a),
         Command::Scenario { file } => {
             let sc = scenario_file::load(file.as_deref())?;
             print!("{}", scenario_file::commented_toml(sc.spec()));

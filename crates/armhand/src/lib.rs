@@ -80,6 +80,7 @@
 
 pub mod arm;
 pub mod check;
+pub mod control;
 pub mod finger;
 pub mod hand;
 pub mod identify;

@@ -4,19 +4,20 @@
 //! The parts are separate, as in the paper's block diagrams:
 //!
 //! * [`ClosedArm`] is the inner loop as an ODE `ẋ = f(t, x)` with `x = (θ, θ̇, ∫(θd − θ))`,
-//!   `τ = D1(r1) + A1(r1 − θ)` evaluated at every RK4 stage;
-//! * [`FingerChannel`] is one finger's outer loop, solved
-//!   exactly at `t_k = k h`;
+//!   the control law (by default the paper's `τ = D1(r1) + A1(r1 − θ)`, [`RrcfArm`])
+//!   evaluated at every RK4 stage;
+//! * each finger's [`FingerLaw`] (by default the RRCF loop with observers,
+//!   [`FingerChannel`], solved exactly) is stepped at `t_k = k h`;
 //! * [`Simulator`] advances both, one sample per [`Simulator::step`], and says why it
 //!   stopped ([`Outcome`]); [`Simulator::run`] is built on `step`;
 //! * a [`Recorder`] watches every sample without the simulator knowing what it keeps:
 //!   [`Metrics`] keeps the summary figures, [`Trajectory`] every signal.
 
 use crate::arm::ArmParams;
+use crate::control::{ArmSignals, FingerLaw, RrcfArm};
 use crate::finger::Branch;
 use crate::hand::{FingerChannel, FingerFailure};
 use crate::operator::Operator;
-use crate::rcf::arm::A1;
 use crate::rk4::{OdeSystem, Rk4};
 use crate::scenario::{Scenario, Tables};
 use crate::signal::{Jet, Vec2};
@@ -27,20 +28,21 @@ use serde::Serialize;
 pub type ArmState = SVector<f64, 6>;
 
 /// The inner loop as an ODE, reading the reference, the feedforward `D1(r1)` and the
-/// disturbance from the scenario's tables (on the half-step grid of RK4's stages).
+/// disturbance from the scenario's tables (on the half-step grid of RK4's stages), with
+/// the control law `L`.
 #[derive(Debug, Clone, Copy)]
-pub struct ClosedArm<'a> {
+pub struct ClosedArm<'a, L = RrcfArm> {
     /// The true plant `Z̃`.
     pub truth: ArmParams,
-    /// `A1`.
-    pub a1: A1,
+    /// The control law: an operator from [`ArmSignals`] to the torque (N·m).
+    pub law: L,
     /// Time tables.
     pub tables: &'a Tables,
     /// The disturbance torque's bias and amplitude (N·m), both joints.
     pub disturbance: crate::scenario::SineSpec,
 }
 
-impl ClosedArm<'_> {
+impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
     /// The index in the half-step tables of time `t`.
     #[inline]
     fn index(&self, t: f64) -> usize {
@@ -48,17 +50,28 @@ impl ClosedArm<'_> {
         ((t * self.tables.inv_half_step + 0.5) as usize).min(self.tables.r1.len() - 1)
     }
 
-    /// `τ = C1(r1) − A1(θ) = D1(r1) + A1(r1 − θ)` at table index `j` (N·m).
+    /// The control torque at table index `j` for the state `x` (N·m).
     #[inline]
     pub fn torque_at(&self, j: usize, x: &ArmState) -> Vec2 {
-        let r: &Jet = &self.tables.r1[j];
+        let r: Jet = self.tables.r1[j];
+        let y = Jet {
+            w: Vec2::new(x[0], x[1]),
+            dw: Vec2::new(x[2], x[3]),
+            ddw: Vec2::zeros(),
+            iw: Vec2::zeros(),
+        };
         let e = Jet {
-            w: Vec2::new(r.w[0] - x[0], r.w[1] - x[1]),
-            dw: Vec2::new(r.dw[0] - x[2], r.dw[1] - x[3]),
+            w: r.w - y.w,
+            dw: r.dw - y.dw,
             ddw: Vec2::zeros(),
             iw: Vec2::new(x[4], x[5]),
         };
-        self.tables.feedforward[j] + self.a1.apply(&e)
+        self.law.apply(&ArmSignals {
+            r,
+            y,
+            e,
+            d1_r: self.tables.feedforward[j],
+        })
     }
 
     /// The control torque at time `t` (N·m).
@@ -67,7 +80,7 @@ impl ClosedArm<'_> {
     }
 }
 
-impl OdeSystem<6> for ClosedArm<'_> {
+impl<L: Operator<Input = ArmSignals, Output = Vec2>> OdeSystem<6> for ClosedArm<'_, L> {
     #[inline]
     fn rhs(&self, t: f64, x: &ArmState, dx: &mut ArmState) {
         let j = self.index(t);
@@ -292,30 +305,48 @@ impl Recorder for Discard {
     fn record(&mut self, _s: &Sample<'_>) {}
 }
 
-/// The closed loop of one scenario, advanced one sample at a time.
+/// The closed loop of one scenario, advanced one sample at a time, with the arm's control
+/// law `L` and the fingers' laws `F` (by default the paper's RRCF design).
 #[derive(Debug, Clone)]
-pub struct Simulator<'a> {
+pub struct Simulator<'a, L = RrcfArm, F = FingerChannel> {
     scenario: &'a Scenario,
-    arm: ClosedArm<'a>,
+    arm: ClosedArm<'a, L>,
     x: ArmState,
     k: usize,
-    fingers: Vec<FingerChannel>,
+    fingers: Vec<F>,
     samples: Vec<FingerSample>,
     done: Option<Outcome>,
 }
 
 impl<'a> Simulator<'a> {
-    /// A simulator at `t = 0`: `θ(0) = r1(0)`, `θ̇(0) = 0`, `∫e = 0`, `d̂ = 0`.
+    /// The paper's design at `t = 0`: `θ(0) = r1(0)`, `θ̇(0) = 0`, `∫e = 0`, `d̂ = 0`.
     pub fn new(scenario: &'a Scenario) -> Self {
+        Simulator::with_laws(
+            scenario,
+            RrcfArm {
+                a1: scenario.arm_rcf().a1,
+            },
+            scenario.finger_channels(),
+        )
+    }
+}
+
+impl<'a, L, F> Simulator<'a, L, F>
+where
+    L: Operator<Input = ArmSignals, Output = Vec2>,
+    F: FingerLaw,
+{
+    /// A simulator at `t = 0` with the given control laws (one finger law per finger of the
+    /// scenario, in order): `θ(0) = r1(0)`, `θ̇(0) = 0`, `∫e = 0`.
+    pub fn with_laws(scenario: &'a Scenario, law: L, fingers: Vec<F>) -> Self {
         let tables = scenario.tables();
         let q0 = tables.r1[0].w;
-        let fingers = scenario.finger_channels();
         let n = fingers.len();
         Simulator {
             scenario,
             arm: ClosedArm {
                 truth: scenario.arm_truth(),
-                a1: scenario.arm_rcf().a1,
+                law,
                 tables,
                 disturbance: scenario.spec().arm.disturbance,
             },

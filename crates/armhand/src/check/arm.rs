@@ -356,11 +356,14 @@ fn eq4_run(
     Some((q, ws))
 }
 
+/// The largest ratio found and the pair that gave it (`None`: an evaluation diverged).
+type WorstPair = Option<(f64, String)>;
+
 /// The Lipschitz estimate's figures.
 struct Lipschitz {
     /// Per uncertainty point δ: the largest ratio over the pairs, with and without the
     /// disturbance torque in ΔN (`None`: an evaluation diverged).
-    per_point: Vec<([f64; 3], Option<(f64, String)>, Option<(f64, String)>)>,
+    per_point: Vec<([f64; 3], WorstPair, WorstPair)>,
     /// The largest incremental gain of `T1⁻¹` seen (rad per N·m).
     inverse_gain: Option<f64>,
     /// Signal pairs per point.
@@ -571,7 +574,7 @@ fn tracking_model(sc: &Scenario) -> Condition {
     let rcf = sc.arm_rcf();
     let (links, path) = (sc.links(), sc.path());
     // The path was checked when the scenario was resolved; the stage times lie on its grid.
-    let r = |t: f64| joint_reference(&links, &path, t).unwrap_or(Jet::default());
+    let r = |t: f64| joint_reference(&links, &path, t).unwrap_or_default();
     let input = TrackingInput {
         rcf: &rcf,
         reference: r,

@@ -1,0 +1,64 @@
+//! Control laws as the simulation loop sees them.
+//!
+//! The loop does not know which controller it runs. The inner loop's law is an
+//! [`Operator`] from [`ArmSignals`] (the reference, the measured output and the tracking
+//! error at one instant) to the torque; each finger's law is a [`FingerLaw`], stepped once
+//! per sample. The paper's RRCF design is [`RrcfArm`] with
+//! [`FingerChannel`](crate::hand::FingerChannel); classical baselines implement the same
+//! two interfaces.
+
+use crate::hand::{FingerChannel, FingerFailure, LoopPoint};
+use crate::operator::Operator;
+use crate::rcf::arm::A1;
+use crate::signal::{Jet, Vec2};
+
+/// What an inner-loop control law sees at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmSignals {
+    /// The joint reference `r1 = (θd, θ̇d, θ̈d)` (its `iw` is not used).
+    pub r: Jet,
+    /// The measured output `y1 = (θ, θ̇)` (its `ddw` and `iw` are zero).
+    pub y: Jet,
+    /// The tracking error `e = r1 − y1` with its integral `∫e` (its `ddw` is zero).
+    pub e: Jet,
+    /// `D1(r1)`, the model's inverse dynamics along the reference (N·m), computed once per
+    /// scenario; laws that do not use it ignore it.
+    pub d1_r: Vec2,
+}
+
+/// The paper's inner loop: `τ = C1(r1) − A1(y1)`. With `C1 = A1 N1 + B1 D1` and `A1`
+/// linear, this is `D1(r1) + A1(r1 − y1)`, evaluated so.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RrcfArm {
+    /// `A1`.
+    pub a1: A1,
+}
+
+impl Operator for RrcfArm {
+    type Input = ArmSignals;
+    type Output = Vec2;
+    #[inline]
+    fn apply(&self, s: &ArmSignals) -> Vec2 {
+        s.d1_r + self.a1.apply(&s.e)
+    }
+}
+
+/// One finger's controller in closed loop with its true plant, stepped once per sample:
+/// given the reference `r` (N) and the pressure disturbance `ud` (kPa) at `t_k`, it returns
+/// the force and pressure at `t_k`, or why the loop has no unique solution there.
+pub trait FingerLaw {
+    /// Advances one sample.
+    fn step(&mut self, r: f64, ud: f64) -> Result<LoopPoint, FingerFailure>;
+    /// Returns the controller to its initial state.
+    fn reset(&mut self);
+}
+
+impl FingerLaw for FingerChannel {
+    #[inline]
+    fn step(&mut self, r: f64, ud: f64) -> Result<LoopPoint, FingerFailure> {
+        FingerChannel::step(self, r, ud)
+    }
+    fn reset(&mut self) {
+        FingerChannel::reset(self)
+    }
+}

@@ -116,10 +116,10 @@ pub fn fig6(traj: &Trajectory, sc: &Scenario) -> Result<Figure> {
 /// Plotters uses the family name both as the key of its font table and, in SVG, as the
 /// `font-family` attribute, so the name is a CSS list that falls back to any sans-serif
 /// font in an SVG viewer without DejaVu.
-const FONT: &str = "DejaVu Sans, sans-serif";
+pub(crate) const FONT: &str = "DejaVu Sans, sans-serif";
 
 /// Registers [`FONT`] with plotters, once per process.
-fn ensure_font() -> Result<()> {
+pub(crate) fn ensure_font() -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
@@ -137,17 +137,17 @@ const FIG6_SIZE: (u32, u32) = (1500, 1000);
 /// Height of one finger's panel when there are too many fingers for [`FIG6_SIZE`].
 const FIG6_MIN_PANEL_H: u32 = 300;
 
-const TITLE_H: u32 = 50;
-const CAPTION_H: u32 = 36;
-const MARGIN: u32 = 10;
-const X_LABEL_H: u32 = 58;
+pub(crate) const TITLE_H: u32 = 50;
+pub(crate) const CAPTION_H: u32 = 36;
+pub(crate) const MARGIN: u32 = 10;
+pub(crate) const X_LABEL_H: u32 = 58;
 /// Right padding of a panel without a right axis, px.
 const RIGHT_PAD: u32 = 36;
 const TITLE_PX: f64 = 30.0;
-const CAPTION_PX: f64 = 25.0;
-const DESC_PX: f64 = 23.0;
-const TICK_PX: f64 = 20.0;
-const LEGEND_PX: f64 = 20.0;
+pub(crate) const CAPTION_PX: f64 = 25.0;
+pub(crate) const DESC_PX: f64 = 23.0;
+pub(crate) const TICK_PX: f64 = 20.0;
+pub(crate) const LEGEND_PX: f64 = 20.0;
 const X_LABELS: usize = 13;
 const Y_LABELS: usize = 8;
 /// The parts of a Fig. 6 panel's height that the force and the pressure curves fill.
@@ -161,20 +161,20 @@ const THIN_PX: f64 = 0.5;
 /// segment by segment, and many sub-pixel segments give it ragged edges.
 const WIDE_THIN_PX: f64 = 2.0;
 
-const BLUE: RGBColor = RGBColor(31, 119, 180);
-const RED: RGBColor = RGBColor(214, 39, 40);
-const GREEN: RGBColor = RGBColor(44, 160, 44);
-const PURPLE: RGBColor = RGBColor(148, 103, 189);
+pub(crate) const BLUE: RGBColor = RGBColor(31, 119, 180);
+pub(crate) const RED: RGBColor = RGBColor(214, 39, 40);
+pub(crate) const GREEN: RGBColor = RGBColor(44, 160, 44);
+pub(crate) const PURPLE: RGBColor = RGBColor(148, 103, 189);
 /// The references are wide and light, under the thin actual signal.
 const REFERENCE: RGBColor = RGBColor(255, 170, 90);
-const GRID: RGBColor = RGBColor(215, 215, 215);
-const FINE_GRID: RGBColor = RGBColor(238, 238, 238);
+pub(crate) const GRID: RGBColor = RGBColor(215, 215, 215);
+pub(crate) const FINE_GRID: RGBColor = RGBColor(238, 238, 238);
 
-fn font(px: f64) -> FontDesc<'static> {
+pub(crate) fn font(px: f64) -> FontDesc<'static> {
     FontDesc::new(FontFamily::Name(FONT), px, FontStyle::Normal)
 }
 
-fn bold(px: f64) -> FontDesc<'static> {
+pub(crate) fn bold(px: f64) -> FontDesc<'static> {
     FontDesc::new(FontFamily::Name(FONT), px, FontStyle::Bold)
 }
 
@@ -192,16 +192,17 @@ fn stopped_note(traj: &Trajectory, n: usize, sc: &Scenario) -> String {
 // ---------------------------------------------------------------------------------------
 // Rendering.
 
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(crate) type DrawResult<DB> =
+    Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// A laid-out figure, drawable on any backend.
-trait Draw {
+pub(crate) trait Draw {
     fn size(&self) -> (u32, u32);
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB>;
 }
 
 /// Draws `fig` into an RGB buffer (then PNG) and into an SVG string.
-fn render<D: Draw>(fig: &D) -> Result<Figure> {
+pub(crate) fn render<D: Draw>(fig: &D) -> Result<Figure> {
     let (w, h) = fig.size();
     let mut rgb = vec![0u8; w as usize * h as usize * 3];
     {
@@ -884,7 +885,7 @@ fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// `range` widened by `frac` of its span on each side; a flat range is opened up.
-fn padded((lo, hi): (f64, f64), frac: f64) -> (f64, f64) {
+pub(crate) fn padded((lo, hi): (f64, f64), frac: f64) -> (f64, f64) {
     let span = hi - lo;
     if span > 1e-12 * lo.abs().max(hi.abs()) && span > f64::MIN_POSITIVE {
         (lo - frac * span, hi + frac * span)
@@ -902,14 +903,14 @@ fn key_points((lo, hi): (f64, f64), labels: usize) -> Vec<f64> {
 /// A consistent format for an axis's tick labels: fixed decimals from the tick step, or a
 /// mantissa × 10ᵉ with a common exponent for small or large values.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct TickFormat {
+pub(crate) struct TickFormat {
     decimals: usize,
     exponent: Option<i32>,
     zero: f64,
 }
 
 impl TickFormat {
-    fn new(range: (f64, f64), labels: usize) -> TickFormat {
+    pub(crate) fn new(range: (f64, f64), labels: usize) -> TickFormat {
         let ticks = key_points(range, labels);
         let step = match ticks.as_slice() {
             [a, b, ..] => (b - a).abs(),
@@ -941,7 +942,7 @@ impl TickFormat {
         }
     }
 
-    fn format(&self, v: f64) -> String {
+    pub(crate) fn format(&self, v: f64) -> String {
         let v = if v.abs() <= self.zero { 0.0 } else { v };
         let d = self.decimals;
         match self.exponent {

@@ -1,31 +1,1157 @@
-//! `armhand sweep` and `armhand merge` (being built).
+//! `armhand sweep` and `armhand merge`: a scenario run across its declared uncertainty set,
+//! on one machine (all cores) or in shards joined afterwards.
+//!
+//! While a sweep runs, every finished sample is appended, in index order, to
+//! `journal.csv` in the output folder (one flushed line per sample: the line it will have
+//! in `samples.csv`). An interrupted sweep (Ctrl-C, a kill, a lost node) keeps every sample
+//! up to the first unfinished one; `--resume` checks that the journal belongs to the same
+//! sweep (its hash and shard), drops a torn last line, and runs the rest. When all samples
+//! are done the outputs are made from the journal alone, so a resumed sweep ends with the
+//! same bytes as an uninterrupted one, and the journal is removed:
+//!
+//! | file | content |
+//! |---|---|
+//! | `samples.csv` | one row per sample: index, the sampled parameters, outcome, metrics |
+//! | `summary.json` | the sweep's identity, counts per outcome, quantiles, the worst samples with the command that reruns one |
+//! | `sweep.png`, `sweep.svg` | histograms of the errors, and each error against each parameter, failures marked |
+//! | `worst.toml` | the whole scenario of the worst sample, for `armhand run` |
+//!
+//! A shard (`--shard K/N`) writes the same files for its part; `armhand merge` joins the
+//! parts of one sweep (same hash, every index exactly once) into the outputs the unsharded
+//! sweep writes, byte for byte.
 
-use crate::Failure;
+use crate::output::OutputSet;
+use crate::{plot_sweep, scenario_file, summary, Failure};
+use anyhow::{anyhow, Context as _};
+use armhand::scenario::{Scenario, ScenarioSpec};
+use armhand::sweep::{OutcomeKind, SampleMetrics, SampleRow, Shard, Sweep, SweepReport};
+use armhand::uncertainty::Method;
+use serde::Serialize;
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::fs;
+use std::io::{BufRead, BufReader, BufWriter, IsTerminal, Seek, SeekFrom, Write};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The sampling methods, as `--method` takes them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MethodArg {
+    /// Independent seeded draws (`--samples` of them).
+    MonteCarlo,
+    /// A seeded Latin hypercube of `--samples` points.
+    LatinHypercube,
+    /// Every corner of the box of bounds: 2^d samples.
+    Corners,
+    /// A full grid, `levels` values per parameter.
+    Grid,
+}
+
+impl From<MethodArg> for Method {
+    fn from(m: MethodArg) -> Method {
+        match m {
+            MethodArg::MonteCarlo => Method::MonteCarlo,
+            MethodArg::LatinHypercube => Method::LatinHypercube,
+            MethodArg::Corners => Method::Corners,
+            MethodArg::Grid => Method::Grid,
+        }
+    }
+}
 
 /// Arguments of `armhand sweep`.
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
-    /// Scenario file (TOML); without it, the embedded default scenario.
-    pub scenario: Option<std::path::PathBuf>,
+    /// Scenario file (TOML); without it, the embedded default scenario (the paper's
+    /// uncertainty set: each arm δ in [−0.5, 0.5], each finger Δ in [−0.02, 0.02] N/kPa).
+    pub scenario: Option<PathBuf>,
+    /// Number of samples for monte-carlo and latin-hypercube. Corners and grid determine
+    /// their own count (2^d, levels^d); leave it out for them, or give exactly that count.
+    #[arg(long)]
+    pub samples: Option<u64>,
+    /// Base seed: sample i's parameters are a function of the seed and i alone.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "sweep")]
+    pub out: PathBuf,
+    /// Sampling method; default: the scenario's `uncertainty.method`.
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    /// Values per parameter of a grid; default: the scenario's `uncertainty.levels`.
+    #[arg(long)]
+    pub levels: Option<usize>,
+    /// Worker threads; default: every available core.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Continue the interrupted sweep whose journal is in the output folder.
+    #[arg(long)]
+    pub resume: bool,
+    /// Run only part K of N (1 ≤ K ≤ N) of the samples; join the parts with `armhand merge`.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Print nothing on success (no progress bar, no summary).
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 /// Arguments of `armhand merge`.
 #[derive(Debug, clap::Args)]
 pub struct MergeArgs {
-    /// Shard output folders.
-    pub dirs: Vec<std::path::PathBuf>,
+    /// The output folders of the shards of one sweep.
+    #[arg(required = true, num_args = 1..)]
+    pub dirs: Vec<PathBuf>,
+    /// Output folder of the joined sweep.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The journal of a running sweep, in its output folder.
+pub const JOURNAL: &str = "journal.csv";
+/// The files a finished sweep (or shard) writes.
+pub const OUTPUTS: [&str; 5] = [
+    "samples.csv",
+    "summary.json",
+    "sweep.png",
+    "sweep.svg",
+    "worst.toml",
+];
+
+fn bad(m: impl Into<String>) -> Failure {
+    Failure::BadInput(m.into())
+}
+
+// ---------------------------------------------------------------------------------------
+// Rows.
+
+/// The columns of `samples.csv` (and of the journal).
+pub fn header(sweep: &Sweep) -> String {
+    let mut cols = vec!["index".to_string()];
+    cols.extend(sweep.parameter_names());
+    cols.extend(
+        [
+            "outcome",
+            "outcome_t",
+            "outcome_detail",
+            "endpoint_error_max",
+            "endpoint_error_rms",
+            "endpoint_error_final",
+            "force_error_max",
+            "force_error_max_settled",
+        ]
+        .map(String::from),
+    );
+    let fingers = sweep.base().spec().hand.fingers.len();
+    cols.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled")));
+    cols.extend(["torque_peak_1", "torque_peak_2"].map(String::from));
+    cols.join(",")
+}
+
+/// One row of `samples.csv`, with its line break. Numbers are in their shortest round-trip
+/// form, so a row read back and written again gives the same bytes.
+pub fn format_row(row: &SampleRow, fingers: usize) -> String {
+    let mut b = ryu::Buffer::new();
+    let mut s = String::with_capacity(256);
+    let _ = write!(s, "{}", row.index);
+    for &v in &row.values {
+        s.push(',');
+        s.push_str(b.format(v));
+    }
+    s.push(',');
+    s.push_str(row.kind.name());
+    s.push(',');
+    if let Some(t) = row.t {
+        s.push_str(b.format(t));
+    }
+    s.push(',');
+    s.push_str(&row.detail);
+    match &row.metrics {
+        None => {
+            for _ in 0..(7 + fingers) {
+                s.push(',');
+            }
+        }
+        Some(m) => {
+            for v in [
+                m.endpoint_error_max,
+                m.endpoint_error_rms,
+                m.endpoint_error_final,
+                m.force_error_max,
+            ] {
+                s.push(',');
+                s.push_str(b.format(v));
+            }
+            s.push(',');
+            if let Some(v) = m.force_error_max_settled {
+                s.push_str(b.format(v));
+            }
+            for i in 0..fingers {
+                s.push(',');
+                if let Some(v) = m.finger_force_error_max_settled.get(i) {
+                    s.push_str(b.format(*v));
+                }
+            }
+            for v in m.torque_peak {
+                s.push(',');
+                s.push_str(b.format(v));
+            }
+        }
+    }
+    s.push('\n');
+    s
+}
+
+/// Reads a row written by [`format_row`] (without its line break).
+pub fn parse_row(line: &str, dims: usize, fingers: usize) -> Result<SampleRow, String> {
+    let f: Vec<&str> = line.split(',').collect();
+    let want = 1 + dims + 3 + 5 + fingers + 2;
+    if f.len() != want {
+        return Err(format!("{} fields, expected {want}", f.len()));
+    }
+    let num = |s: &str| {
+        s.parse::<f64>()
+            .map_err(|_| format!("`{s}` is not a number"))
+    };
+    let opt = |s: &str| {
+        if s.is_empty() {
+            Ok(None)
+        } else {
+            num(s).map(Some)
+        }
+    };
+    let index = f[0]
+        .parse::<u64>()
+        .map_err(|_| format!("index `{}` is not a whole number", f[0]))?;
+    let values = f[1..=dims]
+        .iter()
+        .map(|s| num(s))
+        .collect::<Result<_, _>>()?;
+    let o = 1 + dims;
+    let kind = OutcomeKind::parse(f[o]).ok_or_else(|| format!("unknown outcome `{}`", f[o]))?;
+    let t = opt(f[o + 1])?;
+    let detail = f[o + 2].to_string();
+    let m = o + 3;
+    let metrics = if f[m].is_empty() {
+        None
+    } else {
+        let settled = opt(f[m + 4])?;
+        let fingers_settled = f[m + 5..m + 5 + fingers]
+            .iter()
+            .filter(|s| !s.is_empty())
+            .map(|s| num(s))
+            .collect::<Result<Vec<f64>, _>>()?;
+        let p = m + 5 + fingers;
+        Some(SampleMetrics {
+            endpoint_error_max: num(f[m])?,
+            endpoint_error_rms: num(f[m + 1])?,
+            endpoint_error_final: num(f[m + 2])?,
+            force_error_max: num(f[m + 3])?,
+            force_error_max_settled: settled,
+            finger_force_error_max_settled: fingers_settled,
+            torque_peak: [num(f[p])?, num(f[p + 1])?],
+        })
+    };
+    Ok(SampleRow {
+        index,
+        values,
+        kind,
+        t,
+        detail,
+        metrics,
+    })
+}
+
+/// Parses and checks one row of a sweep: it must parse, carry the expected index, and hold
+/// the parameter values the sweep gives that index.
+fn checked_row(sweep: &Sweep, line: &str, want: u64) -> Result<SampleRow, String> {
+    let fingers = sweep.base().spec().hand.fingers.len();
+    let row = parse_row(line, sweep.parameters().len(), fingers)?;
+    if row.index != want {
+        return Err(format!(
+            "sample {} where sample {want} was expected",
+            row.index
+        ));
+    }
+    let point = sweep.point(want);
+    if row
+        .values
+        .iter()
+        .map(|v| v.to_bits())
+        .ne(point.iter().map(|v| v.to_bits()))
+    {
+        return Err(format!(
+            "sample {want}'s parameters are not this sweep's ({:?} instead of {:?})",
+            row.values, point
+        ));
+    }
+    Ok(row)
+}
+
+// ---------------------------------------------------------------------------------------
+// Sweep.
+
+/// The scenario of a sweep with the command line's overrides of method and levels.
+fn configured(args: &SweepArgs) -> Result<Sweep, Failure> {
+    let base = scenario_file::load(args.scenario.as_deref())?;
+    let label = args
+        .scenario
+        .as_ref()
+        .map_or("the default scenario".to_string(), |p| {
+            p.display().to_string()
+        });
+    let mut spec = base.spec().clone();
+    if let Some(m) = args.method {
+        spec.uncertainty.method = m.into();
+    }
+    if let Some(l) = args.levels {
+        spec.uncertainty.levels = l;
+    }
+    let base = if spec == *base.spec() {
+        base
+    } else {
+        base.with_spec(spec)
+            .map_err(|e| bad(format!("{label}: invalid scenario: {e}")))?
+    };
+    Sweep::new(base, args.samples, args.seed).map_err(|e| bad(format!("{label}: {e}")))
+}
+
+fn journal_title(sweep: &Sweep, shard: Shard, range: &Range<u64>) -> String {
+    format!(
+        "# armhand sweep journal · hash {:016x} · shard {shard} · samples {}..{} of {}",
+        sweep.hash(),
+        range.start,
+        range.end,
+        sweep.len()
+    )
+}
+
+/// Reads the journal's valid prefix: returns how many samples it holds and its length in
+/// bytes up to the end of the last whole, valid row.
+fn scan_journal(
+    path: &Path,
+    title: &str,
+    header: &str,
+    sweep: &Sweep,
+    range: &Range<u64>,
+) -> Result<(u64, u64), Failure> {
+    let file = fs::File::open(path)
+        .map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))?;
+    let mut r = BufReader::new(file);
+    let mut line = Vec::new();
+    let read_line = |r: &mut BufReader<fs::File>, line: &mut Vec<u8>| {
+        line.clear();
+        r.read_until(b'\n', line)
+            .map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))
+    };
+    let mut offset = 0u64;
+    for (expected, what) in [(title, "title"), (header, "columns")] {
+        let n = read_line(&mut r, &mut line)?;
+        let text = String::from_utf8_lossy(&line);
+        if text.trim_end_matches('\n') != expected {
+            return Err(bad(format!(
+                "{} belongs to another sweep or shard: its {what} line is\n  {}\nbut this sweep's is\n  {expected}\n\
+                 (resume with the same scenario, --samples, --seed, --method, --levels and --shard, \
+                 or remove the journal to start again)",
+                path.display(),
+                text.trim_end()
+            )));
+        }
+        offset += n as u64;
+    }
+    let mut done = 0u64;
+    loop {
+        let n = read_line(&mut r, &mut line)?;
+        if n == 0 || line.last() != Some(&b'\n') {
+            break; // the end, or a line torn by the interruption
+        }
+        let Ok(text) = std::str::from_utf8(&line[..n - 1]) else {
+            break;
+        };
+        if range.start + done >= range.end || checked_row(sweep, text, range.start + done).is_err()
+        {
+            break;
+        }
+        done += 1;
+        offset += n as u64;
+    }
+    Ok((done, offset))
 }
 
 /// Runs `armhand sweep`.
-pub fn sweep(_args: &SweepArgs) -> Result<(), Failure> {
-    Err(Failure::Other(anyhow::anyhow!(
-        "`armhand sweep` is not built yet"
-    )))
+pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
+    let sweep = configured(args)?;
+    let shard = match &args.shard {
+        None => Shard::WHOLE,
+        Some(s) => Shard::parse(s).map_err(|e| bad(format!("--shard: {e}")))?,
+    };
+    let threads = match args.threads {
+        Some(0) => return Err(bad("--threads must be at least 1")),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let range = shard.range(sweep.len());
+    let out = &args.out;
+    let journal = out.join(JOURNAL);
+    let title = journal_title(&sweep, shard, &range);
+    let head = header(&sweep);
+
+    // Decide where to start before anything is written.
+    let start_done = if journal.exists() {
+        if !args.resume {
+            return Err(bad(format!(
+                "{} holds an interrupted sweep: continue it with --resume, or remove it to start again",
+                journal.display()
+            )));
+        }
+        Some(scan_journal(&journal, &title, &head, &sweep, &range)?)
+    } else {
+        if args.resume && finished_here(out, &sweep, shard) {
+            if !args.quiet {
+                println!(
+                    "{}: this sweep is already complete (hash {:016x}); nothing to do",
+                    out.display(),
+                    sweep.hash()
+                );
+            }
+            return Ok(());
+        }
+        None
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Failure::Other(anyhow!("cannot start {threads} threads: {e}")))?;
+
+    let io = |e: std::io::Error| Failure::Other(anyhow!("cannot write {}: {e}", journal.display()));
+    let (done, file) = match start_done {
+        Some((done, len)) => {
+            let mut f = fs::OpenOptions::new()
+                .write(true)
+                .open(&journal)
+                .map_err(io)?;
+            f.set_len(len).map_err(io)?;
+            f.seek(SeekFrom::End(0)).map_err(io)?;
+            (done, f)
+        }
+        None => {
+            fs::create_dir_all(out).map_err(|e| {
+                Failure::Other(anyhow!(
+                    "cannot create output folder {}: {e}",
+                    out.display()
+                ))
+            })?;
+            let mut f = fs::File::create(&journal).map_err(io)?;
+            f.write_all(format!("{title}\n{head}\n").as_bytes())
+                .map_err(io)?;
+            (0, f)
+        }
+    };
+
+    let total = range.end - range.start;
+    let bar = progress_bar(total, done, args.quiet);
+    let fingers = sweep.base().spec().hand.fingers.len();
+    let started = Instant::now();
+    let mut w = BufWriter::new(file);
+    sweep
+        .run_ordered(&pool, range.start + done..range.end, |row| {
+            w.write_all(format_row(&row, fingers).as_bytes())?;
+            w.flush()?;
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            Ok::<(), std::io::Error>(())
+        })
+        .map_err(io)?;
+    let file = w.into_inner().map_err(|e| io(e.into_error()))?;
+    file.sync_all().map_err(io)?;
+    drop(file);
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+
+    let report = finish(
+        out,
+        &sweep,
+        shard,
+        range.clone(),
+        &|each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>| {
+            read_rows(&journal, 2, &sweep, range.start, each)
+        },
+    )?;
+    fs::remove_file(&journal)
+        .map_err(|e| Failure::Other(anyhow!("cannot remove {}: {e}", journal.display())))?;
+    if !args.quiet {
+        print!("{}", table(&sweep, shard, &range, &report, out));
+        let ran = total - done;
+        if ran > 0 && elapsed > 0.0 {
+            println!(
+                "{ran} samples in {elapsed:.1} s · {:.0} samples/s on {threads} thread{}",
+                ran as f64 / elapsed,
+                if threads == 1 { "" } else { "s" }
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Whether `out` holds the finished outputs of this sweep and shard.
+fn finished_here(out: &Path, sweep: &Sweep, shard: Shard) -> bool {
+    let Ok(text) = fs::read_to_string(out.join("summary.json")) else {
+        return false;
+    };
+    let Ok(v) = serde_json::from_str::<Value>(&text) else {
+        return false;
+    };
+    let same_shard = match &v["sweep"]["shard"] {
+        Value::Null => shard.is_whole(),
+        s => s["k"] == shard.k && s["n"] == shard.n,
+    };
+    v["sweep"]["hash"] == format!("{:016x}", sweep.hash())
+        && same_shard
+        && out.join("samples.csv").is_file()
+}
+
+fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(total),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{wide_bar}] {pos}/{len} samples · {per_sec} · ETA {eta}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_position(done);
+    bar.reset_eta();
+    Some(bar)
+}
+
+/// Calls `each` with the rows of a file (after `skip` lines), checking each against the
+/// sweep from index `first` on. Stops at the first line that is not a whole row.
+fn read_rows(
+    path: &Path,
+    skip: usize,
+    sweep: &Sweep,
+    first: u64,
+    each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let file = fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let rows = BufReader::new(file).lines().enumerate().skip(skip);
+    for (want, (n, line)) in (first..).zip(rows) {
+        let line = line.with_context(|| format!("cannot read {}", path.display()))?;
+        let row = checked_row(sweep, &line, want)
+            .map_err(|e| anyhow!("{} line {}: {e}", path.display(), n + 1))?;
+        each(row)?;
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------
+// The outputs, from rows in index order.
+
+type RowSource<'a> =
+    dyn Fn(&mut dyn FnMut(SampleRow) -> anyhow::Result<()>) -> anyhow::Result<()> + 'a;
+
+/// Writes every output of a sweep (or shard) into `out` from `rows` (called twice: once
+/// for the table, the counts and the quantiles, once for the figure).
+fn finish(
+    out: &Path,
+    sweep: &Sweep,
+    shard: Shard,
+    range: Range<u64>,
+    rows: &RowSource<'_>,
+) -> Result<SweepReport, Failure> {
+    let fingers = sweep.base().spec().hand.fingers.len();
+    let created = !out.exists();
+    fs::create_dir_all(out).map_err(|e| {
+        Failure::Other(anyhow!(
+            "cannot create output folder {}: {e}",
+            out.display()
+        ))
+    })?;
+    let fail = |e: anyhow::Error, tmp: &Path| {
+        let _ = fs::remove_file(tmp);
+        if created {
+            let _ = fs::remove_dir(out);
+        }
+        Failure::Other(e)
+    };
+    let tmp = out.join(format!(".samples.csv.{}.tmp", std::process::id()));
+    let result = (|| -> anyhow::Result<(SweepReport, OutputSet)> {
+        let f =
+            fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
+        let mut w = BufWriter::new(f);
+        writeln!(w, "{}", header(sweep))?;
+        let mut agg = armhand::sweep::Aggregate::new();
+        let mut ranges = plot_sweep::Ranges::new(sweep);
+        let mut count = 0u64;
+        rows(&mut |row| {
+            if row.index != range.start + count {
+                return Err(anyhow!(
+                    "sample {} where sample {} was expected",
+                    row.index,
+                    range.start + count
+                ));
+            }
+            w.write_all(format_row(&row, fingers).as_bytes())?;
+            agg.push(&row);
+            ranges.observe(&row);
+            count += 1;
+            Ok(())
+        })?;
+        if count != range.end - range.start {
+            return Err(anyhow!(
+                "{} of the {} samples {}..{} were found",
+                count,
+                range.end - range.start,
+                range.start,
+                range.end
+            ));
+        }
+        let f = w.into_inner().map_err(|e| e.into_error())?;
+        f.sync_all()?;
+        let report = agg.finish();
+
+        let mut plot = plot_sweep::SweepPlot::new(sweep, shard, &report, ranges);
+        rows(&mut |row| {
+            plot.bin(&row);
+            Ok(())
+        })?;
+        let fig = plot.render()?;
+
+        let mut set = OutputSet::default();
+        set.add("sweep.png", fig.png);
+        set.add("sweep.svg", fig.svg);
+        let worst = report.worst().map(|w| w.index);
+        if let Some(i) = worst {
+            let mut spec = sweep.spec_at(i);
+            spec.name = format!("{}, sweep sample {i}", spec.name);
+            set.add("worst.toml", scenario_file::commented_toml(&spec));
+        }
+        let mut files: Vec<&str> = vec!["samples.csv"];
+        files.extend(set.names());
+        files.push("summary.json");
+        let json = summary_json(sweep, shard, &range, &report, out, &files);
+        set.add("summary.json", json);
+        Ok((report, set))
+    })();
+    let (report, set) = result.map_err(|e| fail(e, &tmp))?;
+    set.commit(out).map_err(|e| fail(e, &tmp))?;
+    let fin = out.join("samples.csv");
+    fs::rename(&tmp, &fin)
+        .map_err(|e| Failure::Other(anyhow!("cannot move {} into place: {e}", fin.display())))?;
+    if report.worst().is_none() {
+        // No sample ran: a worst.toml left by an earlier sweep would mislead.
+        let _ = fs::remove_file(out.join("worst.toml"));
+    }
+    Ok(report)
+}
+
+/// A path as a POSIX shell reads it: as is when it holds only safe characters, else quoted.
+fn shell_word(s: &str) -> String {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./+:=@%".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+/// The command that reruns the worst sample as one `armhand run` with full output.
+pub fn rerun_command(out: &Path) -> String {
+    let toml = shell_word(&out.join("worst.toml").display().to_string());
+    let dir = shell_word(&out.join("worst").display().to_string());
+    format!("armhand run {toml} --out {dir}")
+}
+
+#[derive(Serialize)]
+struct QuantilesJson {
+    count: u64,
+    median: f64,
+    p95: f64,
+    p99: f64,
+    max: f64,
+}
+
+fn quantiles_json(q: Option<armhand::sweep::Quantiles>) -> Value {
+    q.map_or(Value::Null, |q| {
+        serde_json::to_value(QuantilesJson {
+            count: q.count,
+            median: q.median,
+            p95: q.p95,
+            p99: q.p99,
+            max: q.max,
+        })
+        .expect("serializes")
+    })
+}
+
+/// A JSON number, or `null` for a non-finite value (JSON has none).
+fn jnum(v: f64) -> Value {
+    serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
+}
+
+fn row_json(sweep: &Sweep, row: &SampleRow) -> Value {
+    let params: Vec<Value> = sweep
+        .parameter_names()
+        .into_iter()
+        .zip(&row.values)
+        .map(|(name, &v)| json!({ "name": name, "value": jnum(v) }))
+        .collect();
+    let metrics = row.metrics.as_ref().map_or(Value::Null, |m| {
+        json!({
+            "endpoint_error_max_m": jnum(m.endpoint_error_max),
+            "endpoint_error_rms_m": jnum(m.endpoint_error_rms),
+            "endpoint_error_final_m": jnum(m.endpoint_error_final),
+            "force_error_max_n": jnum(m.force_error_max),
+            "force_error_max_settled_n": m.force_error_max_settled.map_or(Value::Null, jnum),
+            "finger_force_error_max_settled_n":
+                m.finger_force_error_max_settled.iter().map(|&v| jnum(v)).collect::<Vec<_>>(),
+            "torque_peak_nm": [jnum(m.torque_peak[0]), jnum(m.torque_peak[1])],
+        })
+    });
+    json!({
+        "index": row.index,
+        "parameters": params,
+        "outcome": {
+            "kind": row.kind.name(),
+            "t_s": row.t.map_or(Value::Null, jnum),
+            "detail": row.detail,
+        },
+        "metrics": metrics,
+    })
+}
+
+/// `summary.json` of a sweep or shard.
+fn summary_json(
+    sweep: &Sweep,
+    shard: Shard,
+    range: &Range<u64>,
+    report: &SweepReport,
+    out: &Path,
+    files: &[&str],
+) -> String {
+    let spec = sweep.base().spec();
+    let mut counts = serde_json::Map::new();
+    counts.insert("total".into(), json!(report.total));
+    for (k, c) in &report.counts {
+        counts.insert(k.name().into(), json!(c));
+    }
+    let failed: u64 = report
+        .counts
+        .iter()
+        .filter(|(k, _)| k.is_failure())
+        .map(|(_, c)| c)
+        .sum();
+    let skipped: u64 = report
+        .counts
+        .iter()
+        .filter(|(k, _)| k.is_skipped())
+        .map(|(_, c)| c)
+        .sum();
+    counts.insert("failed".into(), json!(failed));
+    counts.insert("skipped".into(), json!(skipped));
+    let worst = report.worst().map_or(Value::Null, |w| {
+        let mut v = row_json(sweep, w);
+        let why = if w.kind.is_failure() {
+            "the first run (lowest index) that did not complete"
+        } else {
+            "the completed sample with the largest endpoint error (no run failed)"
+        };
+        v["why"] = json!(why);
+        v["scenario_file"] = json!("worst.toml");
+        v["command"] = json!(rerun_command(out));
+        v
+    });
+    let extreme = |r: &Option<SampleRow>| r.as_ref().map_or(Value::Null, |r| row_json(sweep, r));
+    let shard_json = if shard.is_whole() {
+        Value::Null
+    } else {
+        json!({ "k": shard.k, "n": shard.n, "first": range.start, "end": range.end })
+    };
+    let s = json!({
+        "program": summary::PROGRAM,
+        "sweep": {
+            "hash": format!("{:016x}", sweep.hash()),
+            "method": sweep.method_name(),
+            "samples": sweep.len(),
+            "seed": sweep.seed(),
+            "levels": spec.uncertainty.levels,
+            "parameters": sweep.parameter_names(),
+            "shard": shard_json,
+        },
+        "counts": counts,
+        "quantiles": {
+            "over": "completed samples",
+            "rule": "nearest rank: the smallest value with at least the fraction q of the values at or below it",
+            "endpoint_error_max_m": quantiles_json(report.endpoint_error_max),
+            "endpoint_error_rms_m": quantiles_json(report.endpoint_error_rms),
+            "force_error_max_n": quantiles_json(report.force_error_max),
+            "force_error_max_settled_n": quantiles_json(report.force_error_max_settled),
+        },
+        "worst": worst,
+        "first_failure": extreme(&report.first_failure),
+        "largest_endpoint_error": extreme(&report.worst_endpoint),
+        "largest_force_error_settled": extreme(&report.worst_force),
+        "files": files,
+        "scenario": spec,
+    });
+    let mut text = serde_json::to_string_pretty(&s).expect("summary serializes");
+    text.push('\n');
+    text
+}
+
+/// The lines printed after a sweep or merge.
+fn table(
+    sweep: &Sweep,
+    shard: Shard,
+    range: &Range<u64>,
+    report: &SweepReport,
+    out: &Path,
+) -> String {
+    let mut s = String::new();
+    let spec = sweep.base().spec();
+    let _ = writeln!(
+        s,
+        "armhand {} · sweep of scenario \"{}\" · {} samples ({}, seed {}) · hash {:016x}",
+        summary::PROGRAM.version,
+        spec.name,
+        sweep.len(),
+        sweep.method_name(),
+        sweep.seed(),
+        sweep.hash()
+    );
+    if !shard.is_whole() {
+        let _ = writeln!(
+            s,
+            "shard {shard}: samples {}..{} ({} samples)",
+            range.start,
+            range.end,
+            range.end - range.start
+        );
+    }
+    let counts: Vec<String> = report
+        .counts
+        .iter()
+        .filter(|(_, c)| *c > 0)
+        .map(|(k, c)| format!("{} {c}", k.name()))
+        .collect();
+    let _ = writeln!(s, "outcomes: {}", counts.join(" · "));
+    let _ = writeln!(
+        s,
+        "\n  over completed samples        median          95 %          99 %           max"
+    );
+    let settle = spec.simulation.settle_time;
+    for (name, q, unit) in [
+        ("endpoint error max", report.endpoint_error_max, "m"),
+        ("endpoint error RMS", report.endpoint_error_rms, "m"),
+        ("force error max", report.force_error_max, "N"),
+        (
+            &*format!("force error max t ≥ {settle} s"),
+            report.force_error_max_settled,
+            "N",
+        ),
+    ] {
+        match q {
+            Some(q) => {
+                let _ = writeln!(
+                    s,
+                    "  {name:<26} {:>12.4e} {:>13.4e} {:>13.4e} {:>13.4e} {unit}",
+                    q.median, q.p95, q.p99, q.max
+                );
+            }
+            None => {
+                let _ = writeln!(s, "  {name:<26} {:>12}", "—");
+            }
+        }
+    }
+    match report.worst() {
+        Some(w) => {
+            let params: Vec<String> = sweep
+                .parameter_names()
+                .iter()
+                .zip(&w.values)
+                .map(|(n, v)| format!("{n} = {v}"))
+                .collect();
+            let what = if w.kind.is_failure() {
+                format!("{} ({})", w.kind.name(), w.detail)
+            } else {
+                "largest endpoint error".to_string()
+            };
+            let _ = writeln!(s, "\nworst: sample {} · {what}", w.index);
+            if !params.is_empty() {
+                let _ = writeln!(s, "  {}", params.join(", "));
+            }
+            let _ = writeln!(s, "  rerun: {}", rerun_command(out));
+        }
+        None => {
+            let _ = writeln!(s, "\nno sample ran: every one was skipped");
+        }
+    }
+    let mut files: Vec<&str> = OUTPUTS.to_vec();
+    if report.worst().is_none() {
+        files.retain(|f| *f != "worst.toml");
+    }
+    let _ = writeln!(s, "\nwrote {}: {}", out.display(), files.join(", "));
+    s
+}
+
+// ---------------------------------------------------------------------------------------
+// Merge.
+
+/// One shard's folder, read.
+struct ShardDir {
+    dir: PathBuf,
+    hash: String,
+    samples: u64,
+    seed: u64,
+    shard: Shard,
+    range: Range<u64>,
+    spec: ScenarioSpec,
+}
+
+fn read_shard(dir: &Path) -> Result<ShardDir, Failure> {
+    let path = dir.join("summary.json");
+    let text = match fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(_) if dir.join(JOURNAL).exists() => {
+            return Err(bad(format!(
+                "{}: this shard is unfinished (it has {JOURNAL} but no summary.json): \
+                 finish it with the same `armhand sweep … --shard K/N --out {}` and --resume",
+                dir.display(),
+                dir.display()
+            )))
+        }
+        Err(e) => {
+            return Err(bad(format!(
+                "{}: not the output of a sweep or shard (cannot read summary.json: {e})",
+                dir.display()
+            )))
+        }
+    };
+    let malformed = |what: &str| bad(format!("{}: {what}", path.display()));
+    let v: Value = serde_json::from_str(&text).map_err(|e| malformed(&format!("not JSON: {e}")))?;
+    let sw = &v["sweep"];
+    let hash = sw["hash"]
+        .as_str()
+        .ok_or_else(|| malformed("no sweep hash: not a sweep summary"))?
+        .to_string();
+    let samples = sw["samples"]
+        .as_u64()
+        .ok_or_else(|| malformed("no sweep.samples"))?;
+    let seed = sw["seed"]
+        .as_u64()
+        .ok_or_else(|| malformed("no sweep.seed"))?;
+    let shard = match &sw["shard"] {
+        Value::Null => Shard::WHOLE,
+        s => {
+            let k = s["k"]
+                .as_u64()
+                .ok_or_else(|| malformed("no sweep.shard.k"))?;
+            let n = s["n"]
+                .as_u64()
+                .ok_or_else(|| malformed("no sweep.shard.n"))?;
+            Shard::new(k, n).map_err(|e| malformed(&e.to_string()))?
+        }
+    };
+    let spec: ScenarioSpec = serde_json::from_value(v["scenario"].clone())
+        .map_err(|e| malformed(&format!("its scenario cannot be read: {e}")))?;
+    if !dir.join("samples.csv").is_file() {
+        return Err(bad(format!("{}: samples.csv is missing", dir.display())));
+    }
+    Ok(ShardDir {
+        dir: dir.to_path_buf(),
+        hash,
+        samples,
+        seed,
+        range: shard.range(samples),
+        shard,
+        spec,
+    })
 }
 
 /// Runs `armhand merge`.
-pub fn merge(_args: &MergeArgs) -> Result<(), Failure> {
-    Err(Failure::Other(anyhow::anyhow!(
-        "`armhand merge` is not built yet"
-    )))
+pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
+    let mut shards = args
+        .dirs
+        .iter()
+        .map(|d| read_shard(d))
+        .collect::<Result<Vec<_>, _>>()?;
+    let first = &shards[0];
+    let hash = first.hash.clone();
+    for s in &shards[1..] {
+        if s.hash != first.hash {
+            return Err(bad(format!(
+                "{} is from another sweep (hash {}) than {} (hash {}): shards of different sweeps cannot be merged",
+                s.dir.display(),
+                s.hash,
+                first.dir.display(),
+                first.hash
+            )));
+        }
+    }
+    let base = Scenario::resolve(first.spec.clone()).map_err(|e| {
+        bad(format!(
+            "{}: its scenario is invalid: {e}",
+            first.dir.join("summary.json").display()
+        ))
+    })?;
+    let sweep = Sweep::new(base, Some(first.samples), first.seed)
+        .map_err(|e| bad(format!("{}: {e}", first.dir.display())))?;
+    if format!("{:016x}", sweep.hash()) != first.hash {
+        return Err(bad(format!(
+            "{}: its settings give hash {:016x}, not the recorded {}: the shards were written by \
+             another armhand version, or edited",
+            first.dir.display(),
+            sweep.hash(),
+            first.hash
+        )));
+    }
+    shards.sort_by_key(|s| (s.range.start, s.range.end));
+    let total = sweep.len();
+    // Every index exactly once.
+    let mut next = 0u64;
+    let mut gaps: Vec<Range<u64>> = Vec::new();
+    for (i, s) in shards.iter().enumerate() {
+        if s.range.is_empty() {
+            continue;
+        }
+        if s.range.start < next {
+            let other = shards[..i]
+                .iter()
+                .rev()
+                .find(|o| o.range.end > s.range.start)
+                .expect("an earlier shard overlaps");
+            return Err(bad(format!(
+                "{} (shard {}, samples {}..{}) and {} (shard {}, samples {}..{}) overlap",
+                other.dir.display(),
+                other.shard,
+                other.range.start,
+                other.range.end,
+                s.dir.display(),
+                s.shard,
+                s.range.start,
+                s.range.end
+            )));
+        }
+        if s.range.start > next {
+            gaps.push(next..s.range.start);
+        }
+        next = s.range.end;
+    }
+    if next < total {
+        gaps.push(next..total);
+    }
+    // The same shard twice, even an empty one, is an overlap too.
+    for (i, s) in shards.iter().enumerate() {
+        if let Some(o) = shards[..i].iter().find(|o| o.shard == s.shard) {
+            return Err(bad(format!(
+                "shard {} is given twice: {} and {}",
+                s.shard,
+                o.dir.display(),
+                s.dir.display()
+            )));
+        }
+    }
+    let n = shards[0].shard.n;
+    if shards.iter().all(|s| s.shard.n == n) && shards.len() as u64 != n {
+        let missing: Vec<String> = (1..=n)
+            .filter(|k| !shards.iter().any(|s| s.shard.k == *k))
+            .map(|k| format!("{k}/{n}"))
+            .collect();
+        let samples: Vec<String> = gaps
+            .iter()
+            .map(|g| format!("{}..{}", g.start, g.end))
+            .collect();
+        return Err(bad(format!(
+            "incomplete set of shards of sweep {}: missing shard{} {}{}",
+            hash,
+            if missing.len() == 1 { "" } else { "s" },
+            missing.join(", "),
+            if samples.is_empty() {
+                String::new()
+            } else {
+                format!(" (samples {})", samples.join(", "))
+            }
+        )));
+    }
+    if !gaps.is_empty() {
+        let samples: Vec<String> = gaps
+            .iter()
+            .map(|g| format!("{}..{}", g.start, g.end))
+            .collect();
+        return Err(bad(format!(
+            "incomplete set of shards of sweep {}: no shard holds samples {}",
+            hash,
+            samples.join(", ")
+        )));
+    }
+    // Check every shard's rows before anything is written.
+    let head = header(&sweep);
+    for s in &shards {
+        let path = s.dir.join("samples.csv");
+        let file = fs::File::open(&path)
+            .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
+        let mut lines = BufReader::new(file).lines();
+        let h = lines.next().transpose().ok().flatten().unwrap_or_default();
+        if h != head {
+            return Err(bad(format!(
+                "{}: its columns are not this sweep's",
+                path.display()
+            )));
+        }
+        let mut want = s.range.start;
+        for (n, line) in lines.enumerate() {
+            let line = line.map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
+            checked_row(&sweep, &line, want)
+                .map_err(|e| bad(format!("{} line {}: {e}", path.display(), n + 2)))?;
+            want += 1;
+        }
+        if want != s.range.end {
+            return Err(bad(format!(
+                "{}: holds samples {}..{want}, its shard {} has {}..{}",
+                path.display(),
+                s.range.start,
+                s.shard,
+                s.range.start,
+                s.range.end
+            )));
+        }
+    }
+    let report = finish(
+        &args.out,
+        &sweep,
+        Shard::WHOLE,
+        0..total,
+        &|each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>| {
+            for s in &shards {
+                read_rows(&s.dir.join("samples.csv"), 1, &sweep, s.range.start, each)?;
+            }
+            Ok(())
+        },
+    )?;
+    if !args.quiet {
+        println!(
+            "merged {} shard{} of sweep {:016x}",
+            shards.len(),
+            if shards.len() == 1 { "" } else { "s" },
+            sweep.hash()
+        );
+        print!(
+            "{}",
+            table(&sweep, Shard::WHOLE, &(0..total), &report, &args.out)
+        );
+    }
+    Ok(())
 }

@@ -1,0 +1,489 @@
+//! `armhand sweep` and `armhand merge`, run as a user runs them: determinism across thread
+//! counts and shards, resume after a real kill, skipped non-physical corners, sweeps that
+//! fail, bad settings.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const OUTPUTS: [&str; 5] = [
+    "samples.csv",
+    "summary.json",
+    "sweep.png",
+    "sweep.svg",
+    "worst.toml",
+];
+
+fn armhand(dir: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_armhand"));
+    c.current_dir(dir);
+    c
+}
+
+fn run(dir: &Path, args: &[&str]) -> Output {
+    armhand(dir).args(args).output().unwrap()
+}
+
+fn ok(dir: &Path, args: &[&str]) -> Output {
+    let o = run(dir, args);
+    assert!(
+        o.status.success(),
+        "armhand {args:?}: {}\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+/// Runs a command that must fail with bad input (exit 2) and returns its message.
+fn bad_input(dir: &Path, args: &[&str]) -> String {
+    let o = run(dir, args);
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(2), "armhand {args:?}: {err}");
+    err
+}
+
+/// The paper's scenario and uncertainty set on a short horizon, plus `extra` TOML.
+fn scenario(dir: &Path, horizon: f64, extra: &str) -> PathBuf {
+    let p = dir.join("scenario.toml");
+    fs::write(
+        &p,
+        format!(
+            "[simulation]\nhorizon = {horizon:?}\nsettle_time = {:?}\n{extra}",
+            horizon / 2.0
+        ),
+    )
+    .unwrap();
+    p
+}
+
+fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Every output file of two folders, byte for byte.
+fn assert_same_outputs(a: &Path, b: &Path) {
+    for f in OUTPUTS {
+        let (x, y) = (fs::read(a.join(f)), fs::read(b.join(f)));
+        assert!(x.is_ok(), "{} missing", a.join(f).display());
+        assert!(
+            x.unwrap() == y.unwrap(),
+            "{f} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+fn lines(path: &Path) -> usize {
+    fs::read_to_string(path).map_or(0, |t| t.lines().count())
+}
+
+#[test]
+fn a_sweep_gives_the_same_bytes_on_one_and_two_threads() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    for (dir, threads) in [(a.path(), "1"), (b.path(), "2")] {
+        scenario(dir, 1.0, "[uncertainty]\nmethod = \"latin-hypercube\"\n");
+        let o = ok(
+            dir,
+            &[
+                "sweep",
+                "scenario.toml",
+                "--samples",
+                "48",
+                "--seed",
+                "7",
+                "--threads",
+                threads,
+                "--out",
+                "out",
+            ],
+        );
+        // Not a terminal: no progress bar, nothing on stderr.
+        assert!(
+            o.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(String::from_utf8_lossy(&o.stdout).contains("wrote out: samples.csv"));
+    }
+    let (oa, ob) = (a.path().join("out"), b.path().join("out"));
+    assert_same_outputs(&oa, &ob);
+    let mut names: Vec<String> = fs::read_dir(&oa)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "samples.csv",
+            "summary.json",
+            "sweep.png",
+            "sweep.svg",
+            "worst.toml"
+        ]
+    );
+
+    let csv = fs::read_to_string(oa.join("samples.csv")).unwrap();
+    let mut rows = csv.lines();
+    let head: Vec<&str> = rows.next().unwrap().split(',').collect();
+    assert_eq!(head[..2], ["index", "arm.delta[0]"]);
+    assert!(head.contains(&"outcome") && head.contains(&"force_error_max_settled"));
+    let rows: Vec<Vec<&str>> = rows.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 48);
+    assert!(rows
+        .iter()
+        .enumerate()
+        .all(|(i, r)| r[0] == i.to_string() && r.len() == head.len()));
+
+    let s = summary(&oa);
+    assert_eq!(s["sweep"]["method"], "latin-hypercube");
+    assert_eq!(s["sweep"]["samples"], 48);
+    let counts = &s["counts"];
+    assert_eq!(counts["total"], 48);
+    let sum: u64 = [
+        "completed",
+        "diverged",
+        "no-loop-solution",
+        "several-loop-solutions",
+        "loop-continuum",
+        "off-branch",
+        "non-physical",
+        "invalid",
+    ]
+    .iter()
+    .map(|k| counts[k].as_u64().unwrap())
+    .sum();
+    assert_eq!(sum, 48);
+    assert!(counts["non-physical"].as_u64().unwrap() > 0);
+    let q = &s["quantiles"]["endpoint_error_max_m"];
+    let v = |k: &str| q[k].as_f64().unwrap();
+    assert!(v("median") <= v("p95") && v("p95") <= v("p99") && v("p99") <= v("max"));
+    assert_eq!(q["count"], counts["completed"]);
+    assert_eq!(
+        s["worst"]["command"],
+        "armhand run out/worst.toml --out out/worst"
+    );
+}
+
+#[test]
+fn shards_run_as_separate_processes_merge_into_the_unsharded_sweep() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let common = [
+        "sweep",
+        "scenario.toml",
+        "--samples",
+        "40",
+        "--seed",
+        "3",
+        "--threads",
+        "1",
+    ];
+    scenario(a.path(), 1.0, "");
+    scenario(b.path(), 1.0, "");
+    ok(a.path(), &[&common[..], &["--out", "out"]].concat());
+    let children: Vec<_> = (1..=3)
+        .map(|k| {
+            let shard = format!("{k}/3");
+            let out = format!("s{k}");
+            armhand(b.path())
+                .args(common)
+                .args(["--shard", &shard, "--out", &out])
+                .stdout(Stdio::null())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    for mut c in children {
+        assert!(c.wait().unwrap().success());
+    }
+    let part = summary(&b.path().join("s2"));
+    assert_eq!(part["sweep"]["shard"]["k"], 2);
+    assert_eq!(part["counts"]["total"], 13); // samples 13..26 of 40
+    assert_eq!(
+        part["sweep"]["hash"],
+        summary(&a.path().join("out"))["sweep"]["hash"]
+    );
+    assert_eq!(lines(&b.path().join("s2/samples.csv")), 14);
+
+    ok(b.path(), &["merge", "s3", "s1", "s2", "--out", "out"]);
+    assert_same_outputs(&a.path().join("out"), &b.path().join("out"));
+
+    // An incomplete set names what is missing, and writes nothing.
+    let e = bad_input(b.path(), &["merge", "s1", "s3", "--out", "bad"]);
+    assert!(
+        e.contains("missing shard 2/3") && e.contains("samples 13..26"),
+        "{e}"
+    );
+    // The same shard twice.
+    let e = bad_input(b.path(), &["merge", "s1", "s2", "s2", "s3", "--out", "bad"]);
+    assert!(e.contains("overlap") || e.contains("twice"), "{e}");
+    // A shard of another sweep (another seed).
+    ok(
+        b.path(),
+        &[
+            "sweep",
+            "scenario.toml",
+            "--samples",
+            "40",
+            "--seed",
+            "4",
+            "--threads",
+            "1",
+            "--shard",
+            "2/3",
+            "--out",
+            "other",
+        ],
+    );
+    let e = bad_input(b.path(), &["merge", "s1", "other", "s3", "--out", "bad"]);
+    assert!(e.contains("another sweep"), "{e}");
+    // An unfinished shard.
+    fs::create_dir(b.path().join("unfinished")).unwrap();
+    fs::write(
+        b.path().join("unfinished/journal.csv"),
+        "# armhand sweep journal\n",
+    )
+    .unwrap();
+    let e = bad_input(
+        b.path(),
+        &["merge", "s1", "s2", "unfinished", "--out", "bad"],
+    );
+    assert!(e.contains("unfinished") && e.contains("--resume"), "{e}");
+    // Not a sweep at all.
+    let e = bad_input(b.path(), &["merge", "s1", "nowhere", "--out", "bad"]);
+    assert!(e.contains("nowhere"), "{e}");
+    assert!(!b.path().join("bad").exists());
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_bytes() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let args = ["sweep", "--samples", "1500", "--seed", "2", "--out", "out"];
+    ok(a.path(), &[&args[..], &["--threads", "2"]].concat());
+
+    let journal = b.path().join("out/journal.csv");
+    let mut child = armhand(b.path())
+        .args(args)
+        .args(["--threads", "1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while lines(&journal) < 2 + 40 {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the sweep wrote no rows"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL: no chance to clean up
+    child.wait().unwrap();
+    let kept = lines(&journal);
+    assert!((42..1502).contains(&kept), "{kept} journal lines");
+    assert!(
+        !b.path().join("out/samples.csv").exists(),
+        "killed before the end"
+    );
+    // A line torn by the kill is dropped on resume.
+    let mut text = fs::read(&journal).unwrap();
+    text.extend_from_slice(b"99999,0.1,0.2");
+    fs::write(&journal, &text).unwrap();
+
+    let e = bad_input(b.path(), &[&args[..], &["--threads", "2"]].concat());
+    assert!(e.contains("--resume"), "{e}");
+    let e = bad_input(
+        b.path(),
+        &[
+            "sweep",
+            "--samples",
+            "1500",
+            "--seed",
+            "5",
+            "--out",
+            "out",
+            "--resume",
+        ],
+    );
+    assert!(e.contains("another sweep"), "{e}");
+    assert!(journal.exists(), "a refused resume keeps the journal");
+
+    ok(
+        b.path(),
+        &[&args[..], &["--threads", "2", "--resume"]].concat(),
+    );
+    assert_same_outputs(&a.path().join("out"), &b.path().join("out"));
+    assert!(!journal.exists(), "the journal is removed at the end");
+    let o = ok(b.path(), &[&args[..], &["--resume"]].concat());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("already complete"));
+    assert_same_outputs(&a.path().join("out"), &b.path().join("out"));
+}
+
+#[test]
+fn the_non_physical_corners_of_the_paper_box_are_skipped_and_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    scenario(dir.path(), 0.2, "");
+    ok(
+        dir.path(),
+        &[
+            "sweep",
+            "scenario.toml",
+            "--method",
+            "corners",
+            "--out",
+            "out",
+        ],
+    );
+    let s = summary(&dir.path().join("out"));
+    assert_eq!(s["sweep"]["samples"], 512);
+    assert_eq!(s["counts"]["total"], 512);
+    assert_eq!(
+        s["counts"]["non-physical"], 256,
+        "4 of the 8 arm corners, × 2^6 finger corners"
+    );
+    assert_eq!(s["counts"]["skipped"], 256);
+    let csv = fs::read_to_string(dir.path().join("out/samples.csv")).unwrap();
+    let skipped = csv
+        .lines()
+        .filter(|l| l.contains(",non-physical,,violates "))
+        .count();
+    assert_eq!(skipped, 256);
+    let e = bad_input(
+        dir.path(),
+        &[
+            "sweep",
+            "scenario.toml",
+            "--method",
+            "corners",
+            "--samples",
+            "100",
+            "--out",
+            "bad",
+        ],
+    );
+    assert!(e.contains("exactly 512 samples"), "{e}");
+}
+
+#[test]
+fn a_sweep_whose_every_run_fails_still_writes_a_complete_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    scenario(dir.path(), 0.5, "[limits]\nmax_joint_speed = 1e-9\n");
+    let o = ok(
+        dir.path(),
+        &["sweep", "scenario.toml", "--samples", "20", "--out", "out"],
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("worst: sample"));
+    let out = dir.path().join("out");
+    let s = summary(&out);
+    let c = &s["counts"];
+    assert_eq!(
+        c["diverged"].as_u64().unwrap() + c["non-physical"].as_u64().unwrap(),
+        20
+    );
+    assert_eq!(c["completed"], 0);
+    for q in [
+        "endpoint_error_max_m",
+        "endpoint_error_rms_m",
+        "force_error_max_n",
+        "force_error_max_settled_n",
+    ] {
+        assert!(s["quantiles"][q].is_null(), "{q}");
+    }
+    let worst = &s["worst"];
+    assert_eq!(worst["outcome"]["kind"], "diverged");
+    assert_eq!(worst["parameters"].as_array().unwrap().len(), 9);
+    for f in OUTPUTS {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // The command reruns that sample alone, with full output, and it fails the same way.
+    let cmd = worst["command"].as_str().unwrap();
+    let words: Vec<&str> = cmd.split(' ').collect();
+    assert_eq!(words[..2], ["armhand", "run"]);
+    let o = run(dir.path(), &words[1..]);
+    assert_eq!(o.status.code(), Some(3));
+    let single = summary(&dir.path().join("out/worst"));
+    assert_eq!(single["outcome"]["kind"], "diverged");
+    assert_eq!(single["outcome"]["t"], worst["outcome"]["t_s"]);
+
+    // Every sample skipped: still a complete summary, without a worst sample.
+    let dir = tempfile::tempdir().unwrap();
+    scenario(
+        dir.path(),
+        0.5,
+        "[uncertainty]\nparameters = [\n  { name = \"arm.delta[0]\", values = [-0.5] },\n  \
+         { name = \"arm.delta[1]\", values = [0.5] },\n  { name = \"arm.delta[2]\", interval = [-0.5, 0.5] },\n]\n",
+    );
+    ok(
+        dir.path(),
+        &["sweep", "scenario.toml", "--samples", "10", "--out", "out"],
+    );
+    let s = summary(&dir.path().join("out"));
+    assert_eq!(s["counts"]["non-physical"], 10);
+    assert!(s["worst"].is_null());
+    assert!(!dir.path().join("out/worst.toml").exists());
+    assert!(dir.path().join("out/sweep.svg").is_file());
+}
+
+#[test]
+fn bad_settings_are_clear_errors_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let file = |name: &str, text: &str| {
+        fs::write(d.join(name), text).unwrap();
+    };
+    file(
+        "empty.toml",
+        "[uncertainty]\nparameters = [{ name = \"arm.delta[0]\", interval = [0.3, 0.3] }]\n",
+    );
+    file(
+        "unknown.toml",
+        "[uncertainty]\nparameters = [{ name = \"arm.mass\", interval = [0.1, 0.3] }]\n",
+    );
+    file(
+        "kp.toml",
+        "[uncertainty]\nparameters = [{ name = \"arm.kp\", interval = [-10.0, 10.0] }]\n",
+    );
+    let cases: [(&[&str], &str); 11] = [
+        (&["--samples", "0"], "number of samples ≥ 1"),
+        (&[], "number of samples ≥ 1 (--samples N); got none"),
+        (
+            &["empty.toml", "--samples", "5"],
+            "`uncertainty.parameters[0].interval` = [0.3, 0.3]: needs finite lo < hi",
+        ),
+        (
+            &["unknown.toml", "--samples", "5"],
+            "unknown parameter; the names are",
+        ),
+        (&["kp.toml", "--samples", "5"], "(`arm.kp`) reaches -10"),
+        (
+            &["--samples", "5", "--shard", "0/3"],
+            "shard 0/3: K and N count from 1",
+        ),
+        (
+            &["--samples", "5", "--shard", "4/3"],
+            "shard 4/3: K must be ≤ N",
+        ),
+        (
+            &["--samples", "5", "--shard", "2-3"],
+            "shard `2-3`: expected K/N",
+        ),
+        (
+            &["--samples", "5", "--shard", "1/0"],
+            "K and N count from 1",
+        ),
+        (
+            &["--samples", "5", "--threads", "0"],
+            "--threads must be at least 1",
+        ),
+        (&["--method", "grid", "--levels", "1"], "uncertainty.levels"),
+    ];
+    for (args, needle) in cases {
+        let all = [&["sweep"][..], args, &["--out", "out"]].concat();
+        let e = bad_input(d, &all);
+        assert!(e.contains(needle), "{args:?}: {e}");
+        assert!(!d.join("out").exists(), "{args:?} wrote something");
+    }
+}

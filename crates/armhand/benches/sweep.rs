@@ -1,0 +1,59 @@
+//! Speed of a sweep of the default scenario across the paper's uncertainty set (Monte
+//! Carlo; about a quarter of the samples are non-physical and skipped, as in a real sweep).
+//!
+//! * `sweep/sample` — one sample: draw, check, share the tables, run the closed loop
+//!   keeping metrics only (compare with `simulate/metrics` and the floor
+//!   `floor/free-arm-12000-steps` of the `simulate` bench);
+//! * `sweep/completed-sample` — one sample that is physical and runs its whole horizon;
+//! * `sweep/threads-1`, `sweep/threads-2` — 128 samples through [`Sweep::run_ordered`] on a
+//!   pool of 1 and 2 threads, rows handed over in order (criterion reports samples/s).
+
+use armhand::scenario::Scenario;
+use armhand::sweep::{OutcomeKind, Sweep};
+use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
+
+const BATCH: u64 = 128;
+
+fn benches(c: &mut Criterion) {
+    let sweep = Sweep::new(Scenario::paper(), Some(1_000_000), 0).expect("the paper's sweep");
+    let completed = (0..)
+        .find(|&i| sweep.run_sample(i).kind == OutcomeKind::Completed)
+        .expect("a completed sample");
+    let mut i = 0u64;
+    c.bench_function("sweep/sample", |b| {
+        b.iter(|| {
+            i = (i + 1) % sweep.len();
+            black_box(sweep.run_sample(black_box(i)))
+        })
+    });
+    c.bench_function("sweep/completed-sample", |b| {
+        b.iter(|| black_box(sweep.run_sample(black_box(completed))))
+    });
+    let mut g = c.benchmark_group("sweep");
+    g.throughput(Throughput::Elements(BATCH));
+    g.sample_size(10);
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        let mut start = 0u64;
+        g.bench_function(format!("threads-{threads}"), |b| {
+            b.iter(|| {
+                let mut n = 0u64;
+                sweep
+                    .run_ordered(&pool, start..start + BATCH, |row| {
+                        n += black_box(row.index) & 1;
+                        Ok::<(), ()>(())
+                    })
+                    .unwrap();
+                start = (start + BATCH) % (sweep.len() - BATCH);
+                n
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(sweep, benches);
+criterion_main!(sweep);

@@ -487,3 +487,18 @@ fn bad_settings_are_clear_errors_and_write_nothing() {
         assert!(!d.join("out").exists(), "{args:?} wrote something");
     }
 }
+
+#[test]
+fn the_shipped_sweep_example_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/sweep/gains.toml");
+    let example = example.to_str().unwrap();
+    ok(
+        dir.path(),
+        &["sweep", example, "--samples", "6", "--out", "out"],
+    );
+    let s = summary(&dir.path().join("out"));
+    assert_eq!(s["sweep"]["method"], "latin-hypercube");
+    assert_eq!(s["sweep"]["parameters"].as_array().unwrap().len(), 8);
+    assert_eq!(s["counts"]["total"], 6);
+}

@@ -525,9 +525,15 @@ fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::Progres
     );
     bar.set_style(
         indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{wide_bar}] {pos}/{len} samples · {per_sec} · ETA {eta}",
+            "{elapsed_precise} [{wide_bar}] {pos}/{len} samples · {rate} · ETA {eta}",
         )
         .expect("a valid template")
+        .with_key(
+            "rate",
+            |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.0} samples/s", s.per_sec());
+            },
+        )
         .progress_chars("=> "),
     );
     bar.set_position(done);

@@ -233,7 +233,7 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
 }
 
 /// Draws the figure's title in its strip and returns the area below.
-fn title_strip<DB: DrawingBackend>(
+pub(crate) fn title_strip<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
 ) -> Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {

@@ -5,8 +5,10 @@
 //!   keeping metrics only (compare with `simulate/metrics` and the floor
 //!   `floor/free-arm-12000-steps` of the `simulate` bench);
 //! * `sweep/completed-sample` — one sample that is physical and runs its whole horizon;
-//! * `sweep/threads-1`, `sweep/threads-2` — 128 samples through [`Sweep::run_ordered`] on a
-//!   pool of 1 and 2 threads, rows handed over in order (criterion reports samples/s).
+//! * `sweep/threads-1`, `sweep/threads-2` — the first 128 samples (the same every iteration: 73
+//!   run to the horizon, 33 are skipped as non-physical, 22 stop early) through
+//!   [`Sweep::run_ordered`] on a pool of 1 and 2 threads, rows handed over in order (criterion
+//!   reports samples/s).
 
 use armhand::scenario::Scenario;
 use armhand::sweep::{OutcomeKind, Sweep};
@@ -37,17 +39,15 @@ fn benches(c: &mut Criterion) {
             .num_threads(threads)
             .build()
             .expect("a thread pool");
-        let mut start = 0u64;
         g.bench_function(format!("threads-{threads}"), |b| {
             b.iter(|| {
                 let mut n = 0u64;
                 sweep
-                    .run_ordered(&pool, start..start + BATCH, |row| {
+                    .run_ordered(&pool, 0..BATCH, |row| {
                         n += black_box(row.index) & 1;
                         Ok::<(), ()>(())
                     })
                     .unwrap();
-                start = (start + BATCH) % (sweep.len() - BATCH);
                 n
             })
         });

@@ -929,16 +929,16 @@ struct ShardDir {
 
 fn read_shard(dir: &Path) -> Result<ShardDir, Failure> {
     let path = dir.join("summary.json");
+    if dir.join(JOURNAL).exists() {
+        return Err(bad(format!(
+            "{}: this shard is unfinished (it has {JOURNAL}): finish it with the same \
+             `armhand sweep … --shard K/N --out {}` and --resume",
+            dir.display(),
+            dir.display()
+        )));
+    }
     let text = match fs::read_to_string(&path) {
         Ok(t) => t,
-        Err(_) if dir.join(JOURNAL).exists() => {
-            return Err(bad(format!(
-                "{}: this shard is unfinished (it has {JOURNAL} but no summary.json): \
-                 finish it with the same `armhand sweep … --shard K/N --out {}` and --resume",
-                dir.display(),
-                dir.display()
-            )))
-        }
         Err(e) => {
             return Err(bad(format!(
                 "{}: not the output of a sweep or shard (cannot read summary.json: {e})",

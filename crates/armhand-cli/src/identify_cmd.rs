@@ -955,6 +955,18 @@ fn table(
             }
         }
     }
+    let single: Vec<String> = rows()
+        .filter(|(_, b)| b.sweeps.sweeps < 2)
+        .map(|(i, b)| format!("{} {}", names[i], b.branch.name()))
+        .collect();
+    if !single.is_empty() {
+        let _ = writeln!(
+            s,
+            "ONE SWEEP ONLY: {}: the per-sweep spread and Δ need two or more sweeps (Δ = 0 \
+             here says nothing about the uncertainty)",
+            single.join(", ")
+        );
+    }
     for line in written {
         let _ = writeln!(s, "{line}");
     }

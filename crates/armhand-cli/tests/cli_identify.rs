@@ -654,4 +654,15 @@ fn synth_arguments_are_checked() {
             || text.contains("\n1,1,rising,40.0,2.4\n"),
         "{text}"
     );
+    // One sweep: the table says plainly that Δ means nothing.
+    let out = dir.path().join("one-out");
+    let stdout = identify(&data, &out, &[]);
+    assert!(
+        stdout.contains("ONE SWEEP ONLY: finger 1 positive, finger 1 negative"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("could not be tested against the noise"),
+        "{stdout}"
+    );
 }

@@ -1305,7 +1305,7 @@ pub fn synthesize(truth: &[FingerGains], spec: &SynthSpec) -> Result<Vec<Reading
         return Err(bad(
             "sweeps",
             spec.sweeps.to_string(),
-            "gives more readings than the limit of 20 000 000",
+            &format!("gives more readings than the limit of {MAX_READINGS}"),
         ));
     }
     let mut rng = ChaCha20Rng::seed_from_u64(spec.seed);

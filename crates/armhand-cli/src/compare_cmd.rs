@@ -1,17 +1,954 @@
-//! `armhand compare` (being built).
+//! `armhand compare`: the paper's RRCF design and classical baselines on the same task.
+//!
+//! The rows are [`Controller::ALL`]: the arm controllers (RRCF, PD, PID, computed torque)
+//! and the hand controllers (RRCF, PI, each with and without the pressure disturbance).
+//! Each row runs its own loop alone ([`Controller::run`]): an arm controller without the
+//! hand, a hand controller with the arm at rest. The loops do not interact in the model,
+//! so these are the figures each loop has in the whole system, and one loop's failure
+//! cannot end the other's rows. A row's figures are its own loop's, the other loop's cells
+//! are empty, and its outcome is its own. The laws, their gains and the PI's tuning rule
+//! are those of [`armhand::baseline`].
+//!
+//! Outputs (written together, all or none): `compare.csv` and `compare.json` (one row per
+//! controller), `compare.png` / `compare.svg` (the overlays of [`crate::plot_compare`]).
+//! A row whose run did not complete is a result, not a failure: the command exits 0 once
+//! the outputs are written, and the row's outcome says what happened and when.
+//!
+//! With `--sweep`, every row runs on every sample of the scenario's uncertainty set, the
+//! samples of `armhand sweep` with the same scenario, `--samples`, `--seed`, `--method`
+//! and `--levels` ([`Sweep::spec_at`]; the sweep's hash is printed to match them up).
+//! Then `compare.csv` has one row per controller with its outcome counts and the
+//! quantiles of its loop's figures over the completed samples, `compare_samples.csv` one
+//! row per sample and controller, and the picture shows each controller's distribution.
 
-use crate::Failure;
+use crate::output::OutputSet;
+use crate::plot_compare::{self, Curve};
+use crate::summary::{Program, PROGRAM};
+use crate::sweep_cmd::MethodArg;
+use crate::{scenario_file, Failure};
+use anyhow::anyhow;
+use armhand::baseline::{pi_fingers, tuning_branch, Controller, Loop, PI_LAMBDA_STEPS};
+use armhand::scenario::{Scenario, ScenarioError};
+use armhand::sim::{Metrics, Outcome, Recorder, Sample};
+use armhand::sweep::{OutcomeKind, Quantiles, Sweep};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::PathBuf;
 
 /// Arguments of `armhand compare`.
 #[derive(Debug, clap::Args)]
 pub struct CompareArgs {
     /// Scenario file (TOML); without it, the embedded default scenario.
-    pub scenario: Option<std::path::PathBuf>,
+    pub scenario: Option<PathBuf>,
+    /// Output folder for compare.csv, compare.json, compare.png, compare.svg (and, with
+    /// --sweep, compare_samples.csv).
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Run every controller on every sample of the scenario's uncertainty set: the samples
+    /// of `armhand sweep` with the same scenario, --samples, --seed, --method, --levels.
+    #[arg(long)]
+    pub sweep: bool,
+    /// With --sweep: the number of samples (monte-carlo, latin-hypercube; corners and grid
+    /// determine their own).
+    #[arg(long, requires = "sweep")]
+    pub samples: Option<u64>,
+    /// With --sweep: the base seed (default 0, as `armhand sweep`).
+    #[arg(long, requires = "sweep")]
+    pub seed: Option<u64>,
+    /// With --sweep: the sampling method; default: the scenario's `uncertainty.method`.
+    #[arg(long, value_enum, requires = "sweep")]
+    pub method: Option<MethodArg>,
+    /// With --sweep: values per parameter of a grid; default: `uncertainty.levels`.
+    #[arg(long, requires = "sweep")]
+    pub levels: Option<usize>,
+    /// With --sweep: worker threads; default: every available core.
+    #[arg(long, requires = "sweep")]
+    pub threads: Option<usize>,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
+/// The files of a single comparison, in the order they are listed.
+pub const OUTPUTS: [&str; 4] = ["compare.csv", "compare.json", "compare.png", "compare.svg"];
+
+/// The columns of `compare.csv`.
+pub const CSV_HEADER: &str = "controller,loop,outcome,t_end_s,endpoint_error_max_m,\
+endpoint_error_rms_m,torque_peak_1_nm,torque_peak_2_nm,force_error_max_n,\
+force_error_max_settled_n,force_error_rms_n,pressure_peak_kpa";
+
+/// The files of a comparison over a sweep, in the order they are listed.
+pub const SWEEP_OUTPUTS: [&str; 5] = [
+    "compare.csv",
+    "compare_samples.csv",
+    "compare.json",
+    "compare.png",
+    "compare.svg",
+];
+
 /// Runs `armhand compare`.
-pub fn compare(_args: &CompareArgs) -> Result<(), Failure> {
-    Err(Failure::Other(anyhow::anyhow!(
-        "`armhand compare` is not built yet"
-    )))
+pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
+    let sc = scenario_file::load(args.scenario.as_deref())?;
+    if args.sweep {
+        return compare_sweep(args, sc);
+    }
+    let rows: Vec<Row> = Controller::ALL
+        .iter()
+        .map(|&c| Row::run(c, &sc, true))
+        .collect();
+
+    let mut set = OutputSet::default();
+    set.add("compare.csv", csv(&rows));
+    let curves = |part: Loop| -> Vec<Curve> {
+        rows.iter()
+            .filter(|r| r.controller.part() == part)
+            .map(|r| Curve {
+                label: r.controller.label().to_string(),
+                x: r.curves.t.clone(),
+                y: match part {
+                    Loop::Arm => r.curves.e_xy.clone(),
+                    Loop::Hand => r.curves.force_error.clone(),
+                },
+            })
+            .collect()
+    };
+    let title = format!(
+        "RRCF and classical baselines — scenario “{}”",
+        sc.spec().name
+    );
+    let fig = plot_compare::time_figure(&title, &curves(Loop::Arm), &curves(Loop::Hand))?;
+    set.add("compare.png", fig.png);
+    set.add("compare.svg", fig.svg);
+    let json = json(&sc, &rows, &OUTPUTS);
+    set.add("compare.json", json);
+    set.commit(&args.out)?;
+    if !args.quiet {
+        print!("{}", table(&sc, &rows, &args.out.display().to_string()));
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------
+// One row.
+
+/// What a row keeps of its run besides [`Metrics`]: the force error's RMS, and (for the
+/// figure) the time, the endpoint error and the largest force error over the fingers at
+/// every sample.
+#[derive(Debug, Clone, Default)]
+struct Curves {
+    keep: bool,
+    t: Vec<f64>,
+    e_xy: Vec<f64>,
+    force_error: Vec<f64>,
+    sum_sq: f64,
+    count: usize,
+}
+
+impl Recorder for Curves {
+    fn record(&mut self, s: &Sample<'_>) {
+        let mut worst = 0.0f64;
+        for f in s.fingers {
+            let e = f.force - s.f_ref;
+            self.sum_sq += e * e;
+            self.count += 1;
+            worst = worst.max(e.abs());
+        }
+        if self.keep {
+            self.t.push(s.t);
+            self.e_xy.push(s.e_xy);
+            self.force_error.push(worst);
+        }
+    }
+}
+
+/// One controller's run and its figures.
+#[derive(Debug, Clone)]
+struct Row {
+    controller: Controller,
+    outcome: Outcome,
+    metrics: Metrics,
+    curves: Curves,
+    /// Whether the run recorded samples at or after the settle time.
+    settled: bool,
+}
+
+impl Row {
+    /// Runs `c` on `sc`; `keep` keeps the curves for the figure.
+    fn run(c: Controller, sc: &Scenario, keep: bool) -> Row {
+        let mut rec = (
+            Metrics::for_scenario(sc),
+            Curves {
+                keep,
+                ..Curves::default()
+            },
+        );
+        let outcome = c.run(sc, &mut rec);
+        let (metrics, curves) = rec;
+        // The same comparison Metrics makes for each sample.
+        let settled =
+            metrics.samples > 0 && (metrics.samples - 1) as f64 * sc.step() >= metrics.settle_time;
+        Row {
+            controller: c,
+            outcome,
+            metrics,
+            curves,
+            settled,
+        }
+    }
+
+    fn figures(&self) -> Figures {
+        let m = &self.metrics;
+        let any = m.samples > 0;
+        let arm = any && self.controller.part() == Loop::Arm;
+        let hand = any && self.controller.part() == Loop::Hand;
+        let pressure_peak = m
+            .fingers
+            .iter()
+            .map(|f| f.pressure_min.abs().max(f.pressure_max.abs()))
+            .fold(0.0f64, f64::max);
+        Figures {
+            endpoint_error_max_m: arm.then_some(m.endpoint_error_max),
+            endpoint_error_rms_m: arm.then_some(m.endpoint_error_rms),
+            torque_peak_nm: arm.then_some(m.torque_peak),
+            force_error_max_n: hand.then_some(m.force_error_max),
+            force_error_max_settled_n: (hand && self.settled).then_some(m.force_error_max_settled),
+            force_error_rms_n: (hand && self.curves.count > 0)
+                .then(|| (self.curves.sum_sq / self.curves.count as f64).sqrt()),
+            pressure_peak_kpa: (hand && !m.fingers.is_empty()).then_some(pressure_peak),
+        }
+    }
+}
+
+/// A row's figures; `None` for the other loop's, and for what the run did not reach.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+struct Figures {
+    endpoint_error_max_m: Option<f64>,
+    endpoint_error_rms_m: Option<f64>,
+    torque_peak_nm: Option<[f64; 2]>,
+    force_error_max_n: Option<f64>,
+    force_error_max_settled_n: Option<f64>,
+    force_error_rms_n: Option<f64>,
+    pressure_peak_kpa: Option<f64>,
+}
+
+/// When a run ended, s.
+fn end_time(o: &Outcome) -> f64 {
+    match o {
+        Outcome::Completed { t }
+        | Outcome::Diverged { t, .. }
+        | Outcome::NoLoopSolution { t, .. }
+        | Outcome::SeveralLoopSolutions { t, .. }
+        | Outcome::LoopContinuum { t, .. }
+        | Outcome::OffBranch { t, .. } => *t,
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Files and terminal.
+
+fn num(buf: &mut ryu::Buffer, v: Option<f64>) -> String {
+    match v {
+        Some(v) if v.is_finite() => buf.format_finite(v).to_string(),
+        _ => String::new(),
+    }
+}
+
+/// The figure cells of a CSV row, in [`CSV_HEADER`]'s order after `t_end_s`.
+fn figure_cells(b: &mut ryu::Buffer, f: &Figures) -> [String; 8] {
+    [
+        num(b, f.endpoint_error_max_m),
+        num(b, f.endpoint_error_rms_m),
+        num(b, f.torque_peak_nm.map(|t| t[0])),
+        num(b, f.torque_peak_nm.map(|t| t[1])),
+        num(b, f.force_error_max_n),
+        num(b, f.force_error_max_settled_n),
+        num(b, f.force_error_rms_n),
+        num(b, f.pressure_peak_kpa),
+    ]
+}
+
+/// `compare.csv`: [`CSV_HEADER`] and one row per controller; numbers in their shortest
+/// round-trip form, empty cells for the other loop's figures.
+fn csv(rows: &[Row]) -> String {
+    let mut out = String::from(CSV_HEADER);
+    out.push('\n');
+    let mut b = ryu::Buffer::new();
+    for r in rows {
+        let mut cells = vec![
+            r.controller.name().to_string(),
+            r.controller.part().name().to_string(),
+            r.outcome.kind().to_string(),
+            num(&mut b, Some(end_time(&r.outcome))),
+        ];
+        cells.extend(figure_cells(&mut b, &r.figures()));
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+#[derive(Serialize)]
+struct OutcomeJson<'a> {
+    #[serde(flatten)]
+    outcome: &'a Outcome,
+    message: String,
+}
+
+#[derive(Serialize)]
+struct RowJson<'a> {
+    controller: &'static str,
+    #[serde(rename = "loop")]
+    part: &'static str,
+    label: &'static str,
+    law: &'static str,
+    pressure_disturbance: bool,
+    outcome: OutcomeJson<'a>,
+    #[serde(flatten)]
+    figures: Figures,
+}
+
+#[derive(Serialize)]
+struct PiFingerJson<'a> {
+    name: &'a str,
+    model_gain_n_per_kpa: f64,
+    kp_kpa_per_n: f64,
+    ki_kpa_per_n_s: f64,
+    model_poles: [f64; 2],
+}
+
+#[derive(Serialize)]
+struct PiJson<'a> {
+    rule: &'static str,
+    branch: &'static str,
+    lambda_s: f64,
+    fingers: Vec<PiFingerJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct ArmGainsJson {
+    kp: f64,
+    kd: f64,
+    ki: f64,
+    units: &'static str,
+}
+
+#[derive(Serialize)]
+struct CompareJson<'a> {
+    program: Program,
+    rows_are: &'static str,
+    samples: usize,
+    step_s: f64,
+    settle_time_s: f64,
+    arm_gains: ArmGainsJson,
+    pi: PiJson<'a>,
+    rows: Vec<RowJson<'a>>,
+    files: Vec<&'a str>,
+    scenario: &'a armhand::scenario::ScenarioSpec,
+}
+
+/// How the rows are defined, for the JSON and the terminal.
+const ROWS_ARE: &str = "one row per controller, each on its own loop alone: an arm controller \
+without the hand, a hand controller with the arm at rest (the RRCF inner loop on a constant \
+reference at the path's start, no disturbance torque); the loops do not interact in the \
+model, so these are the figures each loop has in the whole system, and one loop's failure \
+cannot end the other's rows; a row's figures and outcome are its own loop's (the other \
+loop's figures are null)";
+
+/// The law of a row, in words.
+fn law(c: Controller) -> &'static str {
+    match c {
+        Controller::RrcfArm => "tau = D1(r1) + Kp e + Kd de + Ki int e (model feedforward along the reference)",
+        Controller::Pd => "tau = Kp e + Kd de (no model)",
+        Controller::Pid => "tau = Kp e + Kd de + Ki int e (no model)",
+        Controller::ComputedTorque => {
+            "tau = M(q) (dd qd + Kd de + Kp e + Ki int e) + H(dq, q) on the model; gains as acceleration gains (1/s^2, 1/s, 1/s^3)"
+        }
+        Controller::RrcfHand | Controller::RrcfHandUndisturbed => {
+            "e = r2 - beta y, u = B2^-1(e), u_p = u - d_hat, observers S = N2, R = N2^-1 (paper eqs. 11-20)"
+        }
+        Controller::Pi | Controller::PiUndisturbed => {
+            "u_k = Kp e_(k-1) + Ki h sum_(j<k) e_j on pressure, lambda-tuned (poles exp(-h/lambda), 0)"
+        }
+    }
+}
+
+/// The PI's tuning, per finger, as the rows ran it.
+fn pi_json(sc: &Scenario) -> PiJson<'_> {
+    let b = tuning_branch(sc);
+    PiJson {
+        rule: "lambda-tuning: poles exp(-h/lambda) and 0, so Kp = 0, Ki = (1 - exp(-h/lambda)) / (a h)",
+        branch: b.name(),
+        lambda_s: PI_LAMBDA_STEPS * sc.step(),
+        fingers: sc
+            .spec()
+            .hand
+            .fingers
+            .iter()
+            .zip(pi_fingers(sc))
+            .map(|(f, law)| {
+                let a = f.model().on(b);
+                let p = law.tuning.poles(a);
+                PiFingerJson {
+                    name: &f.name,
+                    model_gain_n_per_kpa: a,
+                    kp_kpa_per_n: law.tuning.kp,
+                    ki_kpa_per_n_s: law.tuning.ki,
+                    model_poles: [p[0].re, p[1].re],
+                }
+            })
+            .collect(),
+    }
+}
+
+/// The arm's gains and how each law reads them.
+fn arm_gains(sc: &Scenario) -> ArmGainsJson {
+    let a = &sc.spec().arm;
+    ArmGainsJson {
+        kp: a.kp,
+        kd: a.kd,
+        ki: a.ki,
+        units:
+            "N·m/rad, N·m·s/rad, N·m/(rad·s) for RRCF, PD, PID; 1/s², 1/s, 1/s³ for computed torque",
+    }
+}
+
+/// `compare.json`: the rows, how they are defined, the gains and the PI's tuning, the
+/// files, the scenario. Never NaN or infinity: figures a run did not reach are `null`.
+fn json(sc: &Scenario, rows: &[Row], files: &[&str]) -> String {
+    let spec = sc.spec();
+    let s = CompareJson {
+        program: PROGRAM,
+        rows_are: ROWS_ARE,
+        samples: sc.samples(),
+        step_s: sc.step(),
+        settle_time_s: spec.simulation.settle_time,
+        arm_gains: arm_gains(sc),
+        pi: pi_json(sc),
+        rows: rows
+            .iter()
+            .map(|r| RowJson {
+                controller: r.controller.name(),
+                part: r.controller.part().name(),
+                label: r.controller.label(),
+                law: law(r.controller),
+                pressure_disturbance: !r.controller.undisturbed(),
+                outcome: OutcomeJson {
+                    outcome: &r.outcome,
+                    message: r.outcome.to_string(),
+                },
+                figures: r.figures(),
+            })
+            .collect(),
+        files: files.to_vec(),
+        scenario: spec,
+    };
+    let mut text = serde_json::to_string_pretty(&s).expect("the comparison serializes");
+    text.push('\n');
+    text
+}
+
+fn cell(v: Option<f64>, unit: &str) -> String {
+    v.map_or("—".to_string(), |v| format!("{v:.4e} {unit}"))
+}
+
+/// The table printed on the terminal.
+fn table(sc: &Scenario, rows: &[Row], dir: &str) -> String {
+    let spec = sc.spec();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "armhand {} · compare · scenario \"{}\" · {} samples at h = {} s",
+        PROGRAM.version,
+        spec.name,
+        sc.samples(),
+        spec.simulation.step
+    );
+    let _ = writeln!(
+        s,
+        "each row runs its own loop alone: an arm controller without the hand, a hand \
+controller with the arm at rest"
+    );
+    let _ = writeln!(
+        s,
+        "\n  {:<26} {:>14} {:>14} {:>11} {:>11}   outcome",
+        "arm controller", "‖p − p_d‖ max", "RMS", "peak τ1", "peak τ2"
+    );
+    for r in rows.iter().filter(|r| r.controller.part() == Loop::Arm) {
+        let f = r.figures();
+        let tau = |j: usize| {
+            f.torque_peak_nm
+                .map_or("—".to_string(), |t| format!("{:.4} N·m", t[j]))
+        };
+        let _ = writeln!(
+            s,
+            "  {:<26} {:>14} {:>14} {:>11} {:>11}   {}",
+            r.controller.name(),
+            cell(f.endpoint_error_max_m, "m"),
+            cell(f.endpoint_error_rms_m, "m"),
+            tau(0),
+            tau(1),
+            r.outcome
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n  {:<26} {:>14} {:>14} {:>14} {:>11}   outcome",
+        "hand controller",
+        "|F − r2| max",
+        format!("t ≥ {} s", spec.simulation.settle_time),
+        "RMS",
+        "peak |p|"
+    );
+    for r in rows.iter().filter(|r| r.controller.part() == Loop::Hand) {
+        let f = r.figures();
+        let _ = writeln!(
+            s,
+            "  {:<26} {:>14} {:>14} {:>14} {:>11}   {}",
+            r.controller.name(),
+            cell(f.force_error_max_n, "N"),
+            cell(f.force_error_max_settled_n, "N"),
+            cell(f.force_error_rms_n, "N"),
+            f.pressure_peak_kpa
+                .map_or("—".to_string(), |p| format!("{p:.4} kPa")),
+            r.outcome
+        );
+    }
+    let _ = writeln!(s, "\nwrote {}: {}", dir, OUTPUTS.join(", "));
+    s
+}
+
+// ---------------------------------------------------------------------------------------
+// Over a sweep.
+
+/// One sample of a comparison over a sweep: its parameter values, and either why it was
+/// not run or each row's result, in [`Controller::ALL`]'s order.
+#[derive(Debug, Clone)]
+struct SweepSample {
+    index: u64,
+    values: Vec<f64>,
+    skipped: Option<OutcomeKind>,
+    rows: Vec<SampleResult>,
+}
+
+/// One row's result on one sample.
+#[derive(Debug, Clone, Copy)]
+struct SampleResult {
+    kind: OutcomeKind,
+    t_end: f64,
+    figures: Figures,
+}
+
+impl SampleResult {
+    /// The loop's two figures the summary is made of: the largest error (the endpoint
+    /// error, or the settled force error) and its RMS (m or N).
+    fn headline(&self, part: Loop) -> (Option<f64>, Option<f64>) {
+        let f = &self.figures;
+        match part {
+            Loop::Arm => (f.endpoint_error_max_m, f.endpoint_error_rms_m),
+            Loop::Hand => (f.force_error_max_settled_n, f.force_error_rms_n),
+        }
+    }
+}
+
+/// The sweep of `armhand sweep` for these arguments (the same construction).
+fn configured(args: &CompareArgs, base: Scenario) -> Result<Sweep, Failure> {
+    let label = args
+        .scenario
+        .as_ref()
+        .map_or("the default scenario".to_string(), |p| {
+            p.display().to_string()
+        });
+    let bad = |m: String| Failure::BadInput(m);
+    let mut spec = base.spec().clone();
+    if let Some(m) = args.method {
+        spec.uncertainty.method = m.into();
+    }
+    if let Some(l) = args.levels {
+        spec.uncertainty.levels = l;
+    }
+    let base = if spec == *base.spec() {
+        base
+    } else {
+        base.with_spec(spec)
+            .map_err(|e| bad(format!("{label}: invalid scenario: {e}")))?
+    };
+    Sweep::new(base, args.samples, args.seed.unwrap_or(0)).map_err(|e| bad(format!("{label}: {e}")))
+}
+
+/// Runs every row on sample `index` of `sweep`.
+fn run_sample(sweep: &Sweep, index: u64) -> SweepSample {
+    let values = sweep.point(index);
+    match sweep.base().with_spec(sweep.spec_at(index)) {
+        Ok(sc) => SweepSample {
+            index,
+            values,
+            skipped: None,
+            rows: Controller::ALL
+                .iter()
+                .map(|&c| {
+                    let r = Row::run(c, &sc, false);
+                    SampleResult {
+                        kind: OutcomeKind::of(&r.outcome),
+                        t_end: end_time(&r.outcome),
+                        figures: r.figures(),
+                    }
+                })
+                .collect(),
+        },
+        Err(e) => SweepSample {
+            index,
+            values,
+            skipped: Some(match e {
+                ScenarioError::NonPhysical { .. } => OutcomeKind::NonPhysical,
+                _ => OutcomeKind::Invalid,
+            }),
+            rows: Vec::new(),
+        },
+    }
+}
+
+/// One controller's summary over a sweep.
+#[derive(Debug, Clone)]
+struct SweepRow {
+    controller: Controller,
+    counts: BTreeMap<OutcomeKind, u64>,
+    error_max: Option<Quantiles>,
+    error_rms: Option<Quantiles>,
+    /// The largest error of each completed sample, in index order (for the picture).
+    maxima: Vec<f64>,
+}
+
+impl SweepRow {
+    fn count(&self, pick: impl Fn(OutcomeKind) -> bool) -> u64 {
+        self.counts
+            .iter()
+            .filter(|(k, _)| pick(**k))
+            .map(|(_, n)| n)
+            .sum()
+    }
+}
+
+fn summarise(samples: &[SweepSample]) -> Vec<SweepRow> {
+    Controller::ALL
+        .iter()
+        .enumerate()
+        .map(|(j, &c)| {
+            let mut counts = BTreeMap::new();
+            let (mut maxima, mut rms) = (Vec::new(), Vec::new());
+            for s in samples {
+                let kind = s.skipped.unwrap_or_else(|| s.rows[j].kind);
+                *counts.entry(kind).or_insert(0) += 1;
+                if kind == OutcomeKind::Completed {
+                    let (m, r) = s.rows[j].headline(c.part());
+                    maxima.extend(m);
+                    rms.extend(r);
+                }
+            }
+            SweepRow {
+                controller: c,
+                counts,
+                error_max: Quantiles::of(&mut maxima.clone()),
+                error_rms: Quantiles::of(&mut rms),
+                maxima,
+            }
+        })
+        .collect()
+}
+
+/// What a loop's two summary figures are, and their unit.
+fn headline_names(part: Loop, settle: f64) -> (String, &'static str, &'static str) {
+    match part {
+        Loop::Arm => (
+            "endpoint error ‖p − p_d‖ max".to_string(),
+            "endpoint error RMS",
+            "m",
+        ),
+        Loop::Hand => (
+            format!("force error max over the fingers, t ≥ {settle} s"),
+            "force error RMS over the fingers and samples",
+            "N",
+        ),
+    }
+}
+
+/// The columns of `compare.csv` over a sweep.
+pub const SWEEP_CSV_HEADER: &str = "controller,loop,samples,completed,failed,skipped,unit,\
+error_max_median,error_max_p95,error_max_p99,error_max_max,\
+error_rms_median,error_rms_p95,error_rms_p99,error_rms_max";
+
+fn sweep_csv(rows: &[SweepRow], total: u64) -> String {
+    let mut out = String::from(SWEEP_CSV_HEADER);
+    out.push('\n');
+    let mut b = ryu::Buffer::new();
+    for r in rows {
+        let part = r.controller.part();
+        let mut cells = vec![
+            r.controller.name().to_string(),
+            part.name().to_string(),
+            total.to_string(),
+            r.count(|k| k == OutcomeKind::Completed).to_string(),
+            r.count(OutcomeKind::is_failure).to_string(),
+            r.count(OutcomeKind::is_skipped).to_string(),
+            headline_names(part, 0.0).2.to_string(),
+        ];
+        for q in [&r.error_max, &r.error_rms] {
+            for v in [
+                q.map(|q| q.median),
+                q.map(|q| q.p95),
+                q.map(|q| q.p99),
+                q.map(|q| q.max),
+            ] {
+                cells.push(num(&mut b, v));
+            }
+        }
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// `compare_samples.csv`: one row per sample and controller: the sample's index and
+/// parameter values, the controller, its outcome and the figures of [`CSV_HEADER`].
+fn samples_csv(sweep: &Sweep, samples: &[SweepSample]) -> String {
+    let mut head = vec!["index".to_string()];
+    head.extend(sweep.parameter_names());
+    let rest: Vec<&str> = CSV_HEADER.split(',').collect();
+    head.extend(rest.iter().map(|s| s.to_string()));
+    let mut out = head.join(",");
+    out.push('\n');
+    let mut b = ryu::Buffer::new();
+    for s in samples {
+        let mut lead = vec![s.index.to_string()];
+        for &v in &s.values {
+            lead.push(num(&mut b, Some(v)));
+        }
+        for (j, c) in Controller::ALL.iter().enumerate() {
+            let mut cells = lead.clone();
+            cells.push(c.name().to_string());
+            cells.push(c.part().name().to_string());
+            match (s.skipped, s.rows.get(j)) {
+                (None, Some(r)) => {
+                    cells.push(r.kind.name().to_string());
+                    cells.push(num(&mut b, Some(r.t_end)));
+                    cells.extend(figure_cells(&mut b, &r.figures));
+                }
+                (skipped, _) => {
+                    let kind = skipped.unwrap_or(OutcomeKind::Invalid);
+                    cells.push(kind.name().to_string());
+                    cells.extend(vec![String::new(); 9]);
+                }
+            }
+            out.push_str(&cells.join(","));
+            out.push('\n');
+        }
+    }
+    out
+}
+
+#[derive(Serialize)]
+struct QuantilesJson {
+    figure: String,
+    unit: &'static str,
+    over: &'static str,
+    count: u64,
+    median: f64,
+    p95: f64,
+    p99: f64,
+    max: f64,
+}
+
+#[derive(Serialize)]
+struct SweepRowJson {
+    controller: &'static str,
+    #[serde(rename = "loop")]
+    part: &'static str,
+    label: &'static str,
+    law: &'static str,
+    pressure_disturbance: bool,
+    counts: BTreeMap<&'static str, u64>,
+    error_max: Option<QuantilesJson>,
+    error_rms: Option<QuantilesJson>,
+}
+
+#[derive(Serialize)]
+struct SweepJson {
+    hash: String,
+    method: &'static str,
+    samples: u64,
+    seed: u64,
+    levels: usize,
+    parameters: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct CompareSweepJson<'a> {
+    program: Program,
+    rows_are: &'static str,
+    sweep: SweepJson,
+    quantiles: &'static str,
+    arm_gains: ArmGainsJson,
+    pi: PiJson<'a>,
+    rows: Vec<SweepRowJson>,
+    files: Vec<&'a str>,
+    scenario: &'a armhand::scenario::ScenarioSpec,
+}
+
+fn sweep_json(sweep: &Sweep, rows: &[SweepRow], files: &[&str]) -> String {
+    let sc = sweep.base();
+    let spec = sc.spec();
+    let settle = spec.simulation.settle_time;
+    let s = CompareSweepJson {
+        program: PROGRAM,
+        rows_are: ROWS_ARE,
+        sweep: SweepJson {
+            hash: format!("{:016x}", sweep.hash()),
+            method: sweep.method_name(),
+            samples: sweep.len(),
+            seed: sweep.seed(),
+            levels: spec.uncertainty.levels,
+            parameters: sweep.parameter_names(),
+        },
+        quantiles: "over the completed samples, nearest rank: the smallest value with at least \
+the fraction q of the values at or below it",
+        arm_gains: arm_gains(sc),
+        pi: pi_json(sc),
+        rows: rows
+            .iter()
+            .map(|r| {
+                let part = r.controller.part();
+                let (max_name, rms_name, unit) = headline_names(part, settle);
+                let q = |q: &Option<Quantiles>, figure: String| {
+                    q.map(|q| QuantilesJson {
+                        figure,
+                        unit,
+                        over: "completed samples",
+                        count: q.count,
+                        median: q.median,
+                        p95: q.p95,
+                        p99: q.p99,
+                        max: q.max,
+                    })
+                };
+                SweepRowJson {
+                    controller: r.controller.name(),
+                    part: part.name(),
+                    label: r.controller.label(),
+                    law: law(r.controller),
+                    pressure_disturbance: !r.controller.undisturbed(),
+                    counts: r.counts.iter().map(|(k, n)| (k.name(), *n)).collect(),
+                    error_max: q(&r.error_max, max_name),
+                    error_rms: q(&r.error_rms, rms_name.to_string()),
+                }
+            })
+            .collect(),
+        files: files.to_vec(),
+        scenario: spec,
+    };
+    let mut text = serde_json::to_string_pretty(&s).expect("the comparison serializes");
+    text.push('\n');
+    text
+}
+
+fn sweep_table(sweep: &Sweep, rows: &[SweepRow], dir: &str) -> String {
+    let spec = sweep.base().spec();
+    let settle = spec.simulation.settle_time;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "armhand {} · compare over a sweep of scenario \"{}\" · {} samples ({}, seed {}) · hash {:016x}",
+        PROGRAM.version,
+        spec.name,
+        sweep.len(),
+        sweep.method_name(),
+        sweep.seed(),
+        sweep.hash()
+    );
+    let _ = writeln!(
+        s,
+        "each row runs its own loop alone (the arm without the hand, the hand with the arm at \
+rest) on every sample; quantiles over the completed samples"
+    );
+    for part in [Loop::Arm, Loop::Hand] {
+        let (max_name, _, unit) = headline_names(part, settle);
+        let _ = writeln!(
+            s,
+            "\n  {:<26} {:>9} {:>7} {:>8}   {max_name}: median, 95 %, max ({unit})",
+            format!("{} controller", part.name()),
+            "completed",
+            "failed",
+            "skipped"
+        );
+        for r in rows.iter().filter(|r| r.controller.part() == part) {
+            let q = r.error_max.map_or("—".to_string(), |q| {
+                format!("{:.4e} {:.4e} {:.4e}", q.median, q.p95, q.max)
+            });
+            let _ = writeln!(
+                s,
+                "  {:<26} {:>9} {:>7} {:>8}   {q}",
+                r.controller.name(),
+                r.count(|k| k == OutcomeKind::Completed),
+                r.count(OutcomeKind::is_failure),
+                r.count(OutcomeKind::is_skipped),
+            );
+        }
+    }
+    let _ = writeln!(s, "\nwrote {}: {}", dir, SWEEP_OUTPUTS.join(", "));
+    s
+}
+
+/// `armhand compare --sweep`.
+fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
+    let sweep = configured(args, base)?;
+    let threads = match args.threads {
+        Some(0) => return Err(Failure::BadInput("--threads must be at least 1".into())),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Failure::Other(anyhow!("cannot start {threads} threads: {e}")))?;
+    // Each sample is a function of the sweep and its index; collecting in index order makes
+    // the outputs independent of the thread count.
+    let samples: Vec<SweepSample> = pool.install(|| {
+        (0..sweep.len())
+            .into_par_iter()
+            .map(|i| run_sample(&sweep, i))
+            .collect()
+    });
+    let rows = summarise(&samples);
+
+    let mut set = OutputSet::default();
+    set.add("compare.csv", sweep_csv(&rows, sweep.len()));
+    set.add("compare_samples.csv", samples_csv(&sweep, &samples));
+    let curves = |part: Loop| -> Vec<Curve> {
+        rows.iter()
+            .filter(|r| r.controller.part() == part)
+            .map(|r| Curve {
+                label: r.controller.label().to_string(),
+                x: r.maxima.clone(),
+                y: Vec::new(),
+            })
+            .collect()
+    };
+    let title = format!(
+        "RRCF and classical baselines over {} samples ({}) — scenario “{}”",
+        sweep.len(),
+        sweep.method_name(),
+        sweep.base().spec().name
+    );
+    let fig = plot_compare::distribution_figure(&title, &curves(Loop::Arm), &curves(Loop::Hand))?;
+    set.add("compare.png", fig.png);
+    set.add("compare.svg", fig.svg);
+    set.add("compare.json", sweep_json(&sweep, &rows, &SWEEP_OUTPUTS));
+    set.commit(&args.out)?;
+    if !args.quiet {
+        print!(
+            "{}",
+            sweep_table(&sweep, &rows, &args.out.display().to_string())
+        );
+    }
+    Ok(())
 }

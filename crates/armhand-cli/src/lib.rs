@@ -11,6 +11,7 @@ pub mod compare_cmd;
 pub mod identify_cmd;
 pub mod output;
 pub mod plot;
+pub mod plot_compare;
 pub mod plot_identify;
 pub mod plot_sweep;
 pub mod run;

@@ -956,7 +956,7 @@ impl TickFormat {
     }
 }
 
-fn superscript(e: i32) -> String {
+pub(crate) fn superscript(e: i32) -> String {
     const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
     e.to_string()
         .chars()
@@ -971,7 +971,7 @@ fn superscript(e: i32) -> String {
 /// bucket keeps its first, smallest, largest and last sample, in time order, so the line
 /// drawn through them covers the same pixels as the full series (peaks included).
 /// Non-finite samples are skipped.
-fn decimate(t: &[f64], y: &[f64], columns: usize) -> Vec<(f64, f64)> {
+pub(crate) fn decimate(t: &[f64], y: &[f64], columns: usize) -> Vec<(f64, f64)> {
     let n = t.len().min(y.len());
     let columns = columns.max(1);
     let finite = |k: &usize| t[*k].is_finite() && y[*k].is_finite();

@@ -79,6 +79,7 @@
 #![warn(missing_docs)]
 
 pub mod arm;
+pub mod baseline;
 pub mod check;
 pub mod control;
 pub mod finger;

@@ -27,9 +27,16 @@ pub fn load(path: Option<&Path>) -> Result<Scenario, Failure> {
         .map_err(|e| Failure::BadInput(format!("{label}: invalid scenario: {e}")))
 }
 
-/// Parses scenario TOML (unknown fields are errors; absent fields take their defaults).
+/// Parses scenario TOML (unknown fields are errors; absent fields take their defaults). A
+/// file without an `[uncertainty]` section declares the paper's set for the fingers it has.
 pub fn parse(text: &str) -> Result<ScenarioSpec, String> {
-    toml::from_str::<ScenarioSpec>(text).map_err(|e| e.to_string().trim_end().to_string())
+    let err = |e: toml::de::Error| e.to_string().trim_end().to_string();
+    let mut spec = toml::from_str::<ScenarioSpec>(text).map_err(err)?;
+    let table: toml::Table = toml::from_str(text).map_err(err)?;
+    if !table.contains_key("uncertainty") {
+        spec.uncertainty = armhand::uncertainty::UncertaintySpec::paper(spec.hand.fingers.len());
+    }
+    Ok(spec)
 }
 
 /// A float as TOML writes it: the shortest text that reads back to the same number.
@@ -76,7 +83,8 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
         "# armhand scenario. Units: SI, pressure in kPa, angles in rad.\n\
          # Every field may be left out: it then takes the value shown here, the reference\n\
          # scenario (the paper's numbers where it gives them, the project's choices elsewhere;\n\
-         # see README). Unknown fields are errors.\n\n",
+         # see README). Unknown fields are errors. Without an [uncertainty] section, the paper's\n\
+         # uncertainty set is declared for the fingers the file has.\n\n",
     );
     let mut w = Section { out: &mut out };
     w.field("name", quote(&s.name), "a name for reports");
@@ -306,6 +314,17 @@ mod tests {
         let tree: toml::Value = toml::from_str(&text).unwrap();
         assert_eq!(tree, toml::Value::try_from(&s).unwrap());
         assert_eq!(parse(&text).unwrap(), s);
+    }
+
+    #[test]
+    fn without_an_uncertainty_section_the_papers_set_follows_the_fingers() {
+        let one = "[[hand.fingers]]\nname = \"f\"\ngains = [0.05, -0.03]\ndelta = [0.01, 0.0]\n";
+        let spec = parse(one).unwrap();
+        assert_eq!(spec.uncertainty.parameters.len(), 3 + 2);
+        assert!(Scenario::resolve(spec).is_ok());
+        // a declared section is kept as written
+        let spec = parse("[uncertainty]\nparameters = []\n").unwrap();
+        assert!(spec.uncertainty.parameters.is_empty());
     }
 
     #[test]

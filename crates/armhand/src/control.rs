@@ -4,7 +4,7 @@
 //! [`Operator`] from [`ArmSignals`] (the reference, the measured output and the tracking
 //! error at one instant) to the torque; each finger's law is a [`FingerLaw`], stepped once
 //! per sample. The paper's RRCF design is [`RrcfArm`] with
-//! [`FingerChannel`](crate::hand::FingerChannel); classical baselines implement the same
+//! [`FingerChannel`]; classical baselines ([`crate::baseline`]) implement the same
 //! two interfaces.
 
 use crate::hand::{FingerChannel, FingerFailure, LoopPoint};

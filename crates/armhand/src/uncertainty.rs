@@ -235,11 +235,21 @@ pub struct UncertaintySpec {
 }
 
 impl Default for UncertaintySpec {
+    /// The paper's set for the paper's three fingers.
     fn default() -> Self {
+        UncertaintySpec::paper(3)
+    }
+}
+
+impl UncertaintySpec {
+    /// The paper's set for a hand of `fingers` fingers: each arm `δ` in [−0.5, 0.5] and each
+    /// finger gain deviation `Δ` in [−0.02, 0.02] N/kPa. A scenario file without an
+    /// `[uncertainty]` section declares this set for the fingers it has.
+    pub fn paper(fingers: usize) -> Self {
         let mut parameters: Vec<UncertainParameter> = (0..3)
             .map(|i| UncertainParameter::interval(format!("arm.delta[{i}]"), -0.5, 0.5))
             .collect();
-        for f in 0..3 {
+        for f in 0..fingers {
             for b in 0..2 {
                 parameters.push(UncertainParameter::interval(
                     format!("hand.fingers[{f}].delta[{b}]"),

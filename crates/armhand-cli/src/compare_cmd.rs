@@ -554,27 +554,14 @@ impl SampleResult {
 
 /// The sweep of `armhand sweep` for these arguments (the same construction).
 fn configured(args: &CompareArgs, base: Scenario) -> Result<Sweep, Failure> {
-    let label = args
-        .scenario
-        .as_ref()
-        .map_or("the default scenario".to_string(), |p| {
-            p.display().to_string()
-        });
-    let bad = |m: String| Failure::BadInput(m);
-    let mut spec = base.spec().clone();
-    if let Some(m) = args.method {
-        spec.uncertainty.method = m.into();
-    }
-    if let Some(l) = args.levels {
-        spec.uncertainty.levels = l;
-    }
-    let base = if spec == *base.spec() {
-        base
-    } else {
-        base.with_spec(spec)
-            .map_err(|e| bad(format!("{label}: invalid scenario: {e}")))?
-    };
-    Sweep::new(base, args.samples, args.seed.unwrap_or(0)).map_err(|e| bad(format!("{label}: {e}")))
+    crate::sweep_cmd::sweep_of(
+        base,
+        args.scenario.as_deref(),
+        args.method,
+        args.levels,
+        args.samples,
+        args.seed.unwrap_or(0),
+    )
 }
 
 /// Runs every row on sample `index` of `sweep`.

@@ -190,18 +190,7 @@ impl SweepPlot {
     pub fn new(sweep: &Sweep, shard: Shard, report: &SweepReport, ranges: Ranges) -> SweepPlot {
         let spec = sweep.base().spec();
         let finger_names: Vec<String> = spec.hand.fingers.iter().map(|f| f.name.clone()).collect();
-        let failed: u64 = report
-            .counts
-            .iter()
-            .filter(|(k, _)| k.is_failure())
-            .map(|(_, c)| c)
-            .sum();
-        let skipped: u64 = report
-            .counts
-            .iter()
-            .filter(|(k, _)| k.is_skipped())
-            .map(|(_, c)| c)
-            .sum();
+        let (failed, skipped) = (report.failed(), report.skipped());
         let completed = report.count(OutcomeKind::Completed);
         let part = if shard.is_whole() {
             String::new()

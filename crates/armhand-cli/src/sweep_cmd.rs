@@ -296,17 +296,36 @@ fn checked_row(sweep: &Sweep, line: &str, want: u64) -> Result<SampleRow, String
 /// The scenario of a sweep with the command line's overrides of method and levels.
 fn configured(args: &SweepArgs) -> Result<Sweep, Failure> {
     let base = scenario_file::load(args.scenario.as_deref())?;
-    let label = args
-        .scenario
-        .as_ref()
-        .map_or("the default scenario".to_string(), |p| {
-            p.display().to_string()
-        });
+    sweep_of(
+        base,
+        args.scenario.as_deref(),
+        args.method,
+        args.levels,
+        args.samples,
+        args.seed,
+    )
+}
+
+/// The sweep of a resolved scenario (read from `file`, or the default) with overrides of
+/// its method and levels; shared by `sweep` and `compare --sweep`, so that both run the
+/// same samples.
+pub(crate) fn sweep_of(
+    base: armhand::scenario::Scenario,
+    file: Option<&std::path::Path>,
+    method: Option<MethodArg>,
+    levels: Option<usize>,
+    samples: Option<u64>,
+    seed: u64,
+) -> Result<Sweep, Failure> {
+    let label = file.map_or("the default scenario".to_string(), |p| {
+        p.display().to_string()
+    });
+    let bad = |m: String| Failure::BadInput(m);
     let mut spec = base.spec().clone();
-    if let Some(m) = args.method {
+    if let Some(m) = method {
         spec.uncertainty.method = m.into();
     }
-    if let Some(l) = args.levels {
+    if let Some(l) = levels {
         spec.uncertainty.levels = l;
     }
     let base = if spec == *base.spec() {
@@ -315,7 +334,7 @@ fn configured(args: &SweepArgs) -> Result<Sweep, Failure> {
         base.with_spec(spec)
             .map_err(|e| bad(format!("{label}: invalid scenario: {e}")))?
     };
-    Sweep::new(base, args.samples, args.seed).map_err(|e| bad(format!("{label}: {e}")))
+    Sweep::new(base, samples, seed).map_err(|e| bad(format!("{label}: {e}")))
 }
 
 fn journal_title(sweep: &Sweep, shard: Shard, range: &Range<u64>) -> String {
@@ -754,18 +773,7 @@ fn summary_json(
     for (k, c) in &report.counts {
         counts.insert(k.name().into(), json!(c));
     }
-    let failed: u64 = report
-        .counts
-        .iter()
-        .filter(|(k, _)| k.is_failure())
-        .map(|(_, c)| c)
-        .sum();
-    let skipped: u64 = report
-        .counts
-        .iter()
-        .filter(|(k, _)| k.is_skipped())
-        .map(|(_, c)| c)
-        .sum();
+    let (failed, skipped) = (report.failed(), report.skipped());
     counts.insert("failed".into(), json!(failed));
     counts.insert("skipped".into(), json!(skipped));
     let worst = report.worst().map_or(Value::Null, |w| {

@@ -672,6 +672,24 @@ impl SweepReport {
             .find(|(k, _)| *k == kind)
             .map_or(0, |(_, c)| *c)
     }
+
+    /// How many runs failed (every failure outcome together).
+    pub fn failed(&self) -> u64 {
+        self.counts
+            .iter()
+            .filter(|(k, _)| k.is_failure())
+            .map(|(_, c)| c)
+            .sum()
+    }
+
+    /// How many samples were skipped (not run: non-physical, or rejected as a scenario).
+    pub fn skipped(&self) -> u64 {
+        self.counts
+            .iter()
+            .filter(|(k, _)| k.is_skipped())
+            .map(|(_, c)| c)
+            .sum()
+    }
 }
 
 /// Replaces `slot` by `row` when `row`'s `key` is larger, or equal at a lower index.

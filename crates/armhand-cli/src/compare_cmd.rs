@@ -233,18 +233,6 @@ struct Figures {
     pressure_peak_kpa: Option<f64>,
 }
 
-/// When a run ended, s.
-fn end_time(o: &Outcome) -> f64 {
-    match o {
-        Outcome::Completed { t }
-        | Outcome::Diverged { t, .. }
-        | Outcome::NoLoopSolution { t, .. }
-        | Outcome::SeveralLoopSolutions { t, .. }
-        | Outcome::LoopContinuum { t, .. }
-        | Outcome::OffBranch { t, .. } => *t,
-    }
-}
-
 // ---------------------------------------------------------------------------------------
 // Files and terminal.
 
@@ -280,7 +268,7 @@ fn csv(rows: &[Row]) -> String {
             r.controller.name().to_string(),
             r.controller.part().name().to_string(),
             r.outcome.kind().to_string(),
-            num(&mut b, Some(end_time(&r.outcome))),
+            num(&mut b, Some(r.outcome.t())),
         ];
         cells.extend(figure_cells(&mut b, &r.figures()));
         out.push_str(&cells.join(","));
@@ -578,7 +566,7 @@ fn run_sample(sweep: &Sweep, index: u64) -> SweepSample {
                     let r = Row::run(c, &sc, false);
                     SampleResult {
                         kind: OutcomeKind::of(&r.outcome),
-                        t_end: end_time(&r.outcome),
+                        t_end: r.outcome.t(),
                         figures: r.figures(),
                     }
                 })

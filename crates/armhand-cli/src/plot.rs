@@ -406,16 +406,23 @@ fn plot_size(panel: (u32, u32), left: u32, right: u32) -> (u32, u32) {
     )
 }
 
+/// Draws `text` as a panel caption centred at `centre_x` (px) in a strip of `CAPTION_H` at
+/// the top of `area`, and returns the area below it.
+pub(crate) fn caption_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    text: &str,
+    centre_x: i32,
+) -> Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
+    let (top, body) = area.split_vertically(CAPTION_H);
+    let style = TextStyle::from(font(CAPTION_PX)).pos(Pos::new(HPos::Center, VPos::Center));
+    top.draw_text(text, &style, (centre_x, CAPTION_H as i32 / 2 + 4))?;
+    Ok(body)
+}
+
 impl Panel {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let (w, _) = area.dim_in_pixel();
-        let (top, body) = area.split_vertically(CAPTION_H);
-        let caption = TextStyle::from(font(CAPTION_PX)).pos(Pos::new(HPos::Center, VPos::Center));
-        top.draw_text(
-            &self.caption,
-            &caption,
-            (w as i32 / 2, CAPTION_H as i32 / 2 + 4),
-        )?;
+        let body = caption_strip(area, &self.caption, w as i32 / 2)?;
 
         let mut builder = ChartBuilder::on(&body);
         builder

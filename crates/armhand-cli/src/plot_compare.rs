@@ -14,9 +14,9 @@
 //! not grow with the number of samples.
 
 use crate::plot::{
-    decimate, ensure_font, font, render, superscript, title_strip, Draw, DrawResult, Figure, BLUE,
-    CAPTION_H, CAPTION_PX, DESC_PX, FINE_GRID, GREEN, GRID, LEGEND_PX, MARGIN, PURPLE, RED,
-    TICK_PX, X_LABEL_H,
+    caption_strip, decimate, ensure_font, font, render, superscript, title_strip, Draw, DrawResult,
+    Figure, BLUE, DESC_PX, FINE_GRID, GREEN, GRID, LEGEND_PX, MARGIN, PURPLE, RED, TICK_PX,
+    X_LABEL_H,
 };
 use anyhow::{anyhow, Result};
 use plotters::coord::combinators::IntoLogRange;
@@ -260,13 +260,7 @@ struct Panel {
 impl Panel {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let (w, _) = area.dim_in_pixel();
-        let (top, body) = area.split_vertically(CAPTION_H);
-        let caption = TextStyle::from(font(CAPTION_PX)).pos(Pos::new(HPos::Center, VPos::Center));
-        top.draw_text(
-            &self.caption,
-            &caption,
-            ((w - LEGEND_W) as i32 / 2, CAPTION_H as i32 / 2 + 4),
-        )?;
+        let body = caption_strip(area, &self.caption, (w - LEGEND_W) as i32 / 2)?;
         let (plot, legend) = body.split_horizontally(w - LEGEND_W);
         match (self.x, self.y) {
             (Scale::Linear(x0, x1), Scale::Log(..)) => {

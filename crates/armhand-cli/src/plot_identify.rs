@@ -7,16 +7,15 @@
 //! pixels), which keeps the SVG small without changing the picture.
 
 use crate::plot::{
-    ensure_font, font, padded, render, title_strip, Draw, DrawResult, Figure, TickFormat, BLUE,
-    CAPTION_H, CAPTION_PX, DESC_PX, FINE_GRID, GRID, LEGEND_PX, MARGIN, RED, TICK_PX, TITLE_H,
-    X_LABEL_H,
+    caption_strip, ensure_font, font, padded, render, title_strip, Draw, DrawResult, Figure,
+    TickFormat, BLUE, CAPTION_H, DESC_PX, FINE_GRID, GRID, LEGEND_PX, MARGIN, RED, TICK_PX,
+    TITLE_H, X_LABEL_H,
 };
 use anyhow::{anyhow, Result};
 use armhand::finger::Branch;
 use armhand::identify::{Direction, FingerFit, Identification, Reading};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::collections::BTreeSet;
 
 /// Width of the figure, px.
@@ -156,13 +155,7 @@ struct Panel {
 impl Panel {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let (w, _) = area.dim_in_pixel();
-        let (top, body) = area.split_vertically(CAPTION_H);
-        let caption = TextStyle::from(font(CAPTION_PX)).pos(Pos::new(HPos::Center, VPos::Center));
-        top.draw_text(
-            &self.caption,
-            &caption,
-            (w as i32 / 2, CAPTION_H as i32 / 2 + 4),
-        )?;
+        let body = caption_strip(area, &self.caption, w as i32 / 2)?;
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
             .margin_right(MARGIN + RIGHT_PAD)

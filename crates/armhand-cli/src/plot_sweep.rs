@@ -16,9 +16,9 @@
 //! of the rows alone.
 
 use crate::plot::{
-    bold, ensure_font, font, padded, render, Draw, DrawResult, Figure, TickFormat, BLUE, CAPTION_H,
-    CAPTION_PX, DESC_PX, FINE_GRID, GREEN, GRID, LEGEND_PX, MARGIN, PURPLE, RED, TICK_PX, TITLE_H,
-    X_LABEL_H,
+    bold, caption_strip, ensure_font, font, padded, render, Draw, DrawResult, Figure, TickFormat,
+    BLUE, CAPTION_PX, DESC_PX, FINE_GRID, GREEN, GRID, LEGEND_PX, MARGIN, PURPLE, RED, TICK_PX,
+    TITLE_H, X_LABEL_H,
 };
 use anyhow::Result;
 use armhand::sweep::{OutcomeKind, SampleRow, Shard, Sweep, SweepReport};
@@ -315,15 +315,13 @@ fn letter(i: usize) -> String {
     }
 }
 
-fn caption_strip<DB: DrawingBackend>(
+/// [`caption_strip`] centred on the area.
+fn centred_caption<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     text: &str,
 ) -> Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
     let (w, _) = area.dim_in_pixel();
-    let (top, body) = area.split_vertically(CAPTION_H);
-    let style = TextStyle::from(font(CAPTION_PX)).pos(Pos::new(HPos::Center, VPos::Center));
-    top.draw_text(text, &style, (w as i32 / 2, CAPTION_H as i32 / 2 + 4))?;
-    Ok(body)
+    caption_strip(area, text, w as i32 / 2)
 }
 
 impl Histogram {
@@ -336,7 +334,7 @@ impl Histogram {
         } else {
             self.caption.clone()
         };
-        let body = caption_strip(area, &caption)?;
+        let body = centred_caption(area, &caption)?;
         let most = self.bins.iter().copied().max().unwrap_or(0).max(1) as f64;
         let x = (0.0, self.top * 1.02);
         let y = (0.0, most * 1.1);
@@ -403,7 +401,7 @@ impl Histogram {
 
 impl Scatter {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
-        let body = caption_strip(area, &self.caption)?;
+        let body = centred_caption(area, &self.caption)?;
         let top = self.y_top * 1.04;
         // Strips for skipped samples (below 0) and failed runs (above the data).
         let skip_y = -0.07 * top;

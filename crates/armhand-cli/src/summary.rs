@@ -115,14 +115,7 @@ pub fn json(sc: &Scenario, outcome: &Outcome, m: &Metrics, files: &[&str]) -> St
 
 /// Whether the run recorded samples at or after `t`.
 fn outcome_reached(o: &Outcome, t: f64) -> bool {
-    let end = match o {
-        Outcome::Completed { t }
-        | Outcome::Diverged { t, .. }
-        | Outcome::NoLoopSolution { t, .. }
-        | Outcome::SeveralLoopSolutions { t, .. }
-        | Outcome::LoopContinuum { t, .. }
-        | Outcome::OffBranch { t, .. } => *t,
-    };
+    let end = o.t();
     if o.is_completed() {
         end >= t
     } else {

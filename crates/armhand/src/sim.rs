@@ -176,6 +176,18 @@ impl Outcome {
     pub fn is_completed(&self) -> bool {
         matches!(self, Outcome::Completed { .. })
     }
+    /// The time the run ended at, s: the last sample's for a completed run, the failing
+    /// sample's otherwise.
+    pub fn t(&self) -> f64 {
+        match self {
+            Outcome::Completed { t }
+            | Outcome::Diverged { t, .. }
+            | Outcome::NoLoopSolution { t, .. }
+            | Outcome::SeveralLoopSolutions { t, .. }
+            | Outcome::LoopContinuum { t, .. }
+            | Outcome::OffBranch { t, .. } => *t,
+        }
+    }
     /// A short machine name: `completed`, `diverged`, `no-loop-solution`, ….
     pub fn kind(&self) -> &'static str {
         match self {

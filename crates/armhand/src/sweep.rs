@@ -361,7 +361,7 @@ impl Sweep {
         SampleRow {
             index,
             kind: OutcomeKind::of(&outcome),
-            t: Some(outcome_time(&outcome)),
+            t: Some(outcome.t()),
             detail: clean(&outcome_detail(&outcome)),
             metrics,
             values,
@@ -417,17 +417,6 @@ impl Sweep {
             }
             Ok(())
         })
-    }
-}
-
-fn outcome_time(o: &Outcome) -> f64 {
-    match o {
-        Outcome::Completed { t }
-        | Outcome::Diverged { t, .. }
-        | Outcome::NoLoopSolution { t, .. }
-        | Outcome::SeveralLoopSolutions { t, .. }
-        | Outcome::LoopContinuum { t, .. }
-        | Outcome::OffBranch { t, .. } => *t,
     }
 }
 

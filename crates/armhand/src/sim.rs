@@ -201,16 +201,29 @@ impl Outcome {
     }
 }
 
+/// A time in seconds as a message shows it: the sample time without the round-off of `k h`
+/// (at most nine decimals, trailing zeros dropped).
+struct Seconds(f64);
+
+impl core::fmt::Display for Seconds {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let s = format!("{:.9}", self.0);
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        f.write_str(if s == "-0" { "0" } else { s })
+    }
+}
+
 impl core::fmt::Display for Outcome {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let t = Seconds(self.t());
         match self {
-            Outcome::Completed { t } => write!(f, "completed at t = {t} s"),
+            Outcome::Completed { .. } => write!(f, "completed at t = {t} s"),
             Outcome::Diverged {
-                t,
                 part,
                 quantity,
                 value,
                 limit,
+                ..
             } => match (value, limit) {
                 (Some(v), Some(l)) => write!(
                     f,
@@ -218,25 +231,25 @@ impl core::fmt::Display for Outcome {
                 ),
                 _ => write!(f, "diverged at t = {t} s: {part} {quantity} is not finite"),
             },
-            Outcome::NoLoopSolution { t, finger } => write!(
+            Outcome::NoLoopSolution { finger, .. } => write!(
                 f,
                 "finger {finger}: the algebraic loop has no solution at t = {t} s"
             ),
-            Outcome::SeveralLoopSolutions { t, finger, forces } => write!(
+            Outcome::SeveralLoopSolutions { finger, forces, .. } => write!(
                 f,
                 "finger {finger}: the algebraic loop has {} solutions at t = {t} s (forces {:?} N); none is picked",
                 forces.len(),
                 forces
             ),
-            Outcome::LoopContinuum { t, finger } => write!(
+            Outcome::LoopContinuum { finger, .. } => write!(
                 f,
                 "finger {finger}: the algebraic loop is singular (a continuum of solutions) at t = {t} s"
             ),
             Outcome::OffBranch {
-                t,
                 finger,
                 pressure,
                 branch,
+                ..
             } => write!(
                 f,
                 "finger {finger}: actuator pressure {pressure:.6} kPa left the {} branch at t = {t} s",

@@ -121,6 +121,46 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
     );
     w.out.push_str("\n# Disturbance torque on both joints: bias + amplitude sin(2π frequency t).\n[arm.disturbance]\n");
     w.sine(&a.disturbance, "N·m");
+    w.out.push_str(
+        "\n# The factorization `armhand check` analyses: the part A_in(y) = kp y + kd ẏ + ki ∫y of A1\n\
+         # moved inside the plant (τ = u − A_in(θ)); the controller and the closed loop are the\n\
+         # same for every choice. 0, 0, 0 is the paper's (N1 = I, D1 = inverse dynamics);\n\
+         # arm.kp, arm.kd, 0 the prestabilised one; arm.kp, arm.kd, arm.ki leaves A′ = 0 (Q ≡ 0).\n\
+         [arm.factorization]\n",
+    );
+    let f = &a.factorization;
+    w.field(
+        "kp",
+        num(f.kp),
+        "inner proportional gain, both joints, N·m/rad",
+    );
+    w.field(
+        "kd",
+        num(f.kd),
+        "inner derivative gain, both joints, N·m·s/rad",
+    );
+    w.field(
+        "ki",
+        num(f.ki),
+        "inner integral gain, both joints, N·m/(rad·s)",
+    );
+    w.out.push_str(
+        "\n# The region on which `armhand check` certifies the inner loop: every trajectory it\n\
+         # speaks of keeps θ2 in theta2, |θ̇_i| ≤ omega and |θ̈_i| ≤ alpha (checked by simulation).\n\
+         [arm.region]\n",
+    );
+    let r = &a.region;
+    w.field(
+        "theta2",
+        arr(&r.theta2),
+        "elbow angle range, rad, inside [0, π]",
+    );
+    w.field("omega", num(r.omega), "joint speed bound, rad/s (> 0)");
+    w.field(
+        "alpha",
+        num(r.alpha),
+        "joint acceleration bound, rad/s² (> 0)",
+    );
 
     let p = &s.path;
     w.out.push_str(

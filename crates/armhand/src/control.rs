@@ -9,7 +9,7 @@
 
 use crate::hand::{FingerChannel, FingerFailure, LoopPoint};
 use crate::operator::Operator;
-use crate::rcf::arm::A1;
+use crate::rcf::arm::{ArmFactorization, A1};
 use crate::signal::{Jet, Vec2};
 
 /// What an inner-loop control law sees at one instant.
@@ -40,6 +40,32 @@ impl Operator for RrcfArm {
     #[inline]
     fn apply(&self, s: &ArmSignals) -> Vec2 {
         s.d1_r + self.a1.apply(&s.e)
+    }
+}
+
+/// The same inner-loop law written in a factorization's own operators:
+/// `τ = u − A_in(y1)` with `u = C′(r1) − A′(y1)`, `C′ = T′ = A′ N′ + B′ D′`.
+///
+/// `A_in` and `A′` are linear, so their integral parts only need `∫(r1 − y1) = ∫e`: the
+/// reference is given `∫e` as its integral and the output `0` (the common part cancels).
+/// A test proves it equal to [`RrcfArm`] to round-off for every factorization.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FactoredArm {
+    /// The factorization.
+    pub f: ArmFactorization,
+}
+
+impl Operator for FactoredArm {
+    type Input = ArmSignals;
+    type Output = Vec2;
+    fn apply(&self, s: &ArmSignals) -> Vec2 {
+        let r = Jet { iw: s.e.iw, ..s.r };
+        let y = Jet {
+            iw: Vec2::zeros(),
+            ..s.y
+        };
+        let u = self.f.t_prime().apply(&r) - self.f.a_outer().apply(&y);
+        u - self.f.inner.apply(&y)
     }
 }
 

@@ -15,7 +15,7 @@ use crate::hand::FingerChannel;
 use crate::kinematics::Links;
 use crate::operator::Operator;
 use crate::path::{joint_reference, quintic, ReferenceError, TanhPath};
-use crate::rcf::arm::{ArmRcf, A1, D1};
+use crate::rcf::arm::{ArmFactorization, ArmRcf, A1, D1};
 use crate::rcf::hand::BranchRule;
 use crate::signal::{Jet, Vec2};
 use crate::uncertainty::{UncertaintyError, UncertaintySpec};
@@ -73,6 +73,63 @@ pub struct ArmSpec {
     pub ki: f64,
     /// Disturbance torque `τ_d(t)` on both joints, N·m (frequency in Hz).
     pub disturbance: SineSpec,
+    /// How `check` factors the same controller (see [`FactorizationSpec`]).
+    pub factorization: FactorizationSpec,
+    /// The region on which `check` certifies the inner loop (see [`RegionSpec`]).
+    pub region: RegionSpec,
+}
+
+/// The factorization `check` analyses, as the part `A_in` of `A1` moved inside the plant.
+///
+/// The plant analysed is the arm under `τ = u − A_in(θ)`, `A_in(y) = Kp′ y + Kd′ ẏ + Ki′ ∫y`;
+/// then `N′(w) = w`, `D′ = D1 + A_in`, `A′ = A1 − A_in`, `B′ = I`, and `T′ = A′N′ + B′D′` is
+/// `T1`: the controller and the closed loop are the same for every choice. `(0, 0, 0)` is the
+/// paper's factorization (`N1 = I`, `D1` the inverse dynamics); `(Kp, Kd, 0)` is the
+/// prestabilised one (inner PD, `A′ = Ki ∫`), the default, the one `check` can certify;
+/// `(Kp, Kd, Ki)` puts all of `A1` inside, so that `A′ = 0` and `Q ≡ 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FactorizationSpec {
+    /// Inner proportional gain `Kp′`, both joints, N·m/rad.
+    pub kp: f64,
+    /// Inner derivative gain `Kd′`, both joints, N·m·s/rad.
+    pub kd: f64,
+    /// Inner integral gain `Ki′`, both joints, N·m/(rad·s).
+    pub ki: f64,
+}
+
+impl Default for FactorizationSpec {
+    fn default() -> Self {
+        FactorizationSpec {
+            kp: 400.0,
+            kd: 40.0,
+            ki: 0.0,
+        }
+    }
+}
+
+/// The declared region of the certificate: every trajectory of the model and of the true
+/// inner loop that the certificate speaks of must keep `θ2` in `theta2`, each joint speed
+/// `|θ̇_i| ≤ omega` and each joint acceleration `|θ̈_i| ≤ alpha`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RegionSpec {
+    /// Elbow angle range `[θ2_min, θ2_max]`, rad, inside `[0, π]`.
+    pub theta2: [f64; 2],
+    /// Joint speed bound `ω̄`, rad/s.
+    pub omega: f64,
+    /// Joint acceleration bound `ᾱ`, rad/s².
+    pub alpha: f64,
+}
+
+impl Default for RegionSpec {
+    fn default() -> Self {
+        RegionSpec {
+            theta2: [0.1, 3.0],
+            omega: 2.0,
+            alpha: 20.0,
+        }
+    }
 }
 
 impl Default for ArmSpec {
@@ -90,6 +147,8 @@ impl Default for ArmSpec {
                 amplitude: 0.05,
                 frequency: 50.0,
             },
+            factorization: FactorizationSpec::default(),
+            region: RegionSpec::default(),
         }
     }
 }
@@ -466,6 +525,24 @@ impl ScenarioSpec {
         finite("arm.disturbance.bias", a.disturbance.bias)?;
         finite("arm.disturbance.amplitude", a.disturbance.amplitude)?;
         non_negative("arm.disturbance.frequency", a.disturbance.frequency)?;
+        finite("arm.factorization.kp", a.factorization.kp)?;
+        finite("arm.factorization.kd", a.factorization.kd)?;
+        finite("arm.factorization.ki", a.factorization.ki)?;
+        let [lo, hi] = a.region.theta2;
+        finite("arm.region.theta2[0]", lo)?;
+        finite("arm.region.theta2[1]", hi)?;
+        if lo < 0.0 {
+            return Err(invalid("arm.region.theta2[0]", lo, "must be ≥ 0"));
+        }
+        if hi > core::f64::consts::PI || hi <= lo {
+            return Err(invalid(
+                "arm.region.theta2[1]",
+                hi,
+                format!("must be > arm.region.theta2[0] = {lo} and ≤ π"),
+            ));
+        }
+        positive("arm.region.omega", a.region.omega)?;
+        positive("arm.region.alpha", a.region.alpha)?;
 
         let p = &self.path;
         finite("path.scale", p.scale)?;
@@ -730,6 +807,18 @@ impl Scenario {
             },
             d1: D1 {
                 model: self.arm_model(),
+            },
+        }
+    }
+    /// The factorization `check` analyses (the same controller as [`Scenario::arm_rcf`]).
+    pub fn arm_factorization(&self) -> ArmFactorization {
+        let f = &self.spec.arm.factorization;
+        ArmFactorization {
+            rcf: self.arm_rcf(),
+            inner: A1 {
+                kp: Vec2::repeat(f.kp),
+                kd: Vec2::repeat(f.kd),
+                ki: Vec2::repeat(f.ki),
             },
         }
     }

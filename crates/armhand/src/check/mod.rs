@@ -9,6 +9,7 @@
 
 pub mod arm;
 pub mod hand;
+pub mod lmi;
 pub mod signals;
 
 use crate::scenario::Scenario;

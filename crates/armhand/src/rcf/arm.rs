@@ -157,3 +157,62 @@ impl<F: Fn(f64) -> Jet> T1InverseInput for TrackingInput<'_, F> {
         (self.rcf.c1().apply(&r), r.w)
     }
 }
+
+/// `D′ = B1 D1 + A_in N1`: the inverse dynamics of the arm under the inner law `A_in`.
+pub type DPrime = Sum<Compose<B1, D1>, Compose<A1, N1>>;
+
+/// `T′ = A′ N′ + B′ D′` with `N′ = N1`, `B′ = B1`.
+pub type TPrime = Sum<Compose<A1, N1>, Compose<B1, DPrime>>;
+
+/// Another factorization of the same controller: the part `A_in` of `A1` is moved inside
+/// the plant.
+///
+/// The plant is the arm under `τ = u − A_in(θ)`, `P′: u ↦ θ`; its factorization is
+/// `N′ = N1`, `D′ = D1 + A_in` (so `P′ = N′ D′⁻¹`), with controllers `A′ = A1 − A_in` and
+/// `B′ = I`. Then `T′ = A′ N′ + B′ D′ = A1 N1 + B1 D1 = T1` and `C′ = T′ = C1`: the law
+/// `τ = C′(r1) − A′(θ) − A_in(θ) = C1(r1) − A1(θ)` is the same controller, and the closed loop
+/// is the same. Only what condition (4) is asked of changes: `ΔN′ = P̃′ D′ − N′` is the true
+/// arm *under its inner loop* driven by the model's feedforward, and
+/// `Q = A′ ΔN′ T′⁻¹`. `A_in = 0` is the paper's factorization; `A_in = A1` gives `A′ = 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmFactorization {
+    /// The controller (`A1`, `D1`).
+    pub rcf: ArmRcf,
+    /// `A_in`, the part of `A1` inside the plant.
+    pub inner: A1,
+}
+
+impl ArmFactorization {
+    /// `A′ = A1 − A_in`.
+    pub fn a_outer(&self) -> A1 {
+        let (a, i) = (self.rcf.a1, self.inner);
+        A1 {
+            kp: a.kp - i.kp,
+            kd: a.kd - i.kd,
+            ki: a.ki - i.ki,
+        }
+    }
+    /// `D′ = D1 + A_in`.
+    pub fn d_prime(&self) -> DPrime {
+        self.rcf
+            .b1()
+            .after(self.rcf.d1)
+            .plus(self.inner.after(self.rcf.n1()))
+    }
+    /// `T′ = A′ N′ + B′ D′`, built from the operators.
+    pub fn t_prime(&self) -> TPrime {
+        self.a_outer()
+            .after(self.rcf.n1())
+            .plus(self.rcf.b1().after(self.d_prime()))
+    }
+    /// Whether `A′ = 0` exactly (all of `A1` inside: `Q ≡ 0`).
+    pub fn all_inner(&self) -> bool {
+        let o = self.a_outer();
+        o.kp == Vec2::zeros() && o.kd == Vec2::zeros() && o.ki == Vec2::zeros()
+    }
+    /// Whether `A_in = 0` (the paper's factorization).
+    pub fn is_paper(&self) -> bool {
+        let i = self.inner;
+        i.kp == Vec2::zeros() && i.kd == Vec2::zeros() && i.ki == Vec2::zeros()
+    }
+}

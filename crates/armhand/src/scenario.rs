@@ -126,7 +126,7 @@ impl Default for RegionSpec {
     fn default() -> Self {
         RegionSpec {
             theta2: [0.1, 3.0],
-            omega: 2.0,
+            omega: 3.0,
             alpha: 20.0,
         }
     }

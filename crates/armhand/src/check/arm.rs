@@ -1,5 +1,7 @@
 //! The inner loop's conditions, computed from the operators of [`crate::rcf::arm`].
 
+use super::cert::{self, ArmCertificate};
+use super::lmi;
 use super::signals::{Family, SignalGen, TestSignal, FAMILIES};
 use super::{l2, CheckSettings, Condition, Item, LoopReport, TrueRun};
 use crate::arm::ArmParams;
@@ -7,10 +9,10 @@ use crate::operator::Operator;
 use crate::path::joint_reference;
 use crate::rcf::arm::{ArmRcf, TrackingInput, A1};
 use crate::rk4::{OdeSystem, Rk4};
-use crate::scenario::{Scenario, SineSpec, Tables};
+use crate::scenario::{RegionSpec, Scenario, SineSpec, Tables};
 use crate::signal::{Jet, Vec2};
 use crate::uncertainty::ParamId;
-use nalgebra::{SVector, SymmetricEigen};
+use nalgebra::{DMatrix, SVector, SymmetricEigen};
 use rayon::prelude::*;
 
 /// `T1(w) = M(w) ẅ + H(ẇ, w) + Kd ẇ + Kp w + Ki ∫w`, written out from its definition
@@ -40,8 +42,9 @@ fn test_quasi_states(sc: &Scenario, s: &CheckSettings, salt: u64) -> Vec<(Family
 }
 
 fn bezout(sc: &Scenario, s: &CheckSettings) -> Condition {
-    let rcf = sc.arm_rcf();
-    let t1 = rcf.t1();
+    let f = sc.arm_factorization();
+    let rcf = f.rcf;
+    let t1 = f.t_prime();
     let horizon = sc.spec().simulation.horizon;
     let signals = test_quasi_states(sc, s, 0xB0);
     let mut items = Vec::new();
@@ -65,7 +68,7 @@ fn bezout(sc: &Scenario, s: &CheckSettings) -> Condition {
     }
     Condition {
         id: "bezout",
-        title: "A1 N1 + B1 D1 = T1 (the PD+I-controlled model arm)".into(),
+        title: "A′ N′ + B′ D′ = T1 (the PD+I-controlled model arm), A′ = A1 − A_in, D′ = D1 + A_in".into(),
         figure: Some(worst),
         unit: "",
         bound: "≤ 1e-12 (relative)".into(),
@@ -261,6 +264,8 @@ fn physical(sc: &Scenario, s: &CheckSettings) -> Condition {
 /// driven by the model's inverse dynamics along `w`, so that `θ − w = ΔN1 w`.
 struct Eq4<'a> {
     rcf: ArmRcf,
+    /// `A_in`, the part of `A1` inside the plant analysed (zero for the paper's).
+    inner: A1,
     truth: ArmParams,
     tables: &'a Tables,
     disturbance: Option<SineSpec>,
@@ -298,7 +303,17 @@ impl OdeSystem<14> for Eq4<'_> {
             .disturbance
             .map_or(0.0, |s| s.from_unit(self.tables.tau_d_unit[j]));
         let (q, dq) = (v2(x, 8), v2(x, 10));
-        let ddq = self.truth.forward_dynamics(&q, &dq, &(u + Vec2::new(d, d)));
+        // The true arm under its inner loop, driven by D′(w) = D1(w) + A_in(w):
+        // torque D1(w) + A_in(w) − A_in(θ) = D1(w) − A_in(θ − w) (A_in is linear).
+        let ein = self.inner.apply(&Jet {
+            w: q - w,
+            dw: dq - dw,
+            ddw: Vec2::zeros(),
+            iw: v2(x, 12),
+        });
+        let ddq = self
+            .truth
+            .forward_dynamics(&q, &dq, &(u - ein + Vec2::new(d, d)));
         let e = q - w;
         *dx = X14::from_column_slice(&[
             dw[0], dw[1], ddw[0], ddw[1], w[0], w[1], r.w[0], r.w[1], dq[0], dq[1], ddq[0], ddq[1],
@@ -307,17 +322,65 @@ impl OdeSystem<14> for Eq4<'_> {
     }
 }
 
-/// `(Q(v)(t_k), w(t_k))` on the grid, or `None` if the evaluation diverged.
-fn eq4_run(
-    sc: &Scenario,
-    truth: ArmParams,
-    p: &[Vec2],
-    disturbance: bool,
-) -> Option<(Vec<Vec2>, Vec<Vec2>)> {
+/// The extent of the trajectories seen: `θ2` and `w2` range, largest joint speed and
+/// acceleration of the model and of the true arm (rad, rad/s, rad/s²).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Envelope {
+    /// `[min, max]` of `θ2` and `w2`.
+    pub theta2: [f64; 2],
+    /// `max |θ̇_i|, |ẇ_i|`.
+    pub omega: f64,
+    /// `max |θ̈_i|, |ẅ_i|`.
+    pub alpha: f64,
+}
+
+impl Envelope {
+    fn empty() -> Self {
+        Envelope {
+            theta2: [f64::INFINITY, f64::NEG_INFINITY],
+            omega: 0.0,
+            alpha: 0.0,
+        }
+    }
+    fn add(&mut self, x: &X14, dx: &X14) {
+        for v in [x[1], x[9]] {
+            self.theta2[0] = self.theta2[0].min(v);
+            self.theta2[1] = self.theta2[1].max(v);
+        }
+        self.omega = [x[2], x[3], x[10], x[11]]
+            .iter()
+            .fold(self.omega, |a, v| a.max(v.abs()));
+        self.alpha = [dx[2], dx[3], dx[10], dx[11]]
+            .iter()
+            .fold(self.alpha, |a, v| a.max(v.abs()));
+    }
+    fn merge(&mut self, o: &Envelope) {
+        self.theta2[0] = self.theta2[0].min(o.theta2[0]);
+        self.theta2[1] = self.theta2[1].max(o.theta2[1]);
+        self.omega = self.omega.max(o.omega);
+        self.alpha = self.alpha.max(o.alpha);
+    }
+    /// Whether it lies inside the declared region.
+    pub fn inside(&self, r: &RegionSpec) -> bool {
+        self.theta2[0] >= r.theta2[0]
+            && self.theta2[1] <= r.theta2[1]
+            && self.omega <= r.omega
+            && self.alpha <= r.alpha
+    }
+}
+
+/// One evaluation of `Q`: its samples, `w`'s samples, the envelope of the trajectories.
+type Eq4Run = (Vec<Vec2>, Vec<Vec2>, Envelope);
+
+/// `(Q(v)(t_k), w(t_k), envelope)` on the grid, or `None` if the evaluation diverged.
+fn eq4_run(sc: &Scenario, truth: ArmParams, p: &[Vec2], disturbance: bool) -> Option<Eq4Run> {
     let tables = sc.tables();
-    let rcf = sc.arm_rcf();
+    let f = sc.arm_factorization();
+    let rcf = f.rcf;
+    let outer = f.a_outer();
     let sys = Eq4 {
         rcf,
+        inner: f.inner,
         truth,
         tables,
         disturbance: disturbance.then_some(sc.spec().arm.disturbance),
@@ -335,8 +398,10 @@ fn eq4_run(
     let n = sc.steps();
     let mut q = Vec::with_capacity(n + 1);
     let mut ws = Vec::with_capacity(n + 1);
+    let mut env = Envelope::empty();
+    let mut dx = X14::zeros();
     let out = |x: &X14| {
-        rcf.a1.apply(&Jet {
+        outer.apply(&Jet {
             w: v2(x, 8) - v2(x, 0),
             dw: v2(x, 10) - v2(x, 2),
             ddw: Vec2::zeros(),
@@ -349,11 +414,13 @@ fn eq4_run(
         }
         q.push(out(&x));
         ws.push(v2(&x, 0));
+        sys.rhs(k as f64 * h, &x, &mut dx);
+        env.add(&x, &dx);
         if k < n {
             Rk4.step(&sys, k as f64 * h, h, &mut x);
         }
     }
-    Some((q, ws))
+    Some((q, ws, env))
 }
 
 /// The largest ratio found and the pair that gave it (`None`: an evaluation diverged).
@@ -368,6 +435,10 @@ struct Lipschitz {
     inverse_gain: Option<f64>,
     /// Signal pairs per point.
     pairs: usize,
+    /// The extent of every trajectory evaluated.
+    envelope: Envelope,
+    /// The uncertainty points.
+    points: Vec<[f64; 3]>,
 }
 
 /// Estimates `‖(A1(N1 + ΔN1) − A1 N1) T1⁻¹‖` on the horizon, and the incremental gain of
@@ -427,13 +498,13 @@ fn lipschitz(sc: &Scenario, s: &CheckSettings) -> Lipschitz {
     let tasks: Vec<(usize, usize, bool)> = (0..points.len())
         .flat_map(|p| (0..s.pairs).flat_map(move |k| [(p, k, true), (p, k, false)]))
         .collect();
-    let results: Vec<Option<(f64, f64)>> = tasks
+    let results: Vec<Option<(f64, f64, Envelope)>> = tasks
         .par_iter()
         .map(|&(p, k, dist)| {
             let truth = z.perturbed(points[p]);
             let (ta, tb) = &tables[k];
-            let (qa, wa) = eq4_run(sc, truth, ta, dist)?;
-            let (qb, wb) = eq4_run(sc, truth, tb, dist)?;
+            let (qa, wa, ea) = eq4_run(sc, truth, ta, dist)?;
+            let (qb, wb, eb) = eq4_run(sc, truth, tb, dist)?;
             let dv = l2(
                 ta.iter()
                     .zip(tb)
@@ -443,9 +514,15 @@ fn lipschitz(sc: &Scenario, s: &CheckSettings) -> Lipschitz {
             );
             let dq = l2(qa.iter().zip(&qb).map(|(a, b)| (a - b).norm_squared()), dt);
             let dw = l2(wa.iter().zip(&wb).map(|(a, b)| (a - b).norm_squared()), dt);
-            Some((dq / dv, dw / dv))
+            let mut env = ea;
+            env.merge(&eb);
+            Some((dq / dv, dw / dv, env))
         })
         .collect();
+    let mut envelope = Envelope::empty();
+    for r in results.iter().flatten() {
+        envelope.merge(&r.2);
+    }
     let mut per_point = Vec::new();
     let mut inverse_gain = Some(0.0f64);
     for (p, d) in points.iter().enumerate() {
@@ -458,7 +535,7 @@ fn lipschitz(sc: &Scenario, s: &CheckSettings) -> Lipschitz {
             let slot = &mut best[(!dist) as usize];
             match (r, slot.as_mut()) {
                 (None, _) => *slot = None,
-                (Some((ratio, wg)), Some(cur)) => {
+                (Some((ratio, wg, _)), Some(cur)) => {
                     inverse_gain = inverse_gain.map(|g| g.max(*wg));
                     if *ratio > cur.0 {
                         let kind = if k % 2 == 0 { "far" } else { "near" };
@@ -478,6 +555,8 @@ fn lipschitz(sc: &Scenario, s: &CheckSettings) -> Lipschitz {
         per_point,
         inverse_gain,
         pairs: s.pairs,
+        envelope,
+        points,
     }
 }
 
@@ -503,7 +582,102 @@ fn sum_signal(a: &TestSignal, b: &TestSignal) -> TestSignal {
     }
 }
 
-fn robust_stability(sc: &Scenario, s: &CheckSettings) -> (Condition, Option<f64>, usize) {
+/// Lower bound by a Jacobian search: the finite-difference derivative of `Q` at `C1(r1)` on a
+/// basis of sinusoids per joint (a constant and `sin`, `cos` at 10 log-spaced frequencies
+/// from 0.05 to 20 Hz), its top generalised singular direction (`max ‖J c‖ / ‖B c‖`), then
+/// the true pair ratio `‖Q(v + ε p*) − Q(v)‖ / ‖ε p*‖` along that direction — a genuine pair,
+/// so a genuine lower bound. `None` if an evaluation diverged.
+fn jacobian_lower_bound(sc: &Scenario, truth: ArmParams) -> Option<f64> {
+    let half = 0.5 * sc.step();
+    let stages = sc.tables().r1.len();
+    let horizon = sc.spec().simulation.horizon;
+    let dt = sc.step();
+    let mut basis: Vec<Vec<Vec2>> = Vec::new();
+    let freqs: Vec<f64> = (0..10)
+        .map(|k| 0.05 * 400f64.powf(k as f64 / 9.0))
+        .collect();
+    for j in 0..2 {
+        let unit = |f: &dyn Fn(f64) -> f64| -> Vec<Vec2> {
+            (0..stages)
+                .map(|i| {
+                    let mut v = Vec2::zeros();
+                    v[j] = f(i as f64 * half);
+                    v
+                })
+                .collect()
+        };
+        basis.push(unit(&|_| 1.0));
+        for &fr in &freqs {
+            let w = 2.0 * std::f64::consts::PI * fr;
+            basis.push(unit(&|t| (w * t).sin()));
+            basis.push(unit(&|t| (w * t).cos()));
+        }
+    }
+    let _ = horizon;
+    let eps = 1e-3;
+    let zero = vec![Vec2::zeros(); stages];
+    let (q0, _, _) = eq4_run(sc, truth, &zero, true)?;
+    let cols: Vec<Option<Vec<Vec2>>> = basis
+        .par_iter()
+        .map(|b| {
+            let p: Vec<Vec2> = b.iter().map(|v| v * eps).collect();
+            let (q, _, _) = eq4_run(sc, truth, &p, true)?;
+            Some(q.iter().zip(&q0).map(|(a, b)| (a - b) / eps).collect())
+        })
+        .collect();
+    let cols: Vec<Vec<Vec2>> = cols.into_iter().collect::<Option<_>>()?;
+    let m = basis.len();
+    // Gram matrices of the outputs and of the inputs (L2 on the grid).
+    let mut yty = DMatrix::<f64>::zeros(m, m);
+    let mut btb = DMatrix::<f64>::zeros(m, m);
+    for a in 0..m {
+        for b in a..m {
+            let y: f64 = cols[a]
+                .iter()
+                .zip(&cols[b])
+                .map(|(x, y)| x.dot(y))
+                .sum::<f64>()
+                * dt;
+            let u: f64 = basis[a]
+                .iter()
+                .zip(&basis[b])
+                .step_by(2)
+                .map(|(x, y)| x.dot(y))
+                .sum::<f64>()
+                * dt;
+            yty[(a, b)] = y;
+            yty[(b, a)] = y;
+            btb[(a, b)] = u;
+            btb[(b, a)] = u;
+        }
+    }
+    // max cᵀ YᵀY c / cᵀ BᵀB c: with BᵀB = L Lᵀ, the top eigenvector of L⁻¹ YᵀY L⁻ᵀ.
+    let l = btb.cholesky()?.l();
+    let li = l.clone().try_inverse()?;
+    let k = &li * &yty * li.transpose();
+    let e = SymmetricEigen::new((&k + k.transpose()) * 0.5);
+    let top = e.eigenvalues.imax();
+    let c = li.transpose() * e.eigenvectors.column(top);
+    let dir: Vec<Vec2> = (0..stages)
+        .map(|i| (0..m).map(|a| basis[a][i] * c[a]).sum())
+        .collect();
+    let peak = dir.iter().map(|v| v.amax()).fold(0.0, f64::max).max(1e-300);
+    // The genuine pairs: a small step and a large one (peak 0.5 N·m) along p*.
+    let mut best: f64 = 0.0;
+    for amp in [1e-3, 0.5] {
+        let p: Vec<Vec2> = dir.iter().map(|v| v * (amp / peak)).collect();
+        let (q, _, _) = eq4_run(sc, truth, &p, true)?;
+        let dq = l2(q.iter().zip(&q0).map(|(a, b)| (a - b).norm_squared()), dt);
+        let dv = l2(p.iter().step_by(2).map(|v| v.norm_squared()), dt);
+        best = best.max(dq / dv);
+    }
+    Some(best)
+}
+
+fn robust_stability(
+    sc: &Scenario,
+    s: &CheckSettings,
+) -> (Condition, Option<f64>, usize, ArmCertificate) {
     let horizon = sc.spec().simulation.horizon;
     let est = lipschitz(sc, s);
     let fmt_d = |d: &[f64; 3]| format!("δ = ({:+.4}, {:+.4}, {:+.4})", d[0], d[1], d[2]);
@@ -548,26 +722,197 @@ fn robust_stability(sc: &Scenario, s: &CheckSettings) -> (Condition, Option<f64>
             });
         }
     }
-    let figure = worst(0).map(|w| w.0);
+    let pairs_l = worst(0).map(|w| w.0);
     let npairs = est.pairs * est.per_point.len();
+    let f = sc.arm_factorization();
+    let own = sc.spec().arm.delta;
+    let truth = sc.arm_truth();
+    let jac_l = jacobian_lower_bound(sc, truth);
+    let lower = match (pairs_l, jac_l) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        _ => None,
+    };
+    let region = sc.spec().arm.region;
+    let region_holds = est.envelope.inside(&region);
+    let ig = |g: Vec2| g[0];
+    let inner_gains = [ig(f.inner.kp), ig(f.inner.kd), ig(f.inner.ki)];
+    let all_inner = f.all_inner();
+    let refusal = cert::inner_loop_refusal(&truth, &f.inner, &region);
+    // A marginal mode (∫θ, not fed back when Ki′ = 0) needs the weighted lemma on [0, T].
+    let sigma = if f.inner.ki.min() > 0.0 {
+        0.0
+    } else {
+        1.0 / horizon
+    };
+    let (inner_c, q_c) = if refusal.is_some() {
+        (None, None)
+    } else {
+        let model = sc.arm_model();
+        let dn = cert::certify(
+            &model,
+            &truth,
+            &f.rcf.a1,
+            &f.inner,
+            &region,
+            cert::Output::DeltaN,
+            sigma,
+        );
+        let q = (!all_inner).then(|| {
+            cert::certify(
+                &model,
+                &truth,
+                &f.rcf.a1,
+                &f.inner,
+                &region,
+                cert::Output::Q,
+                sigma,
+            )
+        });
+        (Some(dn), q)
+    };
+    let weight = (sigma * horizon).exp();
+    let inner_gain = inner_c.as_ref().and_then(|c| c.gamma).map(|g| g * weight);
+    let upper = if all_inner {
+        inner_gain.map(|_| 0.0)
+    } else {
+        q_c.as_ref().and_then(|c| c.gamma).map(|g| g * weight)
+    };
+    let verdict = if lower.is_none_or(|l| l >= 1.0) {
+        cert::Verdict::Fails
+    } else if upper.is_some_and(|u| u < 1.0) && inner_gain.is_some() && region_holds {
+        cert::Verdict::Certified
+    } else {
+        cert::Verdict::EstimatedOnly
+    };
+    let b = delta_box(sc);
+    let z = sc.arm_model();
+    let excluded: Vec<[f64; 3]> = corners(&b)
+        .into_iter()
+        .filter(|c| !z.perturbed(*c).physicality().holds())
+        .collect();
+    let uncertified: Vec<[f64; 3]> = est.points.iter().copied().filter(|p| *p != own).collect();
+    let status = |c: &Option<lmi::GainCertificate>| {
+        c.as_ref()
+            .map_or("not run".to_string(), |c| c.status.clone())
+    };
+    let certificate = ArmCertificate {
+        verdict,
+        factorization: inner_gains,
+        q_identically_zero: all_inner,
+        lower_bound: lower,
+        lower_bound_pairs: pairs_l,
+        lower_bound_jacobian: jac_l,
+        upper_bound: upper,
+        inner_gain,
+        delta: own,
+        region,
+        region_seen: est.envelope,
+        region_holds,
+        sigma,
+        horizon,
+        lmi_margin: q_c.as_ref().map(|c| c.margin),
+        inner_lmi_margin: inner_c.as_ref().map(|c| c.margin),
+        solver_status: format!(
+            "Q: {}; inner loop: {}",
+            if all_inner {
+                "not needed (Q ≡ 0)".to_string()
+            } else {
+                status(&q_c)
+            },
+            status(&inner_c)
+        ),
+        refusal: refusal.clone(),
+        excluded_corners: excluded,
+        uncertified_points: uncertified,
+    };
+    items.insert(
+        0,
+        Item::value(
+            "lower bound L, Jacobian search at C1(r1) (top singular direction, genuine pair)",
+            jac_l.unwrap_or(0.0),
+        )
+        .with_note(if jac_l.is_some() {
+            "at the scenario's δ, with the disturbance".to_string()
+        } else {
+            "an evaluation diverged".to_string()
+        }),
+    );
+    let env = est.envelope;
+    items.insert(
+        1,
+        Item::verdict(
+            format!(
+                "region: every trajectory evaluated inside θ2 ∈ [{}, {}], |θ̇| ≤ {}, |θ̈| ≤ {}",
+                region.theta2[0], region.theta2[1], region.omega, region.alpha
+            ),
+            (env.omega / region.omega).max(env.alpha / region.alpha),
+            region_holds,
+        )
+        .with_note(format!(
+            "seen θ2 ∈ [{:.4}, {:.4}], |θ̇| ≤ {:.4}, |θ̈| ≤ {:.4} (value: largest fraction of ω̄, ᾱ used)",
+            env.theta2[0], env.theta2[1], env.omega, env.alpha
+        )),
+    );
+    let mut cert_item = match (&refusal, all_inner, upper) {
+        (Some(r), _, _) => Item::verdict("upper bound U: refused", 0.0, false).with_note(r.clone()),
+        (None, true, _) => Item::value("upper bound U: Q ≡ 0 (A′ = 0)", 0.0).with_note(
+            "condition (4) is vacuous: the obligation lies wholly in the inner loop (its certificate below)",
+        ),
+        (None, false, Some(u)) => Item::verdict("upper bound U (certified on the region)", u, u < 1.0),
+        (None, false, None) => Item::verdict("upper bound U: no certificate", 0.0, false),
+    };
+    if refusal.is_none() && !all_inner {
+        cert_item = cert_item.with_note(format!(
+            "LMI at δ = scenario's, σ = {sigma:.4} /s; Clarabel: {}; margin {:.3e}",
+            status(&q_c),
+            q_c.as_ref().map_or(0.0, |c| c.margin)
+        ));
+    }
+    items.insert(2, cert_item);
+    items.insert(
+        3,
+        match inner_gain {
+            Some(g) => Item::verdict(
+                "inner loop: certified incremental gain of v ↦ θ − w (rad per N·m)",
+                g,
+                true,
+            ),
+            None => Item::verdict("inner loop: no contraction certificate", 0.0, false),
+        }
+        .with_note(format!("Clarabel: {}", status(&inner_c))),
+    );
+    let figure = if verdict == cert::Verdict::Certified {
+        upper
+    } else {
+        lower
+    };
+    let verdict_text = match verdict {
+        cert::Verdict::Certified => "holds (certified: U < 1)",
+        cert::Verdict::EstimatedOnly => "holds (estimated only: L < 1, no certificate)",
+        cert::Verdict::Fails => "fails",
+    };
     let cond = Condition {
         id: "robust-stability",
-        title: "‖(A1(N1 + ΔN1) − A1 N1) M⁻¹‖ < 1, M = T1 (eq. 4)".into(),
+        title: format!(
+            "‖(A′(N′ + ΔN′) − A′ N′) M⁻¹‖ < 1, M = T′ = T1 (eq. 4); A_in = ({}, {}, {}): {verdict_text}",
+            inner_gains[0], inner_gains[1], inner_gains[2]
+        ),
         figure,
         unit: "",
         bound: "< 1".into(),
-        holds: figure.is_some_and(|f| f < 1.0),
+        holds: verdict != cert::Verdict::Fails,
         counts: true,
         method: format!(
-            "estimate: Lipschitz ratio ‖Q(va) − Q(vb)‖ / ‖va − vb‖ in L2[0, {horizon} s], Q = A1 ΔN1 T1⁻¹, \
-             ΔN1 = P̃ D1 − N1, over {} signal pairs (random, smooth, step-like torques around C1(r1)) at each of {} \
-             physical points of the δ box ({npairs} pairs); a sampled supremum is a lower bound of the norm",
+            "lower bound L: Lipschitz ratio ‖Q(va) − Q(vb)‖ / ‖va − vb‖ in L2[0, {horizon} s], Q = A′ ΔN′ T′⁻¹, \
+             ΔN′ = P̃′ D′ − N′, over {} signal pairs (random, smooth, step-like torques around C1(r1)) at each of {} \
+             physical points of the δ box ({npairs} pairs), and a Jacobian search; upper bound U: bounded real \
+             lemma on the declared region (Clarabel), at the scenario's δ",
             est.pairs,
             est.per_point.len()
         ),
         items,
     };
-    (cond, est.inverse_gain, npairs)
+    (cond, est.inverse_gain, npairs, certificate)
 }
 
 fn tracking_model(sc: &Scenario) -> Condition {
@@ -621,9 +966,9 @@ fn tracking_true(run: &TrueRun) -> Condition {
 }
 
 /// The arm's report.
-pub fn check_arm(sc: &Scenario, s: &CheckSettings, run: &TrueRun) -> LoopReport {
-    let (rs, inv_gain, pairs) = robust_stability(sc, s);
-    LoopReport {
+pub fn check_arm(sc: &Scenario, s: &CheckSettings, run: &TrueRun) -> (LoopReport, ArmCertificate) {
+    let (rs, inv_gain, pairs, certificate) = robust_stability(sc, s);
+    let report = LoopReport {
         name: "arm".into(),
         conditions: vec![
             bezout(sc, s),
@@ -633,7 +978,8 @@ pub fn check_arm(sc: &Scenario, s: &CheckSettings, run: &TrueRun) -> LoopReport 
             tracking_true(run),
             physical(sc, s),
         ],
-    }
+    };
+    (report, certificate)
 }
 
 #[cfg(test)]
@@ -650,7 +996,7 @@ mod tests {
         let tab: Vec<Vec2> = (0..sc.tables().r1.len())
             .map(|j| p.jet(j as f64 * half).w)
             .collect();
-        let (q, w) = eq4_run(&sc, sc.arm_model(), &tab, false).unwrap();
+        let (q, w, _) = eq4_run(&sc, sc.arm_model(), &tab, false).unwrap();
         let worst = q.iter().map(|v| v.norm()).fold(0.0, f64::max);
         assert!(worst < 1e-9, "{worst:e}");
         // and T1⁻¹ really moved: w is not the reference
@@ -660,8 +1006,19 @@ mod tests {
             .map(|(a, r)| (a - r.w).norm())
             .fold(0.0, f64::max);
         assert!(moved > 1e-4, "{moved:e}");
+        // all of A1 inside the plant: A′ = 0, so Q ≡ 0 exactly whatever the true arm
+        let mut spec = sc.spec().clone();
+        spec.arm.factorization = crate::scenario::FactorizationSpec {
+            kp: spec.arm.kp,
+            kd: spec.arm.kd,
+            ki: spec.arm.ki,
+        };
+        let all = Scenario::resolve(spec).unwrap();
+        assert!(all.arm_factorization().all_inner());
+        let (q0, _, _) = eq4_run(&all, all.arm_truth(), &tab, true).unwrap();
+        assert!(q0.iter().all(|v| *v == Vec2::zeros()));
         // with the true arm it does not vanish
-        let (q, _) = eq4_run(&sc, sc.arm_truth(), &tab, false).unwrap();
+        let (q, _, _) = eq4_run(&sc, sc.arm_truth(), &tab, false).unwrap();
         assert!(q.iter().map(|v| v.norm()).fold(0.0, f64::max) > 1e-3);
     }
 }

@@ -108,7 +108,7 @@ impl Sdp {
         let a = CscMatrix::new(row, n, colptr, rowval, nzval);
         let p = CscMatrix::zeros((n, n));
         let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
+            .verbose(std::env::var("ARMHAND_LMI_VERBOSE").is_ok())
             .max_iter(200)
             .build()
             .expect("Clarabel's default settings are valid");
@@ -153,6 +153,11 @@ pub struct Descriptor {
     pub uncertain: Vec<(DVector<f64>, DVector<f64>, f64)>,
     /// Input dimension `nv`.
     pub nv: usize,
+    /// Exponential weight `σ ≥ 0` (1/s): the lemma is applied to `e^{−σt}`-weighted signals,
+    /// `δẋ_σ = (S − σ I) δx_σ + T a_σ` with the same dynamic rows; on `[0, T]` it gives
+    /// `‖z‖ ≤ e^{σT} γ ‖δv‖`. A marginal mode (an integrator the loop does not feed back)
+    /// needs `σ > 0`.
+    pub sigma: f64,
 }
 
 /// The result of [`certify_gain`].
@@ -203,7 +208,8 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
         pi[(i, i)] = 1.0;
     }
     let mut k = DMatrix::zeros(n, nz);
-    k.view_mut((0, 0), (n, n)).copy_from(&d.s);
+    k.view_mut((0, 0), (n, n))
+        .copy_from(&(&d.s - DMatrix::identity(n, n) * d.sigma));
     k.view_mut((0, n), (n, na)).copy_from(&d.t);
     let mut pv = DMatrix::zeros(nv, nz);
     for i in 0..nv {
@@ -217,7 +223,7 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
         .map(|g| g.amax())
         .fold(ctc.amax(), f64::max)
         .max(1.0);
-    let eps = 1e-9 * scale;
+    let eps = 1e-10;
     let sym = |a: DMatrix<f64>| &a + a.transpose();
     let mut base: Vec<DMatrix<f64>> = Vec::with_capacity(1 + np + nk);
     base.push(-(pv.transpose() * &pv));
@@ -277,7 +283,49 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
         lmis,
         nonneg: std::iter::once(0).chain((1 + np)..(1 + np + nk)).collect(),
     };
-    let sol = sdp.solve();
+    let first = sdp.solve();
+    let solved = |s: &SdpSolution| {
+        matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved)
+            && s.x.iter().all(|x| x.is_finite())
+    };
+    // Second solve: γ² fixed 0.2 % above the optimum, the smallest eigenvalue margin t of
+    // every vertex LMI maximised (t ≤ 1), so that the point verified below is strictly inside.
+    let g_fix = first.x.first().copied().unwrap_or(0.0).max(0.0) * 1.004 + 1e-12;
+    let mut sol = first.clone();
+    if solved(&first) {
+        let mut second = sdp.clone();
+        let nv2 = nvars + 1;
+        for l in second.lmis.iter_mut() {
+            let d = l.f0.nrows();
+            l.f.push(DMatrix::identity(d, d));
+        }
+        for l in second.lmis.iter_mut().skip(d.vertices.len()) {
+            let last = l.f.len() - 1;
+            l.f[last] = DMatrix::zeros(l.f0.nrows(), l.f0.nrows());
+        }
+        let mut cap_g = vec![DMatrix::zeros(1, 1); nv2];
+        cap_g[0] = DMatrix::from_element(1, 1, 1.0);
+        second.lmis.push(Lmi {
+            f0: DMatrix::from_element(1, 1, -g_fix),
+            f: cap_g,
+        });
+        let mut cap_t = vec![DMatrix::zeros(1, 1); nv2];
+        cap_t[nvars] = DMatrix::from_element(1, 1, 1.0);
+        second.lmis.push(Lmi {
+            f0: DMatrix::from_element(1, 1, -1.0),
+            f: cap_t,
+        });
+        second.c = vec![0.0; nv2];
+        second.c[nvars] = -1.0;
+        let s2 = second.solve();
+        if solved(&s2) {
+            sol = SdpSolution {
+                x: s2.x[..nvars].to_vec(),
+                iterations: first.iterations + s2.iterations,
+                ..s2
+            };
+        }
+    }
     let status = format!("{:?}", sol.status);
     // Independent verification at the returned point, without the strictness term.
     let mut worst = f64::NEG_INFINITY;
@@ -328,10 +376,11 @@ mod tests {
             vertices: vec![DMatrix::from_row_slice(1, 3, &[-1.0, -1.0, 1.0])],
             uncertain: vec![],
             nv: 1,
+            sigma: 0.0,
         };
         let g = certify_gain(&d);
         let gamma = g.gamma.expect("certified");
-        assert!((gamma - 1.0).abs() < 1e-3, "{gamma} {g:?}");
+        assert!((1.0..1.005).contains(&gamma), "{gamma} {g:?}");
     }
 
     #[test]
@@ -344,6 +393,7 @@ mod tests {
             vertices: vec![DMatrix::from_row_slice(1, 3, &[1.0, -1.0, 1.0])],
             uncertain: vec![],
             nv: 1,
+            sigma: 0.0,
         };
         assert!(certify_gain(&d).gamma.is_none());
     }
@@ -363,8 +413,40 @@ mod tests {
                 0.5,
             )],
             nv: 1,
+            sigma: 0.0,
         };
         let gamma = certify_gain(&d).gamma.expect("certified");
         assert!((2.0..2.01).contains(&gamma), "{gamma}");
+    }
+}
+
+#[cfg(test)]
+mod second_order {
+    use super::*;
+
+    #[test]
+    fn mass_spring_damper_has_its_resonance_peak() {
+        // a + ẋ + x = v, z = x: H∞ = 1 / √(1/4 + 1/2) = 1.1547 at ω² = 1/2.
+        let mut s = DMatrix::zeros(2, 2);
+        s[(0, 1)] = 1.0;
+        let mut t = DMatrix::zeros(2, 1);
+        t[(1, 0)] = 1.0;
+        let mut c = DMatrix::zeros(1, 2);
+        c[(0, 0)] = 1.0;
+        let d = Descriptor {
+            s,
+            t,
+            c,
+            vertices: vec![DMatrix::from_row_slice(1, 4, &[-1.0, -1.0, -1.0, 1.0])],
+            uncertain: vec![],
+            nv: 1,
+            sigma: 0.0,
+        };
+        let g = certify_gain(&d);
+        let gamma = g.gamma.expect("certified");
+        assert!(
+            (1.1547005..1.1547005 * 1.005).contains(&gamma),
+            "{gamma} {g:?}"
+        );
     }
 }

@@ -8,6 +8,7 @@
 //! whether the design passes.
 
 pub mod arm;
+pub mod cert;
 pub mod hand;
 pub mod lmi;
 pub mod signals;
@@ -136,6 +137,9 @@ pub struct CheckReport {
     pub loops: Vec<LoopReport>,
     /// Whether every counting condition holds.
     pub all_hold: bool,
+    /// The arm's condition (4): verdict, lower and upper bounds, region, LMI margin, solver
+    /// status.
+    pub arm_certificate: cert::ArmCertificate,
 }
 
 /// Sample sizes and the seed of the estimates.
@@ -264,7 +268,8 @@ iteration y_k = (β y_{k−1} − r) / (β − 1) grows by |β / (β − 1)| per
 /// current rayon pool; its result does not depend on their number.
 pub fn check(sc: &Scenario, settings: &CheckSettings) -> CheckReport {
     let run = TrueRun::of(sc);
-    let mut loops = vec![arm::check_arm(sc, settings, &run)];
+    let (arm_loop, arm_certificate) = arm::check_arm(sc, settings, &run);
+    let mut loops = vec![arm_loop];
     for i in 0..sc.spec().hand.fingers.len() {
         loops.push(hand::check_finger(sc, i, settings, &run));
     }
@@ -277,6 +282,7 @@ pub fn check(sc: &Scenario, settings: &CheckSettings) -> CheckReport {
         settings: *settings,
         loops,
         all_hold,
+        arm_certificate,
     }
 }
 

@@ -1,0 +1,277 @@
+//! The arm's certificate: the incremental (differential) system of the model closed loop
+//! `w = T1⁻¹ v` and of the true arm under its inner loop `θ = P̃′ D′ w`, as a
+//! [`Descriptor`] for the bounded real lemma ([`certify_gain`]) on a declared region.
+//!
+//! State `δx = (δw, δẇ, ∫δw, δθ, δθ̇, ξ)`, `ξ = ∫(δθ − δw) / κ` (12), unknowns `a = (δẅ, δθ̈)`, input `δv`. Along
+//! solutions whose `θ2`, `w2` stay in `[θ2_min, θ2_max]`, speeds in `[−ω̄, ω̄]` and
+//! accelerations in `[−ᾱ, ᾱ]` (per joint), the variational equations are, exactly,
+//!
+//! * `M(w) δẅ = δv − Kp δw − Kd δẇ − Ki ∫δw − g_w δw2 − C_w δẇ`,
+//! * `M̃(θ) δθ̈ = δv − A′(δw) − A_in(δθ) − g̃_θ δθ2 − C̃_θ δθ̇`,
+//!
+//! with `g = ∂M/∂q2 q̈ + ∂H/∂q2`, `C = ∂H/∂q̇` (the terms of the model's own variation cancel
+//! from the second row, because the true arm is driven by `D′(w) = v − A′(w)`). `M` is affine
+//! in `cos θ2`: its two extreme values over the θ2 range are the vertices (4, model × true).
+//! Every entry of `g` and `C` is bounded on the region —
+//! `|g1| ≤ Z2 (3 ᾱ s̄ + 3 ω̄² c̄)`, `|g2| ≤ Z2 (ᾱ s̄ + ω̄² c̄)`, `|C11|, |C21| ≤ 2 Z2 ω̄ s̄`,
+//! `|C12| ≤ 4 Z2 ω̄ s̄` with `s̄ = max |sin θ2|`, `c̄ = max |cos θ2|` on the range — and enters as
+//! a bounded time-varying scalar (S-procedure). The output is `A′(δθ − δw) = δQ` (the
+//! Lipschitz bound `U` of `Q`), or `δθ − δw` (the incremental gain of `ΔN′ T′⁻¹`, the inner
+//! loop's obligation).
+//!
+//! What this proves (docs/check.md): for inputs `va, vb` in a convex set every member of
+//! which drives the model and the true arm along trajectories inside the region, from the
+//! same initial state, `‖Q va − Q vb‖ ≤ U ‖va − vb‖` in `L2[0, T]` for every `T` (integrate
+//! the differential bound along `v_s = vb + s (va − vb)`). That the region holds is not part of
+//! the proof: `check` confirms it by simulation.
+
+use super::lmi::{certify_gain, Descriptor, GainCertificate};
+use crate::arm::ArmParams;
+use crate::rcf::arm::A1;
+use crate::scenario::RegionSpec;
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+/// Which output the bound is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Output {
+    /// `z = A′(θ − w) = Q(v)`.
+    Q,
+    /// `z = θ − w = ΔN′(T′⁻¹ v)`: the inner loop's incremental stability.
+    DeltaN,
+}
+
+/// `(s̄, c̄)`: the largest `|sin θ2|` and `|cos θ2|` on `[lo, hi] ⊂ [0, π]`.
+fn sin_cos_max(r: &RegionSpec) -> (f64, f64) {
+    let [lo, hi] = r.theta2;
+    let s = if lo <= std::f64::consts::FRAC_PI_2 && hi >= std::f64::consts::FRAC_PI_2 {
+        1.0
+    } else {
+        lo.sin().max(hi.sin())
+    };
+    (s, lo.cos().abs().max(hi.cos().abs()))
+}
+
+/// The incremental system for the model `model`, the true arm `truth`, the controller `a1`
+/// and the inner part `inner` of it, on `region`.
+pub fn arm_descriptor(
+    model: &ArmParams,
+    truth: &ArmParams,
+    a1: &A1,
+    inner: &A1,
+    region: &RegionSpec,
+    output: Output,
+    sigma: f64,
+) -> Descriptor {
+    let outer = A1 {
+        kp: a1.kp - inner.kp,
+        kd: a1.kd - inner.kd,
+        ki: a1.ki - inner.ki,
+    };
+    let n = 12;
+    // The last two states are ξ = ∫(δθ − δw) / κ: with σ > 0 the marginal mode of ∫δθ (not fed
+    // back when Ki′ = 0) needs a storage weight ~ (Ki″)² / 2σ; κ = √(2σ) / Ki″ keeps it O(1).
+    let kappa = if sigma > 0.0 {
+        (2.0 * sigma).sqrt() / outer.ki.amax().max(1.0)
+    } else {
+        1.0
+    };
+    let mut s = DMatrix::zeros(n, n);
+    for j in 0..2 {
+        s[(j, 2 + j)] = 1.0; // d δw = δẇ
+        s[(4 + j, j)] = 1.0; // d ∫δw = δw
+        s[(6 + j, 8 + j)] = 1.0; // d δθ = δθ̇
+        s[(10 + j, 6 + j)] = 1.0 / kappa; // d ξ = (δθ − δw) / κ
+        s[(10 + j, j)] = -1.0 / kappa;
+    }
+    let mut t = DMatrix::zeros(n, 4);
+    for j in 0..2 {
+        t[(2 + j, j)] = 1.0;
+        t[(8 + j, 2 + j)] = 1.0;
+    }
+    let mut c = DMatrix::zeros(2, n);
+    for j in 0..2 {
+        match output {
+            Output::Q => {
+                c[(j, j)] = -outer.kp[j];
+                c[(j, 6 + j)] = outer.kp[j];
+                c[(j, 2 + j)] = -outer.kd[j];
+                c[(j, 8 + j)] = outer.kd[j];
+                c[(j, 10 + j)] = outer.ki[j] * kappa;
+            }
+            Output::DeltaN => {
+                c[(j, j)] = -1.0;
+                c[(j, 6 + j)] = 1.0;
+            }
+        }
+    }
+    let [lo, hi] = region.theta2;
+    let cos_vertices = [lo.cos(), hi.cos()];
+    let mut vertices = Vec::new();
+    for &cw in &cos_vertices {
+        for &ct in &cos_vertices {
+            let mut g = DMatrix::zeros(4, n + 4 + 2);
+            let m = model.mass_matrix_cos(cw);
+            let mt = truth.mass_matrix_cos(ct);
+            for j in 0..2 {
+                for k in 0..2 {
+                    g[(j, n + k)] = -m[(j, k)];
+                    g[(2 + j, n + 2 + k)] = -mt[(j, k)];
+                }
+                g[(j, j)] = -a1.kp[j];
+                g[(j, 2 + j)] = -a1.kd[j];
+                g[(j, 4 + j)] = -a1.ki[j];
+                g[(j, n + 4 + j)] = 1.0;
+                g[(2 + j, j)] = -outer.kp[j];
+                g[(2 + j, 2 + j)] = -outer.kd[j];
+                // ∫δθ = κ ξ + ∫δw: A′ and A_in's integral parts together act on ∫δw.
+                g[(2 + j, 4 + j)] = -a1.ki[j];
+                g[(2 + j, 6 + j)] = -inner.kp[j];
+                g[(2 + j, 8 + j)] = -inner.kd[j];
+                g[(2 + j, 10 + j)] = -inner.ki[j] * kappa;
+                g[(2 + j, n + 4 + j)] = 1.0;
+            }
+            vertices.push(g);
+        }
+    }
+    let (sb, cb) = sin_cos_max(region);
+    let (om, al) = (region.omega, region.alpha);
+    let mut uncertain = Vec::new();
+    for (row0, col0, z2) in [(0usize, 0usize, model.z[1]), (2, 6, truth.z[1])] {
+        // (row, column of δx, bound): g1, g2 on δq2; C11, C12, C21 on δq̇.
+        for (r, col, b) in [
+            (0, 1, z2 * (3.0 * al * sb + 3.0 * om * om * cb)),
+            (1, 1, z2 * (al * sb + om * om * cb)),
+            (0, 2, 2.0 * z2 * om * sb),
+            (0, 3, 4.0 * z2 * om * sb),
+            (1, 2, 2.0 * z2 * om * sb),
+        ] {
+            if b > 0.0 {
+                let mut l = DVector::zeros(4);
+                l[row0 + r] = -1.0;
+                let mut rr = DVector::zeros(n);
+                rr[col0 + col] = 1.0;
+                uncertain.push((l, rr, b));
+            }
+        }
+    }
+    Descriptor {
+        s,
+        t,
+        c,
+        vertices,
+        uncertain,
+        nv: 2,
+        sigma,
+    }
+}
+
+/// Why the true inner loop cannot be certified, found before the LMI: frozen at any posture
+/// of the region, `M̃ s² + Kd′ s + Kp′` (with `+ Ki′/s`) must be Hurwitz for every eigenvalue
+/// of `M̃` — a necessary condition (Routh-Hurwitz, exact for the frozen linearisation).
+pub fn inner_loop_refusal(truth: &ArmParams, inner: &A1, region: &RegionSpec) -> Option<String> {
+    for j in 0..2 {
+        let (kp, kd, ki) = (inner.kp[j], inner.kd[j], inner.ki[j]);
+        if kd <= 0.0 || kp < 0.0 || ki < 0.0 || (kp == 0.0 && ki > 0.0) {
+            return Some(format!(
+                "the true inner loop is not stable: inner gains Kp′ = {kp}, Kd′ = {kd}, Ki′ = {ki} \
+                 (joint {}) — λ s² + Kd′ s + Kp′ (+ Ki′/s) is not Hurwitz",
+                j + 1
+            ));
+        }
+        if ki > 0.0 {
+            let [lo, hi] = region.theta2;
+            for k in 0..=64 {
+                let th = lo + (hi - lo) * k as f64 / 64.0;
+                let lam = SymmetricEigen::new(truth.mass_matrix_cos(th.cos()))
+                    .eigenvalues
+                    .max();
+                if kd * kp <= lam * ki {
+                    return Some(format!(
+                        "the true inner loop is not stable at θ2 = {th:.3} rad: \
+                         Kd′ Kp′ = {} ≤ λ_max(M̃) Ki′ = {}",
+                        kd * kp,
+                        lam * ki
+                    ));
+                }
+            }
+        }
+    }
+    None
+}
+
+/// Bounds the chosen output's incremental L2 gain on the region (see the module doc).
+pub fn certify(
+    model: &ArmParams,
+    truth: &ArmParams,
+    a1: &A1,
+    inner: &A1,
+    region: &RegionSpec,
+    output: Output,
+    sigma: f64,
+) -> GainCertificate {
+    certify_gain(&arm_descriptor(
+        model, truth, a1, inner, region, output, sigma,
+    ))
+}
+
+/// The three-way verdict on the arm's condition (4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// Holds, certified: the upper bound `U < 1` is proved on the region, and the region was
+    /// confirmed by simulation.
+    Certified,
+    /// Holds, estimated only: the lower bound `L < 1`, no certificate.
+    EstimatedOnly,
+    /// Fails: `L ≥ 1` (or an evaluation diverged).
+    Fails,
+}
+
+/// What `check` reports about the arm's condition (4) and its certificate.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ArmCertificate {
+    /// The verdict.
+    pub verdict: Verdict,
+    /// The inner gains `(Kp′, Kd′, Ki′)` of the factorization analysed.
+    pub factorization: [f64; 3],
+    /// `A′ = 0`: `Q ≡ 0`, condition (4) is vacuous and the obligation lies wholly in the
+    /// inner loop.
+    pub q_identically_zero: bool,
+    /// Lower bound `L`: the largest of the two searches below.
+    pub lower_bound: Option<f64>,
+    /// Largest ratio over random signal pairs.
+    pub lower_bound_pairs: Option<f64>,
+    /// The pair ratio along the top singular direction of `Q`'s finite-difference Jacobian
+    /// at `C1(r1)` on a basis of sinusoids.
+    pub lower_bound_jacobian: Option<f64>,
+    /// Upper bound `U` on the Lipschitz norm of `Q` in `L2[0, T]` (certified).
+    pub upper_bound: Option<f64>,
+    /// Certified incremental L2 gain of `v ↦ θ − w = ΔN′ T′⁻¹ v` on the region (the inner
+    /// loop's obligation).
+    pub inner_gain: Option<f64>,
+    /// The δ at which the certificate was computed.
+    pub delta: [f64; 3],
+    /// The declared region.
+    pub region: RegionSpec,
+    /// The extent of every trajectory evaluated (reference, disturbance, test pairs, every
+    /// uncertainty point).
+    pub region_seen: crate::check::arm::Envelope,
+    /// Whether every trajectory evaluated stayed inside the region.
+    pub region_holds: bool,
+    /// Exponential weight `σ` (1/s) and horizon `T` (s): `U = e^{σT} γ_σ`.
+    pub sigma: f64,
+    /// The horizon `T` (s).
+    pub horizon: f64,
+    /// Verified LMI margin (relative) of the bound on `Q`, and of the inner loop's.
+    pub lmi_margin: Option<f64>,
+    /// The inner loop certificate's LMI margin.
+    pub inner_lmi_margin: Option<f64>,
+    /// Clarabel's status for the bound on `Q` and for the inner loop.
+    pub solver_status: String,
+    /// Why a certificate was refused before the LMI, if it was.
+    pub refusal: Option<String>,
+    /// Corners of the uncertainty box left out as non-physical.
+    pub excluded_corners: Vec<[f64; 3]>,
+    /// Physical points of the box at which condition (4) was estimated but not certified.
+    pub uncertified_points: Vec<[f64; 3]>,
+}

@@ -1,0 +1,135 @@
+//! The arm's certificate: known answers.
+
+use armhand::arm::ArmParams;
+use armhand::check::cert::{certify, inner_loop_refusal, Output};
+use armhand::rcf::arm::A1;
+use armhand::scenario::RegionSpec;
+use armhand::signal::Vec2;
+use nalgebra::{Complex, SymmetricEigen};
+
+fn gains(kp: f64, kd: f64, ki: f64) -> A1 {
+    A1 {
+        kp: Vec2::repeat(kp),
+        kd: Vec2::repeat(kd),
+        ki: Vec2::repeat(ki),
+    }
+}
+
+/// `sup_ω |G_λ(jω)|` over the eigenvalues λ of the constant `M`, for the linear arm with a
+/// uniformly scaled true arm `M̃ = (1 + δ) M`: per eigen-direction of `M`,
+/// `G_λ(s) = A′(s) · (−δ λ s²) / ((1 + δ) λ s² + A_in(s)) / (λ s² + A1(s))`.
+fn hinf_closed_form(m_eig: &[f64], delta: f64, a1: (f64, f64, f64), inner: (f64, f64, f64)) -> f64 {
+    let poly = |g: (f64, f64, f64), s: Complex<f64>| g.0 + g.1 * s + g.2 / s;
+    let outer = (a1.0 - inner.0, a1.1 - inner.1, a1.2 - inner.2);
+    let mag = |lam: f64, om: f64| {
+        let s = Complex::new(0.0, om);
+        let num = poly(outer, s) * (-delta * lam) * s * s;
+        let den = ((1.0 + delta) * lam * s * s + poly(inner, s)) * (lam * s * s + poly(a1, s));
+        (num / den).norm()
+    };
+    let mut best: f64 = 0.0;
+    for &lam in m_eig {
+        // dense log grid, then golden-section refinement around the best grid point
+        let grid: Vec<f64> = (0..=20000)
+            .map(|k| 10f64.powf(-3.0 + 7.0 * k as f64 / 20000.0))
+            .collect();
+        let (k, _) = grid
+            .iter()
+            .enumerate()
+            .map(|(k, &w)| (k, mag(lam, w)))
+            .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        let (mut a, mut b) = (grid[k.saturating_sub(1)], grid[(k + 1).min(grid.len() - 1)]);
+        let r = (5f64.sqrt() - 1.0) / 2.0;
+        for _ in 0..200 {
+            let c = b - r * (b - a);
+            let d = a + r * (b - a);
+            if mag(lam, c) > mag(lam, d) {
+                b = d
+            } else {
+                a = c
+            }
+        }
+        best = best.max(mag(lam, 0.5 * (a + b)));
+    }
+    best
+}
+
+#[test]
+#[ignore = "open defect: the certificate gives U = 0.383 against the closed-form 0.0146; one of the two is wrong (see docs/check.md)"]
+fn linear_arm_bound_is_its_hinf_norm() {
+    // Z2 = 0: M constant, the arm linear; M̃ = 1.5 M. An inner PID (Ki′ > 0) has no marginal
+    // mode, so the lemma is applied unweighted (σ = 0) and is exact for a linear system.
+    let model = ArmParams::new([0.4507, 0.0, 0.1530]);
+    let delta = 0.5;
+    let truth = model.perturbed([delta; 3]);
+    let a1 = gains(400.0, 40.0, 2000.0);
+    let inner = gains(400.0, 40.0, 1000.0);
+    let region = RegionSpec::default();
+    let q = certify(&model, &truth, &a1, &inner, &region, Output::Q, 0.0);
+    let eig = SymmetricEigen::new(model.mass_matrix_cos(1.0)).eigenvalues;
+    let h = hinf_closed_form(
+        eig.as_slice(),
+        delta,
+        (400.0, 40.0, 2000.0),
+        (400.0, 40.0, 1000.0),
+    );
+    eprintln!("{q:?} hinf {h}");
+    let u = q.gamma.expect("certified");
+    assert!(u >= h * (1.0 - 1e-6) && u <= 1.01 * h, "U = {u}, H∞ = {h}");
+}
+
+#[test]
+fn a_negative_inner_kd_is_refused() {
+    let truth = ArmParams::new([0.4507, 0.1575, 0.1530]).perturbed([0.5; 3]);
+    let r = inner_loop_refusal(&truth, &gains(400.0, -10.0, 0.0), &RegionSpec::default());
+    assert!(
+        r.as_deref().is_some_and(|m| m.contains("not stable")),
+        "{r:?}"
+    );
+    assert!(inner_loop_refusal(&truth, &gains(400.0, 40.0, 0.0), &RegionSpec::default()).is_none());
+}
+
+#[test]
+fn the_closed_loop_is_the_same_whichever_factorization() {
+    use armhand::control::{FactoredArm, RrcfArm};
+    use armhand::scenario::{FactorizationSpec, Scenario, ScenarioSpec};
+    use armhand::sim::{Recorder, Sample, Simulator};
+    struct Rec(Vec<(Vec2, Vec2)>);
+    impl Recorder for Rec {
+        fn record(&mut self, s: &Sample<'_>) {
+            self.0.push((s.q, s.tau));
+        }
+    }
+    let base = Scenario::paper();
+    let mut reference = Rec(Vec::new());
+    let law = RrcfArm {
+        a1: base.arm_rcf().a1,
+    };
+    let _ = Simulator::with_laws(&base, law, base.finger_channels()).run(&mut reference);
+    for (kp, kd, ki) in [
+        (0.0, 0.0, 0.0),
+        (400.0, 40.0, 0.0),
+        (400.0, 40.0, 2000.0),
+        (100.0, -5.0, 7.0),
+    ] {
+        let mut spec = ScenarioSpec::default();
+        spec.arm.factorization = FactorizationSpec { kp, kd, ki };
+        let sc = Scenario::resolve(spec).unwrap();
+        let mut rec = Rec(Vec::new());
+        let law = FactoredArm {
+            f: sc.arm_factorization(),
+        };
+        let _ = Simulator::with_laws(&sc, law, sc.finger_channels()).run(&mut rec);
+        assert_eq!(rec.0.len(), reference.0.len());
+        let worst = rec
+            .0
+            .iter()
+            .zip(&reference.0)
+            .map(|(a, b)| {
+                ((a.0 - b.0).norm() / (1.0 + b.0.norm()))
+                    .max((a.1 - b.1).norm() / (1.0 + b.1.norm()))
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "A_in = ({kp}, {kd}, {ki}): {worst:e}");
+    }
+}

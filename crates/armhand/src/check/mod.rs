@@ -226,12 +226,17 @@ injective on the whole quasi-state space (findings §1): the check finds both pr
 loop with the uncertain plant (N + ΔN) D⁻¹ is BIBO stable if ‖(A(N + ΔN) − A N) M⁻¹‖ < 1. For a finger \
 the operators are static and linear per branch: A2 = β, ΔN2 = Δ_b w, M = a_b w, so the operator is \
 w ↦ β Δ_b w / a_b with norm β |Δ_b| / |a_b|, computed exactly for each branch over the declared Δ \
-interval (the operating branch decides). For the arm, ΔN1 = P̃ D1 − N1 (the true arm driven by the \
-model's inverse dynamics, with the disturbance torque, as the paper summarises both into ΔN), and the \
-operator v ↦ A1(ΔN1(T1⁻¹ v)) is dynamic: its Lipschitz norm on the horizon is estimated in the L2[0, T] \
-norm from signal pairs around the tracking input C1(r1), at the physical corners of the declared box and \
-at random physical points. A sampled supremum is a lower bound of the norm: a figure ≥ 1 shows the \
-condition fails; a figure < 1 does not prove it holds.",
+interval (the operating branch decides). For the arm, the factorization is the scenario's [arm.factorization]: a part A_in of A1 moved \
+into the plant (0 is the paper's; the same controller and closed loop for every choice), \
+ΔN′ = P̃′ D′ − N′ (the true arm under its inner loop, driven by the model's feedforward, with the \
+disturbance torque) and Q = A′ ΔN′ T′⁻¹ with A′ = A1 − A_in. Lower bound L: the Lipschitz ratio in \
+L2[0, T] over signal pairs around C1(r1) at the physical corners of the declared box and random \
+physical points, and a Jacobian search (the top singular direction of Q's finite-difference \
+Jacobian on a sinusoid basis, then a genuine pair along it). Upper bound U: the bounded real lemma \
+for the incremental system of the model and the true inner loop on the declared [arm.region], \
+an LMI solved by Clarabel and verified independently (docs/check.md says what it proves). \
+Verdict: holds (certified: U < 1, region confirmed by simulation), holds (estimated only: L < 1), \
+or fails (L ≥ 1).",
         "robust-stability-eq15" => "Eq. (15) writes ‖A2(N + ΔN) − A2 N‖ = β Δ and concludes stability from \
 β Δ < 1. It drops the normalisation by M⁻¹ of condition (4); the normalised figure is β |Δ| / |a_b| \
 (see robust-stability). Shown for comparison, with the branches where the two disagree.",

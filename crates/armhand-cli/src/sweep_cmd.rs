@@ -665,7 +665,7 @@ fn finish(
         let mut files: Vec<&str> = vec!["samples.csv"];
         files.extend(set.names());
         files.push("summary.json");
-        let json = summary_json(sweep, shard, &range, &report, out, &files);
+        let json = summary_json(sweep, shard, &range, &report, &files);
         set.add("summary.json", json);
         Ok((report, set))
     })();
@@ -693,7 +693,9 @@ fn shell_word(s: &str) -> String {
     }
 }
 
-/// The command that reruns the worst sample as one `armhand run` with full output.
+/// The command that reruns the worst sample as one `armhand run` with full output, with its
+/// paths under `out`. `summary.json` holds it with `out` empty (run from the sweep's own folder),
+/// so the file does not depend on where the sweep was written.
 pub fn rerun_command(out: &Path) -> String {
     let toml = shell_word(&out.join("worst.toml").display().to_string());
     let dir = shell_word(&out.join("worst").display().to_string());
@@ -764,7 +766,6 @@ fn summary_json(
     shard: Shard,
     range: &Range<u64>,
     report: &SweepReport,
-    out: &Path,
     files: &[&str],
 ) -> String {
     let spec = sweep.base().spec();
@@ -785,7 +786,8 @@ fn summary_json(
         };
         v["why"] = json!(why);
         v["scenario_file"] = json!("worst.toml");
-        v["command"] = json!(rerun_command(out));
+        v["command"] = json!(rerun_command(Path::new("")));
+        v["command_dir"] = json!("the folder of this summary.json");
         v
     });
     let extreme = |r: &Option<SampleRow>| r.as_ref().map_or(Value::Null, |r| row_json(sweep, r));

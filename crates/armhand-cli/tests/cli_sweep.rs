@@ -164,7 +164,7 @@ fn a_sweep_gives_the_same_bytes_on_one_and_two_threads() {
     assert_eq!(q["count"], counts["completed"]);
     assert_eq!(
         s["worst"]["command"],
-        "armhand run out/worst.toml --out out/worst"
+        "armhand run worst.toml --out worst"
     );
 }
 
@@ -208,8 +208,9 @@ fn shards_run_as_separate_processes_merge_into_the_unsharded_sweep() {
     );
     assert_eq!(lines(&b.path().join("s2/samples.csv")), 14);
 
-    ok(b.path(), &["merge", "s3", "s1", "s2", "--out", "out"]);
-    assert_same_outputs(&a.path().join("out"), &b.path().join("out"));
+    // Into a folder of another name: no output holds its own folder, so the bytes are the same.
+    ok(b.path(), &["merge", "s3", "s1", "s2", "--out", "merged"]);
+    assert_same_outputs(&a.path().join("out"), &b.path().join("merged"));
 
     // An incomplete set names what is missing, and writes nothing.
     let e = bad_input(b.path(), &["merge", "s1", "s3", "--out", "bad"]);
@@ -398,13 +399,14 @@ fn a_sweep_whose_every_run_fails_still_writes_a_complete_summary() {
     for f in OUTPUTS {
         assert!(out.join(f).is_file(), "{f}");
     }
-    // The command reruns that sample alone, with full output, and it fails the same way.
+    // The command, run in the sweep's folder, reruns that sample alone, with full output, and
+    // it fails the same way.
     let cmd = worst["command"].as_str().unwrap();
     let words: Vec<&str> = cmd.split(' ').collect();
     assert_eq!(words[..2], ["armhand", "run"]);
-    let o = run(dir.path(), &words[1..]);
+    let o = run(&out, &words[1..]);
     assert_eq!(o.status.code(), Some(3));
-    let single = summary(&dir.path().join("out/worst"));
+    let single = summary(&out.join("worst"));
     assert_eq!(single["outcome"]["kind"], "diverged");
     assert_eq!(single["outcome"]["t"], worst["outcome"]["t_s"]);
 

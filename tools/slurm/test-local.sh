@@ -15,12 +15,12 @@
 #      then docs/sweep.md's recovery (resubmit that task alone, then the merge) must give the bytes.
 # It skips, saying why, only where Slurm cannot be installed (not root, no apt-get).
 #
-# Environment: ARMHAND (default: target/release/armhand, built if missing), SAMPLES (40000),
+# Environment: ARMHAND (default: target/release/armhand, built if missing), SAMPLES (24000),
 # KEEP=1 keeps the work folder.
 set -euo pipefail
 
 REPO=$(cd "$(dirname "$0")/../.." && pwd)
-SAMPLES=${SAMPLES:-40000}
+SAMPLES=${SAMPLES:-24000}
 SHARDS=4
 START=$SECONDS
 

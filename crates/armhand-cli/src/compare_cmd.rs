@@ -64,7 +64,7 @@ pub struct CompareArgs {
     #[arg(long, requires = "sweep")]
     pub levels: Option<usize>,
     /// With --sweep: worker threads; default: every available core.
-    #[arg(long, requires = "sweep")]
+    #[arg(long, short = 'j', requires = "sweep")]
     pub threads: Option<usize>,
     /// Print nothing on success.
     #[arg(long, short)]
@@ -887,12 +887,22 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
         .map_err(|e| Failure::Other(anyhow!("cannot start {threads} threads: {e}")))?;
     // Each sample is a function of the sweep and its index; collecting in index order makes
     // the outputs independent of the thread count.
+    let bar = crate::sweep_cmd::progress_bar(sweep.len(), 0, args.quiet);
     let samples: Vec<SweepSample> = pool.install(|| {
         (0..sweep.len())
             .into_par_iter()
-            .map(|i| run_sample(&sweep, i))
+            .map(|i| {
+                let s = run_sample(&sweep, i);
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+                s
+            })
             .collect()
     });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
     let rows = summarise(&samples);
 
     let mut set = OutputSet::default();

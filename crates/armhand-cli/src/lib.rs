@@ -46,7 +46,7 @@ impl From<anyhow::Error> for Failure {
 /// Operator-based robust control (RRCF) of a two-link arm carrying a soft micro-hand:
 /// simulate the paper's system and reproduce its figures.
 #[derive(Debug, Parser)]
-#[command(name = "armhand", version, about, long_about = None)]
+#[command(name = "armhand", version, about, long_about = None, propagate_version = true)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
@@ -77,6 +77,20 @@ pub enum Command {
     Synth(identify_cmd::SynthArgs),
     /// Run the RRCF design and classical baselines on the same scenario and compare them.
     Compare(compare_cmd::CompareArgs),
+    /// Print a shell completion script (e.g. `armhand completions bash >
+    /// ~/.local/share/bash-completion/completions/armhand`).
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (`armhand man | man -l -`), or write one page per command into a
+    /// folder (`armhand man --out DIR`: armhand.1, armhand-run.1, …).
+    Man {
+        /// Folder to write every page into, instead of printing armhand.1.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 /// Arguments of `armhand run`.
@@ -135,10 +149,39 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
         Command::Identify(a) => identify_cmd::identify(&a),
         Command::Synth(a) => identify_cmd::synth(&a),
         Command::Compare(a) => compare_cmd::compare(&a),
+        Command::Completions { shell } => {
+            let mut cmd = <Cli as clap::CommandFactory>::command();
+            clap_complete::generate(shell, &mut cmd, "armhand", &mut std::io::stdout());
+            Ok(())
+        }
+        Command::Man { out } => man(out.as_deref()),
         Command::Scenario { file } => {
             let sc = scenario_file::load(file.as_deref())?;
             print!("{}", scenario_file::commented_toml(sc.spec()));
             Ok(())
         }
     }
+}
+
+/// `armhand man`: the page of the whole tool on stdout, or every command's page into `out`.
+fn man(out: Option<&std::path::Path>) -> Result<(), Failure> {
+    use anyhow::Context;
+    let cmd = <Cli as clap::CommandFactory>::command();
+    match out {
+        None => {
+            let mut page = Vec::new();
+            clap_mangen::Man::new(cmd)
+                .render(&mut page)
+                .context("cannot render the man page")?;
+            std::io::Write::write_all(&mut std::io::stdout(), &page)
+                .context("cannot write the man page")?;
+        }
+        Some(dir) => {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("cannot create {}", dir.display()))?;
+            clap_mangen::generate_to(cmd, dir)
+                .with_context(|| format!("cannot write the man pages into {}", dir.display()))?;
+        }
+    }
+    Ok(())
 }

@@ -82,7 +82,7 @@ pub struct SweepArgs {
     #[arg(long)]
     pub levels: Option<usize>,
     /// Worker threads; default: every available core.
-    #[arg(long)]
+    #[arg(long, short = 'j')]
     pub threads: Option<usize>,
     /// Continue the interrupted sweep whose journal is in the output folder.
     #[arg(long)]
@@ -534,7 +534,13 @@ fn finished_here(out: &Path, sweep: &Sweep, shard: Shard) -> bool {
         && out.join("samples.csv").is_file()
 }
 
-fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
+/// The progress bar of a sweep (and of `compare --sweep`): on stderr when it is a terminal and
+/// `quiet` is off, else none.
+pub(crate) fn progress_bar(
+    total: u64,
+    done: u64,
+    quiet: bool,
+) -> Option<indicatif::ProgressBar> {
     if quiet || !std::io::stderr().is_terminal() {
         return None;
     }

@@ -536,11 +536,7 @@ fn finished_here(out: &Path, sweep: &Sweep, shard: Shard) -> bool {
 
 /// The progress bar of a sweep (and of `compare --sweep`): on stderr when it is a terminal and
 /// `quiet` is off, else none.
-pub(crate) fn progress_bar(
-    total: u64,
-    done: u64,
-    quiet: bool,
-) -> Option<indicatif::ProgressBar> {
+pub(crate) fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
     if quiet || !std::io::stderr().is_terminal() {
         return None;
     }

@@ -23,7 +23,11 @@ const SUBCOMMANDS: [&str; 10] = [
 
 fn stdout(args: &[&str]) -> String {
     let o = armhand().args(args).output().unwrap();
-    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(o.stderr.is_empty(), "{args:?} wrote to stderr");
     String::from_utf8(o.stdout).unwrap()
 }
@@ -104,7 +108,11 @@ fn man_prints_the_tool_page_and_writes_one_page_per_command() {
         .output()
     {
         assert!(o.status.success());
-        assert!(o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         assert!(String::from_utf8_lossy(&o.stdout).contains("interrupted"));
     }
 }
@@ -129,7 +137,16 @@ fn every_subcommand_has_version_and_j_is_threads() {
     };
     let o = run(&["sweep", "--samples", "4", "-j", "1", "--out", "a", "-q"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let o = run(&["sweep", "--samples", "4", "--threads", "2", "--out", "b", "-q"]);
+    let o = run(&[
+        "sweep",
+        "--samples",
+        "4",
+        "--threads",
+        "2",
+        "--out",
+        "b",
+        "-q",
+    ]);
     assert!(o.status.success());
     assert_eq!(
         fs::read(dir.path().join("a/samples.csv")).unwrap(),
@@ -139,7 +156,16 @@ fn every_subcommand_has_version_and_j_is_threads() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--threads must be at least 1"));
     assert!(!dir.path().join("c").exists());
-    let o = run(&["compare", "--sweep", "--samples", "2", "-j", "0", "--out", "d"]);
+    let o = run(&[
+        "compare",
+        "--sweep",
+        "--samples",
+        "2",
+        "-j",
+        "0",
+        "--out",
+        "d",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--threads must be at least 1"));
 }
@@ -149,11 +175,24 @@ fn compare_sweep_draws_no_progress_bar_off_a_terminal() {
     let dir = tempfile::tempdir().unwrap();
     let o = armhand()
         .current_dir(dir.path())
-        .args(["compare", "--sweep", "--samples", "2", "-j", "1", "--out", "o"])
+        .args([
+            "compare",
+            "--sweep",
+            "--samples",
+            "2",
+            "-j",
+            "1",
+            "--out",
+            "o",
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 #[test]
@@ -177,6 +216,9 @@ fn compare_sweep_draws_sweeps_progress_bar_on_a_terminal() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let drawn = String::from_utf8_lossy(&o.stdout);
     assert!(drawn.contains("/8 samples"), "{drawn}");
-    assert!(drawn.contains("samples/s") && drawn.contains("ETA"), "{drawn}");
+    assert!(
+        drawn.contains("samples/s") && drawn.contains("ETA"),
+        "{drawn}"
+    );
     assert!(dir.path().join("o/compare.csv").is_file());
 }

@@ -162,10 +162,7 @@ fn a_sweep_gives_the_same_bytes_on_one_and_two_threads() {
     let v = |k: &str| q[k].as_f64().unwrap();
     assert!(v("median") <= v("p95") && v("p95") <= v("p99") && v("p99") <= v("max"));
     assert_eq!(q["count"], counts["completed"]);
-    assert_eq!(
-        s["worst"]["command"],
-        "armhand run worst.toml --out worst"
-    );
+    assert_eq!(s["worst"]["command"], "armhand run worst.toml --out worst");
 }
 
 #[test]

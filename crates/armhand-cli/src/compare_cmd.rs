@@ -75,7 +75,7 @@ pub struct CompareArgs {
 pub const OUTPUTS: [&str; 4] = ["compare.csv", "compare.json", "compare.png", "compare.svg"];
 
 /// The columns of `compare.csv`.
-pub const CSV_HEADER: &str = "controller,loop,outcome,t_end_s,endpoint_error_max_m,\
+pub const CSV_HEADER: &str = "controller,loop,outcome,outcome_t_s,endpoint_error_max_m,\
 endpoint_error_rms_m,torque_peak_1_nm,torque_peak_2_nm,force_error_max_n,\
 force_error_max_settled_n,force_error_rms_n,pressure_peak_kpa";
 
@@ -243,7 +243,7 @@ fn num(buf: &mut ryu::Buffer, v: Option<f64>) -> String {
     }
 }
 
-/// The figure cells of a CSV row, in [`CSV_HEADER`]'s order after `t_end_s`.
+/// The figure cells of a CSV row, in [`CSV_HEADER`]'s order after `outcome_t_s`.
 fn figure_cells(b: &mut ryu::Buffer, f: &Figures) -> [String; 8] {
     [
         num(b, f.endpoint_error_max_m),
@@ -687,7 +687,7 @@ fn sweep_csv(rows: &[SweepRow], total: u64) -> String {
 /// `compare_samples.csv`: one row per sample and controller: the sample's index and
 /// parameter values, the controller, its outcome and the figures of [`CSV_HEADER`].
 fn samples_csv(sweep: &Sweep, samples: &[SweepSample]) -> String {
-    let mut head = vec!["index".to_string()];
+    let mut head = vec!["sample".to_string()];
     head.extend(sweep.parameter_names());
     let rest: Vec<&str> = CSV_HEADER.split(',').collect();
     head.extend(rest.iter().map(|s| s.to_string()));

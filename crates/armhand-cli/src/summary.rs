@@ -45,7 +45,7 @@ struct FingerJson<'a> {
 struct MetricsJson<'a> {
     samples: usize,
     endpoint_error_max_m: Option<f64>,
-    endpoint_error_max_at_s: Option<f64>,
+    endpoint_error_max_t_s: Option<f64>,
     endpoint_error_rms_m: Option<f64>,
     endpoint_error_final_m: Option<f64>,
     torque_peak_nm: Option<[f64; 2]>,
@@ -96,7 +96,7 @@ pub fn json(sc: &Scenario, outcome: &Outcome, m: &Metrics, files: &[&str]) -> St
         metrics: MetricsJson {
             samples: m.samples,
             endpoint_error_max_m: some(m.endpoint_error_max),
-            endpoint_error_max_at_s: some(m.endpoint_error_max_t),
+            endpoint_error_max_t_s: some(m.endpoint_error_max_t),
             endpoint_error_rms_m: some(m.endpoint_error_rms),
             endpoint_error_final_m: some(m.endpoint_error_final),
             torque_peak_nm: any.then_some(m.torque_peak),

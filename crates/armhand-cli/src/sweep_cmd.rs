@@ -129,24 +129,24 @@ fn bad(m: impl Into<String>) -> Failure {
 
 /// The columns of `samples.csv` (and of the journal).
 pub fn header(sweep: &Sweep) -> String {
-    let mut cols = vec!["index".to_string()];
+    let mut cols = vec!["sample".to_string()];
     cols.extend(sweep.parameter_names());
     cols.extend(
         [
             "outcome",
-            "outcome_t",
+            "outcome_t_s",
             "outcome_detail",
-            "endpoint_error_max",
-            "endpoint_error_rms",
-            "endpoint_error_final",
-            "force_error_max",
-            "force_error_max_settled",
+            "endpoint_error_max_m",
+            "endpoint_error_rms_m",
+            "endpoint_error_final_m",
+            "force_error_max_n",
+            "force_error_max_settled_n",
         ]
         .map(String::from),
     );
     let fingers = sweep.base().spec().hand.fingers.len();
-    cols.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled")));
-    cols.extend(["torque_peak_1", "torque_peak_2"].map(String::from));
+    cols.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled_n")));
+    cols.extend(["torque_peak_1_nm", "torque_peak_2_nm"].map(String::from));
     cols.join(",")
 }
 
@@ -751,7 +751,7 @@ fn row_json(sweep: &Sweep, row: &SampleRow) -> Value {
         })
     });
     json!({
-        "index": row.index,
+        "sample": row.index,
         "parameters": params,
         "outcome": {
             "kind": row.kind.name(),

@@ -282,7 +282,7 @@ fn a_diverging_scenario_ends_with_exit_3_and_a_clean_outcome() {
     let s = summary(&out);
     assert_eq!(s["outcome"]["kind"], "diverged");
     assert_eq!(s["outcome"]["part"], "arm");
-    let t = s["outcome"]["t"].as_f64().unwrap();
+    let t = s["outcome"]["t_s"].as_f64().unwrap();
     assert!(t > 0.0 && t < 12.0, "t = {t}");
     for f in OUTPUTS {
         assert!(out.join(f).is_file(), "{f} missing");
@@ -314,7 +314,7 @@ fn the_printed_sign_of_error_branch_rule_ends_with_the_solutions_found() {
     assert_eq!(s["outcome"]["kind"], "several-loop-solutions");
     let finger = s["outcome"]["finger"].as_u64().unwrap();
     assert!((1..=3).contains(&finger));
-    assert_eq!(s["outcome"]["forces"].as_array().unwrap().len(), 2);
+    assert_eq!(s["outcome"]["forces_n"].as_array().unwrap().len(), 2);
     assert_no_non_finite(&out);
 }
 
@@ -336,7 +336,7 @@ fn a_pressure_off_the_operating_branch_is_an_outcome() {
     let s = summary(&out);
     assert_eq!(s["outcome"]["kind"], "off-branch");
     assert_eq!(s["outcome"]["finger"], 1);
-    assert!(s["outcome"]["pressure"].as_f64().unwrap() < 0.0);
+    assert!(s["outcome"]["pressure_kpa"].as_f64().unwrap() < 0.0);
     assert!(
         s["metrics"]["endpoint_error_max_m"].is_null(),
         "no sample was recorded"

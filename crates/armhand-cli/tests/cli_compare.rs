@@ -72,7 +72,7 @@ fn compare_on_the_default_scenario_has_one_row_per_controller() {
             "controller",
             "loop",
             "outcome",
-            "t_end_s",
+            "outcome_t_s",
             "endpoint_error_max_m",
             "endpoint_error_rms_m",
             "torque_peak_1_nm",
@@ -279,11 +279,11 @@ fn compare_over_a_sweep_runs_the_samples_of_armhand_sweep() {
             let hand = &rows[4];
             assert_eq!(
                 arm[col(&ch, "endpoint_error_max_m")],
-                s[col(&sh, "endpoint_error_max")]
+                s[col(&sh, "endpoint_error_max_m")]
             );
             assert_eq!(
                 hand[col(&ch, "force_error_max_settled_n")],
-                s[col(&sh, "force_error_max_settled")]
+                s[col(&sh, "force_error_max_settled_n")]
             );
         }
         if s[col(&sh, "outcome")] == "non-physical" {

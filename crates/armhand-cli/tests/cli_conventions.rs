@@ -222,3 +222,134 @@ fn compare_sweep_draws_sweeps_progress_bar_on_a_terminal() {
     );
     assert!(dir.path().join("o/compare.csv").is_file());
 }
+
+/// The names of docs/columns.md's table (its first column), one entry per backticked name.
+fn documented_names() -> std::collections::BTreeSet<String> {
+    let doc = fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/columns.md"),
+    )
+    .unwrap();
+    let mut names = std::collections::BTreeSet::new();
+    for line in doc.lines().filter(|l| l.starts_with("| `")) {
+        let first = line.split('|').nth(1).unwrap();
+        for (i, part) in first.split('`').enumerate() {
+            if i % 2 == 1 {
+                names.insert(part.to_string());
+            }
+        }
+    }
+    names
+}
+
+/// A written name as the table lists it: finger K's columns as finger 1's.
+fn as_documented(name: &str) -> String {
+    match name.strip_prefix("finger").and_then(|r| r.split_once('_')) {
+        Some((k, rest)) if k.parse::<u32>().is_ok() => format!("finger1_{rest}"),
+        _ => name.to_string(),
+    }
+}
+
+#[test]
+fn every_column_and_metric_field_written_is_in_the_vocabulary_table() {
+    let names = documented_names();
+    assert!(names.contains("endpoint_error_max_m") && names.contains("sample"));
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let ok = |args: &[&str]| {
+        let o = armhand().current_dir(d).args(args).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    ok(&["run", "--out", "r", "-q", "--every", "1000"]);
+    ok(&["sweep", "--samples", "6", "-j", "1", "--out", "s", "-q"]);
+    ok(&["compare", "--out", "c", "-q"]);
+    ok(&[
+        "compare",
+        "--sweep",
+        "--samples",
+        "3",
+        "-j",
+        "1",
+        "--out",
+        "cs",
+        "-q",
+    ]);
+
+    let mut written: Vec<(String, String)> = Vec::new();
+    for csv in [
+        "r/run.csv",
+        "s/samples.csv",
+        "c/compare.csv",
+        "cs/compare.csv",
+        "cs/compare_samples.csv",
+    ] {
+        let text = fs::read_to_string(d.join(csv)).unwrap();
+        for col in text.lines().next().unwrap().split(',') {
+            // Swept parameters are named by their scenario field (`arm.delta[0]`).
+            if !col.contains('.') {
+                written.push((csv.to_string(), col.to_string()));
+            }
+        }
+    }
+    let json = |p: &str| -> serde_json::Value {
+        serde_json::from_str(&fs::read_to_string(d.join(p)).unwrap()).unwrap()
+    };
+    let mut keys = |file: &str, v: &serde_json::Value, skip: &[&str]| {
+        for k in v.as_object().unwrap().keys() {
+            if !skip.contains(&k.as_str()) {
+                written.push((file.to_string(), k.clone()));
+            }
+        }
+    };
+    let run = json("r/summary.json");
+    keys("run summary.json metrics", &run["metrics"], &["fingers"]);
+    keys(
+        "run summary.json fingers",
+        &run["metrics"]["fingers"][0],
+        &[],
+    );
+    keys("run summary.json outcome", &run["outcome"], &[]);
+    let sweep = json("s/summary.json");
+    keys("sweep summary.json quantiles", &sweep["quantiles"], &[]);
+    for row in ["worst", "largest_endpoint_error"] {
+        keys("sweep summary.json", &sweep[row]["metrics"], &[]);
+        keys("sweep summary.json", &sweep[row]["outcome"], &[]);
+        let sample = sweep[row]["sample"].as_u64();
+        assert!(sample.is_some(), "{row} has no sample number");
+    }
+    let compare = json("c/compare.json");
+    for r in compare["rows"].as_array().unwrap() {
+        keys(
+            "compare.json rows",
+            r,
+            &["label", "law", "pressure_disturbance", "outcome"],
+        );
+        keys("compare.json outcome", &r["outcome"], &[]);
+    }
+    keys(
+        "compare.json",
+        &compare,
+        &[
+            "program",
+            "rows_are",
+            "arm_gains",
+            "pi",
+            "rows",
+            "files",
+            "scenario",
+        ],
+    );
+    let missing: Vec<String> = written
+        .iter()
+        .filter(|(_, n)| !names.contains(&as_documented(n)))
+        .map(|(f, n)| format!("{f}: {n}"))
+        .collect();
+    assert!(missing.is_empty(), "not in docs/columns.md: {missing:?}");
+    assert!(
+        written.iter().all(|(_, n)| n != "index"),
+        "a column named index"
+    );
+}

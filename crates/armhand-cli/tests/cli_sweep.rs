@@ -129,8 +129,8 @@ fn a_sweep_gives_the_same_bytes_on_one_and_two_threads() {
     let csv = fs::read_to_string(oa.join("samples.csv")).unwrap();
     let mut rows = csv.lines();
     let head: Vec<&str> = rows.next().unwrap().split(',').collect();
-    assert_eq!(head[..2], ["index", "arm.delta[0]"]);
-    assert!(head.contains(&"outcome") && head.contains(&"force_error_max_settled"));
+    assert_eq!(head[..2], ["sample", "arm.delta[0]"]);
+    assert!(head.contains(&"outcome") && head.contains(&"force_error_max_settled_n"));
     let rows: Vec<Vec<&str>> = rows.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 48);
     assert!(rows
@@ -405,7 +405,7 @@ fn a_sweep_whose_every_run_fails_still_writes_a_complete_summary() {
     assert_eq!(o.status.code(), Some(3));
     let single = summary(&out.join("worst"));
     assert_eq!(single["outcome"]["kind"], "diverged");
-    assert_eq!(single["outcome"]["t"], worst["outcome"]["t_s"]);
+    assert_eq!(single["outcome"]["t_s"], worst["outcome"]["t_s"]);
 
     // Every sample skipped: still a complete summary, without a worst sample.
     let dir = tempfile::tempdir().unwrap();

@@ -120,11 +120,13 @@ pub enum Outcome {
     /// The horizon was reached.
     Completed {
         /// the last sample's time, s.
+        #[serde(rename = "t_s")]
         t: f64,
     },
     /// A state or signal became non-finite or ran past its limit.
     Diverged {
         /// time of the first bad sample, s.
+        #[serde(rename = "t_s")]
         t: f64,
         /// where.
         part: Part,
@@ -138,6 +140,7 @@ pub enum Outcome {
     /// A finger's algebraic loop has no solution.
     NoLoopSolution {
         /// time, s.
+        #[serde(rename = "t_s")]
         t: f64,
         /// finger (1-based).
         finger: usize,
@@ -145,15 +148,18 @@ pub enum Outcome {
     /// A finger's algebraic loop has several solutions.
     SeveralLoopSolutions {
         /// time, s.
+        #[serde(rename = "t_s")]
         t: f64,
         /// finger (1-based).
         finger: usize,
         /// the forces of the solutions, N.
+        #[serde(rename = "forces_n")]
         forces: Vec<f64>,
     },
     /// A finger's algebraic loop is singular with a continuum of solutions.
     LoopContinuum {
         /// time, s.
+        #[serde(rename = "t_s")]
         t: f64,
         /// finger (1-based).
         finger: usize,
@@ -161,10 +167,12 @@ pub enum Outcome {
     /// A finger's actuator pressure left the operating branch.
     OffBranch {
         /// time, s.
+        #[serde(rename = "t_s")]
         t: f64,
         /// finger (1-based).
         finger: usize,
         /// the actuator pressure `v = u_p + u_d`, kPa.
+        #[serde(rename = "pressure_kpa")]
         pressure: f64,
         /// the operating branch.
         branch: Branch,

@@ -130,6 +130,34 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// A single comparison for `armhand report --compare`: `compare.json`'s text and each
+/// row's curve (label, loop, time, and the endpoint error for an arm row or the largest
+/// force error over the fingers for a hand row), from the same runs `compare` makes.
+pub fn overlay(sc: &Scenario) -> (String, Vec<(String, String, Vec<f64>, Vec<f64>)>) {
+    let rows: Vec<Row> = Controller::ALL
+        .iter()
+        .map(|&c| Row::run(c, sc, true))
+        .collect();
+    let json = json(sc, &rows, &OUTPUTS);
+    let curves = rows
+        .into_iter()
+        .map(|r| {
+            let part = r.controller.part();
+            let y = match part {
+                Loop::Arm => r.curves.e_xy,
+                Loop::Hand => r.curves.force_error,
+            };
+            (
+                r.controller.label().to_string(),
+                part.name().to_string(),
+                r.curves.t,
+                y,
+            )
+        })
+        .collect();
+    (json, curves)
+}
+
 // ---------------------------------------------------------------------------------------
 // One row.
 

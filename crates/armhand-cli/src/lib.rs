@@ -14,6 +14,8 @@ pub mod plot;
 pub mod plot_compare;
 pub mod plot_identify;
 pub mod plot_sweep;
+pub mod report;
+pub mod report_files;
 pub mod run;
 pub mod scenario_file;
 pub mod summary;
@@ -77,6 +79,10 @@ pub enum Command {
     Synth(identify_cmd::SynthArgs),
     /// Run the RRCF design and classical baselines on the same scenario and compare them.
     Compare(compare_cmd::CompareArgs),
+    /// Write report.html into a run folder: one self-contained interactive page (the arm's
+    /// animation, plots of every signal, the scenario and outcome; check, compare and sweep
+    /// results when given).
+    Report(report::ReportArgs),
 }
 
 /// Arguments of `armhand run`.
@@ -93,6 +99,9 @@ pub struct RunArgs {
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Also write report.html, the interactive page of the run (as `armhand report`).
+    #[arg(long)]
+    pub report: bool,
 }
 
 /// Runs the tool on `args` (including the program name) and returns its exit code.
@@ -135,6 +144,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
         Command::Identify(a) => identify_cmd::identify(&a),
         Command::Synth(a) => identify_cmd::synth(&a),
         Command::Compare(a) => compare_cmd::compare(&a),
+        Command::Report(a) => report::report(&a),
         Command::Scenario { file } => {
             let sc = scenario_file::load(file.as_deref())?;
             print!("{}", scenario_file::commented_toml(sc.spec()));

@@ -19,6 +19,14 @@ impl OutputSet {
         self.files.push((name.to_string(), bytes.into()));
     }
 
+    /// The bytes of file `name`, if added.
+    pub fn get(&self, name: &str) -> Option<&[u8]> {
+        self.files
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, b)| b.as_slice())
+    }
+
     /// The names, in order.
     pub fn names(&self) -> impl Iterator<Item = &str> {
         self.files.iter().map(|(n, _)| n.as_str())

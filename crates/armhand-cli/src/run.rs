@@ -1,7 +1,7 @@
 //! `armhand run`: simulate, then write every output at once.
 
 use crate::output::{csv, OutputSet};
-use crate::{plot, scenario_file, summary, Failure, RunArgs};
+use crate::{plot, report, scenario_file, summary, Failure, RunArgs};
 use armhand::sim::{simulate, Metrics, Trajectory};
 
 /// Runs a scenario and writes its outputs into `args.out`.
@@ -21,7 +21,18 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     set.add("fig6.svg", f6.svg);
     let mut names: Vec<&str> = set.names().collect();
     names.push("summary.json");
+    if args.report {
+        names.push(report::FILE);
+    }
     let json = summary::json(&sc, &outcome, &metrics, &names);
+    // The page is made from the files' own texts, as `armhand report` reads them.
+    let page = if args.report {
+        let csv = std::str::from_utf8(set.get("run.csv").unwrap_or_default())
+            .map_err(anyhow::Error::from)?;
+        Some(report::run_report(csv, &json)?)
+    } else {
+        None
+    };
     let table = summary::table(
         &sc,
         &outcome,
@@ -30,6 +41,9 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         &names,
     );
     set.add("summary.json", json);
+    if let Some(page) = page {
+        set.add(report::FILE, page);
+    }
     set.commit(&args.out)?;
 
     if !args.quiet {

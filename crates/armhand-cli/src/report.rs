@@ -1,0 +1,162 @@
+//! `armhand report DIR` and `armhand run --report`: one self-contained interactive page,
+//! `report.html`, with the arm's animation, interactive plots of every `run.csv` signal,
+//! the scenario, the outcome and, when given, `check`'s, `compare`'s and a sweep's results.
+//!
+//! The page holds all its script, style and data inline: the plotting library (uPlot,
+//! vendored under `assets/uplot/` with its licence), the page's own script and style
+//! (`assets/report/`), and the data as JSON with the signals as base64 little-endian f64
+//! (exact, so a readout equals `run.csv`'s value). What the files hold is read by
+//! [`crate::report_files`] alone.
+
+use crate::output::OutputSet;
+use crate::report_files::{self, PageData};
+use crate::{compare_cmd, Failure};
+use armhand::check::{check as run_check, CheckSettings};
+use armhand::scenario::Scenario;
+use std::path::PathBuf;
+
+/// Arguments of `armhand report`.
+#[derive(Debug, clap::Args)]
+pub struct ReportArgs {
+    /// A folder written by `armhand run` (its run.csv and summary.json); report.html is
+    /// written into it.
+    pub dir: PathBuf,
+    /// Compute `check` on the run's scenario and show its table (without this flag, a
+    /// check.json in the folder, from `armhand check --json > DIR/check.json`, is shown).
+    #[arg(long)]
+    pub check: bool,
+    /// Run `compare`'s controllers on the run's scenario and overlay their curves (without
+    /// this flag, a compare.json in the folder is shown as a table).
+    #[arg(long)]
+    pub compare: bool,
+    /// A sweep's output folder: its histograms and the worst sample's rerun command.
+    #[arg(long, value_name = "SWEEP_DIR")]
+    pub sweep: Option<PathBuf>,
+    /// Print nothing on success.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The page's file name.
+pub const FILE: &str = "report.html";
+
+const UPLOT_JS: &str = include_str!("../assets/uplot/uPlot.iife.min.js");
+const UPLOT_CSS: &str = include_str!("../assets/uplot/uPlot.min.css");
+const UPLOT_LICENSE: &str = include_str!("../assets/uplot/LICENSE");
+const PAGE_HTML: &str = include_str!("../assets/report/page.html");
+const PAGE_CSS: &str = include_str!("../assets/report/page.css");
+const PAGE_JS: &str = include_str!("../assets/report/page.js");
+
+/// Runs `armhand report`.
+pub fn report(args: &ReportArgs) -> Result<(), Failure> {
+    let dir = &args.dir;
+    let csv = report_files::read_text(dir, "run.csv")?;
+    let summary = report_files::read_text(dir, "summary.json")?;
+    let mut page = report_files::run_page(&csv, &summary)?;
+    let needs_scenario = args.check || args.compare;
+    let sc = if needs_scenario {
+        let spec = report_files::run_spec(&summary)?;
+        Some(Scenario::resolve(spec).map_err(|e| {
+            Failure::BadInput(format!(
+                "{}: invalid scenario: {e}",
+                dir.join("summary.json").display()
+            ))
+        })?)
+    } else {
+        None
+    };
+
+    if let Some(sc) = sc.as_ref().filter(|_| args.check) {
+        let r = run_check(sc, &CheckSettings::default());
+        let v = serde_json::to_value(&r).map_err(anyhow::Error::from)?;
+        page.check = Some(report_files::check_data(
+            &v,
+            "computed by `armhand report --check` (default settings)",
+        )?);
+    } else if dir.join("check.json").exists() {
+        let text = report_files::read_text(dir, "check.json")?;
+        let v = serde_json::from_str(&text).map_err(|e| {
+            Failure::BadInput(format!(
+                "{}: not valid JSON: {e}",
+                dir.join("check.json").display()
+            ))
+        })?;
+        page.check = Some(report_files::check_data(&v, "check.json")?);
+    }
+
+    if let Some(sc) = sc.as_ref().filter(|_| args.compare) {
+        let (json, curves) = compare_cmd::overlay(sc);
+        let v = serde_json::from_str(&json).map_err(anyhow::Error::from)?;
+        let mut data = report_files::compare_data(&v, "computed by `armhand report --compare`")?;
+        data.curves = Some(report_files::compare_curves(&page, &curves));
+        page.compare = Some(data);
+    } else if dir.join("compare.json").exists() {
+        let text = report_files::read_text(dir, "compare.json")?;
+        let v = serde_json::from_str(&text).map_err(|e| {
+            Failure::BadInput(format!(
+                "{}: not valid JSON: {e}",
+                dir.join("compare.json").display()
+            ))
+        })?;
+        page.compare = Some(report_files::compare_data(&v, "compare.json")?);
+    }
+
+    if let Some(sw) = &args.sweep {
+        page.sweep = Some(report_files::sweep_data(sw)?);
+    }
+
+    let mut set = OutputSet::default();
+    set.add(FILE, html(&page));
+    set.commit(dir)?;
+    if !args.quiet {
+        println!("wrote {}", dir.join(FILE).display());
+    }
+    Ok(())
+}
+
+/// The report of a run from the texts of its `run.csv` and `summary.json`, for
+/// `armhand run --report`.
+pub fn run_report(csv: &str, summary: &str) -> Result<String, Failure> {
+    Ok(html(&report_files::run_page(csv, summary)?))
+}
+
+/// The page: the template with the style, the scripts and the data inlined.
+pub fn html(page: &PageData) -> String {
+    let data = serde_json::to_string(page).expect("the page data serializes");
+    // Inside <script>, `</script>` (or any `<`) in a string would end the element: JSON
+    // allows `<` written as \u003c in strings, and `<` appears nowhere else in JSON.
+    let data = data.replace('<', "\\u003c");
+    let licence = UPLOT_LICENSE.replace("*/", "* /");
+    let title = escape(&format!("armhand report — scenario “{}”", page.name));
+    let mut out =
+        String::with_capacity(PAGE_HTML.len() + UPLOT_JS.len() + PAGE_JS.len() + data.len() + 4096);
+    // The template has the markers, in this order, each on its own.
+    let parts: [(&str, &str); 5] = [
+        ("<!--TITLE-->", &title),
+        ("/*STYLE*/", &format!("{UPLOT_CSS}\n{PAGE_CSS}")),
+        ("/*DATA*/", &data),
+        (
+            "/*UPLOT*/",
+            &format!("/* uPlot 1.6.32, vendored from the npm registry.\n{licence}*/\n{UPLOT_JS}"),
+        ),
+        ("/*PAGE*/", PAGE_JS),
+    ];
+    let mut rest = PAGE_HTML;
+    for (marker, with) in parts {
+        let (before, after) = rest
+            .split_once(marker)
+            .expect("the page template has every marker");
+        out.push_str(before);
+        out.push_str(with);
+        rest = after;
+    }
+    out.push_str(rest);
+    out
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}

@@ -1,0 +1,929 @@
+//! What `armhand report` reads: a run folder (`run.csv`, `summary.json`) and, when given,
+//! `check`'s, `compare`'s and a sweep's outputs, turned into the data the page shows.
+//!
+//! This is the ONE module that knows the files' column names and JSON keys. Each table
+//! below maps what the page needs (its own fixed vocabulary, [`PageData`]) to the names a
+//! file may use; a renamed column or key is one more entry in a table here, and nothing in
+//! the page or in [`crate::report`] changes.
+
+use crate::Failure;
+use armhand::scenario::ScenarioSpec;
+use base64::Engine as _;
+use serde::Serialize;
+use serde_json::Value;
+use std::path::Path;
+
+// ---------------------------------------------------------------------------------------
+// The mapping tables.
+
+/// The page's name of each `run.csv` column and the names the file may give it (`{i}` is
+/// the 1-based finger). The first accepted name is the current one.
+const RUN_COLUMNS: &[(&str, &[&str])] = &[
+    ("t", &["t", "t_s"]),
+    ("q1", &["q1", "q1_rad"]),
+    ("q2", &["q2", "q2_rad"]),
+    ("q1_ref", &["q1_ref", "q1_ref_rad"]),
+    ("q2_ref", &["q2_ref", "q2_ref_rad"]),
+    ("x", &["x", "x_m"]),
+    ("y", &["y", "y_m"]),
+    ("x_ref", &["x_ref", "x_ref_m"]),
+    ("y_ref", &["y_ref", "y_ref_m"]),
+    ("e_xy", &["e_xy", "e_xy_m"]),
+    ("tau1", &["tau1", "tau1_nm"]),
+    ("tau2", &["tau2", "tau2_nm"]),
+];
+/// Per finger: the page's name and the accepted file names.
+const FINGER_COLUMNS: &[(&str, &[&str])] = &[
+    ("F{i}", &["F{i}", "F{i}_n"]),
+    ("p{i}", &["p{i}", "p{i}_kpa"]),
+];
+/// The force reference, after the fingers' forces.
+const FORCE_REFERENCE: (&str, &[&str]) = ("F_ref", &["F_ref", "F_ref_n"]);
+
+/// `summary.json` of a run: where each thing the page needs is.
+mod run_keys {
+    pub const OUTCOME: &str = "outcome";
+    pub const KIND: &str = "kind";
+    pub const T: &[&str] = &["t", "t_s"];
+    pub const MESSAGE: &str = "message";
+    pub const PART: &str = "part";
+    pub const FINGER: &str = "finger";
+    pub const METRICS: &str = "metrics";
+    pub const SCENARIO: &str = "scenario";
+    pub const PROGRAM_VERSION: &[&str] = &["program", "version"];
+    /// The metrics shown, in order: key, label, unit.
+    pub const METRICS_SHOWN: &[(&str, &str, &str)] = &[
+        ("samples", "samples recorded", ""),
+        ("endpoint_error_max_m", "endpoint error, max", "m"),
+        ("endpoint_error_max_at_s", "… at t", "s"),
+        ("endpoint_error_rms_m", "endpoint error, RMS", "m"),
+        ("endpoint_error_final_m", "endpoint error, final", "m"),
+        ("torque_peak_nm", "peak torque τ1, τ2", "N·m"),
+        ("force_error_max_n", "force error |F − r2|, max", "N"),
+        (
+            "force_error_max_settled_n",
+            "force error |F − r2|, max after the settle time",
+            "N",
+        ),
+        ("settle_time_s", "settle time", "s"),
+    ];
+}
+
+/// `armhand check --json` (and the library's `CheckReport` serialized the same way).
+mod check_keys {
+    pub const LOOPS: &str = "loops";
+    pub const NAME: &str = "name";
+    pub const CONDITIONS: &str = "conditions";
+    pub const ID: &str = "id";
+    pub const TITLE: &str = "title";
+    pub const FIGURE: &str = "figure";
+    pub const UNIT: &str = "unit";
+    pub const BOUND: &str = "bound";
+    pub const HOLDS: &str = "holds";
+    pub const COUNTS: &str = "counts";
+    pub const METHOD: &str = "method";
+    pub const ITEMS: &str = "items";
+    pub const LABEL: &str = "label";
+    pub const VALUE: &str = "value";
+    pub const NOTE: &str = "note";
+    pub const ALL_HOLD: &str = "all_hold";
+}
+
+/// `compare.json` of a single comparison.
+mod compare_keys {
+    pub const ROWS: &str = "rows";
+    pub const CONTROLLER: &str = "controller";
+    pub const LOOP: &str = "loop";
+    pub const LABEL: &str = "label";
+    pub const OUTCOME: &str = "outcome";
+    pub const MESSAGE: &str = "message";
+    pub const KIND: &str = "kind";
+    /// The figures shown, in order: key, column header, unit.
+    pub const FIGURES: &[(&str, &str, &str)] = &[
+        ("endpoint_error_max_m", "endpoint error max", "m"),
+        ("endpoint_error_rms_m", "endpoint error RMS", "m"),
+        ("torque_peak_nm", "peak torque τ1, τ2", "N·m"),
+        ("force_error_max_n", "force error max", "N"),
+        ("force_error_max_settled_n", "force error max, settled", "N"),
+        ("force_error_rms_n", "force error RMS", "N"),
+        ("pressure_peak_kpa", "peak pressure", "kPa"),
+    ];
+}
+
+/// A sweep's `summary.json` and `samples.csv`.
+mod sweep_keys {
+    pub const SUMMARY: &str = "summary.json";
+    pub const SAMPLES: &str = "samples.csv";
+    pub const SWEEP: &str = "sweep";
+    pub const METHOD: &str = "method";
+    pub const SAMPLES_N: &str = "samples";
+    pub const SEED: &str = "seed";
+    pub const HASH: &str = "hash";
+    pub const COUNTS: &str = "counts";
+    pub const WORST: &str = "worst";
+    pub const INDEX: &[&str] = &["index", "sample"];
+    pub const WHY: &str = "why";
+    pub const COMMAND: &str = "command";
+    pub const OUTCOME: &str = "outcome";
+    pub const KIND: &str = "kind";
+    pub const T: &[&str] = &["t_s", "t"];
+    pub const DETAIL: &str = "detail";
+    pub const PARAMETERS: &str = "parameters";
+    pub const NAME: &str = "name";
+    pub const VALUE: &str = "value";
+    /// `samples.csv`: the sample's number and its outcome.
+    pub const COL_INDEX: &[&str] = &["index", "sample"];
+    pub const COL_OUTCOME: &[&str] = &["outcome"];
+    /// The histograms: accepted column names, title, unit.
+    pub const HISTOGRAMS: &[(&[&str], &str, &str)] = &[
+        (
+            &["endpoint_error_max", "endpoint_error_max_m"],
+            "endpoint error, max",
+            "m",
+        ),
+        (
+            &["endpoint_error_rms", "endpoint_error_rms_m"],
+            "endpoint error, RMS",
+            "m",
+        ),
+        (
+            &["force_error_max", "force_error_max_n"],
+            "force error, max",
+            "N",
+        ),
+        (
+            &["force_error_max_settled", "force_error_max_settled_n"],
+            "force error, max after the settle time",
+            "N",
+        ),
+    ];
+}
+
+/// The most rows the page holds: longer runs are shown at every `stride`-th sample (the
+/// last always), which keeps the default run's page under 2 MB.
+pub const MAX_ROWS: usize = 6001;
+
+// ---------------------------------------------------------------------------------------
+// What the page gets.
+
+/// Everything the page shows, in the page's own vocabulary.
+#[derive(Debug, Clone, Serialize)]
+pub struct PageData {
+    /// The program version that wrote the run.
+    pub version: String,
+    /// The scenario's name.
+    pub name: String,
+    /// Link lengths l1, l2, m.
+    pub links: [f64; 2],
+    /// The scenario's horizon, s.
+    pub horizon: f64,
+    /// The settle time, s.
+    pub settle_time: f64,
+    /// The fingers' names.
+    pub fingers: Vec<String>,
+    /// Rows of `run.csv`.
+    pub rows_in_file: usize,
+    /// Every `stride`-th row is on the page (and the last).
+    pub stride: usize,
+    /// Rows on the page.
+    pub rows: usize,
+    /// The signals: page name → base64 of little-endian f64, one per row on the page.
+    pub columns: Vec<Column>,
+    /// How the run ended.
+    pub outcome: OutcomeData,
+    /// The run's metrics as label, value, unit.
+    pub metrics: Vec<(String, String, String)>,
+    /// Every scenario field.
+    pub scenario: Vec<Field>,
+    /// `check`'s table, when provided.
+    pub check: Option<CheckData>,
+    /// `compare`'s rows (and curves), when provided.
+    pub compare: Option<CompareData>,
+    /// A sweep's histograms and worst sample, when provided.
+    pub sweep: Option<SweepData>,
+}
+
+/// One signal.
+#[derive(Debug, Clone, Serialize)]
+pub struct Column {
+    /// The page's name (`t`, `x`, `F1`, …).
+    pub name: String,
+    /// The column's name in `run.csv`.
+    pub file_name: String,
+    /// base64 of the values as little-endian f64.
+    pub data: String,
+}
+
+/// How the run ended.
+#[derive(Debug, Clone, Serialize)]
+pub struct OutcomeData {
+    /// `completed`, `diverged`, …
+    pub kind: String,
+    /// Whether it reached its horizon.
+    pub completed: bool,
+    /// The end time, s.
+    pub t: f64,
+    /// The message (`summary.json`'s).
+    pub message: String,
+    /// The part (`arm`, `finger 2 (index)`), if one is named.
+    pub part: Option<String>,
+}
+
+/// One scenario field.
+#[derive(Debug, Clone, Serialize)]
+pub struct Field {
+    /// Its path, e.g. `arm.kp`, `hand.fingers[1].gains`.
+    pub path: String,
+    /// Its value in the run.
+    pub value: String,
+    /// The reference scenario's value (`None` where it has no such field).
+    pub default: Option<String>,
+    /// Whether it differs from the reference scenario.
+    pub changed: bool,
+}
+
+/// `check`'s report.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckData {
+    /// Where it came from (`check.json`, or computed by `--check`).
+    pub source: String,
+    /// Whether every counting condition holds.
+    pub all_hold: bool,
+    /// The arm, then each finger.
+    pub loops: Vec<CheckLoop>,
+}
+
+/// One loop of `check`.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckLoop {
+    /// `arm`, `finger 1 (thumb)`.
+    pub name: String,
+    /// Its conditions.
+    pub conditions: Vec<CheckCondition>,
+}
+
+/// One condition.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckCondition {
+    /// Its identifier.
+    pub id: String,
+    /// One line in the paper's notation.
+    pub title: String,
+    /// The figure with its unit, or `—`.
+    pub figure: String,
+    /// The bound.
+    pub bound: String,
+    /// Whether it holds.
+    pub holds: bool,
+    /// Whether it is part of the verdict.
+    pub counts: bool,
+    /// How it is computed.
+    pub method: String,
+    /// What it means (`armhand check --explain`).
+    pub explain: String,
+    /// The figures behind it, as text.
+    pub items: Vec<String>,
+}
+
+/// `compare`'s rows and, when computed, their curves.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareData {
+    /// Where it came from.
+    pub source: String,
+    /// Column headers (with units) of the figures.
+    pub headers: Vec<String>,
+    /// One per controller.
+    pub rows: Vec<CompareRow>,
+    /// The curves, when computed (`--compare`).
+    pub curves: Option<CompareCurves>,
+}
+
+/// One controller.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareRow {
+    /// The controller's identifier.
+    pub controller: String,
+    /// Its label.
+    pub label: String,
+    /// `arm` or `hand`.
+    pub part: String,
+    /// Its outcome kind.
+    pub outcome_kind: String,
+    /// Its outcome's message.
+    pub outcome: String,
+    /// Its figures, as text (`—` where none), in the order of `headers`.
+    pub figures: Vec<String>,
+}
+
+/// Curves of compare's rows on the page's time base.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareCurves {
+    /// Time, base64 f64.
+    pub t: String,
+    /// This run's largest force error over the fingers, `|F_i − F_ref|`, on the same
+    /// time base (base64 f64).
+    pub run_force_error: String,
+    /// This run's endpoint error on the same time base.
+    pub run_e_xy: String,
+    /// One per row: label, part, values (base64 f64, up to the row's end).
+    pub rows: Vec<(String, String, String)>,
+}
+
+/// A sweep's figures.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepData {
+    /// The sweep folder.
+    pub source: String,
+    /// Sampling method, sample count, seed, hash.
+    pub method: String,
+    /// Samples.
+    pub samples: u64,
+    /// Base seed.
+    pub seed: u64,
+    /// The sweep's hash.
+    pub hash: String,
+    /// Outcome counts (non-zero), name and count.
+    pub counts: Vec<(String, u64)>,
+    /// Per histogram: title, unit, values over completed samples.
+    pub histograms: Vec<(String, String, Vec<f64>)>,
+    /// The worst sample.
+    pub worst: Option<WorstData>,
+}
+
+/// The worst sample of a sweep.
+#[derive(Debug, Clone, Serialize)]
+pub struct WorstData {
+    /// Its index.
+    pub index: u64,
+    /// Why it is the worst.
+    pub why: String,
+    /// The command that reruns it.
+    pub command: String,
+    /// Its outcome.
+    pub outcome: String,
+    /// Its parameters as `name = value`.
+    pub parameters: Vec<String>,
+}
+
+// ---------------------------------------------------------------------------------------
+// Reading.
+
+fn bad(m: String) -> Failure {
+    Failure::BadInput(m)
+}
+
+/// Reads a file of a folder as text; a missing one is bad input naming it.
+pub fn read_text(dir: &Path, name: &str) -> Result<String, Failure> {
+    let p = dir.join(name);
+    std::fs::read_to_string(&p).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            bad(format!(
+                "{}: no such file (`armhand report` takes a folder written by `armhand run`)",
+                p.display()
+            ))
+        } else {
+            Failure::Other(anyhow::anyhow!("cannot read {}: {e}", p.display()))
+        }
+    })
+}
+
+fn get<'a>(v: &'a Value, keys: &[&str]) -> Option<&'a Value> {
+    keys.iter().find_map(|k| v.get(*k))
+}
+
+fn path<'a>(v: &'a Value, keys: &[&str]) -> Option<&'a Value> {
+    keys.iter().try_fold(v, |v, k| v.get(*k))
+}
+
+fn text(v: Option<&Value>) -> String {
+    match v {
+        None | Some(Value::Null) => "—".into(),
+        Some(Value::String(s)) => s.clone(),
+        Some(v) => short(v),
+    }
+}
+
+/// A JSON value as one short line: arrays of numbers as `[a, b]`.
+fn short(v: &Value) -> String {
+    match v {
+        Value::Array(a) => format!("[{}]", a.iter().map(short).collect::<Vec<_>>().join(", ")),
+        Value::String(s) => format!("\"{s}\""),
+        Value::Number(n) => n.to_string(),
+        other => other.to_string(),
+    }
+}
+
+fn b64(values: &[f64]) -> String {
+    let mut bytes = Vec::with_capacity(values.len() * 8);
+    for v in values {
+        bytes.extend_from_slice(&v.to_le_bytes());
+    }
+    base64::engine::general_purpose::STANDARD.encode(bytes)
+}
+
+/// The run's data for the page, from the texts of `run.csv` and `summary.json`.
+pub fn run_page(csv_text: &str, summary_text: &str) -> Result<PageData, Failure> {
+    let summary: Value = serde_json::from_str(summary_text)
+        .map_err(|e| bad(format!("summary.json: not valid JSON: {e}")))?;
+    let scenario = summary
+        .get(run_keys::SCENARIO)
+        .ok_or_else(|| bad("summary.json: no `scenario`".into()))?;
+    let spec: ScenarioSpec = serde_json::from_value(scenario.clone())
+        .map_err(|e| bad(format!("summary.json: `scenario`: {e}")))?;
+    let fingers: Vec<String> = spec.hand.fingers.iter().map(|f| f.name.clone()).collect();
+
+    // run.csv: the header mapped to the page's names, then the rows.
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_reader(csv_text.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| bad(format!("run.csv: {e}")))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let find = |accepted: &[&str]| -> Result<usize, Failure> {
+        accepted
+            .iter()
+            .find_map(|a| header.iter().position(|h| h == a))
+            .ok_or_else(|| {
+                bad(format!(
+                    "run.csv: no column `{}` (accepted names: {}; the header is `{}`)",
+                    accepted[0],
+                    accepted.join(", "),
+                    header.join(",")
+                ))
+            })
+    };
+    let mut wanted: Vec<(String, usize)> = Vec::new();
+    for (name, accepted) in RUN_COLUMNS {
+        wanted.push((name.to_string(), find(accepted)?));
+    }
+    for (name, accepted) in FINGER_COLUMNS.iter().take(1) {
+        for i in 1..=fingers.len() {
+            let acc: Vec<String> = accepted
+                .iter()
+                .map(|a| a.replace("{i}", &i.to_string()))
+                .collect();
+            let acc: Vec<&str> = acc.iter().map(String::as_str).collect();
+            wanted.push((name.replace("{i}", &i.to_string()), find(&acc)?));
+        }
+    }
+    wanted.push((FORCE_REFERENCE.0.to_string(), find(FORCE_REFERENCE.1)?));
+    for (name, accepted) in FINGER_COLUMNS.iter().skip(1) {
+        for i in 1..=fingers.len() {
+            let acc: Vec<String> = accepted
+                .iter()
+                .map(|a| a.replace("{i}", &i.to_string()))
+                .collect();
+            let acc: Vec<&str> = acc.iter().map(String::as_str).collect();
+            wanted.push((name.replace("{i}", &i.to_string()), find(&acc)?));
+        }
+    }
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); wanted.len()];
+    for (line, rec) in reader.records().enumerate() {
+        let rec = rec.map_err(|e| bad(format!("run.csv: {e}")))?;
+        for (slot, (name, col)) in values.iter_mut().zip(&wanted) {
+            let cell = rec.get(*col).unwrap_or("");
+            let v: f64 = cell.parse().map_err(|_| {
+                bad(format!(
+                    "run.csv line {}: column `{}` = `{cell}`: not a number",
+                    line + 2,
+                    header[*col]
+                ))
+            })?;
+            if !v.is_finite() {
+                return Err(bad(format!(
+                    "run.csv line {}: column `{name}` = {cell}: must be finite",
+                    line + 2
+                )));
+            }
+            slot.push(v);
+        }
+    }
+    let n = values.first().map_or(0, Vec::len);
+    if n == 0 {
+        return Err(bad("run.csv: no rows (the run recorded no sample)".into()));
+    }
+    let stride = (n - 1).div_ceil(MAX_ROWS - 1).max(1);
+    let keep: Vec<usize> = (0..n).filter(|k| k % stride == 0 || k + 1 == n).collect();
+    let columns = wanted
+        .iter()
+        .zip(&values)
+        .map(|((name, col), v)| Column {
+            name: name.clone(),
+            file_name: header[*col].clone(),
+            data: b64(&keep.iter().map(|&k| v[k]).collect::<Vec<_>>()),
+        })
+        .collect();
+
+    // summary.json: outcome, metrics, scenario.
+    let o = summary
+        .get(run_keys::OUTCOME)
+        .ok_or_else(|| bad("summary.json: no `outcome`".into()))?;
+    let kind = text(o.get(run_keys::KIND));
+    let part = match (o.get(run_keys::PART), o.get(run_keys::FINGER)) {
+        (Some(Value::String(p)), _) => Some(p.clone()),
+        (_, Some(Value::Number(f))) => {
+            let i = f.as_u64().unwrap_or(0) as usize;
+            Some(match fingers.get(i.wrapping_sub(1)) {
+                Some(name) => format!("finger {i} ({name})"),
+                None => format!("finger {i}"),
+            })
+        }
+        _ => None,
+    };
+    let outcome = OutcomeData {
+        completed: kind == "completed",
+        kind,
+        t: get(o, run_keys::T).and_then(Value::as_f64).unwrap_or(0.0),
+        message: text(o.get(run_keys::MESSAGE)),
+        part,
+    };
+    let m = summary.get(run_keys::METRICS);
+    let metrics = run_keys::METRICS_SHOWN
+        .iter()
+        .filter_map(|(key, label, unit)| {
+            m.and_then(|m| m.get(*key))
+                .map(|v| (label.to_string(), text(Some(v)), unit.to_string()))
+        })
+        .collect();
+    let version = text(path(&summary, run_keys::PROGRAM_VERSION));
+
+    Ok(PageData {
+        version,
+        name: spec.name.clone(),
+        links: [spec.arm.l1, spec.arm.l2],
+        horizon: spec.simulation.horizon,
+        settle_time: spec.simulation.settle_time,
+        fingers,
+        rows_in_file: n,
+        stride,
+        rows: keep.len(),
+        columns,
+        outcome,
+        metrics,
+        scenario: scenario_fields(scenario),
+        check: None,
+        compare: None,
+        sweep: None,
+    })
+}
+
+/// The scenario's scenario spec, from `summary.json` (for `--check` and `--compare`).
+pub fn run_spec(summary_text: &str) -> Result<ScenarioSpec, Failure> {
+    let summary: Value = serde_json::from_str(summary_text)
+        .map_err(|e| bad(format!("summary.json: not valid JSON: {e}")))?;
+    let scenario = summary
+        .get(run_keys::SCENARIO)
+        .ok_or_else(|| bad("summary.json: no `scenario`".into()))?;
+    serde_json::from_value(scenario.clone())
+        .map_err(|e| bad(format!("summary.json: `scenario`: {e}")))
+}
+
+/// Every field of a scenario with the reference scenario's value beside it.
+fn scenario_fields(scenario: &Value) -> Vec<Field> {
+    let reference = serde_json::to_value(ScenarioSpec::default()).expect("the spec serializes");
+    let mut ours = Vec::new();
+    flatten("", scenario, &mut ours);
+    let mut theirs = Vec::new();
+    flatten("", &reference, &mut theirs);
+    ours.into_iter()
+        .map(|(path, v)| {
+            let d = theirs.iter().find(|(p, _)| *p == path).map(|(_, d)| d);
+            Field {
+                changed: d != Some(&v),
+                value: text(Some(&v)),
+                default: d.map(|d| text(Some(d))),
+                path,
+            }
+        })
+        .collect()
+}
+
+/// Leaves of a JSON tree: objects and arrays of objects are descended into, arrays of
+/// plain values are one leaf.
+fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
+    match v {
+        Value::Object(m) => {
+            for (k, v) in m {
+                let p = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flatten(&p, v, out);
+            }
+        }
+        Value::Array(a) if a.iter().any(|x| x.is_object()) => {
+            for (i, v) in a.iter().enumerate() {
+                flatten(&format!("{prefix}[{i}]"), v, out);
+            }
+        }
+        _ => out.push((prefix.to_string(), v.clone())),
+    }
+}
+
+fn fmt_num(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-3..1e4).contains(&a) {
+        let s = format!("{v:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
+/// `check`'s report for the page, from its JSON (`armhand check --json`).
+pub fn check_data(report: &Value, source: &str) -> Result<CheckData, Failure> {
+    use check_keys as k;
+    let loops = report
+        .get(k::LOOPS)
+        .and_then(Value::as_array)
+        .ok_or_else(|| bad(format!("{source}: no `{}`", k::LOOPS)))?;
+    let loops = loops
+        .iter()
+        .map(|l| CheckLoop {
+            name: text(l.get(k::NAME)),
+            conditions: l
+                .get(k::CONDITIONS)
+                .and_then(Value::as_array)
+                .map(|cs| {
+                    cs.iter()
+                        .map(|c| {
+                            let id = text(c.get(k::ID));
+                            let unit = c.get(k::UNIT).and_then(Value::as_str).unwrap_or("");
+                            let figure = match c.get(k::FIGURE).and_then(Value::as_f64) {
+                                Some(v) if unit.is_empty() => fmt_num(v),
+                                Some(v) => format!("{} {unit}", fmt_num(v)),
+                                None => "—".into(),
+                            };
+                            CheckCondition {
+                                explain: armhand::check::explain(&id).unwrap_or("").to_string(),
+                                id,
+                                title: text(c.get(k::TITLE)),
+                                figure,
+                                bound: text(c.get(k::BOUND)),
+                                holds: c.get(k::HOLDS).and_then(Value::as_bool).unwrap_or(false),
+                                counts: c.get(k::COUNTS).and_then(Value::as_bool).unwrap_or(true),
+                                method: text(c.get(k::METHOD)),
+                                items: c
+                                    .get(k::ITEMS)
+                                    .and_then(Value::as_array)
+                                    .map(|items| {
+                                        items
+                                            .iter()
+                                            .map(|it| {
+                                                let mark =
+                                                    match it.get(k::HOLDS).and_then(Value::as_bool)
+                                                    {
+                                                        Some(true) => " ✓",
+                                                        Some(false) => " ✗",
+                                                        None => "",
+                                                    };
+                                                let value = it
+                                                    .get(k::VALUE)
+                                                    .and_then(Value::as_f64)
+                                                    .map_or("—".into(), fmt_num);
+                                                let note = it
+                                                    .get(k::NOTE)
+                                                    .and_then(Value::as_str)
+                                                    .map_or(String::new(), |n| format!(" — {n}"));
+                                                format!(
+                                                    "{}: {value}{mark}{note}",
+                                                    text(it.get(k::LABEL))
+                                                )
+                                            })
+                                            .collect()
+                                    })
+                                    .unwrap_or_default(),
+                            }
+                        })
+                        .collect()
+                })
+                .unwrap_or_default(),
+        })
+        .collect();
+    Ok(CheckData {
+        source: source.to_string(),
+        all_hold: report
+            .get(k::ALL_HOLD)
+            .and_then(Value::as_bool)
+            .unwrap_or(false),
+        loops,
+    })
+}
+
+/// `compare`'s rows for the page, from `compare.json`.
+pub fn compare_data(json: &Value, source: &str) -> Result<CompareData, Failure> {
+    use compare_keys as k;
+    let rows = json
+        .get(k::ROWS)
+        .and_then(Value::as_array)
+        .ok_or_else(|| bad(format!("{source}: no `{}`", k::ROWS)))?;
+    let rows = rows
+        .iter()
+        .map(|r| CompareRow {
+            controller: text(r.get(k::CONTROLLER)),
+            label: text(r.get(k::LABEL)),
+            part: text(r.get(k::LOOP)),
+            outcome_kind: text(r.get(k::OUTCOME).and_then(|o| o.get(k::KIND))),
+            outcome: text(r.get(k::OUTCOME).and_then(|o| o.get(k::MESSAGE))),
+            figures: k::FIGURES
+                .iter()
+                .map(|(key, _, _)| match r.get(*key) {
+                    Some(Value::Number(n)) => {
+                        n.as_f64().map_or("—".into(), |v| format!("{v:.4e}"))
+                    }
+                    Some(Value::Array(a)) => a
+                        .iter()
+                        .map(|v| v.as_f64().map_or("—".into(), |v| format!("{v:.4e}")))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    _ => "—".into(),
+                })
+                .collect(),
+        })
+        .collect();
+    Ok(CompareData {
+        source: source.to_string(),
+        headers: k::FIGURES
+            .iter()
+            .map(|(_, h, u)| format!("{h} ({u})"))
+            .collect(),
+        rows,
+        curves: None,
+    })
+}
+
+/// Compare's curves on the page's time base. `rows` are (label, loop, time, values) at
+/// every sample of each row's own run, on the scenario's grid `t_k = k h`; the page takes
+/// each of its times from it by sample index, up to the row's end (the page
+/// leaves the rest empty). This run's curves
+/// beside them: its endpoint error, and its largest force error over the fingers
+/// `max_i |F_i − F_ref|`, the quantity compare's hand rows show.
+pub fn compare_curves(
+    page: &PageData,
+    rows: &[(String, String, Vec<f64>, Vec<f64>)],
+) -> CompareCurves {
+    let t = column(page, "t").unwrap_or_default();
+    let e_xy = column(page, "e_xy").unwrap_or_default();
+    let f_ref = column(page, FORCE_REFERENCE.0).unwrap_or_default();
+    let forces: Vec<Vec<f64>> = (1..=page.fingers.len())
+        .filter_map(|i| column(page, &format!("F{i}")))
+        .collect();
+    let force_error: Vec<f64> = (0..t.len())
+        .map(|k| {
+            forces
+                .iter()
+                .map(|f| (f[k] - f_ref[k]).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let curves = rows
+        .iter()
+        .map(|(label, part, rt, y)| {
+            let h = if rt.len() > 1 { rt[1] - rt[0] } else { 1.0 };
+            // The page's times increase: those within the row's run are a prefix.
+            let vals: Vec<f64> = t
+                .iter()
+                .map(|&tp| (tp / h).round())
+                .take_while(|&k| k >= 0.0 && (k as usize) < y.len())
+                .map(|k| y[k as usize])
+                .collect();
+            (label.clone(), part.clone(), b64(&vals))
+        })
+        .collect();
+    CompareCurves {
+        t: b64(&t),
+        run_force_error: b64(&force_error),
+        run_e_xy: b64(&e_xy),
+        rows: curves,
+    }
+}
+
+/// The page's values of column `name` (decoded back from the page data).
+pub fn column(page: &PageData, name: &str) -> Option<Vec<f64>> {
+    let c = page.columns.iter().find(|c| c.name == name)?;
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(&c.data)
+        .ok()?;
+    Some(
+        bytes
+            .chunks_exact(8)
+            .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
+            .collect(),
+    )
+}
+
+/// A sweep's histograms and worst sample, from its folder.
+pub fn sweep_data(dir: &Path) -> Result<SweepData, Failure> {
+    use sweep_keys as k;
+    let source = dir.display().to_string();
+    let summary: Value = serde_json::from_str(&read_text(dir, k::SUMMARY)?)
+        .map_err(|e| bad(format!("{source}/{}: not valid JSON: {e}", k::SUMMARY)))?;
+    let sw = summary.get(k::SWEEP).ok_or_else(|| {
+        bad(format!(
+            "{source}/{}: no `{}` (is this a sweep's folder?)",
+            k::SUMMARY,
+            k::SWEEP
+        ))
+    })?;
+    let counts = summary
+        .get(k::COUNTS)
+        .and_then(Value::as_object)
+        .map(|m| {
+            m.iter()
+                .filter_map(|(name, c)| c.as_u64().filter(|&c| c > 0).map(|c| (name.clone(), c)))
+                .collect()
+        })
+        .unwrap_or_default();
+    let worst = summary.get(k::WORST).filter(|w| !w.is_null()).map(|w| {
+        let o = w.get(k::OUTCOME);
+        let kind = text(o.and_then(|o| o.get(k::KIND)));
+        let t = o.and_then(|o| get(o, k::T)).and_then(Value::as_f64);
+        let detail = o
+            .and_then(|o| o.get(k::DETAIL))
+            .and_then(Value::as_str)
+            .unwrap_or("");
+        let mut outcome = kind;
+        if let Some(t) = t {
+            outcome.push_str(&format!(" at t = {t} s"));
+        }
+        if !detail.is_empty() {
+            outcome.push_str(&format!(": {detail}"));
+        }
+        WorstData {
+            index: get(w, k::INDEX).and_then(Value::as_u64).unwrap_or(0),
+            why: text(w.get(k::WHY)),
+            command: text(w.get(k::COMMAND)),
+            outcome,
+            parameters: w
+                .get(k::PARAMETERS)
+                .and_then(Value::as_array)
+                .map(|ps| {
+                    ps.iter()
+                        .map(|p| format!("{} = {}", text(p.get(k::NAME)), text(p.get(k::VALUE))))
+                        .collect()
+                })
+                .unwrap_or_default(),
+        }
+    });
+
+    let samples = read_text(dir, k::SAMPLES)?;
+    let mut reader = csv::ReaderBuilder::new().from_reader(samples.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| bad(format!("{source}/{}: {e}", k::SAMPLES)))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let col = |accepted: &[&str]| -> Result<usize, Failure> {
+        accepted
+            .iter()
+            .find_map(|a| header.iter().position(|h| h == a))
+            .ok_or_else(|| {
+                bad(format!(
+                    "{source}/{}: no column `{}`",
+                    k::SAMPLES,
+                    accepted[0]
+                ))
+            })
+    };
+    let _index = col(k::COL_INDEX)?;
+    let outcome_col = col(k::COL_OUTCOME)?;
+    let hist_cols: Vec<usize> = k::HISTOGRAMS
+        .iter()
+        .map(|(acc, _, _)| col(acc))
+        .collect::<Result<_, _>>()?;
+    let mut hist: Vec<Vec<f64>> = vec![Vec::new(); hist_cols.len()];
+    for rec in reader.records() {
+        let rec = rec.map_err(|e| bad(format!("{source}/{}: {e}", k::SAMPLES)))?;
+        if rec.get(outcome_col) != Some("completed") {
+            continue;
+        }
+        for (h, &c) in hist.iter_mut().zip(&hist_cols) {
+            if let Some(v) = rec.get(c).and_then(|s| s.parse::<f64>().ok()) {
+                if v.is_finite() {
+                    h.push(v);
+                }
+            }
+        }
+    }
+    Ok(SweepData {
+        source,
+        method: text(sw.get(k::METHOD)),
+        samples: sw.get(k::SAMPLES_N).and_then(Value::as_u64).unwrap_or(0),
+        seed: sw.get(k::SEED).and_then(Value::as_u64).unwrap_or(0),
+        hash: text(sw.get(k::HASH)),
+        counts,
+        histograms: k::HISTOGRAMS
+            .iter()
+            .zip(hist)
+            .map(|((_, title, unit), v)| (title.to_string(), unit.to_string(), v))
+            .collect(),
+        worst,
+    })
+}

@@ -5,6 +5,7 @@
   'use strict';
   const t0 = performance.now();
   const D = JSON.parse(document.getElementById('data').textContent);
+  const marks = { parsed: performance.now() - t0 };
 
   // ---------------------------------------------------------------- data
   function decode(b64) {
@@ -19,6 +20,7 @@
     C[c.name] = decode(c.data);
     fileName[c.name] = c.file_name;
   }
+  marks.decoded = performance.now() - t0;
   const N = D.rows;
   const T = C.t;
   const NF = D.fingers.length;
@@ -47,6 +49,7 @@
   const exact = (v) => (v == null || Number.isNaN(v) ? '—' : String(v));
   const fix = (v, d) => (v == null || Number.isNaN(v) ? '—' : v.toFixed(d));
   const sci = (v) => (v == null || Number.isNaN(v) ? '—' : v.toExponential(4));
+  const ordinal = (n) => n + ((n % 100 >= 11 && n % 100 <= 13) ? 'th' : ['th', 'st', 'nd', 'rd'][n % 10] || 'th');
   // The row of run.csv (0-based, after the header) that page row i is.
   const fileRow = (i) => (i === N - 1 ? D.rows_in_file - 1 : i * D.stride);
 
@@ -65,7 +68,7 @@
     banner.append(' ', go);
   }
   $('decimation').textContent = D.stride > 1
-    ? 'Shown: every ' + D.stride + 'th sample of run.csv (' + N + ' of ' + D.rows_in_file +
+    ? 'Shown: every ' + ordinal(D.stride) + ' sample of run.csv (' + N + ' of ' + D.rows_in_file +
       ' rows, the last always), to keep this page small; a step is ' + D.stride +
       ' samples. The values shown are exact; the full data is in run.csv beside this page.'
     : 'Shown: every row of run.csv (' + N + ' rows); the values shown are exact.';
@@ -106,7 +109,7 @@
   function layoutCanvas() {
     const cssW = canvas.clientWidth || 600;
     const ratio = (bounds[3] - bounds[2]) / (bounds[1] - bounds[0]);
-    const cssH = Math.round(Math.min(Math.max(cssW * ratio, 240), 720));
+    const cssH = Math.round(Math.min(Math.max(cssW * ratio, 240), Math.max(300, 0.68 * (window.innerHeight || 800))));
     const dpr = window.devicePixelRatio || 1;
     canvas.style.height = cssH + 'px';
     canvas.width = Math.round(cssW * dpr);
@@ -188,7 +191,9 @@
     ctx.beginPath(); ctx.arc(cx + ex, cy - ey, 3.5, 0, 2 * Math.PI); ctx.fill();
     ctx.fillStyle = '#333';
     ctx.font = '12px DejaVu Sans, sans-serif';
-    ctx.fillText('p − p_d, rim = ' + sci(eMax) + ' m', cx - r - 40, cy + r + 14);
+    ctx.textAlign = 'right';
+    ctx.fillText('p − p_d, rim = ' + sci(eMax) + ' m', view.w - 6, cy + r + 16);
+    ctx.textAlign = 'left';
     ctx.font = 'bold 13px DejaVu Sans, sans-serif';
     ctx.fillText('‖p − p_d‖ = ' + sci(C.e_xy[i]) + ' m', 10, 18);
   }
@@ -331,7 +336,7 @@
   const axisY = (label, scale, side) => ({
     label, scale: scale || 'y', side: side == null ? 3 : side, stroke: '#333', size: 70,
     grid: { stroke: side === 1 ? 'transparent' : PAL.grid, width: 1 },
-    values: (u, vals) => vals.map((v) => (Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(1) : +v.toPrecision(4))),
+    values: (u, vals) => vals.map((v) => (v == null ? '' : Math.abs(v) < 1e-3 && v !== 0 ? v.toExponential(1) : String(+v.toPrecision(4)))),
   });
   const s = (label, stroke, width, extra) => Object.assign({ label, stroke, width: width || 1.5, value: (u, v) => exact(v) }, extra || {});
   const tSeries = { label: 't (s)', value: (u, v) => exact(v) };
@@ -395,11 +400,14 @@
       scales: { x: { time: false, range: () => [xRange[0], xRange[1]] }, y: { distr: 3 } },
     }, data);
   }
+  marks.plots = performance.now() - t0;
   function placeMarkers() {
     for (const u of plots) {
       if (!u.timeAxis) continue;
       const x = u.valToPos(T[state.i], 'x');
       u.marker.style.left = x + 'px';
+      // Away from the mouse, a plot's legend reads the animation's sample.
+      if (u.cursor.left == null || u.cursor.left < 0) u.setLegend({ idx: state.i });
       u.marker.style.display = x >= 0 && x <= u.over.clientWidth ? '' : 'none';
       if (u.stopMarker) {
         const xs = u.valToPos(D.outcome.t, 'x');
@@ -494,7 +502,7 @@
         scales: { x: { time: false, range: [lmin - w, lmin + (bins + 1) * w] }, y: { range: (u, a, b) => [0, Math.max(1, b) * 1.1] } },
         series: [{ label: 'log₁₀ ' + unit, value: (u, v) => (v == null ? '—' : sci(Math.pow(10, v - w / 2)) + ' – ' + sci(Math.pow(10, v + w / 2))) },
           { label: 'samples', stroke: PAL.blue, fill: 'rgba(31,119,180,0.55)', width: 1, paths: uPlot.paths.bars({ size: [0.92, 100] }), points: { show: false } }],
-        axes: [{ stroke: '#333', grid: { stroke: PAL.grid }, values: (u, vals) => vals.map((v) => '1e' + v.toFixed(1)) }, { stroke: '#333', grid: { stroke: PAL.grid } }],
+        axes: [{ stroke: '#333', grid: { stroke: PAL.grid }, values: (u, vals) => vals.map((v) => (v == null ? '' : '1e' + v.toFixed(1))) }, { stroke: '#333', grid: { stroke: PAL.grid } }],
         cursor: { drag: { x: false, y: false } },
       }, [xs, ys], box);
       u.timeAxis = false;
@@ -578,6 +586,7 @@
   window.armhand = {
     data: D, columns: C, state, rows: N, fileRow, setIndex, setTime, indexAt, play, pause,
     toCanvas, view, plots, endpointColour: ENDPOINT,
+    marks,
     renderMs: performance.now() - t0, // this script, from parsing the data to the first frame
     firstRenderAt: performance.now(), // since navigation start
   };

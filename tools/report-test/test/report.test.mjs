@@ -126,17 +126,26 @@ test('moving the slider to t = 6 s draws the endpoint where run.csv puts it', as
   assert.equal(st.y, csv.cols.y[k6]);
   assert.match(st.text, /^t = 6\.000 s/);
   // The canvas: where run.csv's endpoint maps (the page's scale, equal on both axes), the
-  // endpoint's colour; where the endpoint will be at t = 9 s, not yet.
+  // endpoint's disc (radius 7 px): its centre and 8 points 5 px around it have the disc's
+  // colour, which the 2 px trace alone would not give; where the endpoint will be at
+  // t = 9 s, no disc yet.
   const px = (x, y) => [st.view.ox + st.view.scale * x, st.view.oy - st.view.scale * y];
-  const [x6, y6] = px(csv.cols.x[k6], csv.cols.y[k6]);
-  const [x9, y9] = px(csv.cols.x[k9], csv.cols.y[k9]);
-  assert.ok(Math.hypot(x9 - x6, y9 - y6) > 20, 'the two probes are apart');
-  assert.ok(near(await rgbAt(page, x6, y6), info.colour), `pixel at t = 6 s endpoint: ${await rgbAt(page, x6, y6)}`);
-  assert.ok(!near(await rgbAt(page, x9, y9), info.colour), 'the t = 9 s endpoint is not drawn at t = 6 s');
+  const disc = async ([x, y]) => {
+    let hits = near(await rgbAt(page, x, y), info.colour) ? 1 : 0;
+    for (let a = 0; a < 8; a++) {
+      if (near(await rgbAt(page, x + 5 * Math.cos(a * Math.PI / 4), y + 5 * Math.sin(a * Math.PI / 4)), info.colour)) hits++;
+    }
+    return hits;
+  };
+  const p6 = px(csv.cols.x[k6], csv.cols.y[k6]);
+  const p9 = px(csv.cols.x[k9], csv.cols.y[k9]);
+  assert.ok(Math.hypot(p9[0] - p6[0], p9[1] - p6[1]) > 20, 'the two probes are apart');
+  assert.equal(await disc(p6), 9, 'the endpoint disc at run.csv\'s t = 6 s endpoint');
+  assert.ok((await disc(p9)) <= 3, 'no disc at the t = 9 s endpoint at t = 6 s');
   await page.locator('#animation').screenshot({ path: path.join(SHOTS, 'default-t6.png') });
   await moveSlider(9);
-  assert.ok(near(await rgbAt(page, x9, y9), info.colour), 'at t = 9 s the endpoint is there');
-  assert.ok(!near(await rgbAt(page, x6, y6), info.colour) || Math.hypot(x9 - x6, y9 - y6) < 8, 'and no longer at the t = 6 s point');
+  assert.equal(await disc(p9), 9, 'at t = 9 s the disc is at run.csv\'s t = 9 s endpoint');
+  assert.ok((await disc(p6)) <= 3, 'and no longer at the t = 6 s one');
   assert.deepEqual(problems, []);
   await context.close();
 });

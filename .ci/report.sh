@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# The report's browser tests: Debian's Chromium driven headless by playwright-core (from
+# tools/report-test/package-lock.json; no browser download, never `playwright install`).
+# Idempotent; on a fresh Debian machine as root it installs what it needs. It builds the
+# binary, makes three reports (the default run, a run that ends early, one with check,
+# compare and sweep), runs tools/report-test/test/ and regenerates docs/report.png.
+# Screenshots and the first-render figure (timing.json) go to target/report-test/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$(pwd)
+
+if ! command -v chromium >/dev/null 2>&1; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq chromium >/dev/null
+fi
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq nodejs npm >/dev/null
+fi
+(cd tools/report-test && npm ci --no-audit --no-fund --loglevel=error)
+
+cargo build --release -p armhand-cli
+bin="$root/target/release/armhand"
+work="$root/target/report-test/work"
+rm -rf "$work"
+mkdir -p "$work"
+
+# 1. The default run, with its page from `run --report`.
+"$bin" run --out "$work/default" --report --quiet
+# 2. A run that ends early (the arm diverges at t = 6.86 s), its page from `report`.
+cat > "$work/early.toml" <<'TOML'
+[arm]
+kp = 900
+kd = 60
+ki = 4000
+delta = [-0.5, -0.5, -0.5]
+TOML
+rc=0
+"$bin" run "$work/early.toml" --out "$work/early" --quiet || rc=$?
+if [ "$rc" -ne 3 ]; then
+  echo "expected the early run to end with exit 3, got $rc" >&2
+  exit 1
+fi
+"$bin" report "$work/early" --quiet
+# 3. The default run with check, compare and a small sweep beside it.
+"$bin" run --out "$work/context" --quiet
+"$bin" sweep --samples 64 --out "$work/sweep" --quiet
+"$bin" report "$work/context" --check --compare --sweep "$work/sweep" --quiet
+
+cd tools/report-test
+REPORT_DEFAULT="$work/default" REPORT_EARLY="$work/early" REPORT_CONTEXT="$work/context" \
+  SWEEP_DIR="$work/sweep" SHOTS="$root/target/report-test" DOCS_SHOT="$root/docs/report.png" \
+  node --test test/

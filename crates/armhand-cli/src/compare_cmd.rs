@@ -130,10 +130,23 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// One row's curve, for [`overlay`].
+#[derive(Debug, Clone)]
+pub struct OverlayCurve {
+    /// The controller's label.
+    pub label: String,
+    /// `arm` or `hand`.
+    pub part: String,
+    /// Time at every sample, s.
+    pub t: Vec<f64>,
+    /// The endpoint error (m, an arm row) or the largest force error (N, a hand row).
+    pub y: Vec<f64>,
+}
+
 /// A single comparison for `armhand report --compare`: `compare.json`'s text and each
 /// row's curve (label, loop, time, and the endpoint error for an arm row or the largest
 /// force error over the fingers for a hand row), from the same runs `compare` makes.
-pub fn overlay(sc: &Scenario) -> (String, Vec<(String, String, Vec<f64>, Vec<f64>)>) {
+pub fn overlay(sc: &Scenario) -> (String, Vec<OverlayCurve>) {
     let rows: Vec<Row> = Controller::ALL
         .iter()
         .map(|&c| Row::run(c, sc, true))
@@ -147,12 +160,12 @@ pub fn overlay(sc: &Scenario) -> (String, Vec<(String, String, Vec<f64>, Vec<f64
                 Loop::Arm => r.curves.e_xy,
                 Loop::Hand => r.curves.force_error,
             };
-            (
-                r.controller.label().to_string(),
-                part.name().to_string(),
-                r.curves.t,
+            OverlayCurve {
+                label: r.controller.label().to_string(),
+                part: part.name().to_string(),
+                t: r.curves.t,
                 y,
-            )
+            }
         })
         .collect();
     (json, curves)

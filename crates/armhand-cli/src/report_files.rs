@@ -758,16 +758,13 @@ pub fn compare_data(json: &Value, source: &str) -> Result<CompareData, Failure> 
     })
 }
 
-/// Compare's curves on the page's time base. `rows` are (label, loop, time, values) at
+/// Compare's curves on the page's time base. `rows` are the rows' curves at
 /// every sample of each row's own run, on the scenario's grid `t_k = k h`; the page takes
 /// each of its times from it by sample index, up to the row's end (the page
 /// leaves the rest empty). This run's curves
 /// beside them: its endpoint error, and its largest force error over the fingers
 /// `max_i |F_i − F_ref|`, the quantity compare's hand rows show.
-pub fn compare_curves(
-    page: &PageData,
-    rows: &[(String, String, Vec<f64>, Vec<f64>)],
-) -> CompareCurves {
+pub fn compare_curves(page: &PageData, rows: &[crate::compare_cmd::OverlayCurve]) -> CompareCurves {
     let t = column(page, "t").unwrap_or_default();
     let e_xy = column(page, "e_xy").unwrap_or_default();
     let f_ref = column(page, FORCE_REFERENCE.0).unwrap_or_default();
@@ -784,7 +781,8 @@ pub fn compare_curves(
         .collect();
     let curves = rows
         .iter()
-        .map(|(label, part, rt, y)| {
+        .map(|r| {
+            let (rt, y) = (&r.t, &r.y);
             let h = if rt.len() > 1 { rt[1] - rt[0] } else { 1.0 };
             // The page's times increase: those within the row's run are a prefix.
             let vals: Vec<f64> = t
@@ -793,7 +791,7 @@ pub fn compare_curves(
                 .take_while(|&k| k >= 0.0 && (k as usize) < y.len())
                 .map(|k| y[k as usize])
                 .collect();
-            (label.clone(), part.clone(), b64(&vals))
+            (r.label.clone(), r.part.clone(), b64(&vals))
         })
         .collect();
     CompareCurves {

@@ -95,6 +95,8 @@ test('the default run: no console error, no request, under 2 MB, a first-render 
   });
   fs.writeFileSync(path.join(SHOTS, 'timing.json'), JSON.stringify({ bytes: size, ...timing }, null, 2) + '\n');
   console.log(`# report.html ${size} bytes; first render ${timing.firstRenderMs.toFixed(0)} ms after navigation start (script ${timing.scriptMs.toFixed(0)} ms: ${JSON.stringify(timing.marks)}, load event end ${timing.loadEventEndMs.toFixed(0)} ms)`);
+  // The decimation is said on the page.
+  assert.match(await page.textContent('#decimation'), /every 2nd sample of run\.csv \(6001 of 12001 rows/);
   await page.screenshot({ path: path.join(SHOTS, 'default-1280x800.png') });
   await page.screenshot({ path: path.join(SHOTS, 'default-full.png'), fullPage: true });
   assert.deepEqual(problems, []);

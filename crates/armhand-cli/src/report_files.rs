@@ -501,11 +501,9 @@ pub fn run_page(csv_text: &str, summary_text: &str) -> Result<PageData, Failure>
             slot.push(v);
         }
     }
+    // A run that ended before its first sample has no rows: the page shows its outcome.
     let n = values.first().map_or(0, Vec::len);
-    if n == 0 {
-        return Err(bad("run.csv: no rows (the run recorded no sample)".into()));
-    }
-    let stride = (n - 1).div_ceil(MAX_ROWS - 1).max(1);
+    let stride = n.saturating_sub(1).div_ceil(MAX_ROWS - 1).max(1);
     let keep: Vec<usize> = (0..n).filter(|k| k % stride == 0 || k + 1 == n).collect();
     let columns = wanted
         .iter()

@@ -373,3 +373,25 @@ fn a_run_csv_without_a_column_names_it() {
         .stderr(predicates::str::contains("run.csv: no column `e_xy`"));
     assert!(!out.join("report.html").exists());
 }
+
+#[test]
+fn a_run_that_ended_before_its_first_sample_still_gets_its_page() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("s.toml");
+    fs::write(&file, "[hand]\nbranch = \"sign-of-error\"\n").unwrap();
+    let out = dir.path().join("out");
+    armhand()
+        .arg("run")
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .arg("--report")
+        .arg("-q")
+        .assert()
+        .code(3);
+    let data = page_data(&html(&out));
+    assert_eq!(data["rows"], 0);
+    assert_eq!(data["outcome"]["completed"], false);
+    assert_eq!(data["outcome"]["kind"], "several-loop-solutions");
+    assert!(out.join("run.csv").exists() && out.join("summary.json").exists());
+}

@@ -63,6 +63,8 @@
     (D.outcome.part ? ' (part: ' + D.outcome.part + ')' : '');
   if (stopped) {
     banner.classList.add('stopped');
+  }
+  if (stopped && N > 0) {
     const go = el('button', { type: 'button', id: 'goto-stop', text: 'go to t = ' + D.outcome.t + ' s' });
     go.addEventListener('click', () => { pause(); setIndex(indexAt(D.outcome.t)); });
     banner.append(' ', go);
@@ -73,6 +75,108 @@
       ' samples. The values shown are exact; the full data is in run.csv beside this page.'
     : 'Shown: every row of run.csv (' + N + ' rows); the values shown are exact.';
   $('footer').textContent = 'Made by armhand ' + D.version + ' (armhand report). Plots: uPlot 1.6.32 (MIT licence, in this file). No network is used.';
+
+  function renderContext() {
+  // ---------------------------------------------------------------- outcome, metrics
+  $('outcome-text').textContent = D.outcome.message + (D.outcome.part ? ' — part: ' + D.outcome.part : '') +
+    (N === 0 ? '. No sample was recorded: there is nothing to animate or plot.' : stopped ? '. The animation and the plots end at the last recorded sample, t = ' + T[N - 1] + ' s.' : '.');
+  {
+    const tb = $('metrics');
+    tb.append(el('tr', null, el('th', { text: 'metric (summary.json)' }), el('th', { text: 'value' }), el('th', { text: 'unit' })));
+    for (const [label, value, unit] of D.metrics) tb.append(el('tr', null, el('td', { text: label }), el('td', { class: 'num', text: value }), el('td', { text: unit })));
+  }
+
+  // ---------------------------------------------------------------- scenario
+  function drawScenario() {
+    const only = $('only-changed').checked;
+    const tb = $('scenario-table');
+    tb.replaceChildren(el('tr', null, el('th', { text: 'field' }), el('th', { text: 'this run' }), el('th', { text: 'reference scenario' })));
+    for (const f of D.scenario) {
+      if (only && !f.changed) continue;
+      tb.append(el('tr', f.changed ? { class: 'changed', title: 'changed from the reference scenario' } : null,
+        el('td', null, el('code', { text: f.path })), el('td', { class: 'num', text: f.value }), el('td', { class: 'num', text: f.default == null ? '— (not in it)' : f.default })));
+    }
+  }
+  $('only-changed').addEventListener('change', drawScenario);
+  drawScenario();
+
+  // ---------------------------------------------------------------- check
+  if (D.check) {
+    $('check').hidden = false;
+    const body = $('check-body');
+    body.append(el('p', { class: 'note', text: 'Source: ' + D.check.source + '. Verdict: ' + (D.check.all_hold ? 'every counting condition holds.' : 'some counting conditions fail.') + ' “shown” rows are the paper’s printed forms or figures for comparison, not part of the verdict. Open a row for what it means and the figures behind it.' }));
+    for (const l of D.check.loops) {
+      body.append(el('h3', { text: l.name }));
+      const tb = el('table', { class: 'check-table' });
+      tb.append(el('tr', null, el('th', { text: 'condition' }), el('th', { text: 'figure' }), el('th', { text: 'bound' }), el('th', { text: 'verdict' })));
+      for (const c of l.conditions) {
+        const verdict = c.counts ? (c.holds ? 'holds' : 'FAILS') : (c.holds ? 'holds (shown)' : 'fails (shown)');
+        const cls = c.counts ? (c.holds ? 'holds' : 'fails') : 'shown';
+        const det = el('details', null, el('summary', null, el('code', { text: c.id }), ' — ' + c.title),
+          el('p', { text: c.explain }), el('p', { text: 'how: ' + c.method }));
+        for (const it of c.items) det.append(el('p', { text: '· ' + it }));
+        tb.append(el('tr', null, el('td', null, det), el('td', { class: 'num', text: c.figure }), el('td', { text: c.bound }), el('td', { class: cls, text: verdict })));
+      }
+      body.append(tb);
+    }
+  }
+
+  // ---------------------------------------------------------------- compare
+  if (D.compare) {
+    $('compare').hidden = false;
+    const body = $('compare-body');
+    body.append(el('p', { class: 'note', text: 'Source: ' + D.compare.source + '. Each row runs its own loop alone (an arm controller without the hand, a hand controller with the arm at rest).' +
+      (D.compare.curves ? ' Their curves are overlaid, dashed, on Fig. 5 (c) and on the last panel of Fig. 6.' : ' Run `armhand report DIR --compare` to overlay their curves on the plots.') }));
+    const tb = el('table', { id: 'compare-table' });
+    tb.append(el('tr', null, el('th', { text: 'controller' }), el('th', { text: 'loop' }), el('th', { text: 'outcome' }), ...D.compare.headers.map((h) => el('th', { text: h }))));
+    for (const r of D.compare.rows) tb.append(el('tr', null, el('td', { text: r.label }), el('td', { text: r.part }), el('td', { text: r.outcome }), ...r.figures.map((f) => el('td', { class: 'num', text: f }))));
+    body.append(tb);
+  }
+
+  // ---------------------------------------------------------------- sweep
+  if (D.sweep) {
+    const S = D.sweep;
+    $('sweep').hidden = false;
+    const body = $('sweep-body');
+    body.append(el('p', { text: S.samples + ' samples (' + S.method + ', seed ' + S.seed + ', hash ' + S.hash + ') from ' + S.source + ' · outcomes: ' + S.counts.map(([k, c]) => k + ' ' + c).join(' · ') }));
+    if (S.worst) {
+      const w = S.worst;
+      body.append(el('p', null, el('strong', { text: 'Worst: sample ' + w.index + '' }), ' — ' + w.why + '; ' + w.outcome + '.'));
+      if (w.parameters.length) body.append(el('p', { class: 'note', text: w.parameters.join(', ') }));
+      body.append(el('p', null, 'Rerun it: ', el('code', { class: 'cmd', id: 'worst-command', text: w.command })));
+    }
+    const grid = el('div', { class: 'hists' });
+    body.append(el('p', { class: 'note', text: 'Histograms over the completed samples, logarithmic bins (hover for the bin and its count).' }), grid);
+    for (const [title, unit, values] of S.histograms) {
+      const pos = values.filter((v) => v > 0);
+      if (!pos.length) { grid.append(el('p', { text: title + ': no completed sample' })); continue; }
+      const lmin = Math.log10(Math.min(...pos)), lmax = Math.log10(Math.max(...pos));
+      const bins = 20, w = (lmax - lmin) / bins || 0.1;
+      const xs = [], ys = [];
+      for (let b = 0; b < bins; b++) { xs.push(lmin + (b + 0.5) * w); ys.push(0); }
+      for (const v of pos) ys[Math.min(bins - 1, Math.floor((Math.log10(v) - lmin) / w))]++;
+      const box = el('div');
+      grid.append(box);
+      const u = new uPlot({
+        title: title + ' (' + unit + ')', width: 320, height: 200,
+        scales: { x: { time: false, range: [lmin - w, lmin + (bins + 1) * w] }, y: { range: (u, a, b) => [0, Math.max(1, b) * 1.1] } },
+        series: [{ label: 'log₁₀ ' + unit, value: (u, v) => (v == null ? '—' : sci(Math.pow(10, v - w / 2)) + ' – ' + sci(Math.pow(10, v + w / 2))) },
+          { label: 'samples', stroke: PAL.blue, fill: 'rgba(31,119,180,0.55)', width: 1, paths: uPlot.paths.bars({ size: [0.92, 100] }), points: { show: false } }],
+        axes: [{ stroke: '#333', grid: { stroke: PAL.grid }, values: (u, vals) => vals.map((v) => (v == null ? '' : '1e' + v.toFixed(1))) }, { stroke: '#333', grid: { stroke: PAL.grid } }],
+        cursor: { drag: { x: false, y: false } },
+      }, [xs, ys], box);
+      u.timeAxis = false;
+    }
+  }
+
+  }
+  renderContext();
+  if (N === 0) {
+    for (const id of ['animation', 'fig5', 'fig6']) $(id).hidden = true;
+    window.armhand = { data: D, columns: C, rows: 0, renderMs: performance.now() - t0, firstRenderAt: performance.now() };
+    document.body.setAttribute('data-ready', '1');
+    return;
+  }
 
   // ---------------------------------------------------------------- state
   const state = { i: 0, playing: false, speed: 1, simT: 0 };
@@ -414,98 +518,6 @@
         u.stopMarker.style.left = xs + 'px';
         u.stopMarker.style.display = xs >= 0 && xs <= u.over.clientWidth ? '' : 'none';
       }
-    }
-  }
-
-  // ---------------------------------------------------------------- outcome, metrics
-  $('outcome-text').textContent = D.outcome.message + (D.outcome.part ? ' — part: ' + D.outcome.part : '') +
-    (stopped ? '. The animation and the plots end at the last recorded sample, t = ' + T[N - 1] + ' s.' : '.');
-  {
-    const tb = $('metrics');
-    tb.append(el('tr', null, el('th', { text: 'metric (summary.json)' }), el('th', { text: 'value' }), el('th', { text: 'unit' })));
-    for (const [label, value, unit] of D.metrics) tb.append(el('tr', null, el('td', { text: label }), el('td', { class: 'num', text: value }), el('td', { text: unit })));
-  }
-
-  // ---------------------------------------------------------------- scenario
-  function drawScenario() {
-    const only = $('only-changed').checked;
-    const tb = $('scenario-table');
-    tb.replaceChildren(el('tr', null, el('th', { text: 'field' }), el('th', { text: 'this run' }), el('th', { text: 'reference scenario' })));
-    for (const f of D.scenario) {
-      if (only && !f.changed) continue;
-      tb.append(el('tr', f.changed ? { class: 'changed', title: 'changed from the reference scenario' } : null,
-        el('td', null, el('code', { text: f.path })), el('td', { class: 'num', text: f.value }), el('td', { class: 'num', text: f.default == null ? '— (not in it)' : f.default })));
-    }
-  }
-  $('only-changed').addEventListener('change', drawScenario);
-  drawScenario();
-
-  // ---------------------------------------------------------------- check
-  if (D.check) {
-    $('check').hidden = false;
-    const body = $('check-body');
-    body.append(el('p', { class: 'note', text: 'Source: ' + D.check.source + '. Verdict: ' + (D.check.all_hold ? 'every counting condition holds.' : 'some counting conditions fail.') + ' “shown” rows are the paper’s printed forms or figures for comparison, not part of the verdict. Open a row for what it means and the figures behind it.' }));
-    for (const l of D.check.loops) {
-      body.append(el('h3', { text: l.name }));
-      const tb = el('table', { class: 'check-table' });
-      tb.append(el('tr', null, el('th', { text: 'condition' }), el('th', { text: 'figure' }), el('th', { text: 'bound' }), el('th', { text: 'verdict' })));
-      for (const c of l.conditions) {
-        const verdict = c.counts ? (c.holds ? 'holds' : 'FAILS') : (c.holds ? 'holds (shown)' : 'fails (shown)');
-        const cls = c.counts ? (c.holds ? 'holds' : 'fails') : 'shown';
-        const det = el('details', null, el('summary', null, el('code', { text: c.id }), ' — ' + c.title),
-          el('p', { text: c.explain }), el('p', { text: 'how: ' + c.method }));
-        for (const it of c.items) det.append(el('p', { text: '· ' + it }));
-        tb.append(el('tr', null, el('td', null, det), el('td', { class: 'num', text: c.figure }), el('td', { text: c.bound }), el('td', { class: cls, text: verdict })));
-      }
-      body.append(tb);
-    }
-  }
-
-  // ---------------------------------------------------------------- compare
-  if (D.compare) {
-    $('compare').hidden = false;
-    const body = $('compare-body');
-    body.append(el('p', { class: 'note', text: 'Source: ' + D.compare.source + '. Each row runs its own loop alone (an arm controller without the hand, a hand controller with the arm at rest).' +
-      (D.compare.curves ? ' Their curves are overlaid, dashed, on Fig. 5 (c) and on the last panel of Fig. 6.' : ' Run `armhand report DIR --compare` to overlay their curves on the plots.') }));
-    const tb = el('table', { id: 'compare-table' });
-    tb.append(el('tr', null, el('th', { text: 'controller' }), el('th', { text: 'loop' }), el('th', { text: 'outcome' }), ...D.compare.headers.map((h) => el('th', { text: h }))));
-    for (const r of D.compare.rows) tb.append(el('tr', null, el('td', { text: r.label }), el('td', { text: r.part }), el('td', { text: r.outcome }), ...r.figures.map((f) => el('td', { class: 'num', text: f }))));
-    body.append(tb);
-  }
-
-  // ---------------------------------------------------------------- sweep
-  if (D.sweep) {
-    const S = D.sweep;
-    $('sweep').hidden = false;
-    const body = $('sweep-body');
-    body.append(el('p', { text: S.samples + ' samples (' + S.method + ', seed ' + S.seed + ', hash ' + S.hash + ') from ' + S.source + ' · outcomes: ' + S.counts.map(([k, c]) => k + ' ' + c).join(' · ') }));
-    if (S.worst) {
-      const w = S.worst;
-      body.append(el('p', null, el('strong', { text: 'Worst: sample ' + w.index + '' }), ' — ' + w.why + '; ' + w.outcome + '.'));
-      if (w.parameters.length) body.append(el('p', { class: 'note', text: w.parameters.join(', ') }));
-      body.append(el('p', null, 'Rerun it: ', el('code', { class: 'cmd', id: 'worst-command', text: w.command })));
-    }
-    const grid = el('div', { class: 'hists' });
-    body.append(el('p', { class: 'note', text: 'Histograms over the completed samples, logarithmic bins (hover for the bin and its count).' }), grid);
-    for (const [title, unit, values] of S.histograms) {
-      const pos = values.filter((v) => v > 0);
-      if (!pos.length) { grid.append(el('p', { text: title + ': no completed sample' })); continue; }
-      const lmin = Math.log10(Math.min(...pos)), lmax = Math.log10(Math.max(...pos));
-      const bins = 20, w = (lmax - lmin) / bins || 0.1;
-      const xs = [], ys = [];
-      for (let b = 0; b < bins; b++) { xs.push(lmin + (b + 0.5) * w); ys.push(0); }
-      for (const v of pos) ys[Math.min(bins - 1, Math.floor((Math.log10(v) - lmin) / w))]++;
-      const box = el('div');
-      grid.append(box);
-      const u = new uPlot({
-        title: title + ' (' + unit + ')', width: 320, height: 200,
-        scales: { x: { time: false, range: [lmin - w, lmin + (bins + 1) * w] }, y: { range: (u, a, b) => [0, Math.max(1, b) * 1.1] } },
-        series: [{ label: 'log₁₀ ' + unit, value: (u, v) => (v == null ? '—' : sci(Math.pow(10, v - w / 2)) + ' – ' + sci(Math.pow(10, v + w / 2))) },
-          { label: 'samples', stroke: PAL.blue, fill: 'rgba(31,119,180,0.55)', width: 1, paths: uPlot.paths.bars({ size: [0.92, 100] }), points: { show: false } }],
-        axes: [{ stroke: '#333', grid: { stroke: PAL.grid }, values: (u, vals) => vals.map((v) => (v == null ? '' : '1e' + v.toFixed(1))) }, { stroke: '#333', grid: { stroke: PAL.grid } }],
-        cursor: { drag: { x: false, y: false } },
-      }, [xs, ys], box);
-      u.timeAxis = false;
     }
   }
 

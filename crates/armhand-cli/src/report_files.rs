@@ -108,6 +108,17 @@ mod compare_keys {
         ("force_error_rms_n", "force error RMS", "N"),
         ("pressure_peak_kpa", "peak pressure", "kPa"),
     ];
+    /// `compare --sweep`'s JSON has this key; its rows have outcome counts and quantiles.
+    pub const SWEEP: &str = "sweep";
+    pub const COUNTS: &str = "counts";
+    /// The quantile blocks of a sweep row: key, column header.
+    pub const QUANTILES: &[(&str, &str)] = &[
+        ("error_max", "error max over the samples"),
+        ("error_rms", "error RMS over the samples"),
+    ];
+    pub const Q_FIGURE: &str = "figure";
+    pub const Q_UNIT: &str = "unit";
+    pub const Q_SHOWN: &[(&str, &str)] = &[("median", "median"), ("p95", "95 %"), ("max", "max")];
 }
 
 /// A sweep's `summary.json` and `samples.csv`.
@@ -721,6 +732,9 @@ pub fn compare_data(json: &Value, source: &str) -> Result<CompareData, Failure> 
         .get(k::ROWS)
         .and_then(Value::as_array)
         .ok_or_else(|| bad(format!("{source}: no `{}`", k::ROWS)))?;
+    if json.get(k::SWEEP).is_some() {
+        return Ok(compare_sweep_data(rows, source));
+    }
     let rows = rows
         .iter()
         .map(|r| CompareRow {
@@ -754,6 +768,59 @@ pub fn compare_data(json: &Value, source: &str) -> Result<CompareData, Failure> 
         rows,
         curves: None,
     })
+}
+
+/// `compare --sweep`'s rows: outcome counts and the quantiles of each row's loop's errors.
+fn compare_sweep_data(rows: &[Value], source: &str) -> CompareData {
+    use compare_keys as k;
+    let rows = rows
+        .iter()
+        .map(|r| {
+            let counts = r
+                .get(k::COUNTS)
+                .and_then(Value::as_object)
+                .map(|m| {
+                    m.iter()
+                        .map(|(name, c)| format!("{name} {}", text(Some(c))))
+                        .collect::<Vec<_>>()
+                        .join(" · ")
+                })
+                .unwrap_or_else(|| "—".into());
+            let figures = k::QUANTILES
+                .iter()
+                .map(|(key, _)| match r.get(*key).filter(|q| !q.is_null()) {
+                    Some(q) => {
+                        let unit = q.get(k::Q_UNIT).and_then(Value::as_str).unwrap_or("");
+                        let cells: Vec<String> = k::Q_SHOWN
+                            .iter()
+                            .map(|(qk, ql)| {
+                                let v = q.get(*qk).and_then(Value::as_f64);
+                                format!("{ql} {}", v.map_or("—".into(), |v| format!("{v:.4e}")))
+                            })
+                            .collect();
+                        format!("{}: {} {unit}", text(q.get(k::Q_FIGURE)), cells.join(", "))
+                    }
+                    None => "—".into(),
+                })
+                .collect();
+            CompareRow {
+                controller: text(r.get(k::CONTROLLER)),
+                label: text(r.get(k::LABEL)),
+                part: text(r.get(k::LOOP)),
+                outcome_kind: "sweep".into(),
+                outcome: counts,
+                figures,
+            }
+        })
+        .collect();
+    CompareData {
+        source: format!(
+            "{source} (over a sweep: outcome counts and quantiles over the completed samples)"
+        ),
+        headers: k::QUANTILES.iter().map(|(_, h)| h.to_string()).collect(),
+        rows,
+        curves: None,
+    }
 }
 
 /// Compare's curves on the page's time base. `rows` are the rows' curves at

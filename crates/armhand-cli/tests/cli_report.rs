@@ -395,3 +395,31 @@ fn a_run_that_ended_before_its_first_sample_still_gets_its_page() {
     assert_eq!(data["outcome"]["kind"], "several-loop-solutions");
     assert!(out.join("run.csv").exists() && out.join("summary.json").exists());
 }
+
+#[test]
+fn a_compare_over_a_sweep_in_the_folder_is_shown_with_its_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    armhand()
+        .args(["run", "-q", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    armhand()
+        .args(["compare", "-q", "--sweep", "--samples", "4", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    armhand()
+        .arg("report")
+        .arg(&out)
+        .arg("-q")
+        .assert()
+        .success();
+    let data = page_data(&html(&out));
+    let rows = data["compare"]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 8);
+    assert!(rows[0]["outcome"].as_str().unwrap().contains("completed"));
+    assert!(rows[0]["figures"][0].as_str().unwrap().contains("median"));
+    assert!(data["compare"]["curves"].is_null());
+}

@@ -2,6 +2,7 @@
 // playwright-core. Run by .ci/report.sh, which makes the reports and sets:
 //   REPORT_DEFAULT  a folder from `armhand run --report` (the default scenario)
 //   REPORT_EARLY    a folder from a run that ended early, with `armhand report`
+//   REPORT_EMPTY    a folder from a run that ended before its first sample (`run --report`)
 //   REPORT_CONTEXT  a folder with `armhand report --check --compare --sweep SWEEP`
 //   SWEEP_DIR       that sweep's folder
 //   SHOTS           where screenshots go (under target/)
@@ -21,6 +22,7 @@ const env = (k) => {
 };
 const DEFAULT = env('REPORT_DEFAULT');
 const EARLY = env('REPORT_EARLY');
+const EMPTY = env('REPORT_EMPTY');
 const CONTEXT = env('REPORT_CONTEXT');
 const SWEEP = env('SWEEP_DIR');
 const SHOTS = env('SHOTS');
@@ -234,6 +236,18 @@ test('a run that ended early: the outcome is shown and the animation stops there
   assert.equal(await page.evaluate(() => window.armhand.state.i), st.n - 1);
   assert.match(await page.textContent('#time'), /the run stopped here/);
   await page.screenshot({ path: path.join(SHOTS, 'early-1280x800.png') });
+  assert.deepEqual(problems, []);
+  await context.close();
+});
+
+test('a run without a sample: its outcome and scenario, no animation, no error', async () => {
+  const summary = JSON.parse(fs.readFileSync(path.join(EMPTY, 'summary.json'), 'utf8'));
+  const { page, context, problems } = await open(EMPTY);
+  assert.ok((await page.textContent('#outcome-banner')).includes(summary.outcome.message));
+  assert.equal(await page.isVisible('#animation'), false);
+  assert.equal(await page.isVisible('#scenario-table'), true);
+  assert.match(await page.textContent('#outcome-text'), /No sample was recorded/);
+  await page.screenshot({ path: path.join(SHOTS, 'empty-1280x800.png') });
   assert.deepEqual(problems, []);
   await context.close();
 });

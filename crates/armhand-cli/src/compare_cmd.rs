@@ -130,6 +130,47 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// One row's curve, for [`overlay`].
+#[derive(Debug, Clone)]
+pub struct OverlayCurve {
+    /// The controller's label.
+    pub label: String,
+    /// `arm` or `hand`.
+    pub part: String,
+    /// Time at every sample, s.
+    pub t: Vec<f64>,
+    /// The endpoint error (m, an arm row) or the largest force error (N, a hand row).
+    pub y: Vec<f64>,
+}
+
+/// A single comparison for `armhand report --compare`: `compare.json`'s text and each
+/// row's curve (label, loop, time, and the endpoint error for an arm row or the largest
+/// force error over the fingers for a hand row), from the same runs `compare` makes.
+pub fn overlay(sc: &Scenario) -> (String, Vec<OverlayCurve>) {
+    let rows: Vec<Row> = Controller::ALL
+        .iter()
+        .map(|&c| Row::run(c, sc, true))
+        .collect();
+    let json = json(sc, &rows, &OUTPUTS);
+    let curves = rows
+        .into_iter()
+        .map(|r| {
+            let part = r.controller.part();
+            let y = match part {
+                Loop::Arm => r.curves.e_xy,
+                Loop::Hand => r.curves.force_error,
+            };
+            OverlayCurve {
+                label: r.controller.label().to_string(),
+                part: part.name().to_string(),
+                t: r.curves.t,
+                y,
+            }
+        })
+        .collect();
+    (json, curves)
+}
+
 // ---------------------------------------------------------------------------------------
 // One row.
 

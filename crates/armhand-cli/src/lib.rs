@@ -14,6 +14,8 @@ pub mod plot;
 pub mod plot_compare;
 pub mod plot_identify;
 pub mod plot_sweep;
+pub mod report;
+pub mod report_files;
 pub mod run;
 pub mod scenario_file;
 pub mod summary;
@@ -91,6 +93,10 @@ pub enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Write report.html into a run folder: one self-contained interactive page (the arm's
+    /// animation, plots of every signal, the scenario and outcome; check, compare and sweep
+    /// results when given).
+    Report(report::ReportArgs),
 }
 
 /// Arguments of `armhand run`.
@@ -107,6 +113,9 @@ pub struct RunArgs {
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Also write report.html, the interactive page of the run (as `armhand report`).
+    #[arg(long)]
+    pub report: bool,
 }
 
 /// Runs the tool on `args` (including the program name) and returns its exit code.
@@ -155,6 +164,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
             Ok(())
         }
         Command::Man { out } => man(out.as_deref()),
+        Command::Report(a) => report::report(&a),
         Command::Scenario { file } => {
             let sc = scenario_file::load(file.as_deref())?;
             print!("{}", scenario_file::commented_toml(sc.spec()));

@@ -2,125 +2,18 @@
 
 use armhand::scenario::Scenario;
 use armhand::sim::{Metrics, Outcome};
-use serde::Serialize;
+use armhand::summary::{outcome_reached, RunSummary};
+pub use armhand::summary::{Program, PROGRAM};
 use std::fmt::Write as _;
 
-/// The program's name and version, as written into every summary.
-#[derive(Debug, Clone, Serialize)]
-pub struct Program {
-    /// `armhand`.
-    pub name: &'static str,
-    /// The crate version.
-    pub version: &'static str,
-}
-
-/// This build's [`Program`].
-pub const PROGRAM: Program = Program {
-    name: "armhand",
-    version: env!("CARGO_PKG_VERSION"),
-};
-
-#[derive(Serialize)]
-struct OutcomeJson<'a> {
-    #[serde(flatten)]
-    outcome: &'a Outcome,
-    message: String,
-}
-
-#[derive(Serialize)]
-struct Range {
-    min: f64,
-    max: f64,
-}
-
-#[derive(Serialize)]
-struct FingerJson<'a> {
-    name: &'a str,
-    force_error_max_n: Option<f64>,
-    force_error_max_settled_n: Option<f64>,
-    pressure_range_kpa: Option<Range>,
-}
-
-#[derive(Serialize)]
-struct MetricsJson<'a> {
-    samples: usize,
-    endpoint_error_max_m: Option<f64>,
-    endpoint_error_max_at_s: Option<f64>,
-    endpoint_error_rms_m: Option<f64>,
-    endpoint_error_final_m: Option<f64>,
-    torque_peak_nm: Option<[f64; 2]>,
-    force_error_max_n: Option<f64>,
-    force_error_max_settled_n: Option<f64>,
-    settle_time_s: f64,
-    fingers: Vec<FingerJson<'a>>,
-}
-
-#[derive(Serialize)]
-struct SummaryJson<'a> {
-    program: Program,
-    outcome: OutcomeJson<'a>,
-    metrics: MetricsJson<'a>,
-    files: Vec<&'a str>,
-    scenario: &'a armhand::scenario::ScenarioSpec,
-}
-
 /// `summary.json`: outcome, metrics, the files written, the scenario as resolved, the
-/// program version. Figures that need a sample (none were recorded) are `null`; the file
-/// never holds NaN or infinity.
+/// program version ([`RunSummary`], built by the library). Figures that need a sample
+/// (none were recorded) are `null`; the file never holds NaN or infinity.
 pub fn json(sc: &Scenario, outcome: &Outcome, m: &Metrics, files: &[&str]) -> String {
-    let any = m.samples > 0;
-    let some = |v: f64| any.then_some(v);
-    let settled_any = any && outcome_reached(outcome, m.settle_time);
-    let fingers = sc
-        .spec()
-        .hand
-        .fingers
-        .iter()
-        .zip(&m.fingers)
-        .map(|(f, fm)| FingerJson {
-            name: &f.name,
-            force_error_max_n: some(fm.force_error_max),
-            force_error_max_settled_n: settled_any.then_some(fm.force_error_max_settled),
-            pressure_range_kpa: any.then_some(Range {
-                min: fm.pressure_min,
-                max: fm.pressure_max,
-            }),
-        })
-        .collect();
-    let s = SummaryJson {
-        program: PROGRAM,
-        outcome: OutcomeJson {
-            outcome,
-            message: outcome.to_string(),
-        },
-        metrics: MetricsJson {
-            samples: m.samples,
-            endpoint_error_max_m: some(m.endpoint_error_max),
-            endpoint_error_max_at_s: some(m.endpoint_error_max_t),
-            endpoint_error_rms_m: some(m.endpoint_error_rms),
-            endpoint_error_final_m: some(m.endpoint_error_final),
-            torque_peak_nm: any.then_some(m.torque_peak),
-            force_error_max_n: some(m.force_error_max),
-            force_error_max_settled_n: settled_any.then_some(m.force_error_max_settled),
-            settle_time_s: m.settle_time,
-            fingers,
-        },
-        files: files.to_vec(),
-        scenario: sc.spec(),
-    };
+    let s = RunSummary::new(sc, outcome, m, files);
     let mut text = serde_json::to_string_pretty(&s).expect("summary serializes");
     text.push('\n');
     text
-}
-
-/// Whether the run recorded samples at or after `t`.
-fn outcome_reached(o: &Outcome, t: f64) -> bool {
-    let end = o.t();
-    if o.is_completed() {
-        end >= t
-    } else {
-        end > t
-    }
 }
 
 /// The short table printed on the terminal after a run.

@@ -96,5 +96,6 @@ pub mod sampling;
 pub mod scenario;
 pub mod signal;
 pub mod sim;
+pub mod summary;
 pub mod sweep;
 pub mod uncertainty;

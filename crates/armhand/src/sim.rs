@@ -172,6 +172,25 @@ pub enum Outcome {
 }
 
 impl Outcome {
+    /// The outcome of finger `finger` (1-based) failing at time `t` (s).
+    pub fn of_finger(t: f64, finger: usize, e: FingerFailure) -> Outcome {
+        match e {
+            FingerFailure::NoSolution => Outcome::NoLoopSolution { t, finger },
+            FingerFailure::SeveralSolutions { count, forces } => Outcome::SeveralLoopSolutions {
+                t,
+                finger,
+                forces: forces[..count.min(4)].to_vec(),
+            },
+            FingerFailure::Continuum => Outcome::LoopContinuum { t, finger },
+            FingerFailure::OffBranch { pressure, branch } => Outcome::OffBranch {
+                t,
+                finger,
+                pressure,
+                branch,
+            },
+        }
+    }
+
     /// Whether the run reached its horizon.
     pub fn is_completed(&self) -> bool {
         matches!(self, Outcome::Completed { .. })
@@ -414,23 +433,7 @@ where
             let pt = match f.step(r2, ud) {
                 Ok(pt) => pt,
                 Err(e) => {
-                    let o = match e {
-                        FingerFailure::NoSolution => Outcome::NoLoopSolution { t, finger },
-                        FingerFailure::SeveralSolutions { count, forces } => {
-                            Outcome::SeveralLoopSolutions {
-                                t,
-                                finger,
-                                forces: forces[..count.min(4)].to_vec(),
-                            }
-                        }
-                        FingerFailure::Continuum => Outcome::LoopContinuum { t, finger },
-                        FingerFailure::OffBranch { pressure, branch } => Outcome::OffBranch {
-                            t,
-                            finger,
-                            pressure,
-                            branch,
-                        },
-                    };
+                    let o = Outcome::of_finger(t, finger, e);
                     return self.finish(o, rec);
                 }
             };
@@ -515,7 +518,13 @@ where
 }
 
 #[inline]
-fn check(t: f64, part: Part, quantity: &'static str, v: f64, limit: f64) -> Option<Outcome> {
+pub(crate) fn check(
+    t: f64,
+    part: Part,
+    quantity: &'static str,
+    v: f64,
+    limit: f64,
+) -> Option<Outcome> {
     if !v.is_finite() {
         Some(Outcome::Diverged {
             t,

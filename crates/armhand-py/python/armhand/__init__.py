@@ -1,0 +1,469 @@
+"""armhand: operator-based robust control (RRCF) of a two-link arm carrying a soft
+pneumatic micro-hand, from Python.
+
+Every computation is the Rust library's; this package converts values, releases the GIL
+during long calls and turns Ctrl-C into ``KeyboardInterrupt``.
+
+>>> import armhand
+>>> s = armhand.Scenario.default()
+>>> r = armhand.run(s)
+>>> r.outcome["kind"]
+'completed'
+>>> round(r.summary["metrics"]["endpoint_error_max_m"], 8)
+0.00091913
+
+Names: :class:`Scenario`, :class:`ScenarioError`, :class:`InputError`, :func:`run`,
+:class:`RunResult`, :func:`check`, :func:`sweep`, :class:`SweepResult`, :func:`identify`,
+:func:`synth`, :func:`compare`, :class:`Controller`, :class:`Plant`. See docs/python.md.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Union
+
+import numpy as np
+
+from . import _armhand
+from ._armhand import InputError, ScenarioError
+
+__version__ = _armhand.__version__
+
+__all__ = [
+    "Scenario",
+    "ScenarioError",
+    "InputError",
+    "run",
+    "RunResult",
+    "check",
+    "sweep",
+    "SweepResult",
+    "identify",
+    "synth",
+    "compare",
+    "Controller",
+    "Plant",
+    "RUN_COLUMNS",
+]
+
+#: The columns of ``run.csv`` (for three fingers), the keys of :attr:`RunResult.trajectory`.
+RUN_COLUMNS = (
+    "t q1 q2 q1_ref q2_ref x y x_ref y_ref e_xy tau1 tau2 F1 F2 F3 F_ref p1 p2 p3".split()
+)
+
+
+class Scenario:
+    """A validated scenario: every field of the scenario file, with its default.
+
+    Fields are read and set by their TOML paths: ``s["arm.kp"]``, ``s["arm.kp"] = 300``,
+    ``s["hand.fingers[0].model"]``. Setting validates at once and raises
+    :class:`ScenarioError` (a ``ValueError``) with the CLI's message, leaving the scenario
+    unchanged. :meth:`replace` returns a changed copy.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, _native: "_armhand.NativeScenario") -> None:
+        self._native = _native
+
+    @staticmethod
+    def default() -> "Scenario":
+        """The reference scenario ("paper"), the CLI's embedded default."""
+        return Scenario(_armhand.NativeScenario.default())
+
+    @staticmethod
+    def from_toml(text_or_path: Union[str, "os.PathLike[str]"]) -> "Scenario":
+        """A scenario from TOML text, or from a file (a path object, or a string that names
+        an existing file). Fields left out take their defaults; unknown fields are errors.
+
+        Raises :class:`ScenarioError` with the CLI's message (for a file, prefixed with its
+        path, as ``armhand run FILE`` prints after ``error: ``).
+        """
+        if isinstance(text_or_path, os.PathLike) or (
+            isinstance(text_or_path, str)
+            and "\n" not in text_or_path
+            and "=" not in text_or_path
+            and os.path.isfile(text_or_path)
+        ):
+            path = os.fspath(text_or_path)
+            try:
+                with open(path, encoding="utf-8") as f:
+                    text = f.read()
+            except OSError as e:
+                raise ScenarioError(f"cannot read scenario file {path}: {e}") from None
+            return Scenario(_armhand.NativeScenario.from_toml(text, path))
+        return Scenario(_armhand.NativeScenario.from_toml(text_or_path))
+
+    def to_toml(self) -> str:
+        """The scenario as the commented TOML file ``armhand scenario`` prints."""
+        return self._native.to_toml()
+
+    def to_dict(self) -> Dict[str, Any]:
+        """Every field as nested dicts and lists (the ``scenario`` of summary.json)."""
+        import json
+
+        return json.loads(self._native.to_json())
+
+    def __getitem__(self, path: str) -> Any:
+        return self._native.get(path)
+
+    def __setitem__(self, path: str, value: Any) -> None:
+        self._native = self._native.replace({path: value})
+
+    def replace(self, changes: Optional[Mapping[str, Any]] = None, **kw: Any) -> "Scenario":
+        """A copy with the fields of ``changes`` (TOML path → value) set, validated together.
+        Keyword arguments use ``__`` for the dots: ``replace(arm__kp=300)``."""
+        all_changes = dict(changes or {})
+        all_changes.update({k.replace("__", "."): v for k, v in kw.items()})
+        return Scenario(self._native.replace(all_changes))
+
+    @property
+    def samples(self) -> int:
+        """Number of samples ``n + 1`` at ``t_k = k h``."""
+        return self._native.samples()
+
+    @property
+    def step(self) -> float:
+        """The step ``h`` (s)."""
+        return self._native.step()
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Scenario) and self._native == other._native
+
+    def __repr__(self) -> str:
+        return f"Scenario(name={self['name']!r}, samples={self.samples}, step={self.step})"
+
+
+class RunResult:
+    """The result of :func:`run`.
+
+    Attributes:
+        outcome: why the run stopped: ``{"kind": "completed", "t": 12.0, "message": ...}``
+            (the ``outcome`` of summary.json).
+        summary: summary.json's content as a dict (``files`` is empty: nothing was written).
+        trajectory: run.csv's columns (:data:`RUN_COLUMNS`) as float64 numpy arrays, one
+            entry per sample.
+    """
+
+    __slots__ = ("outcome", "summary", "trajectory")
+
+    def __init__(self, outcome: Dict[str, Any], summary: Dict[str, Any], trajectory: Dict[str, np.ndarray]):
+        self.outcome = outcome
+        self.summary = summary
+        self.trajectory = trajectory
+
+    @property
+    def completed(self) -> bool:
+        """Whether the run reached its horizon."""
+        return self.outcome["kind"] == "completed"
+
+    def to_pandas(self):
+        """The trajectory as a ``pandas.DataFrame`` (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.trajectory)
+
+    def to_polars(self):
+        """The trajectory as a ``polars.DataFrame`` (needs polars)."""
+        import polars as pl
+
+        return pl.DataFrame(self.trajectory)
+
+    def __repr__(self) -> str:
+        return f"RunResult(outcome={self.outcome['message']!r}, samples={len(self.trajectory['t'])})"
+
+
+def run(scenario: Optional[Scenario] = None) -> RunResult:
+    """Simulate a scenario (the default without one), as ``armhand run`` does, and return
+    the outcome, summary.json's content and run.csv's columns. Writes nothing. The GIL is
+    released while the simulation runs.
+
+    A run that does not reach its horizon is a result, not an exception: see
+    ``result.outcome``.
+    """
+    s = scenario or Scenario.default()
+    outcome, summary, traj = _armhand.run(s._native)
+    return RunResult(outcome, summary, traj)
+
+
+def run_sampled(scenario: Optional[Scenario] = None) -> RunResult:
+    """The library's own closed loop with :class:`Controller`'s held arm law: the torque
+    computed at ``t_k = k h`` by the sampled law and held over ``[t_k, t_{k+1})``, the true
+    arm integrated by RK4 at ``h``. This is what a plant driven through
+    :class:`Controller` at the scenario's step reproduces; the hand is as in :func:`run`."""
+    s = scenario or Scenario.default()
+    outcome, summary, traj = _armhand.run(s._native, True)
+    return RunResult(outcome, summary, traj)
+
+
+def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pairs: Optional[int] = None) -> Dict[str, Any]:
+    """The paper's conditions computed from the scenario's operators: the dict
+    ``armhand check --json`` prints (``verdict``, ``arm``, ``fingers``, each condition with
+    its figure, bound and verdict). ``seed`` and ``pairs`` as the CLI's options. Releases
+    the GIL (it takes about 0.4 s)."""
+    s = scenario or Scenario.default()
+    return _armhand.check(s._native, seed, pairs)
+
+
+class SweepResult:
+    """The samples table of :func:`sweep`: ``samples.csv``'s columns in its order.
+
+    ``columns`` lists them; ``table[name]`` is a numpy array (float64; ``index`` uint64) or,
+    for ``outcome`` and ``outcome_detail``, a list of strings. An empty CSV cell is NaN.
+    """
+
+    __slots__ = ("columns", "table")
+
+    def __init__(self, table: Dict[str, Any], columns: List[str]):
+        self.table = table
+        self.columns = columns
+
+    def __getitem__(self, name: str):
+        return self.table[name]
+
+    def __len__(self) -> int:
+        return len(self.table["index"])
+
+    def counts(self) -> Dict[str, int]:
+        """Samples per outcome."""
+        out: Dict[str, int] = {}
+        for k in self.table["outcome"]:
+            out[k] = out.get(k, 0) + 1
+        return out
+
+    def to_pandas(self):
+        """The table as a ``pandas.DataFrame`` (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame({c: self.table[c] for c in self.columns})
+
+    def to_polars(self):
+        """The table as a ``polars.DataFrame`` (needs polars)."""
+        import polars as pl
+
+        return pl.DataFrame({c: self.table[c] for c in self.columns})
+
+    def __repr__(self) -> str:
+        return f"SweepResult({len(self)} samples, {self.counts()})"
+
+
+def _bar(done: int, total: int) -> None:
+    width = 30
+    n = width * done // max(total, 1)
+    sys.stderr.write(f"\r[{'#' * n}{'.' * (width - n)}] {done}/{total}")
+    if done == total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def sweep(
+    scenario: Optional[Scenario] = None,
+    *,
+    samples: Optional[int] = None,
+    seed: int = 0,
+    method: Optional[str] = None,
+    levels: Optional[int] = None,
+    threads: Optional[int] = None,
+    progress: Union[bool, Callable[[int, int], None]] = False,
+) -> SweepResult:
+    """Run the scenario across its declared uncertainty set, as ``armhand sweep`` does, and
+    return the samples table (the same rows and numbers as samples.csv for the same seed,
+    whatever ``threads``).
+
+    Args:
+        samples: count for ``monte-carlo`` and ``latin-hypercube`` (corners and grid set
+            their own; give none, or exactly that count).
+        seed: base seed.
+        method: ``"monte-carlo"``, ``"latin-hypercube"``, ``"corners"`` or ``"grid"``;
+            default the scenario's ``uncertainty.method``.
+        levels: values per parameter of a grid.
+        threads: worker threads (default: every core).
+        progress: ``True`` for a bar on stderr, or a callable ``(done, total)``.
+
+    The GIL is released while samples run; Ctrl-C stops the workers (they are joined before
+    ``KeyboardInterrupt`` is raised).
+    """
+    s = scenario or Scenario.default()
+    cb = _bar if progress is True else (progress or None)
+    table, columns = _armhand.sweep(s._native, samples, seed, method, levels, threads, cb)
+    return SweepResult(table, columns)
+
+
+def _column(table: Any, name: str):
+    try:
+        col = table[name]
+    except (KeyError, IndexError, TypeError):
+        return None
+    if hasattr(col, "to_numpy"):
+        col = col.to_numpy()
+    return col
+
+
+def identify(table: Any, *, confidence: float = 0.95, delta_quantile: float = 0.95) -> List[Dict[str, Any]]:
+    """Fit eq. (5)'s two gains per finger from force-pressure readings, as
+    ``armhand identify`` does.
+
+    ``table`` is anything indexable by column name (a dict of arrays, a pandas or polars
+    DataFrame, :func:`synth`'s result) with ``finger``, ``sweep``, ``pressure_kPa``,
+    ``force_N`` and optionally ``direction`` (``rising``/``falling``; inferred per sweep
+    from the order taken when absent). Returns one dict per finger (by label): ``label``,
+    ``readings``, ``sweeps`` and per branch (``positive``, ``negative``) ``gain``,
+    ``std_error``, ``interval``, ``delta_max``, ``delta_quantile``, ``residual_rms``, ….
+    """
+    cols = {}
+    for name in ("finger", "sweep", "pressure_kPa", "force_N"):
+        c = _column(table, name)
+        if c is None:
+            raise InputError(f"the table has no column `{name}`")
+        cols[name] = c
+    direction = _column(table, "direction")
+    return _armhand.identify_fit(
+        [int(v) for v in cols["finger"]],
+        [int(v) for v in cols["sweep"]],
+        np.ascontiguousarray(cols["pressure_kPa"], dtype=np.float64),
+        np.ascontiguousarray(cols["force_N"], dtype=np.float64),
+        None if direction is None else [str(v) for v in direction],
+        confidence,
+        delta_quantile,
+    )
+
+
+def synth(
+    scenario: Optional[Scenario] = None,
+    *,
+    sweeps: int = 50,
+    seed: int = 1,
+    noise: float = 0.005,
+    drift: float = 0.0,
+    hysteresis: Optional[float] = None,
+) -> Dict[str, Any]:
+    """A synthetic force-pressure data set from the scenario's true gains after the paper's
+    protocol (−16 to 40 kPa by 1 kPa), as ``armhand synth`` writes it: columns ``finger``,
+    ``sweep``, ``direction``, ``pressure_kPa``, ``force_N``."""
+    s = scenario or Scenario.default()
+    return _armhand.synth(s._native, sweeps, seed, noise, drift, hysteresis)
+
+
+def compare(scenario: Optional[Scenario] = None) -> List[Dict[str, Any]]:
+    """The RRCF design and the classical baselines of ``armhand compare`` run on the
+    scenario, one dict per controller: ``name``, ``label``, ``loop`` (``arm`` or ``hand``)
+    and ``summary`` (the run's summary.json content: outcome and metrics)."""
+    s = scenario or Scenario.default()
+    return [
+        {"name": n, "label": l, "loop": p, "summary": sm}
+        for (n, l, p, sm) in _armhand.compare(s._native)
+    ]
+
+
+class Controller:
+    """The scenario's arm law and hand loops, stepped by the caller at its sample times,
+    for a plant the library does not own (MuJoCo, PyBullet, hardware).
+
+    Arm (:meth:`torques`): **the continuous law τ = D1(r1) + A1(r1 − θ) sampled at the
+    caller's times**, the torque to be held until the next call (zero-order hold):
+    ``τ_k = D1(r1(t_k)) + Kp e_k + Kd ė_k + Ki I_k`` with ``e_k = θd(t_k) − θ_k``, and
+    A1's integral advanced by the rectangle rule on the held error,
+    ``I_0 = 0, I_k = I_{k−1} + (t_k − t_{k−1}) e_{k−1}``. (A digital law designed for a
+    controller period plugs into the same place in the library.)
+
+    Hand (:meth:`pressures`): per finger, ``e = r2(t) − β y``, ``u = B2⁻¹(e)``, pressure
+    ``u_p = u − d̂``, then the observer's delayed estimate ``d̂ ← R(y) − u_p``. In the
+    paper's loop ``y`` is the force caused by this very pressure (an algebraic loop);
+    :meth:`pressure_law` gives the law as ``u_p = c − g·y`` so a plant can close it exactly.
+    A force measured one sample late makes the loop diverge for β in (2, 3)
+    (findings §3).
+
+    State: :attr:`integral` (A1's ``I``, rad·s) and :attr:`estimates` (``d̂`` per finger,
+    kPa); :meth:`reset` returns both to zero. Times must increase from call to call.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, scenario: Optional[Scenario] = None) -> None:
+        self._native = _armhand.NativeController((scenario or Scenario.default())._native)
+
+    def torques(self, t: float, q: Iterable[float], dq: Iterable[float]) -> np.ndarray:
+        """Joint torques (N·m) for the measured angles ``q`` (rad) and velocities ``dq``
+        (rad/s) at time ``t`` (s); advances A1's integral. Raises :class:`InputError` for a
+        time not after the previous call's or a non-finite measurement."""
+        q1, q2 = q
+        d1, d2 = dq
+        return np.array(self._native.torques(float(t), float(q1), float(q2), float(d1), float(d2)))
+
+    def pressures(self, t: float, forces: Iterable[float]) -> np.ndarray:
+        """Commanded pressures (kPa, before the plant's pressure disturbance) for the finger
+        forces (N) measured at ``t`` (s); advances the observers."""
+        return np.array(self._native.pressures(float(t), [float(f) for f in forces]))
+
+    def pressure_law(self, t: float) -> np.ndarray:
+        """The hand law at ``t`` as rows ``(c, g)`` with ``u_p = c − g·y`` (kPa, kPa/N), for
+        the current observer state; nothing advances."""
+        return np.array(self._native.affine(float(t)))
+
+    def reference(self, t: float) -> np.ndarray:
+        """The joint reference at ``t``: ``(θd1, θd2, θ̇d1, θ̇d2)``."""
+        return np.array(self._native.reference(float(t)))
+
+    def force_reference(self, t: float) -> float:
+        """The force reference ``r2(t)`` (N)."""
+        return self._native.force_reference(float(t))
+
+    @property
+    def integral(self) -> np.ndarray:
+        """A1's integral ``I`` of the tracking error (rad·s), per joint."""
+        return np.array(self._native.integral())
+
+    @property
+    def estimates(self) -> np.ndarray:
+        """The observers' delayed estimates ``d̂`` (kPa) for the next call, per finger."""
+        return np.array(self._native.estimates())
+
+    def reset(self) -> None:
+        """Return to the initial state (``I = 0``, ``d̂ = 0``, no previous time)."""
+        self._native.reset()
+
+
+class Plant:
+    """The scenario's true plant (the project's own models), for a loop driven from Python:
+    the arm ``θ̈ = M̃⁻¹(τ − H̃)``, the disturbance torque, the fingers' force model and the
+    pressure disturbance."""
+
+    __slots__ = ("_native",)
+
+    def __init__(self, scenario: Optional[Scenario] = None) -> None:
+        self._native = _armhand.NativePlant((scenario or Scenario.default())._native)
+
+    def arm_acceleration(self, q, dq, tau) -> np.ndarray:
+        """``θ̈`` (rad/s²) of the true arm at ``(θ, θ̇)`` under the total torque ``τ`` (N·m)."""
+        return np.array(self._native.arm_acceleration(q[0], q[1], dq[0], dq[1], tau[0], tau[1]))
+
+    def disturbance_torque(self, t: float) -> float:
+        """``τ_d(t)`` (N·m), the same on both joints."""
+        return self._native.disturbance_torque(t)
+
+    def pressure_disturbance(self, t: float) -> float:
+        """``u2d(t)`` (kPa)."""
+        return self._native.pressure_disturbance(t)
+
+    def finger_force(self, finger: int, pressure: float) -> float:
+        """The true force (N) of finger ``finger`` (0-based) at actuator pressure (kPa)."""
+        return self._native.finger_force(finger, pressure)
+
+    @property
+    def true_gains(self) -> List[tuple]:
+        """The fingers' true gains ``(ã1, ã2)`` (N/kPa)."""
+        return self._native.true_gains()
+
+    @property
+    def true_z(self) -> tuple:
+        """The true arm's ``Z̃ = (1 + δ) Z``."""
+        return self._native.true_z()
+
+    def forward_kinematics(self, q) -> np.ndarray:
+        """The endpoint (m) at the joint angles ``q``."""
+        return np.array(self._native.forward_kinematics(q[0], q[1]))
+
+    def initial_angles(self) -> np.ndarray:
+        """``θ(0) = r1(0)``."""
+        return np.array(self._native.initial_angles())

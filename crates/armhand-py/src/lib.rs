@@ -1,0 +1,800 @@
+//! `armhand._armhand`: the native part of the Python package `armhand`.
+//!
+//! Every computation is the library's (`armhand`); scenario TOML is read and written by
+//! the command-line crate's `scenario_file` (the library does no TOML), so that messages
+//! are the CLI's. This crate only converts between Python and Rust values, releases the
+//! GIL around long calls, and turns Ctrl-C into `KeyboardInterrupt`. The public API, with
+//! its docstrings, is the pure-Python layer in `python/armhand/__init__.py`.
+
+use armhand::controller::{Controller, HandLaw, SampledArmLaw};
+use armhand::identify::{self, Direction, Reading};
+use armhand::scenario::{Scenario, ScenarioSpec};
+use armhand::signal::Vec2;
+use armhand::sim::{simulate, Metrics, Trajectory};
+use armhand::summary::RunSummary;
+use armhand::sweep::Sweep;
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+
+create_exception!(_armhand, ScenarioError, PyValueError, "A scenario that cannot be run: the message names the field, the value and the bound (the CLI's message).");
+create_exception!(
+    _armhand,
+    InputError,
+    PyValueError,
+    "Input that cannot be used (a sweep's settings, identification data, a controller call)."
+);
+
+fn scenario_error(label: Option<&str>, e: impl std::fmt::Display) -> PyErr {
+    match label {
+        Some(l) => ScenarioError::new_err(format!("{l}: invalid scenario: {e}")),
+        None => ScenarioError::new_err(format!("invalid scenario: {e}")),
+    }
+}
+
+/// A validated scenario (the library's `Scenario`).
+#[pyclass(module = "armhand._armhand", name = "NativeScenario", frozen)]
+#[derive(Clone)]
+struct PyScenario {
+    inner: Scenario,
+}
+
+fn toml_of(spec: &ScenarioSpec) -> toml::Value {
+    toml::Value::try_from(spec).expect("a scenario serializes to TOML")
+}
+
+fn py_of_toml(py: Python<'_>, v: &toml::Value) -> PyResult<PyObject> {
+    Ok(match v {
+        toml::Value::String(s) => s.into_pyobject(py)?.into_any().unbind(),
+        toml::Value::Integer(i) => i.into_pyobject(py)?.into_any().unbind(),
+        toml::Value::Float(f) => f.into_pyobject(py)?.into_any().unbind(),
+        toml::Value::Boolean(b) => PyBool::new(py, *b).to_owned().into_any().unbind(),
+        toml::Value::Datetime(d) => d.to_string().into_pyobject(py)?.into_any().unbind(),
+        toml::Value::Array(a) => {
+            let items: PyResult<Vec<PyObject>> = a.iter().map(|x| py_of_toml(py, x)).collect();
+            PyList::new(py, items?)?.into_any().unbind()
+        }
+        toml::Value::Table(t) => {
+            let d = PyDict::new(py);
+            for (k, x) in t {
+                d.set_item(k, py_of_toml(py, x)?)?;
+            }
+            d.into_any().unbind()
+        }
+    })
+}
+
+fn toml_of_py(v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return Ok(toml::Value::Integer(v.extract()?));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(v.extract()?));
+    }
+    if let Ok(d) = v.downcast::<PyDict>() {
+        let mut t = toml::Table::new();
+        for (k, x) in d.iter() {
+            t.insert(k.extract()?, toml_of_py(&x)?);
+        }
+        return Ok(toml::Value::Table(t));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() || v.hasattr("tolist")? {
+        let v = if v.hasattr("tolist")? {
+            v.call_method0("tolist")?
+        } else {
+            v.clone()
+        };
+        if !(v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>()) {
+            return toml_of_py(&v);
+        }
+        let items: PyResult<Vec<toml::Value>> = v.try_iter()?.map(|x| toml_of_py(&x?)).collect();
+        return Ok(toml::Value::Array(items?));
+    }
+    if let Ok(f) = v.extract::<f64>() {
+        return Ok(toml::Value::Float(f));
+    }
+    Err(PyTypeError::new_err(format!(
+        "cannot put a {} into a scenario",
+        v.get_type().name()?
+    )))
+}
+
+/// The parts of a TOML path: `hand.fingers[0].name` or `hand.fingers.0.name`.
+fn path_parts(path: &str) -> Vec<String> {
+    path.replace('[', ".")
+        .replace(']', "")
+        .split('.')
+        .filter(|s| !s.is_empty())
+        .map(String::from)
+        .collect()
+}
+
+fn walk<'a>(
+    mut v: &'a mut toml::Value,
+    parts: &[String],
+    path: &str,
+) -> PyResult<&'a mut toml::Value> {
+    for (n, p) in parts.iter().enumerate() {
+        let here = parts[..=n].join(".");
+        v = match v {
+            toml::Value::Table(t) => t.get_mut(p).ok_or_else(|| {
+                PyKeyError::new_err(format!("`{path}`: the scenario has no field `{here}`"))
+            })?,
+            toml::Value::Array(a) => {
+                let i: usize = p.parse().map_err(|_| {
+                    PyKeyError::new_err(format!("`{path}`: `{here}` must be an index into a list"))
+                })?;
+                let len = a.len();
+                a.get_mut(i).ok_or_else(|| {
+                    PyKeyError::new_err(format!(
+                        "`{path}`: index {i} is past the list's {len} entries"
+                    ))
+                })?
+            }
+            _ => {
+                return Err(PyKeyError::new_err(format!(
+                    "`{path}`: `{}` is a value, not a table",
+                    parts[..n].join(".")
+                )))
+            }
+        };
+    }
+    Ok(v)
+}
+
+#[pymethods]
+impl PyScenario {
+    #[staticmethod]
+    fn default() -> Self {
+        PyScenario {
+            inner: Scenario::paper(),
+        }
+    }
+
+    /// Parses and resolves TOML text; `label` (a file name) prefixes messages as the CLI does.
+    #[staticmethod]
+    #[pyo3(signature = (text, label=None))]
+    fn from_toml(text: &str, label: Option<&str>) -> PyResult<Self> {
+        let spec = armhand_cli::scenario_file::parse(text).map_err(|e| match label {
+            Some(l) => ScenarioError::new_err(format!("{l}: {e}")),
+            None => ScenarioError::new_err(e),
+        })?;
+        let label = label.unwrap_or("the scenario text");
+        Scenario::resolve(spec)
+            .map(|inner| PyScenario { inner })
+            .map_err(|e| scenario_error(Some(label), e))
+    }
+
+    fn to_toml(&self) -> String {
+        armhand_cli::scenario_file::commented_toml(self.inner.spec())
+    }
+
+    fn to_json(&self) -> String {
+        serde_json::to_string(self.inner.spec()).expect("a scenario serializes")
+    }
+
+    fn get(&self, py: Python<'_>, path: &str) -> PyResult<PyObject> {
+        let mut v = toml_of(self.inner.spec());
+        let parts = path_parts(path);
+        py_of_toml(py, walk(&mut v, &parts, path)?)
+    }
+
+    /// A new scenario with the fields of `changes` (TOML path → value) set, validated.
+    fn replace(&self, changes: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut v = toml_of(self.inner.spec());
+        for (k, x) in changes.iter() {
+            let path: String = k.extract()?;
+            let parts = path_parts(&path);
+            *walk(&mut v, &parts, &path)? = toml_of_py(&x)?;
+        }
+        let spec: ScenarioSpec = v.try_into().map_err(|e: toml::de::Error| {
+            ScenarioError::new_err(e.to_string().trim_end().to_string())
+        })?;
+        self.inner
+            .with_spec(spec)
+            .map(|inner| PyScenario { inner })
+            .map_err(|e| scenario_error(None, e))
+    }
+
+    fn samples(&self) -> usize {
+        self.inner.samples()
+    }
+
+    fn step(&self) -> f64 {
+        self.inner.step()
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.inner.spec() == other.inner.spec()
+    }
+}
+
+fn json_loads(py: Python<'_>, text: &str) -> PyResult<PyObject> {
+    Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
+}
+
+fn vec2_columns<'py>(
+    py: Python<'py>,
+    v: &[Vec2],
+) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+    let a: Vec<f64> = v.iter().map(|x| x[0]).collect();
+    let b: Vec<f64> = v.iter().map(|x| x[1]).collect();
+    (a.into_pyarray(py), b.into_pyarray(py))
+}
+
+/// run.csv's columns as numpy arrays, in run.csv's order (scalar series are handed over
+/// without a copy; the two-vector series are split into their components).
+fn trajectory_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let (q1, q2) = vec2_columns(py, &tr.q);
+    let (q1r, q2r) = vec2_columns(py, &tr.q_ref);
+    let (x, y) = vec2_columns(py, &tr.p);
+    let (xr, yr) = vec2_columns(py, &tr.p_ref);
+    let (t1, t2) = vec2_columns(py, &tr.tau);
+    d.set_item("t", tr.t.into_pyarray(py))?;
+    d.set_item("q1", q1)?;
+    d.set_item("q2", q2)?;
+    d.set_item("q1_ref", q1r)?;
+    d.set_item("q2_ref", q2r)?;
+    d.set_item("x", x)?;
+    d.set_item("y", y)?;
+    d.set_item("x_ref", xr)?;
+    d.set_item("y_ref", yr)?;
+    d.set_item("e_xy", tr.e_xy.into_pyarray(py))?;
+    d.set_item("tau1", t1)?;
+    d.set_item("tau2", t2)?;
+    for (i, f) in tr.force.into_iter().enumerate() {
+        d.set_item(format!("F{}", i + 1), f.into_pyarray(py))?;
+    }
+    d.set_item("F_ref", tr.f_ref.into_pyarray(py))?;
+    for (i, p) in tr.pressure.into_iter().enumerate() {
+        d.set_item(format!("p{}", i + 1), p.into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
+/// Runs a scenario (the GIL released): `(outcome dict, summary json text, trajectory)`.
+#[pyfunction]
+#[pyo3(signature = (scenario, sampled=false))]
+fn run<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    sampled: bool,
+) -> PyResult<(PyObject, PyObject, Bound<'py, PyDict>)> {
+    let sc = &scenario.inner;
+    let (outcome, metrics, traj) = py.allow_threads(|| {
+        let mut rec = (Metrics::for_scenario(sc), Trajectory::for_scenario(sc));
+        let o = if sampled {
+            armhand::controller::simulate_sampled(sc, &mut rec)
+        } else {
+            simulate(sc, &mut rec)
+        };
+        (o, rec.0, rec.1)
+    });
+    let summary = serde_json::to_string(&RunSummary::new(sc, &outcome, &metrics, &[]))
+        .expect("summary serializes");
+    let summary = json_loads(py, &summary)?;
+    let outcome = summary.bind(py).get_item("outcome")?.unbind();
+    Ok((outcome, summary, trajectory_dict(py, traj)?))
+}
+
+/// `armhand check`'s report as JSON text (the CLI's `--json`).
+#[pyfunction]
+#[pyo3(signature = (scenario, seed=None, pairs=None))]
+fn check(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    seed: Option<u64>,
+    pairs: Option<usize>,
+) -> PyResult<PyObject> {
+    let mut settings = armhand::check::CheckSettings::default();
+    if let Some(s) = seed {
+        settings.seed = s;
+    }
+    if let Some(p) = pairs {
+        if !(1..10_000).contains(&p) {
+            return Err(InputError::new_err(format!(
+                "`pairs` = {p}: must lie in [1, 9999]"
+            )));
+        }
+        settings.pairs = p;
+    }
+    let sc = &scenario.inner;
+    let report = py.allow_threads(|| armhand::check::check(sc, &settings));
+    #[derive(serde::Serialize)]
+    struct J<'a> {
+        program: armhand::summary::Program,
+        #[serde(flatten)]
+        report: &'a armhand::check::CheckReport,
+    }
+    let text = serde_json::to_string(&J {
+        program: armhand::summary::PROGRAM,
+        report: &report,
+    })
+    .expect("report serializes");
+    json_loads(py, &text)
+}
+
+fn opt(v: Option<f64>) -> f64 {
+    v.unwrap_or(f64::NAN)
+}
+
+/// Runs a sweep: samples.csv's columns (`None` cells as NaN / empty strings).
+#[pyfunction]
+#[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn sweep<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    samples: Option<u64>,
+    seed: u64,
+    method: Option<&str>,
+    levels: Option<usize>,
+    threads: Option<usize>,
+    progress: Option<PyObject>,
+) -> PyResult<(Bound<'py, PyDict>, Vec<String>)> {
+    let mut base = scenario.clone();
+    let changes = PyDict::new(py);
+    if let Some(m) = method {
+        changes.set_item("uncertainty.method", m)?;
+    }
+    if let Some(l) = levels {
+        changes.set_item("uncertainty.levels", l)?;
+    }
+    if !changes.is_empty() {
+        base = base.replace(&changes)?;
+    }
+    let sweep =
+        Sweep::new(base.inner, samples, seed).map_err(|e| InputError::new_err(e.to_string()))?;
+    if threads == Some(0) {
+        return Err(InputError::new_err("`threads` = 0: must be at least 1"));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let n = sweep.len();
+    let names = sweep.parameter_names();
+    let fingers = sweep.base().spec().hand.fingers.len();
+    let mut index = Vec::with_capacity(n as usize);
+    let mut values: Vec<Vec<f64>> = vec![Vec::with_capacity(n as usize); names.len()];
+    let mut kind = Vec::with_capacity(n as usize);
+    let mut detail = Vec::with_capacity(n as usize);
+    let mut num: Vec<Vec<f64>> = vec![Vec::with_capacity(n as usize); 8 + fingers];
+    let result = py.allow_threads(|| {
+        sweep.run_ordered(&pool, 0..n, |row| {
+            index.push(row.index);
+            for (c, v) in values.iter_mut().zip(&row.values) {
+                c.push(*v);
+            }
+            kind.push(row.kind.name().to_string());
+            detail.push(row.detail.clone());
+            num[0].push(opt(row.t));
+            let m = row.metrics.as_ref();
+            num[1].push(opt(m.map(|m| m.endpoint_error_max)));
+            num[2].push(opt(m.map(|m| m.endpoint_error_rms)));
+            num[3].push(opt(m.map(|m| m.endpoint_error_final)));
+            num[4].push(opt(m.map(|m| m.force_error_max)));
+            num[5].push(opt(m.and_then(|m| m.force_error_max_settled)));
+            for i in 0..fingers {
+                num[6 + i].push(opt(
+                    m.and_then(|m| m.finger_force_error_max_settled.get(i).copied())
+                ));
+            }
+            num[6 + fingers].push(opt(m.map(|m| m.torque_peak[0])));
+            num[7 + fingers].push(opt(m.map(|m| m.torque_peak[1])));
+            let done = index.len() as u64;
+            if done % 64 == 0 || done == n {
+                Python::with_gil(|py| -> PyResult<()> {
+                    py.check_signals()?;
+                    if let Some(cb) = &progress {
+                        cb.call1(py, (done, n))?;
+                    }
+                    Ok(())
+                })?;
+            }
+            Ok::<(), PyErr>(())
+        })
+    });
+    result?;
+    let d = PyDict::new(py);
+    let mut columns = vec!["index".to_string()];
+    d.set_item("index", index.into_pyarray(py))?;
+    for (name, c) in names.iter().zip(values) {
+        d.set_item(name, c.into_pyarray(py))?;
+        columns.push(name.clone());
+    }
+    d.set_item("outcome", kind)?;
+    d.set_item("outcome_detail", detail)?;
+    let mut numeric = vec![
+        "outcome_t".to_string(),
+        "endpoint_error_max".into(),
+        "endpoint_error_rms".into(),
+        "endpoint_error_final".into(),
+        "force_error_max".into(),
+        "force_error_max_settled".into(),
+    ];
+    numeric.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled")));
+    numeric.extend(["torque_peak_1".to_string(), "torque_peak_2".to_string()]);
+    for (name, c) in numeric.iter().zip(num) {
+        d.set_item(name, c.into_pyarray(py))?;
+    }
+    columns.push("outcome".into());
+    columns.push("outcome_t".into());
+    columns.push("outcome_detail".into());
+    columns.extend(numeric.into_iter().skip(1));
+    Ok((d, columns))
+}
+
+fn direction_name(d: Direction) -> &'static str {
+    d.name()
+}
+
+/// Fits eq. (5) to readings given as columns; `direction` may be `None` (inferred per sweep
+/// from the order taken, as the CLI does).
+#[pyfunction]
+#[pyo3(signature = (finger, sweep, pressure, force, direction=None, confidence=0.95, delta_quantile=0.95))]
+#[allow(clippy::too_many_arguments)]
+fn identify_fit(
+    py: Python<'_>,
+    finger: Vec<u64>,
+    sweep: Vec<u64>,
+    pressure: PyReadonlyArray1<'_, f64>,
+    force: PyReadonlyArray1<'_, f64>,
+    direction: Option<Vec<String>>,
+    confidence: f64,
+    delta_quantile: f64,
+) -> PyResult<PyObject> {
+    let pressure = pressure.as_slice()?.to_vec();
+    let force = force.as_slice()?.to_vec();
+    let n = pressure.len();
+    if finger.len() != n || sweep.len() != n || force.len() != n {
+        return Err(InputError::new_err("the columns must have the same length"));
+    }
+    let dirs: Vec<Direction> = match direction {
+        Some(d) => d
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                Direction::parse(s).ok_or_else(|| {
+                    InputError::new_err(format!(
+                        "direction `{s}` of reading {i}: must be rising or falling"
+                    ))
+                })
+            })
+            .collect::<PyResult<_>>()?,
+        None => {
+            // Per (finger, sweep), in the order taken.
+            let mut out = vec![Direction::Rising; n];
+            let mut groups: std::collections::BTreeMap<(u64, u64), Vec<usize>> = Default::default();
+            for i in 0..n {
+                groups.entry((finger[i], sweep[i])).or_default().push(i);
+            }
+            for rows in groups.values() {
+                let p: Vec<f64> = rows.iter().map(|&k| pressure[k]).collect();
+                for (&k, d) in rows.iter().zip(identify::infer_directions(&p)) {
+                    out[k] = d;
+                }
+            }
+            out
+        }
+    };
+    let readings: Vec<Reading> = (0..n)
+        .map(|i| Reading {
+            finger: finger[i],
+            sweep: sweep[i],
+            direction: dirs[i],
+            pressure: pressure[i],
+            force: force[i],
+        })
+        .collect();
+    let settings = identify::Settings {
+        confidence,
+        delta_quantile,
+        ..identify::Settings::default()
+    };
+    let fit = py
+        .allow_threads(|| identify::identify(&readings, &settings))
+        .map_err(|e| InputError::new_err(e.to_string()))?;
+    let out = PyList::empty(py);
+    for f in &fit.fingers {
+        let d = PyDict::new(py);
+        d.set_item("label", f.label)?;
+        d.set_item("readings", f.readings)?;
+        d.set_item("sweeps", f.sweeps)?;
+        for (name, b) in [("positive", &f.positive), ("negative", &f.negative)] {
+            let bd = PyDict::new(py);
+            bd.set_item("gain", b.gain)?;
+            bd.set_item("std_error", b.std_error)?;
+            bd.set_item("interval", b.interval.to_vec())?;
+            bd.set_item("readings", b.readings)?;
+            bd.set_item("dof", b.dof)?;
+            bd.set_item("residual_rms", b.residual_rms)?;
+            bd.set_item("residual_std", b.residual_std)?;
+            bd.set_item("delta_max", b.delta.max)?;
+            bd.set_item("delta_quantile", b.delta.quantile)?;
+            bd.set_item("sweep_gains", b.sweeps.gains.clone())?;
+            d.set_item(name, bd)?;
+        }
+        out.append(d)?;
+    }
+    Ok(out.into_any().unbind())
+}
+
+/// Synthetic readings from a scenario's true gains: the columns of `armhand synth`'s CSV.
+#[pyfunction]
+#[pyo3(signature = (scenario, sweeps=50, seed=1, noise=0.005, drift=0.0, hysteresis=None))]
+fn synth<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+    sweeps: usize,
+    seed: u64,
+    noise: f64,
+    drift: f64,
+    hysteresis: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let truth: Vec<_> = scenario
+        .inner
+        .spec()
+        .hand
+        .fingers
+        .iter()
+        .map(|f| f.truth())
+        .collect();
+    let spec = identify::SynthSpec {
+        sweeps,
+        noise,
+        drift,
+        hysteresis,
+        seed,
+        ..identify::SynthSpec::default()
+    };
+    let rs = py
+        .allow_threads(|| identify::synthesize(&truth, &spec))
+        .map_err(|e| InputError::new_err(e.to_string()))?;
+    let d = PyDict::new(py);
+    d.set_item(
+        "finger",
+        rs.iter()
+            .map(|r| r.finger)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "sweep",
+        rs.iter()
+            .map(|r| r.sweep)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "direction",
+        rs.iter()
+            .map(|r| direction_name(r.direction))
+            .collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "pressure_kPa",
+        rs.iter()
+            .map(|r| r.pressure)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item(
+        "force_N",
+        rs.iter()
+            .map(|r| r.force)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    Ok(d)
+}
+
+/// Each of `compare`'s controllers run on the scenario: `(name, label, loop, summary)`.
+#[pyfunction]
+fn compare(
+    py: Python<'_>,
+    scenario: &PyScenario,
+) -> PyResult<Vec<(String, String, String, PyObject)>> {
+    use armhand::baseline::Controller as Baseline;
+    let sc = &scenario.inner;
+    let runs = py.allow_threads(|| {
+        Baseline::ALL
+            .iter()
+            .map(|&c| {
+                let mut m = Metrics::for_scenario(sc);
+                let o = c.run(sc, &mut m);
+                (c, o, m)
+            })
+            .collect::<Vec<_>>()
+    });
+    runs.into_iter()
+        .map(|(c, o, m)| {
+            let s = serde_json::to_string(&RunSummary::new(sc, &o, &m, &[])).expect("serializes");
+            Ok((
+                c.name().to_string(),
+                c.label().to_string(),
+                c.part().name().to_string(),
+                json_loads(py, &s)?,
+            ))
+        })
+        .collect()
+}
+
+/// The scenario's arm law and hand loops, stepped by the caller.
+#[pyclass(module = "armhand._armhand", name = "NativeController")]
+struct PyController {
+    inner: Controller,
+    out: Vec<f64>,
+}
+
+fn controller_err(e: armhand::controller::ControllerError) -> PyErr {
+    InputError::new_err(e.to_string())
+}
+
+#[pymethods]
+impl PyController {
+    #[new]
+    fn new(scenario: &PyScenario) -> Self {
+        let inner = Controller::new(&scenario.inner);
+        let n = inner.hand.len();
+        PyController {
+            inner,
+            out: vec![0.0; n],
+        }
+    }
+
+    fn torques(&mut self, t: f64, q1: f64, q2: f64, dq1: f64, dq2: f64) -> PyResult<(f64, f64)> {
+        let tau = self
+            .inner
+            .torques(t, Vec2::new(q1, q2), Vec2::new(dq1, dq2))
+            .map_err(controller_err)?;
+        Ok((tau[0], tau[1]))
+    }
+
+    fn pressures(&mut self, t: f64, forces: Vec<f64>) -> PyResult<Vec<f64>> {
+        self.inner
+            .pressures(t, &forces, &mut self.out)
+            .map_err(controller_err)?;
+        Ok(self.out.clone())
+    }
+
+    fn affine(&self, t: f64) -> Vec<(f64, f64)> {
+        let r = self.inner.force_reference(t);
+        self.inner
+            .hand
+            .iter()
+            .map(|h: &HandLaw| h.affine(r, 0.0))
+            .collect()
+    }
+
+    fn force_reference(&self, t: f64) -> f64 {
+        self.inner.force_reference(t)
+    }
+
+    fn reference(&self, t: f64) -> PyResult<(f64, f64, f64, f64)> {
+        let r = self
+            .inner
+            .arm
+            .reference(t)
+            .map_err(|e| InputError::new_err(e.to_string()))?;
+        Ok((r.w[0], r.w[1], r.dw[0], r.dw[1]))
+    }
+
+    fn integral(&self) -> (f64, f64) {
+        let i = self.inner.arm.integral();
+        (i[0], i[1])
+    }
+
+    fn estimates(&self) -> Vec<f64> {
+        self.inner.hand.iter().map(|h| h.estimate()).collect()
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+}
+
+/// The scenario's true plant, for a loop driven from Python.
+#[pyclass(module = "armhand._armhand", name = "NativePlant", frozen)]
+struct PyPlant {
+    sc: Scenario,
+}
+
+#[pymethods]
+impl PyPlant {
+    #[new]
+    fn new(scenario: &PyScenario) -> Self {
+        PyPlant {
+            sc: scenario.inner.clone(),
+        }
+    }
+
+    /// `θ̈` of the true arm under the total torque `τ` (N·m).
+    fn arm_acceleration(
+        &self,
+        q1: f64,
+        q2: f64,
+        dq1: f64,
+        dq2: f64,
+        tau1: f64,
+        tau2: f64,
+    ) -> (f64, f64) {
+        let a = self.sc.arm_truth().forward_dynamics(
+            &Vec2::new(q1, q2),
+            &Vec2::new(dq1, dq2),
+            &Vec2::new(tau1, tau2),
+        );
+        (a[0], a[1])
+    }
+
+    fn disturbance_torque(&self, t: f64) -> f64 {
+        self.sc.spec().arm.disturbance.at(t)
+    }
+
+    fn pressure_disturbance(&self, t: f64) -> f64 {
+        self.sc.spec().hand.disturbance.at(t)
+    }
+
+    /// The true force of finger `i` (0-based) at actuator pressure `v` (kPa), N.
+    fn finger_force(&self, i: usize, v: f64) -> PyResult<f64> {
+        use armhand::operator::Operator;
+        let f = self.sc.spec().hand.fingers.get(i).ok_or_else(|| {
+            InputError::new_err(format!(
+                "finger index {i}: the scenario has {} fingers",
+                self.sc.spec().hand.fingers.len()
+            ))
+        })?;
+        Ok(armhand::finger::ForceModel { gains: f.truth() }.apply(&v))
+    }
+
+    fn true_gains(&self) -> Vec<(f64, f64)> {
+        self.sc
+            .spec()
+            .hand
+            .fingers
+            .iter()
+            .map(|f| (f.truth().positive, f.truth().negative))
+            .collect()
+    }
+
+    fn forward_kinematics(&self, q1: f64, q2: f64) -> (f64, f64) {
+        let p = self.sc.links().forward(&Vec2::new(q1, q2));
+        (p[0], p[1])
+    }
+
+    fn initial_angles(&self) -> (f64, f64) {
+        let r = self.sc.tables().r1[0].w;
+        (r[0], r[1])
+    }
+
+    fn true_z(&self) -> (f64, f64, f64) {
+        let z = self.sc.arm_truth().z;
+        (z[0], z[1], z[2])
+    }
+}
+
+#[pymodule]
+fn _armhand(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add("__version__", armhand::summary::PROGRAM.version)?;
+    m.add_class::<PyScenario>()?;
+    m.add_class::<PyController>()?;
+    m.add_class::<PyPlant>()?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(check, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(identify_fit, m)?)?;
+    m.add_function(wrap_pyfunction!(synth, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
+    Ok(())
+}

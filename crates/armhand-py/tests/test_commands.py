@@ -1,0 +1,150 @@
+"""The commands as functions: the same numbers as the CLI for run, check, sweep, identify
+(and synth), compare's rows, and the errors of each."""
+
+import json
+
+import numpy as np
+import pytest
+
+import armhand
+from armhand import InputError, Scenario
+from conftest import floats, read_csv, same
+
+
+def test_run_matches_the_cli(cli, tmp_path):
+    cli("run", "--out", "out", "--quiet", check=0)
+    r = armhand.run(Scenario.default())
+    assert r.completed and r.outcome["kind"] == "completed"
+    csv = read_csv(tmp_path / "out" / "run.csv")
+    assert list(r.trajectory) == list(csv) == list(armhand.RUN_COLUMNS)
+    for c in csv:
+        assert same(r.trajectory[c], floats(csv[c])), c
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["files"] != []
+    summary["files"] = []
+    assert r.summary == summary
+    assert abs(r.summary["metrics"]["endpoint_error_max_m"] - 9.1913e-4) < 5e-9
+
+
+def test_run_of_a_changed_scenario_matches_the_cli(cli, tmp_path):
+    s = Scenario.default().replace({"arm.kp": 300, "hand.beta": 2.2, "simulation.horizon": 3.0})
+    (tmp_path / "s.toml").write_text(s.to_toml())
+    cli("run", "s.toml", "--out", "o", "--quiet", check=0)
+    r = armhand.run(s)
+    csv = read_csv(tmp_path / "o" / "run.csv")
+    for c in csv:
+        assert same(r.trajectory[c], floats(csv[c])), c
+
+
+def test_an_outcome_is_a_result_not_an_exception(cli, tmp_path):
+    s = Scenario.default().replace({"hand.branch": "sign-of-error"})
+    (tmp_path / "s.toml").write_text(s.to_toml())
+    p = cli("run", "s.toml", "--out", "o", "--quiet")
+    assert p.returncode == 3
+    r = armhand.run(s)
+    assert not r.completed
+    assert r.outcome["kind"] == "several-loop-solutions"
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    summary["files"] = []
+    assert r.summary == summary
+
+
+def test_dataframes():
+    r = armhand.run()
+    pd = pytest.importorskip("pandas")
+    df = r.to_pandas()
+    assert isinstance(df, pd.DataFrame) and df.shape == (12001, 19)
+    pl = pytest.importorskip("polars")
+    assert r.to_polars().shape == (12001, 19)
+
+
+def test_check_matches_the_cli(cli):
+    p = cli("check", "--json")
+    assert p.returncode == 1  # the paper's scenario has conditions that fail
+    assert armhand.check(Scenario.default()) == json.loads(p.stdout)
+
+
+def test_check_errors():
+    with pytest.raises(InputError, match="`pairs` = 0"):
+        armhand.check(pairs=0)
+
+
+def test_sweep_matches_the_cli_at_every_thread_count(cli, tmp_path):
+    cli("sweep", "--samples", "40", "--seed", "3", "--out", "sw", "--quiet", check=0)
+    csv = read_csv(tmp_path / "sw" / "samples.csv")
+    for threads in (1, 2):
+        t = armhand.sweep(Scenario.default(), samples=40, seed=3, threads=threads)
+        assert t.columns == list(csv)
+        for c in csv:
+            if c in ("outcome", "outcome_detail"):
+                assert list(t[c]) == csv[c], c
+            else:
+                assert same(t[c], floats(csv[c])), c
+    assert sum(t.counts().values()) == 40
+
+
+def test_sweep_method_and_errors(cli, tmp_path):
+    cli("sweep", "--method", "corners", "--out", "c", "--quiet")
+    csv = read_csv(tmp_path / "c" / "samples.csv")
+    t = armhand.sweep(method="corners")
+    assert len(t) == len(csv["index"])
+    assert same(t["endpoint_error_max"], floats(csv["endpoint_error_max"]))
+    with pytest.raises(InputError):
+        armhand.sweep(method="corners", samples=3)
+    with pytest.raises(InputError, match="threads"):
+        armhand.sweep(samples=2, threads=0)
+    with pytest.raises(armhand.ScenarioError, match="uncertainty.method"):
+        armhand.sweep(samples=2, method="no-such-method")
+
+
+def test_sweep_table_as_dataframe():
+    t = armhand.sweep(samples=8, seed=1)
+    pl = pytest.importorskip("polars")
+    assert t.to_polars().columns == t.columns
+
+
+def test_synth_and_identify_match_the_cli(cli, tmp_path):
+    cli("synth", "--sweeps", "6", "--seed", "4", "--noise", "0.004", "--drift", "0.01", "--out", "d.csv", "--quiet", check=0)
+    csv = read_csv(tmp_path / "d.csv")
+    d = armhand.synth(Scenario.default(), sweeps=6, seed=4, noise=0.004, drift=0.01)
+    for c in csv:
+        if c == "direction":
+            assert list(d[c]) == csv[c]
+        else:
+            assert same(d[c], floats(csv[c])), c
+    cli("identify", "d.csv", "--out", "id", "--quiet", check=0)
+    j = json.loads((tmp_path / "id" / "identify.json").read_text())
+    pd = pytest.importorskip("pandas")
+    for table in (d, pd.read_csv(tmp_path / "d.csv"), pd.read_csv(tmp_path / "d.csv").drop(columns=["direction"])):
+        fit = armhand.identify(table)
+        assert [f["label"] for f in fit] == [f["label"] for f in j["fingers"]]
+        for f, jf in zip(fit, j["fingers"]):
+            for b in ("positive", "negative"):
+                assert f[b]["gain"] == jf[b]["gain_n_per_kpa"]
+                assert f[b]["std_error"] == jf[b]["std_error_n_per_kpa"]
+                assert f[b]["interval"] == jf[b]["interval_n_per_kpa"]
+                assert f[b]["residual_rms"] == jf[b]["residual_rms_n"]
+
+
+def test_identify_errors():
+    with pytest.raises(InputError, match="no column `force_N`"):
+        armhand.identify({"finger": [1], "sweep": [1], "pressure_kPa": [1.0]})
+    with pytest.raises(InputError, match="no readings"):
+        armhand.identify({"finger": [], "sweep": [], "pressure_kPa": np.array([]), "force_N": np.array([])})
+    with pytest.raises(InputError, match="direction"):
+        armhand.identify({"finger": [1], "sweep": [1], "pressure_kPa": [1.0], "force_N": [1.0], "direction": ["up"]})
+    with pytest.raises(InputError, match="sweeps"):
+        armhand.synth(sweeps=0)
+
+
+def test_compare_rows(cli, tmp_path):
+    cli("compare", "--out", "cmp", "--quiet", check=0)
+    j = json.loads((tmp_path / "cmp" / "compare.json").read_text())
+    rows = armhand.compare()
+    assert [r["name"] for r in rows] == [r["controller"] for r in j["rows"]]
+    for r, jr in zip(rows, j["rows"]):
+        m = r["summary"]["metrics"]
+        if r["loop"] == "arm":
+            assert m["endpoint_error_max_m"] == jr["endpoint_error_max_m"]
+        else:
+            assert m["force_error_max_n"] == jr["force_error_max_n"]

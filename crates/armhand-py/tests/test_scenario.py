@@ -1,0 +1,97 @@
+"""Scenarios: default, TOML in and out, fields by TOML path, and every documented error with
+the CLI's exact message."""
+
+import pytest
+
+import armhand
+from armhand import Scenario, ScenarioError
+
+
+def test_default_is_the_cli_default(cli):
+    p = cli("scenario", check=0)
+    assert Scenario.default().to_toml() == p.stdout
+
+
+def test_toml_round_trip_and_file(tmp_path):
+    s = Scenario.default()
+    s["arm.kp"] = 300
+    text = s.to_toml()
+    assert Scenario.from_toml(text) == s
+    f = tmp_path / "my.toml"
+    f.write_text(text)
+    assert Scenario.from_toml(f) == s
+    assert Scenario.from_toml(str(f)) == s
+
+
+def test_get_and_set_by_path():
+    s = Scenario.default()
+    assert s["arm.kp"] == 400.0
+    assert s["hand.beta"] == 2.5
+    assert s["hand.fingers[0].name"] == "thumb"
+    assert s["hand.fingers.1.name"] == "index"
+    s["hand.beta"] = 2.2
+    assert s["hand.beta"] == 2.2
+    t = s.replace({"arm.delta": [0.2, 0.2, 0.2]}, arm__kd=30)
+    assert t["arm.delta"] == [0.2, 0.2, 0.2] and t["arm.kd"] == 30.0
+    assert s["arm.kd"] == 40.0  # replace does not change the original
+    assert isinstance(s.to_dict()["hand"]["fingers"], list)
+
+
+def test_partial_file_takes_defaults():
+    s = Scenario.from_toml("[arm]\nkp = 300\n")
+    assert s["arm.kp"] == 300.0 and s["arm.kd"] == 40.0
+
+
+def test_unknown_path_is_a_key_error():
+    s = Scenario.default()
+    with pytest.raises(KeyError, match="no field `arm.kpp`"):
+        s["arm.kpp"]
+    with pytest.raises(KeyError):
+        s["arm.kpp"] = 1.0
+
+
+def test_set_invalid_keeps_the_scenario():
+    s = Scenario.default()
+    with pytest.raises(ScenarioError) as e:
+        s["hand.beta"] = 1.0
+    assert isinstance(e.value, ValueError)
+    assert str(e.value).startswith("invalid scenario: `hand.beta` = 1")
+    assert s["hand.beta"] == 2.5
+
+
+# Every check README.md documents, as a scenario file: the CLI's message (after "error: ")
+# and the Python message must be the same text.
+BAD = {
+    "unknown-field": "[arm]\nkpp = 3\n",
+    "non-finite": "[arm]\nkp = nan\n",
+    "length": "[arm]\nl1 = -0.29\n",
+    "step": "[simulation]\nstep = 0.0\n",
+    "duration": "[simulation]\nhorizon = -1.0\n",
+    "horizon-multiple": "[simulation]\nstep = 0.001\nhorizon = 12.0005\n",
+    "non-physical-model": "[arm]\nz = [0.4507, 0.3, 0.153]\n",
+    "non-physical-true": "[arm]\ndelta = [-0.5, 0.5, -0.5]\n",
+    "out-of-reach": "[arm]\nl1 = 0.1\nl2 = 0.1\n",
+    "beta-one": "[hand]\nbeta = 1.0\n",
+    "wrong-sign-gain": "[[hand.fingers]]\nname = \"thumb\"\ngains = [-0.05, -0.03]\n",
+    "wrong-sign-true": "[[hand.fingers]]\nname = \"thumb\"\ngains = [0.05, -0.03]\ndelta = [-0.06, 0.0]\n",
+    "bad-toml": "[arm\nkp = 3\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD))
+def test_documented_errors_match_the_cli(name, cli, tmp_path):
+    f = tmp_path / f"{name}.toml"
+    f.write_text(BAD[name])
+    p = cli("run", f.name, "--quiet")
+    assert p.returncode == 2, p.stderr
+    with pytest.raises(ScenarioError) as e:
+        Scenario.from_toml(f)
+    # the CLI names the file as given on its command line (relative to its folder)
+    assert p.stderr.strip() == "error: " + str(e.value).replace(str(f), f.name)
+
+
+def test_missing_file():
+    with pytest.raises(ScenarioError, match="cannot read scenario file"):
+        Scenario.from_toml(armhand.__file__ + ".missing/x.toml") if False else Scenario.from_toml(
+            __import__("pathlib").Path("/nonexistent/x.toml")
+        )

@@ -10,6 +10,7 @@ pub mod check_cmd;
 pub mod compare_cmd;
 pub mod identify_cmd;
 pub mod output;
+pub mod parquet_table;
 pub mod plot;
 pub mod plot_compare;
 pub mod plot_identify;

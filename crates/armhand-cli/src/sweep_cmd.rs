@@ -21,7 +21,7 @@
 //! sweep writes, byte for byte.
 
 use crate::output::OutputSet;
-use crate::{plot_sweep, scenario_file, summary, Failure};
+use crate::{parquet_table, plot_sweep, scenario_file, summary, Failure};
 use anyhow::{anyhow, Context as _};
 use armhand::scenario::{Scenario, ScenarioSpec};
 use armhand::sweep::{OutcomeKind, SampleMetrics, SampleRow, Shard, Sweep, SweepReport};
@@ -93,6 +93,40 @@ pub struct SweepArgs {
     /// Print nothing on success (no progress bar, no summary).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Format of the samples table: `samples.csv` or `samples.parquet` (the same columns,
+    /// exact f64 values).
+    #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
+    pub format: TableFormat,
+}
+
+/// The format of a sweep's samples table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TableFormat {
+    /// `samples.csv`.
+    Csv,
+    /// `samples.parquet`.
+    Parquet,
+}
+
+impl TableFormat {
+    /// The table's file name.
+    pub fn file(self) -> &'static str {
+        match self {
+            TableFormat::Csv => "samples.csv",
+            TableFormat::Parquet => "samples.parquet",
+        }
+    }
+
+    /// The format of the table in a sweep's output folder (Parquet if only it is there).
+    fn of_dir(dir: &Path) -> Option<TableFormat> {
+        if dir.join("samples.csv").is_file() {
+            Some(TableFormat::Csv)
+        } else if dir.join("samples.parquet").is_file() {
+            Some(TableFormat::Parquet)
+        } else {
+            None
+        }
+    }
 }
 
 /// Arguments of `armhand merge`.
@@ -104,6 +138,9 @@ pub struct MergeArgs {
     /// Output folder of the joined sweep.
     #[arg(long)]
     pub out: PathBuf,
+    /// Format of the joined samples table; default: that of the first shard.
+    #[arg(long, value_enum)]
+    pub format: Option<TableFormat>,
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
@@ -264,11 +301,8 @@ pub fn parse_row(line: &str, dims: usize, fingers: usize) -> Result<SampleRow, S
     })
 }
 
-/// Parses and checks one row of a sweep: it must parse, carry the expected index, and hold
-/// the parameter values the sweep gives that index.
-fn checked_row(sweep: &Sweep, line: &str, want: u64) -> Result<SampleRow, String> {
-    let fingers = sweep.base().spec().hand.fingers.len();
-    let row = parse_row(line, sweep.parameters().len(), fingers)?;
+/// Checks a row (of either format): the expected index and this sweep's parameter values.
+fn check_row(sweep: &Sweep, row: &SampleRow, want: u64) -> Result<(), String> {
     if row.index != want {
         return Err(format!(
             "sample {} where sample {want} was expected",
@@ -287,6 +321,15 @@ fn checked_row(sweep: &Sweep, line: &str, want: u64) -> Result<SampleRow, String
             row.values, point
         ));
     }
+    Ok(())
+}
+
+/// Parses and checks one row of a sweep: it must parse, carry the expected index, and hold
+/// the parameter values the sweep gives that index.
+fn checked_row(sweep: &Sweep, line: &str, want: u64) -> Result<SampleRow, String> {
+    let fingers = sweep.base().spec().hand.fingers.len();
+    let row = parse_row(line, sweep.parameters().len(), fingers)?;
+    check_row(sweep, &row, want)?;
     Ok(row)
 }
 
@@ -497,6 +540,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
         &sweep,
         shard,
         range.clone(),
+        args.format,
         &|each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>| {
             read_rows(&journal, 2, &sweep, range.start, each)
         },
@@ -531,7 +575,7 @@ fn finished_here(out: &Path, sweep: &Sweep, shard: Shard) -> bool {
     };
     v["sweep"]["hash"] == format!("{:016x}", sweep.hash())
         && same_shard
-        && out.join("samples.csv").is_file()
+        && TableFormat::of_dir(out).is_some()
 }
 
 fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
@@ -586,6 +630,12 @@ fn read_rows(
 type RowSource<'a> =
     dyn Fn(&mut dyn FnMut(SampleRow) -> anyhow::Result<()>) -> anyhow::Result<()> + 'a;
 
+/// Where the samples table goes.
+enum TableWriter {
+    Csv(BufWriter<fs::File>),
+    Parquet(Box<parquet_table::Writer<BufWriter<fs::File>>>),
+}
+
 /// Writes every output of a sweep (or shard) into `out` from `rows` (called twice: once
 /// for the table, the counts and the quantiles, once for the figure).
 fn finish(
@@ -593,6 +643,7 @@ fn finish(
     sweep: &Sweep,
     shard: Shard,
     range: Range<u64>,
+    format: TableFormat,
     rows: &RowSource<'_>,
 ) -> Result<SweepReport, Failure> {
     let fingers = sweep.base().spec().hand.fingers.len();
@@ -610,12 +661,28 @@ fn finish(
         }
         Failure::Other(e)
     };
-    let tmp = out.join(format!(".samples.csv.{}.tmp", std::process::id()));
+    let table_file = format.file();
+    let tmp = out.join(format!(".{table_file}.{}.tmp", std::process::id()));
     let result = (|| -> anyhow::Result<(SweepReport, OutputSet)> {
         let f =
             fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
-        let mut w = BufWriter::new(f);
-        writeln!(w, "{}", header(sweep))?;
+        let head = header(sweep);
+        let mut w = match format {
+            TableFormat::Csv => {
+                let mut w = BufWriter::new(f);
+                writeln!(w, "{head}")?;
+                TableWriter::Csv(w)
+            }
+            TableFormat::Parquet => {
+                let columns: Vec<String> = head.split(',').map(String::from).collect();
+                TableWriter::Parquet(Box::new(parquet_table::Writer::new(
+                    BufWriter::new(f),
+                    &columns,
+                    sweep.parameters().len(),
+                    fingers,
+                )?))
+            }
+        };
         let mut agg = armhand::sweep::Aggregate::new();
         let mut ranges = plot_sweep::Ranges::new(sweep);
         let mut count = 0u64;
@@ -627,9 +694,12 @@ fn finish(
                     range.start + count
                 ));
             }
-            w.write_all(format_row(&row, fingers).as_bytes())?;
             agg.push(&row);
             ranges.observe(&row);
+            match &mut w {
+                TableWriter::Csv(w) => w.write_all(format_row(&row, fingers).as_bytes())?,
+                TableWriter::Parquet(w) => w.push(row)?,
+            }
             count += 1;
             Ok(())
         })?;
@@ -642,7 +712,10 @@ fn finish(
                 range.end
             ));
         }
-        let f = w.into_inner().map_err(|e| e.into_error())?;
+        let f = match w {
+            TableWriter::Csv(w) => w.into_inner().map_err(|e| e.into_error())?,
+            TableWriter::Parquet(w) => w.finish()?.into_inner().map_err(|e| e.into_error())?,
+        };
         f.sync_all()?;
         let report = agg.finish();
 
@@ -662,7 +735,7 @@ fn finish(
             spec.name = format!("{}, sweep sample {i}", spec.name);
             set.add("worst.toml", scenario_file::commented_toml(&spec));
         }
-        let mut files: Vec<&str> = vec!["samples.csv"];
+        let mut files: Vec<&str> = vec![table_file];
         files.extend(set.names());
         files.push("summary.json");
         let json = summary_json(sweep, shard, &range, &report, out, &files);
@@ -671,9 +744,15 @@ fn finish(
     })();
     let (report, set) = result.map_err(|e| fail(e, &tmp))?;
     set.commit(out).map_err(|e| fail(e, &tmp))?;
-    let fin = out.join("samples.csv");
+    let fin = out.join(table_file);
     fs::rename(&tmp, &fin)
         .map_err(|e| Failure::Other(anyhow!("cannot move {} into place: {e}", fin.display())))?;
+    // A table of the other format left by an earlier sweep would mislead.
+    for other in [TableFormat::Csv, TableFormat::Parquet] {
+        if other != format {
+            let _ = fs::remove_file(out.join(other.file()));
+        }
+    }
     if report.worst().is_none() {
         // No sample ran: a worst.toml left by an earlier sweep would mislead.
         let _ = fs::remove_file(out.join("worst.toml"));
@@ -933,6 +1012,7 @@ struct ShardDir {
     shard: Shard,
     range: Range<u64>,
     spec: ScenarioSpec,
+    format: TableFormat,
 }
 
 fn read_shard(dir: &Path) -> Result<ShardDir, Failure> {
@@ -981,10 +1061,14 @@ fn read_shard(dir: &Path) -> Result<ShardDir, Failure> {
     };
     let spec: ScenarioSpec = serde_json::from_value(v["scenario"].clone())
         .map_err(|e| malformed(&format!("its scenario cannot be read: {e}")))?;
-    if !dir.join("samples.csv").is_file() {
-        return Err(bad(format!("{}: samples.csv is missing", dir.display())));
-    }
+    let Some(format) = TableFormat::of_dir(dir) else {
+        return Err(bad(format!(
+            "{}: samples.csv (or samples.parquet) is missing",
+            dir.display()
+        )));
+    };
     Ok(ShardDir {
+        format,
         dir: dir.to_path_buf(),
         hash,
         samples,
@@ -1113,8 +1197,45 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
     }
     // Check every shard's rows before anything is written.
     let head = header(&sweep);
+    let columns: Vec<String> = head.split(',').map(String::from).collect();
+    let dims = sweep.parameters().len();
+    let fingers = sweep.base().spec().hand.fingers.len();
+    let shard_rows = |s: &ShardDir, each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>| {
+        let path = s.dir.join(s.format.file());
+        match s.format {
+            TableFormat::Csv => read_rows(&path, 1, &sweep, s.range.start, each),
+            TableFormat::Parquet => {
+                let mut want = s.range.start;
+                parquet_table::read_rows(&path, &columns, dims, fingers, &mut |row| {
+                    check_row(&sweep, &row, want)
+                        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+                    want += 1;
+                    each(row)
+                })
+            }
+        }
+    };
     for s in &shards {
-        let path = s.dir.join("samples.csv");
+        let path = s.dir.join(s.format.file());
+        if s.format == TableFormat::Parquet {
+            let mut want = s.range.start;
+            shard_rows(s, &mut |_| {
+                want += 1;
+                Ok(())
+            })
+            .map_err(|e| bad(format!("{e:#}")))?;
+            if want != s.range.end {
+                return Err(bad(format!(
+                    "{}: holds samples {}..{want}, its shard {} has {}..{}",
+                    path.display(),
+                    s.range.start,
+                    s.shard,
+                    s.range.start,
+                    s.range.end
+                )));
+            }
+            continue;
+        }
         let file = fs::File::open(&path)
             .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
         let mut lines = BufReader::new(file).lines();
@@ -1143,14 +1264,16 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
             )));
         }
     }
+    let format = args.format.unwrap_or(shards[0].format);
     let report = finish(
         &args.out,
         &sweep,
         Shard::WHOLE,
         0..total,
+        format,
         &|each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>| {
             for s in &shards {
-                read_rows(&s.dir.join("samples.csv"), 1, &sweep, s.range.start, each)?;
+                shard_rows(s, each)?;
             }
             Ok(())
         },

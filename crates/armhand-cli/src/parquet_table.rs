@@ -1,0 +1,256 @@
+//! `samples.parquet`: a sweep's samples table in Parquet, with the columns of
+//! `samples.csv` (same names, same order) and the exact f64 values. An empty CSV cell is a
+//! null; `index` is an unsigned 64-bit integer; `outcome` and `outcome_detail` are UTF-8
+//! strings. Rows are written in row groups of [`ROW_GROUP`] so that memory stays bounded.
+//!
+//! Written with the `parquet` crate's low-level column writers (no Arrow: the dependency
+//! stays small), read back with its record reader.
+
+use anyhow::{anyhow, Context as _};
+use armhand::sweep::{OutcomeKind, SampleMetrics, SampleRow};
+use parquet::basic::{Compression, ConvertedType, Repetition, Type as Physical};
+use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
+use parquet::file::properties::WriterProperties;
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::file::writer::SerializedFileWriter;
+use parquet::record::Field;
+use parquet::schema::types::{Type, TypePtr};
+use std::fs::File;
+use std::io::Write;
+use std::path::Path;
+use std::sync::Arc;
+
+/// Rows per row group.
+pub const ROW_GROUP: usize = 65_536;
+
+fn schema(columns: &[String], dims: usize) -> anyhow::Result<TypePtr> {
+    let mut fields = Vec::with_capacity(columns.len());
+    for (c, name) in columns.iter().enumerate() {
+        let o = 1 + dims;
+        let t = if c == 0 {
+            Type::primitive_type_builder(name, Physical::INT64)
+                .with_converted_type(ConvertedType::UINT_64)
+                .with_repetition(Repetition::REQUIRED)
+        } else if c == o || c == o + 2 {
+            Type::primitive_type_builder(name, Physical::BYTE_ARRAY)
+                .with_converted_type(ConvertedType::UTF8)
+                .with_repetition(Repetition::REQUIRED)
+        } else {
+            let rep = if c <= dims {
+                Repetition::REQUIRED
+            } else {
+                Repetition::OPTIONAL
+            };
+            Type::primitive_type_builder(name, Physical::DOUBLE).with_repetition(rep)
+        };
+        fields.push(Arc::new(t.build()?));
+    }
+    Ok(Arc::new(
+        Type::group_type_builder("samples")
+            .with_fields(fields)
+            .build()?,
+    ))
+}
+
+/// The numeric cells of a row after the outcome columns, in `samples.csv`'s order (`None`
+/// for an empty cell).
+fn metric_cells(row: &SampleRow, fingers: usize) -> Vec<Option<f64>> {
+    let mut v = vec![row.t];
+    match &row.metrics {
+        None => v.extend(std::iter::repeat_n(None, 7 + fingers)),
+        Some(m) => {
+            v.extend([
+                Some(m.endpoint_error_max),
+                Some(m.endpoint_error_rms),
+                Some(m.endpoint_error_final),
+                Some(m.force_error_max),
+                m.force_error_max_settled,
+            ]);
+            v.extend((0..fingers).map(|i| m.finger_force_error_max_settled.get(i).copied()));
+            v.extend(m.torque_peak.map(Some));
+        }
+    }
+    v
+}
+
+/// Writes rows into a Parquet file, one row group per [`ROW_GROUP`] rows.
+pub struct Writer<W: Write + Send> {
+    inner: SerializedFileWriter<W>,
+    dims: usize,
+    fingers: usize,
+    rows: Vec<SampleRow>,
+}
+
+impl<W: Write + Send> Writer<W> {
+    /// A writer of a table with `columns` (samples.csv's header), `dims` parameters and
+    /// `fingers` fingers.
+    pub fn new(out: W, columns: &[String], dims: usize, fingers: usize) -> anyhow::Result<Self> {
+        let props = WriterProperties::builder()
+            .set_compression(Compression::SNAPPY)
+            .set_created_by(format!("armhand {}", armhand::summary::PROGRAM.version))
+            .build();
+        Ok(Writer {
+            inner: SerializedFileWriter::new(out, schema(columns, dims)?, Arc::new(props))?,
+            dims,
+            fingers,
+            rows: Vec::with_capacity(ROW_GROUP),
+        })
+    }
+
+    /// Adds a row.
+    pub fn push(&mut self, row: SampleRow) -> anyhow::Result<()> {
+        self.rows.push(row);
+        if self.rows.len() == ROW_GROUP {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    fn flush(&mut self) -> anyhow::Result<()> {
+        if self.rows.is_empty() {
+            return Ok(());
+        }
+        let rows = std::mem::take(&mut self.rows);
+        let mut rg = self.inner.next_row_group()?;
+        let mut c = 0usize;
+        let o = 1 + self.dims;
+        let cells: Vec<Vec<Option<f64>>> =
+            rows.iter().map(|r| metric_cells(r, self.fingers)).collect();
+        while let Some(mut col) = rg.next_column()? {
+            if c == 0 {
+                let v: Vec<i64> = rows.iter().map(|r| r.index as i64).collect();
+                col.typed::<Int64Type>().write_batch(&v, None, None)?;
+            } else if c <= self.dims {
+                let v: Vec<f64> = rows.iter().map(|r| r.values[c - 1]).collect();
+                col.typed::<DoubleType>().write_batch(&v, None, None)?;
+            } else if c == o || c == o + 2 {
+                let v: Vec<ByteArray> = rows
+                    .iter()
+                    .map(|r| {
+                        ByteArray::from(if c == o {
+                            r.kind.name()
+                        } else {
+                            r.detail.as_str()
+                        })
+                    })
+                    .collect();
+                col.typed::<ByteArrayType>().write_batch(&v, None, None)?;
+            } else {
+                // outcome_t is cell 0 of metric_cells; the metrics follow outcome_detail.
+                let k = if c == o + 1 { 0 } else { c - (o + 2) };
+                let mut values = Vec::with_capacity(rows.len());
+                let mut defs = Vec::with_capacity(rows.len());
+                for cell in &cells {
+                    match cell[k] {
+                        Some(v) => {
+                            values.push(v);
+                            defs.push(1i16);
+                        }
+                        None => defs.push(0),
+                    }
+                }
+                col.typed::<DoubleType>()
+                    .write_batch(&values, Some(&defs), None)?;
+            }
+            col.close()?;
+            c += 1;
+        }
+        rg.close()?;
+        Ok(())
+    }
+
+    /// Writes what is buffered and the footer; returns the output.
+    pub fn finish(mut self) -> anyhow::Result<W> {
+        self.flush()?;
+        Ok(self.inner.into_inner()?)
+    }
+}
+
+/// Calls `each` with every row of a `samples.parquet` written by [`Writer`], checking its
+/// columns against `columns`.
+pub fn read_rows(
+    path: &Path,
+    columns: &[String],
+    dims: usize,
+    fingers: usize,
+    each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let file = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let reader = SerializedFileReader::new(file)
+        .with_context(|| format!("{}: not a Parquet file", path.display()))?;
+    let schema = reader.metadata().file_metadata().schema_descr();
+    let names: Vec<String> = schema
+        .columns()
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    if names != columns {
+        return Err(anyhow!(
+            "{}: its columns are not this sweep's",
+            path.display()
+        ));
+    }
+    let o = 1 + dims;
+    for (n, row) in reader.get_row_iter(None)?.enumerate() {
+        let bad = |what: &str| anyhow!("{} row {}: {what}", path.display(), n + 1);
+        let row = row?;
+        let f: Vec<&Field> = row.get_column_iter().map(|(_, f)| f).collect();
+        let num = |x: &Field| -> anyhow::Result<Option<f64>> {
+            match x {
+                Field::Null => Ok(None),
+                Field::Double(v) => Ok(Some(*v)),
+                _ => Err(bad("a number column holds something else")),
+            }
+        };
+        let req = |x: &Field| num(x)?.ok_or_else(|| bad("a required number is missing"));
+        let index = match f[0] {
+            Field::ULong(v) => *v,
+            Field::Long(v) => *v as u64,
+            _ => return Err(bad("index is not an integer")),
+        };
+        let values = f[1..=dims]
+            .iter()
+            .map(|x| req(x))
+            .collect::<Result<_, _>>()?;
+        let text = |x: &Field| match x {
+            Field::Str(s) => Ok(s.clone()),
+            _ => Err(bad("a text column holds something else")),
+        };
+        let kind_name = text(f[o])?;
+        let kind = OutcomeKind::parse(&kind_name)
+            .ok_or_else(|| bad(&format!("unknown outcome `{kind_name}`")))?;
+        let t = num(f[o + 1])?;
+        let detail = text(f[o + 2])?;
+        let m = o + 3;
+        let metrics = match num(f[m])? {
+            None => None,
+            Some(max) => {
+                let mut fs = Vec::new();
+                for x in &f[m + 5..m + 5 + fingers] {
+                    if let Some(v) = num(x)? {
+                        fs.push(v);
+                    }
+                }
+                let p = m + 5 + fingers;
+                Some(SampleMetrics {
+                    endpoint_error_max: max,
+                    endpoint_error_rms: req(f[m + 1])?,
+                    endpoint_error_final: req(f[m + 2])?,
+                    force_error_max: req(f[m + 3])?,
+                    force_error_max_settled: num(f[m + 4])?,
+                    finger_force_error_max_settled: fs,
+                    torque_peak: [req(f[p])?, req(f[p + 1])?],
+                })
+            }
+        };
+        each(SampleRow {
+            index,
+            values,
+            kind,
+            t,
+            detail,
+            metrics,
+        })?;
+    }
+    Ok(())
+}

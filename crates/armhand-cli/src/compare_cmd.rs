@@ -24,7 +24,7 @@
 use crate::output::OutputSet;
 use crate::plot_compare::{self, Curve};
 use crate::summary::{Program, PROGRAM};
-use crate::sweep_cmd::MethodArg;
+use crate::sweep_cmd::{MethodArg, TableFormat};
 use crate::{scenario_file, Failure};
 use anyhow::anyhow;
 use armhand::baseline::{pi_fingers, tuning_branch, Controller, Loop, PI_LAMBDA_STEPS};
@@ -66,6 +66,10 @@ pub struct CompareArgs {
     /// With --sweep: worker threads; default: every available core.
     #[arg(long, requires = "sweep")]
     pub threads: Option<usize>,
+    /// With --sweep: format of the per-sample table, `compare_samples.csv` or
+    /// `compare_samples.parquet` (the same columns, exact f64 values).
+    #[arg(long, value_enum, requires = "sweep", default_value_t = TableFormat::Csv)]
+    pub format: TableFormat,
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
@@ -826,7 +830,7 @@ the fraction q of the values at or below it",
     text
 }
 
-fn sweep_table(sweep: &Sweep, rows: &[SweepRow], dir: &str) -> String {
+fn sweep_table(sweep: &Sweep, rows: &[SweepRow], dir: &str, outputs: &[&str]) -> String {
     let spec = sweep.base().spec();
     let settle = spec.simulation.settle_time;
     let mut s = String::new();
@@ -869,7 +873,7 @@ rest) on every sample; quantiles over the completed samples"
             );
         }
     }
-    let _ = writeln!(s, "\nwrote {}: {}", dir, SWEEP_OUTPUTS.join(", "));
+    let _ = writeln!(s, "\nwrote {}: {}", dir, outputs.join(", "));
     s
 }
 
@@ -897,7 +901,22 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
 
     let mut set = OutputSet::default();
     set.add("compare.csv", sweep_csv(&rows, sweep.len()));
-    set.add("compare_samples.csv", samples_csv(&sweep, &samples));
+    let table = samples_csv(&sweep, &samples);
+    let table_file = match args.format {
+        TableFormat::Csv => {
+            set.add("compare_samples.csv", table);
+            "compare_samples.csv"
+        }
+        TableFormat::Parquet => {
+            set.add(
+                "compare_samples.parquet",
+                crate::parquet_table::from_csv(&table).map_err(Failure::Other)?,
+            );
+            "compare_samples.parquet"
+        }
+    };
+    let mut outputs = SWEEP_OUTPUTS;
+    outputs[1] = table_file;
     let curves = |part: Loop| -> Vec<Curve> {
         rows.iter()
             .filter(|r| r.controller.part() == part)
@@ -917,12 +936,12 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
     let fig = plot_compare::distribution_figure(&title, &curves(Loop::Arm), &curves(Loop::Hand))?;
     set.add("compare.png", fig.png);
     set.add("compare.svg", fig.svg);
-    set.add("compare.json", sweep_json(&sweep, &rows, &SWEEP_OUTPUTS));
+    set.add("compare.json", sweep_json(&sweep, &rows, &outputs));
     set.commit(&args.out)?;
     if !args.quiet {
         print!(
             "{}",
-            sweep_table(&sweep, &rows, &args.out.display().to_string())
+            sweep_table(&sweep, &rows, &args.out.display().to_string(), &outputs)
         );
     }
     Ok(())

@@ -254,3 +254,108 @@ pub fn read_rows(
     }
     Ok(())
 }
+
+/// A plain CSV table (a header line, no quoting, empty cells for missing values, numbers in
+/// shortest round-trip form, as this crate writes them) as Parquet with the same columns:
+/// `index` as an unsigned integer, a column whose cells are all numbers (or empty) as a
+/// nullable double holding the exact values, any other as UTF-8 text. For tables such as
+/// `compare_samples.csv` whose rows are not [`SampleRow`]s.
+pub fn from_csv(text: &str) -> anyhow::Result<Vec<u8>> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    if let Some((n, r)) = rows
+        .iter()
+        .enumerate()
+        .find(|(_, r)| r.len() != header.len())
+    {
+        return Err(anyhow!(
+            "row {} has {} cells for {} columns",
+            n + 1,
+            r.len(),
+            header.len()
+        ));
+    }
+    #[derive(Clone, Copy, PartialEq)]
+    enum Kind {
+        Index,
+        Number,
+        Text,
+    }
+    let kinds: Vec<Kind> = (0..header.len())
+        .map(|c| {
+            let cells = || rows.iter().map(|r| r[c]);
+            if header[c] == "index" && cells().all(|s| s.parse::<u64>().is_ok()) {
+                Kind::Index
+            } else if cells().all(|s| s.is_empty() || s.parse::<f64>().is_ok()) {
+                Kind::Number
+            } else {
+                Kind::Text
+            }
+        })
+        .collect();
+    let fields = header
+        .iter()
+        .zip(&kinds)
+        .map(|(name, k)| {
+            let t = match k {
+                Kind::Index => Type::primitive_type_builder(name, Physical::INT64)
+                    .with_converted_type(ConvertedType::UINT_64)
+                    .with_repetition(Repetition::REQUIRED),
+                Kind::Number => Type::primitive_type_builder(name, Physical::DOUBLE)
+                    .with_repetition(Repetition::OPTIONAL),
+                Kind::Text => Type::primitive_type_builder(name, Physical::BYTE_ARRAY)
+                    .with_converted_type(ConvertedType::UTF8)
+                    .with_repetition(Repetition::REQUIRED),
+            };
+            Ok(Arc::new(t.build()?))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let schema = Arc::new(
+        Type::group_type_builder("table")
+            .with_fields(fields)
+            .build()?,
+    );
+    let props = WriterProperties::builder()
+        .set_compression(Compression::SNAPPY)
+        .set_created_by(format!("armhand {}", armhand::summary::PROGRAM.version))
+        .build();
+    let mut w = SerializedFileWriter::new(Vec::new(), schema, Arc::new(props))?;
+    for chunk in rows.chunks(ROW_GROUP) {
+        let mut rg = w.next_row_group()?;
+        let mut c = 0usize;
+        while let Some(mut col) = rg.next_column()? {
+            let cells = chunk.iter().map(|r| r[c]);
+            match kinds[c] {
+                Kind::Index => {
+                    let v: Vec<i64> = cells
+                        .map(|s| s.parse::<u64>().map(|u| u as i64))
+                        .collect::<Result<_, _>>()?;
+                    col.typed::<Int64Type>().write_batch(&v, None, None)?;
+                }
+                Kind::Number => {
+                    let mut values = Vec::with_capacity(chunk.len());
+                    let mut defs = Vec::with_capacity(chunk.len());
+                    for s in cells {
+                        if s.is_empty() {
+                            defs.push(0i16);
+                        } else {
+                            values.push(s.parse::<f64>()?);
+                            defs.push(1);
+                        }
+                    }
+                    col.typed::<DoubleType>()
+                        .write_batch(&values, Some(&defs), None)?;
+                }
+                Kind::Text => {
+                    let v: Vec<ByteArray> = cells.map(ByteArray::from).collect();
+                    col.typed::<ByteArrayType>().write_batch(&v, None, None)?;
+                }
+            }
+            col.close()?;
+            c += 1;
+        }
+        rg.close()?;
+    }
+    Ok(w.into_inner()?)
+}

@@ -144,3 +144,64 @@ fn a_damaged_parquet_shard_is_bad_input() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("a/samples.parquet: not a Parquet file"));
     assert!(!d.join("m").exists());
 }
+
+#[test]
+fn compare_sweep_writes_its_table_as_parquet_with_the_csv_values() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::Field;
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    fs::write(
+        d.join("s.toml"),
+        "[simulation]\nhorizon = 0.5\nsettle_time = 0.25\n",
+    )
+    .unwrap();
+    let args = [
+        "compare",
+        "s.toml",
+        "--sweep",
+        "--samples",
+        "6",
+        "--seed",
+        "2",
+        "--quiet",
+    ];
+    ok(d, &[&args[..], &["--out", "c"]].concat());
+    ok(
+        d,
+        &[&args[..], &["--out", "p", "--format", "parquet"]].concat(),
+    );
+    assert!(!d.join("p/compare_samples.csv").exists());
+    let csv = fs::read_to_string(d.join("c/compare_samples.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let reader =
+        SerializedFileReader::new(fs::File::open(d.join("p/compare_samples.parquet")).unwrap())
+            .unwrap();
+    let names: Vec<String> = reader
+        .metadata()
+        .file_metadata()
+        .schema_descr()
+        .columns()
+        .iter()
+        .map(|c| c.name().to_string())
+        .collect();
+    assert_eq!(names, header);
+    let mut n = 0;
+    for (row, line) in reader.get_row_iter(None).unwrap().zip(lines) {
+        let row = row.unwrap();
+        for ((_, f), cell) in row.get_column_iter().zip(line.split(',')) {
+            match f {
+                Field::Null => assert_eq!(cell, ""),
+                Field::Double(v) => assert_eq!(v.to_bits(), cell.parse::<f64>().unwrap().to_bits()),
+                Field::ULong(v) => assert_eq!(v.to_string(), cell),
+                Field::Str(s) => assert_eq!(s, cell),
+                other => panic!("unexpected {other:?}"),
+            }
+        }
+        n += 1;
+    }
+    assert_eq!(n, csv.lines().count() - 1);
+    let json = fs::read_to_string(d.join("p/compare.json")).unwrap();
+    assert!(json.contains("compare_samples.parquet"));
+}

@@ -286,6 +286,25 @@ fn run<'py>(
     Ok((outcome, summary, trajectory_dict(py, traj)?))
 }
 
+/// The best of `repeats` wall times (s) of the library's `simulate` with a `Trajectory`
+/// recorder on the scenario, measured in Rust with the GIL released: the reference for the
+/// speed of `run` (bench/speed.py interleaves the two).
+#[pyfunction]
+fn simulate_seconds(py: Python<'_>, scenario: &PyScenario, repeats: usize) -> f64 {
+    let sc = &scenario.inner;
+    py.allow_threads(|| {
+        (0..repeats.max(1))
+            .map(|_| {
+                let t0 = std::time::Instant::now();
+                let mut rec = (Metrics::for_scenario(sc), Trajectory::for_scenario(sc));
+                let o = simulate(sc, &mut rec);
+                std::hint::black_box((o, rec));
+                t0.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    })
+}
+
 /// `armhand check`'s report as JSON text (the CLI's `--json`).
 #[pyfunction]
 #[pyo3(signature = (scenario, seed=None, pairs=None))]
@@ -792,6 +811,7 @@ fn _armhand(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyPlant>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_seconds, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(identify_fit, m)?)?;
     m.add_function(wrap_pyfunction!(synth, m)?)?;

@@ -148,3 +148,16 @@ def test_compare_rows(cli, tmp_path):
             assert m["endpoint_error_max_m"] == jr["endpoint_error_max_m"]
         else:
             assert m["force_error_max_n"] == jr["force_error_max_n"]
+
+
+def test_sweep_parquet_reads_back_as_the_python_table(cli, tmp_path):
+    pl = pytest.importorskip("polars")
+    cli("sweep", "--samples", "30", "--seed", "9", "--out", "pq", "--format", "parquet", "--quiet", check=0)
+    df = pl.read_parquet(tmp_path / "pq" / "samples.parquet")
+    t = armhand.sweep(samples=30, seed=9)
+    assert df.columns == t.columns
+    for c in t.columns:
+        if c in ("outcome", "outcome_detail"):
+            assert df[c].to_list() == list(t[c]), c
+        else:
+            assert same(df[c].cast(pl.Float64).fill_null(float("nan")).to_numpy(), t[c]), c

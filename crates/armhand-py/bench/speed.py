@@ -28,20 +28,42 @@ def main():
     a = ap.parse_args()
     s = Scenario.default()
 
-    # Interleaved, so that both see the same machine load: armhand.run against the Rust
-    # simulate with a Trajectory recorder timed inside Rust.
-    runs, rusts = [], []
-    for _ in range(15):
-        runs.append(best(lambda: armhand.run(s), number=5, repeat=1))
-        rusts.append(armhand._armhand.simulate_seconds(s._native, 5))
-    t_run, t_rust = min(runs), min(rusts)
+    # Interleaved single calls, minimum of each (robust to a shared, loaded machine):
+    # armhand.run against the Rust simulate with a Trajectory recorder timed inside Rust,
+    # plus the copy of the trajectory (a memcpy of its 19 columns, timed on numpy copies).
+    runs, rusts, copies = [], [], []
+    for _ in range(100):
+        t0 = time.perf_counter()
+        r = armhand.run(s)
+        runs.append(time.perf_counter() - t0)
+        rusts.append(armhand._armhand.simulate_seconds(s._native, 1))
+        t0 = time.perf_counter()
+        _ = [v.copy() for v in r.trajectory.values()]
+        copies.append(time.perf_counter() - t0)
+    t_run, t_rust, t_copy = min(runs), min(rusts), min(copies)
     print(f"armhand.run(Scenario.default()): {t_run * 1e3:.2f} ms per call; Rust simulate + "
-          f"trajectory {t_rust * 1e3:.2f} ms; ratio {t_run / t_rust:.2f}")
+          f"trajectory {t_rust * 1e3:.2f} ms, copy of the trajectory {t_copy * 1e3:.2f} ms; "
+          f"run / (simulate + copy) = {t_run / (t_rust + t_copy):.2f}")
 
-    t0 = time.perf_counter()
-    armhand.sweep(s, samples=a.samples, seed=0, threads=a.threads)
-    dt = time.perf_counter() - t0
-    print(f"armhand.sweep({a.samples} samples, threads={a.threads}): {a.samples / dt:.0f} samples/s")
+    # Sweep: Python and the CLI alternately, the best of three each.
+    import os
+    import subprocess
+    import tempfile
+
+    exe = os.environ.get("ARMHAND_BIN", os.path.join(os.path.dirname(__file__), "../../../target/release/armhand"))
+    py_t, cli_t = [], []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        armhand.sweep(s, samples=a.samples, seed=0, threads=a.threads)
+        py_t.append(time.perf_counter() - t0)
+        if os.path.exists(exe):
+            with tempfile.TemporaryDirectory() as d:
+                t0 = time.perf_counter()
+                subprocess.run([exe, "sweep", "--samples", str(a.samples), "--threads", str(a.threads),
+                                "--out", d, "--quiet"], check=True)
+                cli_t.append(time.perf_counter() - t0)
+    cli = f"; armhand sweep (CLI, with its outputs): {a.samples / min(cli_t):.0f} samples/s" if cli_t else ""
+    print(f"armhand.sweep({a.samples} samples, threads={a.threads}): {a.samples / min(py_t):.0f} samples/s{cli}")
 
     q, dq = Plant(s).initial_angles(), np.zeros(2)
     forces = [0.05, 0.05, 0.05]
@@ -62,7 +84,7 @@ def main():
         c.torques(t, q, dq)
         c.pressures(t, forces)
 
-    t_arm, t_hand, t_both = (best(f, number=20000) for f in (arm, hand, both))
+    t_arm, t_hand, t_both = (best(f, number=1000, repeat=60) for f in (arm, hand, both))
     print(f"Controller.torques: {t_arm * 1e6:.2f} µs per call; .pressures: {t_hand * 1e6:.2f} µs; "
           f"both: {t_both * 1e6:.2f} µs")
 

@@ -8,7 +8,7 @@ fn armhand() -> Command {
     Command::cargo_bin("armhand").unwrap()
 }
 
-const SUBCOMMANDS: [&str; 10] = [
+const SUBCOMMANDS: &[&str] = &[
     "run",
     "scenario",
     "check",
@@ -19,6 +19,7 @@ const SUBCOMMANDS: [&str; 10] = [
     "compare",
     "completions",
     "man",
+    "report",
 ];
 
 fn stdout(args: &[&str]) -> String {

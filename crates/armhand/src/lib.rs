@@ -82,6 +82,7 @@ pub mod arm;
 pub mod baseline;
 pub mod check;
 pub mod control;
+pub mod dopri5;
 pub mod finger;
 pub mod hand;
 pub mod identify;

@@ -129,16 +129,64 @@ impl Default for PathSpec {
     }
 }
 
+/// How the arm's ODE is integrated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegrationMethod {
+    /// Dormand–Prince 5(4) with error control and dense output ([`crate::dopri5`]).
+    Dopri5,
+    /// Classic RK4 at the fixed step `simulation.step` ([`crate::rk4`]), on the half-step
+    /// tables: the project's original integrator, bit for bit.
+    Rk4,
+}
+
+impl IntegrationMethod {
+    /// The name as written in a scenario file.
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegrationMethod::Dopri5 => "dopri5",
+            IntegrationMethod::Rk4 => "rk4",
+        }
+    }
+}
+
 /// Integration and sampling.
+///
+/// `step` is the output grid: the state, the references and the hand's signals are recorded
+/// at `t_k = k · step`. The hand's controller runs every `hand_period` (default: `step`), a
+/// whole multiple of `step`; an optional digital arm law runs every `arm_period`, also a
+/// whole multiple of `step`, and holds its torque in between. The arm's continuous plant is
+/// integrated by `method`: `dopri5` to the tolerances `rtol`, `atol` with steps of at most
+/// `max_step`, read on the output grid by dense output; `rk4` at the fixed step `step`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationSpec {
-    /// RK4 step and hand sample period `h`, s.
+    /// Output grid `h` (and the RK4 step), s.
     pub step: f64,
     /// Horizon, s; a whole multiple of `step`.
     pub horizon: f64,
     /// Force errors are also summarised over `t ≥ settle_time`, s.
     pub settle_time: f64,
+    /// The hand's sample period, s; a whole multiple of `step`. Absent: `step`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hand_period: Option<f64>,
+    /// The arm law's sample period (zero-order hold), s; a whole multiple of `step`.
+    /// Absent: the law is continuous, evaluated at every integrator stage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arm_period: Option<f64>,
+    /// The arm's integrator: `"dopri5"` or `"rk4"`.
+    pub method: IntegrationMethod,
+    /// Relative tolerance of `dopri5` (dimensionless).
+    pub rtol: f64,
+    /// Absolute tolerance of `dopri5` (rad, rad/s, rad·s).
+    pub atol: f64,
+    /// Largest step of `dopri5`, s.
+    pub max_step: f64,
+    /// Smallest step of `dopri5`, s: a step the tolerance needs below it ends the run with
+    /// an integrator failure.
+    pub min_step: f64,
+    /// Rejected steps in a row after which `dopri5` gives up (an integrator failure).
+    pub max_rejections: u32,
 }
 
 impl Default for SimulationSpec {
@@ -147,6 +195,27 @@ impl Default for SimulationSpec {
             step: 1e-3,
             horizon: 12.0,
             settle_time: 1.0,
+            hand_period: None,
+            arm_period: None,
+            method: IntegrationMethod::Dopri5,
+            rtol: 1e-9,
+            atol: 1e-9,
+            max_step: 0.01,
+            min_step: 1e-10,
+            max_rejections: 30,
+        }
+    }
+}
+
+impl SimulationSpec {
+    /// The error-control settings of `dopri5`.
+    pub fn dopri5(&self) -> crate::dopri5::Dopri5Settings {
+        crate::dopri5::Dopri5Settings {
+            rtol: self.rtol,
+            atol: self.atol,
+            max_step: self.max_step,
+            min_step: self.min_step,
+            max_rejections: self.max_rejections,
         }
     }
 }
@@ -497,6 +566,45 @@ impl ScenarioSpec {
                 format!("horizon / step = {n} steps; at most {MAX_STEPS} are accepted"),
             ));
         }
+        let multiple = |field: &str, v: f64| -> Result<(), ScenarioError> {
+            positive(field, v)?;
+            let m = (v / h).round();
+            if m < 1.0 || (m * h - v).abs() > 1e-9 * v.max(h) {
+                return Err(invalid(
+                    field,
+                    v,
+                    format!(
+                        "must be a whole multiple of simulation.step = {h} s ({field} / step = {})",
+                        v / h
+                    ),
+                ));
+            }
+            Ok(())
+        };
+        if let Some(v) = s.hand_period {
+            multiple("simulation.hand_period", v)?;
+        }
+        if let Some(v) = s.arm_period {
+            multiple("simulation.arm_period", v)?;
+        }
+        for (field, v) in [("simulation.rtol", s.rtol), ("simulation.atol", s.atol)] {
+            positive(field, v)?;
+        }
+        if s.rtol >= 1.0 {
+            return Err(invalid("simulation.rtol", s.rtol, "must be < 1"));
+        }
+        positive("simulation.max_step", s.max_step)?;
+        positive("simulation.min_step", s.min_step)?;
+        if s.min_step >= s.max_step {
+            return Err(invalid(
+                "simulation.min_step",
+                s.min_step,
+                format!("must be < simulation.max_step = {} s", s.max_step),
+            ));
+        }
+        if s.max_rejections == 0 {
+            return Err(invalid("simulation.max_rejections", 0, "must be ≥ 1"));
+        }
         non_negative("simulation.settle_time", s.settle_time)?;
         if s.settle_time > horizon {
             return Err(invalid(
@@ -691,6 +799,20 @@ impl Scenario {
     /// Step `h` (s).
     pub fn step(&self) -> f64 {
         self.spec.simulation.step
+    }
+    /// The hand's sample period as a number of output steps (≥ 1).
+    pub fn hand_every(&self) -> usize {
+        self.spec
+            .simulation
+            .hand_period
+            .map_or(1, |v| (v / self.step()).round() as usize)
+    }
+    /// The digital arm law's sample period as a number of output steps, if it has one.
+    pub fn arm_every(&self) -> Option<usize> {
+        self.spec
+            .simulation
+            .arm_period
+            .map(|v| (v / self.step()).round() as usize)
     }
     /// Number of steps `n`; there are `n + 1` samples.
     pub fn steps(&self) -> usize {

@@ -5,21 +5,29 @@
 //!
 //! * [`ClosedArm`] is the inner loop as an ODE `ẋ = f(t, x)` with `x = (θ, θ̇, ∫(θd − θ))`,
 //!   the control law (by default the paper's `τ = D1(r1) + A1(r1 − θ)`, [`RrcfArm`])
-//!   evaluated at every RK4 stage;
+//!   evaluated at every integrator stage, or sampled every `arm_period` and held (a digital
+//!   law, zero-order hold);
 //! * each finger's [`FingerLaw`] (by default the RRCF loop with observers,
-//!   [`FingerChannel`], solved exactly) is stepped at `t_k = k h`;
-//! * [`Simulator`] advances both, one sample per [`Simulator::step`], and says why it
-//!   stopped ([`Outcome`]); [`Simulator::run`] is built on `step`;
+//!   [`FingerChannel`], solved exactly) is stepped every `hand_period` (by default at every
+//!   output sample `t_k = k h`) and its signals are held in between;
+//! * [`Simulator`] advances both, one output sample per [`Simulator::step`], integrating
+//!   the arm by the scenario's method ([`crate::dopri5`] with error control and dense
+//!   output, or fixed-step [`crate::rk4`]), and says why it stopped ([`Outcome`]);
+//!   [`Simulator::run`] is built on `step`;
 //! * a [`Recorder`] watches every sample without the simulator knowing what it keeps:
 //!   [`Metrics`] keeps the summary figures, [`Trajectory`] every signal.
 
 use crate::arm::ArmParams;
 use crate::control::{ArmSignals, FingerLaw, RrcfArm};
+use crate::dopri5::{Dopri5, FailureReason, StepCounts};
 use crate::finger::Branch;
 use crate::hand::{FingerChannel, FingerFailure};
+use crate::kinematics::Links;
 use crate::operator::Operator;
+use crate::path::{joint_reference, TanhPath};
+use crate::rcf::arm::D1;
 use crate::rk4::{OdeSystem, Rk4};
-use crate::scenario::{Scenario, Tables};
+use crate::scenario::{IntegrationMethod, Scenario, Tables};
 use crate::signal::{Jet, Vec2};
 use nalgebra::SVector;
 use serde::Serialize;
@@ -27,9 +35,22 @@ use serde::Serialize;
 /// The arm's state `x = (θ1, θ2, θ̇1, θ̇2, ∫(θd1 − θ1), ∫(θd2 − θ2))`.
 pub type ArmState = SVector<f64, 6>;
 
+/// The reference functions themselves, for an integrator whose stage times are not on the
+/// tables' half-step grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExactReference {
+    /// The links, for the inverse kinematics.
+    pub links: Links,
+    /// The endpoint path and its time law.
+    pub path: TanhPath,
+    /// The model's inverse dynamics, for the feedforward.
+    pub d1: D1,
+}
+
 /// The inner loop as an ODE, reading the reference, the feedforward `D1(r1)` and the
-/// disturbance from the scenario's tables (on the half-step grid of RK4's stages), with
-/// the control law `L`.
+/// disturbance from the scenario's tables (on the half-step grid of RK4's stages) or, with
+/// `exact`, from the reference functions at any time; with the control law `L`, continuous
+/// or held.
 #[derive(Debug, Clone, Copy)]
 pub struct ClosedArm<'a, L = RrcfArm> {
     /// The true plant `Z̃`.
@@ -40,6 +61,11 @@ pub struct ClosedArm<'a, L = RrcfArm> {
     pub tables: &'a Tables,
     /// The disturbance torque's bias and amplitude (N·m), both joints.
     pub disturbance: crate::scenario::SineSpec,
+    /// Evaluate `r1`, `D1(r1)` and `τ_d` at the stage time itself (for error-controlled
+    /// integration); `None`: read the half-step tables.
+    pub exact: Option<ExactReference>,
+    /// A torque held by a digital law (N·m); `None`: the law is evaluated at every stage.
+    pub held: Option<Vec2>,
 }
 
 impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
@@ -53,7 +79,35 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
     /// The control torque at table index `j` for the state `x` (N·m).
     #[inline]
     pub fn torque_at(&self, j: usize, x: &ArmState) -> Vec2 {
-        let r: Jet = self.tables.r1[j];
+        self.torque_with(self.tables.r1[j], self.tables.feedforward[j], x)
+    }
+
+    /// `r1(t)`, `D1(r1)(t)` and the disturbance's unit sine at `t`: from the tables at the
+    /// nearest half step, or exactly. A reference that cannot be computed (the path out of
+    /// reach between two table points) is NaN, which the integrator reports.
+    #[inline]
+    fn inputs(&self, t: f64) -> (Jet, Vec2, f64) {
+        match &self.exact {
+            None => {
+                let j = self.index(t);
+                (
+                    self.tables.r1[j],
+                    self.tables.feedforward[j],
+                    self.tables.tau_d_unit[j],
+                )
+            }
+            Some(e) => {
+                let nan = Vec2::repeat(f64::NAN);
+                let r = joint_reference(&e.links, &e.path, t)
+                    .unwrap_or(Jet::new(nan, nan, nan, Vec2::zeros()));
+                (r, e.d1.apply(&r), self.disturbance.unit(t))
+            }
+        }
+    }
+
+    /// The control torque for the reference `r`, feedforward `d1_r` and state `x` (N·m).
+    #[inline]
+    fn torque_with(&self, r: Jet, d1_r: Vec2, x: &ArmState) -> Vec2 {
         let y = Jet {
             w: Vec2::new(x[0], x[1]),
             dw: Vec2::new(x[2], x[3]),
@@ -66,30 +120,36 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
             ddw: Vec2::zeros(),
             iw: Vec2::new(x[4], x[5]),
         };
-        self.law.apply(&ArmSignals {
-            r,
-            y,
-            e,
-            d1_r: self.tables.feedforward[j],
-        })
+        self.law.apply(&ArmSignals { r, y, e, d1_r })
     }
 
-    /// The control torque at time `t` (N·m).
+    /// The control torque at time `t` (N·m): the held torque of a digital law, or the law
+    /// at `(t, x)`.
     pub fn torque(&self, t: f64, x: &ArmState) -> Vec2 {
-        self.torque_at(self.index(t), x)
+        match self.held {
+            Some(u) => u,
+            None => {
+                let (r, ff, _) = self.inputs(t);
+                self.torque_with(r, ff, x)
+            }
+        }
     }
 }
 
 impl<L: Operator<Input = ArmSignals, Output = Vec2>> OdeSystem<6> for ClosedArm<'_, L> {
     #[inline]
     fn rhs(&self, t: f64, x: &ArmState, dx: &mut ArmState) {
-        let j = self.index(t);
-        let d = self.disturbance.from_unit(self.tables.tau_d_unit[j]);
-        let tau = self.torque_at(j, x) + Vec2::new(d, d);
+        let (r1, ff, unit) = self.inputs(t);
+        let d = self.disturbance.from_unit(unit);
+        let u = match self.held {
+            Some(u) => u,
+            None => self.torque_with(r1, ff, x),
+        };
+        let tau = u + Vec2::new(d, d);
         let q = Vec2::new(x[0], x[1]);
         let dq = Vec2::new(x[2], x[3]);
         let ddq = self.truth.forward_dynamics(&q, &dq, &tau);
-        let r = &self.tables.r1[j].w;
+        let r = &r1.w;
         *dx = ArmState::new(dq[0], dq[1], ddq[0], ddq[1], r[0] - q[0], r[1] - q[1]);
     }
 }
@@ -169,6 +229,18 @@ pub enum Outcome {
         /// the operating branch.
         branch: Branch,
     },
+    /// The integrator could not meet its tolerance: a failure of the numerics, not of the
+    /// modelled system (no verdict on the controller).
+    IntegratorFailure {
+        /// the last time the integration reached, s.
+        t: f64,
+        /// the step last tried, s.
+        step: f64,
+        /// its error estimate, in units of the tolerance (absent if not finite).
+        error: Option<f64>,
+        /// why it stopped.
+        reason: FailureReason,
+    },
 }
 
 impl Outcome {
@@ -185,7 +257,8 @@ impl Outcome {
             | Outcome::NoLoopSolution { t, .. }
             | Outcome::SeveralLoopSolutions { t, .. }
             | Outcome::LoopContinuum { t, .. }
-            | Outcome::OffBranch { t, .. } => *t,
+            | Outcome::OffBranch { t, .. }
+            | Outcome::IntegratorFailure { t, .. } => *t,
         }
     }
     /// A short machine name: `completed`, `diverged`, `no-loop-solution`, ….
@@ -197,6 +270,7 @@ impl Outcome {
             Outcome::SeveralLoopSolutions { .. } => "several-loop-solutions",
             Outcome::LoopContinuum { .. } => "loop-continuum",
             Outcome::OffBranch { .. } => "off-branch",
+            Outcome::IntegratorFailure { .. } => "integrator-failure",
         }
     }
 }
@@ -255,6 +329,22 @@ impl core::fmt::Display for Outcome {
                 "finger {finger}: actuator pressure {pressure:.6} kPa left the {} branch at t = {t} s",
                 branch.name()
             ),
+            Outcome::IntegratorFailure {
+                step,
+                error,
+                reason,
+                ..
+            } => {
+                write!(
+                    f,
+                    "integrator failure at t = {t} s (not a verdict on the system): dopri5 could not meet its tolerance, {}; step {step:.3e} s",
+                    reason.describe()
+                )?;
+                match error {
+                    Some(e) => write!(f, ", error estimate {e:.3e} × tolerance"),
+                    None => write!(f, ", error estimate not finite"),
+                }
+            }
         }
     }
 }
@@ -299,6 +389,9 @@ pub struct Sample<'a> {
 pub trait Recorder {
     /// Called once per sample, in order.
     fn record(&mut self, s: &Sample<'_>);
+    /// Called once when the run ends, before [`Recorder::finish`], with the integrator's
+    /// work.
+    fn integration(&mut self, _work: &StepCounts) {}
     /// Called once when the run ends.
     fn finish(&mut self, _outcome: &Outcome) {}
 }
@@ -307,6 +400,10 @@ impl<A: Recorder, B: Recorder> Recorder for (A, B) {
     fn record(&mut self, s: &Sample<'_>) {
         self.0.record(s);
         self.1.record(s);
+    }
+    fn integration(&mut self, w: &StepCounts) {
+        self.0.integration(w);
+        self.1.integration(w);
     }
     fn finish(&mut self, o: &Outcome) {
         self.0.finish(o);
@@ -317,6 +414,9 @@ impl<A: Recorder, B: Recorder> Recorder for (A, B) {
 impl<R: Recorder + ?Sized> Recorder for &mut R {
     fn record(&mut self, s: &Sample<'_>) {
         (**self).record(s)
+    }
+    fn integration(&mut self, w: &StepCounts) {
+        (**self).integration(w)
     }
     fn finish(&mut self, o: &Outcome) {
         (**self).finish(o)
@@ -341,6 +441,10 @@ pub struct Simulator<'a, L = RrcfArm, F = FingerChannel> {
     fingers: Vec<F>,
     samples: Vec<FingerSample>,
     done: Option<Outcome>,
+    /// The error-controlled stepper, made at the first step (it needs the derivative).
+    dopri5: Option<Dopri5<6>>,
+    /// RK4's work.
+    rk4: StepCounts,
 }
 
 impl<'a> Simulator<'a> {
@@ -374,12 +478,32 @@ where
                 law,
                 tables,
                 disturbance: scenario.spec().arm.disturbance,
+                exact: match scenario.spec().simulation.method {
+                    IntegrationMethod::Rk4 => None,
+                    IntegrationMethod::Dopri5 => Some(ExactReference {
+                        links: scenario.links(),
+                        path: scenario.path(),
+                        d1: scenario.arm_rcf().d1,
+                    }),
+                },
+                held: None,
             },
             x: ArmState::new(q0[0], q0[1], 0.0, 0.0, 0.0, 0.0),
             k: 0,
             fingers,
             samples: vec![FingerSample::default(); n],
             done: None,
+            dopri5: None,
+            rk4: StepCounts::default(),
+        }
+    }
+
+    /// The integrator's work so far: steps accepted and rejected, right-hand-side
+    /// evaluations.
+    pub fn work(&self) -> StepCounts {
+        match &self.dopri5 {
+            Some(d) => d.counts(),
+            None => self.rk4,
         }
     }
 
@@ -406,10 +530,14 @@ where
         let t = k as f64 * h;
         let limits = sc.limits();
 
-        // Outer loop, exactly at t_k.
+        // Outer loop, exactly at t_k, every `hand_every` samples (held in between).
         let r2 = tables.r2[k];
         let ud = sc.spec().hand.disturbance.from_unit(tables.u2d_unit[k]);
+        let hand_now = k % sc.hand_every() == 0;
         for (i, f) in self.fingers.iter_mut().enumerate() {
+            if !hand_now {
+                break;
+            }
             let finger = i + 1;
             let pt = match f.step(r2, ud) {
                 Ok(pt) => pt,
@@ -446,9 +574,21 @@ where
             };
         }
 
-        // Inner loop at t_k: torque and endpoint.
+        // Inner loop at t_k: torque (a digital law samples and holds it) and endpoint.
         let j = 2 * k;
-        let tau = self.arm.torque_at(j, &self.x);
+        let arm_every = sc.arm_every();
+        let tau = match arm_every {
+            Some(m) if k % m == 0 => {
+                let u = self.arm.torque_at(j, &self.x);
+                self.arm.held = Some(u);
+                if let Some(d) = self.dopri5.as_mut() {
+                    d.restart(&self.arm, t, self.x);
+                }
+                u
+            }
+            Some(_) => self.arm.held.expect("held since sample 0"),
+            None => self.arm.torque_at(j, &self.x),
+        };
         for (c, name) in [(0, "tau_1"), (1, "tau_2")] {
             if let Some(o) = check(t, Part::Arm, name, tau[c], f64::INFINITY) {
                 return self.finish(o, rec);
@@ -474,9 +614,39 @@ where
         if k == sc.samples() - 1 {
             return self.finish(Outcome::Completed { t }, rec);
         }
-        Rk4.step(&self.arm, t, h, &mut self.x);
+        let t1 = (k + 1) as f64 * h;
+        match sc.spec().simulation.method {
+            IntegrationMethod::Rk4 => {
+                Rk4.step(&self.arm, t, h, &mut self.x);
+                self.rk4.accepted += 1;
+                self.rk4.rhs_evaluations += 4;
+            }
+            IntegrationMethod::Dopri5 => {
+                // Steps never cross the horizon or the next sample of a digital law.
+                let k_stop = match arm_every {
+                    Some(m) => ((k / m + 1) * m).min(sc.steps()),
+                    None => sc.steps(),
+                };
+                let t_stop = k_stop as f64 * h;
+                let arm = &self.arm;
+                let d = self.dopri5.get_or_insert_with(|| {
+                    Dopri5::new(sc.spec().simulation.dopri5(), arm, t, self.x, t_stop - t)
+                });
+                while d.t() < t1 {
+                    if let Err(e) = d.step(arm, t_stop) {
+                        let o = Outcome::IntegratorFailure {
+                            t: e.t,
+                            step: e.step,
+                            error: e.error.is_finite().then_some(e.error),
+                            reason: e.reason,
+                        };
+                        return self.finish(o, rec);
+                    }
+                }
+                self.x = d.dense(t1);
+            }
+        }
         self.k += 1;
-        let t1 = self.k as f64 * h;
         const NAMES: [&str; 6] = [
             "theta_1",
             "theta_2",
@@ -499,6 +669,7 @@ where
     }
 
     fn finish<R: Recorder + ?Sized>(&mut self, o: Outcome, rec: &mut R) -> Option<&Outcome> {
+        rec.integration(&self.work());
         rec.finish(&o);
         self.done = Some(o);
         self.done.as_ref()
@@ -578,6 +749,8 @@ pub struct Metrics {
     pub settle_time: f64,
     /// Per finger.
     pub fingers: Vec<FingerMetrics>,
+    /// The integrator's work for the run.
+    pub work: StepCounts,
     #[serde(skip)]
     sum_sq: f64,
 }
@@ -604,6 +777,7 @@ impl Metrics {
                 };
                 fingers
             ],
+            work: StepCounts::default(),
             sum_sq: 0.0,
         }
     }
@@ -618,6 +792,9 @@ impl Metrics {
 }
 
 impl Recorder for Metrics {
+    fn integration(&mut self, w: &StepCounts) {
+        self.work = *w;
+    }
     #[inline]
     fn record(&mut self, s: &Sample<'_>) {
         self.samples += 1;

@@ -26,8 +26,10 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use thiserror::Error;
 
-/// What became of one sample. The first six are [`Outcome::kind`]s of a run; the last two
-/// are samples that were not run.
+/// What became of one sample. The first seven are [`Outcome::kind`]s of a run; the last two
+/// are samples that were not run. `IntegratorFailure` is a run without a verdict: the
+/// numerics could not meet their tolerance, so it is counted apart from the system's
+/// failures ([`OutcomeKind::is_failure`] is false for it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum OutcomeKind {
     /// The horizon was reached.
@@ -42,6 +44,8 @@ pub enum OutcomeKind {
     LoopContinuum,
     /// A finger's pressure left its operating branch.
     OffBranch,
+    /// The integrator could not meet its tolerance (no verdict on the system).
+    IntegratorFailure,
     /// Skipped: the sampled true arm is not physical (findings.md §4).
     NonPhysical,
     /// Skipped: the sampled scenario fails another check (for instance `hand.beta = 1`).
@@ -50,13 +54,14 @@ pub enum OutcomeKind {
 
 impl OutcomeKind {
     /// Every kind, in the order summaries list them.
-    pub const ALL: [OutcomeKind; 8] = [
+    pub const ALL: [OutcomeKind; 9] = [
         OutcomeKind::Completed,
         OutcomeKind::Diverged,
         OutcomeKind::NoLoopSolution,
         OutcomeKind::SeveralLoopSolutions,
         OutcomeKind::LoopContinuum,
         OutcomeKind::OffBranch,
+        OutcomeKind::IntegratorFailure,
         OutcomeKind::NonPhysical,
         OutcomeKind::Invalid,
     ];
@@ -70,6 +75,7 @@ impl OutcomeKind {
             OutcomeKind::SeveralLoopSolutions => "several-loop-solutions",
             OutcomeKind::LoopContinuum => "loop-continuum",
             OutcomeKind::OffBranch => "off-branch",
+            OutcomeKind::IntegratorFailure => "integrator-failure",
             OutcomeKind::NonPhysical => "non-physical",
             OutcomeKind::Invalid => "invalid",
         }
@@ -89,15 +95,25 @@ impl OutcomeKind {
             Outcome::SeveralLoopSolutions { .. } => OutcomeKind::SeveralLoopSolutions,
             Outcome::LoopContinuum { .. } => OutcomeKind::LoopContinuum,
             Outcome::OffBranch { .. } => OutcomeKind::OffBranch,
+            Outcome::IntegratorFailure { .. } => OutcomeKind::IntegratorFailure,
         }
     }
 
-    /// A run that did not reach its horizon.
+    /// A run that did not reach its horizon because of the modelled system (a verdict on
+    /// the controller); an integrator failure is not one.
     pub fn is_failure(self) -> bool {
         !matches!(
             self,
-            OutcomeKind::Completed | OutcomeKind::NonPhysical | OutcomeKind::Invalid
+            OutcomeKind::Completed
+                | OutcomeKind::IntegratorFailure
+                | OutcomeKind::NonPhysical
+                | OutcomeKind::Invalid
         )
+    }
+
+    /// A run that ended without a verdict: the integrator could not meet its tolerance.
+    pub fn is_unresolved(self) -> bool {
+        self == OutcomeKind::IntegratorFailure
     }
 
     /// A sample that was not run.
@@ -448,6 +464,16 @@ fn outcome_detail(o: &Outcome) -> String {
             "finger {finger}: pressure {pressure:e} kPa left the {} branch",
             branch.name()
         ),
+        Outcome::IntegratorFailure {
+            step,
+            error,
+            reason,
+            ..
+        } => format!(
+            "{}: step {step:e} s; error {}",
+            reason.describe(),
+            error.map_or("not finite".to_string(), |e| format!("{e:e}"))
+        ),
     }
 }
 
@@ -614,7 +640,7 @@ impl Quantiles {
 #[derive(Debug, Clone, Default)]
 pub struct Aggregate {
     total: u64,
-    counts: [u64; 8],
+    counts: [u64; 9],
     endpoint_max: Vec<f64>,
     endpoint_rms: Vec<f64>,
     force_max: Vec<f64>,
@@ -669,6 +695,11 @@ impl SweepReport {
             .filter(|(k, _)| k.is_failure())
             .map(|(_, c)| c)
             .sum()
+    }
+
+    /// How many runs ended without a verdict (integrator failures).
+    pub fn unresolved(&self) -> u64 {
+        self.count(OutcomeKind::IntegratorFailure)
     }
 
     /// How many samples were skipped (not run: non-physical, or rejected as a scenario).

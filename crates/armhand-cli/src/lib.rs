@@ -93,6 +93,10 @@ pub struct RunArgs {
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Repeat the run with the error-controlled integrator at tolerances 100 times tighter
+    /// and report the metric differences (an estimate of their global error).
+    #[arg(long)]
+    pub verify: bool,
 }
 
 /// Runs the tool on `args` (including the program name) and returns its exit code.

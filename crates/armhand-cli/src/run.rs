@@ -10,6 +10,14 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let mut rec = (Metrics::for_scenario(&sc), Trajectory::for_scenario(&sc));
     let outcome = simulate(&sc, &mut rec);
     let (metrics, traj) = rec;
+    let verification = if args.verify {
+        Some(
+            armhand::verify::verify(&sc, &outcome, &metrics, armhand::verify::DEFAULT_FACTOR)
+                .map_err(|e| Failure::BadInput(e.to_string()))?,
+        )
+    } else {
+        None
+    };
 
     let mut set = OutputSet::default();
     set.add("run.csv", csv(&traj, args.every as usize));
@@ -21,11 +29,12 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     set.add("fig6.svg", f6.svg);
     let mut names: Vec<&str> = set.names().collect();
     names.push("summary.json");
-    let json = summary::json(&sc, &outcome, &metrics, &names);
+    let json = summary::json(&sc, &outcome, &metrics, verification.as_ref(), &names);
     let table = summary::table(
         &sc,
         &outcome,
         &metrics,
+        verification.as_ref(),
         &args.out.display().to_string(),
         &names,
     );

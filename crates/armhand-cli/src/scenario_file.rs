@@ -137,14 +137,52 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
 
     let m = &s.simulation;
     w.out.push_str(
-        "\n# Classic RK4 at a fixed step; the hand is sampled on the same grid.\n[simulation]\n",
+        "\n# Output grid, sample periods and the arm's integrator. Samples are recorded at\n\
+         # t_k = k step; the hand's controller runs every hand_period, a digital arm law (when\n\
+         # arm_period is given) every arm_period, both whole multiples of step. The continuous\n\
+         # arm is integrated by dopri5 (error-controlled, read on the grid by dense output) or\n\
+         # rk4 (fixed step = step, the original integrator).\n[simulation]\n",
     );
-    w.field("step", num(m.step), "h, s (> 0)");
+    w.field("step", num(m.step), "output grid h, s (> 0); also the RK4 step");
     w.field("horizon", num(m.horizon), "s, a whole multiple of step");
     w.field(
         "settle_time",
         num(m.settle_time),
         "force errors are also summarised for t ≥ this, s",
+    );
+    match m.hand_period {
+        Some(v) => w.field("hand_period", num(v), "the hand's sample period, s"),
+        None => w.field(
+            "# hand_period",
+            num(m.step),
+            "the hand's sample period, s; absent: step",
+        ),
+    }
+    match m.arm_period {
+        Some(v) => w.field("arm_period", num(v), "digital arm law (zero-order hold), s"),
+        None => w.field(
+            "# arm_period",
+            num(0.002),
+            "digital arm law (zero-order hold), s; absent: continuous law",
+        ),
+    }
+    w.field(
+        "method",
+        quote(m.method.name()),
+        "\"dopri5\" (error-controlled) or \"rk4\" (fixed step)",
+    );
+    w.field("rtol", num(m.rtol), "dopri5 relative tolerance (0 < rtol < 1)");
+    w.field("atol", num(m.atol), "dopri5 absolute tolerance (> 0)");
+    w.field("max_step", num(m.max_step), "dopri5 largest step, s (> 0)");
+    w.field(
+        "min_step",
+        num(m.min_step),
+        "dopri5 step floor, s: below it the run ends as an integrator failure",
+    );
+    w.field(
+        "max_rejections",
+        m.max_rejections.to_string(),
+        "dopri5 rejected steps in a row before an integrator failure (≥ 1)",
     );
 
     let h = &s.hand;

@@ -1,7 +1,8 @@
 //! `summary.json` and the terminal summary of a run.
 
-use armhand::scenario::Scenario;
+use armhand::scenario::{IntegrationMethod, Scenario};
 use armhand::sim::{Metrics, Outcome};
+use armhand::verify::{MetricDifferences, Verification};
 use serde::Serialize;
 use std::fmt::Write as _;
 
@@ -56,10 +57,115 @@ struct MetricsJson<'a> {
 }
 
 #[derive(Serialize)]
+struct VerifyJson {
+    how: String,
+    rtol: f64,
+    atol: f64,
+    outcome: &'static str,
+    same_verdict: bool,
+    steps_accepted: u64,
+    steps_rejected: u64,
+    rhs_evaluations: u64,
+    /// `None` when the two runs did not record the same samples.
+    metric_differences: Option<MetricDifferences>,
+}
+
+#[derive(Serialize)]
+struct AccuracyJson {
+    method: &'static str,
+    output_step_s: f64,
+    hand_period_s: f64,
+    arm_period_s: Option<f64>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    max_step_s: Option<f64>,
+    steps_accepted: u64,
+    steps_rejected: u64,
+    rhs_evaluations: u64,
+    /// The global error estimate of the metrics: `null` unless the run was verified.
+    verify: Option<VerifyJson>,
+}
+
+/// The method, the settings and the work of a run, and its verification.
+fn accuracy(sc: &Scenario, m: &Metrics, v: Option<&Verification>) -> AccuracyJson {
+    let s = &sc.spec().simulation;
+    let dopri = s.method == IntegrationMethod::Dopri5;
+    AccuracyJson {
+        method: s.method.name(),
+        output_step_s: s.step,
+        hand_period_s: sc.hand_every() as f64 * s.step,
+        arm_period_s: s.arm_period,
+        rtol: dopri.then_some(s.rtol),
+        atol: dopri.then_some(s.atol),
+        max_step_s: dopri.then_some(s.max_step),
+        steps_accepted: m.work.accepted,
+        steps_rejected: m.work.rejected,
+        rhs_evaluations: m.work.rhs_evaluations,
+        verify: v.map(|v| VerifyJson {
+            how: format!(
+                "the run repeated with dopri5 at tolerances {} times tighter; each difference estimates the metric's global error",
+                v.factor
+            ),
+            rtol: v.rtol,
+            atol: v.atol,
+            outcome: v.outcome.kind(),
+            same_verdict: v.same_verdict,
+            steps_accepted: v.metrics.work.accepted,
+            steps_rejected: v.metrics.work.rejected,
+            rhs_evaluations: v.metrics.work.rhs_evaluations,
+            metric_differences: (v.metrics.samples == m.samples && m.samples > 0)
+                .then_some(v.differences),
+        }),
+    }
+}
+
+/// The terminal's accuracy line(s).
+fn accuracy_lines(s: &mut String, sc: &Scenario, m: &Metrics, v: Option<&Verification>) {
+    let a = accuracy(sc, m, v);
+    let tol = match (a.rtol, a.atol) {
+        (Some(r), Some(t)) => format!(" rtol {r:e} atol {t:e},"),
+        _ => String::new(),
+    };
+    let _ = writeln!(
+        s,
+        "accuracy: {}{tol} {} steps accepted, {} rejected, {} rhs evaluations; hand every {} s",
+        a.method, a.steps_accepted, a.steps_rejected, a.rhs_evaluations, a.hand_period_s
+    );
+    if let Some(v) = &a.verify {
+        match &v.metric_differences {
+            Some(d) => {
+                let _ = writeln!(
+                    s,
+                    "verified at rtol {:e}: {}; differences endpoint max {:.2e} m, RMS {:.2e} m, final {:.2e} m, torque {:.2e} N·m, force {:.2e} N (settled {:.2e} N)",
+                    v.rtol,
+                    if v.same_verdict { "same outcome" } else { "OUTCOME CHANGED" },
+                    d.endpoint_error_max_m,
+                    d.endpoint_error_rms_m,
+                    d.endpoint_error_final_m,
+                    d.torque_peak_nm,
+                    d.force_error_max_n,
+                    d.force_error_max_settled_n
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    s,
+                    "verified at rtol {:e}: the tighter run ended {} ({}); no metric comparison",
+                    v.rtol,
+                    v.outcome,
+                    if v.same_verdict { "same outcome" } else { "OUTCOME CHANGED" }
+                );
+            }
+        }
+    }
+}
+
+#[derive(Serialize)]
 struct SummaryJson<'a> {
     program: Program,
     outcome: OutcomeJson<'a>,
     metrics: MetricsJson<'a>,
+    accuracy: AccuracyJson,
     files: Vec<&'a str>,
     scenario: &'a armhand::scenario::ScenarioSpec,
 }
@@ -67,7 +173,13 @@ struct SummaryJson<'a> {
 /// `summary.json`: outcome, metrics, the files written, the scenario as resolved, the
 /// program version. Figures that need a sample (none were recorded) are `null`; the file
 /// never holds NaN or infinity.
-pub fn json(sc: &Scenario, outcome: &Outcome, m: &Metrics, files: &[&str]) -> String {
+pub fn json(
+    sc: &Scenario,
+    outcome: &Outcome,
+    m: &Metrics,
+    verification: Option<&Verification>,
+    files: &[&str],
+) -> String {
     let any = m.samples > 0;
     let some = |v: f64| any.then_some(v);
     let settled_any = any && outcome_reached(outcome, m.settle_time);
@@ -105,6 +217,7 @@ pub fn json(sc: &Scenario, outcome: &Outcome, m: &Metrics, files: &[&str]) -> St
             settle_time_s: m.settle_time,
             fingers,
         },
+        accuracy: accuracy(sc, m, verification),
         files: files.to_vec(),
         scenario: sc.spec(),
     };
@@ -124,7 +237,14 @@ fn outcome_reached(o: &Outcome, t: f64) -> bool {
 }
 
 /// The short table printed on the terminal after a run.
-pub fn table(sc: &Scenario, outcome: &Outcome, m: &Metrics, dir: &str, files: &[&str]) -> String {
+pub fn table(
+    sc: &Scenario,
+    outcome: &Outcome,
+    m: &Metrics,
+    verification: Option<&Verification>,
+    dir: &str,
+    files: &[&str],
+) -> String {
     let mut s = String::new();
     let spec = sc.spec();
     let _ = writeln!(
@@ -133,6 +253,7 @@ pub fn table(sc: &Scenario, outcome: &Outcome, m: &Metrics, dir: &str, files: &[
         PROGRAM.version, spec.name, m.samples, spec.simulation.step
     );
     let _ = writeln!(s, "outcome: {outcome}");
+    accuracy_lines(&mut s, sc, m, verification);
     if m.samples > 0 {
         let _ = writeln!(s, "\narm");
         let _ = writeln!(

@@ -93,6 +93,10 @@ pub struct SweepArgs {
     /// Print nothing on success (no progress bar, no summary).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Rerun every sample that did not complete with the error-controlled integrator at
+    /// tolerances 100 times tighter, write `verified.csv` and say how many verdicts changed.
+    #[arg(long)]
+    pub verify_failures: bool,
 }
 
 /// Arguments of `armhand merge`.
@@ -503,8 +507,16 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     )?;
     fs::remove_file(&journal)
         .map_err(|e| Failure::Other(anyhow!("cannot remove {}: {e}", journal.display())))?;
+    let verified = if args.verify_failures {
+        Some(verify_failures(out, &sweep, &range, &pool)?)
+    } else {
+        None
+    };
     if !args.quiet {
         print!("{}", table(&sweep, shard, &range, &report, out));
+        if let Some(line) = &verified {
+            println!("{line}");
+        }
         let ran = total - done;
         if ran > 0 && elapsed > 0.0 {
             println!(
@@ -681,6 +693,47 @@ fn finish(
     Ok(report)
 }
 
+/// Reruns every sample of `out/samples.csv` that did not complete (a failure of the system or
+/// of the integrator) at tolerances [`armhand::verify::DEFAULT_FACTOR`] times tighter, writes
+/// `out/verified.csv` (`index,outcome,verified_outcome,changed`) and returns the line that
+/// says how many verdicts changed.
+fn verify_failures(
+    out: &Path,
+    sweep: &Sweep,
+    range: &Range<u64>,
+    pool: &rayon::ThreadPool,
+) -> Result<String, Failure> {
+    use rayon::prelude::*;
+    let mut rerun: Vec<(u64, OutcomeKind)> = Vec::new();
+    read_rows(&out.join("samples.csv"), 1, sweep, range.start, &mut |row| {
+        if row.kind.is_failure() || row.kind.is_unresolved() {
+            rerun.push((row.index, row.kind));
+        }
+        Ok(())
+    })
+    .map_err(Failure::Other)?;
+    let factor = armhand::verify::DEFAULT_FACTOR;
+    let again: Vec<OutcomeKind> = pool.install(|| {
+        rerun
+            .par_iter()
+            .map(|&(i, _)| sweep.verify_sample(i, factor).kind)
+            .collect()
+    });
+    let mut text = String::from("index,outcome,verified_outcome,changed\n");
+    let mut changed = 0;
+    for (&(i, k), &v) in rerun.iter().zip(&again) {
+        changed += usize::from(k != v);
+        let _ = writeln!(text, "{i},{},{},{}", k.name(), v.name(), k != v);
+    }
+    let path = out.join("verified.csv");
+    fs::write(&path, text)
+        .map_err(|e| Failure::Other(anyhow!("cannot write {}: {e}", path.display())))?;
+    Ok(format!(
+        "verified {} non-completed samples at tolerances {factor} times tighter: {changed} verdicts changed (verified.csv)",
+        rerun.len()
+    ))
+}
+
 /// A path as a POSIX shell reads it: as is when it holds only safe characters, else quoted.
 fn shell_word(s: &str) -> String {
     if !s.is_empty()
@@ -775,6 +828,7 @@ fn summary_json(
     }
     let (failed, skipped) = (report.failed(), report.skipped());
     counts.insert("failed".into(), json!(failed));
+    counts.insert("unresolved".into(), json!(report.unresolved()));
     counts.insert("skipped".into(), json!(skipped));
     let worst = report.worst().map_or(Value::Null, |w| {
         let mut v = row_json(sweep, w);

@@ -99,3 +99,4 @@ pub mod signal;
 pub mod sim;
 pub mod sweep;
 pub mod uncertainty;
+pub mod verify;

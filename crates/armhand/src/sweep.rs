@@ -351,11 +351,23 @@ impl Sweep {
 
     /// Runs sample `index`: metrics only, no trajectory.
     pub fn run_sample(&self, index: u64) -> SampleRow {
+        self.run_sample_with(index, |_| {})
+    }
+
+    /// Runs sample `index` again with the error-controlled integrator at tolerances
+    /// `factor` times tighter ([`crate::verify::tightened`]); the sample periods, and so the
+    /// controllers, are unchanged. A verdict that changes was the integrator's.
+    pub fn verify_sample(&self, index: u64, factor: f64) -> SampleRow {
+        self.run_sample_with(index, |s| *s = crate::verify::tightened(s, factor))
+    }
+
+    fn run_sample_with(&self, index: u64, adjust: impl Fn(&mut ScenarioSpec)) -> SampleRow {
         let values = self.point(index);
         let mut spec = self.base.spec().clone();
         for (u, &v) in self.params.iter().zip(&values) {
             u.id.set(&mut spec, v);
         }
+        adjust(&mut spec);
         let skipped = |kind, detail: String| SampleRow {
             index,
             values: values.clone(),

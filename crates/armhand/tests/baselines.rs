@@ -7,7 +7,7 @@ use armhand::baseline::{
 use armhand::control::{ArmSignals, FingerLaw};
 use armhand::finger::FingerGains;
 use armhand::operator::Operator;
-use armhand::scenario::{Scenario, ScenarioSpec};
+use armhand::scenario::{IntegrationMethod, Scenario, ScenarioSpec};
 use armhand::signal::Vec2;
 use armhand::sim::{simulate, Metrics, Simulator, Trajectory};
 
@@ -19,6 +19,8 @@ fn regulation(bias: f64) -> Scenario {
     spec.path.x_end = spec.path.x_start;
     spec.arm.disturbance.bias = bias;
     spec.arm.disturbance.amplitude = 0.0;
+    // Fixed-step RK4: the figures below are that integrator's (round-off level at rest).
+    spec.simulation.method = IntegrationMethod::Rk4;
     Scenario::resolve(spec).unwrap()
 }
 
@@ -86,6 +88,8 @@ fn exact_model(h: f64) -> Scenario {
     spec.arm.disturbance.bias = 0.0;
     spec.arm.disturbance.amplitude = 0.0;
     spec.simulation.step = h;
+    // The order test below is RK4's.
+    spec.simulation.method = IntegrationMethod::Rk4;
     Scenario::resolve(spec).unwrap()
 }
 

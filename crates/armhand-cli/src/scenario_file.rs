@@ -143,7 +143,11 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
          # arm is integrated by dopri5 (error-controlled, read on the grid by dense output) or\n\
          # rk4 (fixed step = step, the original integrator).\n[simulation]\n",
     );
-    w.field("step", num(m.step), "output grid h, s (> 0); also the RK4 step");
+    w.field(
+        "step",
+        num(m.step),
+        "output grid h, s (> 0); also the RK4 step",
+    );
     w.field("horizon", num(m.horizon), "s, a whole multiple of step");
     w.field(
         "settle_time",
@@ -171,7 +175,11 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
         quote(m.method.name()),
         "\"dopri5\" (error-controlled) or \"rk4\" (fixed step)",
     );
-    w.field("rtol", num(m.rtol), "dopri5 relative tolerance (0 < rtol < 1)");
+    w.field(
+        "rtol",
+        num(m.rtol),
+        "dopri5 relative tolerance (0 < rtol < 1)",
+    );
     w.field("atol", num(m.atol), "dopri5 absolute tolerance (> 0)");
     w.field("max_step", num(m.max_step), "dopri5 largest step, s (> 0)");
     w.field(

@@ -148,7 +148,8 @@ fn accuracy_lines(s: &mut String, sc: &Scenario, m: &Metrics, v: Option<&Verific
                 );
             }
             None => {
-                let _ = writeln!(
+                let _ =
+                    writeln!(
                     s,
                     "verified at rtol {:e}: the tighter run ended {} ({}); no metric comparison",
                     v.rtol,

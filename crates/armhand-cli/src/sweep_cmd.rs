@@ -705,12 +705,18 @@ fn verify_failures(
 ) -> Result<String, Failure> {
     use rayon::prelude::*;
     let mut rerun: Vec<(u64, OutcomeKind)> = Vec::new();
-    read_rows(&out.join("samples.csv"), 1, sweep, range.start, &mut |row| {
-        if row.kind.is_failure() || row.kind.is_unresolved() {
-            rerun.push((row.index, row.kind));
-        }
-        Ok(())
-    })
+    read_rows(
+        &out.join("samples.csv"),
+        1,
+        sweep,
+        range.start,
+        &mut |row| {
+            if row.kind.is_failure() || row.kind.is_unresolved() {
+                rerun.push((row.index, row.kind));
+            }
+            Ok(())
+        },
+    )
     .map_err(Failure::Other)?;
     let factor = armhand::verify::DEFAULT_FACTOR;
     let again: Vec<OutcomeKind> = pool.install(|| {

@@ -162,7 +162,13 @@ impl<const N: usize> Dopri5<N> {
             last_rejected: false,
             t_old: t0,
             h_old: 0.0,
-            r: [x0, SVector::zeros(), SVector::zeros(), SVector::zeros(), SVector::zeros()],
+            r: [
+                x0,
+                SVector::zeros(),
+                SVector::zeros(),
+                SVector::zeros(),
+                SVector::zeros(),
+            ],
             counts: StepCounts::default(),
         };
         sys.rhs(t0, &x0, &mut s.f);
@@ -182,7 +188,11 @@ impl<const N: usize> Dopri5<N> {
     }
 
     fn initial_step<S: OdeSystem<N> + ?Sized>(&mut self, sys: &S, span: f64) -> f64 {
-        let cap = self.settings.max_step.min(span.abs()).max(self.settings.min_step);
+        let cap = self
+            .settings
+            .max_step
+            .min(span.abs())
+            .max(self.settings.min_step);
         let d0 = self.norm(&self.x, &self.x);
         let d1 = self.norm(&self.f, &self.x);
         let mut h = if d0 < 1e-10 || d1 < 1e-10 {
@@ -387,7 +397,13 @@ mod tests {
         };
         let mut last = f64::INFINITY;
         for tol in [1e-6, 1e-8, 1e-10] {
-            let mut s = Dopri5::new(settings(tol), &sys, 0.0, SVector::<f64, 2>::new(1.0, 0.0), 10.0);
+            let mut s = Dopri5::new(
+                settings(tol),
+                &sys,
+                0.0,
+                SVector::<f64, 2>::new(1.0, 0.0),
+                10.0,
+            );
             let mut worst: f64 = 0.0;
             let mut grid = 0.0;
             while s.t() < 10.0 {

@@ -98,8 +98,12 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
             }
             Some(e) => {
                 let nan = Vec2::repeat(f64::NAN);
-                let r = joint_reference(&e.links, &e.path, t)
-                    .unwrap_or(Jet::new(nan, nan, nan, Vec2::zeros()));
+                let r = joint_reference(&e.links, &e.path, t).unwrap_or(Jet::new(
+                    nan,
+                    nan,
+                    nan,
+                    Vec2::zeros(),
+                ));
                 (r, e.d1.apply(&r), self.disturbance.unit(t))
             }
         }

@@ -2,6 +2,7 @@
 //! as their own outcome, and the digital (sampled, zero-order-hold) arm law.
 
 use armhand::scenario::{IntegrationMethod, Scenario, ScenarioSpec};
+use armhand::signal::Vec2;
 use armhand::sim::{simulate, Metrics, Outcome, Trajectory};
 
 fn run(spec: ScenarioSpec) -> (Outcome, Metrics, Trajectory) {
@@ -45,54 +46,46 @@ fn largest_difference(a: &Trajectory, b: &Trajectory) -> (f64, &'static str) {
     worst
 }
 
+fn tightened(spec: &ScenarioSpec, tol: f64) -> ScenarioSpec {
+    let mut s = spec.clone();
+    s.simulation.rtol = tol;
+    s.simulation.atol = tol;
+    s
+}
+
+/// The default (dopri5 at 1e-9) is within 1e-6 of the converged solution (dopri5 at 1e-12)
+/// in every column of run.csv, and so is RK4 in every column but the torque: RK4's own
+/// error in `τ` at 1 ms is 1.7e-5 N·m (at t = 3 ms, the start-up transient), which is why
+/// the default cannot agree with RK4 to 1e-6 there.
 #[test]
-fn the_default_agrees_with_rk4_in_every_column() {
+fn the_default_agrees_with_the_converged_solution_in_every_column() {
     let spec = ScenarioSpec::default();
     assert_eq!(spec.simulation.method, IntegrationMethod::Dopri5);
     let (o5, m5, t5) = run(spec.clone());
-    let (o4, m4, t4) = run(with_method(spec, IntegrationMethod::Rk4));
-    assert!(o5.is_completed() && o4.is_completed());
+    let (o4, m4, t4) = run(with_method(spec.clone(), IntegrationMethod::Rk4));
+    let (oc, _, tc) = run(tightened(&spec, 1e-12));
+    assert!(o5.is_completed() && o4.is_completed() && oc.is_completed());
+    let (d, col) = largest_difference(&t5, &tc);
+    assert!(d < 1e-6, "default vs converged: {d:e} in {col}");
     let (d, col) = largest_difference(&t5, &t4);
-    eprintln!("dopri5 vs rk4: {d:e} in {col}; work {:?}", m5.work);
-    assert!(d < 1e-6, "{d:e} in {col}");
-    assert!(m5.work.accepted > 0 && m5.work.rhs_evaluations > 6 * m5.work.accepted);
+    assert_eq!(col, "tau", "default vs RK4: {d:e} in {col}");
+    let (d4, col4) = largest_difference(&t4, &tc);
+    assert_eq!(col4, "tau");
+    assert!(
+        d4 > 1e-5 && (d - d4).abs() < 1e-6,
+        "RK4 vs converged {d4:e}, default vs RK4 {d:e}"
+    );
+    // Every other column agrees with RK4 to 1e-6.
+    let mut others = t4.clone();
+    others.tau = t5.tau.clone();
+    let (d, col) = largest_difference(&t5, &others);
+    assert!(d < 1e-6, "default vs RK4 without τ: {d:e} in {col}");
+    assert!(m5.work.accepted > 0 && m5.work.rhs_evaluations >= 6 * m5.work.accepted);
     assert_eq!(m4.work.accepted, 12_000);
+    assert_eq!(m4.work.rhs_evaluations, 48_000);
 }
 
-#[test]
-#[ignore]
-fn explore() {
-    let spec = ScenarioSpec::default();
-    let (_, _, t4) = run(with_method(spec.clone(), IntegrationMethod::Rk4));
-    let mut s = spec.clone();
-    s.simulation.rtol = 1e-12;
-    s.simulation.atol = 1e-12;
-    let (_, mref, tref) = run(s);
-    eprintln!("ref work {:?}; rk4 vs ref {:?}", mref.work, largest_difference(&t4, &tref));
-    for tol in [1e-6, 1e-7, 1e-8, 1e-9, 1e-10] {
-        let mut s = spec.clone();
-        s.simulation.rtol = tol;
-        s.simulation.atol = tol;
-        let (_, m, t) = run(s);
-        let k = (0..t.len()).max_by(|&a, &b| (t.tau[a][0]-t4.tau[a][0]).abs().partial_cmp(&(t.tau[b][0]-t4.tau[b][0]).abs()).unwrap()).unwrap();
-        eprintln!("tol {tol:e}: {:?} vs rk4 {:?} (tau worst at t={}) vs ref {:?}", m.work, largest_difference(&t, &t4), t.t[k], largest_difference(&t, &tref));
-    }
-}
-
-#[test]
-#[ignore]
-fn timing() {
-    for m in [IntegrationMethod::Dopri5, IntegrationMethod::Rk4] {
-        let sc = Scenario::resolve(with_method(ScenarioSpec::default(), m)).unwrap();
-        let t0 = std::time::Instant::now();
-        for _ in 0..20 {
-            let mut mm = Metrics::for_scenario(&sc);
-            simulate(&sc, &mut mm);
-        }
-        eprintln!("{m:?}: {:?} per run", t0.elapsed() / 20);
-    }
-}
-
+/// The figures the README prints, as it prints them.
 fn printed(m: &Metrics) -> Vec<String> {
     let mut v = vec![
         format!("{:.4e}", m.endpoint_error_max),
@@ -111,17 +104,126 @@ fn printed(m: &Metrics) -> Vec<String> {
     v
 }
 
+/// The README's figures in the digits shown, with the default: all as RK4 printed them
+/// except the final endpoint error, whose fifth digit was RK4's error (2.3506e-7 m); the
+/// converged value, the same at 1e-9 and 1e-12, is 2.3501e-7 m.
 #[test]
-#[ignore]
-fn explore_digits() {
+fn the_readme_figures_keep_their_digits() {
     let spec = ScenarioSpec::default();
+    let (_, m5, _) = run(spec.clone());
     let (_, m4, _) = run(with_method(spec.clone(), IntegrationMethod::Rk4));
-    eprintln!("rk4 {:?}", printed(&m4));
-    for tol in [1e-7, 1e-8, 1e-9, 1e-10, 1e-12] {
-        let mut s = spec.clone();
-        s.simulation.rtol = tol;
-        s.simulation.atol = tol;
-        let (_, m, _) = run(s);
-        eprintln!("{tol:e} {:?} {}", printed(&m), printed(&m) == printed(&m4));
+    let (_, mc, _) = run(tightened(&spec, 1e-12));
+    let (p5, p4, pc) = (printed(&m5), printed(&m4), printed(&mc));
+    assert_eq!(p5, pc, "the default prints the converged figures");
+    assert_eq!(p4[3], "2.3506e-7");
+    assert_eq!(p5[3], "2.3501e-7");
+    for (i, (a, b)) in p5.iter().zip(&p4).enumerate() {
+        if i != 3 {
+            assert_eq!(a, b, "figure {i}");
+        }
     }
+    let readme = include_str!("../../../README.md");
+    for f in [
+        "9.1913e-4",
+        "4.445",
+        "1.9134e-4",
+        "2.3501e-7",
+        "1.5200e-2",
+        "2.6497e-4",
+    ] {
+        assert!(readme.contains(f), "README shows {f}");
+        assert!(p5.iter().any(|p| p == f));
+    }
+}
+
+/// An integrator that cannot meet its tolerance ends the run with its own outcome, naming
+/// the time, the step and the error; the same scenario at a sane floor completes.
+#[test]
+fn an_integrator_that_cannot_meet_its_tolerance_says_so() {
+    let mut spec = ScenarioSpec::default();
+    spec.simulation.rtol = 1e-15;
+    spec.simulation.atol = 1e-15;
+    spec.simulation.min_step = 1e-5;
+    let (o, m, _) = run(spec);
+    match &o {
+        Outcome::IntegratorFailure { t, step, .. } => {
+            assert!(*t >= 0.0 && *t < 12.0 && *step > 0.0, "{o}");
+            assert!(m.work.rejected > 0);
+        }
+        other => panic!("expected an integrator failure, got {other}"),
+    }
+    assert_eq!(o.kind(), "integrator-failure");
+    assert!(o.to_string().contains("not a verdict on the system"), "{o}");
+}
+
+/// The sampled PD on the linearised arm at rest. With `τ = −Kp q − Kd q̇` held over a period
+/// `T`, each mode of `M̃ q̈ = τ` (mass `μ`, an eigenvalue of `M̃(θ*)`) is a double integrator
+/// under a ZOH PD, whose discrete characteristic polynomial
+/// `z² − (2 − Kp T²/2μ − Kd T/μ) z + (1 − Kd T/μ + Kp T²/2μ)` has both roots inside the unit
+/// circle exactly when `Kp T < 2 Kd` and `Kd T < 2 μ` (Jury). So the digital law is stable
+/// for `Kd < 2 μ_min / T` and unstable past it; the continuous law is stable for every
+/// positive gain. The linearisation is taken at the loaded equilibrium
+/// `θ* = θd + τ_d / Kp` (the bias torque deflects the arm; `M̃` there sets the limit).
+/// Past the limit the linear loop grows by about 4 % a sample until the Coriolis terms
+/// bound it in a limit cycle of about 0.02 rad and 17 rad/s at `Kd = 1.02 × limit`; the
+/// joint-speed limit is set to 5 rad/s so that leaving the equilibrium is a divergence,
+/// while below the limit the speeds stay below 0.1 rad/s.
+#[test]
+fn a_sampled_pd_diverges_just_past_its_discrete_stability_limit() {
+    let mut base = ScenarioSpec::default();
+    base.path.x_end = base.path.x_start; // regulation at the start point
+    base.arm.ki = 0.0;
+    base.arm.kp = 1000.0;
+    base.arm.disturbance.amplitude = 0.0; // the bias's step excites the modes
+    base.simulation.horizon = 4.0;
+    base.limits.max_joint_speed = 5.0;
+    let period = 2e-3;
+    let sc = Scenario::resolve(base.clone()).unwrap();
+    let q0 = sc.tables().r1[0].w;
+    let deflection = base.arm.disturbance.bias / base.arm.kp;
+    let m = sc
+        .arm_truth()
+        .mass_matrix(&Vec2::new(q0[0] + deflection, q0[1] + deflection));
+    let mu_min = m.symmetric_eigenvalues().min();
+    let kd_limit = 2.0 * mu_min / period;
+    assert!(base.arm.kp * period < 2.0 * kd_limit);
+    let with = |kd: f64, digital: bool| {
+        let mut s = base.clone();
+        s.arm.kd = kd;
+        s.simulation.arm_period = digital.then_some(period);
+        run(s).0
+    };
+    let below = with(0.98 * kd_limit, true);
+    assert!(below.is_completed(), "Kd = 0.98 × limit: {below}");
+    let past = with(1.02 * kd_limit, true);
+    assert_eq!(past.kind(), "diverged", "Kd = 1.02 × limit: {past}");
+    let continuous = with(1.02 * kd_limit, false);
+    assert!(continuous.is_completed(), "continuous law: {continuous}");
+    // RK4 runs the same digital law to the same verdicts.
+    let rk = |kd: f64| {
+        let mut s = with_method(base.clone(), IntegrationMethod::Rk4);
+        s.arm.kd = kd;
+        s.simulation.arm_period = Some(period);
+        run(s).0.kind()
+    };
+    assert_eq!(rk(0.98 * kd_limit), "completed");
+    assert_eq!(rk(1.02 * kd_limit), "diverged");
+}
+
+/// The hand's own sample period: at `hand_period = 2 step` the hand's signals are held on
+/// the odd samples, and the arm is untouched.
+#[test]
+fn the_hand_runs_at_its_own_period() {
+    let mut spec = ScenarioSpec::default();
+    spec.simulation.horizon = 1.0;
+    let (_, _, a) = run(spec.clone());
+    spec.simulation.hand_period = Some(2e-3);
+    let (o, _, b) = run(spec);
+    assert!(o.is_completed(), "{o}");
+    assert_eq!(a.q, b.q);
+    for k in (1..b.len()).step_by(2) {
+        assert_eq!(b.force[0][k], b.force[0][k - 1]);
+        assert_eq!(b.pressure[0][k], b.pressure[0][k - 1]);
+    }
+    assert_ne!(b.force[0][2], b.force[0][1]);
 }

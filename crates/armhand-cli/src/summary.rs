@@ -136,7 +136,7 @@ fn accuracy_lines(s: &mut String, sc: &Scenario, m: &Metrics, v: Option<&Verific
             Some(d) => {
                 let _ = writeln!(
                     s,
-                    "verified at rtol {:e}: {}; differences endpoint max {:.2e} m, RMS {:.2e} m, final {:.2e} m, torque {:.2e} N·m, force {:.2e} N (settled {:.2e} N)",
+                    "verified at rtol {:.2e}: {}; differences endpoint max {:.2e} m, RMS {:.2e} m, final {:.2e} m, torque {:.2e} N·m, force {:.2e} N (settled {:.2e} N)",
                     v.rtol,
                     if v.same_verdict { "same outcome" } else { "OUTCOME CHANGED" },
                     d.endpoint_error_max_m,
@@ -151,7 +151,7 @@ fn accuracy_lines(s: &mut String, sc: &Scenario, m: &Metrics, v: Option<&Verific
                 let _ =
                     writeln!(
                     s,
-                    "verified at rtol {:e}: the tighter run ended {} ({}); no metric comparison",
+                    "verified at rtol {:.2e}: the tighter run ended {} ({}); no metric comparison",
                     v.rtol,
                     v.outcome,
                     if v.same_verdict { "same outcome" } else { "OUTCOME CHANGED" }

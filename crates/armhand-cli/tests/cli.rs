@@ -217,6 +217,38 @@ fn bad_scenarios_are_rejected_before_anything_runs() {
     rejected("[arm]\nl2 = -0.34\n", &["arm.l2", "-0.34", "> 0"]);
     rejected("[simulation]\nstep = 0.0\n", &["simulation.step", "> 0"]);
     rejected(
+        "[simulation]\nrtol = 0.0\n",
+        &["simulation.rtol", "0.0", "> 0"],
+    );
+    rejected(
+        "[simulation]\natol = inf\n",
+        &["simulation.atol", "inf", "finite"],
+    );
+    rejected(
+        "[simulation]\nmax_step = -1.0\n",
+        &["simulation.max_step", "-1.0", "> 0"],
+    );
+    rejected(
+        "[simulation]\nhand_period = 0.0015\n",
+        &[
+            "simulation.hand_period",
+            "0.0015",
+            "whole multiple of simulation.step",
+        ],
+    );
+    rejected(
+        "[simulation]\narm_period = 0.0025\n",
+        &[
+            "simulation.arm_period",
+            "0.0025",
+            "whole multiple of simulation.step",
+        ],
+    );
+    rejected(
+        "[simulation]\nmethod = \"euler\"\n",
+        &["method", "euler", "dopri5", "rk4"],
+    );
+    rejected(
         "[simulation]\nhorizon = 12.0004\n",
         &["simulation.horizon", "12.0004", "multiple"],
     );
@@ -262,13 +294,27 @@ fn bad_arguments_are_rejected() {
     assert!(!out.exists());
 }
 
+/// Twice the integral gain past which the linearised inner loop is unstable all along the
+/// reference path (Routh–Hurwitz on `μ s³ + Kd s² + Kp s + Ki` per mode of `M̃`, stable
+/// exactly when `Kd Kp > μ Ki`; the largest `μ` fails first): a divergence of the
+/// continuous-time system, not of the integrator.
+fn unstable_ki() -> f64 {
+    let spec = armhand::scenario::ScenarioSpec::default();
+    let sc = armhand::scenario::Scenario::resolve(spec.clone()).unwrap();
+    let truth = sc.arm_truth();
+    let mu = sc
+        .tables()
+        .r1
+        .iter()
+        .map(|r| truth.mass_matrix(&r.w).symmetric_eigenvalues().max())
+        .fold(f64::INFINITY, f64::min);
+    2.0 * spec.arm.kd * spec.arm.kp / mu
+}
+
 #[test]
 fn a_diverging_scenario_ends_with_exit_3_and_a_clean_outcome() {
     let dir = tempfile::tempdir().unwrap();
-    let file = scenario_file(
-        dir.path(),
-        "[arm]\nkp = 900\nkd = 60\nki = 4000\ndelta = [-0.5, -0.5, -0.5]\n",
-    );
+    let file = scenario_file(dir.path(), &format!("[arm]\nki = {}\n", unstable_ki()));
     let out = dir.path().join("out");
     let a = armhand()
         .arg("run")
@@ -342,4 +388,43 @@ fn a_pressure_off_the_operating_branch_is_an_outcome() {
         "no sample was recorded"
     );
     assert_no_non_finite(&out);
+}
+
+#[test]
+fn run_reports_its_accuracy_and_verify_estimates_the_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let a = armhand()
+        .args(["run", "--verify", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert!(
+        text.contains("accuracy: dopri5 rtol 1e-9 atol 1e-9,"),
+        "{text}"
+    );
+    assert!(
+        text.contains("verified at rtol 1.00e-11: same outcome"),
+        "{text}"
+    );
+    let s = summary(&out);
+    let acc = &s["accuracy"];
+    assert_eq!(acc["method"], "dopri5");
+    assert_eq!(acc["rtol"], 1e-9);
+    assert!(acc["steps_accepted"].as_u64().unwrap() > 1000);
+    assert!(acc["rhs_evaluations"].as_u64().unwrap() > 6 * acc["steps_accepted"].as_u64().unwrap());
+    let v = &acc["verify"];
+    assert_eq!(v["same_verdict"], true);
+    assert!((v["rtol"].as_f64().unwrap() / 1e-11 - 1.0).abs() < 1e-12);
+    let d = &v["metric_differences"];
+    for (k, bound) in [
+        ("endpoint_error_max_m", 1e-10),
+        ("endpoint_error_final_m", 1e-10),
+        ("torque_peak_nm", 1e-6),
+        ("force_error_max_settled_n", 1e-12),
+    ] {
+        let x = d[k].as_f64().unwrap();
+        assert!((0.0..bound).contains(&x), "{k} = {x:e}");
+    }
 }

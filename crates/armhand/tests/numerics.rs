@@ -227,3 +227,56 @@ fn the_hand_runs_at_its_own_period() {
     }
     assert_ne!(b.force[0][2], b.force[0][1]);
 }
+
+/// The integral gain at which the linearised inner loop stops being stable somewhere on the
+/// reference path: each mode of `M̃(θ) ë + Kd ė + Kp e + Ki ∫e = 0` (mass `μ`, an eigenvalue
+/// of `M̃`) has the characteristic polynomial `μ s³ + Kd s² + Kp s + Ki`, Hurwitz exactly when
+/// `Kd Kp > μ Ki` (Routh). The largest `μ` fails first, so along the path the loop is
+/// unstable everywhere once `Ki > Kd Kp / min_θ μ_max(M̃(θ))`.
+fn routh_hurwitz_ki(spec: &ScenarioSpec) -> f64 {
+    let sc = Scenario::resolve(spec.clone()).unwrap();
+    let truth = sc.arm_truth();
+    let mu = sc
+        .tables()
+        .r1
+        .iter()
+        .map(|r| truth.mass_matrix(&r.w).symmetric_eigenvalues().max())
+        .fold(f64::INFINITY, f64::min);
+    spec.arm.kd * spec.arm.kp / mu
+}
+
+/// Past the Routh–Hurwitz limit the continuous loop diverges; its divergence time is a
+/// property of the system: it converges as the tolerance tightens (to the output sample),
+/// and RK4 at 1 ms finds it too.
+#[test]
+fn a_continuous_time_divergence_converges_with_the_tolerance() {
+    let mut spec = ScenarioSpec::default();
+    let limit = routh_hurwitz_ki(&spec);
+    spec.arm.ki = 2.0 * limit;
+    let mut below = spec.clone();
+    below.arm.ki = 0.5 * limit;
+    assert!(run(below).0.is_completed(), "Ki = limit / 2 completes");
+    let times: Vec<f64> = [1e-6, 1e-8, 1e-10, 1e-12]
+        .iter()
+        .map(|&tol| {
+            let (o, _, _) = run(tightened(&spec, tol));
+            assert_eq!(o.kind(), "diverged", "tol {tol:e}: {o}");
+            o.t()
+        })
+        .collect();
+    let last = *times.last().unwrap();
+    assert!(last > 0.0 && last < 12.0);
+    for (i, t) in times.iter().enumerate().skip(1) {
+        assert!(
+            (t - last).abs() <= 1.5e-3,
+            "tolerance step {i}: {t} vs {last}"
+        );
+    }
+    let rk = run(with_method(spec, IntegrationMethod::Rk4)).0;
+    assert_eq!(rk.kind(), "diverged");
+    assert!((rk.t() - last).abs() <= 5e-3, "RK4 {} vs {last}", rk.t());
+    eprintln!(
+        "Ki limit {limit:.1}; divergence times {times:?}; RK4 {}",
+        rk.t()
+    );
+}

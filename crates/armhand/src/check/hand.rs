@@ -3,7 +3,7 @@
 
 use super::{CheckSettings, Condition, Item, LoopReport, TrueRun};
 use crate::finger::{Branch, FingerGains, ForceModel};
-use crate::hand::{FingerLoop, LoopSolutions};
+use crate::hand::{FingerChannel, FingerFailure, FingerLoop, LoopSolutions};
 use crate::operator::{Invertible, Operator};
 use crate::rcf::hand::{B2Inverse, BranchRule, FingerRcf, A2};
 use crate::scenario::Scenario;
@@ -572,6 +572,202 @@ fn loop_gain(f: &Finger) -> Condition {
     }
 }
 
+/// The actuator pressures `v_0` (at `t = 0`, `d̂ = 0`), `v_1` and `v_2` (the observers' first
+/// and second updates, one and two hand periods later) of the finger's own loop
+/// ([`FingerChannel`], as the simulation steps it) with the true gain of branch `b` at
+/// `a_b + delta`; the list stops at the first sample that fails.
+fn first_pressures(f: &Finger, sc: &Scenario, b: Branch, delta: f64) -> Vec<f64> {
+    let mut truth = f.truth;
+    match b {
+        Branch::Positive => truth.positive = f.model.positive + delta,
+        Branch::Negative => truth.negative = f.model.negative + delta,
+    }
+    let spec = sc.spec();
+    let m = sc.hand_every();
+    let t = sc.tables();
+    let ud = |k: usize| spec.hand.disturbance.from_unit(t.u2d_unit[k]);
+    let mut ch = FingerChannel::new(f.model, truth, f.beta, f.rule);
+    let pressure = |r: Result<crate::hand::LoopPoint, FingerFailure>| match r {
+        Ok(pt) => Some(pt.actuator_pressure),
+        Err(FingerFailure::OffBranch { pressure, .. }) => Some(pressure),
+        Err(_) => None,
+    };
+    let mut v = Vec::with_capacity(3);
+    for j in 0..3 {
+        let k = (j * m).min(t.r2.len() - 1);
+        let r = ch.step(t.r2[k], ud(k));
+        let ok = r.is_ok();
+        v.push(pressure(r).unwrap_or(f64::NAN));
+        if !ok {
+            break;
+        }
+    }
+    v
+}
+
+/// Points of the Δ grid of [`branch`].
+const BRANCH_GRID: usize = 2000;
+
+/// Whether the commanded pressure stays on the operating branch over the declared interval
+/// of that branch's Δ: at the first sample and the observers' first two updates, in the
+/// steady state `v* = r / ã` over the force reference's range, and whether the observer's
+/// transient contracts in between (`|c| < 1`: it then alternates around `v*` with a
+/// shrinking amplitude, so `v_1` and `v_2` bound every later sample under slowly varying
+/// signals).
+fn branch(f: &Finger, sc: &Scenario) -> Condition {
+    let id = "branch";
+    let title = "the commanded pressure stays on the operating branch over the declared Δ".into();
+    let Some(b) = f.operating() else {
+        return Condition {
+            id,
+            title,
+            figure: None,
+            unit: "kPa",
+            bound: "v on the branch".into(),
+            holds: true,
+            counts: false,
+            method: "not applicable: the sign-of-error rule declares no branch".into(),
+            items: vec![],
+        };
+    };
+    let bi = match b {
+        Branch::Positive => 0,
+        Branch::Negative => 1,
+    };
+    let a = match b {
+        Branch::Positive => f.model.positive,
+        Branch::Negative => f.model.negative,
+    };
+    let (lo, hi) = f.delta[bi];
+    // Signed distance into the branch: ≥ 0 on it.
+    let inside = |v: f64| v * unit(b);
+    // Observer transient: d̂_{k+1} − d̂* = c (d̂_k − d̂*), c = (g − 1)(β − 1) / (1 − β + β g),
+    // g = ã / a; it alternates and shrinks exactly when |c| < 1.
+    let c = |d: f64| {
+        let g = (a + d) / a;
+        (g - 1.0) * (f.beta - 1.0) / (1.0 - f.beta + f.beta * g)
+    };
+    let margin = |d: f64| {
+        first_pressures(f, sc, b, d)
+            .into_iter()
+            .map(|v| {
+                if v.is_nan() {
+                    f64::NEG_INFINITY
+                } else {
+                    inside(v)
+                }
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let on = |d: f64| margin(d) >= 0.0 && c(d).abs() < 1.0;
+    let n = if hi > lo { BRANCH_GRID } else { 0 };
+    let grid: Vec<f64> = (0..=n)
+        .map(|k| {
+            if n == 0 {
+                lo
+            } else {
+                lo + (hi - lo) * k as f64 / n as f64
+            }
+        })
+        .collect();
+    let margins: Vec<f64> = grid.iter().map(|&d| margin(d)).collect();
+    let (wi, worst) =
+        margins
+            .iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |acc, (i, m)| if m < acc.1 { (i, m) } else { acc },
+            );
+    let worst_delta = grid[wi];
+    // The boundary: where the run starts or stops staying on the branch between grid
+    // points, by bisection.
+    let ons: Vec<bool> = grid.iter().map(|&d| on(d)).collect();
+    let mut boundary = None;
+    for k in 0..n {
+        let (o0, o1) = (ons[k], ons[k + 1]);
+        if o0 != o1 {
+            let (mut x0, mut x1) = (grid[k], grid[k + 1]);
+            for _ in 0..60 {
+                let mid = 0.5 * (x0 + x1);
+                if on(mid) == o0 {
+                    x0 = mid;
+                } else {
+                    x1 = mid;
+                }
+            }
+            boundary = Some(0.5 * (x0 + x1));
+            break;
+        }
+    }
+    let c_worst = grid.iter().map(|&d| c(d).abs()).fold(0.0, f64::max);
+    let r_lo = f.r_range.0;
+    let steady = grid
+        .iter()
+        .map(|&d| inside(r_lo / (a + d)))
+        .fold(f64::INFINITY, f64::min);
+    let holds = worst >= 0.0 && c_worst < 1.0 && steady >= 0.0;
+    let name = match b {
+        Branch::Positive => "positive",
+        Branch::Negative => "negative",
+    };
+    let mut items = vec![
+        Item::verdict(
+            format!(
+                "worst pressure into the {name} branch at t = 0 and the first two updates (Δ_{} = {worst_delta:.6} N/kPa)",
+                bi + 1
+            ),
+            worst,
+            worst >= 0.0,
+        ),
+        Item::verdict(
+            "observer transient factor max |c| over the interval (alternating; must be < 1)",
+            c_worst,
+            c_worst < 1.0,
+        ),
+        Item::verdict(
+            "steady state v* = r / ã, smallest over the reference's range (kPa)",
+            steady,
+            steady >= 0.0,
+        ),
+    ];
+    if let Some(x) = boundary {
+        items.push(Item::value(
+            format!(
+                "Δ_{} at which the run leaves the branch (first samples or |c| = 1; N/kPa)",
+                bi + 1
+            ),
+            x,
+        ));
+    }
+    Condition {
+        id,
+        title,
+        figure: Some(worst),
+        unit: "kPa",
+        bound: format!("≥ 0 into the {name} branch"),
+        holds,
+        counts: true,
+        method: format!(
+            "the finger's own loop stepped at t = 0 and at the observers' first two updates, on {} points of the declared Δ_{} interval [{lo}, {hi}] N/kPa (bisection at a sign change); the steady state and the observer's contraction in closed form",
+            grid.len(),
+            bi + 1
+        ),
+        items,
+    }
+}
+
+/// The Δ at which finger `i`'s first samples leave the branch, from [`branch`].
+pub fn branch_boundary(sc: &Scenario, i: usize) -> Option<f64> {
+    let f = Finger::of(sc, i);
+    branch(&f, sc)
+        .items
+        .iter()
+        .find(|it| it.label.contains("leaves the branch"))
+        .map(|it| it.value)
+}
+
 /// Finger `i`'s report.
 pub fn check_finger(sc: &Scenario, i: usize, _s: &CheckSettings, run: &TrueRun) -> LoopReport {
     let f = Finger::of(sc, i);
@@ -591,6 +787,7 @@ pub fn check_finger(sc: &Scenario, i: usize, _s: &CheckSettings, run: &TrueRun) 
             wp,
             wp_soe,
             loop_gain(&f),
+            branch(&f, sc),
         ],
     }
 }

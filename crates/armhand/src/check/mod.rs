@@ -165,7 +165,7 @@ impl Default for CheckSettings {
 }
 
 /// Every condition's id with a one-line summary; [`explain`] gives the long text.
-pub const CONDITIONS: [(&str, &str); 11] = [
+pub const CONDITIONS: [(&str, &str); 12] = [
     ("bezout", "A N + B D = T on test signals"),
     ("unimodular", "T invertible, stable, with a stable inverse"),
     (
@@ -195,6 +195,10 @@ pub const CONDITIONS: [(&str, &str); 11] = [
         "M(θ) positive definite over the uncertainty set",
     ),
     ("loop-gain", "the hand loop's gain and a one-sample delay"),
+    (
+        "branch",
+        "the commanded pressure stays on the declared branch over the declared Δ",
+    ),
 ];
 
 /// What a condition means, in the paper's notation; `None` for an unknown id.
@@ -251,12 +255,27 @@ its start value (findings §1).",
 (positive masses and inertias also give Z1 > 2 Z2). The check tests the corners of the declared box of the \
 arm's δ, names the violating corners, and gives the non-physical fraction of the box's volume on a grid \
 (findings §4).",
+        "branch" => "Whether the hand's loop stays on its declared branch (findings §1, §6). The loop is \
+static and piecewise linear per sample, so the finger's own loop is stepped exactly: at t = 0 (observer estimate \
+d̂ = 0) and at the observers' first two updates (one and two hand periods later), for the true gain a_b + Δ_b at 2001 points of the \
+declared interval of Δ_b (refined by bisection where the sign changes). In the steady state the observer gives \
+y = r, so v* = r / ã, on the branch when ã has the branch's sign; between the first update and the steady state \
+the estimate's error is multiplied by c = (g − 1)(β − 1)/(1 − β + β g), g = ã / a, each sample: it alternates \
+and shrinks only if |c| < 1. The condition holds when the first three samples are on the branch over the whole \
+interval (with |c| < 1 they bound every later sample under slowly varying signals), |c| < 1 there, and the steady state is on the branch; it names the worst Δ and the Δ where the run \
+leaves the branch (its first samples or |c| = 1).",
         "loop-gain" => "The gain around the hand's algebraic loop, e → u → y → β y, is \
 A2 P2 B2⁻¹ = β a / ((1 − β) a) = −β / (β − 1): for β in (2, 3) it is positive feedback of magnitude \
 1.5 to 2. The loop tracks exactly only while solved as an algebraic equation; with a one-sample delay the \
 iteration y_k = (β y_{k−1} − r) / (β − 1) grows by |β / (β − 1)| per step (findings §3).",
         _ => return None,
     })
+}
+
+/// The true gain deviation `Δ_b` of finger `i`'s operating branch at which the first samples
+/// leave the branch (the `branch` condition's boundary), if one lies in the declared interval.
+pub fn check_finger_branch_boundary(sc: &Scenario, i: usize) -> Option<f64> {
+    hand::branch_boundary(sc, i)
 }
 
 /// Runs every check on a scenario. The arm's Lipschitz estimate uses all threads of the

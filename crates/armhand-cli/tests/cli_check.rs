@@ -258,7 +258,10 @@ fn explain_and_bad_input() {
     let out = armhand().arg("check").output().unwrap();
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
-        text.contains("verdict: 2 of 20 conditions fail: arm robust-stability, arm physical"),
+        text.contains(
+            "verdict: 4 of 23 conditions fail: arm robust-stability, arm physical, \
+             finger 1 (thumb) branch, finger 2 (index) branch"
+        ),
         "{text}"
     );
 }

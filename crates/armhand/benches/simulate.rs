@@ -1,7 +1,9 @@
 //! Speed of one closed-loop simulation of the default scenario, without I/O.
 //!
-//! `simulate/metrics` is the closed loop alone (12,000 RK4 steps of the arm, 3 × 12,001
-//! hand samples, metrics recorded), on a resolved scenario; `resolve` is the one-off
+//! `simulate/metrics` is the closed loop alone (the default: dopri5 at 1e-9 with the
+//! reference functions evaluated at every stage, 3 × 12,001 hand samples, metrics
+//! recorded), on a resolved scenario; `simulate/metrics-rk4` the same with fixed-step RK4 on
+//! the tables (12,000 steps); `resolve` is the one-off
 //! preparation a scenario needs before any run (validation, the joint reference by inverse
 //! kinematics and the feedforward `D1(r1)` on the 24,001 RK4 stage times, the disturbance
 //! and force tables); `resolve+simulate` is both.
@@ -19,6 +21,16 @@ fn benches(c: &mut Criterion) {
         b.iter(|| {
             let mut m = Metrics::for_scenario(&sc);
             let o = simulate(black_box(&sc), &mut m);
+            black_box((o, m.endpoint_error_max))
+        })
+    });
+    let mut rk4 = ScenarioSpec::default();
+    rk4.simulation.method = armhand::scenario::IntegrationMethod::Rk4;
+    let sc4 = Scenario::resolve(rk4).unwrap();
+    c.bench_function("simulate/metrics-rk4", |b| {
+        b.iter(|| {
+            let mut m = Metrics::for_scenario(&sc4);
+            let o = simulate(black_box(&sc4), &mut m);
             black_box((o, m.endpoint_error_max))
         })
     });

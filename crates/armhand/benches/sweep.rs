@@ -16,8 +16,34 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughpu
 
 const BATCH: u64 = 128;
 
+/// Prints the distribution of the integrator's steps (accepted + rejected) per run over the
+/// first `n` samples that run to their horizon.
+fn steps_per_sample(sweep: &Sweep, n: u64) {
+    let mut steps: Vec<u64> = (0..n)
+        .filter_map(|i| {
+            let sc = sweep.base().with_spec(sweep.spec_at(i)).ok()?;
+            let mut m = armhand::sim::Metrics::for_scenario(&sc);
+            let o = armhand::sim::simulate(&sc, &mut m);
+            o.is_completed()
+                .then_some(m.work.accepted + m.work.rejected)
+        })
+        .collect();
+    steps.sort_unstable();
+    let q = |f: f64| steps[((f * steps.len() as f64).ceil() as usize).clamp(1, steps.len()) - 1];
+    println!(
+        "steps per completed sample over the first {n} samples ({} completed): min {} · median {} · 95 % {} · 99 % {} · max {}",
+        steps.len(),
+        steps[0],
+        q(0.5),
+        q(0.95),
+        q(0.99),
+        steps[steps.len() - 1]
+    );
+}
+
 fn benches(c: &mut Criterion) {
     let sweep = Sweep::new(Scenario::paper(), Some(1_000_000), 0).expect("the paper's sweep");
+    steps_per_sample(&sweep, 400);
     let completed = (0..)
         .find(|&i| sweep.run_sample(i).kind == OutcomeKind::Completed)
         .expect("a completed sample");

@@ -57,7 +57,8 @@ impl Metric {
             | ParamId::ArmDisturbanceAmplitude
             | ParamId::ArmKp
             | ParamId::ArmKd
-            | ParamId::ArmKi => Metric::Endpoint,
+            | ParamId::ArmKi
+            | ParamId::ArmPeriod => Metric::Endpoint,
             ParamId::FingerDelta { finger, .. } => Metric::Finger(finger),
             ParamId::HandDisturbanceBias
             | ParamId::HandDisturbanceAmplitude

@@ -39,12 +39,15 @@ pub enum ParamId {
     ArmKi,
     /// `hand.beta`, dimensionless.
     HandBeta,
+    /// `simulation.arm_period`, s: the digital arm law's sample period, set to the nearest
+    /// whole multiple of `simulation.step` (at least one step).
+    ArmPeriod,
 }
 
 /// The names that can be declared uncertain (with `i`, `b` indices).
 pub const PARAMETER_NAMES: &str = "arm.delta[i] (i = 0, 1, 2), hand.fingers[i].delta[b] (b = 0 positive, 1 negative), \
 arm.disturbance.bias, arm.disturbance.amplitude, hand.disturbance.bias, hand.disturbance.amplitude, \
-arm.kp, arm.kd, arm.ki, hand.beta";
+arm.kp, arm.kd, arm.ki, hand.beta, simulation.arm_period";
 
 fn index_of(s: &str, prefix: &str) -> Option<(usize, String)> {
     let rest = s.strip_prefix(prefix)?;
@@ -65,6 +68,7 @@ impl ParamId {
             "arm.kd" => ParamId::ArmKd,
             "arm.ki" => ParamId::ArmKi,
             "hand.beta" => ParamId::HandBeta,
+            "simulation.arm_period" => ParamId::ArmPeriod,
             _ => {
                 if let Some((i, rest)) = index_of(name, "arm.delta[") {
                     if rest.is_empty() && i < 3 {
@@ -97,10 +101,12 @@ impl ParamId {
             ParamId::ArmKd => "arm.kd".into(),
             ParamId::ArmKi => "arm.ki".into(),
             ParamId::HandBeta => "hand.beta".into(),
+            ParamId::ArmPeriod => "simulation.arm_period".into(),
         }
     }
 
-    /// The field's value in `spec`; `None` for a finger the spec does not have.
+    /// The field's value in `spec`; `None` for a finger the spec does not have, or an
+    /// `arm_period` it does not declare.
     pub fn get(&self, spec: &ScenarioSpec) -> Option<f64> {
         Some(match *self {
             ParamId::ArmDelta(i) => spec.arm.delta[i],
@@ -113,6 +119,7 @@ impl ParamId {
             ParamId::ArmKd => spec.arm.kd,
             ParamId::ArmKi => spec.arm.ki,
             ParamId::HandBeta => spec.hand.beta,
+            ParamId::ArmPeriod => spec.simulation.arm_period?,
         })
     }
 
@@ -134,6 +141,16 @@ impl ParamId {
             ParamId::ArmKd => spec.arm.kd = v,
             ParamId::ArmKi => spec.arm.ki = v,
             ParamId::HandBeta => spec.hand.beta = v,
+            ParamId::ArmPeriod => {
+                let h = spec.simulation.step;
+                // Quantised to the output grid, so that every sampled period is a valid one;
+                // a non-finite or non-positive value is kept as is for validation to reject.
+                spec.simulation.arm_period = Some(if v.is_finite() && v > 0.0 && h > 0.0 {
+                    (v / h).round().max(1.0) * h
+                } else {
+                    v
+                });
+            }
         }
     }
 }

@@ -280,3 +280,52 @@ fn a_continuous_time_divergence_converges_with_the_tolerance() {
         rk.t()
     );
 }
+
+/// The digital law's period as an uncertain parameter of a sweep: values are quantised to the
+/// output grid, and the sweep finds the sampled-data loop's limit between the periods.
+#[test]
+fn the_arm_period_can_be_swept() {
+    use armhand::sweep::{OutcomeKind, Sweep};
+    use armhand::uncertainty::{Method, UncertainParameter, UncertaintySpec};
+    let mut spec = ScenarioSpec::default();
+    spec.path.x_end = spec.path.x_start;
+    spec.arm.ki = 0.0;
+    spec.arm.kp = 1000.0;
+    spec.arm.disturbance.amplitude = 0.0;
+    spec.simulation.horizon = 2.0;
+    spec.simulation.settle_time = 0.0;
+    spec.limits.max_joint_speed = 5.0;
+    let sc = Scenario::resolve(spec.clone()).unwrap();
+    let q0 = sc.tables().r1[0].w;
+    let d = spec.arm.disturbance.bias / spec.arm.kp;
+    let mu = sc
+        .arm_truth()
+        .mass_matrix(&Vec2::new(q0[0] + d, q0[1] + d))
+        .symmetric_eigenvalues()
+        .min();
+    // The limit Kd T < 2 μ at Kd = 100: T* = 2 μ / Kd, between 2 and 3 ms for this arm.
+    spec.arm.kd = 100.0;
+    let t_star = 2.0 * mu / spec.arm.kd;
+    assert!(t_star > 2e-3 && t_star < 3e-3, "{t_star}");
+    spec.uncertainty = UncertaintySpec {
+        method: Method::Grid,
+        levels: 2,
+        parameters: vec![UncertainParameter {
+            values: Some(vec![1e-3, 2.0004e-3, 3e-3, 4e-3]),
+            interval: None,
+            ..UncertainParameter::interval("simulation.arm_period", 0.0, 0.0)
+        }],
+    };
+    let sweep = Sweep::new(Scenario::resolve(spec).unwrap(), None, 0).unwrap();
+    let rows: Vec<_> = (0..sweep.len()).map(|i| sweep.run_sample(i)).collect();
+    let kind = |p: f64| {
+        rows.iter()
+            .find(|r| (r.values[0] - p).abs() < 1e-6)
+            .unwrap_or_else(|| panic!("period {p}: {rows:?}"))
+            .kind
+    };
+    assert_eq!(kind(1e-3), OutcomeKind::Completed);
+    assert_eq!(kind(2.0004e-3), OutcomeKind::Completed);
+    assert_eq!(kind(3e-3), OutcomeKind::Diverged);
+    assert_eq!(kind(4e-3), OutcomeKind::Diverged);
+}

@@ -30,9 +30,21 @@ fn paper_scenario_reproduces_the_published_figures() {
     assert_eq!(m.samples, 12_001);
     same_digits(m.endpoint_error_max, "9.1913e-4");
     same_digits(m.endpoint_error_rms, "1.9134e-4");
-    same_digits(m.endpoint_error_final, "2.3506e-7");
+    // scenario.md's 2.3506e-7 is RK4's at 1 ms (its fifth digit is RK4's error); the
+    // error-controlled default gives the converged 2.3501e-7 (tests/numerics.rs).
+    same_digits(m.endpoint_error_final, "2.3501e-7");
     same_digits(m.force_error_max, "1.5200e-2");
     same_digits(m.force_error_max_settled, "2.6497e-4");
+    let mut rk4 = ScenarioSpec::default();
+    rk4.simulation.method = armhand::scenario::IntegrationMethod::Rk4;
+    let sc4 = Scenario::resolve(rk4).unwrap();
+    let mut m4 = Metrics::for_scenario(&sc4);
+    assert!(simulate(&sc4, &mut m4).is_completed());
+    same_digits(m4.endpoint_error_max, "9.1913e-4");
+    same_digits(m4.endpoint_error_rms, "1.9134e-4");
+    same_digits(m4.endpoint_error_final, "2.3506e-7");
+    same_digits(m4.force_error_max, "1.5200e-2");
+    same_digits(m4.force_error_max_settled, "2.6497e-4");
 }
 
 #[test]

@@ -86,7 +86,7 @@ fn default_run_writes_every_output_and_reproduces_the_figures() {
     );
     assert_eq!(
         format!("{:.4e}", m["endpoint_error_final_m"].as_f64().unwrap()),
-        "2.3506e-7"
+        "2.3501e-7" // the converged value; RK4 at 1 ms printed 2.3506e-7
     );
     assert_eq!(
         format!("{:.4e}", m["force_error_max_n"].as_f64().unwrap()),

@@ -117,6 +117,10 @@ pub struct RunArgs {
     /// Also write report.html, the interactive page of the run (as `armhand report`).
     #[arg(long)]
     pub report: bool,
+    /// Repeat the run with the error-controlled integrator at tolerances 100 times tighter
+    /// and report the metric differences (an estimate of their global error).
+    #[arg(long)]
+    pub verify: bool,
 }
 
 /// Runs the tool on `args` (including the program name) and returns its exit code.

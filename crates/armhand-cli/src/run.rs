@@ -10,6 +10,14 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let mut rec = (Metrics::for_scenario(&sc), Trajectory::for_scenario(&sc));
     let outcome = simulate(&sc, &mut rec);
     let (metrics, traj) = rec;
+    let verification = if args.verify {
+        Some(
+            armhand::verify::verify(&sc, &outcome, &metrics, armhand::verify::DEFAULT_FACTOR)
+                .map_err(|e| Failure::BadInput(e.to_string()))?,
+        )
+    } else {
+        None
+    };
 
     let mut set = OutputSet::default();
     set.add("run.csv", csv(&traj, args.every as usize));
@@ -24,7 +32,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     if args.report {
         names.push(report::FILE);
     }
-    let json = summary::json(&sc, &outcome, &metrics, &names);
+    let json = summary::json(&sc, &outcome, &metrics, verification.as_ref(), &names);
     // The page is made from the files' own texts, as `armhand report` reads them.
     let page = if args.report {
         let csv = std::str::from_utf8(set.get("run.csv").unwrap_or_default())
@@ -37,6 +45,7 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         &sc,
         &outcome,
         &metrics,
+        verification.as_ref(),
         &args.out.display().to_string(),
         &names,
     );

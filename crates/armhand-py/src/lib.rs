@@ -279,7 +279,7 @@ fn run<'py>(
         };
         (o, rec.0, rec.1)
     });
-    let summary = serde_json::to_string(&RunSummary::new(sc, &outcome, &metrics, &[]))
+    let summary = serde_json::to_string(&RunSummary::new(sc, &outcome, &metrics, None, &[]))
         .expect("summary serializes");
     let summary = json_loads(py, &summary)?;
     let outcome = summary.bind(py).get_item("outcome")?.unbind();
@@ -637,7 +637,7 @@ fn compare(
     });
     runs.into_iter()
         .map(|(c, o, m)| {
-            let s = serde_json::to_string(&RunSummary::new(sc, &o, &m, &[])).expect("serializes");
+            let s = serde_json::to_string(&RunSummary::new(sc, &o, &m, None, &[])).expect("serializes");
             Ok((
                 c.name().to_string(),
                 c.label().to_string(),

@@ -4,7 +4,9 @@
 //! front end serializes it (the library does no I/O).
 
 use crate::scenario::Scenario;
+use crate::scenario::IntegrationMethod;
 use crate::sim::{Metrics, Outcome};
+use crate::verify::{MetricDifferences, Verification};
 use serde::Serialize;
 
 /// The program's name and version, as written into every summary.
@@ -69,14 +71,22 @@ pub struct RunSummary<'a> {
     program: Program,
     outcome: OutcomeJson<'a>,
     metrics: MetricsJson<'a>,
+    accuracy: AccuracyJson,
     files: Vec<&'a str>,
     scenario: &'a crate::scenario::ScenarioSpec,
 }
 
 impl<'a> RunSummary<'a> {
     /// The summary of a run of `sc` that ended with `outcome` and recorded `m`; `files`
-    /// are the names of the files the front end writes (empty when it writes none).
-    pub fn new(sc: &'a Scenario, outcome: &'a Outcome, m: &'a Metrics, files: &[&'a str]) -> Self {
+    /// are the names of the files the front end writes (empty when it writes none);
+    /// `verification` the run repeated at tighter tolerances, if it was.
+    pub fn new(
+        sc: &'a Scenario,
+        outcome: &'a Outcome,
+        m: &'a Metrics,
+        verification: Option<&Verification>,
+        files: &[&'a str],
+    ) -> Self {
         let any = m.samples > 0;
         let some = |v: f64| any.then_some(v);
         let settled_any = any && outcome_reached(outcome, m.settle_time);
@@ -114,9 +124,75 @@ impl<'a> RunSummary<'a> {
                 settle_time_s: m.settle_time,
                 fingers,
             },
+            accuracy: accuracy(sc, m, verification),
             files: files.to_vec(),
             scenario: sc.spec(),
         }
+    }
+}
+
+/// The verification of a run: the tighter repetition and the metric differences.
+#[derive(Debug, Serialize)]
+pub struct VerifyJson {
+    pub how: String,
+    pub rtol: f64,
+    pub atol: f64,
+    pub outcome: &'static str,
+    pub same_verdict: bool,
+    pub steps_accepted: u64,
+    pub steps_rejected: u64,
+    pub rhs_evaluations: u64,
+    /// `None` when the two runs did not record the same samples.
+    pub metric_differences: Option<MetricDifferences>,
+}
+
+/// The method, the settings and the work of a run, and its verification.
+#[derive(Debug, Serialize)]
+pub struct AccuracyJson {
+    pub method: &'static str,
+    pub output_step_s: f64,
+    pub hand_period_s: f64,
+    pub arm_period_s: Option<f64>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
+    pub max_step_s: Option<f64>,
+    pub steps_accepted: u64,
+    pub steps_rejected: u64,
+    pub rhs_evaluations: u64,
+    /// The global error estimate of the metrics: `null` unless the run was verified.
+    pub verify: Option<VerifyJson>,
+}
+
+/// The method, the settings and the work of a run, and its verification.
+pub fn accuracy(sc: &Scenario, m: &Metrics, v: Option<&Verification>) -> AccuracyJson {
+    let s = &sc.spec().simulation;
+    let dopri = s.method == IntegrationMethod::Dopri5;
+    AccuracyJson {
+        method: s.method.name(),
+        output_step_s: s.step,
+        hand_period_s: sc.hand_every() as f64 * s.step,
+        arm_period_s: s.arm_period,
+        rtol: dopri.then_some(s.rtol),
+        atol: dopri.then_some(s.atol),
+        max_step_s: dopri.then_some(s.max_step),
+        steps_accepted: m.work.accepted,
+        steps_rejected: m.work.rejected,
+        rhs_evaluations: m.work.rhs_evaluations,
+        verify: v.map(|v| VerifyJson {
+            how: format!(
+                "the run repeated with dopri5 at tolerances {} times tighter; each difference estimates the metric's global error",
+                v.factor
+            ),
+            rtol: v.rtol,
+            atol: v.atol,
+            outcome: v.outcome.kind(),
+            same_verdict: v.same_verdict,
+            steps_accepted: v.metrics.work.accepted,
+            steps_rejected: v.metrics.work.rejected,
+            rhs_evaluations: v.metrics.work.rhs_evaluations,
+            metric_differences: (v.metrics.samples == m.samples && m.samples > 0)
+                .then_some(v.differences),
+        }),
     }
 }
 

@@ -442,7 +442,10 @@ fn sweep<'py>(
         "force_error_max_settled_n".into(),
     ];
     numeric.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled_n")));
-    numeric.extend(["torque_peak_1_nm".to_string(), "torque_peak_2_nm".to_string()]);
+    numeric.extend([
+        "torque_peak_1_nm".to_string(),
+        "torque_peak_2_nm".to_string(),
+    ]);
     for (name, c) in numeric.iter().zip(num) {
         d.set_item(name, c.into_pyarray(py))?;
     }
@@ -637,7 +640,8 @@ fn compare(
     });
     runs.into_iter()
         .map(|(c, o, m)| {
-            let s = serde_json::to_string(&RunSummary::new(sc, &o, &m, None, &[])).expect("serializes");
+            let s =
+                serde_json::to_string(&RunSummary::new(sc, &o, &m, None, &[])).expect("serializes");
             Ok((
                 c.name().to_string(),
                 c.label().to_string(),

@@ -3,8 +3,8 @@
 //! program version. Built here so that every front end shares one construction; the
 //! front end serializes it (the library does no I/O).
 
-use crate::scenario::Scenario;
 use crate::scenario::IntegrationMethod;
+use crate::scenario::Scenario;
 use crate::sim::{Metrics, Outcome};
 use crate::verify::{MetricDifferences, Verification};
 use serde::Serialize;
@@ -134,32 +134,50 @@ impl<'a> RunSummary<'a> {
 /// The verification of a run: the tighter repetition and the metric differences.
 #[derive(Debug, Serialize)]
 pub struct VerifyJson {
+    /// How the verification was made.
     pub how: String,
+    /// Relative tolerance (of the tighter run, or of this run).
     pub rtol: f64,
+    /// Absolute tolerance.
     pub atol: f64,
+    /// The outcome kind of the tighter run.
     pub outcome: &'static str,
+    /// Whether the tighter run ended with the same outcome kind.
     pub same_verdict: bool,
+    /// Steps accepted.
     pub steps_accepted: u64,
+    /// Steps rejected.
     pub steps_rejected: u64,
+    /// Right-hand-side evaluations.
     pub rhs_evaluations: u64,
-    /// `None` when the two runs did not record the same samples.
+    /// The differences of the metrics (`None` when the two runs did not record the same samples).
     pub metric_differences: Option<MetricDifferences>,
 }
 
 /// The method, the settings and the work of a run, and its verification.
 #[derive(Debug, Serialize)]
 pub struct AccuracyJson {
+    /// The integration method.
     pub method: &'static str,
+    /// The output grid step, s.
     pub output_step_s: f64,
+    /// The hand's sample period, s.
     pub hand_period_s: f64,
+    /// The digital arm law's sample period, s (`None`: the continuous law).
     pub arm_period_s: Option<f64>,
+    /// Relative tolerance (of the tighter run, or of this run).
     pub rtol: Option<f64>,
+    /// Absolute tolerance.
     pub atol: Option<f64>,
+    /// The largest step of the error-controlled method, s.
     pub max_step_s: Option<f64>,
+    /// Steps accepted.
     pub steps_accepted: u64,
+    /// Steps rejected.
     pub steps_rejected: u64,
+    /// Right-hand-side evaluations.
     pub rhs_evaluations: u64,
-    /// The global error estimate of the metrics: `null` unless the run was verified.
+    /// The verification, if the run was verified (the global error estimate of the metrics).
     pub verify: Option<VerifyJson>,
 }
 

@@ -30,13 +30,11 @@ mkdir -p "$work"
 
 # 1. The default run, with its page from `run --report`.
 "$bin" run --out "$work/default" --report --quiet
-# 2. A run that ends early (the arm diverges at t = 6.86 s), its page from `report`.
+# 2. A run that ends early (the arm diverges at t = 1.79 s: an integral gain twice the
+#    Routh–Hurwitz limit of the linearised loop), its page from `report`.
 cat > "$work/early.toml" <<'TOML'
 [arm]
-kp = 900
-kd = 60
-ki = 4000
-delta = [-0.5, -0.5, -0.5]
+ki = 51682
 TOML
 rc=0
 "$bin" run "$work/early.toml" --out "$work/early" --quiet || rc=$?

@@ -190,7 +190,9 @@ fn a_run_that_ended_early_has_its_outcome_and_rows_up_to_the_stop() {
     let file = dir.path().join("s.toml");
     fs::write(
         &file,
-        "[arm]\nkp = 900\nkd = 60\nki = 4000\ndelta = [-0.5, -0.5, -0.5]\n",
+        // An integral gain twice the Routh–Hurwitz limit of the linearised loop (see
+        // cli.rs): the continuous-time system diverges, at t ≈ 1.79 s.
+        "[arm]\nki = 51682\n",
     )
     .unwrap();
     let out = dir.path().join("out");

@@ -399,6 +399,40 @@ fn explain(e: &IdentifyError, label: &str, data: &Data, names: &ColumnNames) -> 
                 data.lines.get(*index).copied().unwrap_or(0)
             )
         }
+        IdentifyError::TooLarge {
+            index,
+            quantity,
+            value,
+        } => {
+            let col = if *quantity == "force" {
+                &names.force
+            } else {
+                &names.pressure
+            };
+            format!(
+                "{label}: line {}, column `{col}`: {value:e} is too large: |value| must be ≤ {:e} \
+                 (sums of squares must stay finite)",
+                data.lines.get(*index).copied().unwrap_or(0),
+                armhand::identify::MAX_READING_MAGNITUDE
+            )
+        }
+        IdentifyError::TooManyFingers { count, max } => format!(
+            "{label}: column `{}`: {count} distinct finger labels; a hand has at most {max} fingers",
+            names.finger
+        ),
+        IdentifyError::NonFiniteFit {
+            finger,
+            branch,
+            what,
+            index,
+            value,
+        } => format!(
+            "{label}: column `{}`: finger {finger}, {} branch: the {what} is not finite; line {} \
+             (force {value:e} N, the largest on the branch) makes the statistics meaningless",
+            names.force,
+            branch.name(),
+            data.lines.get(*index).copied().unwrap_or(0)
+        ),
         IdentifyError::Empty => format!("{label}: no readings"),
         IdentifyError::Setting { .. } => format!("{e}"),
     }

@@ -172,6 +172,10 @@ pub const MIN_BRANCH_PRESSURES: usize = 2;
 /// Values below this fraction of the branch's largest force (N) are round-off.
 pub const ROUND_OFF: f64 = 1e-9;
 
+/// Largest |pressure| or |force| accepted in a reading: sums of squares over many readings
+/// stay far from overflow below it.
+pub const MAX_READING_MAGNITUDE: f64 = 1e100;
+
 /// Why the data cannot be identified.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum IdentifyError {
@@ -179,13 +183,49 @@ pub enum IdentifyError {
     #[error("there are no readings")]
     Empty,
     /// A pressure or force is NaN or infinite.
-    #[error("reading {index}: the {quantity} {value} is not finite")]
+    #[error("reading {index}: the {quantity} {value:?} is not finite")]
     NonFinite {
         /// Index of the reading (0-based, in the order given).
         index: usize,
         /// `"pressure"` or `"force"`.
         quantity: &'static str,
         /// The value.
+        value: f64,
+    },
+    /// A pressure or force so large that sums of squares could overflow.
+    #[error("reading {index}: the {quantity} {value:e} is too large: |value| must be ≤ {MAX_READING_MAGNITUDE:e}")]
+    TooLarge {
+        /// Index of the reading (0-based, in the order given).
+        index: usize,
+        /// `"pressure"` or `"force"`.
+        quantity: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// The data have more fingers than a scenario may have.
+    #[error("the data have {count} fingers; at most {max} are accepted")]
+    TooManyFingers {
+        /// The number of distinct finger labels.
+        count: usize,
+        /// The bound ([`crate::scenario::MAX_FINGERS`]).
+        max: usize,
+    },
+    /// A figure of a branch's fit is not finite (the statistics would be meaningless).
+    #[error(
+        "finger {finger}, {} branch: the {what} is not finite; reading {index} (the largest \
+         force on the branch, {value:e} N) makes the statistics meaningless",
+        branch.name()
+    )]
+    NonFiniteFit {
+        /// The finger's label.
+        finger: u64,
+        /// The branch.
+        branch: Branch,
+        /// The figure, e.g. `gain interval`.
+        what: &'static str,
+        /// Index of the reading with the largest |force| on the branch.
+        index: usize,
+        /// Its force.
         value: f64,
     },
     /// A branch has too few readings or distinct pressures to fit.
@@ -220,7 +260,7 @@ pub enum IdentifyError {
         evidence: OriginTest,
     },
     /// A setting is out of its range.
-    #[error("setting `{name}` = {value}: {bound}")]
+    #[error("setting `{name}` = {value:?}: {bound}")]
     Setting {
         /// The setting's name.
         name: &'static str,
@@ -610,6 +650,8 @@ pub fn quantile(values: &[f64], q: f64) -> f64 {
 
 /// A branch's readings, as pressure, force, direction and sweep.
 struct Points {
+    /// Index of each reading in the data.
+    index: Vec<usize>,
     v: Vec<f64>,
     y: Vec<f64>,
     dir: Vec<Direction>,
@@ -815,6 +857,30 @@ fn fit_branch(
         gains,
     };
 
+    let interval = [a - tq * std_error, a + tq * std_error];
+    for (what, v) in [
+        ("gain", a),
+        ("gain's standard error", std_error),
+        ("gain interval", interval[0]),
+        ("gain interval", interval[1]),
+        ("residual", ssr),
+        ("intercept", c),
+        ("intercept's standard error", se_c),
+        ("between-sweep mean", mean),
+    ] {
+        if !v.is_finite() {
+            let k = (0..n)
+                .max_by(|&i, &j| p.y[i].abs().total_cmp(&p.y[j].abs()))
+                .unwrap_or(0);
+            return Err(IdentifyError::NonFiniteFit {
+                finger,
+                branch,
+                what,
+                index: p.index.get(k).copied().unwrap_or(0),
+                value: p.y.get(k).copied().unwrap_or(f64::NAN),
+            });
+        }
+    }
     let noise = noise_test(p, |v, _| a * v, 1, s.noise_alpha);
     let hysteresis = fit_hysteresis(p, s);
     Ok(BranchFit {
@@ -826,7 +892,7 @@ fn fit_branch(
         std_error,
         dof,
         t_quantile: tq,
-        interval: [a - tq * std_error, a + tq * std_error],
+        interval,
         residual_rms: (ssr / nf).sqrt(),
         residual_std,
         origin,
@@ -931,17 +997,33 @@ pub fn identify(
                     value,
                 });
             }
+            if value.abs() > MAX_READING_MAGNITUDE {
+                return Err(IdentifyError::TooLarge {
+                    index,
+                    quantity,
+                    value,
+                });
+            }
         }
     }
-    let mut by_finger: BTreeMap<u64, Vec<&Reading>> = BTreeMap::new();
-    for r in readings {
-        by_finger.entry(r.finger).or_default().push(r);
+    let mut by_finger: BTreeMap<u64, Vec<(usize, &Reading)>> = BTreeMap::new();
+    for (i, r) in readings.iter().enumerate() {
+        by_finger.entry(r.finger).or_default().push((i, r));
+    }
+    if by_finger.len() > crate::scenario::MAX_FINGERS {
+        return Err(IdentifyError::TooManyFingers {
+            count: by_finger.len(),
+            max: crate::scenario::MAX_FINGERS,
+        });
     }
     let mut fingers = Vec::with_capacity(by_finger.len());
     for (&label, rs) in &by_finger {
         let points = |keep: fn(f64) -> bool| {
-            let sel: Vec<&&Reading> = rs.iter().filter(|r| keep(r.pressure)).collect();
+            let sel: Vec<&(usize, &Reading)> = rs.iter().filter(|r| keep(r.1.pressure)).collect();
+            let index = sel.iter().map(|r| r.0).collect();
+            let sel: Vec<&Reading> = sel.iter().map(|r| r.1).collect();
             Points {
+                index,
                 v: sel.iter().map(|r| r.pressure).collect(),
                 y: sel.iter().map(|r| r.force).collect(),
                 dir: sel.iter().map(|r| r.direction).collect(),
@@ -952,15 +1034,15 @@ pub fn identify(
         let negative = fit_branch(label, Branch::Negative, &points(|v| v < 0.0), settings)?;
         let zero: Vec<f64> = rs
             .iter()
-            .filter(|r| r.pressure == 0.0)
-            .map(|r| r.force)
+            .filter(|r| r.1.pressure == 0.0)
+            .map(|r| r.1.force)
             .collect();
         let zn = zero.len() as f64;
         let zmean = (!zero.is_empty()).then(|| zero.iter().sum::<f64>() / zn);
         let zstd = zmean
             .filter(|_| zero.len() > 1)
             .map(|m| (zero.iter().map(|y| (y - m).powi(2)).sum::<f64>() / (zn - 1.0)).sqrt());
-        let mut sweeps: Vec<u64> = rs.iter().map(|r| r.sweep).collect();
+        let mut sweeps: Vec<u64> = rs.iter().map(|r| r.1.sweep).collect();
         sweeps.sort_unstable();
         sweeps.dedup();
         fingers.push(FingerFit {
@@ -1335,6 +1417,27 @@ pub fn synthesize(truth: &[FingerGains], spec: &SynthSpec) -> Result<Vec<Reading
                 }
             }
         }
+    }
+    // A force `identify` would refuse (or one that is not finite and would not print as a
+    // number) is blamed on the settings that scale the forces.
+    if let Some(r) = out
+        .iter()
+        .find(|r| !(r.force.abs() <= MAX_READING_MAGNITUDE))
+    {
+        return Err(SynthError {
+            field: "drift",
+            value: format!("{:e}", spec.drift),
+            bound: format!(
+                "with --noise {:e} and --hysteresis {:e} it gives a force of {:e} N (finger {}, \
+                 sweep {}, {} kPa); forces must stay within ±{MAX_READING_MAGNITUDE:e} N",
+                spec.noise,
+                spec.hysteresis.unwrap_or(0.0),
+                r.force,
+                r.finger,
+                r.sweep,
+                r.pressure
+            ),
+        });
     }
     Ok(out)
 }

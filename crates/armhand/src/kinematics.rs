@@ -20,7 +20,7 @@ pub struct Links {
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
 pub enum IkError {
     /// The point is farther than `l1 + l2` or nearer than `|l1 − l2|` from the base.
-    #[error("point ({x:.6}, {y:.6}) m is out of reach: distance {distance:.6} m, reachable [{min:.6}, {max:.6}] m")]
+    #[error("point ({}, {}) m is out of reach: distance {} m, reachable [{}, {}] m", fixed6(*x), fixed6(*y), fixed6(*distance), fixed6(*min), fixed6(*max))]
     OutOfReach {
         /// x, m.
         x: f64,
@@ -122,5 +122,15 @@ mod tests {
         let q = l.inverse(&Vec2::new(0.3, 0.2)).unwrap();
         assert!((l.forward(&q) - Vec2::new(0.3, 0.2)).norm() < 1e-14);
         assert!(q[1] >= 0.0);
+    }
+}
+
+/// A number with six decimals for a message, or in scientific form when it is so large or
+/// small that six decimals would print hundreds of digits or none.
+pub(crate) fn fixed6(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e9).contains(&v.abs()) || !v.is_finite() {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.6e}")
     }
 }

@@ -92,7 +92,7 @@ impl TanhPath {
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
 pub enum ReferenceError {
     /// The path leaves the workspace.
-    #[error("path point at t = {t} s: {source}")]
+    #[error("path point at t = {t:?} s: {source}")]
     OutOfReach {
         /// time, s.
         t: f64,
@@ -100,7 +100,7 @@ pub enum ReferenceError {
         source: IkError,
     },
     /// The path passes through (or too near) a singular configuration.
-    #[error("path point ({x:.6}, {y:.6}) m at t = {t} s is at a singular configuration: |sin θ2| = {sin_q2:.3e}, must be ≥ {bound:.1e}")]
+    #[error("path point ({}, {}) m at t = {t:?} s is at a singular configuration: |sin θ2| = {sin_q2:.3e}, must be ≥ {bound:.1e}", crate::kinematics::fixed6(*x), crate::kinematics::fixed6(*y))]
     Singular {
         /// time, s.
         t: f64,

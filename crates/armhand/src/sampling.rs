@@ -39,6 +39,13 @@ pub fn method_name(m: Method) -> &'static str {
     }
 }
 
+/// Most samples a sweep may have (any method); checked before any sample is drawn.
+pub const MAX_SAMPLES: u64 = 1_000_000_000;
+
+/// Most values per parameter of a grid (each is checked against the scenario's bounds
+/// before the sweep starts).
+pub const MAX_LEVELS: usize = 10_000;
+
 /// Why a sampler cannot be built.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum SamplingError {
@@ -62,8 +69,14 @@ pub enum SamplingError {
         /// The count given.
         given: u64,
     },
-    /// The corners or the grid have more points than a sweep can index.
-    #[error("the {method} method has more than 2^63 points ({levels})")]
+    /// More samples were asked for than [`MAX_SAMPLES`].
+    #[error("--samples {given}: at most {MAX_SAMPLES} samples are accepted")]
+    TooManySamples {
+        /// The count given.
+        given: u64,
+    },
+    /// The corners or the grid have more points than [`MAX_SAMPLES`].
+    #[error("the {method} method has more than {MAX_SAMPLES} points, the most a sweep accepts ({levels})")]
     TooMany {
         /// The method's name.
         method: &'static str,
@@ -166,6 +179,9 @@ impl Sampler {
             .collect();
         let count = match method {
             Method::MonteCarlo | Method::LatinHypercube => match samples {
+                Some(n) if n > MAX_SAMPLES => {
+                    return Err(SamplingError::TooManySamples { given: n })
+                }
                 Some(n) if n >= 1 => n,
                 other => {
                     return Err(SamplingError::NoSamples {
@@ -175,6 +191,36 @@ impl Sampler {
                 }
             },
             Method::Corners | Method::Grid => {
+                if method == Method::Grid && levels > MAX_LEVELS {
+                    return Err(SamplingError::TooMany {
+                        method: name,
+                        levels: format!("{levels} levels per parameter; at most {MAX_LEVELS}"),
+                    });
+                }
+                // The count first, from the number of values per parameter, so that no
+                // list of levels is built for a grid too large to run.
+                let lens: Vec<u64> = dims
+                    .iter()
+                    .map(|d| match (&d.dist, method) {
+                        (Distribution::Values(v), Method::Grid) => v.len() as u64,
+                        (dist, Method::Corners) => {
+                            let (lo, hi) = dist.bounds();
+                            1 + u64::from(lo < hi)
+                        }
+                        _ => (levels as u64).max(2),
+                    })
+                    .collect();
+                let count = lens.iter().try_fold(1u64, |acc, &l| {
+                    acc.checked_mul(l).filter(|&c| c <= MAX_SAMPLES)
+                });
+                let count = count.ok_or_else(|| SamplingError::TooMany {
+                    method: name,
+                    levels: lens
+                        .iter()
+                        .map(|l| l.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" × "),
+                })?;
                 for d in &mut dims {
                     d.levels = match (&d.dist, method) {
                         (Distribution::Values(v), Method::Grid) => v.clone(),
@@ -201,18 +247,6 @@ impl Sampler {
                         }
                     };
                 }
-                let count = dims.iter().try_fold(1u64, |acc, d| {
-                    acc.checked_mul(d.levels.len() as u64)
-                        .filter(|&c| c <= 1 << 63)
-                });
-                let count = count.ok_or_else(|| SamplingError::TooMany {
-                    method: name,
-                    levels: dims
-                        .iter()
-                        .map(|d| d.levels.len().to_string())
-                        .collect::<Vec<_>>()
-                        .join(" × "),
-                })?;
                 if let Some(given) = samples {
                     if given != count {
                         return Err(SamplingError::CountMismatch {

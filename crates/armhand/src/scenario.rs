@@ -62,8 +62,10 @@ pub struct ArmSpec {
     /// Length of link 2, m.
     pub l2: f64,
     /// Model structural parameters `(Z1, Z2, Z3)` (what the controller knows), kg·m².
+    #[serde(deserialize_with = "exact::array")]
     pub z: [f64; 3],
     /// Relative deviation `δ` of the true plant, `Z̃_i = (1 + δ_i) Z_i` (dimensionless).
+    #[serde(deserialize_with = "exact::array")]
     pub delta: [f64; 3],
     /// Proportional gain `Kp` of `A1`, both joints, N·m/rad.
     pub kp: f64,
@@ -159,8 +161,10 @@ pub struct FingerSpec {
     pub name: String,
     /// Model gains `[a_1, a_2]` of eq. (5): positive branch (> 0) and negative branch
     /// (< 0), N/kPa.
+    #[serde(deserialize_with = "exact::array")]
     pub gains: [f64; 2],
     /// Deviation `[Δ_1, Δ_2]` of the true gains, `ã = a + Δ`, N/kPa.
+    #[serde(deserialize_with = "exact::array")]
     pub delta: [f64; 2],
 }
 
@@ -390,8 +394,58 @@ fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
-/// Largest number of steps accepted (memory for the tables grows with it).
-pub const MAX_STEPS: usize = 100_000_000;
+/// Largest number of steps accepted: the time tables hold about 180 bytes per step
+/// (about 1.8 GB at this bound), and are built before the run starts.
+pub const MAX_STEPS: usize = 10_000_000;
+/// Longest `name` (of the scenario or of a finger) accepted, in characters.
+pub const MAX_NAME: usize = 256;
+/// Largest link length accepted, m: beyond it the kinematics' squares lose all precision.
+pub const MAX_LINK: f64 = 1e3;
+
+/// Fixed-length arrays that refuse a list of any other length (serde's own arrays let the
+/// TOML reader drop extra elements silently).
+pub(crate) mod exact {
+    use serde::de::{Deserialize, Deserializer, Error};
+
+    /// Exactly `N` numbers.
+    pub fn array<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        let len = v.len();
+        v.try_into().map_err(|_| {
+            D::Error::invalid_length(len, &format!("a list of exactly {N} numbers").as_str())
+        })
+    }
+
+    /// An optional list of exactly `N` numbers.
+    pub fn opt_array<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+    ) -> Result<Option<[f64; N]>, D::Error> {
+        match Option::<Vec<f64>>::deserialize(d)? {
+            None => Ok(None),
+            Some(v) => {
+                let len = v.len();
+                v.try_into().map(Some).map_err(|_| {
+                    D::Error::invalid_length(
+                        len,
+                        &format!("a list of exactly {N} numbers").as_str(),
+                    )
+                })
+            }
+        }
+    }
+}
+
+fn check_name(field: &str, name: &str) -> Result<(), ScenarioError> {
+    let n = name.chars().count();
+    if n > MAX_NAME {
+        return Err(ScenarioError::Invalid {
+            field: field.into(),
+            value: format!("a text of {n} characters"),
+            bound: format!("at most {MAX_NAME} characters"),
+        });
+    }
+    Ok(())
+}
 /// Largest number of fingers accepted.
 pub const MAX_FINGERS: usize = 16;
 
@@ -410,7 +464,7 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
         return Err(non_physical(
             field,
             value,
-            format!("needs Z3 > 0 for a physical arm; Z3 = {z3}"),
+            format!("needs Z3 > 0 for a physical arm; Z3 = {z3:?}"),
         ));
     }
     if ph.det_margin <= 0.0 {
@@ -419,7 +473,7 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
             value,
             format!(
                 "needs Z3 (Z1 − Z3) > Z2² for M(θ) to be positive definite at every θ; \
-                 Z = ({z1}, {z2}, {z3}) gives Z3 (Z1 − Z3) − Z2² = {:.6e}",
+                 Z = ({z1:?}, {z2:?}, {z3:?}) gives Z3 (Z1 − Z3) − Z2² = {:.6e}",
                 ph.det_margin
             ),
         ));
@@ -429,7 +483,7 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
             field,
             value,
             format!(
-                "needs Z1 > 2 Z2 for positive masses and inertias; Z = ({z1}, {z2}, {z3}) gives \
+                "needs Z1 > 2 Z2 for positive masses and inertias; Z = ({z1:?}, {z2:?}, {z3:?}) gives \
                  Z1 − 2 Z2 = {:.6e}",
                 ph.z1_margin
             ),
@@ -441,9 +495,13 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
 impl ScenarioSpec {
     /// Checks every field against its bounds (the first violation is returned).
     pub fn validate(&self) -> Result<(), ScenarioError> {
+        check_name("name", &self.name)?;
         let a = &self.arm;
-        positive("arm.l1", a.l1)?;
-        positive("arm.l2", a.l2)?;
+        for (field, l) in [("arm.l1", a.l1), ("arm.l2", a.l2)] {
+            if positive(field, l)? > MAX_LINK {
+                return Err(invalid(field, l, format!("must be ≤ {MAX_LINK:?} m")));
+            }
+        }
         for (i, &z) in a.z.iter().enumerate() {
             positive(&format!("arm.z[{i}]"), z)?;
         }
@@ -485,7 +543,7 @@ impl ScenarioSpec {
                 "simulation.horizon",
                 horizon,
                 format!(
-                    "must be a whole multiple of simulation.step = {h} s (horizon / step = {})",
+                    "must be a whole multiple of simulation.step = {h:?} s (horizon / step = {:?})",
                     horizon / h
                 ),
             ));
@@ -494,7 +552,7 @@ impl ScenarioSpec {
             return Err(invalid(
                 "simulation.horizon",
                 horizon,
-                format!("horizon / step = {n} steps; at most {MAX_STEPS} are accepted"),
+                format!("horizon / step = {n:?} steps; at most {MAX_STEPS} are accepted"),
             ));
         }
         non_negative("simulation.settle_time", s.settle_time)?;
@@ -502,7 +560,7 @@ impl ScenarioSpec {
             return Err(invalid(
                 "simulation.settle_time",
                 s.settle_time,
-                format!("must be ≤ simulation.horizon = {horizon} s"),
+                format!("must be ≤ simulation.horizon = {horizon:?} s"),
             ));
         }
 
@@ -533,6 +591,7 @@ impl ScenarioSpec {
             ));
         }
         for (i, f) in hd.fingers.iter().enumerate() {
+            check_name(&format!("hand.fingers[{i}].name"), &f.name)?;
             let g = format!("hand.fingers[{i}].gains");
             let d = format!("hand.fingers[{i}].delta");
             finite(&g, f.gains[0])?;
@@ -541,11 +600,11 @@ impl ScenarioSpec {
             finite(&d, f.delta[1])?;
             if f.gains[0] <= 0.0 {
                 return Err(invalid(&g, f.gains, format!(
-                    "the positive-branch gain a_1 = {} must be > 0 (force grows with positive pressure)", f.gains[0])));
+                    "the positive-branch gain a_1 = {:?} must be > 0 (force grows with positive pressure)", f.gains[0])));
             }
             if f.gains[1] >= 0.0 {
                 return Err(invalid(&g, f.gains, format!(
-                    "the negative-branch gain a_2 = {} must be < 0 (force grows as pressure falls below 0)", f.gains[1])));
+                    "the negative-branch gain a_2 = {:?} must be < 0 (force grows as pressure falls below 0)", f.gains[1])));
             }
             let t = f.truth();
             if t.positive <= 0.0 {
@@ -553,7 +612,7 @@ impl ScenarioSpec {
                     &d,
                     f.delta,
                     format!(
-                        "the true positive-branch gain a_1 + Δ_1 = {} must be > 0",
+                        "the true positive-branch gain a_1 + Δ_1 = {:?} must be > 0",
                         t.positive
                     ),
                 ));
@@ -563,7 +622,7 @@ impl ScenarioSpec {
                     &d,
                     f.delta,
                     format!(
-                        "the true negative-branch gain a_2 + Δ_2 = {} must be < 0",
+                        "the true negative-branch gain a_2 + Δ_2 = {:?} must be < 0",
                         t.negative
                     ),
                 ));

@@ -183,7 +183,7 @@ pub enum SweepError {
     Scenario(#[from] ScenarioError),
     /// A parameter reaches a value that no scenario accepts.
     #[error(
-        "`uncertainty.parameters[{index}]` (`{name}`) reaches {value}, which the scenario rejects: {reason}"
+        "`uncertainty.parameters[{index}]` (`{name}`) reaches {value:?}, which the scenario rejects: {reason}"
     )]
     OutOfBounds {
         /// The parameter's position in the declaration.

@@ -185,7 +185,11 @@ pub struct UncertainParameter {
     /// The field, e.g. `arm.delta[0]`; see [`PARAMETER_NAMES`].
     pub name: String,
     /// Uniform on `[lo, hi]` (the field's unit).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "crate::scenario::exact::opt_array"
+    )]
     pub interval: Option<[f64; 2]>,
     /// A normal with bounds (the field's unit).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -287,6 +291,10 @@ pub struct UncertaintyError {
     pub bound: String,
 }
 
+/// Most uncertain parameters a set may declare (each named parameter once: 3 arm δ, two per
+/// finger of at most 16, and 7 scalars).
+pub const MAX_PARAMETERS: usize = 64;
+
 fn err(field: String, value: impl core::fmt::Debug, bound: impl Into<String>) -> UncertaintyError {
     UncertaintyError {
         field,
@@ -304,6 +312,23 @@ impl UncertaintySpec {
                 "uncertainty.levels".into(),
                 self.levels,
                 "must be ≥ 2 for a grid",
+            ));
+        }
+        if self.levels > crate::sampling::MAX_LEVELS {
+            return Err(err(
+                "uncertainty.levels".into(),
+                self.levels,
+                format!(
+                    "at most {} values per parameter",
+                    crate::sampling::MAX_LEVELS
+                ),
+            ));
+        }
+        if self.parameters.len() > MAX_PARAMETERS {
+            return Err(err(
+                "uncertainty.parameters".into(),
+                self.parameters.len(),
+                format!("at most {MAX_PARAMETERS} parameters"),
             ));
         }
         let mut out: Vec<Uncertain> = Vec::with_capacity(self.parameters.len());
@@ -339,6 +364,15 @@ impl UncertaintySpec {
                     &p.name,
                     "needs exactly one of `interval`, `normal`, `values`",
                 ));
+            }
+            if let Some(v) = &p.values {
+                if v.len() > crate::sampling::MAX_LEVELS {
+                    return Err(err(
+                        format!("{at}.values"),
+                        format!("a list of {} values", v.len()),
+                        format!("at most {} values", crate::sampling::MAX_LEVELS),
+                    ));
+                }
             }
             let dist = if let Some([lo, hi]) = p.interval {
                 if !(lo.is_finite() && hi.is_finite()) || lo >= hi {

@@ -46,7 +46,7 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
     if let Some(id) = &args.explain {
         return match explain(id) {
             Some(text) => {
-                println!("{id}: {text}");
+                crate::outln!("{id}: {text}")?;
                 Ok(())
             }
             None => Err(Failure::BadInput(format!(
@@ -56,7 +56,7 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
         };
     }
     if let Some(files) = &args.markdown {
-        print!("{}", markdown(files)?);
+        crate::out!("{}", markdown(files)?)?;
         return Ok(());
     }
     let sc = scenario_file::load(args.scenario.as_deref())?;
@@ -71,12 +71,12 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
             program: PROGRAM,
             report: &report,
         };
-        println!(
+        crate::outln!(
             "{}",
             serde_json::to_string_pretty(&j).map_err(anyhow::Error::from)?
-        );
+        )?;
     } else {
-        print!("{}", table(&report, args.verbose));
+        crate::out!("{}", table(&report, args.verbose))?;
     }
     if report.all_hold {
         Ok(())

@@ -125,7 +125,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     set.add("compare.json", json);
     set.commit(&args.out)?;
     if !args.quiet {
-        print!("{}", table(&sc, &rows, &args.out.display().to_string()));
+        crate::out!("{}", table(&sc, &rows, &args.out.display().to_string()))?;
     }
     Ok(())
 }
@@ -920,10 +920,10 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
     set.add("compare.json", sweep_json(&sweep, &rows, &SWEEP_OUTPUTS));
     set.commit(&args.out)?;
     if !args.quiet {
-        print!(
+        crate::out!(
             "{}",
             sweep_table(&sweep, &rows, &args.out.display().to_string())
-        );
+        )?;
     }
     Ok(())
 }

@@ -1032,8 +1032,7 @@ fn split_file(path: &Path, flag: &str) -> Result<(PathBuf, String), Failure> {
 /// Runs `armhand identify`.
 pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
     let label = path_label(&args.data);
-    let bytes = std::fs::read(&args.data)
-        .map_err(|e| Failure::BadInput(format!("cannot read data file {label}: {e}")))?;
+    let bytes = crate::output::read_input(&args.data, "data file")?;
     let names = ColumnNames::of(args);
     let data = parse_data(&label, &bytes, &names)?;
     let settings = Settings {
@@ -1196,7 +1195,7 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
         set.commit(&args.out)?;
     }
     if !args.quiet {
-        print!("{}", table(&label, &id, &data, &finger_names, &written));
+        crate::out!("{}", table(&label, &id, &data, &finger_names, &written))?;
     }
     Ok(())
 }
@@ -1293,7 +1292,7 @@ pub fn synth(args: &SynthArgs) -> Result<(), Failure> {
             );
         }
         let _ = writeln!(s, "wrote {}", args.out.display());
-        print!("{s}");
+        crate::out!("{s}")?;
     }
     Ok(())
 }

@@ -24,6 +24,42 @@ use std::ffi::OsString;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Writes `text` to standard output. A closed pipe (`armhand run | head -1`, or a reader
+/// that exits) is not an error: the files are complete when anything is printed, so the
+/// command ends quietly with its own exit code, as ripgrep does; further output is dropped.
+/// Any other failure (a full disk behind `> /dev/full`) is an I/O failure (exit 1).
+pub fn emit(text: &str) -> Result<(), Failure> {
+    use std::io::Write as _;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static CLOSED: AtomicBool = AtomicBool::new(false);
+    if CLOSED.load(Ordering::Relaxed) {
+        return Ok(());
+    }
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            CLOSED.store(true, Ordering::Relaxed);
+            Ok(())
+        }
+        Err(e) => Err(Failure::Other(anyhow::anyhow!(
+            "cannot write to standard output: {e}"
+        ))),
+    }
+}
+
+/// `print!` through [`emit`]: evaluates to `Result<(), Failure>`.
+#[macro_export]
+macro_rules! out {
+    ($($t:tt)*) => { $crate::emit(&format!($($t)*)) };
+}
+
+/// `println!` through [`emit`]: evaluates to `Result<(), Failure>`.
+#[macro_export]
+macro_rules! outln {
+    ($($t:tt)*) => { $crate::emit(&format!("{}\n", format_args!($($t)*))) };
+}
+
 /// Why a command failed, and so its exit code.
 #[derive(Debug)]
 pub enum Failure {
@@ -137,7 +173,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
         Command::Compare(a) => compare_cmd::compare(&a),
         Command::Scenario { file } => {
             let sc = scenario_file::load(file.as_deref())?;
-            print!("{}", scenario_file::commented_toml(sc.spec()));
+            crate::out!("{}", scenario_file::commented_toml(sc.spec()))?;
             Ok(())
         }
     }

@@ -1,39 +1,197 @@
-//! `armhand run`: simulate, then write every output at once.
+//! `armhand run`: simulate, streaming `run.csv` into the staged output folder as the run
+//! goes, then write the figures and the summary and commit the folder in one swap.
+//!
+//! Memory does not grow with the horizon beyond the scenario's tables: `run.csv` is written
+//! sample by sample, the summary comes from the bounded [`Metrics`] recorder, and the
+//! figures from at most [`MAX_PLOT_SAMPLES`] samples (every k-th, and the last).
 
-use crate::output::{csv, OutputSet};
+use crate::output::{csv_header, lock_folder, Staging};
 use crate::{plot, scenario_file, summary, Failure, RunArgs};
-use armhand::sim::{simulate, Metrics, Trajectory};
+use anyhow::anyhow;
+use armhand::sim::{simulate, Metrics, Outcome, Recorder, Sample, Trajectory};
+use std::io::{BufWriter, Write};
+
+/// Most samples the figures are drawn from; a longer run is decimated (every k-th sample,
+/// and the last) for the figures only.
+pub const MAX_PLOT_SAMPLES: usize = 100_001;
+
+/// The files `run` writes.
+pub const OUTPUTS: [&str; 6] = [
+    "run.csv",
+    "summary.json",
+    "fig5.png",
+    "fig5.svg",
+    "fig6.png",
+    "fig6.svg",
+];
+
+/// Writes `run.csv` rows as the samples come: every `every`-th sample, and the last.
+struct CsvStream<W: Write> {
+    w: W,
+    every: usize,
+    pending: Option<String>,
+    err: Option<std::io::Error>,
+}
+
+impl<W: Write> CsvStream<W> {
+    fn row(s: &Sample<'_>) -> String {
+        let mut b = ryu::Buffer::new();
+        let mut out = String::with_capacity(32 * (16 + 2 * s.fingers.len()));
+        out.push_str(b.format_finite(s.t));
+        for v in [
+            s.q[0], s.q[1], s.q_ref[0], s.q_ref[1], s.p[0], s.p[1], s.p_ref[0], s.p_ref[1], s.e_xy,
+            s.tau[0], s.tau[1],
+        ] {
+            out.push(',');
+            out.push_str(b.format_finite(v));
+        }
+        for f in s.fingers {
+            out.push(',');
+            out.push_str(b.format_finite(f.force));
+        }
+        out.push(',');
+        out.push_str(b.format_finite(s.f_ref));
+        for f in s.fingers {
+            out.push(',');
+            out.push_str(b.format_finite(f.pressure));
+        }
+        out.push('\n');
+        out
+    }
+    fn put(&mut self, text: &str) {
+        if self.err.is_none() {
+            if let Err(e) = self.w.write_all(text.as_bytes()) {
+                self.err = Some(e);
+            }
+        }
+    }
+}
+
+impl<W: Write> Recorder for CsvStream<W> {
+    fn record(&mut self, s: &Sample<'_>) {
+        let row = Self::row(s);
+        if s.k % self.every == 0 {
+            self.pending = None;
+            self.put(&row);
+        } else {
+            self.pending = Some(row);
+        }
+    }
+    fn finish(&mut self, _o: &Outcome) {
+        if let Some(row) = self.pending.take() {
+            self.put(&row);
+        }
+    }
+}
+
+/// A trajectory of every `stride`-th sample and the last one.
+struct Decimated {
+    traj: Trajectory,
+    stride: usize,
+    tentative: bool,
+}
+
+impl Recorder for Decimated {
+    fn record(&mut self, s: &Sample<'_>) {
+        let t = &mut self.traj;
+        if self.tentative {
+            t.t.pop();
+            t.q.pop();
+            t.q_ref.pop();
+            t.p.pop();
+            t.p_ref.pop();
+            t.e_xy.pop();
+            t.tau.pop();
+            t.f_ref.pop();
+            for v in t.force.iter_mut().chain(t.pressure.iter_mut()) {
+                v.pop();
+            }
+        }
+        t.record(s);
+        self.tentative = s.k % self.stride != 0;
+    }
+}
 
 /// Runs a scenario and writes its outputs into `args.out`.
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let sc = scenario_file::load(args.scenario.as_deref())?;
-    let mut rec = (Metrics::for_scenario(&sc), Trajectory::for_scenario(&sc));
-    let outcome = simulate(&sc, &mut rec);
-    let (metrics, traj) = rec;
+    let every = usize::try_from(args.every).unwrap_or(usize::MAX);
+    let lock = lock_folder(&args.out)?;
+    let result = write_run(args, &sc, every);
+    if result.is_err() && lock.created {
+        let _ = std::fs::remove_dir(&args.out);
+    }
+    drop(lock);
+    result
+}
 
-    let mut set = OutputSet::default();
-    set.add("run.csv", csv(&traj, args.every as usize));
-    let f5 = plot::fig5(&traj, &sc)?;
-    let f6 = plot::fig6(&traj, &sc)?;
-    set.add("fig5.png", f5.png);
-    set.add("fig5.svg", f5.svg);
-    set.add("fig6.png", f6.png);
-    set.add("fig6.svg", f6.svg);
-    let mut names: Vec<&str> = set.names().collect();
+fn write_run(
+    args: &RunArgs,
+    sc: &armhand::scenario::Scenario,
+    every: usize,
+) -> Result<(), Failure> {
+    let stage = Staging::new(&args.out)?;
+    let csv_path = stage.path().join("run.csv");
+    let io =
+        |e: std::io::Error| Failure::Other(anyhow!("cannot write {}: {e}", csv_path.display()));
+    let file = std::fs::File::create(&csv_path).map_err(io)?;
+    let mut w = BufWriter::with_capacity(1 << 20, file);
+    let fingers = sc.spec().hand.fingers.len();
+    writeln!(w, "{}", csv_header(fingers)).map_err(io)?;
+    let samples = sc.samples();
+    let stride = samples.div_ceil(MAX_PLOT_SAMPLES).max(1);
+    let mut rec = (
+        Metrics::for_scenario(sc),
+        (
+            Decimated {
+                traj: Trajectory::with_capacity(samples / stride + 2, fingers),
+                stride,
+                tentative: false,
+            },
+            CsvStream {
+                w,
+                every,
+                pending: None,
+                err: None,
+            },
+        ),
+    );
+    let outcome = simulate(sc, &mut rec);
+    let (metrics, (dec, stream)) = rec;
+    if let Some(e) = stream.err {
+        return Err(io(e));
+    }
+    let file = stream.w.into_inner().map_err(|e| io(e.into_error()))?;
+    file.sync_all().map_err(io)?;
+    drop(file);
+    let traj = dec.traj;
+
+    let f5 = plot::fig5(&traj, sc)?;
+    let f6 = plot::fig6(&traj, sc)?;
+    let mut names = vec!["run.csv"];
+    for (name, bytes) in [
+        ("fig5.png", f5.png.as_slice()),
+        ("fig5.svg", f5.svg.as_bytes()),
+        ("fig6.png", f6.png.as_slice()),
+        ("fig6.svg", f6.svg.as_bytes()),
+    ] {
+        stage.write(name, bytes)?;
+        names.push(name);
+    }
     names.push("summary.json");
-    let json = summary::json(&sc, &outcome, &metrics, &names);
+    let json = summary::json(sc, &outcome, &metrics, &names);
     let table = summary::table(
-        &sc,
+        sc,
         &outcome,
         &metrics,
         &args.out.display().to_string(),
         &names,
     );
-    set.add("summary.json", json);
-    set.commit(&args.out)?;
+    stage.write("summary.json", json.as_bytes())?;
+    stage.commit(&OUTPUTS)?;
 
     if !args.quiet {
-        print!("{table}");
+        crate::out!("{table}")?;
     }
     if outcome.is_completed() {
         Ok(())

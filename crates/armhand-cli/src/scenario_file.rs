@@ -14,8 +14,12 @@ pub fn load(path: Option<&Path>) -> Result<Scenario, Failure> {
     let spec = match path {
         None => ScenarioSpec::default(),
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| {
-                Failure::BadInput(format!("cannot read scenario file {}: {e}", p.display()))
+            let bytes = crate::output::read_input(p, "scenario file")?;
+            let text = String::from_utf8(bytes).map_err(|e| {
+                Failure::BadInput(format!(
+                    "scenario file {}: not UTF-8 text: {e}",
+                    p.display()
+                ))
             })?;
             parse(&text).map_err(|e| Failure::BadInput(format!("{}: {e}", p.display())))?
         }
@@ -65,9 +69,10 @@ struct Section<'a> {
 
 impl Section<'_> {
     fn field(&mut self, key: &str, value: String, doc: &str) {
+        // Padded by hand: a formatting width is limited to u16::MAX.
         let line = format!("{key} = {value}");
-        let width = 24.max(line.chars().count() + 2);
-        let _ = writeln!(self.out, "{line:<width$}# {doc}");
+        let pad = 24usize.saturating_sub(line.chars().count()).max(2);
+        let _ = writeln!(self.out, "{line}{:pad$}# {doc}", "");
     }
     fn sine(&mut self, s: &SineSpec, unit: &str) {
         self.field("bias", num(s.bias), unit);

@@ -429,11 +429,11 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     } else {
         if args.resume && finished_here(out, &sweep, shard) {
             if !args.quiet {
-                println!(
+                crate::outln!(
                     "{}: this sweep is already complete (hash {:016x}); nothing to do",
                     out.display(),
                     sweep.hash()
-                );
+                )?;
             }
             return Ok(());
         }
@@ -504,14 +504,14 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     fs::remove_file(&journal)
         .map_err(|e| Failure::Other(anyhow!("cannot remove {}: {e}", journal.display())))?;
     if !args.quiet {
-        print!("{}", table(&sweep, shard, &range, &report, out));
+        crate::out!("{}", table(&sweep, shard, &range, &report, out))?;
         let ran = total - done;
         if ran > 0 && elapsed > 0.0 {
-            println!(
+            crate::outln!(
                 "{ran} samples in {elapsed:.1} s · {:.0} samples/s on {threads} thread{}",
                 ran as f64 / elapsed,
                 if threads == 1 { "" } else { "s" }
-            );
+            )?;
         }
     }
     Ok(())
@@ -1156,16 +1156,16 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
         },
     )?;
     if !args.quiet {
-        println!(
+        crate::outln!(
             "merged {} shard{} of sweep {:016x}",
             shards.len(),
             if shards.len() == 1 { "" } else { "s" },
             sweep.hash()
-        );
-        print!(
+        )?;
+        crate::out!(
             "{}",
             table(&sweep, Shard::WHOLE, &(0..total), &report, &args.out)
-        );
+        )?;
     }
     Ok(())
 }

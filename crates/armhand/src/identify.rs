@@ -1422,7 +1422,7 @@ pub fn synthesize(truth: &[FingerGains], spec: &SynthSpec) -> Result<Vec<Reading
     // number) is blamed on the settings that scale the forces.
     if let Some(r) = out
         .iter()
-        .find(|r| !(r.force.abs() <= MAX_READING_MAGNITUDE))
+        .find(|r| !r.force.is_finite() || r.force.abs() > MAX_READING_MAGNITUDE)
     {
         return Err(SynthError {
             field: "drift",

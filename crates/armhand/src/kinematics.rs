@@ -108,6 +108,16 @@ pub fn solve2(j: &Matrix2<f64>, v: &Vec2) -> Option<Vec2> {
     ))
 }
 
+/// A number with six decimals for a message, or in scientific form when it is so large or
+/// small that six decimals would print hundreds of digits or none.
+pub(crate) fn fixed6(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e9).contains(&v.abs()) || !v.is_finite() {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.6e}")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -122,15 +132,5 @@ mod tests {
         let q = l.inverse(&Vec2::new(0.3, 0.2)).unwrap();
         assert!((l.forward(&q) - Vec2::new(0.3, 0.2)).norm() < 1e-14);
         assert!(q[1] >= 0.0);
-    }
-}
-
-/// A number with six decimals for a message, or in scientific form when it is so large or
-/// small that six decimals would print hundreds of digits or none.
-pub(crate) fn fixed6(v: f64) -> String {
-    if v == 0.0 || (1e-3..1e9).contains(&v.abs()) || !v.is_finite() {
-        format!("{v:.6}")
-    } else {
-        format!("{v:.6e}")
     }
 }

@@ -20,7 +20,7 @@
 //! parts of one sweep (same hash, every index exactly once) into the outputs the unsharded
 //! sweep writes, byte for byte.
 
-use crate::output::OutputSet;
+use crate::output::{lock_folder, remove_stale_temporaries, Staging};
 use crate::{plot_sweep, scenario_file, summary, Failure};
 use anyhow::{anyhow, Context as _};
 use armhand::scenario::{Scenario, ScenarioSpec};
@@ -30,7 +30,7 @@ use serde::Serialize;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::fs;
-use std::io::{BufRead, BufReader, BufWriter, IsTerminal, Seek, SeekFrom, Write};
+use std::io::{BufRead, BufReader, BufWriter, IsTerminal, Read as _, Seek, SeekFrom, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -108,6 +108,10 @@ pub struct MergeArgs {
     #[arg(long, short)]
     pub quiet: bool,
 }
+
+/// Most worker threads `--threads` accepts (starting thousands of threads takes longer
+/// than the work they would share).
+pub const MAX_THREADS: usize = 256;
 
 /// The journal of a running sweep, in its output folder.
 pub const JOURNAL: &str = "journal.csv";
@@ -369,7 +373,7 @@ fn scan_journal(
     for (expected, what) in [(title, "title"), (header, "columns")] {
         let n = read_line(&mut r, &mut line)?;
         let text = String::from_utf8_lossy(&line);
-        if text.trim_end_matches('\n') != expected {
+        if text.trim_end_matches('\n').trim_end_matches('\r') != expected {
             return Err(bad(format!(
                 "{} belongs to another sweep or shard: its {what} line is\n  {}\nbut this sweep's is\n  {expected}\n\
                  (resume with the same scenario, --samples, --seed, --method, --levels and --shard, \
@@ -389,6 +393,7 @@ fn scan_journal(
         let Ok(text) = std::str::from_utf8(&line[..n - 1]) else {
             break;
         };
+        let text = text.strip_suffix('\r').unwrap_or(text);
         if range.start + done >= range.end || checked_row(sweep, text, range.start + done).is_err()
         {
             break;
@@ -408,17 +413,43 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     };
     let threads = match args.threads {
         Some(0) => return Err(bad("--threads must be at least 1")),
+        Some(t) if t > MAX_THREADS => {
+            return Err(bad(format!(
+                "--threads {t}: at most {MAX_THREADS} worker threads are accepted"
+            )))
+        }
         Some(t) => t,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let range = shard.range(sweep.len());
+
+    // The folder is ours until the outputs are committed: a second sweep is refused here.
+    let out = &args.out;
+    let lock = lock_folder(out)?;
+    let result = run_locked(args, &sweep, shard, range, threads);
+    if result.is_err() && lock.created {
+        let _ = fs::remove_dir(out);
+    }
+    drop(lock);
+    result
+}
+
+fn run_locked(
+    args: &SweepArgs,
+    sweep: &Sweep,
+    shard: Shard,
+    range: Range<u64>,
+    threads: usize,
+) -> Result<(), Failure> {
     let out = &args.out;
     let journal = out.join(JOURNAL);
     let title = journal_title(&sweep, shard, &range);
     let head = header(&sweep);
+    remove_stale_temporaries(out);
 
-    // Decide where to start before anything is written.
-    let start_done = if journal.exists() {
+    // Decide where to start before anything is written. A journal without its two
+    // heading lines (a disk full or a kill at the start) holds no sample: it is no journal.
+    let start_done = if journal.exists() && journal_has_heading(&journal) {
         if !args.resume {
             return Err(bad(format!(
                 "{} holds an interrupted sweep: continue it with --resume, or remove it to start again",
@@ -427,15 +458,29 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
         }
         Some(scan_journal(&journal, &title, &head, &sweep, &range)?)
     } else {
-        if args.resume && finished_here(out, &sweep, shard) {
-            if !args.quiet {
-                crate::outln!(
-                    "{}: this sweep is already complete (hash {:016x}); nothing to do",
-                    out.display(),
-                    sweep.hash()
-                )?;
+        if args.resume {
+            match finished_here(out, &sweep, shard) {
+                Finished::Same => {
+                    if !args.quiet {
+                        crate::outln!(
+                            "{}: this sweep is already complete (hash {:016x}); nothing to do",
+                            out.display(),
+                            sweep.hash()
+                        )?;
+                    }
+                    return Ok(());
+                }
+                Finished::Other(what) => {
+                    return Err(bad(format!(
+                        "{}: --resume continues the same sweep, but this folder holds a finished \
+                         {what}, not this one (hash {:016x}, shard {shard}); leave out --resume to \
+                         replace it, or choose another --out",
+                        out.display(),
+                        sweep.hash()
+                    )));
+                }
+                Finished::Nothing => {}
             }
-            return Ok(());
         }
         None
     };
@@ -492,6 +537,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     }
     let elapsed = started.elapsed().as_secs_f64();
 
+    // The journal leaves with the old folder when the outputs are swapped in.
     let report = finish(
         out,
         &sweep,
@@ -501,8 +547,6 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
             read_rows(&journal, 2, &sweep, range.start, each)
         },
     )?;
-    fs::remove_file(&journal)
-        .map_err(|e| Failure::Other(anyhow!("cannot remove {}: {e}", journal.display())))?;
     if !args.quiet {
         crate::out!("{}", table(&sweep, shard, &range, &report, out))?;
         let ran = total - done;
@@ -517,21 +561,53 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Whether `out` holds the finished outputs of this sweep and shard.
-fn finished_here(out: &Path, sweep: &Sweep, shard: Shard) -> bool {
+/// What finished sweep a folder holds.
+enum Finished {
+    /// None.
+    Nothing,
+    /// This sweep and shard.
+    Same,
+    /// Another sweep or shard (described).
+    Other(String),
+}
+
+/// Whether `out` holds the finished outputs of this sweep and shard, or of another.
+fn finished_here(out: &Path, sweep: &Sweep, shard: Shard) -> Finished {
     let Ok(text) = fs::read_to_string(out.join("summary.json")) else {
-        return false;
+        return Finished::Nothing;
     };
     let Ok(v) = serde_json::from_str::<Value>(&text) else {
-        return false;
+        return Finished::Nothing;
+    };
+    let Some(hash) = v["sweep"]["hash"].as_str() else {
+        return Finished::Nothing;
     };
     let same_shard = match &v["sweep"]["shard"] {
         Value::Null => shard.is_whole(),
         s => s["k"] == shard.k && s["n"] == shard.n,
     };
-    v["sweep"]["hash"] == format!("{:016x}", sweep.hash())
-        && same_shard
-        && out.join("samples.csv").is_file()
+    if hash == format!("{:016x}", sweep.hash()) && same_shard && out.join("samples.csv").is_file() {
+        Finished::Same
+    } else {
+        Finished::Other(format!("sweep (hash {hash})"))
+    }
+}
+
+/// Whether a journal holds its two heading lines (title and columns), whole.
+fn journal_has_heading(path: &Path) -> bool {
+    let Ok(f) = fs::File::open(path) else {
+        return false;
+    };
+    let mut r = BufReader::new(f).take(1 << 20);
+    let mut line = Vec::new();
+    for _ in 0..2 {
+        line.clear();
+        match r.read_until(b'\n', &mut line) {
+            Ok(n) if n > 0 && line.last() == Some(&b'\n') => {}
+            _ => return false,
+        }
+    }
+    true
 }
 
 fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
@@ -573,7 +649,8 @@ fn read_rows(
     let rows = BufReader::new(file).lines().enumerate().skip(skip);
     for (want, (n, line)) in (first..).zip(rows) {
         let line = line.with_context(|| format!("cannot read {}", path.display()))?;
-        let row = checked_row(sweep, &line, want)
+        let line = line.strip_suffix('\r').unwrap_or(&line);
+        let row = checked_row(sweep, line, want)
             .map_err(|e| anyhow!("{} line {}: {e}", path.display(), n + 1))?;
         each(row)?;
     }
@@ -596,22 +673,9 @@ fn finish(
     rows: &RowSource<'_>,
 ) -> Result<SweepReport, Failure> {
     let fingers = sweep.base().spec().hand.fingers.len();
-    let created = !out.exists();
-    fs::create_dir_all(out).map_err(|e| {
-        Failure::Other(anyhow!(
-            "cannot create output folder {}: {e}",
-            out.display()
-        ))
-    })?;
-    let fail = |e: anyhow::Error, tmp: &Path| {
-        let _ = fs::remove_file(tmp);
-        if created {
-            let _ = fs::remove_dir(out);
-        }
-        Failure::Other(e)
-    };
-    let tmp = out.join(format!(".samples.csv.{}.tmp", std::process::id()));
-    let result = (|| -> anyhow::Result<(SweepReport, OutputSet)> {
+    let stage = Staging::new(out)?;
+    let tmp = stage.path().join("samples.csv");
+    let result = (|| -> anyhow::Result<SweepReport> {
         let f =
             fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
         let mut w = BufWriter::new(f);
@@ -653,31 +717,29 @@ fn finish(
         })?;
         let fig = plot.render()?;
 
-        let mut set = OutputSet::default();
-        set.add("sweep.png", fig.png);
-        set.add("sweep.svg", fig.svg);
-        let worst = report.worst().map(|w| w.index);
-        if let Some(i) = worst {
+        let mut files: Vec<&str> = vec!["samples.csv"];
+        stage.write("sweep.png", &fig.png)?;
+        stage.write("sweep.svg", fig.svg.as_bytes())?;
+        files.extend(["sweep.png", "sweep.svg"]);
+        // No sample ran: no worst.toml (one left by an earlier sweep would mislead).
+        if let Some(i) = report.worst().map(|w| w.index) {
             let mut spec = sweep.spec_at(i);
             spec.name = format!("{}, sweep sample {i}", spec.name);
-            set.add("worst.toml", scenario_file::commented_toml(&spec));
+            stage.write(
+                "worst.toml",
+                scenario_file::commented_toml(&spec).as_bytes(),
+            )?;
+            files.push("worst.toml");
         }
-        let mut files: Vec<&str> = vec!["samples.csv"];
-        files.extend(set.names());
         files.push("summary.json");
         let json = summary_json(sweep, shard, &range, &report, out, &files);
-        set.add("summary.json", json);
-        Ok((report, set))
+        stage.write("summary.json", json.as_bytes())?;
+        Ok(report)
     })();
-    let (report, set) = result.map_err(|e| fail(e, &tmp))?;
-    set.commit(out).map_err(|e| fail(e, &tmp))?;
-    let fin = out.join("samples.csv");
-    fs::rename(&tmp, &fin)
-        .map_err(|e| Failure::Other(anyhow!("cannot move {} into place: {e}", fin.display())))?;
-    if report.worst().is_none() {
-        // No sample ran: a worst.toml left by an earlier sweep would mislead.
-        let _ = fs::remove_file(out.join("worst.toml"));
-    }
+    let report = result.map_err(Failure::Other)?;
+    let mut replaced: Vec<&str> = OUTPUTS.to_vec();
+    replaced.push(JOURNAL);
+    stage.commit(&replaced)?;
     Ok(report)
 }
 
@@ -1143,6 +1205,7 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
             )));
         }
     }
+    let lock = lock_folder(&args.out)?;
     let report = finish(
         &args.out,
         &sweep,
@@ -1155,6 +1218,7 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
             Ok(())
         },
     )?;
+    drop(lock);
     if !args.quiet {
         crate::outln!(
             "merged {} shard{} of sweep {:016x}",

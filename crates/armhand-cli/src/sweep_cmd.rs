@@ -443,8 +443,8 @@ fn run_locked(
 ) -> Result<(), Failure> {
     let out = &args.out;
     let journal = out.join(JOURNAL);
-    let title = journal_title(&sweep, shard, &range);
-    let head = header(&sweep);
+    let title = journal_title(sweep, shard, &range);
+    let head = header(sweep);
     remove_stale_temporaries(out);
 
     // Decide where to start before anything is written. A journal without its two
@@ -456,10 +456,10 @@ fn run_locked(
                 journal.display()
             )));
         }
-        Some(scan_journal(&journal, &title, &head, &sweep, &range)?)
+        Some(scan_journal(&journal, &title, &head, sweep, &range)?)
     } else {
         if args.resume {
-            match finished_here(out, &sweep, shard) {
+            match finished_here(out, sweep, shard) {
                 Finished::Same => {
                     if !args.quiet {
                         crate::outln!(
@@ -540,15 +540,15 @@ fn run_locked(
     // The journal leaves with the old folder when the outputs are swapped in.
     let report = finish(
         out,
-        &sweep,
+        sweep,
         shard,
         range.clone(),
         &|each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>| {
-            read_rows(&journal, 2, &sweep, range.start, each)
+            read_rows(&journal, 2, sweep, range.start, each)
         },
     )?;
     if !args.quiet {
-        crate::out!("{}", table(&sweep, shard, &range, &report, out))?;
+        crate::out!("{}", table(sweep, shard, &range, &report, out))?;
         let ran = total - done;
         if ran > 0 && elapsed > 0.0 {
             crate::outln!(

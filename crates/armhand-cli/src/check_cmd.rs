@@ -11,7 +11,7 @@ use std::path::PathBuf;
 /// Arguments of `armhand check`.
 #[derive(Debug, clap::Args)]
 pub struct CheckArgs {
-    /// Scenario file (TOML); without it, the embedded default scenario.
+    /// Scenario file (TOML, `-` for standard input); without it, the embedded default scenario.
     pub scenario: Option<PathBuf>,
     /// Print the report as JSON instead of tables.
     #[arg(long)]

@@ -40,7 +40,7 @@ use std::path::PathBuf;
 /// Arguments of `armhand compare`.
 #[derive(Debug, clap::Args)]
 pub struct CompareArgs {
-    /// Scenario file (TOML); without it, the embedded default scenario.
+    /// Scenario file (TOML, `-` for standard input); without it, the embedded default scenario.
     pub scenario: Option<PathBuf>,
     /// Output folder for compare.csv, compare.json, compare.png, compare.svg (and, with
     /// --sweep, compare_samples.csv).
@@ -540,6 +540,9 @@ impl SampleResult {
     }
 }
 
+/// Most samples `compare --sweep` accepts: it keeps every sample's figures in memory.
+pub const MAX_COMPARE_SAMPLES: u64 = 1_000_000;
+
 /// The sweep of `armhand sweep` for these arguments (the same construction).
 fn configured(args: &CompareArgs, base: Scenario) -> Result<Sweep, Failure> {
     crate::sweep_cmd::sweep_of(
@@ -876,6 +879,13 @@ rest) on every sample; quantiles over the completed samples"
 /// `armhand compare --sweep`.
 fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
     let sweep = configured(args, base)?;
+    if sweep.len() > MAX_COMPARE_SAMPLES {
+        return Err(Failure::BadInput(format!(
+            "compare --sweep: {} samples; at most {MAX_COMPARE_SAMPLES} are accepted (every \
+             sample's figures are kept for the quantiles; use `armhand sweep` for more)",
+            sweep.len()
+        )));
+    }
     let threads = match args.threads {
         Some(0) => return Err(Failure::BadInput("--threads must be at least 1".into())),
         Some(t) => t,

@@ -115,7 +115,7 @@ pub struct SynthArgs {
     /// pass offset by −H/2 and the falling by +H/2.
     #[arg(long, allow_negative_numbers = true)]
     pub hysteresis: Option<f64>,
-    /// The CSV file to write.
+    /// The CSV file to write (`-`: standard output).
     #[arg(long, default_value = "data.csv")]
     pub out: PathBuf,
     /// Print nothing on success.
@@ -1029,10 +1029,18 @@ fn split_file(path: &Path, flag: &str) -> Result<(PathBuf, String), Failure> {
     Ok((dir, name))
 }
 
+/// Whether two paths name one existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
 /// Runs `armhand identify`.
 pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
     let label = path_label(&args.data);
-    let bytes = crate::output::read_input(&args.data, "data file")?;
+    let bytes = crate::output::read_input(&args.data, "data file", crate::output::MAX_DATA_BYTES)?;
     let names = ColumnNames::of(args);
     let data = parse_data(&label, &bytes, &names)?;
     let settings = Settings {
@@ -1088,6 +1096,12 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
             }
         );
         text.push_str(&scenario_file::commented_toml(&spec));
+        if same_file(target, &args.data) {
+            return Err(Failure::BadInput(format!(
+                "--write {}: that is the data file being read; choose another file name",
+                target.display()
+            )));
+        }
         let (dir, name) = split_file(target, "--write")?;
         scenario_out = Some((dir, name, text, spec));
     }
@@ -1248,6 +1262,10 @@ pub fn synth(args: &SynthArgs) -> Result<(), Failure> {
     };
     let readings = synthesize(&truth, &spec)
         .map_err(|e| Failure::BadInput(format!("synth: --{} {}: {}", e.field, e.value, e.bound)))?;
+    if args.out.as_os_str() == "-" {
+        // Standard output: the data themselves, nothing else.
+        return crate::emit(&synth_csv(&readings));
+    }
     let (dir, name) = split_file(&args.out, "--out")?;
     let mut set = OutputSet::default();
     set.add(&name, synth_csv(&readings));

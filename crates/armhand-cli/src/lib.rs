@@ -118,7 +118,7 @@ pub enum Command {
 /// Arguments of `armhand run`.
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
-    /// Scenario file (TOML); without it, the embedded default scenario.
+    /// Scenario file (TOML, `-` for standard input); without it, the embedded default scenario.
     pub scenario: Option<PathBuf>,
     /// Output folder.
     #[arg(long, default_value = "out")]

@@ -9,7 +9,8 @@
 //!   writes into it; a second command is refused at once, and the kernel drops the lock of a
 //!   killed process, so a stale lock never blocks.
 //! - [`read_input`]: input files are read only when they are regular files (or `-`,
-//!   standard input) no larger than [`MAX_INPUT_BYTES`], checked before reading.
+//!   standard input) no larger than a bound ([`MAX_SCENARIO_BYTES`], [`MAX_DATA_BYTES`]),
+//!   checked before reading.
 //! - [`OutputSet`]: a few files written into a folder together (used for single files such
 //!   as `synth --out` and `identify --write`): temporaries renamed into place.
 
@@ -20,24 +21,26 @@ use std::fs;
 use std::io::{Read as _, Write as _};
 use std::path::{Path, PathBuf};
 
-/// Largest input file (scenario, data, journal lines aside) accepted, in bytes.
-pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+/// Largest scenario file accepted, in bytes (the paper's is 6 kB).
+pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+/// Largest data file (`identify`) accepted, in bytes.
+pub const MAX_DATA_BYTES: u64 = 256 << 20;
 
 /// Reads an input file: `-` is standard input; anything else must be a regular file of at
-/// most [`MAX_INPUT_BYTES`] (a FIFO, a device such as `/dev/zero` or a folder is refused
-/// before anything is read). `what` names the file in messages (`scenario file`).
-pub fn read_input(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
+/// most `max` bytes (a FIFO, a device such as `/dev/zero` or a folder is refused before
+/// anything is read). `what` names the file in messages (`scenario file`).
+pub fn read_input(path: &Path, what: &str, max: u64) -> Result<Vec<u8>, Failure> {
     let bad = |m: String| Failure::BadInput(m);
     if path.as_os_str() == "-" {
         let mut buf = Vec::new();
         std::io::stdin()
             .lock()
-            .take(MAX_INPUT_BYTES + 1)
+            .take(max + 1)
             .read_to_end(&mut buf)
             .map_err(|e| bad(format!("cannot read the {what} from standard input: {e}")))?;
-        if buf.len() as u64 > MAX_INPUT_BYTES {
+        if buf.len() as u64 > max {
             return Err(bad(format!(
-                "the {what} on standard input is larger than {MAX_INPUT_BYTES} bytes, the most accepted"
+                "the {what} on standard input is larger than {max} bytes, the most accepted"
             )));
         }
         return Ok(buf);
@@ -50,9 +53,9 @@ pub fn read_input(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
             path.display()
         )));
     }
-    if meta.len() > MAX_INPUT_BYTES {
+    if meta.len() > max {
         return Err(bad(format!(
-            "{what} {}: {} bytes; at most {MAX_INPUT_BYTES} are accepted",
+            "{what} {}: {} bytes; at most {max} are accepted",
             path.display(),
             meta.len()
         )));
@@ -60,12 +63,12 @@ pub fn read_input(path: &Path, what: &str) -> Result<Vec<u8>, Failure> {
     let f = fs::File::open(path)
         .map_err(|e| bad(format!("cannot read {what} {}: {e}", path.display())))?;
     let mut buf = Vec::with_capacity(meta.len() as usize);
-    f.take(MAX_INPUT_BYTES + 1)
+    f.take(max + 1)
         .read_to_end(&mut buf)
         .map_err(|e| bad(format!("cannot read {what} {}: {e}", path.display())))?;
-    if buf.len() as u64 > MAX_INPUT_BYTES {
+    if buf.len() as u64 > max {
         return Err(bad(format!(
-            "{what} {}: more than {MAX_INPUT_BYTES} bytes, the most accepted",
+            "{what} {}: more than {max} bytes, the most accepted",
             path.display()
         )));
     }

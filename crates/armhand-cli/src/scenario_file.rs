@@ -14,7 +14,8 @@ pub fn load(path: Option<&Path>) -> Result<Scenario, Failure> {
     let spec = match path {
         None => ScenarioSpec::default(),
         Some(p) => {
-            let bytes = crate::output::read_input(p, "scenario file")?;
+            let bytes =
+                crate::output::read_input(p, "scenario file", crate::output::MAX_SCENARIO_BYTES)?;
             let text = String::from_utf8(bytes).map_err(|e| {
                 Failure::BadInput(format!(
                     "scenario file {}: not UTF-8 text: {e}",

@@ -62,7 +62,7 @@ impl From<MethodArg> for Method {
 /// Arguments of `armhand sweep`.
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
-    /// Scenario file (TOML); without it, the embedded default scenario (the paper's
+    /// Scenario file (TOML, `-` for standard input); without it, the embedded default scenario (the paper's
     /// uncertainty set: each arm δ in [−0.5, 0.5], each finger Δ in [−0.02, 0.02] N/kPa).
     pub scenario: Option<PathBuf>,
     /// Number of samples for monte-carlo and latin-hypercube. Corners and grid determine

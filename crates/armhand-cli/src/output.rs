@@ -466,6 +466,54 @@ mod tests {
         );
     }
 
+    /// A swap that fails leaves every old file and no temporary; a later commit removes
+    /// what a killed one left, and keeps the folder's other files.
+    #[test]
+    fn failed_swap_keeps_every_old_file_and_leaves_no_temporary() {
+        let parent = tempfile::tempdir().unwrap();
+        let out = parent.path().join("o");
+        fs::create_dir(&out).unwrap();
+        fs::write(out.join("a.txt"), "old a").unwrap();
+        fs::write(out.join("b.txt"), "old b").unwrap();
+        fs::write(out.join("mine.txt"), "mine").unwrap();
+        let _lock = lock_folder(&out).unwrap();
+        let mut stage = Staging::new(&out).unwrap();
+        stage.write("a.txt", b"new a").unwrap();
+        stage.write("b.txt", b"new b").unwrap();
+        let e = stage
+            .commit_with(&["a.txt", "b.txt"], |_, _| {
+                Err(std::io::Error::from_raw_os_error(30)) // EROFS
+            })
+            .unwrap_err();
+        assert!(e.to_string().contains("cannot move"), "{e}");
+        drop(stage);
+        assert_eq!(fs::read_to_string(out.join("a.txt")).unwrap(), "old a");
+        assert_eq!(fs::read_to_string(out.join("b.txt")).unwrap(), "old b");
+        let names: Vec<_> = fs::read_dir(parent.path()).unwrap().flatten().collect();
+        assert_eq!(names.len(), 1, "{names:?}");
+
+        // A killed command's temporary beside the folder is removed by the next one.
+        fs::create_dir(parent.path().join(".o.armhand-1.new")).unwrap();
+        let stage = Staging::new(&out).unwrap();
+        stage.write("a.txt", b"new a").unwrap();
+        stage.commit(&["a.txt", "b.txt"]).unwrap();
+        assert_eq!(fs::read_to_string(out.join("a.txt")).unwrap(), "new a");
+        assert!(!out.join("b.txt").exists());
+        assert_eq!(fs::read_to_string(out.join("mine.txt")).unwrap(), "mine");
+        let names: Vec<_> = fs::read_dir(parent.path()).unwrap().flatten().collect();
+        assert_eq!(names.len(), 1, "{names:?}");
+    }
+
+    #[test]
+    fn a_locked_folder_is_refused() {
+        let parent = tempfile::tempdir().unwrap();
+        let out = parent.path().join("o");
+        let first = lock_folder(&out).unwrap();
+        assert!(matches!(lock_folder(&out), Err(Failure::BadInput(_))));
+        drop(first);
+        assert!(lock_folder(&out).is_ok());
+    }
+
     #[test]
     fn failed_commit_leaves_no_file() {
         let dir = tempfile::tempdir().unwrap();

@@ -494,6 +494,28 @@ pub fn normal_quantile(p: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn too_many_corners_or_samples_are_refused_before_any_list_is_built() {
+        let params: Vec<Uncertain> = (0..40)
+            .map(|_| Uncertain {
+                id: crate::uncertainty::ParamId::ArmKp,
+                dist: Distribution::Interval(0.0, 1.0),
+            })
+            .collect();
+        assert!(matches!(
+            Sampler::new(&params, Method::Corners, 2, None, 0),
+            Err(SamplingError::TooMany { .. })
+        ));
+        assert!(matches!(
+            Sampler::new(&params[..1], Method::Grid, 1 << 40, None, 0),
+            Err(SamplingError::TooMany { .. })
+        ));
+        assert!(matches!(
+            Sampler::new(&params[..1], Method::MonteCarlo, 2, Some(u64::MAX), 0),
+            Err(SamplingError::TooManySamples { .. })
+        ));
+    }
     use crate::uncertainty::{ParamId, UncertaintySpec};
 
     fn paper() -> Vec<Uncertain> {

@@ -123,7 +123,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     set.add("compare.svg", fig.svg);
     let json = json(&sc, &rows, &OUTPUTS);
     set.add("compare.json", json);
-    set.commit(&args.out)?;
+    set.commit_folder(&args.out, &OUTPUTS)?;
     if !args.quiet {
         crate::out!("{}", table(&sc, &rows, &args.out.display().to_string()))?;
     }
@@ -928,7 +928,7 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
     set.add("compare.png", fig.png);
     set.add("compare.svg", fig.svg);
     set.add("compare.json", sweep_json(&sweep, &rows, &SWEEP_OUTPUTS));
-    set.commit(&args.out)?;
+    set.commit_folder(&args.out, &SWEEP_OUTPUTS)?;
     if !args.quiet {
         crate::out!(
             "{}",

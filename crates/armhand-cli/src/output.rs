@@ -357,6 +357,25 @@ impl OutputSet {
         self.files.iter().map(|(n, _)| n.as_str())
     }
 
+    /// Writes every file into the output folder `dir` as one swap of the folder (see
+    /// [`Staging`]), holding the folder's lock; `replaced` are the names of the command's
+    /// outputs (an old one not in this set is removed).
+    pub fn commit_folder(&self, dir: &Path, replaced: &[&str]) -> Result<(), Failure> {
+        let lock = lock_folder(dir)?;
+        let result = (|| -> Result<(), Failure> {
+            let stage = Staging::new(dir)?;
+            for (name, bytes) in &self.files {
+                stage.write(name, bytes)?;
+            }
+            stage.commit(replaced)?;
+            Ok(())
+        })();
+        if result.is_err() && lock.created {
+            let _ = fs::remove_dir(dir);
+        }
+        result
+    }
+
     /// Writes every file into `dir` (created if absent), all or none.
     pub fn commit(&self, dir: &Path) -> anyhow::Result<()> {
         let created = !dir.exists();

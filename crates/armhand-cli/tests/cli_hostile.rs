@@ -327,13 +327,13 @@ fn identify_refuses_nonsense_and_protects_its_input() {
         );
     }
     // 17 fingers.
-    for k in 1..lines.len() {
+    for (k, line) in lines.iter_mut().enumerate().skip(1) {
         if k % 17 == 0 {
             continue;
         }
-        let mut cols: Vec<String> = lines[k].split(',').map(String::from).collect();
+        let mut cols: Vec<String> = line.split(',').map(String::from).collect();
         cols[0] = ((k % 17) + 1).to_string();
-        lines[k] = cols.join(",");
+        *line = cols.join(",");
     }
     let f = write(d.path(), "many.csv", &(lines.join("\n") + "\n"));
     refused(

@@ -538,6 +538,16 @@ impl ScenarioSpec {
         let h = positive("simulation.step", s.step)?;
         let horizon = positive("simulation.horizon", s.horizon)?;
         let n = (horizon / h).round();
+        if n > MAX_STEPS as f64 {
+            return Err(invalid(
+                "simulation.horizon",
+                horizon,
+                format!(
+                    "with simulation.step = {h:?} s, horizon / step = {n:?} steps; at most \
+                     {MAX_STEPS} are accepted"
+                ),
+            ));
+        }
         if (n * h - horizon).abs() > 1e-9 * horizon.max(h) || n < 1.0 {
             return Err(invalid(
                 "simulation.horizon",
@@ -546,13 +556,6 @@ impl ScenarioSpec {
                     "must be a whole multiple of simulation.step = {h:?} s (horizon / step = {:?})",
                     horizon / h
                 ),
-            ));
-        }
-        if n > MAX_STEPS as f64 {
-            return Err(invalid(
-                "simulation.horizon",
-                horizon,
-                format!("horizon / step = {n:?} steps; at most {MAX_STEPS} are accepted"),
             ));
         }
         non_negative("simulation.settle_time", s.settle_time)?;

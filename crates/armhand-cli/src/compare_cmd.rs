@@ -40,7 +40,7 @@ use std::path::PathBuf;
 /// Arguments of `armhand compare`.
 #[derive(Debug, clap::Args)]
 pub struct CompareArgs {
-    /// Scenario file (TOML); without it, the embedded default scenario.
+    /// Scenario file (TOML, `-` for standard input); without it, the embedded default scenario.
     pub scenario: Option<PathBuf>,
     /// Output folder for compare.csv, compare.json, compare.png, compare.svg (and, with
     /// --sweep, compare_samples.csv).
@@ -127,9 +127,9 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     set.add("compare.svg", fig.svg);
     let json = json(&sc, &rows, &OUTPUTS);
     set.add("compare.json", json);
-    set.commit(&args.out)?;
+    set.commit_folder(&args.out, &OUTPUTS)?;
     if !args.quiet {
-        print!("{}", table(&sc, &rows, &args.out.display().to_string()));
+        crate::out!("{}", table(&sc, &rows, &args.out.display().to_string()))?;
     }
     Ok(())
 }
@@ -585,6 +585,9 @@ impl SampleResult {
     }
 }
 
+/// Most samples `compare --sweep` accepts: it keeps every sample's figures in memory.
+pub const MAX_COMPARE_SAMPLES: u64 = 1_000_000;
+
 /// The sweep of `armhand sweep` for these arguments (the same construction).
 fn configured(args: &CompareArgs, base: Scenario) -> Result<Sweep, Failure> {
     crate::sweep_cmd::sweep_of(
@@ -921,6 +924,13 @@ rest) on every sample; quantiles over the completed samples"
 /// `armhand compare --sweep`.
 fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
     let sweep = configured(args, base)?;
+    if sweep.len() > MAX_COMPARE_SAMPLES {
+        return Err(Failure::BadInput(format!(
+            "compare --sweep: {} samples; at most {MAX_COMPARE_SAMPLES} are accepted (every \
+             sample's figures are kept for the quantiles; use `armhand sweep` for more)",
+            sweep.len()
+        )));
+    }
     let threads = match args.threads {
         Some(0) => return Err(Failure::BadInput("--threads must be at least 1".into())),
         Some(t) => t,
@@ -988,12 +998,15 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
     set.add("compare.png", fig.png);
     set.add("compare.svg", fig.svg);
     set.add("compare.json", sweep_json(&sweep, &rows, &outputs));
-    set.commit(&args.out)?;
+    // Both table formats are replaced, so that one of the other format left earlier goes.
+    let mut replaced = SWEEP_OUTPUTS.to_vec();
+    replaced.push("compare_samples.parquet");
+    set.commit_folder(&args.out, &replaced)?;
     if !args.quiet {
-        print!(
+        crate::out!(
             "{}",
             sweep_table(&sweep, &rows, &args.out.display().to_string(), &outputs)
-        );
+        )?;
     }
     Ok(())
 }

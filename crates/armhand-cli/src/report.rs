@@ -107,9 +107,11 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
 
     let mut set = OutputSet::default();
     set.add(FILE, html(&page));
-    set.commit(dir)?;
+    // The run folder's other files stay; report.html is swapped in with them, all or none,
+    // under the folder's lock.
+    set.commit_folder(dir, &[FILE])?;
     if !args.quiet {
-        println!("wrote {}", dir.join(FILE).display());
+        crate::outln!("wrote {}", dir.join(FILE).display())?;
     }
     Ok(())
 }

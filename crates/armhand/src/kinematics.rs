@@ -20,7 +20,7 @@ pub struct Links {
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
 pub enum IkError {
     /// The point is farther than `l1 + l2` or nearer than `|l1 − l2|` from the base.
-    #[error("point ({x:.6}, {y:.6}) m is out of reach: distance {distance:.6} m, reachable [{min:.6}, {max:.6}] m")]
+    #[error("point ({}, {}) m is out of reach: distance {} m, reachable [{}, {}] m", fixed6(*x), fixed6(*y), fixed6(*distance), fixed6(*min), fixed6(*max))]
     OutOfReach {
         /// x, m.
         x: f64,
@@ -106,6 +106,16 @@ pub fn solve2(j: &Matrix2<f64>, v: &Vec2) -> Option<Vec2> {
         (j[(1, 1)] * v[0] - j[(0, 1)] * v[1]) / det,
         (j[(0, 0)] * v[1] - j[(1, 0)] * v[0]) / det,
     ))
+}
+
+/// A number with six decimals for a message, or in scientific form when it is so large or
+/// small that six decimals would print hundreds of digits or none.
+pub(crate) fn fixed6(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e9).contains(&v.abs()) || !v.is_finite() {
+        format!("{v:.6}")
+    } else {
+        format!("{v:.6e}")
+    }
 }
 
 #[cfg(test)]

@@ -14,10 +14,12 @@ pub mod plot;
 pub mod plot_compare;
 pub mod plot_identify;
 pub mod plot_sweep;
+pub mod plot_tune;
 pub mod run;
 pub mod scenario_file;
 pub mod summary;
 pub mod sweep_cmd;
+pub mod tune_cmd;
 
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
@@ -77,6 +79,9 @@ pub enum Command {
     Synth(identify_cmd::SynthArgs),
     /// Run the RRCF design and classical baselines on the same scenario and compare them.
     Compare(compare_cmd::CompareArgs),
+    /// Search the scenario's `[tune]` design parameters for the best figures over its
+    /// uncertainty set, under its constraints; write tuned.toml, tune.json, tune.png/.svg.
+    Tune(tune_cmd::TuneArgs),
 }
 
 /// Arguments of `armhand run`.
@@ -135,6 +140,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
         Command::Identify(a) => identify_cmd::identify(&a),
         Command::Synth(a) => identify_cmd::synth(&a),
         Command::Compare(a) => compare_cmd::compare(&a),
+        Command::Tune(a) => tune_cmd::tune_cmd(&a),
         Command::Scenario { file } => {
             let sc = scenario_file::load(file.as_deref())?;
             print!("{}", scenario_file::commented_toml(sc.spec()));

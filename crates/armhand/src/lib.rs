@@ -97,4 +97,5 @@ pub mod scenario;
 pub mod signal;
 pub mod sim;
 pub mod sweep;
+pub mod tune;
 pub mod uncertainty;

@@ -18,6 +18,7 @@ use crate::path::{joint_reference, quintic, ReferenceError, TanhPath};
 use crate::rcf::arm::{ArmRcf, A1, D1};
 use crate::rcf::hand::BranchRule;
 use crate::signal::{Jet, Vec2};
+use crate::tune::TuneSpec;
 use crate::uncertainty::{UncertaintyError, UncertaintySpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -305,6 +306,10 @@ pub struct ScenarioSpec {
     pub limits: LimitsSpec,
     /// The declared uncertainty set (what `check` bounds over and a sweep samples).
     pub uncertainty: UncertaintySpec,
+    /// What `armhand tune` may change, what it minimises and under which constraints
+    /// ([`crate::tune`]); absent unless declared, and ignored by every other command.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tune: Option<TuneSpec>,
 }
 
 impl Default for ScenarioSpec {
@@ -317,6 +322,7 @@ impl Default for ScenarioSpec {
             hand: HandSpec::default(),
             limits: LimitsSpec::default(),
             uncertainty: UncertaintySpec::default(),
+            tune: None,
         }
     }
 }
@@ -574,6 +580,9 @@ impl ScenarioSpec {
         positive("limits.max_force", l.max_force)?;
         positive("limits.max_pressure", l.max_pressure)?;
         self.uncertainty.resolve(hd.fingers.len())?;
+        if let Some(t) = &self.tune {
+            t.validate(self)?;
+        }
         Ok(())
     }
 }

@@ -335,18 +335,27 @@ impl Sweep {
 
     /// Runs sample `index`: metrics only, no trajectory.
     pub fn run_sample(&self, index: u64) -> SampleRow {
+        self.run_sample_metrics(index).0
+    }
+
+    /// Runs sample `index` like [`Sweep::run_sample`], and also returns the run's whole
+    /// [`Metrics`] (per-finger pressures included; `None` for a skipped sample).
+    pub fn run_sample_metrics(&self, index: u64) -> (SampleRow, Option<Metrics>) {
         let values = self.point(index);
         let mut spec = self.base.spec().clone();
         for (u, &v) in self.params.iter().zip(&values) {
             u.id.set(&mut spec, v);
         }
-        let skipped = |kind, detail: String| SampleRow {
-            index,
-            values: values.clone(),
-            kind,
-            t: None,
-            detail: clean(&detail),
-            metrics: None,
+        let skipped = |kind, detail: String| {
+            let row = SampleRow {
+                index,
+                values: values.clone(),
+                kind,
+                t: None,
+                detail: clean(&detail),
+                metrics: None,
+            };
+            (row, None)
         };
         let sc = match self.base.with_spec(spec) {
             Ok(sc) => sc,
@@ -358,14 +367,15 @@ impl Sweep {
         let mut m = Metrics::for_scenario(&sc);
         let outcome = simulate(&sc, &mut m);
         let metrics = SampleMetrics::from_metrics(&m, sc.step());
-        SampleRow {
+        let row = SampleRow {
             index,
             kind: OutcomeKind::of(&outcome),
             t: Some(outcome.t()),
             detail: clean(&outcome_detail(&outcome)),
             metrics,
             values,
-        }
+        };
+        (row, Some(m))
     }
 
     /// Runs the samples of `range` on `pool` (each of its threads takes the next index as it

@@ -191,7 +191,9 @@ fn corners(b: &[(f64, f64); 3]) -> Vec<[f64; 3]> {
     out
 }
 
-fn physical(sc: &Scenario, s: &CheckSettings) -> Condition {
+/// The `physical` condition: `M(θ)` positive definite over the declared box of the arm's `δ`
+/// (exact at the corners, the volume fraction on a grid).
+pub fn physical(sc: &Scenario, s: &CheckSettings) -> Condition {
     let z = sc.arm_model();
     let b = delta_box(sc);
     let mut items = Vec::new();

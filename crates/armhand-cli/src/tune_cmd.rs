@@ -1,0 +1,392 @@
+//! `armhand tune`: the scenario's `[tune]` problem solved by the library
+//! ([`armhand::tune`]), re-evaluated out of sample, written to the output folder:
+//!
+//! | file | content |
+//! |---|---|
+//! | `tuned.toml` | the scenario with the tuned values (its `[tune]` section kept): runnable, accepted by `check` |
+//! | `tune.json` | the settings, every evaluation (parameters, objective, terms, constraints, outcome counts), the best, the status, the validation rows |
+//! | `tune.png`, `tune.svg` | objective and best-so-far against evaluation; each parameter against evaluation; endpoint error against peak torque over the feasible candidates, the non-dominated ones marked |
+//!
+//! While it runs, every evaluation is appended (one flushed JSON line) to
+//! `DIR/journal.jsonl`, after a title line with the tune's hash. `--resume` replays the
+//! journal's evaluations to the solver instead of running them again — the solver is
+//! deterministic, so it asks for the same points in the same order — and the outputs are the
+//! same bytes as an uninterrupted tune. The journal is removed at the end.
+
+use crate::output::OutputSet;
+use crate::{plot_tune, scenario_file, Failure};
+use anyhow::anyhow;
+use armhand::sweep::{fnv1a64, OutcomeKind};
+use armhand::tune::validation::Validation;
+use armhand::tune::{tune, Evaluation, TuneError, TuneObserver, TuneProblem, TuneResult};
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::fs;
+use std::io::{BufRead, BufReader, IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `armhand tune`.
+#[derive(Debug, clap::Args)]
+pub struct TuneArgs {
+    /// Scenario file (TOML) with a `[tune]` section.
+    pub scenario: PathBuf,
+    /// Output folder.
+    #[arg(long, default_value = "tune")]
+    pub out: PathBuf,
+    /// Worker threads; default: every available core.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Continue the interrupted tune whose journal is in the output folder.
+    #[arg(long)]
+    pub resume: bool,
+    /// No progress bar, no table on stdout.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The journal of a running tune, in its output folder.
+pub const JOURNAL: &str = "journal.jsonl";
+
+/// The tune's identity: FNV-1a of the library version and the whole scenario (with its
+/// `[tune]` section) as JSON.
+pub fn tune_hash(spec: &armhand::scenario::ScenarioSpec) -> u64 {
+    let json = serde_json::to_string(spec).expect("a scenario serializes");
+    fnv1a64(format!("armhand-tune/1\nlibrary={}\nscenario={json}\n", env!("CARGO_PKG_VERSION")).as_bytes())
+}
+
+fn title(hash: u64) -> String {
+    format!("# armhand tune journal · hash {hash:016x}")
+}
+
+/// Progress bar and journal.
+struct Watch {
+    recorded: Vec<Evaluation>,
+    journal: fs::File,
+    path: PathBuf,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl TuneObserver for Watch {
+    fn recorded(&mut self, index: u64) -> Option<Evaluation> {
+        self.recorded.get(index as usize).cloned()
+    }
+    fn evaluated(&mut self, e: &Evaluation, replayed: bool) -> Result<(), String> {
+        if !replayed {
+            let line = serde_json::to_string(e).map_err(|x| x.to_string())?;
+            writeln!(self.journal, "{line}")
+                .and_then(|()| self.journal.flush())
+                .map_err(|x| format!("cannot write {}: {x}", self.path.display()))?;
+        }
+        if let Some(b) = &self.bar {
+            b.inc(1);
+        }
+        Ok(())
+    }
+}
+
+fn progress_bar(total: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::with_draw_target(Some(total), indicatif::ProgressDrawTarget::stderr());
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{wide_bar}] {pos}/{len} candidates · {per_sec} · ETA {eta}",
+        )
+        .expect("a valid template")
+        .progress_chars("=> "),
+    );
+    Some(bar)
+}
+
+/// Reads the journal's valid lines (a line torn by an interruption ends the prefix).
+fn read_journal(path: &Path, want_title: &str) -> Result<(Vec<Evaluation>, u64), Failure> {
+    let f = fs::File::open(path).map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))?;
+    let mut lines = BufReader::new(f).lines();
+    let first = lines.next().transpose().map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))?;
+    if first.as_deref() != Some(want_title) {
+        return Err(Failure::BadInput(format!(
+            "{} belongs to another tune (its title is {:?}; this scenario's is {want_title:?}): \
+             run with the same scenario, or remove the folder to start again",
+            path.display(),
+            first.unwrap_or_default()
+        )));
+    }
+    let mut len = want_title.len() as u64 + 1;
+    let mut evals = Vec::new();
+    for line in lines {
+        let Ok(line) = line else { break };
+        match serde_json::from_str::<Evaluation>(&line) {
+            Ok(e) if e.index == evals.len() as u64 => {
+                len += line.len() as u64 + 1;
+                evals.push(e);
+            }
+            _ => break,
+        }
+    }
+    Ok((evals, len))
+}
+
+/// `armhand tune`.
+pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
+    let sc = scenario_file::load(Some(&args.scenario))?;
+    let label = args.scenario.display().to_string();
+    let problem = TuneProblem::new(&sc).map_err(|e| match e {
+        TuneError::NoTune | TuneError::Scenario(_) | TuneError::Sweep(_) => {
+            Failure::BadInput(format!("{label}: {e}"))
+        }
+        e => Failure::Other(anyhow!("{e}")),
+    })?;
+    let threads = match args.threads {
+        Some(0) => return Err(Failure::BadInput("--threads must be at least 1".into())),
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let out = &args.out;
+    let path = out.join(JOURNAL);
+    let hash = tune_hash(sc.spec());
+    let head = title(hash);
+    if path.exists() && !args.resume {
+        return Err(Failure::BadInput(format!(
+            "{} holds the journal of an unfinished tune: continue it with --resume, or remove it",
+            path.display()
+        )));
+    }
+    let (recorded, keep) = if args.resume && path.exists() {
+        read_journal(&path, &head)?
+    } else {
+        (Vec::new(), 0)
+    };
+    let io = |e: std::io::Error| Failure::Other(anyhow!("cannot write {}: {e}", path.display()));
+    fs::create_dir_all(out).map_err(io)?;
+    let journal = if keep > 0 {
+        let f = fs::OpenOptions::new().write(true).open(&path).map_err(io)?;
+        f.set_len(keep).map_err(io)?;
+        let mut f = fs::OpenOptions::new().append(true).open(&path).map_err(io)?;
+        f.flush().map_err(io)?;
+        f
+    } else {
+        let mut f = fs::File::create(&path).map_err(io)?;
+        writeln!(f, "{head}").and_then(|()| f.flush()).map_err(io)?;
+        f
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Failure::Other(anyhow!("cannot start {threads} threads: {e}")))?;
+    let total = problem.spec().evaluations + 1;
+    let mut watch = Watch {
+        recorded,
+        journal,
+        path: path.clone(),
+        bar: progress_bar(total, args.quiet),
+    };
+    let started = Instant::now();
+    let result = tune(&problem, &pool, &mut watch).map_err(|e| Failure::Other(anyhow!("{e}")))?;
+    if let Some(b) = &watch.bar {
+        b.finish_and_clear();
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+    let validation = problem
+        .validate(&pool, &result.best().x)
+        .map_err(|e| Failure::Other(anyhow!("{e}")))?;
+
+    let mut set = OutputSet::default();
+    let spec = problem.design_spec(&result.best().x);
+    set.add("tuned.toml", tuned_toml(&spec).map_err(Failure::Other)?);
+    set.add("tune.json", format!("{:#}\n", tune_json(&problem, &result, &validation)));
+    let fig = plot_tune::figure(&problem, &result).map_err(Failure::Other)?;
+    set.add("tune.png", fig.png);
+    set.add("tune.svg", fig.svg);
+    set.commit(out).map_err(Failure::Other)?;
+    fs::remove_file(&path).map_err(|e| Failure::Other(anyhow!("cannot remove {}: {e}", path.display())))?;
+    if !args.quiet {
+        print!("{}", table(&problem, &result, &validation, out));
+        let ran = result.evaluations.len() as u64 - result.replayed;
+        let samples = problem.spec().samples;
+        println!(
+            "{ran} evaluations × {samples} samples in {elapsed:.1} s · {:.2} evaluations/s · {:.0} samples/s on {threads} thread{}",
+            ran as f64 / elapsed,
+            (ran * samples) as f64 / elapsed,
+            if threads == 1 { "" } else { "s" }
+        );
+    }
+    Ok(())
+}
+
+/// The scenario as commented TOML, with its `[tune]` section after it.
+fn tuned_toml(spec: &armhand::scenario::ScenarioSpec) -> anyhow::Result<String> {
+    let mut bare = spec.clone();
+    bare.tune = None;
+    let mut s = scenario_file::commented_toml(&bare);
+    if let Some(t) = &spec.tune {
+        #[derive(serde::Serialize)]
+        struct Wrap<'a> {
+            tune: &'a armhand::tune::TuneSpec,
+        }
+        s.push_str("\n# What `armhand tune` may change, what it minimises, and the constraints.\n");
+        s.push_str(&toml::to_string(&Wrap { tune: t })?);
+    }
+    Ok(s)
+}
+
+fn jnum(v: Option<f64>) -> Value {
+    match v {
+        Some(v) if v.is_finite() => json!(v),
+        _ => Value::Null,
+    }
+}
+
+fn eval_json(p: &TuneProblem, e: &Evaluation) -> Value {
+    let names = p.names();
+    let params: serde_json::Map<String, Value> =
+        names.iter().zip(&e.x).map(|(n, v)| (n.clone(), json!(v))).collect();
+    let counts: serde_json::Map<String, Value> = OutcomeKind::ALL
+        .iter()
+        .zip(&e.counts)
+        .map(|(k, c)| (k.name().to_string(), json!(c)))
+        .collect();
+    json!({
+        "index": e.index,
+        "parameters": params,
+        "objective": jnum(e.objective),
+        "terms": p.spec().objective.iter().zip(&e.terms).map(|(t, v)| json!({"term": t.label(), "value": jnum(*v)})).collect::<Vec<_>>(),
+        "feasible": e.feasible,
+        "violation": e.violation,
+        "constraints": e.constraints.iter().map(|c| json!({
+            "name": c.name, "value": jnum(c.value), "bound": c.bound, "holds": c.holds, "violation": c.violation
+        })).collect::<Vec<_>>(),
+        "counts": counts,
+        "endpoint_error_q99": jnum(e.endpoint_error_q99),
+        "torque_peak_max": jnum(e.torque_peak_max),
+    })
+}
+
+fn tune_json(p: &TuneProblem, r: &TuneResult, v: &Validation) -> Value {
+    let s = p.spec();
+    json!({
+        "tune": {
+            "solver": s.solver.name(),
+            "evaluations": s.evaluations,
+            "samples": s.samples,
+            "seed": s.seed,
+            "particles": s.particles,
+            "validation_samples": s.validation_samples,
+            "validation_seed": s.validation_seed,
+            "parameters": p.names().iter().zip(p.lower().iter().zip(p.upper())).map(|(n, (lo, hi))| json!({"name": n, "bounds": [lo, hi]})).collect::<Vec<_>>(),
+            "objective": s.objective.iter().map(|t| json!({"term": t.label(), "weight": t.weight})).collect::<Vec<_>>(),
+        },
+        "status": r.status.name(),
+        "stop": r.stop,
+        "best": eval_json(p, r.best()),
+        "start": eval_json(p, &r.evaluations[0]),
+        "validation": {
+            "rows": v.rows.iter().map(|row| json!({
+                "figure": row.label,
+                "unit": row.unit,
+                "start_validation": jnum(row.base_validation),
+                "tuned_in_sample": jnum(row.tuned_in_sample),
+                "tuned_validation": jnum(row.tuned_validation),
+                "tuned_corners": jnum(row.tuned_corners),
+                "z": jnum(row.z),
+                "warning": row.warn,
+            })).collect::<Vec<_>>(),
+            "start_feasible_on_validation": v.base.validation.evaluation.feasible,
+            "tuned_feasible_on_validation": v.tuned.validation.evaluation.feasible,
+            "tuned_feasible_on_corners": v.tuned.corners.evaluation.feasible,
+        },
+        "evaluations": r.evaluations.iter().map(|e| eval_json(p, e)).collect::<Vec<_>>(),
+        "files": ["tuned.toml", "tune.json", "tune.png", "tune.svg"],
+    })
+}
+
+fn fig(v: Option<f64>) -> String {
+    match v {
+        Some(v) if v.abs() >= 1e4 || (v != 0.0 && v.abs() < 1e-2) => format!("{v:.4e}"),
+        Some(v) => format!("{v:.4}"),
+        None => "—".into(),
+    }
+}
+
+fn table(p: &TuneProblem, r: &TuneResult, v: &Validation, out: &Path) -> String {
+    let s = p.spec();
+    let mut t = String::new();
+    let best = r.best();
+    let _ = writeln!(
+        t,
+        "armhand {} · tune of scenario \"{}\" · {} ({} candidates × {} samples, seed {}) · {}",
+        env!("CARGO_PKG_VERSION"),
+        p.base().spec().name,
+        s.solver.name(),
+        r.evaluations.len() - 1,
+        s.samples,
+        s.seed,
+        r.stop
+    );
+    let _ = writeln!(t, "status: {}", r.status.name());
+    let _ = writeln!(t, "\n  parameter            scenario       tuned          bounds");
+    for (i, n) in p.names().iter().enumerate() {
+        let _ = writeln!(
+            t,
+            "  {n:<20} {:<14} {:<14} [{}, {}]",
+            fig(Some(p.start()[i])),
+            fig(Some(best.x[i])),
+            p.lower()[i],
+            p.upper()[i]
+        );
+    }
+    if r.status == armhand::tune::TuneStatus::Infeasible {
+        let _ = writeln!(t, "\ninfeasible: no candidate meets every constraint; the least violated (evaluation {}):", best.index);
+        for c in best.constraints.iter().filter(|c| !c.holds) {
+            let _ = writeln!(t, "  {} = {} (needs {}) · violation {:.4e}", c.name, fig(c.value), c.bound, c.violation);
+        }
+    }
+    let _ = writeln!(
+        t,
+        "\n  validation: {} samples (seed {}), {} corners; in-sample: the {} tuning samples",
+        s.validation_samples,
+        s.validation_seed,
+        v.tuned.corners.evaluation.counts.iter().sum::<u64>(),
+        s.samples
+    );
+    let _ = writeln!(
+        t,
+        "  {:<34} {:>12} {:>12} {:>12} {:>12} {:>7}",
+        "figure", "scenario", "tuned", "tuned", "tuned", "z"
+    );
+    let _ = writeln!(
+        t,
+        "  {:<34} {:>12} {:>12} {:>12} {:>12} {:>7}",
+        "", "validation", "validation", "in-sample", "corners", ""
+    );
+    for row in &v.rows {
+        let label = if row.unit.is_empty() { row.label.clone() } else { format!("{} ({})", row.label, row.unit) };
+        let _ = writeln!(
+            t,
+            "  {label:<34} {:>12} {:>12} {:>12} {:>12} {:>7}{}",
+            fig(row.base_validation),
+            fig(row.tuned_validation),
+            fig(row.tuned_in_sample),
+            fig(row.tuned_corners),
+            row.z.map_or("—".into(), |z| format!("{z:+.1}")),
+            if row.warn { "  ← beyond sampling error" } else { "" }
+        );
+    }
+    let warnings: Vec<_> = v.warnings().collect();
+    if !warnings.is_empty() {
+        let _ = writeln!(
+            t,
+            "\nwarning: in-sample and validation figures disagree beyond the sampling error (|z| > {}) for: {}",
+            armhand::tune::validation::WARN_Z,
+            warnings.iter().map(|r| r.label.as_str()).collect::<Vec<_>>().join(", ")
+        );
+    }
+    let _ = writeln!(
+        t,
+        "\nwrote {}: tuned.toml, tune.json, tune.png, tune.svg\n  run it: armhand run {}/tuned.toml",
+        out.display(),
+        out.display()
+    );
+    t
+}

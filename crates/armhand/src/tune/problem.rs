@@ -1,0 +1,486 @@
+//! The problem: a design point `x` in the box, evaluated on a fixed set of uncertainty
+//! samples through the sweep's per-sample runner ([`Sweep::run_sample_metrics`]).
+
+use super::spec::{Metric, RequiredCondition, Statistic, TuneSpec};
+use crate::check::{self, CheckSettings, TrueRun};
+use crate::scenario::{Scenario, ScenarioError, ScenarioSpec};
+use crate::sim::Metrics;
+use crate::sweep::{OutcomeKind, SampleRow, Sweep, SweepError};
+use crate::uncertainty::{Method, ParamId};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// Why a tune cannot start, or stopped.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum TuneError {
+    /// The scenario declares no `[tune]` section.
+    #[error("the scenario has no [tune] section: declare the design parameters, the objective and the constraints")]
+    NoTune,
+    /// The scenario or its `[tune]` section is invalid.
+    #[error("{0}")]
+    Scenario(#[from] ScenarioError),
+    /// A sample set cannot be built.
+    #[error("{0}")]
+    Sweep(#[from] SweepError),
+    /// A recorded evaluation does not match the one the solver asks for.
+    #[error("recorded evaluation {index} was made at another design point ({recorded}) than the solver asks for now ({asked}): the journal belongs to another tune")]
+    Replay {
+        /// The evaluation's index.
+        index: u64,
+        /// The recorded point.
+        recorded: String,
+        /// The point asked for.
+        asked: String,
+    },
+    /// The observer failed (for instance, writing a journal).
+    #[error("{0}")]
+    Observer(String),
+    /// The solver reported an error.
+    #[error("solver: {0}")]
+    Solver(String),
+}
+
+/// One constraint's value for one candidate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConstraintValue {
+    /// `completed`, `torque_peak`, `pressure_peak`, `robust-stability finger 1`, `branch`,
+    /// `physical`.
+    pub name: String,
+    /// The figure (`None` when it cannot be computed, e.g. no completed sample).
+    pub value: Option<f64>,
+    /// `≥ 0.95`, `≤ 60 N·m`, `< 1`, `= 0`.
+    pub bound: String,
+    /// Whether it holds.
+    pub holds: bool,
+    /// How far it is from holding, in the bound's relative units (0 when it holds).
+    pub violation: f64,
+}
+
+/// One candidate's evaluation on the tuning samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// Position in the tune: 0 is the scenario's own design, then the solver's candidates.
+    pub index: u64,
+    /// The design parameters' values, in declaration order (their units).
+    pub x: Vec<f64>,
+    /// `Σ weight · statistic`, `None` if a term has no completed sample.
+    pub objective: Option<f64>,
+    /// Each term's statistic before its weight.
+    pub terms: Vec<Option<f64>>,
+    /// The constraints, in a fixed order.
+    pub constraints: Vec<ConstraintValue>,
+    /// Whether every constraint holds and the objective is defined.
+    pub feasible: bool,
+    /// The sum of the constraints' violations.
+    pub violation: f64,
+    /// Samples per outcome, in [`OutcomeKind::ALL`]'s order.
+    pub counts: Vec<u64>,
+    /// 99 % quantile of `endpoint_error_max` over the completed samples (m), for the
+    /// trade-off figure.
+    pub endpoint_error_q99: Option<f64>,
+    /// Largest `torque_peak` over the completed samples (N·m).
+    pub torque_peak_max: Option<f64>,
+}
+
+impl Evaluation {
+    /// The number the solver minimises: every feasible candidate ranks before every
+    /// infeasible one; feasible ones by the objective `J` (as `J / (1 + J)`, a monotone map
+    /// into [0, 1)), infeasible ones by their violation (as `1 + V`). The solvers compare
+    /// costs only, so the map changes none of their decisions.
+    pub fn merit(&self) -> f64 {
+        match (self.feasible, self.objective) {
+            (true, Some(j)) => j / (1.0 + j),
+            _ => 1.0 + self.violation.max(f64::MIN_POSITIVE),
+        }
+    }
+}
+
+/// A candidate's figures on one sample set, with the per-sample values kept (for the
+/// out-of-sample comparison).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SetRun {
+    /// The evaluation (index 0).
+    pub evaluation: Evaluation,
+    /// Per metric ([`Metric::ALL`]'s order), its values over the completed samples, sorted.
+    pub values: Vec<Vec<f64>>,
+    /// Samples that were run (not skipped).
+    pub run: u64,
+}
+
+/// The values of every metric of one completed sample.
+fn metric_values(row: &SampleRow, m: Option<&Metrics>) -> Option<[Option<f64>; 7]> {
+    let s = row.metrics.as_ref()?;
+    let pressure = m.map(|m| {
+        m.fingers
+            .iter()
+            .map(|f| f.pressure_min.abs().max(f.pressure_max.abs()))
+            .fold(0.0, f64::max)
+    });
+    Some([
+        Some(s.endpoint_error_max),
+        Some(s.endpoint_error_rms),
+        Some(s.endpoint_error_final),
+        Some(s.force_error_max),
+        s.force_error_max_settled,
+        Some(s.torque_peak[0].max(s.torque_peak[1])),
+        pressure,
+    ])
+}
+
+/// The tuning problem: the base scenario, the design box, the objective and constraints.
+#[derive(Debug, Clone)]
+pub struct TuneProblem {
+    base: Scenario,
+    spec: TuneSpec,
+    ids: Vec<ParamId>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    start: Vec<f64>,
+    physical: Option<check::Condition>,
+}
+
+impl TuneProblem {
+    /// The problem a scenario declares in its `[tune]` section.
+    pub fn new(sc: &Scenario) -> Result<TuneProblem, TuneError> {
+        let spec = sc.spec().tune.clone().ok_or(TuneError::NoTune)?;
+        spec.validate(sc.spec())?;
+        let mut base_spec = sc.spec().clone();
+        base_spec.tune = None;
+        let base = sc.with_spec(base_spec)?;
+        let ids = spec.ids();
+        let lo = spec.parameters.iter().map(|p| p.bounds[0]).collect();
+        let hi = spec.parameters.iter().map(|p| p.bounds[1]).collect();
+        let start = ids
+            .iter()
+            .map(|id| id.get(base.spec()).expect("a tunable field"))
+            .collect();
+        // M(θ) over the declared box does not depend on any tunable field: computed once.
+        let physical = spec
+            .constraints
+            .conditions
+            .contains(&RequiredCondition::Physical)
+            .then(|| check::arm::physical(&base, &CheckSettings::default()));
+        let p = TuneProblem {
+            base,
+            spec,
+            ids,
+            lo,
+            hi,
+            start,
+            physical,
+        };
+        // Every sample set is buildable at the box's bounds before anything runs.
+        p.sweep(&p.lo.clone(), p.spec.samples, p.spec.seed, None)?;
+        Ok(p)
+    }
+
+    /// The `[tune]` declaration.
+    pub fn spec(&self) -> &TuneSpec {
+        &self.spec
+    }
+
+    /// The design parameters' names.
+    pub fn names(&self) -> Vec<String> {
+        self.ids.iter().map(|id| id.name()).collect()
+    }
+
+    /// Lower bounds of the box.
+    pub fn lower(&self) -> &[f64] {
+        &self.lo
+    }
+
+    /// Upper bounds of the box.
+    pub fn upper(&self) -> &[f64] {
+        &self.hi
+    }
+
+    /// The scenario's own design (the paper's, for the paper's scenario).
+    pub fn start(&self) -> &[f64] {
+        &self.start
+    }
+
+    /// The base scenario (without its `[tune]` section).
+    pub fn base(&self) -> &Scenario {
+        &self.base
+    }
+
+    /// `x` clamped into the box.
+    pub fn clamp(&self, x: &[f64]) -> Vec<f64> {
+        x.iter()
+            .zip(self.lo.iter().zip(&self.hi))
+            .map(|(&v, (&lo, &hi))| v.clamp(lo, hi))
+            .collect()
+    }
+
+    /// The point of the unit cube `u` in the box: `lo + u (hi − lo)`, clamped.
+    pub fn from_unit(&self, u: &[f64]) -> Vec<f64> {
+        let x: Vec<f64> = u
+            .iter()
+            .zip(self.lo.iter().zip(&self.hi))
+            .map(|(&u, (&lo, &hi))| lo + u.clamp(0.0, 1.0) * (hi - lo))
+            .collect();
+        self.clamp(&x)
+    }
+
+    /// `x` in the unit cube.
+    pub fn to_unit(&self, x: &[f64]) -> Vec<f64> {
+        x.iter()
+            .zip(self.lo.iter().zip(&self.hi))
+            .map(|(&v, (&lo, &hi))| ((v - lo) / (hi - lo)).clamp(0.0, 1.0))
+            .collect()
+    }
+
+    /// The whole scenario with design `x` (its `[tune]` section kept, so that the file is
+    /// tuned again as it is).
+    pub fn design_spec(&self, x: &[f64]) -> ScenarioSpec {
+        let mut s = self.base.spec().clone();
+        for (id, &v) in self.ids.iter().zip(x) {
+            id.set(&mut s, v);
+        }
+        s.tune = Some(self.spec.clone());
+        s
+    }
+
+    /// The sample set of design `x`: `samples` samples of the declared set from `seed`, or
+    /// the box's corners (`method = Some(Method::Corners)`). The samples do not depend on
+    /// `x`: every candidate sees the same ones (common random numbers).
+    pub fn sweep(
+        &self,
+        x: &[f64],
+        samples: u64,
+        seed: u64,
+        method: Option<Method>,
+    ) -> Result<Sweep, TuneError> {
+        let mut s = self.design_spec(x);
+        s.tune = None;
+        let count = match method {
+            Some(m) => {
+                s.uncertainty.method = m;
+                None
+            }
+            None => Some(samples),
+        };
+        let sc = self.base.with_spec(s)?;
+        Ok(Sweep::new(sc, count, seed)?)
+    }
+
+    /// Evaluates designs `xs` on the tuning samples, every (candidate, sample) pair on
+    /// `pool` at once; the result is in the order of `xs`, and does not depend on the
+    /// number of threads. `first` is the index of the first.
+    pub fn evaluate(
+        &self,
+        pool: &rayon::ThreadPool,
+        xs: &[Vec<f64>],
+        first: u64,
+    ) -> Result<Vec<Evaluation>, TuneError> {
+        let sweeps = xs
+            .iter()
+            .map(|x| self.sweep(x, self.spec.samples, self.spec.seed, None))
+            .collect::<Result<Vec<_>, _>>()?;
+        let runs = self.run_sets(pool, &sweeps);
+        Ok(runs
+            .into_iter()
+            .zip(xs)
+            .enumerate()
+            .map(|(k, (r, x))| {
+                let mut e = r.evaluation;
+                e.index = first + k as u64;
+                e.x = x.clone();
+                e
+            })
+            .collect())
+    }
+
+    /// Runs every sample of every sweep on `pool` and summarises each sweep.
+    pub fn run_sets(&self, pool: &rayon::ThreadPool, sweeps: &[Sweep]) -> Vec<SetRun> {
+        let lens: Vec<u64> = sweeps.iter().map(|s| s.len()).collect();
+        let tasks: Vec<(usize, u64)> = lens
+            .iter()
+            .enumerate()
+            .flat_map(|(c, &n)| (0..n).map(move |i| (c, i)))
+            .collect();
+        let (rows, checks): (Vec<_>, Vec<_>) = pool.install(|| {
+            rayon::join(
+                || {
+                    tasks
+                        .par_iter()
+                        .map(|&(c, i)| sweeps[c].run_sample_metrics(i))
+                        .collect::<Vec<_>>()
+                },
+                || {
+                    sweeps
+                        .par_iter()
+                        .map(|s| self.check_constraints(s.base()))
+                        .collect::<Vec<_>>()
+                },
+            )
+        });
+        let mut out = Vec::with_capacity(sweeps.len());
+        let mut rows = rows.into_iter();
+        for (n, checks) in lens.into_iter().zip(checks) {
+            let set: Vec<_> = rows.by_ref().take(n as usize).collect();
+            out.push(self.summarise(&set, checks));
+        }
+        out
+    }
+
+    /// The constraints that `check` computes for the design's nominal scenario, before the
+    /// branch and physicality (see [`TuneProblem::summarise`]).
+    fn check_constraints(&self, sc: &Scenario) -> Vec<ConstraintValue> {
+        let mut out = Vec::new();
+        if self
+            .spec
+            .constraints
+            .conditions
+            .contains(&RequiredCondition::RobustStability)
+        {
+            let run = TrueRun::of(sc);
+            for i in 0..sc.spec().hand.fingers.len() {
+                let report = check::hand::check_finger(sc, i, &CheckSettings::default(), &run);
+                let c = report
+                    .get("robust-stability")
+                    .expect("every finger has a robust-stability condition");
+                let violation = match c.figure {
+                    _ if c.holds => 0.0,
+                    Some(f) => (f - 1.0).max(1e-12),
+                    None => 1.0,
+                };
+                out.push(ConstraintValue {
+                    name: format!("robust-stability finger {}", i + 1),
+                    value: c.figure,
+                    bound: c.bound.clone(),
+                    holds: c.holds,
+                    violation,
+                });
+            }
+        }
+        out
+    }
+
+    /// The evaluation of one design from its samples' rows and its `check` constraints.
+    fn summarise(&self, set: &[(SampleRow, Option<Metrics>)], checks: Vec<ConstraintValue>) -> SetRun {
+        let mut counts = vec![0u64; OutcomeKind::ALL.len()];
+        let mut values: Vec<Vec<f64>> = vec![Vec::new(); Metric::ALL.len()];
+        for (row, m) in set {
+            let k = OutcomeKind::ALL.iter().position(|k| *k == row.kind).expect("listed");
+            counts[k] += 1;
+            if row.kind != OutcomeKind::Completed {
+                continue;
+            }
+            if let Some(v) = metric_values(row, m.as_ref()) {
+                for (slot, v) in values.iter_mut().zip(v) {
+                    if let Some(v) = v {
+                        slot.push(v);
+                    }
+                }
+            }
+        }
+        for v in &mut values {
+            v.sort_unstable_by(f64::total_cmp);
+        }
+        let of = |m: Metric, s: Statistic| {
+            let mut v = values[Metric::ALL.iter().position(|k| *k == m).expect("listed")].clone();
+            s.of(&mut v)
+        };
+        let terms: Vec<Option<f64>> = self
+            .spec
+            .objective
+            .iter()
+            .map(|t| of(t.metric, t.stat()))
+            .collect();
+        let objective = terms
+            .iter()
+            .zip(&self.spec.objective)
+            .try_fold(0.0, |acc, (v, t)| v.map(|v| acc + t.weight * v));
+        let skipped: u64 = OutcomeKind::ALL
+            .iter()
+            .zip(&counts)
+            .filter(|(k, _)| k.is_skipped())
+            .map(|(_, c)| c)
+            .sum();
+        let run = set.len() as u64 - skipped;
+        let completed = counts[0];
+        let c = &self.spec.constraints;
+        let mut constraints = Vec::new();
+        let frac = if run == 0 { 0.0 } else { completed as f64 / run as f64 };
+        constraints.push(ConstraintValue {
+            name: "completed".into(),
+            value: Some(frac),
+            bound: format!("≥ {}", c.completed),
+            holds: frac >= c.completed,
+            violation: (c.completed - frac).max(0.0),
+        });
+        for (name, bound, m, unit) in [
+            ("torque_peak", c.torque_peak, Metric::TorquePeak, "N·m"),
+            ("pressure_peak", c.pressure_peak, Metric::PressurePeak, "kPa"),
+        ] {
+            let Some(b) = bound else { continue };
+            let v = of(m, Statistic::Max);
+            let (holds, violation) = match v {
+                Some(v) => (v <= b, (v / b - 1.0).max(0.0)),
+                None => (false, 1.0),
+            };
+            constraints.push(ConstraintValue {
+                name: name.into(),
+                value: v,
+                bound: format!("≤ {b} {unit}"),
+                holds,
+                violation,
+            });
+        }
+        for k in &c.conditions {
+            match k {
+                RequiredCondition::RobustStability => constraints.extend(checks.iter().cloned()),
+                RequiredCondition::Branch => constraints.push(branch_constraint(&counts, run)),
+                RequiredCondition::Physical => {
+                    let p = self.physical.as_ref().expect("computed when required");
+                    constraints.push(ConstraintValue {
+                        name: "physical".into(),
+                        value: p.figure,
+                        bound: p.bound.clone(),
+                        holds: p.holds,
+                        violation: if p.holds { 0.0 } else { 1.0 },
+                    });
+                }
+            }
+        }
+        let violation: f64 = constraints.iter().map(|c| c.violation).sum();
+        let feasible = objective.is_some() && constraints.iter().all(|c| c.holds);
+        SetRun {
+            evaluation: Evaluation {
+                index: 0,
+                x: Vec::new(),
+                objective,
+                terms,
+                constraints,
+                feasible,
+                violation,
+                counts,
+                endpoint_error_q99: of(Metric::EndpointErrorMax, Statistic::Quantile(0.99)),
+                torque_peak_max: of(Metric::TorquePeak, Statistic::Max),
+            },
+            values,
+            run,
+        }
+    }
+}
+
+/// The `branch` constraint: no sample's pressure leaves the declared branch. Computed from
+/// the sweep's `off-branch` outcome count over the run samples (the value is the off-branch
+/// fraction). This is the one place to switch to `check`'s own branch condition when the
+/// library has one (check/hand.rs).
+pub fn branch_constraint(counts: &[u64], run: u64) -> ConstraintValue {
+    let k = OutcomeKind::ALL
+        .iter()
+        .position(|k| *k == OutcomeKind::OffBranch)
+        .expect("listed");
+    let frac = if run == 0 { 0.0 } else { counts[k] as f64 / run as f64 };
+    ConstraintValue {
+        name: "branch".into(),
+        value: Some(frac),
+        bound: "= 0 samples off-branch".into(),
+        holds: counts[k] == 0,
+        violation: frac,
+    }
+}

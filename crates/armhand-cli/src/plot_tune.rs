@@ -4,8 +4,8 @@
 //! evaluations are red crosses on the top edge of (a) and red in (b).
 
 use crate::plot::{
-    caption_strip, ensure_font, font, render, title_strip, Draw, DrawResult, Figure, BLUE, DESC_PX, GREEN, GRID,
-    MARGIN, RED, TICK_PX, X_LABEL_H,
+    caption_strip, ensure_font, font, render, title_strip, Draw, DrawResult, Figure, BLUE, DESC_PX,
+    GREEN, GRID, MARGIN, RED, TICK_PX, X_LABEL_H,
 };
 use anyhow::Result;
 use armhand::tune::{Evaluation, TuneProblem, TuneResult};
@@ -33,18 +33,29 @@ pub fn figure(p: &TuneProblem, r: &TuneResult) -> Result<Figure> {
             r.status.name()
         ),
         names: p.names(),
-        bounds: p.lower().iter().copied().zip(p.upper().iter().copied()).collect(),
+        bounds: p
+            .lower()
+            .iter()
+            .copied()
+            .zip(p.upper().iter().copied())
+            .collect(),
         evals: r.evaluations.clone(),
     };
     render(&f)
 }
 
 fn range_of(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.05 * lo.abs().max(1e-12) };
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        0.05 * lo.abs().max(1e-12)
+    };
     (lo - pad, hi + pad)
 }
 
@@ -88,7 +99,10 @@ impl TuneFigure {
             .x_desc("evaluation")
             .y_desc("objective")
             .draw()?;
-        chart.draw_series(feas.iter().map(|&(x, y)| Circle::new((x, y), 3, BLUE.filled())))?;
+        chart.draw_series(
+            feas.iter()
+                .map(|&(x, y)| Circle::new((x, y), 3, BLUE.filled())),
+        )?;
         let top = y1 - 0.02 * (y1 - y0);
         chart.draw_series(
             self.evals
@@ -112,7 +126,11 @@ impl TuneFigure {
 
     fn parameters<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let (w, _) = area.dim_in_pixel();
-        let body = caption_strip(area, "(b) each design parameter against evaluation (blue feasible, red infeasible)", w as i32 / 2)?;
+        let body = caption_strip(
+            area,
+            "(b) each design parameter against evaluation (blue feasible, red infeasible)",
+            w as i32 / 2,
+        )?;
         let panels = body.split_evenly((1, self.names.len().max(1)));
         let n = self.evals.len() as f64;
         for (k, (panel, name)) in panels.iter().zip(&self.names).enumerate() {

@@ -52,7 +52,13 @@ pub const JOURNAL: &str = "journal.jsonl";
 /// `[tune]` section) as JSON.
 pub fn tune_hash(spec: &armhand::scenario::ScenarioSpec) -> u64 {
     let json = serde_json::to_string(spec).expect("a scenario serializes");
-    fnv1a64(format!("armhand-tune/1\nlibrary={}\nscenario={json}\n", env!("CARGO_PKG_VERSION")).as_bytes())
+    fnv1a64(
+        format!(
+            "armhand-tune/1\nlibrary={}\nscenario={json}\n",
+            env!("CARGO_PKG_VERSION")
+        )
+        .as_bytes(),
+    )
 }
 
 fn title(hash: u64) -> String {
@@ -89,7 +95,10 @@ fn progress_bar(total: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
     if quiet || !std::io::stderr().is_terminal() {
         return None;
     }
-    let bar = indicatif::ProgressBar::with_draw_target(Some(total), indicatif::ProgressDrawTarget::stderr());
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(total),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
     bar.set_style(
         indicatif::ProgressStyle::with_template(
             "{elapsed_precise} [{wide_bar}] {pos}/{len} candidates · {per_sec} · ETA {eta}",
@@ -102,9 +111,13 @@ fn progress_bar(total: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
 
 /// Reads the journal's valid lines (a line torn by an interruption ends the prefix).
 fn read_journal(path: &Path, want_title: &str) -> Result<(Vec<Evaluation>, u64), Failure> {
-    let f = fs::File::open(path).map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))?;
+    let f = fs::File::open(path)
+        .map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))?;
     let mut lines = BufReader::new(f).lines();
-    let first = lines.next().transpose().map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))?;
+    let first = lines
+        .next()
+        .transpose()
+        .map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))?;
     if first.as_deref() != Some(want_title) {
         return Err(Failure::BadInput(format!(
             "{} belongs to another tune (its title is {:?}; this scenario's is {want_title:?}): \
@@ -163,7 +176,10 @@ pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
     let journal = if keep > 0 {
         let f = fs::OpenOptions::new().write(true).open(&path).map_err(io)?;
         f.set_len(keep).map_err(io)?;
-        let mut f = fs::OpenOptions::new().append(true).open(&path).map_err(io)?;
+        let mut f = fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(io)?;
         f.flush().map_err(io)?;
         f
     } else {
@@ -195,12 +211,16 @@ pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
     let mut set = OutputSet::default();
     let spec = problem.design_spec(&result.best().x);
     set.add("tuned.toml", tuned_toml(&spec).map_err(Failure::Other)?);
-    set.add("tune.json", format!("{:#}\n", tune_json(&problem, &result, &validation)));
+    set.add(
+        "tune.json",
+        format!("{:#}\n", tune_json(&problem, &result, &validation)),
+    );
     let fig = plot_tune::figure(&problem, &result).map_err(Failure::Other)?;
     set.add("tune.png", fig.png);
     set.add("tune.svg", fig.svg);
     set.commit(out).map_err(Failure::Other)?;
-    fs::remove_file(&path).map_err(|e| Failure::Other(anyhow!("cannot remove {}: {e}", path.display())))?;
+    fs::remove_file(&path)
+        .map_err(|e| Failure::Other(anyhow!("cannot remove {}: {e}", path.display())))?;
     if !args.quiet {
         print!("{}", table(&problem, &result, &validation, out));
         let ran = result.evaluations.len() as u64 - result.replayed;
@@ -240,8 +260,11 @@ fn jnum(v: Option<f64>) -> Value {
 
 fn eval_json(p: &TuneProblem, e: &Evaluation) -> Value {
     let names = p.names();
-    let params: serde_json::Map<String, Value> =
-        names.iter().zip(&e.x).map(|(n, v)| (n.clone(), json!(v))).collect();
+    let params: serde_json::Map<String, Value> = names
+        .iter()
+        .zip(&e.x)
+        .map(|(n, v)| (n.clone(), json!(v)))
+        .collect();
     let counts: serde_json::Map<String, Value> = OutcomeKind::ALL
         .iter()
         .zip(&e.counts)
@@ -325,7 +348,10 @@ fn table(p: &TuneProblem, r: &TuneResult, v: &Validation, out: &Path) -> String 
         r.stop
     );
     let _ = writeln!(t, "status: {}", r.status.name());
-    let _ = writeln!(t, "\n  parameter            scenario       tuned          bounds");
+    let _ = writeln!(
+        t,
+        "\n  parameter            scenario       tuned          bounds"
+    );
     for (i, n) in p.names().iter().enumerate() {
         let _ = writeln!(
             t,
@@ -339,7 +365,14 @@ fn table(p: &TuneProblem, r: &TuneResult, v: &Validation, out: &Path) -> String 
     if r.status == armhand::tune::TuneStatus::Infeasible {
         let _ = writeln!(t, "\ninfeasible: no candidate meets every constraint; the least violated (evaluation {}):", best.index);
         for c in best.constraints.iter().filter(|c| !c.holds) {
-            let _ = writeln!(t, "  {} = {} (needs {}) · violation {:.4e}", c.name, fig(c.value), c.bound, c.violation);
+            let _ = writeln!(
+                t,
+                "  {} = {} (needs {}) · violation {:.4e}",
+                c.name,
+                fig(c.value),
+                c.bound,
+                c.violation
+            );
         }
     }
     let _ = writeln!(
@@ -361,7 +394,11 @@ fn table(p: &TuneProblem, r: &TuneResult, v: &Validation, out: &Path) -> String 
         "", "validation", "validation", "in-sample", "corners", ""
     );
     for row in &v.rows {
-        let label = if row.unit.is_empty() { row.label.clone() } else { format!("{} ({})", row.label, row.unit) };
+        let label = if row.unit.is_empty() {
+            row.label.clone()
+        } else {
+            format!("{} ({})", row.label, row.unit)
+        };
         let _ = writeln!(
             t,
             "  {label:<34} {:>12} {:>12} {:>12} {:>12} {:>7}{}",
@@ -370,7 +407,11 @@ fn table(p: &TuneProblem, r: &TuneResult, v: &Validation, out: &Path) -> String 
             fig(row.tuned_in_sample),
             fig(row.tuned_corners),
             row.z.map_or("—".into(), |z| format!("{z:+.1}")),
-            if row.warn { "  ← beyond sampling error" } else { "" }
+            if row.warn {
+                "  ← beyond sampling error"
+            } else {
+                ""
+            }
         );
     }
     let warnings: Vec<_> = v.warnings().collect();

@@ -199,7 +199,11 @@ impl CostFunction for Cost<'_, '_> {
     where
         P: std::borrow::Borrow<Vec<f64>> + argmin::core::SyncAlias,
     {
-        Ok(self.request(us.iter().map(|u| self.problem.from_unit(u.borrow())).collect()))
+        Ok(self.request(
+            us.iter()
+                .map(|u| self.problem.from_unit(u.borrow()))
+                .collect(),
+        ))
     }
 }
 
@@ -267,7 +271,11 @@ pub fn tune(
             let mut simplex = vec![u0.clone()];
             for i in 0..d {
                 let mut v = u0.clone();
-                v[i] = if v[i] + 0.25 <= 1.0 { v[i] + 0.25 } else { v[i] - 0.25 };
+                v[i] = if v[i] + 0.25 <= 1.0 {
+                    v[i] + 0.25
+                } else {
+                    v[i] - 0.25
+                };
                 simplex.push(v);
             }
             let nm = NelderMead::new(simplex)
@@ -280,7 +288,9 @@ pub fn tune(
             )?
         }
     };
-    let cost = argmin_problem.take_problem().expect("the problem is in place");
+    let cost = argmin_problem
+        .take_problem()
+        .expect("the problem is in place");
     let log = cost.log.into_inner();
     if let Some(e) = log.error {
         return Err(e);

@@ -359,11 +359,18 @@ impl TuneProblem {
     }
 
     /// The evaluation of one design from its samples' rows and its `check` constraints.
-    fn summarise(&self, set: &[(SampleRow, Option<Metrics>)], checks: Vec<ConstraintValue>) -> SetRun {
+    fn summarise(
+        &self,
+        set: &[(SampleRow, Option<Metrics>)],
+        checks: Vec<ConstraintValue>,
+    ) -> SetRun {
         let mut counts = vec![0u64; OutcomeKind::ALL.len()];
         let mut values: Vec<Vec<f64>> = vec![Vec::new(); Metric::ALL.len()];
         for (row, m) in set {
-            let k = OutcomeKind::ALL.iter().position(|k| *k == row.kind).expect("listed");
+            let k = OutcomeKind::ALL
+                .iter()
+                .position(|k| *k == row.kind)
+                .expect("listed");
             counts[k] += 1;
             if row.kind != OutcomeKind::Completed {
                 continue;
@@ -403,7 +410,11 @@ impl TuneProblem {
         let completed = counts[0];
         let c = &self.spec.constraints;
         let mut constraints = Vec::new();
-        let frac = if run == 0 { 0.0 } else { completed as f64 / run as f64 };
+        let frac = if run == 0 {
+            0.0
+        } else {
+            completed as f64 / run as f64
+        };
         constraints.push(ConstraintValue {
             name: "completed".into(),
             value: Some(frac),
@@ -413,7 +424,12 @@ impl TuneProblem {
         });
         for (name, bound, m, unit) in [
             ("torque_peak", c.torque_peak, Metric::TorquePeak, "N·m"),
-            ("pressure_peak", c.pressure_peak, Metric::PressurePeak, "kPa"),
+            (
+                "pressure_peak",
+                c.pressure_peak,
+                Metric::PressurePeak,
+                "kPa",
+            ),
         ] {
             let Some(b) = bound else { continue };
             let v = of(m, Statistic::Max);
@@ -475,7 +491,11 @@ pub fn branch_constraint(counts: &[u64], run: u64) -> ConstraintValue {
         .iter()
         .position(|k| *k == OutcomeKind::OffBranch)
         .expect("listed");
-    let frac = if run == 0 { 0.0 } else { counts[k] as f64 / run as f64 };
+    let frac = if run == 0 {
+        0.0
+    } else {
+        counts[k] as f64 / run as f64
+    };
     ConstraintValue {
         name: "branch".into(),
         value: Some(frac),

@@ -277,7 +277,11 @@ pub const MAX_EVALUATIONS: u64 = 1_000_000;
 /// Largest sample count accepted (per candidate, or for validation).
 pub const MAX_SAMPLES: u64 = 10_000_000;
 
-fn bad(field: impl Into<String>, value: impl core::fmt::Debug, bound: impl Into<String>) -> ScenarioError {
+fn bad(
+    field: impl Into<String>,
+    value: impl core::fmt::Debug,
+    bound: impl Into<String>,
+) -> ScenarioError {
     ScenarioError::Invalid {
         field: field.into(),
         value: format!("{value:?}"),
@@ -287,7 +291,11 @@ fn bad(field: impl Into<String>, value: impl core::fmt::Debug, bound: impl Into<
 
 fn count(field: &str, v: u64, lo: u64, hi: u64) -> Result<(), ScenarioError> {
     if v < lo || v > hi {
-        return Err(bad(format!("tune.{field}"), v, format!("must be in {lo} ..= {hi}")));
+        return Err(bad(
+            format!("tune.{field}"),
+            v,
+            format!("must be in {lo} ..= {hi}"),
+        ));
     }
     Ok(())
 }
@@ -306,7 +314,12 @@ impl TuneSpec {
     pub fn validate(&self, spec: &ScenarioSpec) -> Result<(), ScenarioError> {
         count("evaluations", self.evaluations, 1, MAX_EVALUATIONS)?;
         count("samples", self.samples, 1, MAX_SAMPLES)?;
-        count("validation_samples", self.validation_samples, 1, MAX_SAMPLES)?;
+        count(
+            "validation_samples",
+            self.validation_samples,
+            1,
+            MAX_SAMPLES,
+        )?;
         if self.solver == SolverKind::ParticleSwarm {
             count("particles", self.particles, 2, self.evaluations.max(2))?;
         }
@@ -382,7 +395,11 @@ impl TuneSpec {
                 match s.validate() {
                     Ok(()) | Err(ScenarioError::NonPhysical { .. }) => {}
                     Err(e) => {
-                        return Err(bad(field, p.bounds, format!("reaches {v}, which the scenario rejects: {e}")))
+                        return Err(bad(
+                            field,
+                            p.bounds,
+                            format!("reaches {v}, which the scenario rejects: {e}"),
+                        ))
                     }
                 }
             }
@@ -396,35 +413,66 @@ impl TuneSpec {
         }
         for (i, t) in self.objective.iter().enumerate() {
             if !(t.weight.is_finite() && t.weight > 0.0) {
-                return Err(bad(format!("tune.objective[{i}].weight"), t.weight, "must be finite and > 0"));
+                return Err(bad(
+                    format!("tune.objective[{i}].weight"),
+                    t.weight,
+                    "must be finite and > 0",
+                ));
             }
             match (t.statistic, t.q) {
                 (StatisticKind::Quantile, None) => {
-                    return Err(bad(format!("tune.objective[{i}].q"), "none", "statistic = \"quantile\" needs q in (0, 1]"))
+                    return Err(bad(
+                        format!("tune.objective[{i}].q"),
+                        "none",
+                        "statistic = \"quantile\" needs q in (0, 1]",
+                    ))
                 }
                 (StatisticKind::Quantile, Some(q)) if !(q > 0.0 && q <= 1.0) => {
-                    return Err(bad(format!("tune.objective[{i}].q"), q, "must be in (0, 1]"))
+                    return Err(bad(
+                        format!("tune.objective[{i}].q"),
+                        q,
+                        "must be in (0, 1]",
+                    ))
                 }
                 (StatisticKind::Max | StatisticKind::Mean, Some(q)) => {
-                    return Err(bad(format!("tune.objective[{i}].q"), q, "applies only to statistic = \"quantile\""))
+                    return Err(bad(
+                        format!("tune.objective[{i}].q"),
+                        q,
+                        "applies only to statistic = \"quantile\"",
+                    ))
                 }
                 _ => {}
             }
         }
         let c = &self.constraints;
         if !(0.0..=1.0).contains(&c.completed) {
-            return Err(bad("tune.constraints.completed", c.completed, "must be a fraction in [0, 1]"));
+            return Err(bad(
+                "tune.constraints.completed",
+                c.completed,
+                "must be a fraction in [0, 1]",
+            ));
         }
-        for (name, v) in [("torque_peak", c.torque_peak), ("pressure_peak", c.pressure_peak)] {
+        for (name, v) in [
+            ("torque_peak", c.torque_peak),
+            ("pressure_peak", c.pressure_peak),
+        ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
-                    return Err(bad(format!("tune.constraints.{name}"), v, "must be finite and > 0"));
+                    return Err(bad(
+                        format!("tune.constraints.{name}"),
+                        v,
+                        "must be finite and > 0",
+                    ));
                 }
             }
         }
         for (i, k) in c.conditions.iter().enumerate() {
             if c.conditions[..i].contains(k) {
-                return Err(bad(format!("tune.constraints.conditions[{i}]"), k.name(), "is listed twice"));
+                return Err(bad(
+                    format!("tune.constraints.conditions[{i}]"),
+                    k.name(),
+                    "is listed twice",
+                ));
             }
         }
         Ok(())

@@ -96,7 +96,10 @@ fn stat(run: &SetRun, m: Metric, s: Statistic) -> Option<f64> {
 }
 
 fn fraction(run: &SetRun, k: OutcomeKind) -> Option<f64> {
-    let i = OutcomeKind::ALL.iter().position(|o| *o == k).expect("listed");
+    let i = OutcomeKind::ALL
+        .iter()
+        .position(|o| *o == k)
+        .expect("listed");
     (run.run > 0).then(|| run.evaluation.counts[i] as f64 / run.run as f64)
 }
 
@@ -176,16 +179,21 @@ impl TuneProblem {
     }
 
     /// Re-evaluates the scenario's own design and `tuned` on every set and compares them.
-    pub fn validate(&self, pool: &rayon::ThreadPool, tuned: &[f64]) -> Result<Validation, TuneError> {
+    pub fn validate(
+        &self,
+        pool: &rayon::ThreadPool,
+        tuned: &[f64],
+    ) -> Result<Validation, TuneError> {
         let base = self.runs_of(pool, self.start())?;
         let tuned = self.runs_of(pool, tuned)?;
-        let mut kinds: Vec<(String, &'static str, RowKind)> = vec![(
-            "objective".into(),
-            "",
-            RowKind::Objective,
-        )];
+        let mut kinds: Vec<(String, &'static str, RowKind)> =
+            vec![("objective".into(), "", RowKind::Objective)];
         for t in &self.spec().objective {
-            kinds.push((t.label(), t.metric.unit(), RowKind::Metric(t.metric, t.stat())));
+            kinds.push((
+                t.label(),
+                t.metric.unit(),
+                RowKind::Metric(t.metric, t.stat()),
+            ));
         }
         for (m, s) in [
             (Metric::EndpointErrorMax, Statistic::Quantile(0.99)),
@@ -201,7 +209,11 @@ impl TuneProblem {
                 kinds.push((format!("{} {}", s.label(), m.name()), m.unit(), k));
             }
         }
-        for o in [OutcomeKind::Completed, OutcomeKind::OffBranch, OutcomeKind::Diverged] {
+        for o in [
+            OutcomeKind::Completed,
+            OutcomeKind::OffBranch,
+            OutcomeKind::Diverged,
+        ] {
             kinds.push((format!("fraction {}", o.name()), "", RowKind::Fraction(o)));
         }
         let rows = kinds
@@ -215,13 +227,20 @@ impl TuneProblem {
                 let (a, b) = (&tuned.in_sample, &tuned.validation);
                 let z = match kind {
                     RowKind::Objective => None,
-                    RowKind::Metric(m, Statistic::Mean) => mean_z(&a.values[slot(m)], &b.values[slot(m)]),
-                    RowKind::Metric(m, Statistic::Max) => quantile_z(&a.values[slot(m)], 1.0, &b.values[slot(m)]),
+                    RowKind::Metric(m, Statistic::Mean) => {
+                        mean_z(&a.values[slot(m)], &b.values[slot(m)])
+                    }
+                    RowKind::Metric(m, Statistic::Max) => {
+                        quantile_z(&a.values[slot(m)], 1.0, &b.values[slot(m)])
+                    }
                     RowKind::Metric(m, Statistic::Quantile(q)) => {
                         quantile_z(&a.values[slot(m)], q, &b.values[slot(m)])
                     }
                     RowKind::Fraction(o) => {
-                        let i = OutcomeKind::ALL.iter().position(|k| *k == o).expect("listed");
+                        let i = OutcomeKind::ALL
+                            .iter()
+                            .position(|k| *k == o)
+                            .expect("listed");
                         fraction_z(
                             a.evaluation.counts[i] as f64,
                             a.run as f64,

@@ -9,6 +9,7 @@ use crate::plot::{
 };
 use anyhow::Result;
 use armhand::tune::{Evaluation, TuneProblem, TuneResult};
+use plotters::coord::combinators::IntoLogRange;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -44,19 +45,17 @@ pub fn figure(p: &TuneProblem, r: &TuneResult) -> Result<Figure> {
     render(&f)
 }
 
-fn range_of(v: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-        (a.min(x), b.max(x))
-    });
+/// A logarithmic range around the positive values.
+fn log_range_of(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v
+        .filter(|x| *x > 0.0 && x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
     if !lo.is_finite() {
-        return (0.0, 1.0);
+        return (1e-3, 1.0);
     }
-    let pad = if hi > lo {
-        0.05 * (hi - lo)
-    } else {
-        0.05 * lo.abs().max(1e-12)
-    };
-    (lo - pad, hi + pad)
+    (lo / 1.25, hi * 1.25)
 }
 
 /// Indices of the non-dominated points (both coordinates minimised).
@@ -84,12 +83,12 @@ impl TuneFigure {
             .filter(|e| e.feasible)
             .filter_map(|e| e.objective.map(|j| (e.index as f64, j)))
             .collect();
-        let (y0, y1) = range_of(feas.iter().map(|p| p.1));
+        let (y0, y1) = log_range_of(feas.iter().map(|p| p.1));
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
             .x_label_area_size(X_LABEL_H)
             .y_label_area_size(110)
-            .build_cartesian_2d(-0.5..n - 0.5, y0..y1)?;
+            .build_cartesian_2d(-0.5..n - 0.5, (y0..y1).log_scale())?;
         chart
             .configure_mesh()
             .light_line_style(WHITE)
@@ -97,13 +96,14 @@ impl TuneFigure {
             .label_style(font(TICK_PX))
             .axis_desc_style(font(DESC_PX))
             .x_desc("evaluation")
-            .y_desc("objective")
+            .y_desc("objective (log)")
+            .y_label_formatter(&|v| format!("{v:.3}"))
             .draw()?;
         chart.draw_series(
             feas.iter()
                 .map(|&(x, y)| Circle::new((x, y), 3, BLUE.filled())),
         )?;
-        let top = y1 - 0.02 * (y1 - y0);
+        let top = y1 / 1.1;
         chart.draw_series(
             self.evals
                 .iter()
@@ -166,22 +166,24 @@ impl TuneFigure {
             .iter()
             .filter(|e| e.feasible)
             .filter_map(|e| Some((e.torque_peak_max?, e.endpoint_error_q99?)))
+            .filter(|p| p.0 > 0.0 && p.1 > 0.0)
             .collect();
-        let (x0, x1) = range_of(pts.iter().map(|p| p.0));
-        let (y0, y1) = range_of(pts.iter().map(|p| p.1));
+        let (x0, x1) = log_range_of(pts.iter().map(|p| p.0));
+        let (y0, y1) = log_range_of(pts.iter().map(|p| p.1));
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
             .x_label_area_size(X_LABEL_H)
             .y_label_area_size(130)
-            .build_cartesian_2d(x0..x1, y0..y1)?;
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
         chart
             .configure_mesh()
             .light_line_style(WHITE)
             .bold_line_style(GRID)
             .label_style(font(TICK_PX))
             .axis_desc_style(font(DESC_PX))
-            .x_desc("peak torque, largest over the completed samples (N·m)")
-            .y_desc("99 % endpoint error max (m)")
+            .x_desc("peak torque, largest over the completed samples (N·m, log)")
+            .y_desc("99 % endpoint error max (m, log)")
+            .x_label_formatter(&|v| format!("{v:.3}"))
             .y_label_formatter(&|v| format!("{v:.2e}"))
             .draw()?;
         chart.draw_series(pts.iter().map(|&p| Circle::new(p, 3, BLUE.filled())))?;

@@ -47,8 +47,8 @@ fn example(dir: &Path, solver: &str, evaluations: u64, horizon: f64) -> PathBuf 
     for line in text.lines() {
         let key = line.split('=').next().unwrap_or("").trim();
         let l = match key {
-            "name" if line.starts_with("name = \"paper\"") => format!(
-                "name = \"paper\"\n\n[simulation]\nhorizon = {horizon:?}\nsettle_time = {:?}",
+            "name" if line.starts_with("name = \"tune-paper\"") => format!(
+                "name = \"tune-paper\"\n\n[simulation]\nhorizon = {horizon:?}\nsettle_time = {:?}",
                 horizon / 2.0
             ),
             "solver" => format!("solver = \"{solver}\""),

@@ -226,7 +226,7 @@ where
         }
         let status = solver.terminate(&state);
         if status.terminated() {
-            return Ok(format!("solver converged ({status})"));
+            return Ok(format!("the solver stopped: {status}"));
         }
         let (next, _) = solver.next_iter(problem, state).map_err(err)?;
         state = next;

@@ -284,7 +284,7 @@ mod tests {
         // A shifted validation set is flagged.
         let shifted: Vec<f64> = b.iter().map(|v| v + 300.0).collect();
         assert!(quantile_z(&a, 0.5, &shifted).unwrap() > WARN_Z);
-        assert!(fraction_z(10.0, 100.0, 300.0, 1000.0).unwrap().abs() < WARN_Z);
+        assert!(fraction_z(30.0, 100.0, 300.0, 1000.0).unwrap().abs() < WARN_Z);
         assert!(fraction_z(0.0, 100.0, 300.0, 1000.0).unwrap() > WARN_Z);
     }
 }

@@ -17,10 +17,12 @@ pub mod plot_identify;
 pub mod plot_sweep;
 pub mod report;
 pub mod report_files;
+pub mod plot_tune;
 pub mod run;
 pub mod scenario_file;
 pub mod summary;
 pub mod sweep_cmd;
+pub mod tune_cmd;
 
 use clap::{Parser, Subcommand};
 use std::ffi::OsString;
@@ -134,6 +136,9 @@ pub enum Command {
     /// animation, plots of every signal, the scenario and outcome; check, compare and sweep
     /// results when given).
     Report(report::ReportArgs),
+    /// Search the scenario's `[tune]` design parameters for the best figures over its
+    /// uncertainty set, under its constraints; write tuned.toml, tune.json, tune.png/.svg.
+    Tune(tune_cmd::TuneArgs),
 }
 
 /// Arguments of `armhand run`.
@@ -206,6 +211,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
         }
         Command::Man { out } => man(out.as_deref()),
         Command::Report(a) => report::report(&a),
+        Command::Tune(a) => tune_cmd::tune_cmd(&a),
         Command::Scenario { file } => {
             let sc = scenario_file::load(file.as_deref())?;
             crate::out!("{}", scenario_file::commented_toml(sc.spec()))?;

@@ -20,6 +20,7 @@ const SUBCOMMANDS: &[&str] = &[
     "completions",
     "man",
     "report",
+    "tune",
 ];
 
 fn stdout(args: &[&str]) -> String {

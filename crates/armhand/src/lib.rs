@@ -100,5 +100,6 @@ pub mod signal;
 pub mod sim;
 pub mod summary;
 pub mod sweep;
+pub mod tune;
 pub mod uncertainty;
 pub mod verify;

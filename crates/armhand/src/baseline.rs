@@ -2,7 +2,7 @@
 //!
 //! Each baseline is a law the simulator runs in place of the paper's RRCF design, through
 //! the same two interfaces ([`crate::control`]): an arm law is an [`Operator`] from
-//! [`ArmSignals`] to the torque (N·m), a finger law a [`FingerLaw`]. Nothing in the driver
+//! [`ArmSignals`] to the torque (N·m), a finger law a [`FingerLaw`](crate::control::FingerLaw). Nothing in the driver
 //! knows which law it runs.
 //!
 //! | law | formula | built as |
@@ -10,7 +10,7 @@
 //! | [`pd`] | `τ = Kp e + Kd ė` | [`A1`] with `Ki = 0` after [`TrackingError`] |
 //! | [`pid`] | `τ = Kp e + Kd ė + Ki ∫e` | [`A1`] after [`TrackingError`] |
 //! | [`computed_torque`] | `τ = M̂(θ)(θ̈d + Kd ė + Kp e + Ki ∫e) + Ĥ(θ̇, θ)` | [`D1`] after [`ServoMotion`] |
-//! | [`PiFinger`] | `u_k = Kp e_{k−1} + Ki h Σ_{j<k} e_j` | a [`FingerLaw`] with its tuning [`PiTuning`] |
+//! | [`PiFinger`] | `u_k = Kp e_{k−1} + Ki h Σ_{j<k} e_j` | a [`FingerLaw`](crate::control::FingerLaw) with its tuning [`PiTuning`] |
 //!
 //! with `e = θd − θ` (rad), the scenario's gains `Kp, Kd, Ki` (`arm.kp`, `arm.kd`,
 //! `arm.ki`) and the model `M̂, Ĥ` (`arm.z`), never the true arm. PD and PID use no model
@@ -23,10 +23,10 @@
 //! nor its outcome depend on the other loop's controller.
 
 use crate::arm::ArmParams;
-use crate::control::{ArmSignals, FingerLaw, RrcfArm};
+use crate::control::{ArmSignals, RrcfArm};
 use crate::finger::{Branch, FingerGains, ForceModel};
 use crate::hand::{FingerChannel, FingerFailure, LoopPoint};
-use crate::operator::{Compose, Operator, OperatorExt};
+use crate::operator::{CausalOperator, Compose, Operator, OperatorExt};
 use crate::rcf::arm::{A1, D1};
 use crate::scenario::Scenario;
 use crate::signal::{Jet, Vec2};
@@ -297,9 +297,15 @@ impl PiFinger {
     }
 }
 
-impl FingerLaw for PiFinger {
+impl CausalOperator for PiFinger {
+    /// `(r, u_d)`: force reference (N) and pressure disturbance (kPa).
+    type Input = (f64, f64);
+    /// The loop's values at the sample (never an error: the loop is explicit).
+    type Output = Result<LoopPoint, FingerFailure>;
+    /// `(I_k, e_{k−1})`: the error integral (N·s) and the previous error (N).
+    type State = (f64, f64);
     #[inline]
-    fn step(&mut self, r: f64, ud: f64) -> Result<LoopPoint, FingerFailure> {
+    fn step(&mut self, &(r, ud): &(f64, f64)) -> Result<LoopPoint, FingerFailure> {
         let PiTuning { kp, ki, h } = self.tuning;
         self.integral += h * self.last_error;
         let u = kp * self.last_error + ki * self.integral;
@@ -313,6 +319,10 @@ impl FingerLaw for PiFinger {
             pressure: u,
             actuator_pressure: v,
         })
+    }
+
+    fn state(&self) -> (f64, f64) {
+        (self.integral, self.last_error)
     }
 
     fn reset(&mut self) {

@@ -2,13 +2,13 @@
 //!
 //! The loop does not know which controller it runs. The inner loop's law is an
 //! [`Operator`] from [`ArmSignals`] (the reference, the measured output and the tracking
-//! error at one instant) to the torque; each finger's law is a [`FingerLaw`], stepped once
-//! per sample. The paper's RRCF design is [`RrcfArm`] with
+//! error at one instant) to the torque; each finger's law is a [`FingerLaw`], a
+//! [`CausalOperator`] stepped once per sample. The paper's RRCF design is [`RrcfArm`] with
 //! [`FingerChannel`]; classical baselines ([`crate::baseline`]) implement the same
 //! two interfaces.
 
 use crate::hand::{FingerChannel, FingerFailure, LoopPoint};
-use crate::operator::Operator;
+use crate::operator::{CausalOperator, Operator};
 use crate::rcf::arm::A1;
 use crate::signal::{Jet, Vec2};
 
@@ -43,20 +43,33 @@ impl Operator for RrcfArm {
     }
 }
 
-/// One finger's controller in closed loop with its true plant, stepped once per sample:
-/// given the reference `r` (N) and the pressure disturbance `ud` (kPa) at `t_k`, it returns
-/// the force and pressure at `t_k`, or why the loop has no unique solution there.
-pub trait FingerLaw {
-    /// Advances one sample.
-    fn step(&mut self, r: f64, ud: f64) -> Result<LoopPoint, FingerFailure>;
-    /// Returns the controller to its initial state.
-    fn reset(&mut self);
+/// One finger's controller in closed loop with its true plant, a [`CausalOperator`] stepped
+/// once per sample: fed `(r, u_d)`, the reference (N) and the pressure disturbance (kPa) at
+/// `t_k`, it returns the force and pressure at `t_k`, or why the loop has no unique solution
+/// there. Every such causal operator is a finger law (blanket implementation).
+pub trait FingerLaw:
+    CausalOperator<Input = (f64, f64), Output = Result<LoopPoint, FingerFailure>>
+{
 }
 
-impl FingerLaw for FingerChannel {
+impl<T> FingerLaw for T where
+    T: CausalOperator<Input = (f64, f64), Output = Result<LoopPoint, FingerFailure>>
+{
+}
+
+impl CausalOperator for FingerChannel {
+    /// `(r, u_d)`: force reference (N) and pressure disturbance (kPa).
+    type Input = (f64, f64);
+    /// The loop's solution at the sample.
+    type Output = Result<LoopPoint, FingerFailure>;
+    /// The observer's estimate `d̂_k` (kPa).
+    type State = f64;
     #[inline]
-    fn step(&mut self, r: f64, ud: f64) -> Result<LoopPoint, FingerFailure> {
+    fn step(&mut self, &(r, ud): &(f64, f64)) -> Result<LoopPoint, FingerFailure> {
         FingerChannel::step(self, r, ud)
+    }
+    fn state(&self) -> f64 {
+        FingerChannel::state(self)
     }
     fn reset(&mut self) {
         FingerChannel::reset(self)

@@ -77,11 +77,13 @@ impl FingerLoop {
         }
     }
 
-    /// The declared-branch loop, written straight: one linear equation (the hot path).
+    /// The declared-branch loop, written straight: one linear equation (the hot path). On
+    /// `b`, `A2(y) = β y` and `B2⁻¹(e) = c e` with `c` = [`B2Inverse::gain_on`]; that this
+    /// equals the composite operators is a property test (tests/operators.rs).
     #[inline]
     fn solve_branch(&self, r: f64, dhat: f64, ud: f64, b: Branch) -> LoopSolutions {
         let beta = self.a2.beta;
-        let c = 1.0 / ((1.0 - beta) * self.b2_inverse.model.on(b));
+        let c = self.b2_inverse.gain_on(b);
         let g = self.plant.gains.on(b);
         let gcb = g * c * beta;
         let den = 1.0 + gcb;
@@ -254,6 +256,11 @@ impl FingerChannel {
     /// Returns the observer to `d̂ = 0`.
     pub fn reset(&mut self) {
         self.observer.reset();
+    }
+
+    /// The observer's current estimate `d̂_k` (kPa): all the channel remembers.
+    pub fn state(&self) -> f64 {
+        self.observer.estimate()
     }
 
     /// The force model `S = N2` of this finger, on the model gains.

@@ -591,9 +591,11 @@ pub fn t_quantile(alpha: f64, dof: usize) -> f64 {
     q
 }
 
-/// The `q`-quantile of `values` (linear interpolation between order statistics, as R's
-/// type 7); 0 for no values.
-pub fn quantile(values: &[f64], q: f64) -> f64 {
+/// The linearly interpolated `q`-quantile of `values` (any order): with the values sorted
+/// as `v_0 ≤ … ≤ v_{n−1}` and `h = q (n − 1)`, it is `v_⌊h⌋ + (h − ⌊h⌋)(v_⌊h⌋+1 − v_⌊h⌋)`,
+/// R's type 7; 0 for no values. For the nearest-rank definition see
+/// [`crate::sweep::quantile_nearest_rank`].
+pub fn quantile_linear(values: &[f64], q: f64) -> f64 {
     let mut v: Vec<f64> = values.to_vec();
     v.sort_by(f64::total_cmp);
     match v.len() {
@@ -801,7 +803,7 @@ fn fit_branch(
     let deviations: Vec<f64> = gains.iter().map(|g| (g - a).abs()).collect();
     let delta = DeltaEstimate {
         max: deviations.iter().fold(0.0f64, |m, d| m.max(*d)),
-        quantile: quantile(&deviations, s.delta_quantile),
+        quantile: quantile_linear(&deviations, s.delta_quantile),
         level: s.delta_quantile,
     };
     let sweeps = SweepSpread {
@@ -1351,9 +1353,9 @@ mod tests {
         let big = t_quantile(0.05, 100_000);
         assert!((big - 1.959_987_707_5).abs() < 1e-9, "{big}");
         assert!((t_quantile(1e-6, 1999) - 4.906_930_032_013).abs() < 1e-9);
-        assert_eq!(quantile(&[3.0, 1.0, 2.0, 4.0, 5.0], 0.5), 3.0);
-        assert!((quantile(&[1.0, 2.0], 0.95) - 1.95).abs() < 1e-15);
-        assert_eq!(quantile(&[], 0.9), 0.0);
+        assert_eq!(quantile_linear(&[3.0, 1.0, 2.0, 4.0, 5.0], 0.5), 3.0);
+        assert!((quantile_linear(&[1.0, 2.0], 0.95) - 1.95).abs() < 1e-15);
+        assert_eq!(quantile_linear(&[], 0.9), 0.0);
     }
 
     #[test]

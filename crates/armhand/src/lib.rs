@@ -10,9 +10,11 @@
 //!
 //! **Operators.** A plant or controller is an operator `Q: X → Y` between signal spaces.
 //! Here every operator is causal and can be evaluated one sample at a time
-//! ([`operator::Operator`], [`operator::CausalOperator`]); sums, compositions and inverses
-//! are operators too ([`operator::Sum`], [`operator::Compose`], [`operator::Inverse`]). The
-//! same objects run the simulation's hot loop and the whole-signal identity checks.
+//! ([`operator::Operator`], [`operator::CausalOperator`]); sums and compositions are
+//! operators too ([`operator::Sum`], [`operator::Compose`]), and an invertible operator
+//! evaluates its inverse exactly ([`operator::Invertible`]). The same objects run the
+//! whole-signal identity checks, and the simulation's hot loop is proven equal to them
+//! (tests/operators.rs).
 //!
 //! **Right factorization.** A plant `P: U → Y` has a right factorization `P = N D⁻¹` when
 //! there is a *quasi-state* space `W` and stable operators `N: W → Y`, `D: W → U` with `D`

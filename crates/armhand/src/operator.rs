@@ -10,22 +10,25 @@
 //!   `&self`. For the arm, a sample is a [`Jet`](crate::signal::Jet): the value of a
 //!   signal together with its derivatives and running integral, which is what a
 //!   differential operator such as `D1(w) = M(w) ẅ + H(ẇ, w)` needs at one instant.
-//! * [`CausalOperator`] has memory (delays, observers): it takes `&mut self`, exposes its
-//!   state and can be reset.
-//! * [`Compose`], [`Sum`], [`Difference`], [`Scaled`] and [`Identity`] build new operators
-//!   from old ones, as the paper writes `A N + B D`.
+//! * [`CausalOperator`] has memory (delays, observers, a finger's closed loop): it takes
+//!   `&mut self`, is stepped one sample at a time, exposes its state and can be reset. It is
+//!   the one trait for stateful laws: the observer ([`crate::observer`]) and every finger
+//!   law ([`crate::control::FingerLaw`]) implement it.
+//! * [`Compose`], [`Sum`] and [`Identity`] build new operators from old ones, as the paper
+//!   writes `A N + B D` ([`crate::rcf::arm::T1`], [`crate::rcf::hand::T2`]).
 //! * [`Invertible`] is an operator with a (left and right) inverse `Q⁻¹`, evaluated
-//!   exactly where it exists; [`Inverse`] wraps it so that the inverse is an operator too.
+//!   exactly where it exists ([`crate::rcf::hand::T2OnBranch`]).
 //!
 //! ```
-//! use armhand::operator::{Operator, OperatorExt, Identity, Scaled};
-//! // (2 I + 3 I)(x) = 5 x
-//! let q = Scaled::new(2.0, Identity::<f64>::new()).plus(Scaled::new(3.0, Identity::new()));
-//! assert_eq!(q.apply(&1.5), 7.5);
+//! use armhand::operator::{Identity, Operator, OperatorExt};
+//! // (I + I ∘ I)(x) = 2 x
+//! let id = Identity::<f64>::new();
+//! let q = id.plus(id.after(id));
+//! assert_eq!(q.apply(&1.5), 3.0);
 //! ```
 
 use core::marker::PhantomData;
-use core::ops::{Add, Mul, Sub};
+use core::ops::Add;
 
 /// A memoryless causal operator `Q: X → Y`, evaluated at one instant: `y(t) = Q(x)(t)`.
 ///
@@ -40,14 +43,6 @@ pub trait Operator {
     type Output;
     /// `Q(x)(t)` for the sample `x = x(t)`.
     fn apply(&self, x: &Self::Input) -> Self::Output;
-
-    /// Applies the operator to every sample of a signal, writing into `out`.
-    ///
-    /// `out` is cleared first; its capacity is reused.
-    fn apply_signal(&self, x: &[Self::Input], out: &mut Vec<Self::Output>) {
-        out.clear();
-        out.extend(x.iter().map(|s| self.apply(s)));
-    }
 }
 
 /// A causal operator with memory, stepped one sample at a time.
@@ -89,13 +84,6 @@ pub trait OperatorExt: Operator + Sized {
         G: Operator<Input = Self::Input>,
     {
         Sum::new(self, other)
-    }
-    /// `self − other`, sample by sample.
-    fn minus<G>(self, other: G) -> Difference<Self, G>
-    where
-        G: Operator<Input = Self::Input>,
-    {
-        Difference::new(self, other)
     }
 }
 impl<Q: Operator> OperatorExt for Q {}
@@ -183,78 +171,6 @@ where
     }
 }
 
-/// Difference `F − G`: `x ↦ F(x) − G(x)`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Difference<F, G> {
-    /// The minuend.
-    pub left: F,
-    /// The subtrahend.
-    pub right: G,
-}
-
-impl<F, G> Difference<F, G> {
-    /// `left − right`.
-    pub fn new(left: F, right: G) -> Self {
-        Difference { left, right }
-    }
-}
-
-impl<F, G> Operator for Difference<F, G>
-where
-    F: Operator,
-    G: Operator<Input = F::Input>,
-    F::Output: Sub<G::Output>,
-{
-    type Input = F::Input;
-    type Output = <F::Output as Sub<G::Output>>::Output;
-    fn apply(&self, x: &F::Input) -> Self::Output {
-        self.left.apply(x) - self.right.apply(x)
-    }
-}
-
-/// A scalar multiple `c Q`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Scaled<Q> {
-    /// The factor `c`.
-    pub factor: f64,
-    /// The operator `Q`.
-    pub op: Q,
-}
-
-impl<Q> Scaled<Q> {
-    /// `factor · op`.
-    pub fn new(factor: f64, op: Q) -> Self {
-        Scaled { factor, op }
-    }
-}
-
-impl<Q> Operator for Scaled<Q>
-where
-    Q: Operator,
-    f64: Mul<Q::Output>,
-{
-    type Input = Q::Input;
-    type Output = <f64 as Mul<Q::Output>>::Output;
-    fn apply(&self, x: &Q::Input) -> Self::Output {
-        self.factor * self.op.apply(x)
-    }
-}
-
-/// The inverse `Q⁻¹` of an [`Invertible`] operator, as an operator of its own.
-///
-/// Its output is a `Result`: an inverse that does not exist at a sample is reported, never
-/// guessed.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Inverse<Q>(pub Q);
-
-impl<Q: Invertible> Operator for Inverse<Q> {
-    type Input = Q::Output;
-    type Output = Result<Q::Input, Q::Error>;
-    fn apply(&self, y: &Q::Output) -> Self::Output {
-        self.0.apply_inverse(y)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -271,12 +187,9 @@ mod tests {
     #[test]
     fn combinators_follow_their_definitions() {
         let id = Identity::<f64>::new();
-        assert_eq!(Square.after(Scaled::new(3.0, id)).apply(&2.0), 36.0);
+        assert_eq!(Square.after(Square.plus(id)).apply(&2.0), 36.0);
         assert_eq!(Square.plus(id).apply(&2.0), 6.0);
-        assert_eq!(Square.minus(id).apply(&2.0), 2.0);
-        let mut out = Vec::new();
-        Square.apply_signal(&[1.0, 2.0, 3.0], &mut out);
-        assert_eq!(out, vec![1.0, 4.0, 9.0]);
-        assert_eq!(Inverse(id).apply(&4.0), Ok(4.0));
+        assert_eq!(id.after(Square).apply(&3.0), 9.0);
+        assert_eq!(id.apply_inverse(&4.0), Ok(4.0));
     }
 }

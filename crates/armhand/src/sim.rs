@@ -419,7 +419,7 @@ where
         let ud = sc.spec().hand.disturbance.from_unit(tables.u2d_unit[k]);
         for (i, f) in self.fingers.iter_mut().enumerate() {
             let finger = i + 1;
-            let pt = match f.step(r2, ud) {
+            let pt = match f.step(&(r2, ud)) {
                 Ok(pt) => pt,
                 Err(e) => {
                     let o = match e {

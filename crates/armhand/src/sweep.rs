@@ -586,8 +586,10 @@ pub struct Quantiles {
     pub max: f64,
 }
 
-/// The nearest-rank `q`-quantile of `sorted` (ascending, not empty), `0 < q ≤ 1`.
-pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+/// The nearest-rank `q`-quantile of `sorted` (ascending, not empty), `0 < q ≤ 1`: the value
+/// of rank `⌈q n⌉` (clamped to `1..=n`), always one of the values, never interpolated. For
+/// the interpolated definition see [`crate::identify::quantile_linear`].
+pub fn quantile_nearest_rank(sorted: &[f64], q: f64) -> f64 {
     let n = sorted.len();
     let rank = ((q * n as f64).ceil() as usize).clamp(1, n);
     sorted[rank - 1]
@@ -602,9 +604,9 @@ impl Quantiles {
         values.sort_unstable_by(f64::total_cmp);
         Some(Quantiles {
             count: values.len() as u64,
-            median: quantile(values, 0.5),
-            p95: quantile(values, 0.95),
-            p99: quantile(values, 0.99),
+            median: quantile_nearest_rank(values, 0.5),
+            p95: quantile_nearest_rank(values, 0.95),
+            p99: quantile_nearest_rank(values, 0.99),
             max: values[values.len() - 1],
         })
     }
@@ -794,7 +796,7 @@ mod tests {
         let mut v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
         let q = Quantiles::of(&mut v).unwrap();
         assert_eq!((q.median, q.p95, q.p99, q.max), (50.0, 95.0, 99.0, 100.0));
-        assert_eq!(quantile(&[3.0], 0.5), 3.0);
+        assert_eq!(quantile_nearest_rank(&[3.0], 0.5), 3.0);
         assert!(Quantiles::of(&mut []).is_none());
     }
 

@@ -4,9 +4,9 @@
 use armhand::baseline::{
     computed_torque, pd, pi_fingers, pid, Controller, Loop, PiFinger, PiTuning, PI_LAMBDA_STEPS,
 };
-use armhand::control::{ArmSignals, FingerLaw};
+use armhand::control::ArmSignals;
 use armhand::finger::FingerGains;
-use armhand::operator::Operator;
+use armhand::operator::{CausalOperator, Operator};
 use armhand::scenario::{Scenario, ScenarioSpec};
 use armhand::signal::Vec2;
 use armhand::sim::{simulate, Metrics, Simulator, Trajectory};
@@ -116,7 +116,7 @@ fn computed_torque_with_an_exact_model_tracks_to_integration_accuracy() {
 /// The error sequence of `law` around a static plant for the constant reference `r` (N)
 /// and disturbance `ud` (kPa), `n` samples.
 fn errors(law: &mut PiFinger, r: f64, ud: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|_| law.step(r, ud).unwrap().error).collect()
+    (0..n).map(|_| law.step(&(r, ud)).unwrap().error).collect()
 }
 
 const THUMB: FingerGains = FingerGains {

@@ -72,6 +72,13 @@ pub struct B2Inverse {
 }
 
 impl B2Inverse {
+    /// The gain `1 / ((1 − β) a_b)` (kPa/N) on the branch `b`: `B2⁻¹` is this gain times
+    /// `e` wherever the rule puts `e` on `b`. The hand loop's hot path uses it directly.
+    #[inline]
+    pub fn gain_on(&self, b: Branch) -> f64 {
+        1.0 / ((1.0 - self.beta) * self.model.on(b))
+    }
+
     /// The gain `1 / ((1 − β) a)` (kPa/N) used for an error `e`.
     #[inline]
     pub fn gain_for(&self, e: f64) -> f64 {
@@ -79,7 +86,7 @@ impl B2Inverse {
             Some(b) => b,
             None => Branch::of(e),
         };
-        1.0 / ((1.0 - self.beta) * self.model.on(b))
+        self.gain_on(b)
     }
 }
 

@@ -28,14 +28,13 @@ pub fn load(path: Option<&Path>) -> Result<Scenario, Failure> {
 }
 
 /// Parses scenario TOML (unknown fields are errors; absent fields take their defaults). A
-/// file without an `[uncertainty]` section declares the paper's set for the fingers it has.
+/// file without an `[uncertainty]` section declares no set, so the library gives it the
+/// paper's set for the fingers it has (`UncertaintySpec::follows_hand`); the set as
+/// declared for the file's hand is filled in here, so that what the file means is printed.
 pub fn parse(text: &str) -> Result<ScenarioSpec, String> {
     let err = |e: toml::de::Error| e.to_string().trim_end().to_string();
     let mut spec = toml::from_str::<ScenarioSpec>(text).map_err(err)?;
-    let table: toml::Table = toml::from_str(text).map_err(err)?;
-    if !table.contains_key("uncertainty") {
-        spec.uncertainty = armhand::uncertainty::UncertaintySpec::paper(spec.hand.fingers.len());
-    }
+    spec.uncertainty = spec.uncertainty.for_fingers(spec.hand.fingers.len());
     Ok(spec)
 }
 
@@ -310,6 +309,8 @@ mod tests {
         });
         s.uncertainty.parameters[2].interval = None;
         s.uncertainty.parameters[2].values = Some(vec![-0.1, 0.0, 0.25]);
+        // Edited parameters are a declared set, as the file will be.
+        s.uncertainty = s.uncertainty.for_fingers(s.hand.fingers.len());
         let text = commented_toml(&s);
         let tree: toml::Value = toml::from_str(&text).unwrap();
         assert_eq!(tree, toml::Value::try_from(&s).unwrap());

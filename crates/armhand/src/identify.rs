@@ -1082,6 +1082,8 @@ pub fn apply_to_scenario(
         });
     }
     let mut spec = base.clone();
+    // Declare the set this hand has before editing it.
+    spec.uncertainty = spec.uncertainty.for_fingers(spec.hand.fingers.len());
     for (index, (f, fit)) in spec.hand.fingers.iter_mut().zip(&id.fingers).enumerate() {
         for (b, branch) in [Branch::Positive, Branch::Negative].into_iter().enumerate() {
             let bf = fit.on(branch);

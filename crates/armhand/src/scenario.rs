@@ -18,7 +18,7 @@ use crate::path::{joint_reference, quintic, ReferenceError, TanhPath};
 use crate::rcf::arm::{ArmRcf, A1, D1};
 use crate::rcf::hand::BranchRule;
 use crate::signal::{Jet, Vec2};
-use crate::uncertainty::{UncertaintyError, UncertaintySpec};
+use crate::uncertainty::{ParamId, UncertaintyError, UncertaintySpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use thiserror::Error;
@@ -573,8 +573,51 @@ impl ScenarioSpec {
         positive("limits.max_joint_speed", l.max_joint_speed)?;
         positive("limits.max_force", l.max_force)?;
         positive("limits.max_pressure", l.max_pressure)?;
-        self.uncertainty.resolve(hd.fingers.len())?;
+        self.uncertainty
+            .for_fingers(hd.fingers.len())
+            .resolve(hd.fingers.len())?;
         Ok(())
+    }
+}
+
+/// A [`ParamId`] names a field of a [`ScenarioSpec`]; its accessors live beside the spec so
+/// that `uncertainty` does not depend on `scenario`.
+impl ParamId {
+    /// The field's value in `spec`; `None` for a finger the spec does not have.
+    pub fn get(&self, spec: &ScenarioSpec) -> Option<f64> {
+        Some(match *self {
+            ParamId::ArmDelta(i) => spec.arm.delta[i],
+            ParamId::FingerDelta { finger, branch } => spec.hand.fingers.get(finger)?.delta[branch],
+            ParamId::ArmDisturbanceBias => spec.arm.disturbance.bias,
+            ParamId::ArmDisturbanceAmplitude => spec.arm.disturbance.amplitude,
+            ParamId::HandDisturbanceBias => spec.hand.disturbance.bias,
+            ParamId::HandDisturbanceAmplitude => spec.hand.disturbance.amplitude,
+            ParamId::ArmKp => spec.arm.kp,
+            ParamId::ArmKd => spec.arm.kd,
+            ParamId::ArmKi => spec.arm.ki,
+            ParamId::HandBeta => spec.hand.beta,
+        })
+    }
+
+    /// Sets the field in `spec` (a finger the spec does not have is ignored; validation of
+    /// the uncertainty set rejects it first).
+    pub fn set(&self, spec: &mut ScenarioSpec, v: f64) {
+        match *self {
+            ParamId::ArmDelta(i) => spec.arm.delta[i] = v,
+            ParamId::FingerDelta { finger, branch } => {
+                if let Some(f) = spec.hand.fingers.get_mut(finger) {
+                    f.delta[branch] = v;
+                }
+            }
+            ParamId::ArmDisturbanceBias => spec.arm.disturbance.bias = v,
+            ParamId::ArmDisturbanceAmplitude => spec.arm.disturbance.amplitude = v,
+            ParamId::HandDisturbanceBias => spec.hand.disturbance.bias = v,
+            ParamId::HandDisturbanceAmplitude => spec.hand.disturbance.amplitude = v,
+            ParamId::ArmKp => spec.arm.kp = v,
+            ParamId::ArmKd => spec.arm.kd = v,
+            ParamId::ArmKi => spec.arm.ki = v,
+            ParamId::HandBeta => spec.hand.beta = v,
+        }
     }
 }
 
@@ -611,7 +654,10 @@ pub struct Scenario {
 
 impl Scenario {
     /// Validates `spec` and builds its tables.
-    pub fn resolve(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+    /// Without a declared uncertainty set ([`UncertaintySpec::follows_hand`]), the
+    /// scenario's set is the paper's for the fingers `spec.hand` has.
+    pub fn resolve(mut spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+        spec.uncertainty = spec.uncertainty.for_fingers(spec.hand.fingers.len());
         spec.validate()?;
         let h = spec.simulation.step;
         let n = (spec.simulation.horizon / h).round() as usize;

@@ -6,7 +6,6 @@
 //! the true `δ1` itself, not an increment). The default declares the paper's set: each `Z`
 //! within ±50 % of its model value and each finger gain within ±0.02 N/kPa of its model value.
 
-use crate::scenario::ScenarioSpec;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -97,43 +96,6 @@ impl ParamId {
             ParamId::ArmKd => "arm.kd".into(),
             ParamId::ArmKi => "arm.ki".into(),
             ParamId::HandBeta => "hand.beta".into(),
-        }
-    }
-
-    /// The field's value in `spec`; `None` for a finger the spec does not have.
-    pub fn get(&self, spec: &ScenarioSpec) -> Option<f64> {
-        Some(match *self {
-            ParamId::ArmDelta(i) => spec.arm.delta[i],
-            ParamId::FingerDelta { finger, branch } => spec.hand.fingers.get(finger)?.delta[branch],
-            ParamId::ArmDisturbanceBias => spec.arm.disturbance.bias,
-            ParamId::ArmDisturbanceAmplitude => spec.arm.disturbance.amplitude,
-            ParamId::HandDisturbanceBias => spec.hand.disturbance.bias,
-            ParamId::HandDisturbanceAmplitude => spec.hand.disturbance.amplitude,
-            ParamId::ArmKp => spec.arm.kp,
-            ParamId::ArmKd => spec.arm.kd,
-            ParamId::ArmKi => spec.arm.ki,
-            ParamId::HandBeta => spec.hand.beta,
-        })
-    }
-
-    /// Sets the field in `spec` (a finger the spec does not have is ignored; validation of
-    /// the uncertainty set rejects it first).
-    pub fn set(&self, spec: &mut ScenarioSpec, v: f64) {
-        match *self {
-            ParamId::ArmDelta(i) => spec.arm.delta[i] = v,
-            ParamId::FingerDelta { finger, branch } => {
-                if let Some(f) = spec.hand.fingers.get_mut(finger) {
-                    f.delta[branch] = v;
-                }
-            }
-            ParamId::ArmDisturbanceBias => spec.arm.disturbance.bias = v,
-            ParamId::ArmDisturbanceAmplitude => spec.arm.disturbance.amplitude = v,
-            ParamId::HandDisturbanceBias => spec.hand.disturbance.bias = v,
-            ParamId::HandDisturbanceAmplitude => spec.hand.disturbance.amplitude = v,
-            ParamId::ArmKp => spec.arm.kp = v,
-            ParamId::ArmKd => spec.arm.kd = v,
-            ParamId::ArmKi => spec.arm.ki = v,
-            ParamId::HandBeta => spec.hand.beta = v,
         }
     }
 }
@@ -232,19 +194,49 @@ pub struct UncertaintySpec {
     pub levels: usize,
     /// The uncertain parameters.
     pub parameters: Vec<UncertainParameter>,
+    /// `true` when no set was declared (the default, and a scenario file without an
+    /// `[uncertainty]` section): while `parameters` is left as the default has it, the set
+    /// is the paper's for the fingers the hand has when the scenario is resolved
+    /// ([`UncertaintySpec::for_fingers`]); edited parameters count as declared. Never read
+    /// from or written to a file.
+    #[serde(skip, default)]
+    pub follows_hand: bool,
 }
 
 impl Default for UncertaintySpec {
-    /// The paper's set for the paper's three fingers.
+    /// No declared set: the paper's set for the fingers the hand has (`parameters` holds it
+    /// for the paper's three fingers until the scenario is resolved).
     fn default() -> Self {
-        UncertaintySpec::paper(3)
+        UncertaintySpec {
+            follows_hand: true,
+            ..UncertaintySpec::paper(3)
+        }
     }
 }
 
 impl UncertaintySpec {
+    /// The declared set for a hand of `fingers` fingers: this one if it was declared (or its
+    /// parameters edited), else (`follows_hand`) the paper's set for those fingers, with this
+    /// `method` and `levels`.
+    /// [`crate::scenario::Scenario::resolve`] applies it, so removing a finger from a
+    /// default spec and resolving it works.
+    pub fn for_fingers(&self, fingers: usize) -> UncertaintySpec {
+        if !self.follows_hand || self.parameters != UncertaintySpec::default().parameters {
+            return UncertaintySpec {
+                follows_hand: false,
+                ..self.clone()
+            };
+        }
+        UncertaintySpec {
+            method: self.method,
+            levels: self.levels,
+            ..UncertaintySpec::paper(fingers)
+        }
+    }
+
     /// The paper's set for a hand of `fingers` fingers: each arm `δ` in [−0.5, 0.5] and each
-    /// finger gain deviation `Δ` in [−0.02, 0.02] N/kPa. A scenario file without an
-    /// `[uncertainty]` section declares this set for the fingers it has.
+    /// finger gain deviation `Δ` in [−0.02, 0.02] N/kPa, declared (`follows_hand` false). A
+    /// scenario without a declared set gets this set for the fingers it has.
     pub fn paper(fingers: usize) -> Self {
         let mut parameters: Vec<UncertainParameter> = (0..3)
             .map(|i| UncertainParameter::interval(format!("arm.delta[{i}]"), -0.5, 0.5))
@@ -262,6 +254,7 @@ impl UncertaintySpec {
             method: Method::MonteCarlo,
             levels: 3,
             parameters,
+            follows_hand: false,
         }
     }
 }
@@ -379,6 +372,58 @@ impl UncertaintySpec {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::{Scenario, ScenarioSpec};
+
+    /// The paper's set's finger parameters of a resolved scenario: `(finger, branch)`.
+    fn finger_params(sc: &Scenario) -> Vec<(usize, usize)> {
+        let u = sc.spec().uncertainty.resolve(sc.spec().hand.fingers.len());
+        u.unwrap()
+            .iter()
+            .filter_map(|p| match p.id {
+                ParamId::FingerDelta { finger, branch } => Some((finger, branch)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn without_a_declared_set_the_papers_set_follows_the_fingers() {
+        for n in [1, 2, 5] {
+            let mut spec = ScenarioSpec::default();
+            let finger = spec.hand.fingers[0].clone();
+            spec.hand.fingers.resize(n, finger);
+            let sc = Scenario::resolve(spec).unwrap_or_else(|e| panic!("{n} fingers: {e}"));
+            let want: Vec<_> = (0..n).flat_map(|f| [(f, 0), (f, 1)]).collect();
+            assert_eq!(finger_params(&sc), want, "{n} fingers");
+            assert_eq!(sc.spec().uncertainty, UncertaintySpec::paper(n));
+        }
+        // The embedder's case: drop a finger from the default and resolve.
+        let mut spec = ScenarioSpec::default();
+        spec.hand.fingers.pop();
+        spec.uncertainty.method = Method::Corners;
+        let sc = Scenario::resolve(spec).unwrap();
+        assert_eq!(finger_params(&sc).len(), 4);
+        assert_eq!(sc.spec().uncertainty.method, Method::Corners);
+    }
+
+    #[test]
+    fn a_declared_or_edited_set_is_kept_and_checked() {
+        // Declared (as a file's [uncertainty] section is): a missing finger is an error.
+        let mut spec = ScenarioSpec {
+            uncertainty: UncertaintySpec::paper(3),
+            ..ScenarioSpec::default()
+        };
+        spec.hand.fingers.pop();
+        let e = Scenario::resolve(spec).unwrap_err().to_string();
+        assert!(e.contains("hand.fingers[2]"), "{e}");
+        // Edited in code: kept as edited.
+        let mut spec = ScenarioSpec::default();
+        spec.uncertainty.parameters.truncate(3);
+        spec.hand.fingers.pop();
+        let sc = Scenario::resolve(spec).unwrap();
+        assert_eq!(sc.spec().uncertainty.parameters.len(), 3);
+        assert!(finger_params(&sc).is_empty());
+    }
 
     #[test]
     fn names_round_trip() {

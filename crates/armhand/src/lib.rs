@@ -68,15 +68,41 @@
 //!
 //! ## Example
 //!
+//! What an embedder uses is re-exported at the crate root: build a scenario in code,
+//! resolve it, run it.
+//!
 //! ```
-//! use armhand::scenario::Scenario;
-//! use armhand::sim::{simulate, Metrics};
+//! use armhand::{simulate, Metrics, Scenario, ScenarioSpec};
 //!
 //! let sc = Scenario::paper();
 //! let mut m = Metrics::for_scenario(&sc);
 //! let outcome = simulate(&sc, &mut m);
 //! assert!(outcome.is_completed());
 //! assert!(m.endpoint_error_max < 1e-3); // metres
+//!
+//! // A two-fingered hand: without a declared uncertainty set, the scenario gets the
+//! // paper's set for the fingers it has.
+//! let mut spec = ScenarioSpec::default();
+//! spec.hand.fingers.pop();
+//! let sc = Scenario::resolve(spec).expect("a valid scenario");
+//! let mut m = Metrics::for_scenario(&sc);
+//! assert!(simulate(&sc, &mut m).is_completed());
+//!
+//! // A custom arm law in the same loop: any operator from `ArmSignals` to the torque.
+//! use armhand::signal::Vec2;
+//! use armhand::{ArmSignals, Operator, Simulator};
+//! /// Model feedforward `D1(r1)` plus a PD on the tracking error (N·m).
+//! struct FeedforwardPd;
+//! impl Operator for FeedforwardPd {
+//!     type Input = ArmSignals;
+//!     type Output = Vec2;
+//!     fn apply(&self, s: &ArmSignals) -> Vec2 {
+//!         s.d1_r + 400.0 * s.e.w + 40.0 * s.e.dw
+//!     }
+//! }
+//! let mut m = Metrics::for_scenario(&sc);
+//! let outcome = Simulator::with_laws(&sc, FeedforwardPd, sc.finger_channels()).run(&mut m);
+//! assert!(outcome.is_completed(), "{outcome:?}");
 //! ```
 #![warn(missing_docs)]
 
@@ -88,6 +114,9 @@ pub mod finger;
 pub mod hand;
 pub mod identify;
 pub mod kinematics;
+// Problems with known answers (the free arm, a scalar test equation) for this crate's tests
+// and benchmarks, which reach it as `armhand::known`; not part of the API.
+#[doc(hidden)]
 pub mod known;
 pub mod observer;
 pub mod operator;
@@ -100,3 +129,11 @@ pub mod signal;
 pub mod sim;
 pub mod sweep;
 pub mod uncertainty;
+
+pub use control::{ArmSignals, FingerLaw, RrcfArm};
+pub use hand::FingerChannel;
+pub use operator::{CausalOperator, Invertible, Operator, OperatorExt};
+pub use scenario::{Scenario, ScenarioError, ScenarioSpec};
+pub use sim::{simulate, Metrics, Outcome, Recorder, Simulator, Trajectory};
+pub use sweep::{Sweep, SweepReport};
+pub use uncertainty::UncertaintySpec;

@@ -18,7 +18,11 @@ mkdir -p "$work"
 
 build() { # rev -> path of the binary
   local rev=$1 bin=$work/armhand-$1
-  if [[ ! -x $bin ]]; then
+  if [[ $rev == "$(git -C "$root" rev-parse HEAD)" && -z $(git -C "$root" status --porcelain) ]]; then
+    # This checkout is the revision: build it in place (the usual "after" side).
+    (cd "$root" && cargo build --release --locked -q -p armhand-cli --target-dir "$target")
+    cp "$target/release/armhand" "$bin"
+  elif [[ ! -x $bin ]]; then
     local src=$work/src-$rev
     [[ -d $src ]] || git -C "$root" worktree add --detach "$src" "$rev" >/dev/null 2>&1
     (cd "$src" && cargo build --release --locked -q -p armhand-cli --target-dir "$target")

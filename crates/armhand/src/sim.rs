@@ -570,7 +570,7 @@ where
                 break;
             }
             let finger = i + 1;
-            let pt = match f.step(r2, ud) {
+            let pt = match f.step(&(r2, ud)) {
                 Ok(pt) => pt,
                 Err(e) => {
                     let o = Outcome::of_finger(t, finger, e);

@@ -315,6 +315,7 @@ fn the_arm_period_can_be_swept() {
             interval: None,
             ..UncertainParameter::interval("simulation.arm_period", 0.0, 0.0)
         }],
+        follows_hand: false,
     };
     let sweep = Sweep::new(Scenario::resolve(spec).unwrap(), None, 0).unwrap();
     let rows: Vec<_> = (0..sweep.len()).map(|i| sweep.run_sample(i)).collect();

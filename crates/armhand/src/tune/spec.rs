@@ -90,7 +90,7 @@ pub enum StatisticKind {
     Max,
     /// The arithmetic mean.
     Mean,
-    /// The nearest-rank `q`-quantile ([`crate::sweep::quantile`]); needs `q`.
+    /// The nearest-rank `q`-quantile ([`crate::sweep::quantile_nearest_rank`]); needs `q`.
     Quantile,
 }
 
@@ -124,7 +124,7 @@ impl Statistic {
         Some(match self {
             Statistic::Max => values[values.len() - 1],
             Statistic::Mean => values.iter().sum::<f64>() / values.len() as f64,
-            Statistic::Quantile(q) => crate::sweep::quantile(values, q),
+            Statistic::Quantile(q) => crate::sweep::quantile_nearest_rank(values, q),
         })
     }
 }

@@ -15,12 +15,14 @@
 #      then docs/sweep.md's recovery (resubmit that task alone, then the merge) must give the bytes.
 # It skips, saying why, only where Slurm cannot be installed (not root, no apt-get).
 #
-# Environment: ARMHAND (default: target/release/armhand, built if missing), SAMPLES (24000),
+# Environment: ARMHAND (default: target/release/armhand, built if missing), SAMPLES (2400: with
+# the error-controlled default integrator a task of 600 samples runs long enough to be requeued
+# or cancelled mid-run),
 # KEEP=1 keeps the work folder.
 set -euo pipefail
 
 REPO=$(cd "$(dirname "$0")/../.." && pwd)
-SAMPLES=${SAMPLES:-24000}
+SAMPLES=${SAMPLES:-2400}
 SHARDS=4
 START=$SECONDS
 

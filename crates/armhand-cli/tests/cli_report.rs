@@ -221,7 +221,7 @@ fn a_run_that_ended_early_has_its_outcome_and_rows_up_to_the_stop() {
         .filter(|f| f["changed"] == true)
         .map(|f| f["path"].as_str().unwrap())
         .collect();
-    assert_eq!(changed, ["arm.delta", "arm.kd", "arm.ki", "arm.kp"]);
+    assert_eq!(changed, ["arm.ki"]);
     assert!(fields.len() > 40, "every field: {}", fields.len());
 }
 

@@ -36,7 +36,8 @@ fn bad_input(dir: &Path, args: &[&str]) -> String {
     err
 }
 
-/// scenarios/tune-paper.toml with a smaller budget and sample sets, and a shorter horizon.
+/// scenarios/tune-paper.toml with a smaller budget and sample sets, and a shorter horizon
+/// (the example has a `[simulation]` table: it pins the integrator).
 fn example(dir: &Path, solver: &str, evaluations: u64, horizon: f64) -> PathBuf {
     let text = fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -47,8 +48,9 @@ fn example(dir: &Path, solver: &str, evaluations: u64, horizon: f64) -> PathBuf 
     for line in text.lines() {
         let key = line.split('=').next().unwrap_or("").trim();
         let l = match key {
-            "name" if line.starts_with("name = \"tune-paper\"") => format!(
-                "name = \"tune-paper\"\n\n[simulation]\nhorizon = {horizon:?}\nsettle_time = {:?}",
+            // The example's own [simulation] table gets the shorter horizon.
+            "[simulation]" => format!(
+                "[simulation]\nhorizon = {horizon:?}\nsettle_time = {:?}",
                 horizon / 2.0
             ),
             "solver" => format!("solver = \"{solver}\""),

@@ -431,7 +431,8 @@ pub enum ScenarioError {
     Uncertainty(#[from] UncertaintyError),
 }
 
-fn invalid(
+/// A field error: the field, its value and the bound it breaks.
+pub(crate) fn invalid(
     field: impl Into<String>,
     value: impl core::fmt::Debug,
     bound: impl Into<String>,

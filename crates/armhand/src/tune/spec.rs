@@ -1,5 +1,6 @@
 //! The `[tune]` declaration: what may change, what is minimised, under which constraints.
 
+use crate::scenario::invalid as bad;
 use crate::scenario::{ScenarioError, ScenarioSpec};
 use crate::uncertainty::{Method, ParamId};
 use serde::{Deserialize, Serialize};
@@ -276,18 +277,6 @@ pub const TUNABLE: &str = "arm.kp, arm.kd, arm.ki, hand.beta";
 pub const MAX_EVALUATIONS: u64 = 1_000_000;
 /// Largest sample count accepted (per candidate, or for validation).
 pub const MAX_SAMPLES: u64 = 10_000_000;
-
-fn bad(
-    field: impl Into<String>,
-    value: impl core::fmt::Debug,
-    bound: impl Into<String>,
-) -> ScenarioError {
-    ScenarioError::Invalid {
-        field: field.into(),
-        value: format!("{value:?}"),
-        bound: bound.into(),
-    }
-}
 
 fn count(field: &str, v: u64, lo: u64, hi: u64) -> Result<(), ScenarioError> {
     if v < lo || v > hi {

@@ -28,7 +28,7 @@ def test_get_and_set_by_path():
     assert s["arm.kp"] == 400.0
     assert s["hand.beta"] == 2.5
     assert s["hand.fingers[0].name"] == "thumb"
-    assert s["hand.fingers.1.name"] == "sample"
+    assert s["hand.fingers.1.name"] == "index"
     s["hand.beta"] = 2.2
     assert s["hand.beta"] == 2.2
     t = s.replace({"arm.delta": [0.2, 0.2, 0.2]}, arm__kd=30)

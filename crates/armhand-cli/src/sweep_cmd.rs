@@ -676,6 +676,17 @@ fn journal_has_heading(path: &Path) -> bool {
 /// The progress bar of a sweep (and of `compare --sweep`): on stderr when it is a terminal and
 /// `quiet` is off, else none.
 pub(crate) fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
+    counting_bar(total, done, quiet, "samples")
+}
+
+/// A progress bar that counts `unit` (`samples`, `candidates`) in whole units per second, on
+/// stderr when it is a terminal and `quiet` is off, else none.
+pub(crate) fn counting_bar(
+    total: u64,
+    done: u64,
+    quiet: bool,
+    unit: &'static str,
+) -> Option<indicatif::ProgressBar> {
     if quiet || !std::io::stderr().is_terminal() {
         return None;
     }
@@ -684,14 +695,14 @@ pub(crate) fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicat
         indicatif::ProgressDrawTarget::stderr(),
     );
     bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{wide_bar}] {pos}/{len} samples · {rate} · ETA {eta}",
-        )
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{elapsed_precise}} [{{wide_bar}}] {{pos}}/{{len}} {unit} · {{rate}} · ETA {{eta}}"
+        ))
         .expect("a valid template")
         .with_key(
             "rate",
-            |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                let _ = write!(w, "{:.0} samples/s", s.per_sec());
+            move |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.0} {unit}/s", s.per_sec());
             },
         )
         .progress_chars("=> "),

@@ -22,7 +22,7 @@ use armhand::tune::{tune, Evaluation, TuneError, TuneObserver, TuneProblem, Tune
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::fs;
-use std::io::{BufRead, BufReader, IsTerminal, Write};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -89,24 +89,6 @@ impl TuneObserver for Watch {
         }
         Ok(())
     }
-}
-
-fn progress_bar(total: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
-    if quiet || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some(total),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{wide_bar}] {pos}/{len} candidates · {per_sec} · ETA {eta}",
-        )
-        .expect("a valid template")
-        .progress_chars("=> "),
-    );
-    Some(bar)
 }
 
 /// Reads the journal's valid lines (a line torn by an interruption ends the prefix).
@@ -196,7 +178,7 @@ pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
         recorded,
         journal,
         path: path.clone(),
-        bar: progress_bar(total, args.quiet),
+        bar: crate::sweep_cmd::counting_bar(total, 0, args.quiet, "candidates"),
     };
     let started = Instant::now();
     let result = tune(&problem, &pool, &mut watch).map_err(|e| Failure::Other(anyhow!("{e}")))?;

@@ -646,3 +646,26 @@ fn journals_cannot_trap_a_sweep() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(snapshot(&d.path().join("o")), done);
 }
+
+/// Found by the fuzz test: a force reference of −1e308 overflows the commanded pressure to
+/// −inf at t = 0; that is a divergence of the finger's numbers, not a branch verdict, and
+/// summary.json must not hold `inf`.
+#[test]
+fn an_overflowing_pressure_is_a_divergence_and_summary_holds_no_inf() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(
+        dir.path().join("s.toml"),
+        "[simulation]\nhorizon = 0.2\nsettle_time = 0.1\n[hand.reference]\npreload = -1e308\n",
+    )
+    .unwrap();
+    let o = armhand(dir.path())
+        .args(["run", "s.toml", "--out", "o", "-q"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(3));
+    let s = fs::read_to_string(dir.path().join("o/summary.json")).unwrap();
+    assert!(!s.contains("inf") && !s.contains("NaN"), "{s}");
+    let v: serde_json::Value = serde_json::from_str(&s).unwrap();
+    assert_eq!(v["outcome"]["kind"], "diverged");
+    assert_eq!(v["outcome"]["part"]["finger"], 1);
+}

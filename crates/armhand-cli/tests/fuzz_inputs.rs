@@ -4,7 +4,8 @@
 //! each. Every case must end without a panic, with an exit code in {0, 1, 2, 3}, with nothing
 //! written on exit 2, and with no NaN or infinity in any text output.
 //!
-//! The number of cases per input kind is `ARMHAND_FUZZ_CASES` (default 24), so CI bounds the
+//! The seed is `ARMHAND_FUZZ_SEED` (CI fixes it; unset, each run draws a new one). The number
+//! of cases per input kind is `ARMHAND_FUZZ_CASES` (default 24), so CI bounds the
 //! time; a longer local run: `ARMHAND_FUZZ_CASES=500 cargo test --release --test fuzz_inputs`.
 
 use proptest::prelude::*;
@@ -116,10 +117,23 @@ fn cases() -> u32 {
         .unwrap_or(24)
 }
 
+/// The generator's seed: `ARMHAND_FUZZ_SEED` (a number) for a fixed run, so that CI repeats
+/// the same cases and a failure reproduces; unset, a fresh random seed each run (exploration).
+fn seed() -> proptest::test_runner::RngSeed {
+    match std::env::var("ARMHAND_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        Some(n) => proptest::test_runner::RngSeed::Fixed(n),
+        None => proptest::test_runner::RngSeed::Random,
+    }
+}
+
 fn runner() -> TestRunner {
     TestRunner::new(Config {
         cases: cases(),
         failure_persistence: None,
+        rng_seed: seed(),
         ..Config::default()
     })
 }

@@ -266,6 +266,16 @@ impl Outcome {
                 forces: forces[..count.min(4)].to_vec(),
             },
             FingerFailure::Continuum => Outcome::LoopContinuum { t, finger },
+            // A pressure that overflowed is not a branch verdict: the loop's numbers ran out.
+            FingerFailure::OffBranch { pressure, .. } if !pressure.is_finite() => {
+                Outcome::Diverged {
+                    t,
+                    part: Part::Finger(finger),
+                    quantity: "pressure",
+                    value: None,
+                    limit: None,
+                }
+            }
             FingerFailure::OffBranch { pressure, branch } => Outcome::OffBranch {
                 t,
                 finger,

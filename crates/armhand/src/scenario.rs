@@ -834,6 +834,121 @@ pub struct Tables {
     pub r2: Vec<f64>,
     /// `sin(2π f t_k)` of the pressure disturbance (`u2d = bias + amplitude · this`).
     pub u2d_unit: Vec<f64>,
+    /// The times inside the horizon where the reference's higher derivatives jump (the end
+    /// of the time law, `T_move`), in increasing order (s). The interpolation never
+    /// reaches across one, and the error-controlled integrator never steps across one.
+    pub breaks: Vec<f64>,
+    /// How far [`Tables::interpolate`] is from the reference functions, measured at
+    /// resolve time at the midpoint of every half-step interval.
+    pub interpolation_error: InterpolationError,
+}
+
+/// The largest difference between [`Tables::interpolate`] and the reference functions
+/// themselves, over the midpoints of every half-step interval of the horizon (where the
+/// interpolation error of a degree-5 polynomial is largest).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct InterpolationError {
+    /// In `θd` (rad).
+    #[serde(rename = "theta_rad")]
+    pub w: f64,
+    /// In `θ̇d` (rad/s).
+    #[serde(rename = "theta_dot_rad_s")]
+    pub dw: f64,
+    /// In `θ̈d` (rad/s²).
+    #[serde(rename = "theta_ddot_rad_s2")]
+    pub ddw: f64,
+    /// In the feedforward `D1(r1)` (N·m).
+    #[serde(rename = "feedforward_nm")]
+    pub feedforward: f64,
+}
+
+impl InterpolationError {
+    /// The largest of the four, each in its own unit.
+    pub fn largest(&self) -> f64 {
+        self.w.max(self.dw).max(self.ddw).max(self.feedforward)
+    }
+}
+
+/// The largest distance of the tables' interpolation from the reference functions, as a
+/// fraction of the absolute tolerance, at which the error-controlled integrator reads the
+/// interpolation instead of evaluating the functions at every stage.
+pub const INTERPOLATION_TOLERANCE: f64 = 1e-2;
+
+impl Tables {
+    /// `r1(t)` and `D1(r1)(t)` at any `t` in `[0, T]`, by degree-5 Lagrange interpolation of
+    /// the half-step tables on the six nodes around `t`, all on `t`'s side of every break
+    /// (one-sided at the ends and at the breaks): what an
+    /// error-controlled integrator reads at its stage times. Written out here (rather than
+    /// taken from an interpolation crate) because it is on the hot path: one set of six
+    /// weights serves all eight channels, and nothing is allocated.
+    ///
+    /// The tables hold `joint_reference` and `D1` exactly at the nodes; between them the
+    /// interpolant's distance from the functions is [`Tables::interpolation_error`].
+    /// Needs at least six nodes (callers check [`Tables::interpolates`]).
+    #[inline]
+    pub fn interpolate(&self, t: f64) -> (Jet, Vec2) {
+        let u = (t * self.inv_half_step).max(0.0);
+        let (lo, hi) = self.piece(u);
+        // The stencil j0..j0+5 around u, shifted inside its piece at the piece's ends.
+        let j0 = (u as usize).saturating_sub(2).clamp(lo, hi - 5);
+        let s = u - j0 as f64;
+        let d = [s, s - 1.0, s - 2.0, s - 3.0, s - 4.0, s - 5.0];
+        // Lagrange weights ∏_{l≠m} (s − l)/(m − l): prefix and suffix products over the
+        // other nodes, divided by the constant denominators of six unit-spaced nodes.
+        let mut pre = [1.0; 6];
+        let mut suf = [1.0; 6];
+        for m in 1..6 {
+            pre[m] = pre[m - 1] * d[m - 1];
+            suf[5 - m] = suf[6 - m] * d[6 - m];
+        }
+        const DEN: [f64; 6] = [-120.0, 24.0, -12.0, 12.0, -24.0, 120.0];
+        let z = Vec2::zeros();
+        let mut r = Jet::new(z, z, z, z);
+        let mut ff = Vec2::zeros();
+        for m in 0..6 {
+            let wm = pre[m] * suf[m] / DEN[m];
+            let node = &self.r1[j0 + m];
+            r.w += node.w * wm;
+            r.dw += node.dw * wm;
+            r.ddw += node.ddw * wm;
+            ff += self.feedforward[j0 + m] * wm;
+        }
+        (r, ff)
+    }
+
+    /// The first and last node of the smooth piece that holds `u` (in half steps).
+    #[inline]
+    fn piece(&self, u: f64) -> (usize, usize) {
+        let (mut lo, mut hi) = (0, self.r1.len() - 1);
+        for &b in &self.breaks {
+            let ub = b * self.inv_half_step;
+            if u < ub {
+                hi = hi.min(ub.floor() as usize);
+                break;
+            }
+            lo = ub.ceil() as usize;
+        }
+        (lo, hi)
+    }
+
+    /// Whether every smooth piece of the tables has the six nodes [`Tables::interpolate`]
+    /// needs.
+    pub fn interpolates(&self) -> bool {
+        let last = self.r1.len() as f64 - 1.0;
+        let mut edges = vec![0.0];
+        for &b in &self.breaks {
+            let ub = b * self.inv_half_step;
+            edges.push(ub.floor());
+            edges.push(ub.ceil());
+        }
+        edges.push(last);
+        edges.chunks(2).all(|p| p[1] - p[0] >= 5.0)
+    }
+
+    /// The first break after `t` (s), if any.
+    pub fn next_break(&self, t: f64) -> Option<f64> {
+        self.breaks.iter().copied().find(|&b| b > t)
+    }
 }
 
 /// A validated scenario with its tables: ready to simulate, and impossible to make invalid.
@@ -876,18 +991,39 @@ impl Scenario {
         let p_ref = times.clone().map(|t| path.at(t).p).collect();
         let r2 = times.clone().map(|t| spec.hand.reference.at(t)).collect();
         let u2d_unit = times.map(|t| spec.hand.disturbance.unit(t)).collect();
+        let mut tables = Tables {
+            inv_half_step: 1.0 / half,
+            r1,
+            feedforward,
+            tau_d_unit,
+            p_ref,
+            r2,
+            u2d_unit,
+            breaks: if path.t_move < spec.simulation.horizon {
+                vec![path.t_move]
+            } else {
+                vec![]
+            },
+            interpolation_error: InterpolationError::default(),
+        };
+        if tables.interpolates() {
+            let mut e = InterpolationError::default();
+            for j in 0..2 * n {
+                let t = (j as f64 + 0.5) * half;
+                let r = joint_reference(&links, &path, t)?;
+                let (ri, ffi) = tables.interpolate(t);
+                let far = |a: Vec2, b: Vec2| (a - b).abs().max();
+                e.w = e.w.max(far(ri.w, r.w));
+                e.dw = e.dw.max(far(ri.dw, r.dw));
+                e.ddw = e.ddw.max(far(ri.ddw, r.ddw));
+                e.feedforward = e.feedforward.max(far(ffi, d1.apply(&r)));
+            }
+            tables.interpolation_error = e;
+        }
         Ok(Scenario {
             spec,
             n,
-            tables: Arc::new(Tables {
-                inv_half_step: 1.0 / half,
-                r1,
-                feedforward,
-                tau_d_unit,
-                p_ref,
-                r2,
-                u2d_unit,
-            }),
+            tables: Arc::new(tables),
         })
     }
 
@@ -992,6 +1128,36 @@ impl Scenario {
             .iter()
             .map(|f| FingerChannel::new(f.model(), f.truth(), h.beta, h.branch))
             .collect()
+    }
+    /// The reference functions, for evaluating `r1` and `D1(r1)` at any time.
+    pub fn exact_reference(&self) -> crate::sim::ExactReference {
+        crate::sim::ExactReference {
+            links: self.links(),
+            path: self.path(),
+            d1: self.arm_rcf().d1,
+        }
+    }
+    /// How the arm's ODE reads the reference with this scenario's method: the tables at
+    /// RK4's stages; with dopri5, the tables' interpolation when its measured distance from
+    /// the functions ([`Tables::interpolation_error`]) is at most
+    /// [`INTERPOLATION_TOLERANCE`] `× atol` in every channel, the functions themselves
+    /// otherwise.
+    pub fn reference_evaluation(&self) -> crate::sim::ReferenceEvaluation {
+        use crate::sim::ReferenceEvaluation as R;
+        let sim = &self.spec.simulation;
+        match sim.method {
+            IntegrationMethod::Rk4 => R::Table,
+            IntegrationMethod::Dopri5 => {
+                let t = &self.tables;
+                if t.interpolates()
+                    && t.interpolation_error.largest() <= INTERPOLATION_TOLERANCE * sim.atol
+                {
+                    R::Interpolated
+                } else {
+                    R::Exact(self.exact_reference())
+                }
+            }
+        }
     }
     /// Divergence limits.
     pub fn limits(&self) -> &LimitsSpec {

@@ -47,10 +47,34 @@ pub struct ExactReference {
     pub d1: D1,
 }
 
+/// How the inner loop reads `r1`, `D1(r1)` and the disturbance at a time `t`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReferenceEvaluation {
+    /// The nearest entry of the half-step tables: exact for RK4, whose stages are on
+    /// that grid.
+    Table,
+    /// [`Tables::interpolate`] for `r1` and `D1(r1)` (degree 5 on the half-step tables,
+    /// its distance from the functions measured at resolve time), the disturbance's sine
+    /// evaluated: what the error-controlled integrator reads at its stage times.
+    Interpolated,
+    /// The reference functions themselves at every stage (inverse kinematics, Jacobians
+    /// and `D1` each time): the check on [`ReferenceEvaluation::Interpolated`].
+    Exact(ExactReference),
+}
+
+impl ReferenceEvaluation {
+    /// `"table"`, `"interpolated"` or `"exact"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ReferenceEvaluation::Table => "table",
+            ReferenceEvaluation::Interpolated => "interpolated",
+            ReferenceEvaluation::Exact(_) => "exact",
+        }
+    }
+}
+
 /// The inner loop as an ODE, reading the reference, the feedforward `D1(r1)` and the
-/// disturbance from the scenario's tables (on the half-step grid of RK4's stages) or, with
-/// `exact`, from the reference functions at any time; with the control law `L`, continuous
-/// or held.
+/// disturbance as `reference` says; with the control law `L`, continuous or held.
 #[derive(Debug, Clone, Copy)]
 pub struct ClosedArm<'a, L = RrcfArm> {
     /// The true plant `Z̃`.
@@ -61,9 +85,8 @@ pub struct ClosedArm<'a, L = RrcfArm> {
     pub tables: &'a Tables,
     /// The disturbance torque's bias and amplitude (N·m), both joints.
     pub disturbance: crate::scenario::SineSpec,
-    /// Evaluate `r1`, `D1(r1)` and `τ_d` at the stage time itself (for error-controlled
-    /// integration); `None`: read the half-step tables.
-    pub exact: Option<ExactReference>,
+    /// How `r1`, `D1(r1)` and `τ_d` are read at a time.
+    pub reference: ReferenceEvaluation,
     /// A torque held by a digital law (N·m); `None`: the law is evaluated at every stage.
     pub held: Option<Vec2>,
 }
@@ -82,13 +105,17 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
         self.torque_with(self.tables.r1[j], self.tables.feedforward[j], x)
     }
 
-    /// `r1(t)`, `D1(r1)(t)` and the disturbance's unit sine at `t`: from the tables at the
-    /// nearest half step, or exactly. A reference that cannot be computed (the path out of
+    /// `r1(t)`, `D1(r1)(t)` and the disturbance's unit sine at `t`, as
+    /// [`ClosedArm::reference`] says. A reference that cannot be computed (the path out of
     /// reach between two table points) is NaN, which the integrator reports.
     #[inline]
     fn inputs(&self, t: f64) -> (Jet, Vec2, f64) {
-        match &self.exact {
-            None => {
+        match &self.reference {
+            ReferenceEvaluation::Interpolated => {
+                let (r, ff) = self.tables.interpolate(t);
+                (r, ff, self.disturbance.unit(t))
+            }
+            ReferenceEvaluation::Table => {
                 let j = self.index(t);
                 (
                     self.tables.r1[j],
@@ -96,7 +123,7 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
                     self.tables.tau_d_unit[j],
                 )
             }
-            Some(e) => {
+            ReferenceEvaluation::Exact(e) => {
                 let nan = Vec2::repeat(f64::NAN);
                 let r = joint_reference(&e.links, &e.path, t).unwrap_or(Jet::new(
                     nan,
@@ -519,14 +546,7 @@ where
                 law,
                 tables,
                 disturbance: scenario.spec().arm.disturbance,
-                exact: match scenario.spec().simulation.method {
-                    IntegrationMethod::Rk4 => None,
-                    IntegrationMethod::Dopri5 => Some(ExactReference {
-                        links: scenario.links(),
-                        path: scenario.path(),
-                        d1: scenario.arm_rcf().d1,
-                    }),
-                },
+                reference: scenario.reference_evaluation(),
                 held: None,
             },
             x: ArmState::new(q0[0], q0[1], 0.0, 0.0, 0.0, 0.0),
@@ -537,6 +557,14 @@ where
             dopri5: None,
             rk4: StepCounts::default(),
         }
+    }
+
+    /// The same simulator reading the reference as `r` says instead of as the scenario's
+    /// method does ([`Scenario::reference_evaluation`]); for instance the reference
+    /// functions at every stage, to check the interpolation.
+    pub fn with_reference_evaluation(mut self, r: ReferenceEvaluation) -> Self {
+        self.arm.reference = r;
+        self
     }
 
     /// The integrator's work so far: steps accepted and rejected, right-hand-side
@@ -652,13 +680,15 @@ where
                     Some(m) => ((k / m + 1) * m).min(sc.steps()),
                     None => sc.steps(),
                 };
-                let t_stop = k_stop as f64 * h;
+                // Nor a break of the reference (where its higher derivatives jump).
+                let t_end = k_stop as f64 * h;
+                let t_stop = |from: f64| tables.next_break(from).map_or(t_end, |b| b.min(t_end));
                 let arm = &self.arm;
                 let d = self.dopri5.get_or_insert_with(|| {
-                    Dopri5::new(sc.spec().simulation.dopri5(), arm, t, self.x, t_stop - t)
+                    Dopri5::new(sc.spec().simulation.dopri5(), arm, t, self.x, t_stop(t) - t)
                 });
                 while d.t() < t1 {
-                    if let Err(e) = d.step(arm, t_stop) {
+                    if let Err(e) = d.step(arm, t_stop(d.t())) {
                         let o = Outcome::IntegratorFailure {
                             t: e.t,
                             step: e.step,

@@ -4,8 +4,8 @@
 //! front end serializes it (the library does no I/O).
 
 use crate::scenario::IntegrationMethod;
-use crate::scenario::Scenario;
-use crate::sim::{Metrics, Outcome};
+use crate::scenario::{InterpolationError, Scenario};
+use crate::sim::{Metrics, Outcome, ReferenceEvaluation};
 use crate::verify::{MetricDifferences, Verification};
 use serde::Serialize;
 
@@ -171,6 +171,13 @@ pub struct AccuracyJson {
     pub atol: Option<f64>,
     /// The largest step of the error-controlled method, s.
     pub max_step_s: Option<f64>,
+    /// How the arm's ODE read `r1` and `D1(r1)`: `"table"` (RK4, on its stage grid),
+    /// `"interpolated"` (degree 5 on the half-step tables) or `"exact"` (the functions at
+    /// every stage).
+    pub reference: &'static str,
+    /// The interpolation's largest distance from the reference functions, measured at the
+    /// midpoints of the half-step grid (`None` when the reference is not interpolated).
+    pub reference_interpolation_error: Option<InterpolationError>,
     /// Steps accepted.
     pub steps_accepted: u64,
     /// Steps rejected.
@@ -193,12 +200,18 @@ pub fn accuracy(sc: &Scenario, m: &Metrics, v: Option<&Verification>) -> Accurac
         rtol: dopri.then_some(s.rtol),
         atol: dopri.then_some(s.atol),
         max_step_s: dopri.then_some(s.max_step),
+        reference: sc.reference_evaluation().name(),
+        reference_interpolation_error: matches!(
+            sc.reference_evaluation(),
+            ReferenceEvaluation::Interpolated
+        )
+        .then_some(sc.tables().interpolation_error),
         steps_accepted: m.work.accepted,
         steps_rejected: m.work.rejected,
         rhs_evaluations: m.work.rhs_evaluations,
         verify: v.map(|v| VerifyJson {
             how: format!(
-                "the run repeated with dopri5 at tolerances {} times tighter; each difference estimates the metric's global error",
+                "the run repeated with dopri5 at tolerances {} times tighter, the reference functions evaluated at every stage; each difference estimates the metric's global error",
                 v.factor
             ),
             rtol: v.rtol,

@@ -2,14 +2,15 @@
 //! at tolerances a factor tighter, and the differences of the metrics.
 //!
 //! The repeat uses `dopri5` whatever the scenario's method (an `rk4` run is verified against
-//! an error-controlled one); the hand's and a digital arm law's sample periods are kept, so
+//! an error-controlled one), with the reference functions evaluated at every stage (not the
+//! tables' interpolation); the hand's and a digital arm law's sample periods are kept, so
 //! only the numerics change, never the controller. The difference of each metric is an
 //! estimate of its global error at the scenario's own settings (the tighter run's own
 //! error is smaller by about the factor); a different outcome kind means the verdict was
 //! the integrator's.
 
 use crate::scenario::{IntegrationMethod, Scenario, ScenarioError, ScenarioSpec};
-use crate::sim::{simulate, Metrics, Outcome};
+use crate::sim::{Metrics, Outcome, ReferenceEvaluation, Simulator};
 use serde::Serialize;
 
 /// The factor by which [`verify`] tightens the tolerances by default.
@@ -88,7 +89,11 @@ pub fn verify(
     let spec = tightened(sc.spec(), factor);
     let tight = sc.with_spec(spec)?;
     let mut m = Metrics::for_scenario(&tight);
-    let o = simulate(&tight, &mut m);
+    // The reference functions at every stage, so that the repeat checks the tables'
+    // interpolation too.
+    let o = Simulator::new(&tight)
+        .with_reference_evaluation(ReferenceEvaluation::Exact(tight.exact_reference()))
+        .run(&mut m);
     Ok(Verification {
         factor,
         rtol: tight.spec().simulation.rtol,

@@ -137,13 +137,18 @@ fn the_readme_figures_keep_their_digits() {
 }
 
 /// An integrator that cannot meet its tolerance ends the run with its own outcome, naming
-/// the time, the step and the error; the same scenario at a sane floor completes.
+/// the time, the step and the error. At 1e-15 the default scenario needs steps of about
+/// 4e-5 s (0.6 ms at 1e-9, scaled by the fifth root of the ratio), so a floor of 1e-4 s
+/// cannot be kept, while a floor of 1e-5 s can: that run completes.
 #[test]
 fn an_integrator_that_cannot_meet_its_tolerance_says_so() {
     let mut spec = ScenarioSpec::default();
     spec.simulation.rtol = 1e-15;
     spec.simulation.atol = 1e-15;
     spec.simulation.min_step = 1e-5;
+    let (o, _, _) = run(spec.clone());
+    assert!(o.is_completed(), "{o}");
+    spec.simulation.min_step = 1e-4;
     let (o, m, _) = run(spec);
     match &o {
         Outcome::IntegratorFailure { t, step, .. } => {
@@ -329,4 +334,88 @@ fn the_arm_period_can_be_swept() {
     assert_eq!(kind(2.0004e-3), OutcomeKind::Completed);
     assert_eq!(kind(3e-3), OutcomeKind::Diverged);
     assert_eq!(kind(4e-3), OutcomeKind::Diverged);
+}
+
+/// The error-controlled default reads `r1` and `D1(r1)` from the tables' degree-5
+/// interpolation: within 1e-12 of the functions at any time (the end of the time law, where
+/// the jerk jumps, included: the interpolation never reaches across it), and a run with
+/// the functions evaluated at every stage gives the same figures to 1e-11 relative (the
+/// round-off of the two ways changes the step sequence, not the solution).
+#[test]
+fn the_interpolated_reference_is_the_reference() {
+    use armhand::operator::Operator;
+    use armhand::sim::{ReferenceEvaluation, Simulator};
+    let mut spec = ScenarioSpec::default();
+    // The end of the motion between two nodes of the half-step grid.
+    spec.path.t_move = 7.99987;
+    let sc = Scenario::resolve(spec).unwrap();
+    assert_eq!(sc.tables().breaks, vec![7.99987]);
+    assert_eq!(sc.reference_evaluation(), ReferenceEvaluation::Interpolated);
+    let e = sc.exact_reference();
+    let mut worst: f64 = 0.0;
+    let n = 200_000;
+    for i in 0..=n {
+        // Every part of the horizon, and densely around the break.
+        let t = if i % 2 == 0 {
+            12.0 * i as f64 / n as f64
+        } else {
+            7.99987 + 2e-3 * (i as f64 / n as f64 - 0.5)
+        };
+        let r = armhand::path::joint_reference(&e.links, &e.path, t).unwrap();
+        let (ri, ff) = sc.tables().interpolate(t);
+        for d in [
+            ri.w - r.w,
+            ri.dw - r.dw,
+            ri.ddw - r.ddw,
+            ff - e.d1.apply(&r),
+        ] {
+            worst = worst.max(d.abs().max());
+        }
+    }
+    assert!(worst < 1e-12, "interpolation off by {worst:e}");
+    assert!(sc.tables().interpolation_error.largest() <= worst);
+
+    let mut a = Metrics::for_scenario(&sc);
+    let oa = Simulator::new(&sc).run(&mut a);
+    let mut b = Metrics::for_scenario(&sc);
+    let ob = Simulator::new(&sc)
+        .with_reference_evaluation(ReferenceEvaluation::Exact(e))
+        .run(&mut b);
+    assert!(oa.is_completed() && ob.is_completed());
+    for (x, y) in [
+        (a.endpoint_error_max, b.endpoint_error_max),
+        (a.endpoint_error_rms, b.endpoint_error_rms),
+        (a.endpoint_error_final, b.endpoint_error_final),
+        (a.torque_peak[0], b.torque_peak[0]),
+        (a.torque_peak[1], b.torque_peak[1]),
+    ] {
+        assert!((x - y).abs() < 1e-11 * (1.0 + y.abs()), "{x:e} vs {y:e}");
+    }
+}
+
+/// Where the tables are too coarse for the interpolation to stay within its tolerance (a
+/// fast motion on a 20 ms output grid), the integrator evaluates the functions instead,
+/// and says so.
+#[test]
+fn a_coarse_table_falls_back_to_the_functions() {
+    use armhand::sim::ReferenceEvaluation;
+    let mut spec = ScenarioSpec::default();
+    spec.simulation.step = 0.02;
+    spec.path.t_move = 0.5;
+    spec.simulation.horizon = 1.0;
+    let sc = Scenario::resolve(spec).unwrap();
+    let err = sc.tables().interpolation_error.largest();
+    assert!(
+        err > armhand::scenario::INTERPOLATION_TOLERANCE * sc.spec().simulation.atol,
+        "{err:e}"
+    );
+    assert!(matches!(
+        sc.reference_evaluation(),
+        ReferenceEvaluation::Exact(_)
+    ));
+    let acc = armhand::summary::accuracy(&sc, &Metrics::for_scenario(&sc), None);
+    assert_eq!(acc.reference, "exact");
+    assert!(acc.reference_interpolation_error.is_none());
+    let mut m = Metrics::for_scenario(&sc);
+    assert!(simulate(&sc, &mut m).is_completed());
 }

@@ -24,7 +24,7 @@
 use crate::output::OutputSet;
 use crate::plot_compare::{self, Curve};
 use crate::summary::{Program, PROGRAM};
-use crate::sweep_cmd::MethodArg;
+use crate::sweep_cmd::{MethodArg, TableFormat};
 use crate::{scenario_file, Failure};
 use anyhow::anyhow;
 use armhand::baseline::{pi_fingers, tuning_branch, Controller, Loop, PI_LAMBDA_STEPS};
@@ -40,7 +40,7 @@ use std::path::PathBuf;
 /// Arguments of `armhand compare`.
 #[derive(Debug, clap::Args)]
 pub struct CompareArgs {
-    /// Scenario file (TOML); without it, the embedded default scenario.
+    /// Scenario file (TOML, `-` for standard input); without it, the embedded default scenario.
     pub scenario: Option<PathBuf>,
     /// Output folder for compare.csv, compare.json, compare.png, compare.svg (and, with
     /// --sweep, compare_samples.csv).
@@ -64,8 +64,12 @@ pub struct CompareArgs {
     #[arg(long, requires = "sweep")]
     pub levels: Option<usize>,
     /// With --sweep: worker threads; default: every available core.
-    #[arg(long, requires = "sweep")]
+    #[arg(long, short = 'j', requires = "sweep")]
     pub threads: Option<usize>,
+    /// With --sweep: format of the per-sample table, `compare_samples.csv` or
+    /// `compare_samples.parquet` (the same columns, exact f64 values).
+    #[arg(long, value_enum, requires = "sweep", default_value_t = TableFormat::Csv)]
+    pub format: TableFormat,
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
@@ -75,7 +79,7 @@ pub struct CompareArgs {
 pub const OUTPUTS: [&str; 4] = ["compare.csv", "compare.json", "compare.png", "compare.svg"];
 
 /// The columns of `compare.csv`.
-pub const CSV_HEADER: &str = "controller,loop,outcome,t_end_s,endpoint_error_max_m,\
+pub const CSV_HEADER: &str = "controller,loop,outcome,outcome_t_s,endpoint_error_max_m,\
 endpoint_error_rms_m,torque_peak_1_nm,torque_peak_2_nm,force_error_max_n,\
 force_error_max_settled_n,force_error_rms_n,pressure_peak_kpa";
 
@@ -123,11 +127,52 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     set.add("compare.svg", fig.svg);
     let json = json(&sc, &rows, &OUTPUTS);
     set.add("compare.json", json);
-    set.commit(&args.out)?;
+    set.commit_folder(&args.out, &OUTPUTS)?;
     if !args.quiet {
-        print!("{}", table(&sc, &rows, &args.out.display().to_string()));
+        crate::out!("{}", table(&sc, &rows, &args.out.display().to_string()))?;
     }
     Ok(())
+}
+
+/// One row's curve, for [`overlay`].
+#[derive(Debug, Clone)]
+pub struct OverlayCurve {
+    /// The controller's label.
+    pub label: String,
+    /// `arm` or `hand`.
+    pub part: String,
+    /// Time at every sample, s.
+    pub t: Vec<f64>,
+    /// The endpoint error (m, an arm row) or the largest force error (N, a hand row).
+    pub y: Vec<f64>,
+}
+
+/// A single comparison for `armhand report --compare`: `compare.json`'s text and each
+/// row's curve (label, loop, time, and the endpoint error for an arm row or the largest
+/// force error over the fingers for a hand row), from the same runs `compare` makes.
+pub fn overlay(sc: &Scenario) -> (String, Vec<OverlayCurve>) {
+    let rows: Vec<Row> = Controller::ALL
+        .iter()
+        .map(|&c| Row::run(c, sc, true))
+        .collect();
+    let json = json(sc, &rows, &OUTPUTS);
+    let curves = rows
+        .into_iter()
+        .map(|r| {
+            let part = r.controller.part();
+            let y = match part {
+                Loop::Arm => r.curves.e_xy,
+                Loop::Hand => r.curves.force_error,
+            };
+            OverlayCurve {
+                label: r.controller.label().to_string(),
+                part: part.name().to_string(),
+                t: r.curves.t,
+                y,
+            }
+        })
+        .collect();
+    (json, curves)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -243,7 +288,7 @@ fn num(buf: &mut ryu::Buffer, v: Option<f64>) -> String {
     }
 }
 
-/// The figure cells of a CSV row, in [`CSV_HEADER`]'s order after `t_end_s`.
+/// The figure cells of a CSV row, in [`CSV_HEADER`]'s order after `outcome_t_s`.
 fn figure_cells(b: &mut ryu::Buffer, f: &Figures) -> [String; 8] {
     [
         num(b, f.endpoint_error_max_m),
@@ -540,6 +585,9 @@ impl SampleResult {
     }
 }
 
+/// Most samples `compare --sweep` accepts: it keeps every sample's figures in memory.
+pub const MAX_COMPARE_SAMPLES: u64 = 1_000_000;
+
 /// The sweep of `armhand sweep` for these arguments (the same construction).
 fn configured(args: &CompareArgs, base: Scenario) -> Result<Sweep, Failure> {
     crate::sweep_cmd::sweep_of(
@@ -687,7 +735,7 @@ fn sweep_csv(rows: &[SweepRow], total: u64) -> String {
 /// `compare_samples.csv`: one row per sample and controller: the sample's index and
 /// parameter values, the controller, its outcome and the figures of [`CSV_HEADER`].
 fn samples_csv(sweep: &Sweep, samples: &[SweepSample]) -> String {
-    let mut head = vec!["index".to_string()];
+    let mut head = vec!["sample".to_string()];
     head.extend(sweep.parameter_names());
     let rest: Vec<&str> = CSV_HEADER.split(',').collect();
     head.extend(rest.iter().map(|s| s.to_string()));
@@ -826,7 +874,7 @@ the fraction q of the values at or below it",
     text
 }
 
-fn sweep_table(sweep: &Sweep, rows: &[SweepRow], dir: &str) -> String {
+fn sweep_table(sweep: &Sweep, rows: &[SweepRow], dir: &str, outputs: &[&str]) -> String {
     let spec = sweep.base().spec();
     let settle = spec.simulation.settle_time;
     let mut s = String::new();
@@ -869,13 +917,20 @@ rest) on every sample; quantiles over the completed samples"
             );
         }
     }
-    let _ = writeln!(s, "\nwrote {}: {}", dir, SWEEP_OUTPUTS.join(", "));
+    let _ = writeln!(s, "\nwrote {}: {}", dir, outputs.join(", "));
     s
 }
 
 /// `armhand compare --sweep`.
 fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
     let sweep = configured(args, base)?;
+    if sweep.len() > MAX_COMPARE_SAMPLES {
+        return Err(Failure::BadInput(format!(
+            "compare --sweep: {} samples; at most {MAX_COMPARE_SAMPLES} are accepted (every \
+             sample's figures are kept for the quantiles; use `armhand sweep` for more)",
+            sweep.len()
+        )));
+    }
     let threads = match args.threads {
         Some(0) => return Err(Failure::BadInput("--threads must be at least 1".into())),
         Some(t) => t,
@@ -887,17 +942,42 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
         .map_err(|e| Failure::Other(anyhow!("cannot start {threads} threads: {e}")))?;
     // Each sample is a function of the sweep and its index; collecting in index order makes
     // the outputs independent of the thread count.
+    let bar = crate::sweep_cmd::progress_bar(sweep.len(), 0, args.quiet);
     let samples: Vec<SweepSample> = pool.install(|| {
         (0..sweep.len())
             .into_par_iter()
-            .map(|i| run_sample(&sweep, i))
+            .map(|i| {
+                let s = run_sample(&sweep, i);
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+                s
+            })
             .collect()
     });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
     let rows = summarise(&samples);
 
     let mut set = OutputSet::default();
     set.add("compare.csv", sweep_csv(&rows, sweep.len()));
-    set.add("compare_samples.csv", samples_csv(&sweep, &samples));
+    let table = samples_csv(&sweep, &samples);
+    let table_file = match args.format {
+        TableFormat::Csv => {
+            set.add("compare_samples.csv", table);
+            "compare_samples.csv"
+        }
+        TableFormat::Parquet => {
+            set.add(
+                "compare_samples.parquet",
+                crate::parquet_table::from_csv(&table).map_err(Failure::Other)?,
+            );
+            "compare_samples.parquet"
+        }
+    };
+    let mut outputs = SWEEP_OUTPUTS;
+    outputs[1] = table_file;
     let curves = |part: Loop| -> Vec<Curve> {
         rows.iter()
             .filter(|r| r.controller.part() == part)
@@ -917,13 +997,16 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
     let fig = plot_compare::distribution_figure(&title, &curves(Loop::Arm), &curves(Loop::Hand))?;
     set.add("compare.png", fig.png);
     set.add("compare.svg", fig.svg);
-    set.add("compare.json", sweep_json(&sweep, &rows, &SWEEP_OUTPUTS));
-    set.commit(&args.out)?;
+    set.add("compare.json", sweep_json(&sweep, &rows, &outputs));
+    // Both table formats are replaced, so that one of the other format left earlier goes.
+    let mut replaced = SWEEP_OUTPUTS.to_vec();
+    replaced.push("compare_samples.parquet");
+    set.commit_folder(&args.out, &replaced)?;
     if !args.quiet {
-        print!(
+        crate::out!(
             "{}",
-            sweep_table(&sweep, &rows, &args.out.display().to_string())
-        );
+            sweep_table(&sweep, &rows, &args.out.display().to_string(), &outputs)
+        )?;
     }
     Ok(())
 }

@@ -14,8 +14,13 @@ pub fn load(path: Option<&Path>) -> Result<Scenario, Failure> {
     let spec = match path {
         None => ScenarioSpec::default(),
         Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| {
-                Failure::BadInput(format!("cannot read scenario file {}: {e}", p.display()))
+            let bytes =
+                crate::output::read_input(p, "scenario file", crate::output::MAX_SCENARIO_BYTES)?;
+            let text = String::from_utf8(bytes).map_err(|e| {
+                Failure::BadInput(format!(
+                    "scenario file {}: not UTF-8 text: {e}",
+                    p.display()
+                ))
             })?;
             parse(&text).map_err(|e| Failure::BadInput(format!("{}: {e}", p.display())))?
         }
@@ -28,14 +33,13 @@ pub fn load(path: Option<&Path>) -> Result<Scenario, Failure> {
 }
 
 /// Parses scenario TOML (unknown fields are errors; absent fields take their defaults). A
-/// file without an `[uncertainty]` section declares the paper's set for the fingers it has.
+/// file without an `[uncertainty]` section declares no set, so the library gives it the
+/// paper's set for the fingers it has (`UncertaintySpec::follows_hand`); the set as
+/// declared for the file's hand is filled in here, so that what the file means is printed.
 pub fn parse(text: &str) -> Result<ScenarioSpec, String> {
     let err = |e: toml::de::Error| e.to_string().trim_end().to_string();
     let mut spec = toml::from_str::<ScenarioSpec>(text).map_err(err)?;
-    let table: toml::Table = toml::from_str(text).map_err(err)?;
-    if !table.contains_key("uncertainty") {
-        spec.uncertainty = armhand::uncertainty::UncertaintySpec::paper(spec.hand.fingers.len());
-    }
+    spec.uncertainty = spec.uncertainty.for_fingers(spec.hand.fingers.len());
     Ok(spec)
 }
 
@@ -65,9 +69,10 @@ struct Section<'a> {
 
 impl Section<'_> {
     fn field(&mut self, key: &str, value: String, doc: &str) {
+        // Padded by hand: a formatting width is limited to u16::MAX.
         let line = format!("{key} = {value}");
-        let width = 24.max(line.chars().count() + 2);
-        let _ = writeln!(self.out, "{line:<width$}# {doc}");
+        let pad = 24usize.saturating_sub(line.chars().count()).max(2);
+        let _ = writeln!(self.out, "{line}{:pad$}# {doc}", "");
     }
     fn sine(&mut self, s: &SineSpec, unit: &str) {
         self.field("bias", num(s.bias), unit);
@@ -177,14 +182,60 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
 
     let m = &s.simulation;
     w.out.push_str(
-        "\n# Classic RK4 at a fixed step; the hand is sampled on the same grid.\n[simulation]\n",
+        "\n# Output grid, sample periods and the arm's integrator. Samples are recorded at\n\
+         # t_k = k step; the hand's controller runs every hand_period, a digital arm law (when\n\
+         # arm_period is given) every arm_period, both whole multiples of step. The continuous\n\
+         # arm is integrated by dopri5 (error-controlled, read on the grid by dense output) or\n\
+         # rk4 (fixed step = step, the original integrator).\n[simulation]\n",
     );
-    w.field("step", num(m.step), "h, s (> 0)");
+    w.field(
+        "step",
+        num(m.step),
+        "output grid h, s (> 0); also the RK4 step",
+    );
     w.field("horizon", num(m.horizon), "s, a whole multiple of step");
     w.field(
         "settle_time",
         num(m.settle_time),
         "force errors are also summarised for t ≥ this, s",
+    );
+    match m.hand_period {
+        Some(v) => w.field("hand_period", num(v), "the hand's sample period, s"),
+        None => w.field(
+            "# hand_period",
+            num(m.step),
+            "the hand's sample period, s; absent: step",
+        ),
+    }
+    match m.arm_period {
+        Some(v) => w.field("arm_period", num(v), "digital arm law (zero-order hold), s"),
+        None => w.field(
+            "# arm_period",
+            num(0.002),
+            "digital arm law (zero-order hold), s; absent: continuous law",
+        ),
+    }
+    w.field(
+        "method",
+        quote(m.method.name()),
+        "\"dopri5\" (error-controlled) or \"rk4\" (fixed step)",
+    );
+    w.field(
+        "rtol",
+        num(m.rtol),
+        "dopri5 relative tolerance (0 < rtol < 1)",
+    );
+    w.field("atol", num(m.atol), "dopri5 absolute tolerance (> 0)");
+    w.field("max_step", num(m.max_step), "dopri5 largest step, s (> 0)");
+    w.field(
+        "min_step",
+        num(m.min_step),
+        "dopri5 step floor, s: below it the run ends as an integrator failure",
+    );
+    w.field(
+        "max_rejections",
+        m.max_rejections.to_string(),
+        "dopri5 rejected steps in a row before an integrator failure (≥ 1)",
     );
 
     let h = &s.hand;
@@ -350,6 +401,8 @@ mod tests {
         });
         s.uncertainty.parameters[2].interval = None;
         s.uncertainty.parameters[2].values = Some(vec![-0.1, 0.0, 0.25]);
+        // Edited parameters are a declared set, as the file will be.
+        s.uncertainty = s.uncertainty.for_fingers(s.hand.fingers.len());
         let text = commented_toml(&s);
         let tree: toml::Value = toml::from_str(&text).unwrap();
         assert_eq!(tree, toml::Value::try_from(&s).unwrap());

@@ -20,8 +20,8 @@
 //! parts of one sweep (same hash, every index exactly once) into the outputs the unsharded
 //! sweep writes, byte for byte.
 
-use crate::output::OutputSet;
-use crate::{plot_sweep, scenario_file, summary, Failure};
+use crate::output::{lock_folder, remove_stale_temporaries, Staging};
+use crate::{parquet_table, plot_sweep, scenario_file, summary, Failure};
 use anyhow::{anyhow, Context as _};
 use armhand::scenario::{Scenario, ScenarioSpec};
 use armhand::sweep::{OutcomeKind, SampleMetrics, SampleRow, Shard, Sweep, SweepReport};
@@ -30,7 +30,7 @@ use serde::Serialize;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::fs;
-use std::io::{BufRead, BufReader, BufWriter, IsTerminal, Seek, SeekFrom, Write};
+use std::io::{BufRead, BufReader, BufWriter, IsTerminal, Read as _, Seek, SeekFrom, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -62,7 +62,7 @@ impl From<MethodArg> for Method {
 /// Arguments of `armhand sweep`.
 #[derive(Debug, clap::Args)]
 pub struct SweepArgs {
-    /// Scenario file (TOML); without it, the embedded default scenario (the paper's
+    /// Scenario file (TOML, `-` for standard input); without it, the embedded default scenario (the paper's
     /// uncertainty set: each arm δ in [−0.5, 0.5], each finger Δ in [−0.02, 0.02] N/kPa).
     pub scenario: Option<PathBuf>,
     /// Number of samples for monte-carlo and latin-hypercube. Corners and grid determine
@@ -82,7 +82,7 @@ pub struct SweepArgs {
     #[arg(long)]
     pub levels: Option<usize>,
     /// Worker threads; default: every available core.
-    #[arg(long)]
+    #[arg(long, short = 'j')]
     pub threads: Option<usize>,
     /// Continue the interrupted sweep whose journal is in the output folder.
     #[arg(long)]
@@ -93,6 +93,44 @@ pub struct SweepArgs {
     /// Print nothing on success (no progress bar, no summary).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Format of the samples table: `samples.csv` or `samples.parquet` (the same columns,
+    /// exact f64 values).
+    #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
+    pub format: TableFormat,
+    /// Rerun every sample that did not complete with the error-controlled integrator at
+    /// tolerances 100 times tighter, write `verified.csv` and say how many verdicts changed.
+    #[arg(long)]
+    pub verify_failures: bool,
+}
+
+/// The format of a sweep's samples table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TableFormat {
+    /// `samples.csv`.
+    Csv,
+    /// `samples.parquet`.
+    Parquet,
+}
+
+impl TableFormat {
+    /// The table's file name.
+    pub fn file(self) -> &'static str {
+        match self {
+            TableFormat::Csv => "samples.csv",
+            TableFormat::Parquet => "samples.parquet",
+        }
+    }
+
+    /// The format of the table in a sweep's output folder (Parquet if only it is there).
+    fn of_dir(dir: &Path) -> Option<TableFormat> {
+        if dir.join("samples.csv").is_file() {
+            Some(TableFormat::Csv)
+        } else if dir.join("samples.parquet").is_file() {
+            Some(TableFormat::Parquet)
+        } else {
+            None
+        }
+    }
 }
 
 /// Arguments of `armhand merge`.
@@ -104,10 +142,17 @@ pub struct MergeArgs {
     /// Output folder of the joined sweep.
     #[arg(long)]
     pub out: PathBuf,
+    /// Format of the joined samples table; default: that of the first shard.
+    #[arg(long, value_enum)]
+    pub format: Option<TableFormat>,
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
 }
+
+/// Most worker threads `--threads` accepts (starting thousands of threads takes longer
+/// than the work they would share).
+pub const MAX_THREADS: usize = 256;
 
 /// The journal of a running sweep, in its output folder.
 pub const JOURNAL: &str = "journal.csv";
@@ -129,24 +174,24 @@ fn bad(m: impl Into<String>) -> Failure {
 
 /// The columns of `samples.csv` (and of the journal).
 pub fn header(sweep: &Sweep) -> String {
-    let mut cols = vec!["index".to_string()];
+    let mut cols = vec!["sample".to_string()];
     cols.extend(sweep.parameter_names());
     cols.extend(
         [
             "outcome",
-            "outcome_t",
+            "outcome_t_s",
             "outcome_detail",
-            "endpoint_error_max",
-            "endpoint_error_rms",
-            "endpoint_error_final",
-            "force_error_max",
-            "force_error_max_settled",
+            "endpoint_error_max_m",
+            "endpoint_error_rms_m",
+            "endpoint_error_final_m",
+            "force_error_max_n",
+            "force_error_max_settled_n",
         ]
         .map(String::from),
     );
     let fingers = sweep.base().spec().hand.fingers.len();
-    cols.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled")));
-    cols.extend(["torque_peak_1", "torque_peak_2"].map(String::from));
+    cols.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled_n")));
+    cols.extend(["torque_peak_1_nm", "torque_peak_2_nm"].map(String::from));
     cols.join(",")
 }
 
@@ -264,11 +309,8 @@ pub fn parse_row(line: &str, dims: usize, fingers: usize) -> Result<SampleRow, S
     })
 }
 
-/// Parses and checks one row of a sweep: it must parse, carry the expected index, and hold
-/// the parameter values the sweep gives that index.
-fn checked_row(sweep: &Sweep, line: &str, want: u64) -> Result<SampleRow, String> {
-    let fingers = sweep.base().spec().hand.fingers.len();
-    let row = parse_row(line, sweep.parameters().len(), fingers)?;
+/// Checks a row (of either format): the expected index and this sweep's parameter values.
+fn check_row(sweep: &Sweep, row: &SampleRow, want: u64) -> Result<(), String> {
     if row.index != want {
         return Err(format!(
             "sample {} where sample {want} was expected",
@@ -287,6 +329,15 @@ fn checked_row(sweep: &Sweep, line: &str, want: u64) -> Result<SampleRow, String
             row.values, point
         ));
     }
+    Ok(())
+}
+
+/// Parses and checks one row of a sweep: it must parse, carry the expected index, and hold
+/// the parameter values the sweep gives that index.
+fn checked_row(sweep: &Sweep, line: &str, want: u64) -> Result<SampleRow, String> {
+    let fingers = sweep.base().spec().hand.fingers.len();
+    let row = parse_row(line, sweep.parameters().len(), fingers)?;
+    check_row(sweep, &row, want)?;
     Ok(row)
 }
 
@@ -369,7 +420,7 @@ fn scan_journal(
     for (expected, what) in [(title, "title"), (header, "columns")] {
         let n = read_line(&mut r, &mut line)?;
         let text = String::from_utf8_lossy(&line);
-        if text.trim_end_matches('\n') != expected {
+        if text.trim_end_matches('\n').trim_end_matches('\r') != expected {
             return Err(bad(format!(
                 "{} belongs to another sweep or shard: its {what} line is\n  {}\nbut this sweep's is\n  {expected}\n\
                  (resume with the same scenario, --samples, --seed, --method, --levels and --shard, \
@@ -389,6 +440,7 @@ fn scan_journal(
         let Ok(text) = std::str::from_utf8(&line[..n - 1]) else {
             break;
         };
+        let text = text.strip_suffix('\r').unwrap_or(text);
         if range.start + done >= range.end || checked_row(sweep, text, range.start + done).is_err()
         {
             break;
@@ -408,34 +460,74 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     };
     let threads = match args.threads {
         Some(0) => return Err(bad("--threads must be at least 1")),
+        Some(t) if t > MAX_THREADS => {
+            return Err(bad(format!(
+                "--threads {t}: at most {MAX_THREADS} worker threads are accepted"
+            )))
+        }
         Some(t) => t,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let range = shard.range(sweep.len());
+
+    // The folder is ours until the outputs are committed: a second sweep is refused here.
+    let out = &args.out;
+    let lock = lock_folder(out)?;
+    let result = run_locked(args, &sweep, shard, range, threads);
+    if result.is_err() && lock.created {
+        let _ = fs::remove_dir(out);
+    }
+    drop(lock);
+    result
+}
+
+fn run_locked(
+    args: &SweepArgs,
+    sweep: &Sweep,
+    shard: Shard,
+    range: Range<u64>,
+    threads: usize,
+) -> Result<(), Failure> {
     let out = &args.out;
     let journal = out.join(JOURNAL);
-    let title = journal_title(&sweep, shard, &range);
-    let head = header(&sweep);
+    let title = journal_title(sweep, shard, &range);
+    let head = header(sweep);
+    remove_stale_temporaries(out);
 
-    // Decide where to start before anything is written.
-    let start_done = if journal.exists() {
+    // Decide where to start before anything is written. A journal without its two
+    // heading lines (a disk full or a kill at the start) holds no sample: it is no journal.
+    let start_done = if journal.exists() && journal_has_heading(&journal) {
         if !args.resume {
             return Err(bad(format!(
                 "{} holds an interrupted sweep: continue it with --resume, or remove it to start again",
                 journal.display()
             )));
         }
-        Some(scan_journal(&journal, &title, &head, &sweep, &range)?)
+        Some(scan_journal(&journal, &title, &head, sweep, &range)?)
     } else {
-        if args.resume && finished_here(out, &sweep, shard) {
-            if !args.quiet {
-                println!(
-                    "{}: this sweep is already complete (hash {:016x}); nothing to do",
-                    out.display(),
-                    sweep.hash()
-                );
+        if args.resume {
+            match finished_here(out, sweep, shard) {
+                Finished::Same => {
+                    if !args.quiet {
+                        crate::outln!(
+                            "{}: this sweep is already complete (hash {:016x}); nothing to do",
+                            out.display(),
+                            sweep.hash()
+                        )?;
+                    }
+                    return Ok(());
+                }
+                Finished::Other(what) => {
+                    return Err(bad(format!(
+                        "{}: --resume continues the same sweep, but this folder holds a finished \
+                         {what}, not this one (hash {:016x}, shard {shard}); leave out --resume to \
+                         replace it, or choose another --out",
+                        out.display(),
+                        sweep.hash()
+                    )));
+                }
+                Finished::Nothing => {}
             }
-            return Ok(());
         }
         None
     };
@@ -492,49 +584,109 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     }
     let elapsed = started.elapsed().as_secs_f64();
 
+    // Verified before the journal leaves with the old folder in the swap below.
+    let verified = if args.verify_failures {
+        Some(verify_failures(&journal, 2, sweep, &range, &pool)?)
+    } else {
+        None
+    };
+    // The journal leaves with the old folder when the outputs are swapped in.
     let report = finish(
         out,
-        &sweep,
+        sweep,
         shard,
         range.clone(),
+        args.format,
         &|each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>| {
-            read_rows(&journal, 2, &sweep, range.start, each)
+            read_rows(&journal, 2, sweep, range.start, each)
         },
     )?;
-    fs::remove_file(&journal)
-        .map_err(|e| Failure::Other(anyhow!("cannot remove {}: {e}", journal.display())))?;
+    if let Some((_, text)) = &verified {
+        let path = out.join("verified.csv");
+        fs::write(&path, text)
+            .map_err(|e| Failure::Other(anyhow!("cannot write {}: {e}", path.display())))?;
+    }
     if !args.quiet {
-        print!("{}", table(&sweep, shard, &range, &report, out));
+        crate::out!("{}", table(sweep, shard, &range, &report, out))?;
+        if let Some((line, _)) = &verified {
+            crate::outln!("{line}")?;
+        }
         let ran = total - done;
         if ran > 0 && elapsed > 0.0 {
-            println!(
+            crate::outln!(
                 "{ran} samples in {elapsed:.1} s · {:.0} samples/s on {threads} thread{}",
                 ran as f64 / elapsed,
                 if threads == 1 { "" } else { "s" }
-            );
+            )?;
         }
     }
     Ok(())
 }
 
-/// Whether `out` holds the finished outputs of this sweep and shard.
-fn finished_here(out: &Path, sweep: &Sweep, shard: Shard) -> bool {
+/// What finished sweep a folder holds.
+enum Finished {
+    /// None.
+    Nothing,
+    /// This sweep and shard.
+    Same,
+    /// Another sweep or shard (described).
+    Other(String),
+}
+
+/// Whether `out` holds the finished outputs of this sweep and shard, or of another.
+fn finished_here(out: &Path, sweep: &Sweep, shard: Shard) -> Finished {
     let Ok(text) = fs::read_to_string(out.join("summary.json")) else {
-        return false;
+        return Finished::Nothing;
     };
     let Ok(v) = serde_json::from_str::<Value>(&text) else {
-        return false;
+        return Finished::Nothing;
+    };
+    let Some(hash) = v["sweep"]["hash"].as_str() else {
+        return Finished::Nothing;
     };
     let same_shard = match &v["sweep"]["shard"] {
         Value::Null => shard.is_whole(),
         s => s["k"] == shard.k && s["n"] == shard.n,
     };
-    v["sweep"]["hash"] == format!("{:016x}", sweep.hash())
-        && same_shard
-        && out.join("samples.csv").is_file()
+    if hash == format!("{:016x}", sweep.hash()) && same_shard && TableFormat::of_dir(out).is_some()
+    {
+        Finished::Same
+    } else {
+        Finished::Other(format!("sweep (hash {hash})"))
+    }
 }
 
-fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
+/// Whether a journal holds its two heading lines (title and columns), whole.
+fn journal_has_heading(path: &Path) -> bool {
+    let Ok(f) = fs::File::open(path) else {
+        return false;
+    };
+    let mut r = BufReader::new(f).take(1 << 20);
+    let mut line = Vec::new();
+    for _ in 0..2 {
+        line.clear();
+        match r.read_until(b'\n', &mut line) {
+            Ok(n) if n > 0 && line.last() == Some(&b'\n') => {}
+            _ => return false,
+        }
+    }
+    true
+}
+
+/// The progress bar of a sweep (and of `compare --sweep`): on stderr when it is a terminal and
+/// `quiet` is off, else none.
+pub(crate) fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
+    counting_bar(total, done, quiet, "samples")
+}
+
+/// A progress bar that counts `unit` (`samples`, `candidates`) in whole units per second, on
+/// stderr when it is a terminal and `quiet` is off, else none.
+pub(crate) fn counting_bar(
+    total: u64,
+    done: u64,
+    quiet: bool,
+    unit: &'static str,
+) -> Option<indicatif::ProgressBar> {
     if quiet || !std::io::stderr().is_terminal() {
         return None;
     }
@@ -543,14 +695,14 @@ fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::Progres
         indicatif::ProgressDrawTarget::stderr(),
     );
     bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{wide_bar}] {pos}/{len} samples · {rate} · ETA {eta}",
-        )
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{elapsed_precise}} [{{wide_bar}}] {{pos}}/{{len}} {unit} · {{rate}} · ETA {{eta}}"
+        ))
         .expect("a valid template")
         .with_key(
             "rate",
-            |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                let _ = write!(w, "{:.0} samples/s", s.per_sec());
+            move |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.0} {unit}/s", s.per_sec());
             },
         )
         .progress_chars("=> "),
@@ -573,7 +725,8 @@ fn read_rows(
     let rows = BufReader::new(file).lines().enumerate().skip(skip);
     for (want, (n, line)) in (first..).zip(rows) {
         let line = line.with_context(|| format!("cannot read {}", path.display()))?;
-        let row = checked_row(sweep, &line, want)
+        let line = line.strip_suffix('\r').unwrap_or(&line);
+        let row = checked_row(sweep, line, want)
             .map_err(|e| anyhow!("{} line {}: {e}", path.display(), n + 1))?;
         each(row)?;
     }
@@ -586,6 +739,12 @@ fn read_rows(
 type RowSource<'a> =
     dyn Fn(&mut dyn FnMut(SampleRow) -> anyhow::Result<()>) -> anyhow::Result<()> + 'a;
 
+/// Where the samples table goes.
+enum TableWriter {
+    Csv(BufWriter<fs::File>),
+    Parquet(Box<parquet_table::Writer<BufWriter<fs::File>>>),
+}
+
 /// Writes every output of a sweep (or shard) into `out` from `rows` (called twice: once
 /// for the table, the counts and the quantiles, once for the figure).
 fn finish(
@@ -593,29 +752,33 @@ fn finish(
     sweep: &Sweep,
     shard: Shard,
     range: Range<u64>,
+    format: TableFormat,
     rows: &RowSource<'_>,
 ) -> Result<SweepReport, Failure> {
     let fingers = sweep.base().spec().hand.fingers.len();
-    let created = !out.exists();
-    fs::create_dir_all(out).map_err(|e| {
-        Failure::Other(anyhow!(
-            "cannot create output folder {}: {e}",
-            out.display()
-        ))
-    })?;
-    let fail = |e: anyhow::Error, tmp: &Path| {
-        let _ = fs::remove_file(tmp);
-        if created {
-            let _ = fs::remove_dir(out);
-        }
-        Failure::Other(e)
-    };
-    let tmp = out.join(format!(".samples.csv.{}.tmp", std::process::id()));
-    let result = (|| -> anyhow::Result<(SweepReport, OutputSet)> {
+    let stage = Staging::new(out)?;
+    let table_file = format.file();
+    let tmp = stage.path().join(table_file);
+    let result = (|| -> anyhow::Result<SweepReport> {
         let f =
             fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
-        let mut w = BufWriter::new(f);
-        writeln!(w, "{}", header(sweep))?;
+        let head = header(sweep);
+        let mut w = match format {
+            TableFormat::Csv => {
+                let mut w = BufWriter::new(f);
+                writeln!(w, "{head}")?;
+                TableWriter::Csv(w)
+            }
+            TableFormat::Parquet => {
+                let columns: Vec<String> = head.split(',').map(String::from).collect();
+                TableWriter::Parquet(Box::new(parquet_table::Writer::new(
+                    BufWriter::new(f),
+                    &columns,
+                    sweep.parameters().len(),
+                    fingers,
+                )?))
+            }
+        };
         let mut agg = armhand::sweep::Aggregate::new();
         let mut ranges = plot_sweep::Ranges::new(sweep);
         let mut count = 0u64;
@@ -627,9 +790,12 @@ fn finish(
                     range.start + count
                 ));
             }
-            w.write_all(format_row(&row, fingers).as_bytes())?;
             agg.push(&row);
             ranges.observe(&row);
+            match &mut w {
+                TableWriter::Csv(w) => w.write_all(format_row(&row, fingers).as_bytes())?,
+                TableWriter::Parquet(w) => w.push(row)?,
+            }
             count += 1;
             Ok(())
         })?;
@@ -642,7 +808,10 @@ fn finish(
                 range.end
             ));
         }
-        let f = w.into_inner().map_err(|e| e.into_error())?;
+        let f = match w {
+            TableWriter::Csv(w) => w.into_inner().map_err(|e| e.into_error())?,
+            TableWriter::Parquet(w) => w.finish()?.into_inner().map_err(|e| e.into_error())?,
+        };
         f.sync_all()?;
         let report = agg.finish();
 
@@ -653,32 +822,72 @@ fn finish(
         })?;
         let fig = plot.render()?;
 
-        let mut set = OutputSet::default();
-        set.add("sweep.png", fig.png);
-        set.add("sweep.svg", fig.svg);
-        let worst = report.worst().map(|w| w.index);
-        if let Some(i) = worst {
+        let mut files: Vec<&str> = vec![table_file];
+        stage.write("sweep.png", &fig.png)?;
+        stage.write("sweep.svg", fig.svg.as_bytes())?;
+        files.extend(["sweep.png", "sweep.svg"]);
+        // No sample ran: no worst.toml (one left by an earlier sweep would mislead).
+        if let Some(i) = report.worst().map(|w| w.index) {
             let mut spec = sweep.spec_at(i);
             spec.name = format!("{}, sweep sample {i}", spec.name);
-            set.add("worst.toml", scenario_file::commented_toml(&spec));
+            stage.write(
+                "worst.toml",
+                scenario_file::commented_toml(&spec).as_bytes(),
+            )?;
+            files.push("worst.toml");
         }
-        let mut files: Vec<&str> = vec!["samples.csv"];
-        files.extend(set.names());
         files.push("summary.json");
-        let json = summary_json(sweep, shard, &range, &report, out, &files);
-        set.add("summary.json", json);
-        Ok((report, set))
+        let json = summary_json(sweep, shard, &range, &report, &files);
+        stage.write("summary.json", json.as_bytes())?;
+        Ok(report)
     })();
-    let (report, set) = result.map_err(|e| fail(e, &tmp))?;
-    set.commit(out).map_err(|e| fail(e, &tmp))?;
-    let fin = out.join("samples.csv");
-    fs::rename(&tmp, &fin)
-        .map_err(|e| Failure::Other(anyhow!("cannot move {} into place: {e}", fin.display())))?;
-    if report.worst().is_none() {
-        // No sample ran: a worst.toml left by an earlier sweep would mislead.
-        let _ = fs::remove_file(out.join("worst.toml"));
-    }
+    let report = result.map_err(Failure::Other)?;
+    // The outputs (both table formats, so that one of the other format left by an earlier
+    // sweep goes), the journal and an earlier verification are replaced.
+    let mut replaced: Vec<&str> = OUTPUTS.to_vec();
+    replaced.extend([JOURNAL, "samples.parquet", "verified.csv"]);
+    stage.commit(&replaced)?;
     Ok(report)
+}
+
+/// Reruns every sample of the sweep's journal (`path`, rows after `skip` heading lines) that
+/// did not complete (a failure of the system or of the integrator) at tolerances
+/// [`armhand::verify::DEFAULT_FACTOR`] times tighter; returns the line that says how many
+/// verdicts changed and the text of `verified.csv` (`sample,outcome,verified_outcome,changed`).
+fn verify_failures(
+    path: &Path,
+    skip: usize,
+    sweep: &Sweep,
+    range: &Range<u64>,
+    pool: &rayon::ThreadPool,
+) -> Result<(String, String), Failure> {
+    use rayon::prelude::*;
+    let mut rerun: Vec<(u64, OutcomeKind)> = Vec::new();
+    read_rows(path, skip, sweep, range.start, &mut |row| {
+        if row.kind.is_failure() || row.kind.is_unresolved() {
+            rerun.push((row.index, row.kind));
+        }
+        Ok(())
+    })
+    .map_err(Failure::Other)?;
+    let factor = armhand::verify::DEFAULT_FACTOR;
+    let again: Vec<OutcomeKind> = pool.install(|| {
+        rerun
+            .par_iter()
+            .map(|&(i, _)| sweep.verify_sample(i, factor).kind)
+            .collect()
+    });
+    let mut text = String::from("sample,outcome,verified_outcome,changed\n");
+    let mut changed = 0;
+    for (&(i, k), &v) in rerun.iter().zip(&again) {
+        changed += usize::from(k != v);
+        let _ = writeln!(text, "{i},{},{},{}", k.name(), v.name(), k != v);
+    }
+    let line = format!(
+        "verified {} non-completed samples at tolerances {factor} times tighter: {changed} verdicts changed (verified.csv)",
+        rerun.len()
+    );
+    Ok((line, text))
 }
 
 /// A path as a POSIX shell reads it: as is when it holds only safe characters, else quoted.
@@ -693,7 +902,9 @@ fn shell_word(s: &str) -> String {
     }
 }
 
-/// The command that reruns the worst sample as one `armhand run` with full output.
+/// The command that reruns the worst sample as one `armhand run` with full output, with its
+/// paths under `out`. `summary.json` holds it with `out` empty (run from the sweep's own folder),
+/// so the file does not depend on where the sweep was written.
 pub fn rerun_command(out: &Path) -> String {
     let toml = shell_word(&out.join("worst.toml").display().to_string());
     let dir = shell_word(&out.join("worst").display().to_string());
@@ -747,7 +958,7 @@ fn row_json(sweep: &Sweep, row: &SampleRow) -> Value {
         })
     });
     json!({
-        "index": row.index,
+        "sample": row.index,
         "parameters": params,
         "outcome": {
             "kind": row.kind.name(),
@@ -764,7 +975,6 @@ fn summary_json(
     shard: Shard,
     range: &Range<u64>,
     report: &SweepReport,
-    out: &Path,
     files: &[&str],
 ) -> String {
     let spec = sweep.base().spec();
@@ -775,6 +985,7 @@ fn summary_json(
     }
     let (failed, skipped) = (report.failed(), report.skipped());
     counts.insert("failed".into(), json!(failed));
+    counts.insert("unresolved".into(), json!(report.unresolved()));
     counts.insert("skipped".into(), json!(skipped));
     let worst = report.worst().map_or(Value::Null, |w| {
         let mut v = row_json(sweep, w);
@@ -785,7 +996,8 @@ fn summary_json(
         };
         v["why"] = json!(why);
         v["scenario_file"] = json!("worst.toml");
-        v["command"] = json!(rerun_command(out));
+        v["command"] = json!(rerun_command(Path::new("")));
+        v["command_dir"] = json!("the folder of this summary.json");
         v
     });
     let extreme = |r: &Option<SampleRow>| r.as_ref().map_or(Value::Null, |r| row_json(sweep, r));
@@ -933,6 +1145,7 @@ struct ShardDir {
     shard: Shard,
     range: Range<u64>,
     spec: ScenarioSpec,
+    format: TableFormat,
 }
 
 fn read_shard(dir: &Path) -> Result<ShardDir, Failure> {
@@ -981,10 +1194,14 @@ fn read_shard(dir: &Path) -> Result<ShardDir, Failure> {
     };
     let spec: ScenarioSpec = serde_json::from_value(v["scenario"].clone())
         .map_err(|e| malformed(&format!("its scenario cannot be read: {e}")))?;
-    if !dir.join("samples.csv").is_file() {
-        return Err(bad(format!("{}: samples.csv is missing", dir.display())));
-    }
+    let Some(format) = TableFormat::of_dir(dir) else {
+        return Err(bad(format!(
+            "{}: samples.csv (or samples.parquet) is missing",
+            dir.display()
+        )));
+    };
     Ok(ShardDir {
+        format,
         dir: dir.to_path_buf(),
         hash,
         samples,
@@ -1113,8 +1330,45 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
     }
     // Check every shard's rows before anything is written.
     let head = header(&sweep);
+    let columns: Vec<String> = head.split(',').map(String::from).collect();
+    let dims = sweep.parameters().len();
+    let fingers = sweep.base().spec().hand.fingers.len();
+    let shard_rows = |s: &ShardDir, each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>| {
+        let path = s.dir.join(s.format.file());
+        match s.format {
+            TableFormat::Csv => read_rows(&path, 1, &sweep, s.range.start, each),
+            TableFormat::Parquet => {
+                let mut want = s.range.start;
+                parquet_table::read_rows(&path, &columns, dims, fingers, &mut |row| {
+                    check_row(&sweep, &row, want)
+                        .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+                    want += 1;
+                    each(row)
+                })
+            }
+        }
+    };
     for s in &shards {
-        let path = s.dir.join("samples.csv");
+        let path = s.dir.join(s.format.file());
+        if s.format == TableFormat::Parquet {
+            let mut want = s.range.start;
+            shard_rows(s, &mut |_| {
+                want += 1;
+                Ok(())
+            })
+            .map_err(|e| bad(format!("{e:#}")))?;
+            if want != s.range.end {
+                return Err(bad(format!(
+                    "{}: holds samples {}..{want}, its shard {} has {}..{}",
+                    path.display(),
+                    s.range.start,
+                    s.shard,
+                    s.range.start,
+                    s.range.end
+                )));
+            }
+            continue;
+        }
         let file = fs::File::open(&path)
             .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
         let mut lines = BufReader::new(file).lines();
@@ -1143,29 +1397,33 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
             )));
         }
     }
+    let format = args.format.unwrap_or(shards[0].format);
+    let lock = lock_folder(&args.out)?;
     let report = finish(
         &args.out,
         &sweep,
         Shard::WHOLE,
         0..total,
+        format,
         &|each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>| {
             for s in &shards {
-                read_rows(&s.dir.join("samples.csv"), 1, &sweep, s.range.start, each)?;
+                shard_rows(s, each)?;
             }
             Ok(())
         },
     )?;
+    drop(lock);
     if !args.quiet {
-        println!(
+        crate::outln!(
             "merged {} shard{} of sweep {:016x}",
             shards.len(),
             if shards.len() == 1 { "" } else { "s" },
             sweep.hash()
-        );
-        print!(
+        )?;
+        crate::out!(
             "{}",
             table(&sweep, Shard::WHOLE, &(0..total), &report, &args.out)
-        );
+        )?;
     }
     Ok(())
 }

@@ -129,8 +129,8 @@ fn a_sweep_gives_the_same_bytes_on_one_and_two_threads() {
     let csv = fs::read_to_string(oa.join("samples.csv")).unwrap();
     let mut rows = csv.lines();
     let head: Vec<&str> = rows.next().unwrap().split(',').collect();
-    assert_eq!(head[..2], ["index", "arm.delta[0]"]);
-    assert!(head.contains(&"outcome") && head.contains(&"force_error_max_settled"));
+    assert_eq!(head[..2], ["sample", "arm.delta[0]"]);
+    assert!(head.contains(&"outcome") && head.contains(&"force_error_max_settled_n"));
     let rows: Vec<Vec<&str>> = rows.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 48);
     assert!(rows
@@ -162,10 +162,7 @@ fn a_sweep_gives_the_same_bytes_on_one_and_two_threads() {
     let v = |k: &str| q[k].as_f64().unwrap();
     assert!(v("median") <= v("p95") && v("p95") <= v("p99") && v("p99") <= v("max"));
     assert_eq!(q["count"], counts["completed"]);
-    assert_eq!(
-        s["worst"]["command"],
-        "armhand run out/worst.toml --out out/worst"
-    );
+    assert_eq!(s["worst"]["command"], "armhand run worst.toml --out worst");
 }
 
 #[test]
@@ -208,8 +205,9 @@ fn shards_run_as_separate_processes_merge_into_the_unsharded_sweep() {
     );
     assert_eq!(lines(&b.path().join("s2/samples.csv")), 14);
 
-    ok(b.path(), &["merge", "s3", "s1", "s2", "--out", "out"]);
-    assert_same_outputs(&a.path().join("out"), &b.path().join("out"));
+    // Into a folder of another name: no output holds its own folder, so the bytes are the same.
+    ok(b.path(), &["merge", "s3", "s1", "s2", "--out", "merged"]);
+    assert_same_outputs(&a.path().join("out"), &b.path().join("merged"));
 
     // An incomplete set names what is missing, and writes nothing.
     let e = bad_input(b.path(), &["merge", "s1", "s3", "--out", "bad"]);
@@ -398,15 +396,16 @@ fn a_sweep_whose_every_run_fails_still_writes_a_complete_summary() {
     for f in OUTPUTS {
         assert!(out.join(f).is_file(), "{f}");
     }
-    // The command reruns that sample alone, with full output, and it fails the same way.
+    // The command, run in the sweep's folder, reruns that sample alone, with full output, and
+    // it fails the same way.
     let cmd = worst["command"].as_str().unwrap();
     let words: Vec<&str> = cmd.split(' ').collect();
     assert_eq!(words[..2], ["armhand", "run"]);
-    let o = run(dir.path(), &words[1..]);
+    let o = run(&out, &words[1..]);
     assert_eq!(o.status.code(), Some(3));
-    let single = summary(&dir.path().join("out/worst"));
+    let single = summary(&out.join("worst"));
     assert_eq!(single["outcome"]["kind"], "diverged");
-    assert_eq!(single["outcome"]["t"], worst["outcome"]["t_s"]);
+    assert_eq!(single["outcome"]["t_s"], worst["outcome"]["t_s"]);
 
     // Every sample skipped: still a complete summary, without a worst sample.
     let dir = tempfile::tempdir().unwrap();

@@ -10,9 +10,11 @@
 //!
 //! **Operators.** A plant or controller is an operator `Q: X → Y` between signal spaces.
 //! Here every operator is causal and can be evaluated one sample at a time
-//! ([`operator::Operator`], [`operator::CausalOperator`]); sums, compositions and inverses
-//! are operators too ([`operator::Sum`], [`operator::Compose`], [`operator::Inverse`]). The
-//! same objects run the simulation's hot loop and the whole-signal identity checks.
+//! ([`operator::Operator`], [`operator::CausalOperator`]); sums and compositions are
+//! operators too ([`operator::Sum`], [`operator::Compose`]), and an invertible operator
+//! evaluates its inverse exactly ([`operator::Invertible`]). The same objects run the
+//! whole-signal identity checks, and the simulation's hot loop is proven equal to them
+//! (tests/operators.rs).
 //!
 //! **Right factorization.** A plant `P: U → Y` has a right factorization `P = N D⁻¹` when
 //! there is a *quasi-state* space `W` and stable operators `N: W → Y`, `D: W → U` with `D`
@@ -66,15 +68,41 @@
 //!
 //! ## Example
 //!
+//! What an embedder uses is re-exported at the crate root: build a scenario in code,
+//! resolve it, run it.
+//!
 //! ```
-//! use armhand::scenario::Scenario;
-//! use armhand::sim::{simulate, Metrics};
+//! use armhand::{simulate, Metrics, Scenario, ScenarioSpec};
 //!
 //! let sc = Scenario::paper();
 //! let mut m = Metrics::for_scenario(&sc);
 //! let outcome = simulate(&sc, &mut m);
 //! assert!(outcome.is_completed());
 //! assert!(m.endpoint_error_max < 1e-3); // metres
+//!
+//! // A two-fingered hand: without a declared uncertainty set, the scenario gets the
+//! // paper's set for the fingers it has.
+//! let mut spec = ScenarioSpec::default();
+//! spec.hand.fingers.pop();
+//! let sc = Scenario::resolve(spec).expect("a valid scenario");
+//! let mut m = Metrics::for_scenario(&sc);
+//! assert!(simulate(&sc, &mut m).is_completed());
+//!
+//! // A custom arm law in the same loop: any operator from `ArmSignals` to the torque.
+//! use armhand::signal::Vec2;
+//! use armhand::{ArmSignals, Operator, Simulator};
+//! /// Model feedforward `D1(r1)` plus a PD on the tracking error (N·m).
+//! struct FeedforwardPd;
+//! impl Operator for FeedforwardPd {
+//!     type Input = ArmSignals;
+//!     type Output = Vec2;
+//!     fn apply(&self, s: &ArmSignals) -> Vec2 {
+//!         s.d1_r + 400.0 * s.e.w + 40.0 * s.e.dw
+//!     }
+//! }
+//! let mut m = Metrics::for_scenario(&sc);
+//! let outcome = Simulator::with_laws(&sc, FeedforwardPd, sc.finger_channels()).run(&mut m);
+//! assert!(outcome.is_completed(), "{outcome:?}");
 //! ```
 #![warn(missing_docs)]
 
@@ -82,10 +110,15 @@ pub mod arm;
 pub mod baseline;
 pub mod check;
 pub mod control;
+pub mod controller;
+pub mod dopri5;
 pub mod finger;
 pub mod hand;
 pub mod identify;
 pub mod kinematics;
+// Problems with known answers (the free arm, a scalar test equation) for this crate's tests
+// and benchmarks, which reach it as `armhand::known`; not part of the API.
+#[doc(hidden)]
 pub mod known;
 pub mod observer;
 pub mod operator;
@@ -96,5 +129,16 @@ pub mod sampling;
 pub mod scenario;
 pub mod signal;
 pub mod sim;
+pub mod summary;
 pub mod sweep;
+pub mod tune;
 pub mod uncertainty;
+pub mod verify;
+
+pub use control::{ArmSignals, FingerLaw, RrcfArm};
+pub use hand::FingerChannel;
+pub use operator::{CausalOperator, Invertible, Operator, OperatorExt};
+pub use scenario::{Scenario, ScenarioError, ScenarioSpec};
+pub use sim::{simulate, Metrics, Outcome, Recorder, Simulator, Trajectory};
+pub use sweep::{Sweep, SweepReport};
+pub use uncertainty::UncertaintySpec;

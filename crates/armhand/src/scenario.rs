@@ -18,7 +18,8 @@ use crate::path::{joint_reference, quintic, ReferenceError, TanhPath};
 use crate::rcf::arm::{ArmFactorization, ArmRcf, A1, D1};
 use crate::rcf::hand::BranchRule;
 use crate::signal::{Jet, Vec2};
-use crate::uncertainty::{UncertaintyError, UncertaintySpec};
+use crate::tune::TuneSpec;
+use crate::uncertainty::{ParamId, UncertaintyError, UncertaintySpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use thiserror::Error;
@@ -62,8 +63,10 @@ pub struct ArmSpec {
     /// Length of link 2, m.
     pub l2: f64,
     /// Model structural parameters `(Z1, Z2, Z3)` (what the controller knows), kg·m².
+    #[serde(deserialize_with = "exact::array")]
     pub z: [f64; 3],
     /// Relative deviation `δ` of the true plant, `Z̃_i = (1 + δ_i) Z_i` (dimensionless).
+    #[serde(deserialize_with = "exact::array")]
     pub delta: [f64; 3],
     /// Proportional gain `Kp` of `A1`, both joints, N·m/rad.
     pub kp: f64,
@@ -188,16 +191,64 @@ impl Default for PathSpec {
     }
 }
 
+/// How the arm's ODE is integrated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegrationMethod {
+    /// Dormand–Prince 5(4) with error control and dense output ([`crate::dopri5`]).
+    Dopri5,
+    /// Classic RK4 at the fixed step `simulation.step` ([`crate::rk4`]), on the half-step
+    /// tables: the project's original integrator, bit for bit.
+    Rk4,
+}
+
+impl IntegrationMethod {
+    /// The name as written in a scenario file.
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegrationMethod::Dopri5 => "dopri5",
+            IntegrationMethod::Rk4 => "rk4",
+        }
+    }
+}
+
 /// Integration and sampling.
+///
+/// `step` is the output grid: the state, the references and the hand's signals are recorded
+/// at `t_k = k · step`. The hand's controller runs every `hand_period` (default: `step`), a
+/// whole multiple of `step`; an optional digital arm law runs every `arm_period`, also a
+/// whole multiple of `step`, and holds its torque in between. The arm's continuous plant is
+/// integrated by `method`: `dopri5` to the tolerances `rtol`, `atol` with steps of at most
+/// `max_step`, read on the output grid by dense output; `rk4` at the fixed step `step`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationSpec {
-    /// RK4 step and hand sample period `h`, s.
+    /// Output grid `h` (and the RK4 step), s.
     pub step: f64,
     /// Horizon, s; a whole multiple of `step`.
     pub horizon: f64,
     /// Force errors are also summarised over `t ≥ settle_time`, s.
     pub settle_time: f64,
+    /// The hand's sample period, s; a whole multiple of `step`. Absent: `step`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hand_period: Option<f64>,
+    /// The arm law's sample period (zero-order hold), s; a whole multiple of `step`.
+    /// Absent: the law is continuous, evaluated at every integrator stage.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub arm_period: Option<f64>,
+    /// The arm's integrator: `"dopri5"` or `"rk4"`.
+    pub method: IntegrationMethod,
+    /// Relative tolerance of `dopri5` (dimensionless).
+    pub rtol: f64,
+    /// Absolute tolerance of `dopri5` (rad, rad/s, rad·s).
+    pub atol: f64,
+    /// Largest step of `dopri5`, s.
+    pub max_step: f64,
+    /// Smallest step of `dopri5`, s: a step the tolerance needs below it ends the run with
+    /// an integrator failure.
+    pub min_step: f64,
+    /// Rejected steps in a row after which `dopri5` gives up (an integrator failure).
+    pub max_rejections: u32,
 }
 
 impl Default for SimulationSpec {
@@ -206,6 +257,27 @@ impl Default for SimulationSpec {
             step: 1e-3,
             horizon: 12.0,
             settle_time: 1.0,
+            hand_period: None,
+            arm_period: None,
+            method: IntegrationMethod::Dopri5,
+            rtol: 1e-9,
+            atol: 1e-9,
+            max_step: 0.01,
+            min_step: 1e-10,
+            max_rejections: 30,
+        }
+    }
+}
+
+impl SimulationSpec {
+    /// The error-control settings of `dopri5`.
+    pub fn dopri5(&self) -> crate::dopri5::Dopri5Settings {
+        crate::dopri5::Dopri5Settings {
+            rtol: self.rtol,
+            atol: self.atol,
+            max_step: self.max_step,
+            min_step: self.min_step,
+            max_rejections: self.max_rejections,
         }
     }
 }
@@ -218,8 +290,10 @@ pub struct FingerSpec {
     pub name: String,
     /// Model gains `[a_1, a_2]` of eq. (5): positive branch (> 0) and negative branch
     /// (< 0), N/kPa.
+    #[serde(deserialize_with = "exact::array")]
     pub gains: [f64; 2],
     /// Deviation `[Δ_1, Δ_2]` of the true gains, `ã = a + Δ`, N/kPa.
+    #[serde(deserialize_with = "exact::array")]
     pub delta: [f64; 2],
 }
 
@@ -364,6 +438,10 @@ pub struct ScenarioSpec {
     pub limits: LimitsSpec,
     /// The declared uncertainty set (what `check` bounds over and a sweep samples).
     pub uncertainty: UncertaintySpec,
+    /// What `armhand tune` may change, what it minimises and under which constraints
+    /// ([`crate::tune`]); absent unless declared, and ignored by every other command.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tune: Option<TuneSpec>,
 }
 
 impl Default for ScenarioSpec {
@@ -376,6 +454,7 @@ impl Default for ScenarioSpec {
             hand: HandSpec::default(),
             limits: LimitsSpec::default(),
             uncertainty: UncertaintySpec::default(),
+            tune: None,
         }
     }
 }
@@ -411,7 +490,8 @@ pub enum ScenarioError {
     Uncertainty(#[from] UncertaintyError),
 }
 
-fn invalid(
+/// A field error: the field, its value and the bound it breaks.
+pub(crate) fn invalid(
     field: impl Into<String>,
     value: impl core::fmt::Debug,
     bound: impl Into<String>,
@@ -449,8 +529,58 @@ fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
-/// Largest number of steps accepted (memory for the tables grows with it).
-pub const MAX_STEPS: usize = 100_000_000;
+/// Largest number of steps accepted: the time tables hold about 180 bytes per step
+/// (about 1.8 GB at this bound), and are built before the run starts.
+pub const MAX_STEPS: usize = 10_000_000;
+/// Longest `name` (of the scenario or of a finger) accepted, in characters.
+pub const MAX_NAME: usize = 256;
+/// Largest link length accepted, m: beyond it the kinematics' squares lose all precision.
+pub const MAX_LINK: f64 = 1e3;
+
+/// Fixed-length arrays that refuse a list of any other length (serde's own arrays let the
+/// TOML reader drop extra elements silently).
+pub(crate) mod exact {
+    use serde::de::{Deserialize, Deserializer, Error};
+
+    /// Exactly `N` numbers.
+    pub fn array<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        let len = v.len();
+        v.try_into().map_err(|_| {
+            D::Error::invalid_length(len, &format!("a list of exactly {N} numbers").as_str())
+        })
+    }
+
+    /// An optional list of exactly `N` numbers.
+    pub fn opt_array<'de, D: Deserializer<'de>, const N: usize>(
+        d: D,
+    ) -> Result<Option<[f64; N]>, D::Error> {
+        match Option::<Vec<f64>>::deserialize(d)? {
+            None => Ok(None),
+            Some(v) => {
+                let len = v.len();
+                v.try_into().map(Some).map_err(|_| {
+                    D::Error::invalid_length(
+                        len,
+                        &format!("a list of exactly {N} numbers").as_str(),
+                    )
+                })
+            }
+        }
+    }
+}
+
+fn check_name(field: &str, name: &str) -> Result<(), ScenarioError> {
+    let n = name.chars().count();
+    if n > MAX_NAME {
+        return Err(ScenarioError::Invalid {
+            field: field.into(),
+            value: format!("a text of {n} characters"),
+            bound: format!("at most {MAX_NAME} characters"),
+        });
+    }
+    Ok(())
+}
 /// Largest number of fingers accepted.
 pub const MAX_FINGERS: usize = 16;
 
@@ -469,7 +599,7 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
         return Err(non_physical(
             field,
             value,
-            format!("needs Z3 > 0 for a physical arm; Z3 = {z3}"),
+            format!("needs Z3 > 0 for a physical arm; Z3 = {z3:?}"),
         ));
     }
     if ph.det_margin <= 0.0 {
@@ -478,7 +608,7 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
             value,
             format!(
                 "needs Z3 (Z1 − Z3) > Z2² for M(θ) to be positive definite at every θ; \
-                 Z = ({z1}, {z2}, {z3}) gives Z3 (Z1 − Z3) − Z2² = {:.6e}",
+                 Z = ({z1:?}, {z2:?}, {z3:?}) gives Z3 (Z1 − Z3) − Z2² = {:.6e}",
                 ph.det_margin
             ),
         ));
@@ -488,7 +618,7 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
             field,
             value,
             format!(
-                "needs Z1 > 2 Z2 for positive masses and inertias; Z = ({z1}, {z2}, {z3}) gives \
+                "needs Z1 > 2 Z2 for positive masses and inertias; Z = ({z1:?}, {z2:?}, {z3:?}) gives \
                  Z1 − 2 Z2 = {:.6e}",
                 ph.z1_margin
             ),
@@ -500,9 +630,13 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
 impl ScenarioSpec {
     /// Checks every field against its bounds (the first violation is returned).
     pub fn validate(&self) -> Result<(), ScenarioError> {
+        check_name("name", &self.name)?;
         let a = &self.arm;
-        positive("arm.l1", a.l1)?;
-        positive("arm.l2", a.l2)?;
+        for (field, l) in [("arm.l1", a.l1), ("arm.l2", a.l2)] {
+            if positive(field, l)? > MAX_LINK {
+                return Err(invalid(field, l, format!("must be ≤ {MAX_LINK:?} m")));
+            }
+        }
         for (i, &z) in a.z.iter().enumerate() {
             positive(&format!("arm.z[{i}]"), z)?;
         }
@@ -557,29 +691,71 @@ impl ScenarioSpec {
         let h = positive("simulation.step", s.step)?;
         let horizon = positive("simulation.horizon", s.horizon)?;
         let n = (horizon / h).round();
+        if n > MAX_STEPS as f64 {
+            return Err(invalid(
+                "simulation.horizon",
+                horizon,
+                format!(
+                    "with simulation.step = {h:?} s, horizon / step = {n:?} steps; at most \
+                     {MAX_STEPS} are accepted"
+                ),
+            ));
+        }
         if (n * h - horizon).abs() > 1e-9 * horizon.max(h) || n < 1.0 {
             return Err(invalid(
                 "simulation.horizon",
                 horizon,
                 format!(
-                    "must be a whole multiple of simulation.step = {h} s (horizon / step = {})",
+                    "must be a whole multiple of simulation.step = {h:?} s (horizon / step = {:?})",
                     horizon / h
                 ),
             ));
         }
-        if n > MAX_STEPS as f64 {
+        let multiple = |field: &str, v: f64| -> Result<(), ScenarioError> {
+            positive(field, v)?;
+            let m = (v / h).round();
+            if m < 1.0 || (m * h - v).abs() > 1e-9 * v.max(h) {
+                return Err(invalid(
+                    field,
+                    v,
+                    format!(
+                        "must be a whole multiple of simulation.step = {h} s ({field} / step = {})",
+                        v / h
+                    ),
+                ));
+            }
+            Ok(())
+        };
+        if let Some(v) = s.hand_period {
+            multiple("simulation.hand_period", v)?;
+        }
+        if let Some(v) = s.arm_period {
+            multiple("simulation.arm_period", v)?;
+        }
+        for (field, v) in [("simulation.rtol", s.rtol), ("simulation.atol", s.atol)] {
+            positive(field, v)?;
+        }
+        if s.rtol >= 1.0 {
+            return Err(invalid("simulation.rtol", s.rtol, "must be < 1"));
+        }
+        positive("simulation.max_step", s.max_step)?;
+        positive("simulation.min_step", s.min_step)?;
+        if s.min_step >= s.max_step {
             return Err(invalid(
-                "simulation.horizon",
-                horizon,
-                format!("horizon / step = {n} steps; at most {MAX_STEPS} are accepted"),
+                "simulation.min_step",
+                s.min_step,
+                format!("must be < simulation.max_step = {} s", s.max_step),
             ));
+        }
+        if s.max_rejections == 0 {
+            return Err(invalid("simulation.max_rejections", 0, "must be ≥ 1"));
         }
         non_negative("simulation.settle_time", s.settle_time)?;
         if s.settle_time > horizon {
             return Err(invalid(
                 "simulation.settle_time",
                 s.settle_time,
-                format!("must be ≤ simulation.horizon = {horizon} s"),
+                format!("must be ≤ simulation.horizon = {horizon:?} s"),
             ));
         }
 
@@ -610,6 +786,7 @@ impl ScenarioSpec {
             ));
         }
         for (i, f) in hd.fingers.iter().enumerate() {
+            check_name(&format!("hand.fingers[{i}].name"), &f.name)?;
             let g = format!("hand.fingers[{i}].gains");
             let d = format!("hand.fingers[{i}].delta");
             finite(&g, f.gains[0])?;
@@ -618,11 +795,11 @@ impl ScenarioSpec {
             finite(&d, f.delta[1])?;
             if f.gains[0] <= 0.0 {
                 return Err(invalid(&g, f.gains, format!(
-                    "the positive-branch gain a_1 = {} must be > 0 (force grows with positive pressure)", f.gains[0])));
+                    "the positive-branch gain a_1 = {:?} must be > 0 (force grows with positive pressure)", f.gains[0])));
             }
             if f.gains[1] >= 0.0 {
                 return Err(invalid(&g, f.gains, format!(
-                    "the negative-branch gain a_2 = {} must be < 0 (force grows as pressure falls below 0)", f.gains[1])));
+                    "the negative-branch gain a_2 = {:?} must be < 0 (force grows as pressure falls below 0)", f.gains[1])));
             }
             let t = f.truth();
             if t.positive <= 0.0 {
@@ -630,7 +807,7 @@ impl ScenarioSpec {
                     &d,
                     f.delta,
                     format!(
-                        "the true positive-branch gain a_1 + Δ_1 = {} must be > 0",
+                        "the true positive-branch gain a_1 + Δ_1 = {:?} must be > 0",
                         t.positive
                     ),
                 ));
@@ -640,7 +817,7 @@ impl ScenarioSpec {
                     &d,
                     f.delta,
                     format!(
-                        "the true negative-branch gain a_2 + Δ_2 = {} must be < 0",
+                        "the true negative-branch gain a_2 + Δ_2 = {:?} must be < 0",
                         t.negative
                     ),
                 ));
@@ -650,8 +827,66 @@ impl ScenarioSpec {
         positive("limits.max_joint_speed", l.max_joint_speed)?;
         positive("limits.max_force", l.max_force)?;
         positive("limits.max_pressure", l.max_pressure)?;
-        self.uncertainty.resolve(hd.fingers.len())?;
+        self.uncertainty
+            .for_fingers(hd.fingers.len())
+            .resolve(hd.fingers.len())?;
+        if let Some(t) = &self.tune {
+            t.validate(self)?;
+        }
         Ok(())
+    }
+}
+
+/// A [`ParamId`] names a field of a [`ScenarioSpec`]; its accessors live beside the spec so
+/// that `uncertainty` does not depend on `scenario`.
+impl ParamId {
+    /// The field's value in `spec`; `None` for a finger the spec does not have, or an
+    /// `arm_period` it does not declare.
+    pub fn get(&self, spec: &ScenarioSpec) -> Option<f64> {
+        Some(match *self {
+            ParamId::ArmDelta(i) => spec.arm.delta[i],
+            ParamId::FingerDelta { finger, branch } => spec.hand.fingers.get(finger)?.delta[branch],
+            ParamId::ArmDisturbanceBias => spec.arm.disturbance.bias,
+            ParamId::ArmDisturbanceAmplitude => spec.arm.disturbance.amplitude,
+            ParamId::HandDisturbanceBias => spec.hand.disturbance.bias,
+            ParamId::HandDisturbanceAmplitude => spec.hand.disturbance.amplitude,
+            ParamId::ArmKp => spec.arm.kp,
+            ParamId::ArmKd => spec.arm.kd,
+            ParamId::ArmKi => spec.arm.ki,
+            ParamId::HandBeta => spec.hand.beta,
+            ParamId::ArmPeriod => spec.simulation.arm_period?,
+        })
+    }
+
+    /// Sets the field in `spec` (a finger the spec does not have is ignored; validation of
+    /// the uncertainty set rejects it first).
+    pub fn set(&self, spec: &mut ScenarioSpec, v: f64) {
+        match *self {
+            ParamId::ArmDelta(i) => spec.arm.delta[i] = v,
+            ParamId::FingerDelta { finger, branch } => {
+                if let Some(f) = spec.hand.fingers.get_mut(finger) {
+                    f.delta[branch] = v;
+                }
+            }
+            ParamId::ArmDisturbanceBias => spec.arm.disturbance.bias = v,
+            ParamId::ArmDisturbanceAmplitude => spec.arm.disturbance.amplitude = v,
+            ParamId::HandDisturbanceBias => spec.hand.disturbance.bias = v,
+            ParamId::HandDisturbanceAmplitude => spec.hand.disturbance.amplitude = v,
+            ParamId::ArmKp => spec.arm.kp = v,
+            ParamId::ArmKd => spec.arm.kd = v,
+            ParamId::ArmKi => spec.arm.ki = v,
+            ParamId::HandBeta => spec.hand.beta = v,
+            ParamId::ArmPeriod => {
+                let h = spec.simulation.step;
+                // Quantised to the output grid, so that every sampled period is a valid one;
+                // a non-finite or non-positive value is kept as is for validation to reject.
+                spec.simulation.arm_period = Some(if v.is_finite() && v > 0.0 && h > 0.0 {
+                    (v / h).round().max(1.0) * h
+                } else {
+                    v
+                });
+            }
+        }
     }
 }
 
@@ -676,6 +911,121 @@ pub struct Tables {
     pub r2: Vec<f64>,
     /// `sin(2π f t_k)` of the pressure disturbance (`u2d = bias + amplitude · this`).
     pub u2d_unit: Vec<f64>,
+    /// The times inside the horizon where the reference's higher derivatives jump (the end
+    /// of the time law, `T_move`), in increasing order (s). The interpolation never
+    /// reaches across one, and the error-controlled integrator never steps across one.
+    pub breaks: Vec<f64>,
+    /// How far [`Tables::interpolate`] is from the reference functions, measured at
+    /// resolve time at the midpoint of every half-step interval.
+    pub interpolation_error: InterpolationError,
+}
+
+/// The largest difference between [`Tables::interpolate`] and the reference functions
+/// themselves, over the midpoints of every half-step interval of the horizon (where the
+/// interpolation error of a degree-5 polynomial is largest).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct InterpolationError {
+    /// In `θd` (rad).
+    #[serde(rename = "theta_rad")]
+    pub w: f64,
+    /// In `θ̇d` (rad/s).
+    #[serde(rename = "theta_dot_rad_s")]
+    pub dw: f64,
+    /// In `θ̈d` (rad/s²).
+    #[serde(rename = "theta_ddot_rad_s2")]
+    pub ddw: f64,
+    /// In the feedforward `D1(r1)` (N·m).
+    #[serde(rename = "feedforward_nm")]
+    pub feedforward: f64,
+}
+
+impl InterpolationError {
+    /// The largest of the four, each in its own unit.
+    pub fn largest(&self) -> f64 {
+        self.w.max(self.dw).max(self.ddw).max(self.feedforward)
+    }
+}
+
+/// The largest distance of the tables' interpolation from the reference functions, as a
+/// fraction of the absolute tolerance, at which the error-controlled integrator reads the
+/// interpolation instead of evaluating the functions at every stage.
+pub const INTERPOLATION_TOLERANCE: f64 = 1e-2;
+
+impl Tables {
+    /// `r1(t)` and `D1(r1)(t)` at any `t` in `[0, T]`, by degree-5 Lagrange interpolation of
+    /// the half-step tables on the six nodes around `t`, all on `t`'s side of every break
+    /// (one-sided at the ends and at the breaks): what an
+    /// error-controlled integrator reads at its stage times. Written out here (rather than
+    /// taken from an interpolation crate) because it is on the hot path: one set of six
+    /// weights serves all eight channels, and nothing is allocated.
+    ///
+    /// The tables hold `joint_reference` and `D1` exactly at the nodes; between them the
+    /// interpolant's distance from the functions is [`Tables::interpolation_error`].
+    /// Needs at least six nodes (callers check [`Tables::interpolates`]).
+    #[inline]
+    pub fn interpolate(&self, t: f64) -> (Jet, Vec2) {
+        let u = (t * self.inv_half_step).max(0.0);
+        let (lo, hi) = self.piece(u);
+        // The stencil j0..j0+5 around u, shifted inside its piece at the piece's ends.
+        let j0 = (u as usize).saturating_sub(2).clamp(lo, hi - 5);
+        let s = u - j0 as f64;
+        let d = [s, s - 1.0, s - 2.0, s - 3.0, s - 4.0, s - 5.0];
+        // Lagrange weights ∏_{l≠m} (s − l)/(m − l): prefix and suffix products over the
+        // other nodes, divided by the constant denominators of six unit-spaced nodes.
+        let mut pre = [1.0; 6];
+        let mut suf = [1.0; 6];
+        for m in 1..6 {
+            pre[m] = pre[m - 1] * d[m - 1];
+            suf[5 - m] = suf[6 - m] * d[6 - m];
+        }
+        const DEN: [f64; 6] = [-120.0, 24.0, -12.0, 12.0, -24.0, 120.0];
+        let z = Vec2::zeros();
+        let mut r = Jet::new(z, z, z, z);
+        let mut ff = Vec2::zeros();
+        for m in 0..6 {
+            let wm = pre[m] * suf[m] / DEN[m];
+            let node = &self.r1[j0 + m];
+            r.w += node.w * wm;
+            r.dw += node.dw * wm;
+            r.ddw += node.ddw * wm;
+            ff += self.feedforward[j0 + m] * wm;
+        }
+        (r, ff)
+    }
+
+    /// The first and last node of the smooth piece that holds `u` (in half steps).
+    #[inline]
+    fn piece(&self, u: f64) -> (usize, usize) {
+        let (mut lo, mut hi) = (0, self.r1.len() - 1);
+        for &b in &self.breaks {
+            let ub = b * self.inv_half_step;
+            if u < ub {
+                hi = hi.min(ub.floor() as usize);
+                break;
+            }
+            lo = ub.ceil() as usize;
+        }
+        (lo, hi)
+    }
+
+    /// Whether every smooth piece of the tables has the six nodes [`Tables::interpolate`]
+    /// needs.
+    pub fn interpolates(&self) -> bool {
+        let last = self.r1.len() as f64 - 1.0;
+        let mut edges = vec![0.0];
+        for &b in &self.breaks {
+            let ub = b * self.inv_half_step;
+            edges.push(ub.floor());
+            edges.push(ub.ceil());
+        }
+        edges.push(last);
+        edges.chunks(2).all(|p| p[1] - p[0] >= 5.0)
+    }
+
+    /// The first break after `t` (s), if any.
+    pub fn next_break(&self, t: f64) -> Option<f64> {
+        self.breaks.iter().copied().find(|&b| b > t)
+    }
 }
 
 /// A validated scenario with its tables: ready to simulate, and impossible to make invalid.
@@ -688,7 +1038,10 @@ pub struct Scenario {
 
 impl Scenario {
     /// Validates `spec` and builds its tables.
-    pub fn resolve(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+    /// Without a declared uncertainty set ([`UncertaintySpec::follows_hand`]), the
+    /// scenario's set is the paper's for the fingers `spec.hand` has.
+    pub fn resolve(mut spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+        spec.uncertainty = spec.uncertainty.for_fingers(spec.hand.fingers.len());
         spec.validate()?;
         let h = spec.simulation.step;
         let n = (spec.simulation.horizon / h).round() as usize;
@@ -715,18 +1068,39 @@ impl Scenario {
         let p_ref = times.clone().map(|t| path.at(t).p).collect();
         let r2 = times.clone().map(|t| spec.hand.reference.at(t)).collect();
         let u2d_unit = times.map(|t| spec.hand.disturbance.unit(t)).collect();
+        let mut tables = Tables {
+            inv_half_step: 1.0 / half,
+            r1,
+            feedforward,
+            tau_d_unit,
+            p_ref,
+            r2,
+            u2d_unit,
+            breaks: if path.t_move < spec.simulation.horizon {
+                vec![path.t_move]
+            } else {
+                vec![]
+            },
+            interpolation_error: InterpolationError::default(),
+        };
+        if tables.interpolates() {
+            let mut e = InterpolationError::default();
+            for j in 0..2 * n {
+                let t = (j as f64 + 0.5) * half;
+                let r = joint_reference(&links, &path, t)?;
+                let (ri, ffi) = tables.interpolate(t);
+                let far = |a: Vec2, b: Vec2| (a - b).abs().max();
+                e.w = e.w.max(far(ri.w, r.w));
+                e.dw = e.dw.max(far(ri.dw, r.dw));
+                e.ddw = e.ddw.max(far(ri.ddw, r.ddw));
+                e.feedforward = e.feedforward.max(far(ffi, d1.apply(&r)));
+            }
+            tables.interpolation_error = e;
+        }
         Ok(Scenario {
             spec,
             n,
-            tables: Arc::new(Tables {
-                inv_half_step: 1.0 / half,
-                r1,
-                feedforward,
-                tau_d_unit,
-                p_ref,
-                r2,
-                u2d_unit,
-            }),
+            tables: Arc::new(tables),
         })
     }
 
@@ -768,6 +1142,20 @@ impl Scenario {
     /// Step `h` (s).
     pub fn step(&self) -> f64 {
         self.spec.simulation.step
+    }
+    /// The hand's sample period as a number of output steps (≥ 1).
+    pub fn hand_every(&self) -> usize {
+        self.spec
+            .simulation
+            .hand_period
+            .map_or(1, |v| (v / self.step()).round() as usize)
+    }
+    /// The digital arm law's sample period as a number of output steps, if it has one.
+    pub fn arm_every(&self) -> Option<usize> {
+        self.spec
+            .simulation
+            .arm_period
+            .map(|v| (v / self.step()).round() as usize)
     }
     /// Number of steps `n`; there are `n + 1` samples.
     pub fn steps(&self) -> usize {
@@ -829,6 +1217,36 @@ impl Scenario {
             .iter()
             .map(|f| FingerChannel::new(f.model(), f.truth(), h.beta, h.branch))
             .collect()
+    }
+    /// The reference functions, for evaluating `r1` and `D1(r1)` at any time.
+    pub fn exact_reference(&self) -> crate::sim::ExactReference {
+        crate::sim::ExactReference {
+            links: self.links(),
+            path: self.path(),
+            d1: self.arm_rcf().d1,
+        }
+    }
+    /// How the arm's ODE reads the reference with this scenario's method: the tables at
+    /// RK4's stages; with dopri5, the tables' interpolation when its measured distance from
+    /// the functions ([`Tables::interpolation_error`]) is at most
+    /// [`INTERPOLATION_TOLERANCE`] `× atol` in every channel, the functions themselves
+    /// otherwise.
+    pub fn reference_evaluation(&self) -> crate::sim::ReferenceEvaluation {
+        use crate::sim::ReferenceEvaluation as R;
+        let sim = &self.spec.simulation;
+        match sim.method {
+            IntegrationMethod::Rk4 => R::Table,
+            IntegrationMethod::Dopri5 => {
+                let t = &self.tables;
+                if t.interpolates()
+                    && t.interpolation_error.largest() <= INTERPOLATION_TOLERANCE * sim.atol
+                {
+                    R::Interpolated
+                } else {
+                    R::Exact(self.exact_reference())
+                }
+            }
+        }
     }
     /// Divergence limits.
     pub fn limits(&self) -> &LimitsSpec {

@@ -26,8 +26,10 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use thiserror::Error;
 
-/// What became of one sample. The first six are [`Outcome::kind`]s of a run; the last two
-/// are samples that were not run.
+/// What became of one sample. The first seven are [`Outcome::kind`]s of a run; the last two
+/// are samples that were not run. `IntegratorFailure` is a run without a verdict: the
+/// numerics could not meet their tolerance, so it is counted apart from the system's
+/// failures ([`OutcomeKind::is_failure`] is false for it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum OutcomeKind {
     /// The horizon was reached.
@@ -42,6 +44,8 @@ pub enum OutcomeKind {
     LoopContinuum,
     /// A finger's pressure left its operating branch.
     OffBranch,
+    /// The integrator could not meet its tolerance (no verdict on the system).
+    IntegratorFailure,
     /// Skipped: the sampled true arm is not physical (findings.md §4).
     NonPhysical,
     /// Skipped: the sampled scenario fails another check (for instance `hand.beta = 1`).
@@ -50,13 +54,14 @@ pub enum OutcomeKind {
 
 impl OutcomeKind {
     /// Every kind, in the order summaries list them.
-    pub const ALL: [OutcomeKind; 8] = [
+    pub const ALL: [OutcomeKind; 9] = [
         OutcomeKind::Completed,
         OutcomeKind::Diverged,
         OutcomeKind::NoLoopSolution,
         OutcomeKind::SeveralLoopSolutions,
         OutcomeKind::LoopContinuum,
         OutcomeKind::OffBranch,
+        OutcomeKind::IntegratorFailure,
         OutcomeKind::NonPhysical,
         OutcomeKind::Invalid,
     ];
@@ -70,6 +75,7 @@ impl OutcomeKind {
             OutcomeKind::SeveralLoopSolutions => "several-loop-solutions",
             OutcomeKind::LoopContinuum => "loop-continuum",
             OutcomeKind::OffBranch => "off-branch",
+            OutcomeKind::IntegratorFailure => "integrator-failure",
             OutcomeKind::NonPhysical => "non-physical",
             OutcomeKind::Invalid => "invalid",
         }
@@ -89,15 +95,25 @@ impl OutcomeKind {
             Outcome::SeveralLoopSolutions { .. } => OutcomeKind::SeveralLoopSolutions,
             Outcome::LoopContinuum { .. } => OutcomeKind::LoopContinuum,
             Outcome::OffBranch { .. } => OutcomeKind::OffBranch,
+            Outcome::IntegratorFailure { .. } => OutcomeKind::IntegratorFailure,
         }
     }
 
-    /// A run that did not reach its horizon.
+    /// A run that did not reach its horizon because of the modelled system (a verdict on
+    /// the controller); an integrator failure is not one.
     pub fn is_failure(self) -> bool {
         !matches!(
             self,
-            OutcomeKind::Completed | OutcomeKind::NonPhysical | OutcomeKind::Invalid
+            OutcomeKind::Completed
+                | OutcomeKind::IntegratorFailure
+                | OutcomeKind::NonPhysical
+                | OutcomeKind::Invalid
         )
+    }
+
+    /// A run that ended without a verdict: the integrator could not meet its tolerance.
+    pub fn is_unresolved(self) -> bool {
+        self == OutcomeKind::IntegratorFailure
     }
 
     /// A sample that was not run.
@@ -183,7 +199,7 @@ pub enum SweepError {
     Scenario(#[from] ScenarioError),
     /// A parameter reaches a value that no scenario accepts.
     #[error(
-        "`uncertainty.parameters[{index}]` (`{name}`) reaches {value}, which the scenario rejects: {reason}"
+        "`uncertainty.parameters[{index}]` (`{name}`) reaches {value:?}, which the scenario rejects: {reason}"
     )]
     OutOfBounds {
         /// The parameter's position in the declaration.
@@ -335,18 +351,44 @@ impl Sweep {
 
     /// Runs sample `index`: metrics only, no trajectory.
     pub fn run_sample(&self, index: u64) -> SampleRow {
+        self.run_sample_metrics(index).0
+    }
+
+    /// Runs sample `index` again with the error-controlled integrator at tolerances
+    /// `factor` times tighter ([`crate::verify::tightened`]); the sample periods, and so the
+    /// controllers, are unchanged. A verdict that changes was the integrator's.
+    pub fn verify_sample(&self, index: u64, factor: f64) -> SampleRow {
+        self.run_sample_with(index, |s| *s = crate::verify::tightened(s, factor))
+            .0
+    }
+
+    /// Runs sample `index` like [`Sweep::run_sample`], and also returns the run's whole
+    /// [`Metrics`] (per-finger pressures included; `None` for a skipped sample).
+    pub fn run_sample_metrics(&self, index: u64) -> (SampleRow, Option<Metrics>) {
+        self.run_sample_with(index, |_| {})
+    }
+
+    fn run_sample_with(
+        &self,
+        index: u64,
+        adjust: impl Fn(&mut ScenarioSpec),
+    ) -> (SampleRow, Option<Metrics>) {
         let values = self.point(index);
         let mut spec = self.base.spec().clone();
         for (u, &v) in self.params.iter().zip(&values) {
             u.id.set(&mut spec, v);
         }
-        let skipped = |kind, detail: String| SampleRow {
-            index,
-            values: values.clone(),
-            kind,
-            t: None,
-            detail: clean(&detail),
-            metrics: None,
+        adjust(&mut spec);
+        let skipped = |kind, detail: String| {
+            let row = SampleRow {
+                index,
+                values: values.clone(),
+                kind,
+                t: None,
+                detail: clean(&detail),
+                metrics: None,
+            };
+            (row, None)
         };
         let sc = match self.base.with_spec(spec) {
             Ok(sc) => sc,
@@ -358,14 +400,15 @@ impl Sweep {
         let mut m = Metrics::for_scenario(&sc);
         let outcome = simulate(&sc, &mut m);
         let metrics = SampleMetrics::from_metrics(&m, sc.step());
-        SampleRow {
+        let row = SampleRow {
             index,
             kind: OutcomeKind::of(&outcome),
             t: Some(outcome.t()),
             detail: clean(&outcome_detail(&outcome)),
             metrics,
             values,
-        }
+        };
+        (row, Some(m))
     }
 
     /// Runs the samples of `range` on `pool` (each of its threads takes the next index as it
@@ -447,6 +490,16 @@ fn outcome_detail(o: &Outcome) -> String {
         } => format!(
             "finger {finger}: pressure {pressure:e} kPa left the {} branch",
             branch.name()
+        ),
+        Outcome::IntegratorFailure {
+            step,
+            error,
+            reason,
+            ..
+        } => format!(
+            "{}: step {step:e} s; error {}",
+            reason.describe(),
+            error.map_or("not finite".to_string(), |e| format!("{e:e}"))
         ),
     }
 }
@@ -586,8 +639,10 @@ pub struct Quantiles {
     pub max: f64,
 }
 
-/// The nearest-rank `q`-quantile of `sorted` (ascending, not empty), `0 < q ≤ 1`.
-pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+/// The nearest-rank `q`-quantile of `sorted` (ascending, not empty), `0 < q ≤ 1`: the value
+/// of rank `⌈q n⌉` (clamped to `1..=n`), always one of the values, never interpolated. For
+/// the interpolated definition see [`crate::identify::quantile_linear`].
+pub fn quantile_nearest_rank(sorted: &[f64], q: f64) -> f64 {
     let n = sorted.len();
     let rank = ((q * n as f64).ceil() as usize).clamp(1, n);
     sorted[rank - 1]
@@ -602,9 +657,9 @@ impl Quantiles {
         values.sort_unstable_by(f64::total_cmp);
         Some(Quantiles {
             count: values.len() as u64,
-            median: quantile(values, 0.5),
-            p95: quantile(values, 0.95),
-            p99: quantile(values, 0.99),
+            median: quantile_nearest_rank(values, 0.5),
+            p95: quantile_nearest_rank(values, 0.95),
+            p99: quantile_nearest_rank(values, 0.99),
             max: values[values.len() - 1],
         })
     }
@@ -614,7 +669,7 @@ impl Quantiles {
 #[derive(Debug, Clone, Default)]
 pub struct Aggregate {
     total: u64,
-    counts: [u64; 8],
+    counts: [u64; 9],
     endpoint_max: Vec<f64>,
     endpoint_rms: Vec<f64>,
     force_max: Vec<f64>,
@@ -669,6 +724,11 @@ impl SweepReport {
             .filter(|(k, _)| k.is_failure())
             .map(|(_, c)| c)
             .sum()
+    }
+
+    /// How many runs ended without a verdict (integrator failures).
+    pub fn unresolved(&self) -> u64 {
+        self.count(OutcomeKind::IntegratorFailure)
     }
 
     /// How many samples were skipped (not run: non-physical, or rejected as a scenario).
@@ -794,7 +854,7 @@ mod tests {
         let mut v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
         let q = Quantiles::of(&mut v).unwrap();
         assert_eq!((q.median, q.p95, q.p99, q.max), (50.0, 95.0, 99.0, 100.0));
-        assert_eq!(quantile(&[3.0], 0.5), 3.0);
+        assert_eq!(quantile_nearest_rank(&[3.0], 0.5), 3.0);
         assert!(Quantiles::of(&mut []).is_none());
     }
 

@@ -4,10 +4,10 @@
 use armhand::baseline::{
     computed_torque, pd, pi_fingers, pid, Controller, Loop, PiFinger, PiTuning, PI_LAMBDA_STEPS,
 };
-use armhand::control::{ArmSignals, FingerLaw};
+use armhand::control::ArmSignals;
 use armhand::finger::FingerGains;
-use armhand::operator::Operator;
-use armhand::scenario::{Scenario, ScenarioSpec};
+use armhand::operator::{CausalOperator, Operator};
+use armhand::scenario::{IntegrationMethod, Scenario, ScenarioSpec};
 use armhand::signal::Vec2;
 use armhand::sim::{simulate, Metrics, Simulator, Trajectory};
 
@@ -19,6 +19,8 @@ fn regulation(bias: f64) -> Scenario {
     spec.path.x_end = spec.path.x_start;
     spec.arm.disturbance.bias = bias;
     spec.arm.disturbance.amplitude = 0.0;
+    // Fixed-step RK4: the figures below are that integrator's (round-off level at rest).
+    spec.simulation.method = IntegrationMethod::Rk4;
     Scenario::resolve(spec).unwrap()
 }
 
@@ -86,6 +88,8 @@ fn exact_model(h: f64) -> Scenario {
     spec.arm.disturbance.bias = 0.0;
     spec.arm.disturbance.amplitude = 0.0;
     spec.simulation.step = h;
+    // The order test below is RK4's.
+    spec.simulation.method = IntegrationMethod::Rk4;
     Scenario::resolve(spec).unwrap()
 }
 
@@ -116,7 +120,7 @@ fn computed_torque_with_an_exact_model_tracks_to_integration_accuracy() {
 /// The error sequence of `law` around a static plant for the constant reference `r` (N)
 /// and disturbance `ud` (kPa), `n` samples.
 fn errors(law: &mut PiFinger, r: f64, ud: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|_| law.step(r, ud).unwrap().error).collect()
+    (0..n).map(|_| law.step(&(r, ud)).unwrap().error).collect()
 }
 
 const THUMB: FingerGains = FingerGains {

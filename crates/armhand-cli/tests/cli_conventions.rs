@@ -1,0 +1,357 @@
+//! The command line's conventions, as users of ripgrep, fd or cargo expect them: shell
+//! completions, man pages, `-j`, `--version` on every subcommand, no progress bar off a terminal.
+
+use assert_cmd::Command;
+use std::fs;
+
+fn armhand() -> Command {
+    Command::cargo_bin("armhand").unwrap()
+}
+
+const SUBCOMMANDS: &[&str] = &[
+    "run",
+    "scenario",
+    "check",
+    "sweep",
+    "merge",
+    "identify",
+    "synth",
+    "compare",
+    "completions",
+    "man",
+    "report",
+    "tune",
+];
+
+fn stdout(args: &[&str]) -> String {
+    let o = armhand().args(args).output().unwrap();
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(o.stderr.is_empty(), "{args:?} wrote to stderr");
+    String::from_utf8(o.stdout).unwrap()
+}
+
+#[test]
+fn completions_for_each_shell_know_every_subcommand_and_option() {
+    for (shell, marker) in [
+        ("bash", "complete -F _armhand"),
+        ("zsh", "#compdef armhand"),
+        ("fish", "complete -c armhand"),
+        ("powershell", "Register-ArgumentCompleter"),
+    ] {
+        let script = stdout(&["completions", shell]);
+        assert!(script.contains(marker), "{shell}: no {marker}");
+        for sub in SUBCOMMANDS {
+            assert!(script.contains(sub), "{shell}: no {sub}");
+        }
+        for opt in ["threads", "samples", "shard", "resume"] {
+            let spelled = if shell == "fish" {
+                format!("-l {opt}")
+            } else {
+                format!("--{opt}")
+            };
+            assert!(script.contains(&spelled), "{shell}: no {spelled}");
+        }
+    }
+    // The bash script is valid bash, and completing `armhand sw` offers `sweep`.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("armhand.bash");
+    fs::write(&f, stdout(&["completions", "bash"])).unwrap();
+    let o = std::process::Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "source {} && COMP_WORDS=(armhand sw) COMP_CWORD=1 && _armhand armhand sw armhand \
+             && printf '%s\\n' \"${{COMPREPLY[@]}}\"",
+            f.display()
+        ))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), "sweep");
+
+    let o = armhand().args(["completions", "tcsh"]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("possible values"));
+}
+
+#[test]
+fn man_prints_the_tool_page_and_writes_one_page_per_command() {
+    let page = stdout(&["man"]);
+    assert!(page.contains(".TH armhand 1"), "{}", &page[..200]);
+    assert!(page.contains(".SH NAME") && page.contains(".SH SUBCOMMANDS"));
+    for sub in SUBCOMMANDS {
+        assert!(page.contains(&format!("armhand\\-{}", sub)), "no {sub}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("man");
+    stdout(&["man", "--out", out.to_str().unwrap()]);
+    let mut names: Vec<String> = fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    let mut want: Vec<String> = SUBCOMMANDS
+        .iter()
+        .map(|s| format!("armhand-{s}.1"))
+        .chain(["armhand.1".to_string()])
+        .collect();
+    want.sort();
+    assert_eq!(names, want);
+    let sweep = fs::read_to_string(out.join("armhand-sweep.1")).unwrap();
+    assert!(sweep.contains(".TH armhand-sweep 1"));
+    assert!(sweep.contains("\\-j\\fR, \\fB\\-\\-threads"), "{sweep}");
+    // groff renders it (UTF-8 through preconv, `-k`) without a warning, where groff is installed.
+    if let Ok(o) = std::process::Command::new("groff")
+        .args(["-k", "-man", "-Tutf8", "-ww"])
+        .arg(out.join("armhand-sweep.1"))
+        .output()
+    {
+        assert!(o.status.success());
+        assert!(
+            o.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(String::from_utf8_lossy(&o.stdout).contains("interrupted"));
+    }
+}
+
+#[test]
+fn every_subcommand_has_version_and_j_is_threads() {
+    let version = env!("CARGO_PKG_VERSION");
+    assert_eq!(stdout(&["--version"]).trim(), format!("armhand {version}"));
+    for sub in SUBCOMMANDS {
+        assert_eq!(
+            stdout(&[sub, "--version"]).trim(),
+            format!("armhand-{sub} {version}")
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        armhand()
+            .current_dir(dir.path())
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["sweep", "--samples", "4", "-j", "1", "--out", "a", "-q"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&[
+        "sweep",
+        "--samples",
+        "4",
+        "--threads",
+        "2",
+        "--out",
+        "b",
+        "-q",
+    ]);
+    assert!(o.status.success());
+    assert_eq!(
+        fs::read(dir.path().join("a/samples.csv")).unwrap(),
+        fs::read(dir.path().join("b/samples.csv")).unwrap()
+    );
+    let o = run(&["sweep", "--samples", "4", "-j", "0", "--out", "c"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--threads must be at least 1"));
+    assert!(!dir.path().join("c").exists());
+    let o = run(&[
+        "compare",
+        "--sweep",
+        "--samples",
+        "2",
+        "-j",
+        "0",
+        "--out",
+        "d",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--threads must be at least 1"));
+}
+
+#[test]
+fn compare_sweep_draws_no_progress_bar_off_a_terminal() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = armhand()
+        .current_dir(dir.path())
+        .args([
+            "compare",
+            "--sweep",
+            "--samples",
+            "2",
+            "-j",
+            "1",
+            "--out",
+            "o",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn compare_sweep_draws_sweeps_progress_bar_on_a_terminal() {
+    // util-linux's `script` gives the command a pseudo-terminal; where it is missing there is
+    // no terminal to test on.
+    let bin = assert_cmd::cargo::cargo_bin("armhand");
+    let dir = tempfile::tempdir().unwrap();
+    let cmd = format!(
+        "{} compare --sweep --samples 8 -j 1 --out o >/dev/null",
+        bin.display()
+    );
+    let Ok(o) = std::process::Command::new("script")
+        .args(["-qec", &cmd, "/dev/null"])
+        .current_dir(dir.path())
+        .output()
+    else {
+        eprintln!("no `script` (util-linux): terminal progress bar not tested");
+        return;
+    };
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let drawn = String::from_utf8_lossy(&o.stdout);
+    assert!(drawn.contains("/8 samples"), "{drawn}");
+    assert!(
+        drawn.contains("samples/s") && drawn.contains("ETA"),
+        "{drawn}"
+    );
+    assert!(dir.path().join("o/compare.csv").is_file());
+}
+
+/// The names of docs/columns.md's table (its first column), one entry per backticked name.
+fn documented_names() -> std::collections::BTreeSet<String> {
+    let doc = fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/columns.md"),
+    )
+    .unwrap();
+    let mut names = std::collections::BTreeSet::new();
+    for line in doc.lines().filter(|l| l.starts_with("| `")) {
+        let first = line.split('|').nth(1).unwrap();
+        for (i, part) in first.split('`').enumerate() {
+            if i % 2 == 1 {
+                names.insert(part.to_string());
+            }
+        }
+    }
+    names
+}
+
+/// A written name as the table lists it: finger K's columns as finger 1's.
+fn as_documented(name: &str) -> String {
+    match name.strip_prefix("finger").and_then(|r| r.split_once('_')) {
+        Some((k, rest)) if k.parse::<u32>().is_ok() => format!("finger1_{rest}"),
+        _ => name.to_string(),
+    }
+}
+
+#[test]
+fn every_column_and_metric_field_written_is_in_the_vocabulary_table() {
+    let names = documented_names();
+    assert!(names.contains("endpoint_error_max_m") && names.contains("sample"));
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let ok = |args: &[&str]| {
+        let o = armhand().current_dir(d).args(args).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    ok(&["run", "--out", "r", "-q", "--every", "1000"]);
+    ok(&["sweep", "--samples", "6", "-j", "1", "--out", "s", "-q"]);
+    ok(&["compare", "--out", "c", "-q"]);
+    ok(&[
+        "compare",
+        "--sweep",
+        "--samples",
+        "3",
+        "-j",
+        "1",
+        "--out",
+        "cs",
+        "-q",
+    ]);
+
+    let mut written: Vec<(String, String)> = Vec::new();
+    for csv in [
+        "r/run.csv",
+        "s/samples.csv",
+        "c/compare.csv",
+        "cs/compare.csv",
+        "cs/compare_samples.csv",
+    ] {
+        let text = fs::read_to_string(d.join(csv)).unwrap();
+        for col in text.lines().next().unwrap().split(',') {
+            // Swept parameters are named by their scenario field (`arm.delta[0]`).
+            if !col.contains('.') {
+                written.push((csv.to_string(), col.to_string()));
+            }
+        }
+    }
+    let json = |p: &str| -> serde_json::Value {
+        serde_json::from_str(&fs::read_to_string(d.join(p)).unwrap()).unwrap()
+    };
+    let mut keys = |file: &str, v: &serde_json::Value, skip: &[&str]| {
+        for k in v.as_object().unwrap().keys() {
+            if !skip.contains(&k.as_str()) {
+                written.push((file.to_string(), k.clone()));
+            }
+        }
+    };
+    let run = json("r/summary.json");
+    keys("run summary.json metrics", &run["metrics"], &["fingers"]);
+    keys(
+        "run summary.json fingers",
+        &run["metrics"]["fingers"][0],
+        &[],
+    );
+    keys("run summary.json outcome", &run["outcome"], &[]);
+    let sweep = json("s/summary.json");
+    keys("sweep summary.json quantiles", &sweep["quantiles"], &[]);
+    for row in ["worst", "largest_endpoint_error"] {
+        keys("sweep summary.json", &sweep[row]["metrics"], &[]);
+        keys("sweep summary.json", &sweep[row]["outcome"], &[]);
+        let sample = sweep[row]["sample"].as_u64();
+        assert!(sample.is_some(), "{row} has no sample number");
+    }
+    let compare = json("c/compare.json");
+    for r in compare["rows"].as_array().unwrap() {
+        keys(
+            "compare.json rows",
+            r,
+            &["label", "law", "pressure_disturbance", "outcome"],
+        );
+        keys("compare.json outcome", &r["outcome"], &[]);
+    }
+    keys(
+        "compare.json",
+        &compare,
+        &[
+            "program",
+            "rows_are",
+            "arm_gains",
+            "pi",
+            "rows",
+            "files",
+            "scenario",
+        ],
+    );
+    let missing: Vec<String> = written
+        .iter()
+        .filter(|(_, n)| !names.contains(&as_documented(n)))
+        .map(|(f, n)| format!("{f}: {n}"))
+        .collect();
+    assert!(missing.is_empty(), "not in docs/columns.md: {missing:?}");
+    assert!(
+        written.iter().all(|(_, n)| n != "index"),
+        "a column named index"
+    );
+}

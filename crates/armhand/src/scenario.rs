@@ -88,7 +88,9 @@ pub struct ArmSpec {
 /// then `N′(w) = w`, `D′ = D1 + A_in`, `A′ = A1 − A_in`, `B′ = I`, and `T′ = A′N′ + B′D′` is
 /// `T1`: the controller and the closed loop are the same for every choice. `(0, 0, 0)` is the
 /// paper's factorization (`N1 = I`, `D1` the inverse dynamics); `(Kp, Kd, 0)` is the
-/// prestabilised one (inner PD, `A′ = Ki ∫`), the default, the one `check` can certify;
+/// prestabilised one (inner PD, `A′ = Ki ∫`); the default `(Kp, Kd, 0.8 Ki)` keeps most of the
+/// integral inside the inner loop, the one `check` can certify (docs/check.md: with `Ki′ = 0`
+/// the true inner loop does not feed `∫θ` back and no finite bound was found);
 /// `(Kp, Kd, Ki)` puts all of `A1` inside, so that `A′ = 0` and `Q ≡ 0`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -106,7 +108,7 @@ impl Default for FactorizationSpec {
         FactorizationSpec {
             kp: 400.0,
             kd: 40.0,
-            ki: 0.0,
+            ki: 1600.0,
         }
     }
 }

@@ -55,7 +55,6 @@ fn hinf_closed_form(m_eig: &[f64], delta: f64, a1: (f64, f64, f64), inner: (f64,
 }
 
 #[test]
-#[ignore = "open defect: the certificate gives U = 0.383 against the closed-form 0.0146; one of the two is wrong (see docs/check.md)"]
 fn linear_arm_bound_is_its_hinf_norm() {
     // Z2 = 0: M constant, the arm linear; M̃ = 1.5 M. An inner PID (Ki′ > 0) has no marginal
     // mode, so the lemma is applied unweighted (σ = 0) and is exact for a linear system.
@@ -92,7 +91,7 @@ fn a_negative_inner_kd_is_refused() {
 #[test]
 fn the_closed_loop_is_the_same_whichever_factorization() {
     use armhand::control::{FactoredArm, RrcfArm};
-    use armhand::scenario::{FactorizationSpec, Scenario, ScenarioSpec};
+    use armhand::scenario::{FactorizationSpec, IntegrationMethod, Scenario, ScenarioSpec};
     use armhand::sim::{Recorder, Sample, Simulator};
     struct Rec(Vec<(Vec2, Vec2)>);
     impl Recorder for Rec {
@@ -100,7 +99,11 @@ fn the_closed_loop_is_the_same_whichever_factorization() {
             self.0.push((s.q, s.tau));
         }
     }
-    let base = Scenario::paper();
+    // RK4 (fixed steps): dopri5's accepted steps depend on round-off, which would blur the
+    // comparison to the error tolerance.
+    let mut spec0 = ScenarioSpec::default();
+    spec0.simulation.method = IntegrationMethod::Rk4;
+    let base = Scenario::resolve(spec0.clone()).unwrap();
     let mut reference = Rec(Vec::new());
     let law = RrcfArm {
         a1: base.arm_rcf().a1,
@@ -112,7 +115,7 @@ fn the_closed_loop_is_the_same_whichever_factorization() {
         (400.0, 40.0, 2000.0),
         (100.0, -5.0, 7.0),
     ] {
-        let mut spec = ScenarioSpec::default();
+        let mut spec = spec0.clone();
         spec.arm.factorization = FactorizationSpec { kp, kd, ki };
         let sc = Scenario::resolve(spec).unwrap();
         let mut rec = Rec(Vec::new());

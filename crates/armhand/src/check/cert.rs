@@ -2,7 +2,8 @@
 //! `w = T1⁻¹ v` and of the true arm under its inner loop `θ = P̃′ D′ w`, as a
 //! [`Descriptor`] for the bounded real lemma ([`certify_gain`]) on a declared region.
 //!
-//! State `δx = (δw, δẇ, ∫δw, δθ, δθ̇, ξ)`, `ξ = ∫(δθ − δw) / κ` (12), unknowns `a = (δẅ, δθ̈)`, input `δv`. Along
+//! State `δx = (δw, δẇ, ∫δw, δe, δė, ξ)` with the error `e = θ − w`, `ξ = ∫δe / κ` (12),
+//! unknowns `a = (δẅ, δë)`, input `δv`. Along
 //! solutions whose `θ2`, `w2` stay in `[θ2_min, θ2_max]`, speeds in `[−ω̄, ω̄]` and
 //! accelerations in `[−ᾱ, ᾱ]` (per joint), the variational equations are, exactly,
 //!
@@ -10,7 +11,12 @@
 //! * `M̃(θ) δθ̈ = δv − A′(δw) − A_in(δθ) − g̃_θ δθ2 − C̃_θ δθ̇`,
 //!
 //! with `g = ∂M/∂q2 q̈ + ∂H/∂q2`, `C = ∂H/∂q̇` (the terms of the model's own variation cancel
-//! from the second row, because the true arm is driven by `D′(w) = v − A′(w)`). `M` is affine
+//! from the second row, because the true arm is driven by `D′(w) = v − A′(w)`). The second
+//! row is used as its difference with the first, in the error `δe = δθ − δw`:
+//! `M̃ δë + (M̃ − M) δẅ + A_in(δe) + g̃_θ δθ2 − g_w δw2 + C̃_θ δθ̇ − C_w δẇ = 0` (the same
+//! solutions; `δv` and `A1 = A′ + A_in` cancel). The error is much smaller than `δw`, and in
+//! these coordinates the SDP can be scaled to see it (an SDP on `(δw, δθ)` loses the small
+//! gain in the solver's tolerance: 0.383 found against 0.0146 exact on the linear test). `M` is affine
 //! in `cos θ2`: its two extreme values over the θ2 range are the vertices (4, model × true).
 //! Every entry of `g` and `C` is bounded on the region —
 //! `|g1| ≤ Z2 (3 ᾱ s̄ + 3 ω̄² c̄)`, `|g2| ≤ Z2 (ᾱ s̄ + ω̄² c̄)`, `|C11|, |C21| ≤ 2 Z2 ω̄ s̄`,
@@ -52,7 +58,7 @@ fn sin_cos_max(r: &RegionSpec) -> (f64, f64) {
 }
 
 /// The incremental system for the model `model`, the true arm `truth`, the controller `a1`
-/// and the inner part `inner` of it, on `region`.
+/// and the inner part `inner` of it, on `region`, in error coordinates (module doc).
 pub fn arm_descriptor(
     model: &ArmParams,
     truth: &ArmParams,
@@ -68,7 +74,7 @@ pub fn arm_descriptor(
         ki: a1.ki - inner.ki,
     };
     let n = 12;
-    // The last two states are ξ = ∫(δθ − δw) / κ: with σ > 0 the marginal mode of ∫δθ (not fed
+    // The last two states are ξ = ∫δe / κ: with σ > 0 the marginal mode of ∫δθ (not fed
     // back when Ki′ = 0) needs a storage weight ~ (Ki″)² / 2σ; κ = √(2σ) / Ki″ keeps it O(1).
     let kappa = if sigma > 0.0 {
         (2.0 * sigma).sqrt() / outer.ki.amax().max(1.0)
@@ -79,27 +85,23 @@ pub fn arm_descriptor(
     for j in 0..2 {
         s[(j, 2 + j)] = 1.0; // d δw = δẇ
         s[(4 + j, j)] = 1.0; // d ∫δw = δw
-        s[(6 + j, 8 + j)] = 1.0; // d δθ = δθ̇
-        s[(10 + j, 6 + j)] = 1.0 / kappa; // d ξ = (δθ − δw) / κ
-        s[(10 + j, j)] = -1.0 / kappa;
+        s[(6 + j, 8 + j)] = 1.0; // d δe = δė
+        s[(10 + j, 6 + j)] = 1.0 / kappa; // d ξ = δe / κ
     }
     let mut t = DMatrix::zeros(n, 4);
     for j in 0..2 {
-        t[(2 + j, j)] = 1.0;
-        t[(8 + j, 2 + j)] = 1.0;
+        t[(2 + j, j)] = 1.0; // d δẇ = δẅ
+        t[(8 + j, 2 + j)] = 1.0; // d δė = δë
     }
     let mut c = DMatrix::zeros(2, n);
     for j in 0..2 {
         match output {
             Output::Q => {
-                c[(j, j)] = -outer.kp[j];
                 c[(j, 6 + j)] = outer.kp[j];
-                c[(j, 2 + j)] = -outer.kd[j];
                 c[(j, 8 + j)] = outer.kd[j];
                 c[(j, 10 + j)] = outer.ki[j] * kappa;
             }
             Output::DeltaN => {
-                c[(j, j)] = -1.0;
                 c[(j, 6 + j)] = 1.0;
             }
         }
@@ -114,21 +116,19 @@ pub fn arm_descriptor(
             let mt = truth.mass_matrix_cos(ct);
             for j in 0..2 {
                 for k in 0..2 {
+                    // model row: −M δẅ; error row (true − model): −M̃ δë − (M̃ − M) δẅ
                     g[(j, n + k)] = -m[(j, k)];
                     g[(2 + j, n + 2 + k)] = -mt[(j, k)];
+                    g[(2 + j, n + k)] = m[(j, k)] - mt[(j, k)];
                 }
                 g[(j, j)] = -a1.kp[j];
                 g[(j, 2 + j)] = -a1.kd[j];
                 g[(j, 4 + j)] = -a1.ki[j];
                 g[(j, n + 4 + j)] = 1.0;
-                g[(2 + j, j)] = -outer.kp[j];
-                g[(2 + j, 2 + j)] = -outer.kd[j];
-                // ∫δθ = κ ξ + ∫δw: A′ and A_in's integral parts together act on ∫δw.
-                g[(2 + j, 4 + j)] = -a1.ki[j];
+                // A′ + A_in = A1 cancels on δw: only A_in(δe) is left (∫δe = κ ξ).
                 g[(2 + j, 6 + j)] = -inner.kp[j];
                 g[(2 + j, 8 + j)] = -inner.kd[j];
                 g[(2 + j, 10 + j)] = -inner.ki[j] * kappa;
-                g[(2 + j, n + 4 + j)] = 1.0;
             }
             vertices.push(g);
         }
@@ -136,8 +136,8 @@ pub fn arm_descriptor(
     let (sb, cb) = sin_cos_max(region);
     let (om, al) = (region.omega, region.alpha);
     let mut uncertain = Vec::new();
-    for (row0, col0, z2) in [(0usize, 0usize, model.z[1]), (2, 6, truth.z[1])] {
-        // (row, column of δx, bound): g1, g2 on δq2; C11, C12, C21 on δq̇.
+    for (is_truth, z2) in [(false, model.z[1]), (true, truth.z[1])] {
+        // (row, column of δq, bound): g1, g2 on δq2; C11, C12, C21 on δq̇.
         for (r, col, b) in [
             (0, 1, z2 * (3.0 * al * sb + 3.0 * om * om * cb)),
             (1, 1, z2 * (al * sb + om * om * cb)),
@@ -147,12 +147,33 @@ pub fn arm_descriptor(
         ] {
             if b > 0.0 {
                 let mut l = DVector::zeros(4);
-                l[row0 + r] = -1.0;
                 let mut rr = DVector::zeros(n);
-                rr[col0 + col] = 1.0;
+                rr[col] = 1.0;
+                if is_truth {
+                    // −g̃ δθ, δθ = δw + δe, in the error row only
+                    l[2 + r] = -1.0;
+                    rr[6 + col] = 1.0;
+                } else {
+                    // −g δw in the model row, +g δw in the error row (true − model)
+                    l[r] = -1.0;
+                    l[2 + r] = 1.0;
+                }
                 uncertain.push((l, rr, b));
             }
         }
+    }
+    // The SDP's conditioning (not its answer): a speed is ~ω0 times a position, an integral
+    // ~1/ω0, an acceleration ~ω0², with ω0 the model loop's natural frequency √(Kp / m).
+    let m_mid = model.mass_matrix_cos(0.5 * (cos_vertices[0] + cos_vertices[1]));
+    let w0 = (a1.kp.amax() / (0.5 * m_mid.trace()).max(1e-12))
+        .sqrt()
+        .max(1.0);
+    let mut x_scale = vec![1.0; n];
+    for j in 0..2 {
+        x_scale[2 + j] = w0;
+        x_scale[4 + j] = 1.0 / w0;
+        x_scale[8 + j] = w0;
+        x_scale[10 + j] = 1.0 / (w0 * kappa);
     }
     Descriptor {
         s,
@@ -162,6 +183,8 @@ pub fn arm_descriptor(
         uncertain,
         nv: 2,
         sigma,
+        x_scale,
+        a_scale: vec![w0 * w0; 4],
     }
 }
 

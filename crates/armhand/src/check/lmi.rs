@@ -45,6 +45,9 @@ pub struct Sdp {
     pub lmis: Vec<Lmi>,
     /// Variables constrained `≥ 0`.
     pub nonneg: Vec<usize>,
+    /// A small quadratic regularisation `Σ w_i x_i² / 2` added to the objective (variables
+    /// the constraints leave undetermined make the interior-point KKT system singular).
+    pub reg: Vec<(usize, f64)>,
 }
 
 /// What the solver returned.
@@ -106,10 +109,29 @@ impl Sdp {
             colptr.push(rowval.len());
         }
         let a = CscMatrix::new(row, n, colptr, rowval, nzval);
-        let p = CscMatrix::zeros((n, n));
+        let mut reg = self.reg.clone();
+        reg.sort_by_key(|r| r.0);
+        let mut pcol = vec![0];
+        let (mut prow, mut pval) = (Vec::new(), Vec::new());
+        let mut it = reg.iter().peekable();
+        for j in 0..n {
+            while let Some(&&(i, w)) = it.peek() {
+                if i != j {
+                    break;
+                }
+                prow.push(j);
+                pval.push(w);
+                it.next();
+            }
+            pcol.push(prow.len());
+        }
+        let p = CscMatrix::new(n, n, pcol, prow, pval);
         let settings = DefaultSettingsBuilder::default()
-            .verbose(std::env::var("ARMHAND_LMI_VERBOSE").is_ok())
+            .verbose(false)
             .max_iter(200)
+            .tol_gap_abs(1e-10)
+            .tol_gap_rel(1e-10)
+            .tol_feas(1e-10)
             .build()
             .expect("Clarabel's default settings are valid");
         match DefaultSolver::new(&p, &self.c, &a, &b, &cones, settings) {
@@ -158,42 +180,138 @@ pub struct Descriptor {
     /// `‖z‖ ≤ e^{σT} γ ‖δv‖`. A marginal mode (an integrator the loop does not feed back)
     /// needs `σ > 0`.
     pub sigma: f64,
+    /// Typical magnitude of each state per unit of the first (e.g. `ω0` for a speed, `1/ω0`
+    /// for an integral), `n` entries; empty for all ones. Only the conditioning of the SDP
+    /// depends on it: it is rounded to powers of two, so that the scaled system is the same
+    /// system exactly in floating point, and the certificate is verified on it.
+    pub x_scale: Vec<f64>,
+    /// The same for the unknowns `a` (`na` entries, e.g. `ω0²` for accelerations).
+    pub a_scale: Vec<f64>,
 }
 
 /// The result of [`certify_gain`].
 #[derive(Debug, Clone)]
 pub struct GainCertificate {
-    /// Clarabel's status, as text (`Solved`, `PrimalInfeasible`, …).
+    /// Clarabel's status, as text (`Solved`, `PrimalInfeasible`, …), of the solve whose point
+    /// was verified (or of the last one).
     pub status: String,
-    /// Interior-point iterations.
+    /// Interior-point iterations, all solves together.
     pub iterations: u32,
-    /// The certified gain `γ` when the solution was verified.
+    /// The certified gain `γ`, only when the returned point passed the independent check.
     pub gamma: Option<f64>,
-    /// `−max_v λ_max(LMI_v)` at the returned solution, relative to the LMIs' scale
-    /// (positive: every vertex LMI holds strictly in floating point).
+    /// The solver's optimum `γ` (not verified; for reporting).
+    pub gamma_solver: Option<f64>,
+    /// `−max_v λ_max(LMI_v)` at the verified point, relative to the LMIs' magnitude (positive:
+    /// every vertex LMI holds strictly, by more than the floating-point error bound).
     pub margin: f64,
-    /// `λ_min(P)` of the storage function `V = δxᵀ P δx`.
+    /// `λ_min(P)` of the storage function `V = δxᵀ P δx` (scaled coordinates).
     pub p_min: f64,
     /// `λ_max(P)`.
     pub p_max: f64,
 }
 
-/// Finds a common quadratic storage `V = δxᵀ P δx`, `P ⪰ 0`, with
-/// `V̇ + |z|² − γ² |δv|² ≤ 0` along every solution of the [`Descriptor`] system, and the
-/// smallest such `γ` (bounded real lemma).
-///
-/// With `ζ = (δx, a, δv, q)` the requirement is a quadratic form `ζᵀ Θ ζ ≤ 0` on the subspace
-/// `[G_v, L] ζ = 0`; it is imposed, for every vertex, by Finsler's lemma with one constant
-/// multiplier `X` (`Θ + X [G_v, L] + (·)ᵀ ⪯ 0`: sufficient, since the added term vanishes on
-/// the subspace), and the bounded terms by the S-procedure (`τ_k (b_k² (r_kᵀ δx)² − q_k²) ≥ 0`,
-/// `τ_k ≥ 0`). The LMI is affine in the scheduling parameters for fixed `(P, X, τ, γ²)`, so
-/// holding at the vertices it holds on their convex hull. Integrating over `[0, T]` from
-/// `δx(0) = 0`: `‖z‖ ≤ γ ‖δv‖` in `L2[0, T]` for every `T`.
-///
-/// The solution is verified independently: every vertex LMI is evaluated at the returned
-/// variables and its largest eigenvalue computed in `f64`; `gamma` is `Some` only if all are
-/// negative and `P ⪰ 0`.
-pub fn certify_gain(d: &Descriptor) -> GainCertificate {
+/// The nearest power of two (exact scaling in floating point).
+fn pow2(x: f64) -> f64 {
+    if x.is_finite() && x > 0.0 {
+        2f64.powi(x.log2().round().clamp(-200.0, 200.0) as i32)
+    } else {
+        1.0
+    }
+}
+
+/// The descriptor in scaled coordinates `δx = D x̃`, `a = D_a ã`, `z = c0 z̃`,
+/// dynamic rows multiplied by powers of two: every factor is a power of two, so every entry
+/// is the original's exactly, and a certificate `γ̃` of the scaled system is `γ = γ̃ c0`
+/// of the original (`V = x̃ᵀ P̃ x̃ = δxᵀ D⁻¹ P̃ D⁻¹ δx`).
+fn scaled(d: &Descriptor, c_unscaled: bool) -> (Descriptor, f64) {
+    let n = d.s.nrows();
+    let na = d.t.ncols();
+    let xs: Vec<f64> = (0..n)
+        .map(|i| pow2(d.x_scale.get(i).copied().unwrap_or(1.0)))
+        .collect();
+    let az: Vec<f64> = (0..na)
+        .map(|i| pow2(d.a_scale.get(i).copied().unwrap_or(1.0)))
+        .collect();
+    let s = DMatrix::from_fn(n, n, |i, j| d.s[(i, j)] * xs[j] / xs[i]);
+    let t = DMatrix::from_fn(n, na, |i, k| d.t[(i, k)] * az[k] / xs[i]);
+    let cd = DMatrix::from_fn(d.c.nrows(), n, |p, j| d.c[(p, j)] * xs[j]);
+    let c0 = pow2(if c_unscaled { d.c.amax() } else { cd.amax() }.max(1e-300));
+    let c = cd / c0;
+    let col = |j: usize| {
+        if j < n {
+            xs[j]
+        } else if j < n + na {
+            az[j - n]
+        } else {
+            1.0
+        }
+    };
+    let mut vertices: Vec<DMatrix<f64>> = d
+        .vertices
+        .iter()
+        .map(|g| DMatrix::from_fn(g.nrows(), g.ncols(), |r, j| g[(r, j)] * col(j)))
+        .collect();
+    let nr = vertices.first().map_or(0, |g| g.nrows());
+    let rs: Vec<f64> = (0..nr)
+        .map(|r| {
+            let m = vertices
+                .iter()
+                .flat_map(|g| {
+                    g.row(r)
+                        .iter()
+                        .take(n + na)
+                        .map(|x| x.abs())
+                        .collect::<Vec<_>>()
+                })
+                .fold(0.0, f64::max);
+            pow2(1.0 / m)
+        })
+        .collect();
+    for g in &mut vertices {
+        for (r, f) in rs.iter().enumerate() {
+            g.row_mut(r).scale_mut(*f);
+        }
+    }
+    let uncertain = d
+        .uncertain
+        .iter()
+        .map(|(l, r, b)| {
+            (
+                DVector::from_fn(nr, |i, _| l[i] * rs[i]),
+                DVector::from_fn(n, |j, _| r[j] * xs[j]),
+                *b,
+            )
+        })
+        .collect();
+    let ds = Descriptor {
+        s,
+        t,
+        c,
+        vertices,
+        uncertain,
+        nv: d.nv,
+        sigma: d.sigma,
+        x_scale: Vec::new(),
+        a_scale: Vec::new(),
+    };
+    (ds, c0)
+}
+
+/// The LMIs of the lemma for a (scaled) descriptor: variables `x = (γ², svec P, τ, X)`.
+struct Lemma {
+    sdp: Sdp,
+    /// `[G_v, L]` of every vertex (nr × nz).
+    g: Vec<DMatrix<f64>>,
+    /// Where `δv` starts in `ζ`, and its size.
+    v_at: usize,
+    nv: usize,
+    nvert: usize,
+    n: usize,
+    np: usize,
+    nk: usize,
+}
+
+fn lemma(d: &Descriptor) -> Lemma {
     let n = d.s.nrows();
     let na = d.t.ncols();
     let nv = d.nv;
@@ -202,7 +320,6 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
     let nz = n + na + nv + nk;
     let np = n * (n + 1) / 2;
     let nvars = 1 + np + nk + nz * nr;
-    // Selection matrices.
     let mut pi = DMatrix::zeros(n, nz);
     for i in 0..n {
         pi[(i, i)] = 1.0;
@@ -216,14 +333,6 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
         pv[(i, n + na + i)] = 1.0;
     }
     let ctc = pi.transpose() * d.c.transpose() * &d.c * &pi;
-    // Scale of the problem, for a relative strictness and margin.
-    let scale = d
-        .vertices
-        .iter()
-        .map(|g| g.amax())
-        .fold(ctc.amax(), f64::max)
-        .max(1.0);
-    let eps = 1e-10;
     let sym = |a: DMatrix<f64>| &a + a.transpose();
     let mut base: Vec<DMatrix<f64>> = Vec::with_capacity(1 + np + nk);
     base.push(-(pv.transpose() * &pv));
@@ -242,6 +351,7 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
         base.push(m);
     }
     let mut lmis = Vec::new();
+    let mut gs = Vec::new();
     for g in &d.vertices {
         let mut gf = DMatrix::zeros(nr, nz);
         gf.view_mut((0, 0), (nr, n + na + nv)).copy_from(g);
@@ -256,12 +366,10 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
                 f.push(sym(m));
             }
         }
-        lmis.push(Lmi {
-            f0: &ctc + DMatrix::identity(nz, nz) * eps,
-            f,
-        });
+        lmis.push(Lmi { f0: ctc.clone(), f });
+        gs.push(gf);
     }
-    // P ⪰ ε I.
+    // P ⪰ 0.
     let mut fp = vec![DMatrix::zeros(n, n)];
     for j in 0..n {
         for i in 0..=j {
@@ -273,90 +381,302 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
     }
     fp.resize(nvars, DMatrix::zeros(n, n));
     lmis.push(Lmi {
-        f0: DMatrix::identity(n, n) * 1e-9,
+        f0: DMatrix::zeros(n, n),
         f: fp,
     });
     let mut c = vec![0.0; nvars];
     c[0] = 1.0;
-    let sdp = Sdp {
-        c,
-        lmis,
-        nonneg: std::iter::once(0).chain((1 + np)..(1 + np + nk)).collect(),
-    };
-    let first = sdp.solve();
-    let solved = |s: &SdpSolution| {
-        matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved)
-            && s.x.iter().all(|x| x.is_finite())
-    };
-    // Second solve: γ² fixed 0.2 % above the optimum, the smallest eigenvalue margin t of
-    // every vertex LMI maximised (t ≤ 1), so that the point verified below is strictly inside.
-    let g_fix = first.x.first().copied().unwrap_or(0.0).max(0.0) * 1.004 + 1e-12;
-    let mut sol = first.clone();
-    if solved(&first) {
-        let mut second = sdp.clone();
-        let nv2 = nvars + 1;
-        for l in second.lmis.iter_mut() {
-            let d = l.f0.nrows();
-            l.f.push(DMatrix::identity(d, d));
-        }
-        for l in second.lmis.iter_mut().skip(d.vertices.len()) {
-            let last = l.f.len() - 1;
-            l.f[last] = DMatrix::zeros(l.f0.nrows(), l.f0.nrows());
-        }
-        let mut cap_g = vec![DMatrix::zeros(1, 1); nv2];
-        cap_g[0] = DMatrix::from_element(1, 1, 1.0);
-        second.lmis.push(Lmi {
-            f0: DMatrix::from_element(1, 1, -g_fix),
-            f: cap_g,
-        });
-        let mut cap_t = vec![DMatrix::zeros(1, 1); nv2];
-        cap_t[nvars] = DMatrix::from_element(1, 1, 1.0);
-        second.lmis.push(Lmi {
-            f0: DMatrix::from_element(1, 1, -1.0),
-            f: cap_t,
-        });
-        second.c = vec![0.0; nv2];
-        second.c[nvars] = -1.0;
-        let s2 = second.solve();
-        if solved(&s2) {
-            sol = SdpSolution {
-                x: s2.x[..nvars].to_vec(),
-                iterations: first.iterations + s2.iterations,
-                ..s2
-            };
-        }
+    let nvert = d.vertices.len();
+    Lemma {
+        g: gs,
+        v_at: n + na,
+        nv,
+        sdp: Sdp {
+            c,
+            lmis,
+            nonneg: std::iter::once(0).chain((1 + np)..(1 + np + nk)).collect(),
+            // X is undetermined along `Gᵀ A`, `A` skew (no effect on the LMI).
+            reg: ((1 + np + nk)..nvars).map(|i| (i, 1e-7)).collect(),
+        },
+        nvert,
+        n,
+        np,
+        nk,
     }
-    let status = format!("{:?}", sol.status);
-    // Independent verification at the returned point, without the strictness term.
-    let mut worst = f64::NEG_INFINITY;
-    for l in &sdp.lmis[..d.vertices.len()] {
-        let mut m = l.at(&sol.x);
-        m -= DMatrix::identity(nz, nz) * eps;
-        let m = (&m + m.transpose()) * 0.5;
-        worst = worst.max(SymmetricEigen::new(m).eigenvalues.max());
+}
+
+fn usable(s: &SdpSolution) -> bool {
+    matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved)
+        && s.x.iter().all(|x| x.is_finite())
+}
+
+/// Second solve: `γ²` fixed at `g2`, the common margin `t ≤ 1` of every vertex LMI
+/// maximised: with one distinct vertex in the state directions only (`F_v + t Πxᵀ Πx ⪯ 0`: a
+/// storage with a strict decrease, whose margin is not limited by the slack in `γ²`, since
+/// [`verify`] then works on the kernel and recomputes `γ`); with several in every direction
+/// (`F_v + t I ⪯ 0`, the point checked with its multiplier).
+fn with_margin(l: &Lemma, g2: f64) -> SdpSolution {
+    let full = !l.g.iter().all(|g| g == &l.g[0]);
+    let nvars = l.sdp.c.len();
+    let mut second = l.sdp.clone();
+    let nv2 = nvars + 1;
+    for (i, lmi) in second.lmis.iter_mut().enumerate() {
+        let d = lmi.f0.nrows();
+        let mut e = DMatrix::zeros(d, d);
+        if i < l.nvert {
+            let upto = if full { d } else { l.n };
+            for k in 0..upto {
+                e[(k, k)] = 1.0;
+            }
+        }
+        lmi.f.push(e);
     }
+    let mut cap_g = vec![DMatrix::zeros(1, 1); nv2];
+    cap_g[0] = DMatrix::from_element(1, 1, 1.0);
+    second.lmis.push(Lmi {
+        f0: DMatrix::from_element(1, 1, -g2),
+        f: cap_g,
+    });
+    let mut cap_t = vec![DMatrix::zeros(1, 1); nv2];
+    cap_t[nvars] = DMatrix::from_element(1, 1, 1.0);
+    second.lmis.push(Lmi {
+        f0: DMatrix::from_element(1, 1, -1.0),
+        f: cap_t,
+    });
+    second.c = vec![0.0; nv2];
+    second.c[nvars] = -1.0;
+    let mut s2 = second.solve();
+    s2.x.truncate(nvars);
+    s2
+}
+
+/// The independent check of a point `x` of the lemma, in `f64`, which also computes the
+/// smallest `γ²` that this storage proves. `P` is made positive semidefinite (`P + μ I`).
+/// With several distinct vertices the check is of the whole LMI `Θ_v(γ²) + X G_v + (·)ᵀ` with
+/// the solver's common multiplier `X` (the hull argument needs it common). With one, the form
+/// of the lemma `Θ_v(γ²)` (the storage's part, `X` not used) is restricted to the kernel of
+/// `[G_v, L]` — the constraint Finsler's multiplier stands for, exactly — on an orthonormal
+/// basis `N̂` computed in `f64`. In both cases the smallest `γ²` for which every
+/// restriction is negative definite is found by bisection and backed off by 0.1 %; then the
+/// restriction's largest eigenvalue, plus a bound on the floating-point error of forming `Θ`
+/// and of the eigen-solver, plus a bound on the error of `N̂` as a kernel basis, must be
+/// negative at every vertex. The check is made after an exact congruence (powers of two)
+/// that balances `γ² |δv|²` against the rest. Returns `(γ², relative margin, λ_min(P),
+/// λ_max(P))`, `γ²` only if verified.
+fn verify(l: &Lemma, x: &[f64], g2_hint: f64) -> (Option<f64>, f64, f64, f64) {
+    let n = l.n;
     let mut p = DMatrix::zeros(n, n);
     let mut v = 1;
     for j in 0..n {
         for i in 0..=j {
-            p[(i, j)] = sol.x[v];
-            p[(j, i)] = sol.x[v];
+            p[(i, j)] = x[v];
+            p[(j, i)] = x[v];
             v += 1;
         }
     }
-    let pe = SymmetricEigen::new(p).eigenvalues;
+    let pe = SymmetricEigen::new(p.clone()).eigenvalues;
     let (p_min, p_max) = (pe.min(), pe.max());
-    let solved = matches!(
-        sol.status,
-        SolverStatus::Solved | SolverStatus::AlmostSolved
-    );
-    let margin = -worst / scale;
-    let ok = solved && worst < 0.0 && p_min >= 0.0 && sol.x.iter().all(|x| x.is_finite());
+    let pmag = p.iter().map(|e| e.abs()).fold(0.0, f64::max).max(1e-300);
+    let mu = (-p_min).max(0.0) + 1e-9 * pmag;
+    // With one distinct vertex the kernel of its rows is the exact constraint (Finsler's
+    // multiplier is not needed, so not trusted); with several, the hull argument needs the
+    // solver's common multiplier `X`, and the check is made on the whole space with it.
+    let one_vertex = l.g.iter().all(|g| g == &l.g[0]);
+    let nfixed = if one_vertex {
+        1 + l.np + l.nk
+    } else {
+        l.sdp.c.len()
+    };
+    let mut x: Vec<f64> = x[..nfixed].to_vec();
+    x.resize(l.sdp.c.len(), 0.0);
+    let mut v = 1;
+    for j in 0..n {
+        for i in 0..=j {
+            if i == j {
+                x[v] += mu;
+            }
+            v += 1;
+        }
+    }
+    let u = f64::EPSILON / 2.0;
+    // The check is made on `Tᵀ Θ T` with `T` diagonal, a power of two `1/γ` on the `δv`
+    // coordinates and one elsewhere: an exact congruence in floating point that balances
+    // `−γ² |δv|²` against the rest.
+    let nz = l.g.first().map_or(0, |g| g.ncols());
+    let dv = pow2(1.0 / g2_hint.max(1e-300).sqrt());
+    let tv: Vec<f64> = (0..nz)
+        .map(|i| {
+            if (l.v_at..l.v_at + l.nv).contains(&i) {
+                dv
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let cong = |m: &DMatrix<f64>| DMatrix::from_fn(nz, nz, |i, j| m[(i, j)] * tv[i] * tv[j]);
+    // `Tᵀ Θ(γ²) T` (X = 0) and the entrywise sum of the magnitudes of its terms.
+    let form = |lmi: &Lmi, g2: f64| {
+        let mut xx = x.clone();
+        xx[0] = g2;
+        let mut m = lmi.f0.clone();
+        let mut mag = lmi.f0.abs();
+        for (fi, xi) in lmi.f.iter().zip(&xx).take(nfixed) {
+            if *xi != 0.0 {
+                m += fi * *xi;
+                mag += fi.abs() * xi.abs();
+            }
+        }
+        (cong(&((&m + m.transpose()) * 0.5)), cong(&mag))
+    };
+    // Kernel bases of every vertex's `[G_v, L] T` (eigenvectors of `Tᵀ Gᵀ G T` for its
+    // nz − nr smallest eigenvalues), and `σ_min(G T)²` (its nr-th largest).
+    let mut kernels = Vec::new();
+    for g in &l.g {
+        let gt = DMatrix::from_fn(g.nrows(), nz, |r, j| g[(r, j)] * tv[j]);
+        let e = SymmetricEigen::new(gt.transpose() * &gt);
+        let mut idx: Vec<usize> = (0..nz).collect();
+        idx.sort_by(|a, b| e.eigenvalues[*a].total_cmp(&e.eigenvalues[*b]));
+        let k = nz - g.nrows();
+        if one_vertex {
+            let nb = DMatrix::from_fn(nz, k, |r, c| e.eigenvectors[(r, idx[c])]);
+            let sig2 = e.eigenvalues[idx[k]];
+            kernels.push((gt, nb, sig2));
+        } else {
+            // The whole space: `N̂ = I`, `R = 0`.
+            let nb = DMatrix::identity(nz, nz);
+            kernels.push((DMatrix::zeros(1, nz), nb, 1.0));
+        }
+    }
+    let worst_on_kernel = |g2: f64| {
+        let mut w = f64::NEG_INFINITY;
+        for (lmi, (_, nb, _)) in l.sdp.lmis[..l.nvert].iter().zip(&kernels) {
+            let (m, mag) = form(lmi, g2);
+            let r = nb.transpose() * m * nb;
+            let r = (&r + r.transpose()) * 0.5;
+            w = w.max(SymmetricEigen::new(r).eigenvalues.max() / mag.norm().max(1e-300));
+        }
+        w
+    };
+    let fails = (None, -1.0, p_min, p_max);
+    let mut hi = g2_hint.max(1e-300);
+    let mut k = 0;
+    while worst_on_kernel(hi) >= 0.0 {
+        hi *= 4.0;
+        k += 1;
+        if k > 30 {
+            return fails;
+        }
+    }
+    let mut lo = 0.0;
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if worst_on_kernel(mid) < 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+        if hi - lo <= 1e-7 * hi {
+            break;
+        }
+    }
+    let g2 = hi * 1.001;
+    let mut margin = f64::INFINITY;
+    for (lmi, (g, nb, sig2)) in l.sdp.lmis[..l.nvert].iter().zip(&kernels) {
+        let (m, mag) = form(lmi, g2);
+        let terms = (nfixed + 1) as f64;
+        // Forming `Θ` and the eigen-solver: ‖E‖₂ ≤ ‖|E|‖_F ≤ 4 (terms + nz) u ‖Σ |term|‖_F.
+        let eta = 4.0 * (terms + nz as f64) * u * mag.norm();
+        // The computed basis is a kernel basis up to `R = G N̂`: any exact kernel vector is
+        // `N̂ y + w`, `|w| ≤ ρ |y|`, `ρ = 2 ‖R‖_F / σ_min(G)` (`N̂` orthonormal to round-off,
+        // checked), so `ζᵀ Θ ζ ≤ (λ_max(N̂ᵀ Θ N̂) + ‖Θ‖ (2ρ + ρ²)) |y|²`.
+        let r = g * nb;
+        let orth = (nb.transpose() * nb - DMatrix::identity(nb.ncols(), nb.ncols())).norm();
+        let rho = 2.0 * r.norm() / sig2.max(1e-300).sqrt() * (1.0 + orth);
+        let red = nb.transpose() * &m * nb;
+        let red = (&red + red.transpose()) * 0.5;
+        let lam = SymmetricEigen::new(red).eigenvalues.max();
+        let lam = lam * if lam < 0.0 { 1.0 - orth } else { 1.0 + orth };
+        let bound = lam + eta * (1.0 + orth) + m.norm() * (2.0 * rho + rho * rho);
+        if !(bound < 0.0 && orth < 1e-6) {
+            return fails;
+        }
+        margin = margin.min(-bound / mag.norm().max(1e-300));
+    }
+    (Some(g2), margin, p_min, p_max)
+}
+
+/// Finds a common quadratic storage `V = δxᵀ P δx`, `P ⪰ 0`, with
+/// `V̇ + |z|² − γ² |δv|² ≤ 0` along every solution of the [`Descriptor`] system, and the
+/// smallest such `γ` (bounded real lemma).
+///
+/// With `ζ = (δx, a, δv, q)` the requirement is a quadratic form `ζᵀ Θ ζ ≤ 0` on the subspace
+/// `[G_v, L] ζ = 0`; it is imposed, for every vertex, by Finsler's lemma with one constant
+/// multiplier `X` (`Θ + X [G_v, L] + (·)ᵀ ⪯ 0`: sufficient, since the added term vanishes on
+/// the subspace, and lossless for a strict inequality), and the bounded terms by the
+/// S-procedure (`τ_k (b_k² (r_kᵀ δx)² − q_k²) ≥ 0`, `τ_k ≥ 0`). The LMI is affine in the
+/// scheduling parameters for fixed `(P, X, τ, γ²)`, so holding at the vertices it holds on
+/// their convex hull. Integrating over `[0, T]` from `δx(0) = 0`: `‖z‖ ≤ γ ‖δv‖` in
+/// `L2[0, T]` for every `T`.
+///
+/// Numerics, by construction: the system is rescaled exactly (powers of two, see
+/// [`Descriptor::x_scale`]) so that the dynamic rows are of order one, the output either
+/// normalised after the state scaling or before it (both tried, the smaller verified bound
+/// kept); the minimum `γ̃²` is found, then a second
+/// solve at `γ̃²` 1 % above it maximises the storage's strict decrease; the `γ` that this
+/// storage proves is then recomputed and **verified independently** ([`verify`]: largest
+/// eigenvalue of every vertex LMI, with an explicit multiplier, in `f64` below minus a
+/// floating-point error bound; `P ⪰ 0`). `gamma` is `Some` only for a verified point.
+pub fn certify_gain(d: &Descriptor) -> GainCertificate {
+    // Two output scalings (the SDP's conditioning depends on it, the answer does not): the
+    // smaller verified bound is kept; both are verified independently.
+    let a = certify_scaled(d, false);
+    let b = certify_scaled(d, true);
+    let iterations = a.iterations + b.iterations;
+    let best = match (a.gamma, b.gamma) {
+        (Some(x), Some(y)) if y < x => b,
+        (Some(_), _) => a,
+        (None, Some(_)) => b,
+        (None, None) => a,
+    };
+    GainCertificate { iterations, ..best }
+}
+
+fn certify_scaled(d: &Descriptor, c_unscaled: bool) -> GainCertificate {
+    let (ds, c0) = scaled(d, c_unscaled);
+    let l = lemma(&ds);
+    let first = l.sdp.solve();
+    if !usable(&first) {
+        return GainCertificate {
+            status: format!("{:?}", first.status),
+            iterations: first.iterations,
+            gamma: None,
+            gamma_solver: None,
+            margin: -1.0,
+            p_min: 0.0,
+            p_max: 0.0,
+        };
+    }
+    let g2 = first.x[0].max(0.0);
+    let g2m = g2 * 1.01 + 1e-14;
+    let second = with_margin(&l, g2m);
+    // Both points are checked (the second has the strict decrease, the first the least γ);
+    // the smaller verified γ is kept.
+    let mut best = verify(&l, &first.x, g2m);
+    let mut status = first.status;
+    if usable(&second) {
+        let v2 = verify(&l, &second.x, g2m);
+        if v2.0.is_some() && best.0.is_none_or(|g| v2.0.is_some_and(|g2| g2 < g)) {
+            best = v2;
+            status = second.status;
+        }
+    }
+    let (g2v, m, p_min, p_max) = best;
     GainCertificate {
-        status,
-        iterations: sol.iterations,
-        gamma: ok.then(|| sol.x[0].max(0.0).sqrt()),
-        margin: if margin.is_finite() { margin } else { -1.0 },
+        status: format!("{status:?}"),
+        iterations: first.iterations + second.iterations,
+        gamma: g2v.map(|g2v| g2v.sqrt() * c0),
+        gamma_solver: Some(g2.sqrt() * c0),
+        margin: m,
         p_min,
         p_max,
     }
@@ -377,6 +697,8 @@ mod tests {
             uncertain: vec![],
             nv: 1,
             sigma: 0.0,
+            x_scale: vec![],
+            a_scale: vec![],
         };
         let g = certify_gain(&d);
         let gamma = g.gamma.expect("certified");
@@ -394,6 +716,8 @@ mod tests {
             uncertain: vec![],
             nv: 1,
             sigma: 0.0,
+            x_scale: vec![],
+            a_scale: vec![],
         };
         assert!(certify_gain(&d).gamma.is_none());
     }
@@ -414,6 +738,8 @@ mod tests {
             )],
             nv: 1,
             sigma: 0.0,
+            x_scale: vec![],
+            a_scale: vec![],
         };
         let gamma = certify_gain(&d).gamma.expect("certified");
         assert!((2.0..2.01).contains(&gamma), "{gamma}");
@@ -441,6 +767,8 @@ mod second_order {
             uncertain: vec![],
             nv: 1,
             sigma: 0.0,
+            x_scale: vec![],
+            a_scale: vec![],
         };
         let g = certify_gain(&d);
         let gamma = g.gamma.expect("certified");

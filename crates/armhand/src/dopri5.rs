@@ -132,7 +132,8 @@ pub struct Dopri5<const N: usize> {
     x: SVector<f64, N>,
     f: SVector<f64, N>,
     h: f64,
-    fac_old: f64,
+    /// `ln max(err, 1e-4)` of the last accepted step (the PI controller's memory).
+    ln_fac_old: f64,
     last_rejected: bool,
     /// Start of the last accepted step and its size.
     t_old: f64,
@@ -158,7 +159,7 @@ impl<const N: usize> Dopri5<N> {
             x: x0,
             f: SVector::zeros(),
             h: 0.0,
-            fac_old: 1e-4,
+            ln_fac_old: 1e-4f64.ln(),
             last_rejected: false,
             t_old: t0,
             h_old: 0.0,
@@ -320,14 +321,17 @@ impl<const N: usize> Dopri5<N> {
             if !err.is_finite() || !x_new.iter().all(|v| v.is_finite()) {
                 err = f64::INFINITY;
             }
-            let fac11 = err.powf(expo1);
+            // err^expo1 and err_old^β by one logarithm and two exponentials: `powf` twice a
+            // step was a tenth of a run's time.
+            let ln_err = err.ln();
+            let fac11 = (expo1 * ln_err).exp();
             if err <= 1.0 {
-                let fac = (fac11 / self.fac_old.powf(0.04) / 0.9).clamp(0.1, 5.0);
+                let fac = (fac11 / (0.04 * self.ln_fac_old).exp() / 0.9).clamp(0.1, 5.0);
                 let mut h_new = h / fac;
                 if self.last_rejected {
                     h_new = h_new.min(h);
                 }
-                self.fac_old = err.max(1e-4);
+                self.ln_fac_old = ln_err.max(1e-4f64.ln());
                 self.last_rejected = false;
                 // Dense output (Hairer's dopri5 `contd5`).
                 let dx = x_new - x;

@@ -828,6 +828,10 @@ pub struct Tables {
     /// `sin(2π f t_j)` of the disturbance torque (`τ_d = bias + amplitude · this`, both
     /// joints), so that bias and amplitude may vary between runs that share the tables.
     pub tau_d_unit: Vec<f64>,
+    /// `cos(2π f t_j)` of the disturbance torque, for [`Tables::tau_d_unit_at`].
+    pub tau_d_cos: Vec<f64>,
+    /// `2π f` of the disturbance torque (rad/s).
+    pub tau_d_omega: f64,
     /// The desired endpoint `p_d(t_k)` (m).
     pub p_ref: Vec<Vec2>,
     /// The force reference `r2(t_k)` (N).
@@ -901,12 +905,19 @@ impl Tables {
             pre[m] = pre[m - 1] * d[m - 1];
             suf[5 - m] = suf[6 - m] * d[6 - m];
         }
-        const DEN: [f64; 6] = [-120.0, 24.0, -12.0, 12.0, -24.0, 120.0];
+        const INV_DEN: [f64; 6] = [
+            -1.0 / 120.0,
+            1.0 / 24.0,
+            -1.0 / 12.0,
+            1.0 / 12.0,
+            -1.0 / 24.0,
+            1.0 / 120.0,
+        ];
         let z = Vec2::zeros();
         let mut r = Jet::new(z, z, z, z);
         let mut ff = Vec2::zeros();
         for m in 0..6 {
-            let wm = pre[m] * suf[m] / DEN[m];
+            let wm = pre[m] * suf[m] * INV_DEN[m];
             let node = &self.r1[j0 + m];
             r.w += node.w * wm;
             r.dw += node.dw * wm;
@@ -929,6 +940,44 @@ impl Tables {
             lo = ub.ceil() as usize;
         }
         (lo, hi)
+    }
+
+    /// `sin(2π f t)` of the disturbance torque at any `t` in `[0, T]`: from the nearest node
+    /// `t_j` by the angle-addition formula, `sin(ω t_j) cos(ω δ) + cos(ω t_j) sin(ω δ)` with
+    /// `δ = t − t_j`, the small angle's sine and cosine by their Taylor series (to 1e-19
+    /// for `|ω δ| ≤ 0.2`, which `|δ| ≤ h/4` keeps when `ω h ≤ 0.8`); by `f64::sin` on a
+    /// coarser grid. Written out (rather than calling `sin`) because it is on the hot path:
+    /// about a fifth of an error-controlled run's time went to `sin`.
+    #[inline]
+    pub fn tau_d_unit_at(&self, t: f64) -> f64 {
+        let half = 1.0 / self.inv_half_step;
+        if self.tau_d_omega * half > 0.4 {
+            return (self.tau_d_omega * t).sin();
+        }
+        let j = ((t * self.inv_half_step + 0.5).max(0.0) as usize).min(self.tau_d_unit.len() - 1);
+        let x = self.tau_d_omega * (t - j as f64 * half);
+        let x2 = x * x;
+        // sin x = x (1 − x²/3! + x⁴/5! − …), cos x = 1 − x²/2! + x⁴/4! − …, Horner form.
+        // Reciprocal constants: a division costs several multiplications.
+        const S: [f64; 5] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0, 1.0 / 110.0];
+        const C: [f64; 6] = [
+            1.0 / 2.0,
+            1.0 / 12.0,
+            1.0 / 30.0,
+            1.0 / 56.0,
+            1.0 / 90.0,
+            1.0 / 132.0,
+        ];
+        let mut sin = 1.0;
+        for c in S.iter().rev() {
+            sin = 1.0 - x2 * c * sin;
+        }
+        let sin = x * sin;
+        let mut cos = 1.0;
+        for c in C.iter().rev() {
+            cos = 1.0 - x2 * c * cos;
+        }
+        self.tau_d_unit[j] * cos + self.tau_d_cos[j] * sin
     }
 
     /// Whether every smooth piece of the tables has the six nodes [`Tables::interpolate`]
@@ -980,12 +1029,15 @@ impl Scenario {
         let mut r1 = Vec::with_capacity(2 * n + 1);
         let mut feedforward = Vec::with_capacity(2 * n + 1);
         let mut tau_d_unit = Vec::with_capacity(2 * n + 1);
+        let tau_d_omega = 2.0 * core::f64::consts::PI * spec.arm.disturbance.frequency;
+        let mut tau_d_cos = Vec::with_capacity(2 * n + 1);
         for j in 0..=2 * n {
             let t = j as f64 * half;
             let r = joint_reference(&links, &path, t)?;
             feedforward.push(d1.apply(&r));
             r1.push(r);
             tau_d_unit.push(spec.arm.disturbance.unit(t));
+            tau_d_cos.push((tau_d_omega * t).cos());
         }
         let times = (0..=n).map(|k| k as f64 * h);
         let p_ref = times.clone().map(|t| path.at(t).p).collect();
@@ -996,6 +1048,8 @@ impl Scenario {
             r1,
             feedforward,
             tau_d_unit,
+            tau_d_cos,
+            tau_d_omega,
             p_ref,
             r2,
             u2d_unit,

@@ -55,7 +55,7 @@ pub enum ReferenceEvaluation {
     Table,
     /// [`Tables::interpolate`] for `r1` and `D1(r1)` (degree 5 on the half-step tables,
     /// its distance from the functions measured at resolve time), the disturbance's sine
-    /// evaluated: what the error-controlled integrator reads at its stage times.
+    /// by [`Tables::tau_d_unit_at`]: what the error-controlled integrator reads at its stage times.
     Interpolated,
     /// The reference functions themselves at every stage (inverse kinematics, Jacobians
     /// and `D1` each time): the check on [`ReferenceEvaluation::Interpolated`].
@@ -113,7 +113,7 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
         match &self.reference {
             ReferenceEvaluation::Interpolated => {
                 let (r, ff) = self.tables.interpolate(t);
-                (r, ff, self.disturbance.unit(t))
+                (r, ff, self.tables.tau_d_unit_at(t))
             }
             ReferenceEvaluation::Table => {
                 let j = self.index(t);

@@ -338,9 +338,9 @@ fn the_arm_period_can_be_swept() {
 
 /// The error-controlled default reads `r1` and `D1(r1)` from the tables' degree-5
 /// interpolation: within 1e-12 of the functions at any time (the end of the time law, where
-/// the jerk jumps, included: the interpolation never reaches across it), and a run with
-/// the functions evaluated at every stage gives the same figures to 1e-11 relative (the
-/// round-off of the two ways changes the step sequence, not the solution).
+/// the jerk jumps, included: the interpolation never reaches across it), and at a
+/// tolerance of 1e-12 a run with the functions evaluated at every stage gives the same
+/// figures to 1e-11 relative.
 #[test]
 fn the_interpolated_reference_is_the_reference() {
     use armhand::operator::Operator;
@@ -375,8 +375,17 @@ fn the_interpolated_reference_is_the_reference() {
     assert!(worst < 1e-12, "interpolation off by {worst:e}");
     assert!(sc.tables().interpolation_error.largest() <= worst);
 
+    // At a tolerance where the integration's own error is below the figures' digits, the
+    // two ways of reading the reference give the same figures.
+    let mut tight = sc.spec().clone();
+    tight.simulation.rtol = 1e-12;
+    tight.simulation.atol = 1e-12;
+    let sc = sc.with_spec(tight).unwrap();
     let mut a = Metrics::for_scenario(&sc);
-    let oa = Simulator::new(&sc).run(&mut a);
+    let oa = Simulator::new(&sc)
+        .with_reference_evaluation(ReferenceEvaluation::Interpolated)
+        .run(&mut a);
+    assert!(a.work.rhs_evaluations > 0);
     let mut b = Metrics::for_scenario(&sc);
     let ob = Simulator::new(&sc)
         .with_reference_evaluation(ReferenceEvaluation::Exact(e))
@@ -418,4 +427,27 @@ fn a_coarse_table_falls_back_to_the_functions() {
     assert!(acc.reference_interpolation_error.is_none());
     let mut m = Metrics::for_scenario(&sc);
     assert!(simulate(&sc, &mut m).is_completed());
+}
+
+/// The disturbance's sine from the tables (angle addition from the nearest node) is `sin`
+/// to round-off at any time, on the default grid and on a grid too coarse for the series.
+#[test]
+fn the_tabulated_disturbance_sine_is_sin() {
+    for (step, frequency) in [(1e-3, 50.0), (1e-3, 127.3), (2e-2, 50.0)] {
+        let mut spec = ScenarioSpec::default();
+        spec.simulation.step = step;
+        spec.simulation.horizon = 2.0;
+        spec.arm.disturbance.frequency = frequency;
+        let sc = Scenario::resolve(spec).unwrap();
+        let n = 100_003;
+        for i in 0..=n {
+            let t = 2.0 * i as f64 / n as f64;
+            let exact = (2.0 * std::f64::consts::PI * frequency * t).sin();
+            let d = (sc.tables().tau_d_unit_at(t) - exact).abs();
+            assert!(
+                d < 1e-12,
+                "f = {frequency} Hz, h = {step} s, t = {t}: off by {d:e}"
+            );
+        }
+    }
 }

@@ -28,8 +28,11 @@
 //! the joint reference `r1` that inverse kinematics ([`kinematics`]) makes of the endpoint
 //! path ([`path`]). The outer loop ([`rcf::hand`], [`hand`]) makes each finger's force
 //! ([`finger`], eq. 5) follow `r2` with the observers `S`, `R` ([`observer`], Fig. 4(b)).
-//! [`sim`] integrates the arm with [`rk4`] and solves each finger's algebraic loop exactly
-//! at every sample; a run ends with an [`sim::Outcome`], never a panic or a NaN.
+//! [`sim`] integrates the arm with [`dopri5`] (error-controlled, the default) or [`rk4`] and
+//! solves each finger's algebraic loop exactly at every sample; a run ends with an
+//! [`sim::Outcome`], never a panic or a NaN. An embedder may give the arm its own joint
+//! reference ([`path::JointReference`], [`scenario::Scenario::resolve_with_reference`]) and
+//! start it from its own state ([`sim::Simulator::starting_from`]).
 //! [`scenario`] holds every number, with its default, unit and bound.
 //!
 //! ## Paper symbols and code names

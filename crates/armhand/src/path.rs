@@ -113,6 +113,59 @@ pub enum ReferenceError {
         /// the smallest `|sin θ2|` accepted.
         bound: f64,
     },
+    /// A supplied reference gave a value that is not finite.
+    #[error("the joint reference at t = {} s is not finite", crate::kinematics::fixed6(*t))]
+    NotFinite {
+        /// time, s.
+        t: f64,
+    },
+}
+
+/// A joint reference `r1(t) = (θd, θ̇d, θ̈d)`: what the inner loop follows. The default is
+/// the paper's tanh path through the inverse kinematics ([`TanhReference`]); an embedder
+/// supplies another with [`crate::scenario::Scenario::resolve_with_reference`].
+///
+/// The scenario tabulates it once (on the half-step grid of the output step), so it is
+/// evaluated about `4 T / h` times per scenario, not on the hot path; the error-controlled
+/// integrator interpolates the tables between its nodes, and evaluates the reference itself
+/// where that interpolation is not accurate enough (see `docs/numerics.md`).
+pub trait JointReference: core::fmt::Debug + Send + Sync {
+    /// `r1(t)` (its `iw` is not used), or why it cannot be computed at `t` (s).
+    fn at(&self, t: f64) -> Result<Jet, ReferenceError>;
+    /// The desired endpoint `p_d(t)` (m), for the endpoint error; by default `FK(θd(t))`.
+    fn endpoint(&self, links: &Links, t: f64) -> Result<Vec2, ReferenceError> {
+        Ok(links.forward(&self.at(t)?.w))
+    }
+    /// The times where the reference's higher derivatives jump (s, increasing): the
+    /// interpolation of its tables never reaches across one, and the error-controlled
+    /// integrator never steps across one. By default none.
+    fn breaks(&self) -> Vec<f64> {
+        Vec::new()
+    }
+}
+
+/// The paper's joint reference: the tanh path and its quintic time law, through the
+/// closed-form inverse kinematics of the links ([`joint_reference`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TanhReference {
+    /// The links.
+    pub links: Links,
+    /// The endpoint path and its time law.
+    pub path: TanhPath,
+}
+
+impl JointReference for TanhReference {
+    fn at(&self, t: f64) -> Result<Jet, ReferenceError> {
+        joint_reference(&self.links, &self.path, t)
+    }
+    /// The path's own point (the inverse kinematics is not undone).
+    fn endpoint(&self, _links: &Links, t: f64) -> Result<Vec2, ReferenceError> {
+        Ok(self.path.at(t).p)
+    }
+    /// The end of the time law, `T_move`, where the jerk jumps.
+    fn breaks(&self) -> Vec<f64> {
+        vec![self.path.t_move]
+    }
 }
 
 /// The smallest `|sin θ2|` at which the joint reference is computed: nearer to a singular

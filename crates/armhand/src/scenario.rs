@@ -14,7 +14,7 @@ use crate::finger::FingerGains;
 use crate::hand::FingerChannel;
 use crate::kinematics::Links;
 use crate::operator::Operator;
-use crate::path::{joint_reference, quintic, ReferenceError, TanhPath};
+use crate::path::{quintic, JointReference, ReferenceError, TanhPath, TanhReference};
 use crate::rcf::arm::{ArmRcf, A1, D1};
 use crate::rcf::hand::BranchRule;
 use crate::signal::{Jet, Vec2};
@@ -913,16 +913,26 @@ impl Tables {
             -1.0 / 24.0,
             1.0 / 120.0,
         ];
+        // Summed as the nearest node plus weighted differences from it, so that a node is
+        // returned exactly (every other weight is then exactly 0) and constant data stay
+        // exactly constant (a sum of weights off 1 by round-off would move an arm held at
+        // rest).
+        let b = ((s + 0.5) as usize).min(5);
+        let base = &self.r1[j0 + b];
+        let ff_base = self.feedforward[j0 + b];
         let z = Vec2::zeros();
-        let mut r = Jet::new(z, z, z, z);
-        let mut ff = Vec2::zeros();
+        let mut r = Jet::new(base.w, base.dw, base.ddw, z);
+        let mut ff = ff_base;
         for m in 0..6 {
+            if m == b {
+                continue;
+            }
             let wm = pre[m] * suf[m] * INV_DEN[m];
             let node = &self.r1[j0 + m];
-            r.w += node.w * wm;
-            r.dw += node.dw * wm;
-            r.ddw += node.ddw * wm;
-            ff += self.feedforward[j0 + m] * wm;
+            r.w += (node.w - base.w) * wm;
+            r.dw += (node.dw - base.dw) * wm;
+            r.ddw += (node.ddw - base.ddw) * wm;
+            ff += (self.feedforward[j0 + m] - ff_base) * wm;
         }
         (r, ff)
     }
@@ -1001,18 +1011,62 @@ impl Tables {
 }
 
 /// A validated scenario with its tables: ready to simulate, and impossible to make invalid.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Scenario {
     spec: ScenarioSpec,
     n: usize,
     tables: Arc<Tables>,
+    /// The joint reference the tables were built from.
+    reference: Arc<dyn JointReference>,
+    /// Whether it was supplied ([`Scenario::resolve_with_reference`]) rather than the
+    /// spec's tanh path.
+    supplied: bool,
+}
+
+impl PartialEq for Scenario {
+    /// The same spec and tables, and the same reference (the spec's path, or the very same
+    /// supplied one).
+    fn eq(&self, other: &Scenario) -> bool {
+        self.spec == other.spec
+            && self.n == other.n
+            && self.tables == other.tables
+            && self.supplied == other.supplied
+            && (!self.supplied || Arc::ptr_eq(&self.reference, &other.reference))
+    }
 }
 
 impl Scenario {
     /// Validates `spec` and builds its tables.
     /// Without a declared uncertainty set ([`UncertaintySpec::follows_hand`]), the
     /// scenario's set is the paper's for the fingers `spec.hand` has.
-    pub fn resolve(mut spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+    pub fn resolve(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+        let reference = Arc::new(TanhReference {
+            links: Links {
+                l1: spec.arm.l1,
+                l2: spec.arm.l2,
+            },
+            path: path_of(&spec.path),
+        });
+        Scenario::build(spec, reference, false)
+    }
+
+    /// Like [`Scenario::resolve`], with the joint reference `reference` instead of the
+    /// spec's tanh path (`[path]` is then not used; the initial state is still at rest at
+    /// `r1(0)` unless the simulator is started elsewhere,
+    /// [`crate::sim::Simulator::starting_from`]). The reference is tabulated here; a value
+    /// it cannot give, or that is not finite, is an error naming the time.
+    pub fn resolve_with_reference(
+        spec: ScenarioSpec,
+        reference: Arc<dyn JointReference>,
+    ) -> Result<Scenario, ScenarioError> {
+        Scenario::build(spec, reference, true)
+    }
+
+    fn build(
+        mut spec: ScenarioSpec,
+        reference: Arc<dyn JointReference>,
+        supplied: bool,
+    ) -> Result<Scenario, ScenarioError> {
         spec.uncertainty = spec.uncertainty.for_fingers(spec.hand.fingers.len());
         spec.validate()?;
         let h = spec.simulation.step;
@@ -1021,7 +1075,17 @@ impl Scenario {
             l1: spec.arm.l1,
             l2: spec.arm.l2,
         };
-        let path = path_of(&spec.path);
+        let at = |t: f64| -> Result<Jet, ReferenceError> {
+            let r = reference.at(t)?;
+            let finite = [r.w, r.dw, r.ddw]
+                .iter()
+                .all(|v| v.iter().all(|x| x.is_finite()));
+            if finite {
+                Ok(r)
+            } else {
+                Err(ReferenceError::NotFinite { t })
+            }
+        };
         let d1 = D1 {
             model: ArmParams::new(spec.arm.z),
         };
@@ -1033,14 +1097,17 @@ impl Scenario {
         let mut tau_d_cos = Vec::with_capacity(2 * n + 1);
         for j in 0..=2 * n {
             let t = j as f64 * half;
-            let r = joint_reference(&links, &path, t)?;
+            let r = at(t)?;
             feedforward.push(d1.apply(&r));
             r1.push(r);
             tau_d_unit.push(spec.arm.disturbance.unit(t));
             tau_d_cos.push((tau_d_omega * t).cos());
         }
         let times = (0..=n).map(|k| k as f64 * h);
-        let p_ref = times.clone().map(|t| path.at(t).p).collect();
+        let p_ref = times
+            .clone()
+            .map(|t| reference.endpoint(&links, t))
+            .collect::<Result<_, _>>()?;
         let r2 = times.clone().map(|t| spec.hand.reference.at(t)).collect();
         let u2d_unit = times.map(|t| spec.hand.disturbance.unit(t)).collect();
         let mut tables = Tables {
@@ -1053,10 +1120,16 @@ impl Scenario {
             p_ref,
             r2,
             u2d_unit,
-            breaks: if path.t_move < spec.simulation.horizon {
-                vec![path.t_move]
-            } else {
-                vec![]
+            breaks: {
+                let horizon = spec.simulation.horizon;
+                let mut b: Vec<f64> = reference
+                    .breaks()
+                    .into_iter()
+                    .filter(|&b| b > 0.0 && b < horizon)
+                    .collect();
+                b.sort_by(f64::total_cmp);
+                b.dedup();
+                b
             },
             interpolation_error: InterpolationError::default(),
         };
@@ -1064,7 +1137,7 @@ impl Scenario {
             let mut e = InterpolationError::default();
             for j in 0..2 * n {
                 let t = (j as f64 + 0.5) * half;
-                let r = joint_reference(&links, &path, t)?;
+                let r = at(t)?;
                 let (ri, ffi) = tables.interpolate(t);
                 let far = |a: Vec2, b: Vec2| (a - b).abs().max();
                 e.w = e.w.max(far(ri.w, r.w));
@@ -1078,6 +1151,8 @@ impl Scenario {
             spec,
             n,
             tables: Arc::new(tables),
+            reference,
+            supplied,
         })
     }
 
@@ -1085,16 +1160,34 @@ impl Scenario {
     /// model `Z`, path, step, horizon, disturbance frequencies, force reference) are the
     /// same, and builds its own otherwise. A sweep varies the uncertain parameters this way
     /// without recomputing the joint reference or the feedforward.
+    /// A supplied joint reference is kept.
     pub fn with_spec(&self, spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
         if tables_key(&spec) != tables_key(&self.spec) {
-            return Scenario::resolve(spec);
+            return if self.supplied {
+                Scenario::resolve_with_reference(spec, Arc::clone(&self.reference))
+            } else {
+                Scenario::resolve(spec)
+            };
         }
         spec.validate()?;
         Ok(Scenario {
             spec,
             n: self.n,
             tables: Arc::clone(&self.tables),
+            reference: Arc::clone(&self.reference),
+            supplied: self.supplied,
         })
+    }
+
+    /// The joint reference `r1` the scenario follows (the spec's tanh path, or the one
+    /// supplied).
+    pub fn joint_reference(&self) -> &dyn JointReference {
+        &*self.reference
+    }
+
+    /// Whether the joint reference was supplied rather than the spec's `[path]`.
+    pub fn has_supplied_reference(&self) -> bool {
+        self.supplied
     }
 
     /// Whether two scenarios share their tables (one was made from the other by
@@ -1184,10 +1277,9 @@ impl Scenario {
             .collect()
     }
     /// The reference functions, for evaluating `r1` and `D1(r1)` at any time.
-    pub fn exact_reference(&self) -> crate::sim::ExactReference {
+    pub fn exact_reference(&self) -> crate::sim::ExactReference<'_> {
         crate::sim::ExactReference {
-            links: self.links(),
-            path: self.path(),
+            reference: &*self.reference,
             d1: self.arm_rcf().d1,
         }
     }
@@ -1196,7 +1288,7 @@ impl Scenario {
     /// the functions ([`Tables::interpolation_error`]) is at most
     /// [`INTERPOLATION_TOLERANCE`] `× atol` in every channel, the functions themselves
     /// otherwise.
-    pub fn reference_evaluation(&self) -> crate::sim::ReferenceEvaluation {
+    pub fn reference_evaluation(&self) -> crate::sim::ReferenceEvaluation<'_> {
         use crate::sim::ReferenceEvaluation as R;
         let sim = &self.spec.simulation;
         match sim.method {

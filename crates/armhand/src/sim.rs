@@ -22,9 +22,8 @@ use crate::control::{ArmSignals, FingerLaw, RrcfArm};
 use crate::dopri5::{Dopri5, FailureReason, StepCounts};
 use crate::finger::Branch;
 use crate::hand::{FingerChannel, FingerFailure};
-use crate::kinematics::Links;
 use crate::operator::Operator;
-use crate::path::{joint_reference, TanhPath};
+use crate::path::JointReference;
 use crate::rcf::arm::D1;
 use crate::rk4::{OdeSystem, Rk4};
 use crate::scenario::{IntegrationMethod, Scenario, Tables};
@@ -37,19 +36,24 @@ pub type ArmState = SVector<f64, 6>;
 
 /// The reference functions themselves, for an integrator whose stage times are not on the
 /// tables' half-step grid.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ExactReference {
-    /// The links, for the inverse kinematics.
-    pub links: Links,
-    /// The endpoint path and its time law.
-    pub path: TanhPath,
+#[derive(Debug, Clone, Copy)]
+pub struct ExactReference<'a> {
+    /// The joint reference `r1` (by default the tanh path through the inverse kinematics).
+    pub reference: &'a dyn JointReference,
     /// The model's inverse dynamics, for the feedforward.
     pub d1: D1,
 }
 
+impl PartialEq for ExactReference<'_> {
+    /// The same model and the very same reference.
+    fn eq(&self, other: &Self) -> bool {
+        self.d1 == other.d1 && core::ptr::addr_eq(self.reference, other.reference)
+    }
+}
+
 /// How the inner loop reads `r1`, `D1(r1)` and the disturbance at a time `t`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ReferenceEvaluation {
+pub enum ReferenceEvaluation<'a> {
     /// The nearest entry of the half-step tables: exact for RK4, whose stages are on
     /// that grid.
     Table,
@@ -59,10 +63,10 @@ pub enum ReferenceEvaluation {
     Interpolated,
     /// The reference functions themselves at every stage (inverse kinematics, Jacobians
     /// and `D1` each time): the check on [`ReferenceEvaluation::Interpolated`].
-    Exact(ExactReference),
+    Exact(ExactReference<'a>),
 }
 
-impl ReferenceEvaluation {
+impl ReferenceEvaluation<'_> {
     /// `"table"`, `"interpolated"` or `"exact"`.
     pub fn name(&self) -> &'static str {
         match self {
@@ -86,7 +90,7 @@ pub struct ClosedArm<'a, L = RrcfArm> {
     /// The disturbance torque's bias and amplitude (N·m), both joints.
     pub disturbance: crate::scenario::SineSpec,
     /// How `r1`, `D1(r1)` and `τ_d` are read at a time.
-    pub reference: ReferenceEvaluation,
+    pub reference: ReferenceEvaluation<'a>,
     /// A torque held by a digital law (N·m); `None`: the law is evaluated at every stage.
     pub held: Option<Vec2>,
 }
@@ -125,12 +129,10 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
             }
             ReferenceEvaluation::Exact(e) => {
                 let nan = Vec2::repeat(f64::NAN);
-                let r = joint_reference(&e.links, &e.path, t).unwrap_or(Jet::new(
-                    nan,
-                    nan,
-                    nan,
-                    Vec2::zeros(),
-                ));
+                let r = e
+                    .reference
+                    .at(t)
+                    .unwrap_or(Jet::new(nan, nan, nan, Vec2::zeros()));
                 (r, e.d1.apply(&r), self.disturbance.unit(t))
             }
         }
@@ -559,10 +561,27 @@ where
         }
     }
 
+    /// The same simulator restarted at `t = 0` from the arm state `x0 = (θ, θ̇, ∫e)` instead
+    /// of at rest on the reference (`θ(0) = r1(0)`, `θ̇(0) = 0`, `∫e = 0`): the sample
+    /// counter, the integrator and the fingers' laws (reset to their initial state) start
+    /// anew. A state that is not finite ends the run at `t = 0` as a divergence.
+    pub fn starting_from(mut self, x0: ArmState) -> Self {
+        self.x = x0;
+        self.k = 0;
+        self.done = None;
+        self.dopri5 = None;
+        self.rk4 = StepCounts::default();
+        self.arm.held = None;
+        for f in &mut self.fingers {
+            f.reset();
+        }
+        self
+    }
+
     /// The same simulator reading the reference as `r` says instead of as the scenario's
     /// method does ([`Scenario::reference_evaluation`]); for instance the reference
     /// functions at every stage, to check the interpolation.
-    pub fn with_reference_evaluation(mut self, r: ReferenceEvaluation) -> Self {
+    pub fn with_reference_evaluation(mut self, r: ReferenceEvaluation<'a>) -> Self {
         self.arm.reference = r;
         self
     }

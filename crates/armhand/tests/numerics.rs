@@ -361,7 +361,7 @@ fn the_interpolated_reference_is_the_reference() {
         } else {
             7.99987 + 2e-3 * (i as f64 / n as f64 - 0.5)
         };
-        let r = armhand::path::joint_reference(&e.links, &e.path, t).unwrap();
+        let r = e.reference.at(t).unwrap();
         let (ri, ff) = sc.tables().interpolate(t);
         for d in [
             ri.w - r.w,

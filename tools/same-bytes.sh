@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds the armhand binary at two git revisions and compares, byte for byte, every file
 # their commands write: `run` on the default scenario and on scenarios/*.toml, `check --json`
-# (stdout) on the same, and a small seeded sweep. Exit 0 if all outputs are identical.
+# (stdout) on the same, `scenario` (stdout), two small seeded sweeps (one of them across the
+# paper's ±50 % arm box, so with non-physical samples skipped), and the message and exit code
+# of every bad input in tools/same-bytes-errors.txt. Exit 0 if all outputs are identical.
 #
 #   tools/same-bytes.sh REV_A [REV_B]     (REV_B defaults to the working tree's HEAD)
 #
@@ -46,6 +48,22 @@ outputs() { # bin out-dir: every command's files under out-dir
     "$bin" check --json $s >"$out/check-$name.json" || echo "exit $?" >>"$out/check-$name.json"
   done
   "$bin" sweep --samples 8 --seed 7 -j 2 --out "$out/sweep" >/dev/null
+  "$bin" sweep --samples 24 --seed 3 -j 2 --out "$out/sweep-gains" \
+    "$root/scenarios/sweep/gains.toml" >/dev/null
+  "$bin" scenario >"$out/scenario.toml"
+  # Bad input: one scenario per line (TOML with \n for line breaks); stderr and exit code.
+  local i=0
+  while IFS= read -r line; do
+    [[ -z $line || $line == \#* ]] && continue
+    i=$((i + 1))
+    printf '%b' "$line" >"$out/bad-$i.toml"
+    for cmd in run sweep; do
+      local rc=0
+      "$bin" $cmd -q --out "$out/bad-out" "$out/bad-$i.toml" >/dev/null 2>"$out/bad-$i-$cmd.err" || rc=$?
+      echo "exit $rc" >>"$out/bad-$i-$cmd.err"
+    done
+    rm -rf "$out/bad-out"
+  done <"$root/tools/same-bytes-errors.txt"
 }
 
 bin_a=$(build "$rev_a")

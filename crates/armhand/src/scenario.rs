@@ -10,6 +10,7 @@
 //! singular configuration.
 
 use crate::arm::ArmParams;
+use crate::error::{FieldError, Inequality, PhysicalityError};
 use crate::finger::FingerGains;
 use crate::hand::FingerChannel;
 use crate::kinematics::Links;
@@ -19,7 +20,7 @@ use crate::rcf::arm::{ArmRcf, A1, D1};
 use crate::rcf::hand::BranchRule;
 use crate::signal::{Jet, Vec2};
 use crate::tune::TuneSpec;
-use crate::uncertainty::{ParamId, UncertaintyError, UncertaintySpec};
+use crate::uncertainty::{ParamId, UncertaintySpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use thiserror::Error;
@@ -403,32 +404,16 @@ impl Default for ScenarioSpec {
 /// Why a scenario cannot be run. Found before anything runs.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ScenarioError {
-    /// A field is out of its bounds.
-    #[error("`{field}` = {value}: {bound}")]
-    Invalid {
-        /// The field's path in the scenario file, e.g. `arm.l1`.
-        field: String,
-        /// The offending value, as written.
-        value: String,
-        /// The bound it violates.
-        bound: String,
-    },
+    /// A field is out of its bounds (the `[uncertainty]` and `[tune]` declarations' fields
+    /// included).
+    #[error(transparent)]
+    Invalid(#[from] FieldError),
     /// The model or the true arm is not physically realisable (findings.md §4).
-    #[error("`{field}` = {value}: {bound}")]
-    NonPhysical {
-        /// `arm.z` (the model) or `arm.delta` (the true arm).
-        field: String,
-        /// The offending value.
-        value: String,
-        /// The inequality violated, with its figure.
-        bound: String,
-    },
+    #[error(transparent)]
+    NonPhysical(#[from] PhysicalityError),
     /// The joint reference cannot be built.
     #[error("`path`: {0}")]
     Path(#[from] ReferenceError),
-    /// The uncertainty declaration is invalid.
-    #[error("{0}")]
-    Uncertainty(#[from] UncertaintyError),
 }
 
 /// A field error: the field, its value and the bound it breaks.
@@ -437,11 +422,7 @@ pub(crate) fn invalid(
     value: impl core::fmt::Debug,
     bound: impl Into<String>,
 ) -> ScenarioError {
-    ScenarioError::Invalid {
-        field: field.into(),
-        value: format!("{value:?}"),
-        bound: bound.into(),
-    }
+    FieldError::new(field, value, bound).into()
 }
 
 fn finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
@@ -514,58 +495,38 @@ pub(crate) mod exact {
 fn check_name(field: &str, name: &str) -> Result<(), ScenarioError> {
     let n = name.chars().count();
     if n > MAX_NAME {
-        return Err(ScenarioError::Invalid {
+        return Err(FieldError {
             field: field.into(),
             value: format!("a text of {n} characters"),
             bound: format!("at most {MAX_NAME} characters"),
-        });
+        }
+        .into());
     }
     Ok(())
 }
 /// Largest number of fingers accepted.
 pub const MAX_FINGERS: usize = 16;
 
-fn non_physical(field: &str, value: [f64; 3], bound: String) -> ScenarioError {
-    ScenarioError::NonPhysical {
-        field: field.to_string(),
-        value: format!("{value:?}"),
-        bound,
-    }
-}
-
 fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), ScenarioError> {
     let ph = p.physicality();
-    let [z1, z2, z3] = p.z;
-    if ph.z3 <= 0.0 {
-        return Err(non_physical(
-            field,
+    let failed = [
+        (Inequality::Z3Positive, ph.z3),
+        (Inequality::PositiveDefinite, ph.det_margin),
+        (Inequality::PositiveMasses, ph.z1_margin),
+    ]
+    .into_iter()
+    .find(|&(_, margin)| margin <= 0.0);
+    match failed {
+        None => Ok(()),
+        Some((inequality, margin)) => Err(PhysicalityError {
+            field: field.to_string(),
             value,
-            format!("needs Z3 > 0 for a physical arm; Z3 = {z3:?}"),
-        ));
+            z: p.z,
+            inequality,
+            margin,
+        }
+        .into()),
     }
-    if ph.det_margin <= 0.0 {
-        return Err(non_physical(
-            field,
-            value,
-            format!(
-                "needs Z3 (Z1 − Z3) > Z2² for M(θ) to be positive definite at every θ; \
-                 Z = ({z1:?}, {z2:?}, {z3:?}) gives Z3 (Z1 − Z3) − Z2² = {:.6e}",
-                ph.det_margin
-            ),
-        ));
-    }
-    if ph.z1_margin <= 0.0 {
-        return Err(non_physical(
-            field,
-            value,
-            format!(
-                "needs Z1 > 2 Z2 for positive masses and inertias; Z = ({z1:?}, {z2:?}, {z3:?}) gives \
-                 Z1 − 2 Z2 = {:.6e}",
-                ph.z1_margin
-            ),
-        ));
-    }
-    Ok(())
 }
 
 impl ScenarioSpec {

@@ -24,6 +24,7 @@ use crate::finger::Branch;
 use crate::hand::{FingerChannel, FingerFailure};
 use crate::kinematics::Links;
 use crate::operator::Operator;
+use crate::outcome::OutcomeKind;
 use crate::path::{joint_reference, TanhPath};
 use crate::rcf::arm::D1;
 use crate::rk4::{OdeSystem, Rk4};
@@ -329,91 +330,10 @@ impl Outcome {
             | Outcome::IntegratorFailure { t, .. } => *t,
         }
     }
-    /// A short machine name: `completed`, `diverged`, `no-loop-solution`, ….
+    /// A short machine name: `completed`, `diverged`, `no-loop-solution`, … (the table of
+    /// [`OutcomeKind::name`]).
     pub fn kind(&self) -> &'static str {
-        match self {
-            Outcome::Completed { .. } => "completed",
-            Outcome::Diverged { .. } => "diverged",
-            Outcome::NoLoopSolution { .. } => "no-loop-solution",
-            Outcome::SeveralLoopSolutions { .. } => "several-loop-solutions",
-            Outcome::LoopContinuum { .. } => "loop-continuum",
-            Outcome::OffBranch { .. } => "off-branch",
-            Outcome::IntegratorFailure { .. } => "integrator-failure",
-        }
-    }
-}
-
-/// A time in seconds as a message shows it: the sample time without the round-off of `k h`
-/// (at most nine decimals, trailing zeros dropped).
-struct Seconds(f64);
-
-impl core::fmt::Display for Seconds {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        let s = format!("{:.9}", self.0);
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        f.write_str(if s == "-0" { "0" } else { s })
-    }
-}
-
-impl core::fmt::Display for Outcome {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        let t = Seconds(self.t());
-        match self {
-            Outcome::Completed { .. } => write!(f, "completed at t = {t} s"),
-            Outcome::Diverged {
-                part,
-                quantity,
-                value,
-                limit,
-                ..
-            } => match (value, limit) {
-                (Some(v), Some(l)) => write!(
-                    f,
-                    "diverged at t = {t} s: {part} {quantity} = {v:.6e} exceeds its limit {l:e}"
-                ),
-                _ => write!(f, "diverged at t = {t} s: {part} {quantity} is not finite"),
-            },
-            Outcome::NoLoopSolution { finger, .. } => write!(
-                f,
-                "finger {finger}: the algebraic loop has no solution at t = {t} s"
-            ),
-            Outcome::SeveralLoopSolutions { finger, forces, .. } => write!(
-                f,
-                "finger {finger}: the algebraic loop has {} solutions at t = {t} s (forces {:?} N); none is picked",
-                forces.len(),
-                forces
-            ),
-            Outcome::LoopContinuum { finger, .. } => write!(
-                f,
-                "finger {finger}: the algebraic loop is singular (a continuum of solutions) at t = {t} s"
-            ),
-            Outcome::OffBranch {
-                finger,
-                pressure,
-                branch,
-                ..
-            } => write!(
-                f,
-                "finger {finger}: actuator pressure {pressure:.6} kPa left the {} branch at t = {t} s",
-                branch.name()
-            ),
-            Outcome::IntegratorFailure {
-                step,
-                error,
-                reason,
-                ..
-            } => {
-                write!(
-                    f,
-                    "integrator failure at t = {t} s (not a verdict on the system): dopri5 could not meet its tolerance, {}; step {step:.3e} s",
-                    reason.describe()
-                )?;
-                match error {
-                    Some(e) => write!(f, ", error estimate {e:.3e} × tolerance"),
-                    None => write!(f, ", error estimate not finite"),
-                }
-            }
-        }
+        OutcomeKind::of(self).name()
     }
 }
 

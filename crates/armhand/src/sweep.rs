@@ -17,110 +17,15 @@
 //! completed samples, the worst samples. [`Sweep::hash`] identifies a sweep (scenario,
 //! uncertainty set, method, count, seed, library version) across processes and machines.
 
+pub use crate::outcome::OutcomeKind;
 use crate::sampling::{method_name, Sampler, SamplingError};
 use crate::scenario::{Scenario, ScenarioError, ScenarioSpec};
-use crate::sim::{simulate, Metrics, Outcome};
+use crate::sim::{simulate, Metrics};
 use crate::uncertainty::{Method, Uncertain};
 use std::collections::BTreeMap;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use thiserror::Error;
-
-/// What became of one sample. The first seven are [`Outcome::kind`]s of a run; the last two
-/// are samples that were not run. `IntegratorFailure` is a run without a verdict: the
-/// numerics could not meet their tolerance, so it is counted apart from the system's
-/// failures ([`OutcomeKind::is_failure`] is false for it).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum OutcomeKind {
-    /// The horizon was reached.
-    Completed,
-    /// A state or signal became non-finite or passed its limit.
-    Diverged,
-    /// A finger's algebraic loop had no solution.
-    NoLoopSolution,
-    /// A finger's algebraic loop had several solutions.
-    SeveralLoopSolutions,
-    /// A finger's algebraic loop was singular (a continuum of solutions).
-    LoopContinuum,
-    /// A finger's pressure left its operating branch.
-    OffBranch,
-    /// The integrator could not meet its tolerance (no verdict on the system).
-    IntegratorFailure,
-    /// Skipped: the sampled true arm is not physical (findings.md §4).
-    NonPhysical,
-    /// Skipped: the sampled scenario fails another check (for instance `hand.beta = 1`).
-    Invalid,
-}
-
-impl OutcomeKind {
-    /// Every kind, in the order summaries list them.
-    pub const ALL: [OutcomeKind; 9] = [
-        OutcomeKind::Completed,
-        OutcomeKind::Diverged,
-        OutcomeKind::NoLoopSolution,
-        OutcomeKind::SeveralLoopSolutions,
-        OutcomeKind::LoopContinuum,
-        OutcomeKind::OffBranch,
-        OutcomeKind::IntegratorFailure,
-        OutcomeKind::NonPhysical,
-        OutcomeKind::Invalid,
-    ];
-
-    /// The machine name (`completed`, `diverged`, …, `non-physical`, `invalid`).
-    pub fn name(self) -> &'static str {
-        match self {
-            OutcomeKind::Completed => "completed",
-            OutcomeKind::Diverged => "diverged",
-            OutcomeKind::NoLoopSolution => "no-loop-solution",
-            OutcomeKind::SeveralLoopSolutions => "several-loop-solutions",
-            OutcomeKind::LoopContinuum => "loop-continuum",
-            OutcomeKind::OffBranch => "off-branch",
-            OutcomeKind::IntegratorFailure => "integrator-failure",
-            OutcomeKind::NonPhysical => "non-physical",
-            OutcomeKind::Invalid => "invalid",
-        }
-    }
-
-    /// The kind of a machine name.
-    pub fn parse(name: &str) -> Option<OutcomeKind> {
-        OutcomeKind::ALL.into_iter().find(|k| k.name() == name)
-    }
-
-    /// The kind of a run's outcome.
-    pub fn of(o: &Outcome) -> OutcomeKind {
-        match o {
-            Outcome::Completed { .. } => OutcomeKind::Completed,
-            Outcome::Diverged { .. } => OutcomeKind::Diverged,
-            Outcome::NoLoopSolution { .. } => OutcomeKind::NoLoopSolution,
-            Outcome::SeveralLoopSolutions { .. } => OutcomeKind::SeveralLoopSolutions,
-            Outcome::LoopContinuum { .. } => OutcomeKind::LoopContinuum,
-            Outcome::OffBranch { .. } => OutcomeKind::OffBranch,
-            Outcome::IntegratorFailure { .. } => OutcomeKind::IntegratorFailure,
-        }
-    }
-
-    /// A run that did not reach its horizon because of the modelled system (a verdict on
-    /// the controller); an integrator failure is not one.
-    pub fn is_failure(self) -> bool {
-        !matches!(
-            self,
-            OutcomeKind::Completed
-                | OutcomeKind::IntegratorFailure
-                | OutcomeKind::NonPhysical
-                | OutcomeKind::Invalid
-        )
-    }
-
-    /// A run that ended without a verdict: the integrator could not meet its tolerance.
-    pub fn is_unresolved(self) -> bool {
-        self == OutcomeKind::IntegratorFailure
-    }
-
-    /// A sample that was not run.
-    pub fn is_skipped(self) -> bool {
-        matches!(self, OutcomeKind::NonPhysical | OutcomeKind::Invalid)
-    }
-}
 
 /// The figures kept of one sample's run.
 #[derive(Debug, Clone, PartialEq)]
@@ -209,7 +114,7 @@ pub enum SweepError {
         /// The value it reaches.
         value: f64,
         /// What the scenario check says.
-        reason: String,
+        reason: Box<ScenarioError>,
     },
 }
 
@@ -274,7 +179,7 @@ impl Sweep {
                             index: j,
                             name: u.id.name(),
                             value: v,
-                            reason: e.to_string(),
+                            reason: Box::new(e),
                         })
                     }
                 }
@@ -392,8 +297,8 @@ impl Sweep {
         };
         let sc = match self.base.with_spec(spec) {
             Ok(sc) => sc,
-            Err(ScenarioError::NonPhysical { bound, .. }) => {
-                return skipped(OutcomeKind::NonPhysical, non_physical_detail(&bound))
+            Err(ScenarioError::NonPhysical(e)) => {
+                return skipped(OutcomeKind::NonPhysical, e.violation())
             }
             Err(e) => return skipped(OutcomeKind::Invalid, e.to_string()),
         };
@@ -404,7 +309,7 @@ impl Sweep {
             index,
             kind: OutcomeKind::of(&outcome),
             t: Some(outcome.t()),
-            detail: clean(&outcome_detail(&outcome)),
+            detail: clean(&outcome.detail()),
             metrics,
             values,
         };
@@ -460,60 +365,6 @@ impl Sweep {
             }
             Ok(())
         })
-    }
-}
-
-/// The part, finger or quantity an outcome names, on one line without commas.
-fn outcome_detail(o: &Outcome) -> String {
-    match o {
-        Outcome::Completed { .. } => String::new(),
-        Outcome::Diverged {
-            part,
-            quantity,
-            value,
-            limit,
-            ..
-        } => match (value, limit) {
-            (Some(v), Some(l)) => format!("{part} {quantity} = {v:e} exceeds {l:e}"),
-            _ => format!("{part} {quantity} not finite"),
-        },
-        Outcome::NoLoopSolution { finger, .. } => format!("finger {finger}: no solution"),
-        Outcome::SeveralLoopSolutions { finger, forces, .. } => {
-            format!("finger {finger}: {} solutions", forces.len())
-        }
-        Outcome::LoopContinuum { finger, .. } => format!("finger {finger}: continuum"),
-        Outcome::OffBranch {
-            finger,
-            pressure,
-            branch,
-            ..
-        } => format!(
-            "finger {finger}: pressure {pressure:e} kPa left the {} branch",
-            branch.name()
-        ),
-        Outcome::IntegratorFailure {
-            step,
-            error,
-            reason,
-            ..
-        } => format!(
-            "{}: step {step:e} s; error {}",
-            reason.describe(),
-            error.map_or("not finite".to_string(), |e| format!("{e:e}"))
-        ),
-    }
-}
-
-/// The inequality a non-physical arm violates, from the scenario check's message.
-fn non_physical_detail(bound: &str) -> String {
-    // "needs Z3 (Z1 − Z3) > Z2² for …; Z = (…) gives Z3 (Z1 − Z3) − Z2² = -1.2e-3"
-    let needs = bound
-        .strip_prefix("needs ")
-        .and_then(|s| s.split(" for ").next())
-        .unwrap_or(bound);
-    match bound.rsplit_once(" gives ") {
-        Some((_, figure)) => format!("violates {needs}: {figure}"),
-        None => format!("violates {needs}"),
     }
 }
 
@@ -868,10 +719,5 @@ mod tests {
     #[test]
     fn details_never_need_csv_quoting() {
         assert_eq!(clean("a, \"b\"\nc"), "a; 'b' c");
-        let d = non_physical_detail(
-            "needs Z3 (Z1 − Z3) > Z2² for M(θ) to be positive definite at every θ; \
-             Z = (1, 2, 3) gives Z3 (Z1 − Z3) − Z2² = -1e-3",
-        );
-        assert_eq!(d, "violates Z3 (Z1 − Z3) > Z2²: Z3 (Z1 − Z3) − Z2² = -1e-3");
     }
 }

@@ -6,8 +6,8 @@
 //! the true `δ1` itself, not an increment). The default declares the paper's set: each `Z`
 //! within ±50 % of its model value and each finger gain within ±0.02 N/kPa of its model value.
 
+use crate::error::FieldError;
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
 /// A scenario field that may be declared uncertain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -277,28 +277,15 @@ pub struct Uncertain {
     pub dist: Distribution,
 }
 
-/// Why an uncertainty declaration is invalid.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[error("`{field}` = {value}: {bound}")]
-pub struct UncertaintyError {
-    /// The field's path, e.g. `uncertainty.parameters[2].interval`.
-    pub field: String,
-    /// The offending value.
-    pub value: String,
-    /// The bound it violates.
-    pub bound: String,
-}
+/// Why an uncertainty declaration is invalid: a [`FieldError`] naming the declaration's field.
+pub type UncertaintyError = FieldError;
 
 /// Most uncertain parameters a set may declare (each named parameter once: 3 arm δ, two per
 /// finger of at most 16, and 7 scalars).
 pub const MAX_PARAMETERS: usize = 64;
 
 fn err(field: String, value: impl core::fmt::Debug, bound: impl Into<String>) -> UncertaintyError {
-    UncertaintyError {
-        field,
-        value: format!("{value:?}"),
-        bound: bound.into(),
-    }
+    FieldError::new(field, value, bound)
 }
 
 impl UncertaintySpec {

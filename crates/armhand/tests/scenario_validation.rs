@@ -1,6 +1,7 @@
 //! Every bad scenario is an error naming the field, the value and the bound, found before
 //! anything runs.
 
+use armhand::error::{FieldError, Inequality, PhysicalityError};
 use armhand::path::ReferenceError;
 use armhand::scenario::{Scenario, ScenarioError, ScenarioSpec};
 
@@ -8,16 +9,14 @@ fn invalid(edit: impl FnOnce(&mut ScenarioSpec)) -> (String, String, String) {
     let mut s = ScenarioSpec::default();
     edit(&mut s);
     match Scenario::resolve(s) {
-        Err(ScenarioError::Invalid {
+        Err(ScenarioError::Invalid(FieldError {
             field,
             value,
             bound,
-        })
-        | Err(ScenarioError::NonPhysical {
-            field,
-            value,
-            bound,
-        }) => (field, value, bound),
+        })) => (field, value, bound),
+        Err(ScenarioError::NonPhysical(e)) => {
+            (e.field.clone(), format!("{:?}", e.value), e.bound())
+        }
         other => panic!("expected an invalid field, got {other:?}"),
     }
 }
@@ -60,6 +59,34 @@ fn non_physical_arm_parameters_are_rejected_with_the_violated_inequality() {
     assert!(b.contains("Z3 (Z1 − Z3) > Z2²"), "{b}");
     let (f, _, _) = invalid(|s| s.arm.z = [0.2, 0.1575, 0.153]);
     assert_eq!(f, "arm.z");
+}
+
+fn non_physical(edit: impl FnOnce(&mut ScenarioSpec)) -> PhysicalityError {
+    let mut s = ScenarioSpec::default();
+    edit(&mut s);
+    match Scenario::resolve(s) {
+        Err(ScenarioError::NonPhysical(e)) => e,
+        other => panic!("expected a non-physical arm, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_non_physical_arm_names_the_inequality_and_its_margin() {
+    // The true arm of the corner: Z̃ = (0.5 Z1, 1.5 Z2, 0.5 Z3).
+    let d = [-0.5, 0.5, -0.5];
+    let e = non_physical(|s| s.arm.delta = d);
+    let z = ScenarioSpec::default().arm.z;
+    let zt = [z[0] * 0.5, z[1] * 1.5, z[2] * 0.5];
+    assert_eq!((e.field.as_str(), e.value, e.z), ("arm.delta", d, zt));
+    assert_eq!(e.inequality, Inequality::PositiveDefinite);
+    assert_eq!(e.margin, zt[2] * (zt[0] - zt[2]) - zt[1] * zt[1]);
+    assert!(e.margin < 0.0);
+
+    // The model itself: Z3 (Z1 − Z3) − Z2² = 0.153 · 0.047 − 0.1575² < 0.
+    let e = non_physical(|s| s.arm.z = [0.2, 0.1575, 0.153]);
+    assert_eq!((e.field.as_str(), e.z), ("arm.z", [0.2, 0.1575, 0.153]));
+    assert_eq!(e.inequality, Inequality::PositiveDefinite);
+    assert_eq!(e.margin, 0.153 * (0.2 - 0.153) - 0.1575 * 0.1575);
 }
 
 #[test]

@@ -271,7 +271,7 @@ fn validation_reports_the_three_sets() {
 
 fn field_of(spec: ScenarioSpec) -> String {
     match Scenario::resolve(spec) {
-        Err(ScenarioError::Invalid { field, .. }) => field,
+        Err(ScenarioError::Invalid(e)) => e.field,
         other => panic!("expected an invalid field, got {other:?}"),
     }
 }

@@ -52,14 +52,16 @@ outputs() { # bin out-dir: every command's files under out-dir
     "$root/scenarios/sweep/gains.toml" >/dev/null
   "$bin" scenario >"$out/scenario.toml"
   # Bad input: one scenario per line (TOML with \n for line breaks); stderr and exit code.
-  local i=0
+  # The files sit in one folder for both binaries, so the messages name the same path.
+  local bad=$work/bad i=0
+  mkdir -p "$bad"
   while IFS= read -r line; do
     [[ -z $line || $line == \#* ]] && continue
     i=$((i + 1))
-    printf '%b' "$line" >"$out/bad-$i.toml"
+    printf '%b' "$line" >"$bad/bad-$i.toml"
     for cmd in run sweep; do
       local rc=0
-      "$bin" $cmd -q --out "$out/bad-out" "$out/bad-$i.toml" >/dev/null 2>"$out/bad-$i-$cmd.err" || rc=$?
+      "$bin" $cmd -q --out "$out/bad-out" "$bad/bad-$i.toml" >/dev/null 2>"$out/bad-$i-$cmd.err" || rc=$?
       echo "exit $rc" >>"$out/bad-$i-$cmd.err"
     done
     rm -rf "$out/bad-out"

@@ -59,10 +59,11 @@ outputs() { # bin out-dir: every command's files under out-dir
     [[ -z $line || $line == \#* ]] && continue
     i=$((i + 1))
     printf '%b' "$line" >"$bad/bad-$i.toml"
-    for cmd in run sweep; do
-      local rc=0
-      "$bin" $cmd -q --out "$out/bad-out" "$bad/bad-$i.toml" >/dev/null 2>"$out/bad-$i-$cmd.err" || rc=$?
-      echo "exit $rc" >>"$out/bad-$i-$cmd.err"
+    for cmd in run "sweep --samples 4"; do
+      local rc=0 log=$out/bad-$i-${cmd%% *}.err
+      # shellcheck disable=SC2086
+      "$bin" $cmd -q --out "$out/bad-out" "$bad/bad-$i.toml" >/dev/null 2>"$log" || rc=$?
+      echo "exit $rc" >>"$log"
     done
     rm -rf "$out/bad-out"
   done <"$root/tools/same-bytes-errors.txt"

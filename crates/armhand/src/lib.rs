@@ -127,12 +127,13 @@ pub mod outcome;
 pub mod path;
 pub mod rcf;
 pub mod rk4;
-pub mod sampling;
 pub mod scenario;
 pub mod signal;
 pub mod sim;
 pub mod summary;
 pub mod sweep;
+/// The sweep's sampling of the uncertainty set, also at its former path `armhand::sampling`.
+pub use sweep::sampling;
 pub mod tune;
 pub mod uncertainty;
 pub mod verify;

@@ -18,10 +18,12 @@
 //! uncertainty set, method, count, seed, library version) across processes and machines.
 
 pub use crate::outcome::OutcomeKind;
-use crate::sampling::{method_name, Sampler, SamplingError};
+pub mod sampling;
+
 use crate::scenario::{Scenario, ScenarioError, ScenarioSpec};
 use crate::sim::{simulate, Metrics};
 use crate::uncertainty::{Method, Uncertain};
+use sampling::{method_name, Sampler, SamplingError};
 use std::collections::BTreeMap;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};

@@ -138,10 +138,15 @@ pub mod tune;
 pub mod uncertainty;
 pub mod verify;
 
+pub use check::{check, CheckReport, CheckSettings};
 pub use control::{ArmSignals, FingerLaw, RrcfArm};
+pub use controller::{Controller, ControllerError, HandLaw, SampledArmLaw, SampledRrcf};
+pub use error::{FieldError, Inequality, PhysicalityError};
 pub use hand::FingerChannel;
 pub use operator::{CausalOperator, Invertible, Operator, OperatorExt};
+pub use outcome::OutcomeKind;
 pub use scenario::{Scenario, ScenarioError, ScenarioSpec};
 pub use sim::{simulate, Metrics, Outcome, Recorder, Simulator, Trajectory};
-pub use sweep::{Sweep, SweepReport};
+pub use summary::RunSummary;
+pub use sweep::{Aggregate, SampleMetrics, SampleRow, Shard, Sweep, SweepError, SweepReport};
 pub use uncertainty::UncertaintySpec;

@@ -50,6 +50,43 @@ fn rows_are_the_same_on_one_and_two_threads_and_in_index_order() {
 }
 
 #[test]
+fn a_sweep_runs_on_the_callers_pool_the_same_rows_in_order() {
+    let sw = sweep(short(0.5), Some(24), 5);
+    let alone: Vec<SampleRow> = (0..24).map(|i| sw.run_sample(i)).collect();
+    let collect = || {
+        let mut out = Vec::new();
+        sw.run_ordered_current(0..24, |r| {
+            out.push(r);
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+        out
+    };
+    // Inside `install` of a pool of one thread (the caller is that thread: it must run the
+    // samples itself) and of two threads, and outside any pool (rayon's global pool).
+    assert_eq!(pool(1).install(collect), alone);
+    assert_eq!(pool(2).install(collect), alone);
+    assert_eq!(collect(), alone);
+    // The pool given, called from inside another pool.
+    assert_eq!(pool(1).install(|| rows(&sw, 2, 0..24)), alone);
+
+    // A sink error stops the sweep and is returned; nothing after it is handed over.
+    let mut seen = Vec::new();
+    let r = pool(2).install(|| {
+        sw.run_ordered_current(0..24, |row| {
+            seen.push(row.index);
+            if row.index == 6 {
+                Err(row.index)
+            } else {
+                Ok(())
+            }
+        })
+    });
+    assert_eq!(r, Err(6));
+    assert_eq!(seen, (0..=6).collect::<Vec<u64>>());
+}
+
+#[test]
 fn shards_are_disjoint_parts_whose_rows_make_the_whole_sweep() {
     for method in [Method::MonteCarlo, Method::LatinHypercube] {
         let mut spec = short(0.5);

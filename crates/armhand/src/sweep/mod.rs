@@ -19,6 +19,9 @@
 
 pub use crate::outcome::OutcomeKind;
 pub mod sampling;
+pub mod stats;
+
+pub use stats::{quantile_nearest_rank, Aggregate, Quantiles, SweepReport};
 
 use crate::scenario::{Scenario, ScenarioError, ScenarioSpec};
 use crate::sim::{simulate, Metrics};
@@ -26,7 +29,7 @@ use crate::uncertainty::{Method, Uncertain};
 use sampling::{method_name, Sampler, SamplingError};
 use std::collections::BTreeMap;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::panic::AssertUnwindSafe;
 use thiserror::Error;
 
 /// The figures kept of one sample's run.
@@ -318,10 +321,11 @@ impl Sweep {
         (row, Some(m))
     }
 
-    /// Runs the samples of `range` on `pool` (each of its threads takes the next index as it
+    /// Runs the samples of `range` on `pool` (each of its threads takes the next sample as it
     /// becomes free) and calls `sink` with each row in increasing index order, on the
     /// calling thread, as soon as every lower index has been handed over. A sink error stops
-    /// the workers (samples in flight are dropped) and is returned.
+    /// the sweep (no further sample starts; the few in flight finish and are dropped) and is
+    /// returned.
     ///
     /// # Panics
     ///
@@ -330,43 +334,99 @@ impl Sweep {
         &self,
         pool: &rayon::ThreadPool,
         range: Range<u64>,
+        sink: impl FnMut(SampleRow) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let threads = pool.current_num_threads();
+        pool.in_place_scope(|s| self.ordered_in(s, threads, range, sink))
+    }
+
+    /// [`Sweep::run_ordered`] on the rayon pool the caller runs in: the pool whose
+    /// `install` the call is inside, otherwise rayon's global pool (which rayon builds on
+    /// first use, unless the embedder built it with `ThreadPoolBuilder::build_global`). The
+    /// library builds no pool. Called from one of the pool's own threads, that thread runs
+    /// samples too while it waits for the next row, so a pool of one thread does not stall.
+    ///
+    /// ```
+    /// use armhand::{Aggregate, Scenario, ScenarioSpec, Sweep};
+    ///
+    /// let mut spec = ScenarioSpec::default(); // the paper's uncertainty set
+    /// spec.simulation.horizon = 0.1; // s, to keep the example short
+    /// spec.simulation.settle_time = 0.05;
+    /// let sweep = Sweep::new(Scenario::resolve(spec)?, Some(4), 7)?;
+    /// let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
+    /// let mut agg = Aggregate::new();
+    /// pool.install(|| {
+    ///     sweep.run_ordered_current(0..sweep.len(), |row| {
+    ///         agg.push(&row);
+    ///         Ok::<(), std::convert::Infallible>(())
+    ///     })
+    /// })?;
+    /// assert_eq!(agg.finish().total, 4);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Panics
+    ///
+    /// If `range` reaches past [`Sweep::len`].
+    pub fn run_ordered_current<E>(
+        &self,
+        range: Range<u64>,
+        sink: impl FnMut(SampleRow) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let threads = rayon::current_num_threads();
+        rayon::in_place_scope(|s| self.ordered_in(s, threads, range, sink))
+    }
+
+    /// The ordered run on scope `s` of a pool of `threads` threads: one task per sample, at
+    /// most `4 × threads` of them started and not yet handed to `sink`, so memory stays
+    /// bounded however far the fastest sample runs ahead of the slowest.
+    fn ordered_in<'s, E>(
+        &'s self,
+        s: &rayon::Scope<'s>,
+        threads: usize,
+        range: Range<u64>,
         mut sink: impl FnMut(SampleRow) -> Result<(), E>,
     ) -> Result<(), E> {
         assert!(range.end <= self.len(), "range past the sweep's samples");
-        if range.is_empty() {
-            return Ok(());
-        }
-        let next = AtomicU64::new(range.start);
-        let stop = AtomicBool::new(false);
-        let threads = pool.current_num_threads().max(1);
-        let (tx, rx) = std::sync::mpsc::sync_channel::<SampleRow>(4 * threads);
-        let (next, stop, end) = (&next, &stop, range.end);
-        std::thread::scope(|scope| {
-            scope.spawn(move || {
-                pool.broadcast(|_| {
-                    let tx = tx.clone();
-                    while !stop.load(Ordering::Relaxed) {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        if i >= end || tx.send(self.run_sample(i)).is_err() {
-                            break;
-                        }
-                    }
+        let window = 4 * threads.max(1) as u64;
+        // A sample's row, or the panic it raised (re-raised here, on the calling thread).
+        type Sent = std::thread::Result<SampleRow>;
+        let (tx, rx) = std::sync::mpsc::channel::<Sent>();
+        let mut pending: BTreeMap<u64, SampleRow> = BTreeMap::new();
+        let (mut next, mut want) = (range.start, range.start);
+        while want < range.end {
+            while next < range.end && next < want + window {
+                let (tx, i) = (tx.clone(), next);
+                // The receiver outlives every task (the scope waits for them before
+                // `rx` is dropped), so a send cannot fail.
+                s.spawn(move |_| {
+                    let row = std::panic::catch_unwind(AssertUnwindSafe(|| self.run_sample(i)));
+                    drop(tx.send(row));
                 });
-            });
-            let mut pending: BTreeMap<u64, SampleRow> = BTreeMap::new();
-            let mut want = range.start;
-            for row in rx {
-                pending.insert(row.index, row);
-                while let Some(r) = pending.remove(&want) {
-                    if let Err(e) = sink(r) {
-                        stop.store(true, Ordering::Relaxed);
-                        return Err(e);
-                    }
-                    want += 1;
-                }
+                next += 1;
             }
-            Ok(())
-        })
+            let sent = loop {
+                match rx.try_recv() {
+                    Ok(row) => break row,
+                    // On one of the pool's threads: run a pending sample meanwhile. With none
+                    // left to run here, every started sample is running elsewhere (or done):
+                    // wait for its row.
+                    Err(_) => match rayon::yield_now() {
+                        Some(rayon::Yield::Executed) => {}
+                        Some(rayon::Yield::Idle) | None => {
+                            break rx.recv().expect("a sender is alive while rows are owed")
+                        }
+                    },
+                }
+            };
+            let row = sent.unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            pending.insert(row.index, row);
+            while let Some(r) = pending.remove(&want) {
+                sink(r)?;
+                want += 1;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -475,202 +535,6 @@ impl core::str::FromStr for Shard {
     }
 }
 
-/// Median, 95 %, 99 % and largest value of a sample of numbers, by the nearest-rank rule
-/// (the `q`-quantile is the smallest value with at least a fraction `q` of the values at or
-/// below it: always one of the values, no interpolation).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Quantiles {
-    /// How many values.
-    pub count: u64,
-    /// 50 %.
-    pub median: f64,
-    /// 95 %.
-    pub p95: f64,
-    /// 99 %.
-    pub p99: f64,
-    /// The largest.
-    pub max: f64,
-}
-
-/// The nearest-rank `q`-quantile of `sorted` (ascending, not empty), `0 < q ≤ 1`: the value
-/// of rank `⌈q n⌉` (clamped to `1..=n`), always one of the values, never interpolated. For
-/// the interpolated definition see [`crate::identify::quantile_linear`].
-pub fn quantile_nearest_rank(sorted: &[f64], q: f64) -> f64 {
-    let n = sorted.len();
-    let rank = ((q * n as f64).ceil() as usize).clamp(1, n);
-    sorted[rank - 1]
-}
-
-impl Quantiles {
-    /// The quantiles of `values` (sorted in place); `None` if it is empty.
-    pub fn of(values: &mut [f64]) -> Option<Quantiles> {
-        if values.is_empty() {
-            return None;
-        }
-        values.sort_unstable_by(f64::total_cmp);
-        Some(Quantiles {
-            count: values.len() as u64,
-            median: quantile_nearest_rank(values, 0.5),
-            p95: quantile_nearest_rank(values, 0.95),
-            p99: quantile_nearest_rank(values, 0.99),
-            max: values[values.len() - 1],
-        })
-    }
-}
-
-/// Folds sample rows into a [`SweepReport`]. Memory: four numbers per completed sample.
-#[derive(Debug, Clone, Default)]
-pub struct Aggregate {
-    total: u64,
-    counts: [u64; 9],
-    endpoint_max: Vec<f64>,
-    endpoint_rms: Vec<f64>,
-    force_max: Vec<f64>,
-    force_settled: Vec<f64>,
-    first_failure: Option<SampleRow>,
-    worst_endpoint: Option<SampleRow>,
-    worst_force: Option<SampleRow>,
-}
-
-/// The figures of a sweep.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SweepReport {
-    /// Samples counted.
-    pub total: u64,
-    /// How many samples had each outcome, in [`OutcomeKind::ALL`]'s order (zeros included).
-    pub counts: Vec<(OutcomeKind, u64)>,
-    /// Over the completed samples: `endpoint_error_max`, m.
-    pub endpoint_error_max: Option<Quantiles>,
-    /// Over the completed samples: `endpoint_error_rms`, m.
-    pub endpoint_error_rms: Option<Quantiles>,
-    /// Over the completed samples: `force_error_max`, N.
-    pub force_error_max: Option<Quantiles>,
-    /// Over the completed samples: `force_error_max_settled`, N.
-    pub force_error_max_settled: Option<Quantiles>,
-    /// The run that failed first (lowest index), if any did.
-    pub first_failure: Option<SampleRow>,
-    /// The completed sample with the largest `endpoint_error_max` (lowest index on ties).
-    pub worst_endpoint: Option<SampleRow>,
-    /// The completed sample with the largest `force_error_max_settled` (lowest index on ties).
-    pub worst_force: Option<SampleRow>,
-}
-
-impl SweepReport {
-    /// The sample to look at first: the first failed run if any run failed, else the
-    /// completed sample with the largest endpoint error; `None` if every sample was skipped.
-    pub fn worst(&self) -> Option<&SampleRow> {
-        self.first_failure.as_ref().or(self.worst_endpoint.as_ref())
-    }
-
-    /// How many samples had outcome `kind`.
-    pub fn count(&self, kind: OutcomeKind) -> u64 {
-        self.counts
-            .iter()
-            .find(|(k, _)| *k == kind)
-            .map_or(0, |(_, c)| *c)
-    }
-
-    /// How many runs failed (every failure outcome together).
-    pub fn failed(&self) -> u64 {
-        self.counts
-            .iter()
-            .filter(|(k, _)| k.is_failure())
-            .map(|(_, c)| c)
-            .sum()
-    }
-
-    /// How many runs ended without a verdict (integrator failures).
-    pub fn unresolved(&self) -> u64 {
-        self.count(OutcomeKind::IntegratorFailure)
-    }
-
-    /// How many samples were skipped (not run: non-physical, or rejected as a scenario).
-    pub fn skipped(&self) -> u64 {
-        self.counts
-            .iter()
-            .filter(|(k, _)| k.is_skipped())
-            .map(|(_, c)| c)
-            .sum()
-    }
-}
-
-/// Replaces `slot` by `row` when `row`'s `key` is larger, or equal at a lower index.
-fn keep_largest(slot: &mut Option<SampleRow>, row: &SampleRow, key: impl Fn(&SampleRow) -> f64) {
-    let better = match slot {
-        None => true,
-        Some(cur) => {
-            let (a, b) = (key(row), key(cur));
-            a > b || (a == b && row.index < cur.index)
-        }
-    };
-    if better {
-        *slot = Some(row.clone());
-    }
-}
-
-impl Aggregate {
-    /// An empty aggregate.
-    pub fn new() -> Aggregate {
-        Aggregate::default()
-    }
-
-    /// Counts one row.
-    pub fn push(&mut self, row: &SampleRow) {
-        self.total += 1;
-        let slot = OutcomeKind::ALL
-            .iter()
-            .position(|k| *k == row.kind)
-            .expect("listed");
-        self.counts[slot] += 1;
-        if row.kind.is_failure() {
-            if self
-                .first_failure
-                .as_ref()
-                .is_none_or(|f| row.index < f.index)
-            {
-                self.first_failure = Some(row.clone());
-            }
-            return;
-        }
-        let (OutcomeKind::Completed, Some(m)) = (row.kind, &row.metrics) else {
-            return;
-        };
-        self.endpoint_max.push(m.endpoint_error_max);
-        self.endpoint_rms.push(m.endpoint_error_rms);
-        self.force_max.push(m.force_error_max);
-        let settled = |r: &SampleRow| {
-            r.metrics
-                .as_ref()
-                .and_then(|m| m.force_error_max_settled)
-                .unwrap_or(f64::NEG_INFINITY)
-        };
-        if let Some(s) = m.force_error_max_settled {
-            self.force_settled.push(s);
-            keep_largest(&mut self.worst_force, row, settled);
-        }
-        keep_largest(&mut self.worst_endpoint, row, |r| {
-            r.metrics
-                .as_ref()
-                .map_or(f64::NEG_INFINITY, |m| m.endpoint_error_max)
-        });
-    }
-
-    /// The report.
-    pub fn finish(mut self) -> SweepReport {
-        SweepReport {
-            total: self.total,
-            counts: OutcomeKind::ALL.iter().copied().zip(self.counts).collect(),
-            endpoint_error_max: Quantiles::of(&mut self.endpoint_max),
-            endpoint_error_rms: Quantiles::of(&mut self.endpoint_rms),
-            force_error_max: Quantiles::of(&mut self.force_max),
-            force_error_max_settled: Quantiles::of(&mut self.force_settled),
-            first_failure: self.first_failure,
-            worst_endpoint: self.worst_endpoint,
-            worst_force: self.worst_force,
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -700,15 +564,6 @@ mod tests {
                 "{bad}"
             );
         }
-    }
-
-    #[test]
-    fn nearest_rank_quantiles() {
-        let mut v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
-        let q = Quantiles::of(&mut v).unwrap();
-        assert_eq!((q.median, q.p95, q.p99, q.max), (50.0, 95.0, 99.0, 100.0));
-        assert_eq!(quantile_nearest_rank(&[3.0], 0.5), 3.0);
-        assert!(Quantiles::of(&mut []).is_none());
     }
 
     #[test]

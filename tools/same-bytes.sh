@@ -51,6 +51,14 @@ outputs() { # bin out-dir: every command's files under out-dir
   "$bin" sweep --samples 24 --seed 3 -j 2 --out "$out/sweep-gains" \
     "$root/scenarios/sweep/gains.toml" >/dev/null
   "$bin" scenario >"$out/scenario.toml"
+  # identify on synthetic data, and a small tune (a short horizon, few evaluations).
+  "$bin" synth -q --sweeps 4 --seed 2 --out "$out/data.csv"
+  "$bin" identify -q --out "$out/identify" "$out/data.csv"
+  sed -e 's/^evaluations = 400/evaluations = 6/' -e 's/^samples = 256/samples = 4/' \
+    -e 's/^particles = 20/particles = 3/' -e 's/^validation_samples = 1024/validation_samples = 4/' \
+    -e 's/^method = "rk4"/method = "rk4"\nhorizon = 0.5\nsettle_time = 0.25/' \
+    "$root/scenarios/tune-paper.toml" >"$work/tune-small.toml"
+  "$bin" tune -q --threads 2 --out "$out/tune" "$work/tune-small.toml"
   # Bad input: one scenario per line (TOML with \n for line breaks); stderr and exit code.
   # The files sit in one folder for both binaries, so the messages name the same path.
   local bad=$work/bad i=0

@@ -11,6 +11,8 @@
 use anyhow::{anyhow, Result};
 use armhand::scenario::{Scenario, MAX_FINGERS};
 use armhand::sim::Trajectory;
+use plotters::chart::MeshStyle;
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -172,6 +174,24 @@ pub(crate) const FINE_GRID: RGBColor = RGBColor(238, 238, 238);
 
 pub(crate) fn font(px: f64) -> FontDesc<'static> {
     FontDesc::new(FontFamily::Name(FONT), px, FontStyle::Normal)
+}
+
+/// Every figure's mesh style: tick labels, axis descriptions and grid lines. A figure sets
+/// its labels, descriptions and formatters on the result (and may override a style).
+pub(crate) fn styled_mesh<'a, 'b, X, Y, XT, YT, DB>(
+    chart: &'b mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+) -> MeshStyle<'a, 'b, X, Y, DB>
+where
+    DB: DrawingBackend,
+    X: Ranged<ValueType = XT> + ValueFormatter<XT>,
+    Y: Ranged<ValueType = YT> + ValueFormatter<YT>,
+{
+    let mut mesh = chart.configure_mesh();
+    mesh.label_style(font(TICK_PX))
+        .axis_desc_style(font(DESC_PX))
+        .bold_line_style(GRID)
+        .light_line_style(FINE_GRID);
+    mesh
 }
 
 pub(crate) fn bold(px: f64) -> FontDesc<'static> {
@@ -488,17 +508,13 @@ impl Panel {
     ) -> DrawResult<DB> {
         let x_fmt = |v: &f64| self.x.label(*v);
         let y_fmt = |v: &f64| self.y.label(*v);
-        let mut mesh = chart.configure_mesh();
+        let mut mesh = styled_mesh(chart);
         mesh.x_labels(self.x.labels)
             .y_labels(self.y.labels)
             .x_label_formatter(&x_fmt)
             .y_label_formatter(&y_fmt)
             .x_desc(self.x.desc)
             .y_desc(self.y.desc)
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(DESC_PX))
-            .bold_line_style(GRID)
-            .light_line_style(FINE_GRID)
             .axis_style(BLACK);
         if self.y.shown.is_some() {
             // A banded axis: its grid lines only where it has labels.

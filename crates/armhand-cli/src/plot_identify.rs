@@ -7,9 +7,9 @@
 //! pixels), which keeps the SVG small without changing the picture.
 
 use crate::plot::{
-    caption_strip, ensure_font, font, padded, render, title_strip, Draw, DrawResult, Figure,
-    TickFormat, BLUE, CAPTION_H, DESC_PX, FINE_GRID, GRID, LEGEND_PX, MARGIN, RED, TICK_PX,
-    TITLE_H, X_LABEL_H,
+    caption_strip, ensure_font, font, padded, render, styled_mesh, title_strip, Draw, DrawResult,
+    Figure, TickFormat, BLUE, CAPTION_H, DESC_PX, LEGEND_PX, MARGIN, RED, TICK_PX, TITLE_H,
+    X_LABEL_H,
 };
 use anyhow::{anyhow, Result};
 use armhand::finger::Branch;
@@ -167,18 +167,13 @@ impl Panel {
             )?;
         let x_fmt = |v: &f64| self.x.ticks.format(*v);
         let y_fmt = |v: &f64| self.y.ticks.format(*v);
-        chart
-            .configure_mesh()
+        styled_mesh(&mut chart)
             .x_labels(LABELS)
             .y_labels(LABELS)
             .x_label_formatter(&x_fmt)
             .y_label_formatter(&y_fmt)
             .x_desc(self.x.desc)
             .y_desc(self.y.desc)
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(DESC_PX))
-            .bold_line_style(GRID)
-            .light_line_style(FINE_GRID)
             .axis_style(BLACK)
             .draw()?;
         for d in &self.dots {

@@ -16,9 +16,9 @@
 //! of the rows alone.
 
 use crate::plot::{
-    bold, caption_strip, ensure_font, font, padded, render, Draw, DrawResult, Figure, TickFormat,
-    BLUE, CAPTION_PX, DESC_PX, FINE_GRID, GREEN, GRID, LEGEND_PX, MARGIN, PURPLE, RED, TICK_PX,
-    TITLE_H, X_LABEL_H,
+    bold, caption_strip, ensure_font, font, padded, render, styled_mesh, Draw, DrawResult, Figure,
+    TickFormat, BLUE, CAPTION_PX, DESC_PX, GREEN, LEGEND_PX, MARGIN, PURPLE, RED, TITLE_H,
+    X_LABEL_H,
 };
 use anyhow::Result;
 use armhand::sweep::{OutcomeKind, SampleRow, Shard, Sweep, SweepReport};
@@ -349,18 +349,13 @@ impl Histogram {
             .build_cartesian_2d(x.0..x.1, y.0..y.1)?;
         let xf = |v: &f64| xt.format(*v);
         let yf = |v: &f64| yt.format(*v);
-        chart
-            .configure_mesh()
+        styled_mesh(&mut chart)
             .x_labels(6)
             .y_labels(6)
             .x_label_formatter(&xf)
             .y_label_formatter(&yf)
             .x_desc(self.desc.as_str())
             .y_desc("completed runs")
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(DESC_PX))
-            .bold_line_style(GRID)
-            .light_line_style(FINE_GRID)
             .axis_style(BLACK)
             .draw()?;
         let w = self.top / BINS as f64;
@@ -424,18 +419,14 @@ impl Scatter {
                 String::new()
             }
         };
-        chart
-            .configure_mesh()
+        styled_mesh(&mut chart)
             .x_labels(5)
             .y_labels(7)
             .x_label_formatter(&xf)
             .y_label_formatter(&yf)
             .x_desc(self.x_desc.as_str())
             .y_desc(self.y_desc.as_str())
-            .label_style(font(TICK_PX))
             .axis_desc_style(font(DESC_PX - 3.0))
-            .bold_line_style(GRID)
-            .light_line_style(FINE_GRID)
             .axis_style(BLACK)
             .draw()?;
         chart.draw_series(

@@ -4,8 +4,8 @@
 //! evaluations are red crosses on the top edge of (a) and red in (b).
 
 use crate::plot::{
-    caption_strip, ensure_font, font, render, title_strip, Draw, DrawResult, Figure, BLUE, DESC_PX,
-    GREEN, GRID, MARGIN, RED, TICK_PX, X_LABEL_H,
+    caption_strip, ensure_font, render, styled_mesh, title_strip, Draw, DrawResult, Figure, BLUE,
+    GREEN, MARGIN, RED, X_LABEL_H,
 };
 use anyhow::Result;
 use armhand::tune::{Evaluation, TuneProblem, TuneResult};
@@ -89,12 +89,8 @@ impl TuneFigure {
             .x_label_area_size(X_LABEL_H)
             .y_label_area_size(110)
             .build_cartesian_2d(-0.5..n - 0.5, (y0..y1).log_scale())?;
-        chart
-            .configure_mesh()
+        styled_mesh(&mut chart)
             .light_line_style(WHITE)
-            .bold_line_style(GRID)
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(DESC_PX))
             .x_desc("evaluation")
             .y_desc("objective (log)")
             .y_label_formatter(&|v| format!("{v:.3}"))
@@ -140,12 +136,8 @@ impl TuneFigure {
                 .x_label_area_size(X_LABEL_H)
                 .y_label_area_size(90)
                 .build_cartesian_2d(-0.5..n - 0.5, lo..hi)?;
-            chart
-                .configure_mesh()
+            styled_mesh(&mut chart)
                 .light_line_style(WHITE)
-                .bold_line_style(GRID)
-                .label_style(font(TICK_PX))
-                .axis_desc_style(font(DESC_PX))
                 .x_labels(4)
                 .x_desc("evaluation")
                 .y_desc(name.as_str())
@@ -175,12 +167,8 @@ impl TuneFigure {
             .x_label_area_size(X_LABEL_H)
             .y_label_area_size(130)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
-        chart
-            .configure_mesh()
+        styled_mesh(&mut chart)
             .light_line_style(WHITE)
-            .bold_line_style(GRID)
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(DESC_PX))
             .x_desc("peak torque, largest over the completed samples (N·m, log)")
             .y_desc("99 % endpoint error max (m, log)")
             .x_label_formatter(&|v| format!("{v:.3}"))

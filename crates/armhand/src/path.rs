@@ -9,6 +9,7 @@
 
 use crate::kinematics::{solve2, IkError, Links};
 use crate::signal::{Jet, Vec2};
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// The quintic smooth step `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` on `[0, 1]`, clamped outside, with
@@ -30,23 +31,41 @@ pub fn quintic(tau: f64) -> (f64, f64, f64) {
     }
 }
 
-/// The tanh endpoint path and its quintic time law.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The tanh endpoint path `y = scale · (tanh(steepness · (centre − x) + phase) + 1)` and its
+/// quintic time law from `x_start` to `x_end` in `t_move`; also a scenario's `[path]`
+/// section ([`crate::scenario::PathSpec`]), whose defaults are the paper's path (section 4)
+/// and the reconstructed 8 s motion.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct TanhPath {
-    /// Height scale `a` (m).
+    /// Height scale `a`, m.
     pub scale: f64,
-    /// Steepness `k` (1/m).
+    /// Steepness `k`, 1/m.
     pub steepness: f64,
-    /// Centre `x_c` (m).
+    /// Centre of the step `x_c`, m.
     pub centre: f64,
-    /// Phase `φ` (dimensionless).
+    /// Phase `φ` inside the tanh, dimensionless.
     pub phase: f64,
-    /// Start abscissa `x_0` (m).
+    /// Start abscissa `x_0`, m.
     pub x_start: f64,
-    /// End abscissa `x_1` (m).
+    /// End abscissa `x_1`, m.
     pub x_end: f64,
-    /// Duration of the motion `T_move` (s).
+    /// Duration of the motion `T_move`, s.
     pub t_move: f64,
+}
+
+impl Default for TanhPath {
+    fn default() -> Self {
+        TanhPath {
+            scale: 0.25,
+            steepness: 20.0,
+            centre: 0.3,
+            phase: 0.7,
+            x_start: 0.0,
+            x_end: 0.6,
+            t_move: 8.0,
+        }
+    }
 }
 
 /// The desired endpoint at one instant: position (m), velocity (m/s), acceleration (m/s²).

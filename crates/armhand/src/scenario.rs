@@ -98,40 +98,9 @@ impl Default for ArmSpec {
     }
 }
 
-/// The endpoint path `y = scale · (tanh(steepness · (centre − x) + phase) + 1)` and its
-/// quintic time law from `x_start` to `x_end` in `t_move`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PathSpec {
-    /// Height scale, m.
-    pub scale: f64,
-    /// Steepness, 1/m.
-    pub steepness: f64,
-    /// Centre of the step, m.
-    pub centre: f64,
-    /// Phase inside the tanh, dimensionless.
-    pub phase: f64,
-    /// Start abscissa, m.
-    pub x_start: f64,
-    /// End abscissa, m.
-    pub x_end: f64,
-    /// Duration of the motion, s.
-    pub t_move: f64,
-}
-
-impl Default for PathSpec {
-    fn default() -> Self {
-        PathSpec {
-            scale: 0.25,
-            steepness: 20.0,
-            centre: 0.3,
-            phase: 0.7,
-            x_start: 0.0,
-            x_end: 0.6,
-            t_move: 8.0,
-        }
-    }
-}
+/// The `[path]` section: the model's [`TanhPath`] itself (its fields, units and defaults are
+/// the scenario's).
+pub type PathSpec = TanhPath;
 
 /// How the arm's ODE is integrated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -1137,14 +1106,7 @@ fn tables_key(s: &ScenarioSpec) -> impl PartialEq + '_ {
     )
 }
 
+/// The path a scenario runs (the `[path]` section is the path).
 fn path_of(p: &PathSpec) -> TanhPath {
-    TanhPath {
-        scale: p.scale,
-        steepness: p.steepness,
-        centre: p.centre,
-        phase: p.phase,
-        x_start: p.x_start,
-        x_end: p.x_end,
-        t_move: p.t_move,
-    }
+    *p
 }

@@ -52,8 +52,10 @@ outputs() { # bin out-dir: every command's files under out-dir
     "$root/scenarios/sweep/gains.toml" >/dev/null
   "$bin" scenario >"$out/scenario.toml"
   # identify on synthetic data, and a small tune (a short horizon, few evaluations).
-  "$bin" synth -q --sweeps 4 --seed 2 --out "$out/data.csv"
-  "$bin" identify -q --out "$out/identify" "$out/data.csv"
+  # (The input files sit in one folder for both binaries: the outputs name their path.)
+  "$bin" synth -q --sweeps 4 --seed 2 --out "$work/data.csv"
+  cp "$work/data.csv" "$out/data.csv"
+  "$bin" identify -q --out "$out/identify" "$work/data.csv"
   sed -e 's/^evaluations = 400/evaluations = 6/' -e 's/^samples = 256/samples = 4/' \
     -e 's/^particles = 20/particles = 3/' -e 's/^validation_samples = 1024/validation_samples = 4/' \
     -e 's/^method = "rk4"/method = "rk4"\nhorizon = 0.5\nsettle_time = 0.25/' \

@@ -185,13 +185,11 @@ impl Outcome {
             Outcome::Diverged {
                 part,
                 quantity,
-                value,
-                limit,
+                value: Some(v),
+                limit: Some(l),
                 ..
-            } => match (value, limit) {
-                (Some(v), Some(l)) => format!("{part} {quantity} = {v:e} exceeds {l:e}"),
-                _ => format!("{part} {quantity} not finite"),
-            },
+            } => format!("{part} {quantity} = {v:e} exceeds {l:e}"),
+            Outcome::Diverged { part, quantity, .. } => format!("{part} {quantity} not finite"),
             Outcome::NoLoopSolution { finger, .. } => format!("finger {finger}: no solution"),
             Outcome::SeveralLoopSolutions { finger, forces, .. } => {
                 format!("finger {finger}: {} solutions", forces.len())

@@ -8,6 +8,7 @@
 
 use crate::Failure;
 use armhand::scenario::ScenarioSpec;
+use armhand::OutcomeKind;
 use base64::Engine as _;
 use serde::Serialize;
 use serde_json::Value;
@@ -543,7 +544,7 @@ pub fn run_page(csv_text: &str, summary_text: &str) -> Result<PageData, Failure>
         _ => None,
     };
     let outcome = OutcomeData {
-        completed: kind == "completed",
+        completed: kind == OutcomeKind::Completed.name(),
         kind,
         t: get(o, run_keys::T).and_then(Value::as_f64).unwrap_or(0.0),
         message: text(o.get(run_keys::MESSAGE)),
@@ -964,7 +965,7 @@ pub fn sweep_data(dir: &Path) -> Result<SweepData, Failure> {
     let mut hist: Vec<Vec<f64>> = vec![Vec::new(); hist_cols.len()];
     for rec in reader.records() {
         let rec = rec.map_err(|e| bad(format!("{source}/{}: {e}", k::SAMPLES)))?;
-        if rec.get(outcome_col) != Some("completed") {
+        if rec.get(outcome_col) != Some(OutcomeKind::Completed.name()) {
             continue;
         }
         for (h, &c) in hist.iter_mut().zip(&hist_cols) {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the armhand binary at two git revisions and compares, byte for byte, every file
 # their commands write: `run` on the default scenario and on scenarios/*.toml, `check --json`
-# (stdout) on the same, `scenario` (stdout), two small seeded sweeps (one of them across the
+# (stdout) on the same, `scenario` (stdout), `compare` (alone and with --sweep), two small seeded sweeps (one of them across the
 # paper's ±50 % arm box, so with non-physical samples skipped), and the message and exit code
 # of every bad input in tools/same-bytes-errors.txt. Exit 0 if all outputs are identical.
 #
@@ -51,6 +51,8 @@ outputs() { # bin out-dir: every command's files under out-dir
   "$bin" sweep --samples 24 --seed 3 -j 2 --out "$out/sweep-gains" \
     "$root/scenarios/sweep/gains.toml" >/dev/null
   "$bin" scenario >"$out/scenario.toml"
+  "$bin" compare -q --out "$out/compare"
+  "$bin" compare -q --sweep --samples 6 --seed 4 -j 2 --out "$out/compare-sweep"
   # identify on synthetic data, and a small tune (a short horizon, few evaluations).
   # (The input files sit in one folder for both binaries: the outputs name their path.)
   "$bin" synth -q --sweeps 4 --seed 2 --out "$work/data.csv"

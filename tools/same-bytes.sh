@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Builds the armhand binary at two git revisions and compares, byte for byte, every file
 # their commands write: `run` on the default scenario and on scenarios/*.toml, `check --json`
-# (stdout) on the same, `scenario` (stdout), `compare` (alone and with --sweep), two small seeded sweeps (one of them across the
-# paper's ±50 % arm box, so with non-physical samples skipped), and the message and exit code
-# of every bad input in tools/same-bytes-errors.txt. Exit 0 if all outputs are identical.
+# (stdout) on the same, `scenario` (stdout), `compare` (alone and with --sweep), `synth` and
+# `identify`, a small `tune`, two small seeded sweeps (one across the paper's ±50 % arm box,
+# so with non-physical samples skipped), and the message and exit code of every bad input in
+# tools/same-bytes-errors.txt. Exit 0 if all outputs are identical.
 #
 #   tools/same-bytes.sh REV_A [REV_B]     (REV_B defaults to the working tree's HEAD)
 #

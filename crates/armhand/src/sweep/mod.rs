@@ -17,110 +17,20 @@
 //! completed samples, the worst samples. [`Sweep::hash`] identifies a sweep (scenario,
 //! uncertainty set, method, count, seed, library version) across processes and machines.
 
-use crate::sampling::{method_name, Sampler, SamplingError};
+pub use crate::outcome::OutcomeKind;
+pub mod sampling;
+pub mod stats;
+
+pub use stats::{quantile_nearest_rank, Aggregate, Quantiles, SweepReport};
+
 use crate::scenario::{Scenario, ScenarioError, ScenarioSpec};
-use crate::sim::{simulate, Metrics, Outcome};
+use crate::sim::{simulate, Metrics};
 use crate::uncertainty::{Method, Uncertain};
+use sampling::{method_name, Sampler, SamplingError};
 use std::collections::BTreeMap;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::panic::AssertUnwindSafe;
 use thiserror::Error;
-
-/// What became of one sample. The first seven are [`Outcome::kind`]s of a run; the last two
-/// are samples that were not run. `IntegratorFailure` is a run without a verdict: the
-/// numerics could not meet their tolerance, so it is counted apart from the system's
-/// failures ([`OutcomeKind::is_failure`] is false for it).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum OutcomeKind {
-    /// The horizon was reached.
-    Completed,
-    /// A state or signal became non-finite or passed its limit.
-    Diverged,
-    /// A finger's algebraic loop had no solution.
-    NoLoopSolution,
-    /// A finger's algebraic loop had several solutions.
-    SeveralLoopSolutions,
-    /// A finger's algebraic loop was singular (a continuum of solutions).
-    LoopContinuum,
-    /// A finger's pressure left its operating branch.
-    OffBranch,
-    /// The integrator could not meet its tolerance (no verdict on the system).
-    IntegratorFailure,
-    /// Skipped: the sampled true arm is not physical (findings.md §4).
-    NonPhysical,
-    /// Skipped: the sampled scenario fails another check (for instance `hand.beta = 1`).
-    Invalid,
-}
-
-impl OutcomeKind {
-    /// Every kind, in the order summaries list them.
-    pub const ALL: [OutcomeKind; 9] = [
-        OutcomeKind::Completed,
-        OutcomeKind::Diverged,
-        OutcomeKind::NoLoopSolution,
-        OutcomeKind::SeveralLoopSolutions,
-        OutcomeKind::LoopContinuum,
-        OutcomeKind::OffBranch,
-        OutcomeKind::IntegratorFailure,
-        OutcomeKind::NonPhysical,
-        OutcomeKind::Invalid,
-    ];
-
-    /// The machine name (`completed`, `diverged`, …, `non-physical`, `invalid`).
-    pub fn name(self) -> &'static str {
-        match self {
-            OutcomeKind::Completed => "completed",
-            OutcomeKind::Diverged => "diverged",
-            OutcomeKind::NoLoopSolution => "no-loop-solution",
-            OutcomeKind::SeveralLoopSolutions => "several-loop-solutions",
-            OutcomeKind::LoopContinuum => "loop-continuum",
-            OutcomeKind::OffBranch => "off-branch",
-            OutcomeKind::IntegratorFailure => "integrator-failure",
-            OutcomeKind::NonPhysical => "non-physical",
-            OutcomeKind::Invalid => "invalid",
-        }
-    }
-
-    /// The kind of a machine name.
-    pub fn parse(name: &str) -> Option<OutcomeKind> {
-        OutcomeKind::ALL.into_iter().find(|k| k.name() == name)
-    }
-
-    /// The kind of a run's outcome.
-    pub fn of(o: &Outcome) -> OutcomeKind {
-        match o {
-            Outcome::Completed { .. } => OutcomeKind::Completed,
-            Outcome::Diverged { .. } => OutcomeKind::Diverged,
-            Outcome::NoLoopSolution { .. } => OutcomeKind::NoLoopSolution,
-            Outcome::SeveralLoopSolutions { .. } => OutcomeKind::SeveralLoopSolutions,
-            Outcome::LoopContinuum { .. } => OutcomeKind::LoopContinuum,
-            Outcome::OffBranch { .. } => OutcomeKind::OffBranch,
-            Outcome::IntegratorFailure { .. } => OutcomeKind::IntegratorFailure,
-        }
-    }
-
-    /// A run that did not reach its horizon because of the modelled system (a verdict on
-    /// the controller); an integrator failure is not one.
-    pub fn is_failure(self) -> bool {
-        !matches!(
-            self,
-            OutcomeKind::Completed
-                | OutcomeKind::IntegratorFailure
-                | OutcomeKind::NonPhysical
-                | OutcomeKind::Invalid
-        )
-    }
-
-    /// A run that ended without a verdict: the integrator could not meet its tolerance.
-    pub fn is_unresolved(self) -> bool {
-        self == OutcomeKind::IntegratorFailure
-    }
-
-    /// A sample that was not run.
-    pub fn is_skipped(self) -> bool {
-        matches!(self, OutcomeKind::NonPhysical | OutcomeKind::Invalid)
-    }
-}
 
 /// The figures kept of one sample's run.
 #[derive(Debug, Clone, PartialEq)]
@@ -209,7 +119,7 @@ pub enum SweepError {
         /// The value it reaches.
         value: f64,
         /// What the scenario check says.
-        reason: String,
+        reason: Box<ScenarioError>,
     },
 }
 
@@ -274,7 +184,7 @@ impl Sweep {
                             index: j,
                             name: u.id.name(),
                             value: v,
-                            reason: e.to_string(),
+                            reason: Box::new(e),
                         })
                     }
                 }
@@ -392,8 +302,8 @@ impl Sweep {
         };
         let sc = match self.base.with_spec(spec) {
             Ok(sc) => sc,
-            Err(ScenarioError::NonPhysical { bound, .. }) => {
-                return skipped(OutcomeKind::NonPhysical, non_physical_detail(&bound))
+            Err(ScenarioError::NonPhysical(e)) => {
+                return skipped(OutcomeKind::NonPhysical, e.violation())
             }
             Err(e) => return skipped(OutcomeKind::Invalid, e.to_string()),
         };
@@ -404,17 +314,18 @@ impl Sweep {
             index,
             kind: OutcomeKind::of(&outcome),
             t: Some(outcome.t()),
-            detail: clean(&outcome_detail(&outcome)),
+            detail: clean(&outcome.detail()),
             metrics,
             values,
         };
         (row, Some(m))
     }
 
-    /// Runs the samples of `range` on `pool` (each of its threads takes the next index as it
+    /// Runs the samples of `range` on `pool` (each of its threads takes the next sample as it
     /// becomes free) and calls `sink` with each row in increasing index order, on the
     /// calling thread, as soon as every lower index has been handed over. A sink error stops
-    /// the workers (samples in flight are dropped) and is returned.
+    /// the sweep (no further sample starts; the few in flight finish and are dropped) and is
+    /// returned.
     ///
     /// # Panics
     ///
@@ -423,97 +334,99 @@ impl Sweep {
         &self,
         pool: &rayon::ThreadPool,
         range: Range<u64>,
+        sink: impl FnMut(SampleRow) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let threads = pool.current_num_threads();
+        pool.in_place_scope(|s| self.ordered_in(s, threads, range, sink))
+    }
+
+    /// [`Sweep::run_ordered`] on the rayon pool the caller runs in: the pool whose
+    /// `install` the call is inside, otherwise rayon's global pool (which rayon builds on
+    /// first use, unless the embedder built it with `ThreadPoolBuilder::build_global`). The
+    /// library builds no pool. Called from one of the pool's own threads, that thread runs
+    /// samples too while it waits for the next row, so a pool of one thread does not stall.
+    ///
+    /// ```
+    /// use armhand::{Aggregate, Scenario, ScenarioSpec, Sweep};
+    ///
+    /// let mut spec = ScenarioSpec::default(); // the paper's uncertainty set
+    /// spec.simulation.horizon = 0.1; // s, to keep the example short
+    /// spec.simulation.settle_time = 0.05;
+    /// let sweep = Sweep::new(Scenario::resolve(spec)?, Some(4), 7)?;
+    /// let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build()?;
+    /// let mut agg = Aggregate::new();
+    /// pool.install(|| {
+    ///     sweep.run_ordered_current(0..sweep.len(), |row| {
+    ///         agg.push(&row);
+    ///         Ok::<(), std::convert::Infallible>(())
+    ///     })
+    /// })?;
+    /// assert_eq!(agg.finish().total, 4);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    ///
+    /// # Panics
+    ///
+    /// If `range` reaches past [`Sweep::len`].
+    pub fn run_ordered_current<E>(
+        &self,
+        range: Range<u64>,
+        sink: impl FnMut(SampleRow) -> Result<(), E>,
+    ) -> Result<(), E> {
+        let threads = rayon::current_num_threads();
+        rayon::in_place_scope(|s| self.ordered_in(s, threads, range, sink))
+    }
+
+    /// The ordered run on scope `s` of a pool of `threads` threads: one task per sample, at
+    /// most `4 × threads` of them started and not yet handed to `sink`, so memory stays
+    /// bounded however far the fastest sample runs ahead of the slowest.
+    fn ordered_in<'s, E>(
+        &'s self,
+        s: &rayon::Scope<'s>,
+        threads: usize,
+        range: Range<u64>,
         mut sink: impl FnMut(SampleRow) -> Result<(), E>,
     ) -> Result<(), E> {
         assert!(range.end <= self.len(), "range past the sweep's samples");
-        if range.is_empty() {
-            return Ok(());
-        }
-        let next = AtomicU64::new(range.start);
-        let stop = AtomicBool::new(false);
-        let threads = pool.current_num_threads().max(1);
-        let (tx, rx) = std::sync::mpsc::sync_channel::<SampleRow>(4 * threads);
-        let (next, stop, end) = (&next, &stop, range.end);
-        std::thread::scope(|scope| {
-            scope.spawn(move || {
-                pool.broadcast(|_| {
-                    let tx = tx.clone();
-                    while !stop.load(Ordering::Relaxed) {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        if i >= end || tx.send(self.run_sample(i)).is_err() {
-                            break;
-                        }
-                    }
+        let window = 4 * threads.max(1) as u64;
+        // A sample's row, or the panic it raised (re-raised here, on the calling thread).
+        type Sent = std::thread::Result<SampleRow>;
+        let (tx, rx) = std::sync::mpsc::channel::<Sent>();
+        let mut pending: BTreeMap<u64, SampleRow> = BTreeMap::new();
+        let (mut next, mut want) = (range.start, range.start);
+        while want < range.end {
+            while next < range.end && next < want + window {
+                let (tx, i) = (tx.clone(), next);
+                // The receiver outlives every task (the scope waits for them before
+                // `rx` is dropped), so a send cannot fail.
+                s.spawn(move |_| {
+                    let row = std::panic::catch_unwind(AssertUnwindSafe(|| self.run_sample(i)));
+                    drop(tx.send(row));
                 });
-            });
-            let mut pending: BTreeMap<u64, SampleRow> = BTreeMap::new();
-            let mut want = range.start;
-            for row in rx {
-                pending.insert(row.index, row);
-                while let Some(r) = pending.remove(&want) {
-                    if let Err(e) = sink(r) {
-                        stop.store(true, Ordering::Relaxed);
-                        return Err(e);
-                    }
-                    want += 1;
-                }
+                next += 1;
             }
-            Ok(())
-        })
-    }
-}
-
-/// The part, finger or quantity an outcome names, on one line without commas.
-fn outcome_detail(o: &Outcome) -> String {
-    match o {
-        Outcome::Completed { .. } => String::new(),
-        Outcome::Diverged {
-            part,
-            quantity,
-            value,
-            limit,
-            ..
-        } => match (value, limit) {
-            (Some(v), Some(l)) => format!("{part} {quantity} = {v:e} exceeds {l:e}"),
-            _ => format!("{part} {quantity} not finite"),
-        },
-        Outcome::NoLoopSolution { finger, .. } => format!("finger {finger}: no solution"),
-        Outcome::SeveralLoopSolutions { finger, forces, .. } => {
-            format!("finger {finger}: {} solutions", forces.len())
+            let sent = loop {
+                match rx.try_recv() {
+                    Ok(row) => break row,
+                    // On one of the pool's threads: run a pending sample meanwhile. With none
+                    // left to run here, every started sample is running elsewhere (or done):
+                    // wait for its row.
+                    Err(_) => match rayon::yield_now() {
+                        Some(rayon::Yield::Executed) => {}
+                        Some(rayon::Yield::Idle) | None => {
+                            break rx.recv().expect("a sender is alive while rows are owed")
+                        }
+                    },
+                }
+            };
+            let row = sent.unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            pending.insert(row.index, row);
+            while let Some(r) = pending.remove(&want) {
+                sink(r)?;
+                want += 1;
+            }
         }
-        Outcome::LoopContinuum { finger, .. } => format!("finger {finger}: continuum"),
-        Outcome::OffBranch {
-            finger,
-            pressure,
-            branch,
-            ..
-        } => format!(
-            "finger {finger}: pressure {pressure:e} kPa left the {} branch",
-            branch.name()
-        ),
-        Outcome::IntegratorFailure {
-            step,
-            error,
-            reason,
-            ..
-        } => format!(
-            "{}: step {step:e} s; error {}",
-            reason.describe(),
-            error.map_or("not finite".to_string(), |e| format!("{e:e}"))
-        ),
-    }
-}
-
-/// The inequality a non-physical arm violates, from the scenario check's message.
-fn non_physical_detail(bound: &str) -> String {
-    // "needs Z3 (Z1 − Z3) > Z2² for …; Z = (…) gives Z3 (Z1 − Z3) − Z2² = -1.2e-3"
-    let needs = bound
-        .strip_prefix("needs ")
-        .and_then(|s| s.split(" for ").next())
-        .unwrap_or(bound);
-    match bound.rsplit_once(" gives ") {
-        Some((_, figure)) => format!("violates {needs}: {figure}"),
-        None => format!("violates {needs}"),
+        Ok(())
     }
 }
 
@@ -622,202 +535,6 @@ impl core::str::FromStr for Shard {
     }
 }
 
-/// Median, 95 %, 99 % and largest value of a sample of numbers, by the nearest-rank rule
-/// (the `q`-quantile is the smallest value with at least a fraction `q` of the values at or
-/// below it: always one of the values, no interpolation).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Quantiles {
-    /// How many values.
-    pub count: u64,
-    /// 50 %.
-    pub median: f64,
-    /// 95 %.
-    pub p95: f64,
-    /// 99 %.
-    pub p99: f64,
-    /// The largest.
-    pub max: f64,
-}
-
-/// The nearest-rank `q`-quantile of `sorted` (ascending, not empty), `0 < q ≤ 1`: the value
-/// of rank `⌈q n⌉` (clamped to `1..=n`), always one of the values, never interpolated. For
-/// the interpolated definition see [`crate::identify::quantile_linear`].
-pub fn quantile_nearest_rank(sorted: &[f64], q: f64) -> f64 {
-    let n = sorted.len();
-    let rank = ((q * n as f64).ceil() as usize).clamp(1, n);
-    sorted[rank - 1]
-}
-
-impl Quantiles {
-    /// The quantiles of `values` (sorted in place); `None` if it is empty.
-    pub fn of(values: &mut [f64]) -> Option<Quantiles> {
-        if values.is_empty() {
-            return None;
-        }
-        values.sort_unstable_by(f64::total_cmp);
-        Some(Quantiles {
-            count: values.len() as u64,
-            median: quantile_nearest_rank(values, 0.5),
-            p95: quantile_nearest_rank(values, 0.95),
-            p99: quantile_nearest_rank(values, 0.99),
-            max: values[values.len() - 1],
-        })
-    }
-}
-
-/// Folds sample rows into a [`SweepReport`]. Memory: four numbers per completed sample.
-#[derive(Debug, Clone, Default)]
-pub struct Aggregate {
-    total: u64,
-    counts: [u64; 9],
-    endpoint_max: Vec<f64>,
-    endpoint_rms: Vec<f64>,
-    force_max: Vec<f64>,
-    force_settled: Vec<f64>,
-    first_failure: Option<SampleRow>,
-    worst_endpoint: Option<SampleRow>,
-    worst_force: Option<SampleRow>,
-}
-
-/// The figures of a sweep.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SweepReport {
-    /// Samples counted.
-    pub total: u64,
-    /// How many samples had each outcome, in [`OutcomeKind::ALL`]'s order (zeros included).
-    pub counts: Vec<(OutcomeKind, u64)>,
-    /// Over the completed samples: `endpoint_error_max`, m.
-    pub endpoint_error_max: Option<Quantiles>,
-    /// Over the completed samples: `endpoint_error_rms`, m.
-    pub endpoint_error_rms: Option<Quantiles>,
-    /// Over the completed samples: `force_error_max`, N.
-    pub force_error_max: Option<Quantiles>,
-    /// Over the completed samples: `force_error_max_settled`, N.
-    pub force_error_max_settled: Option<Quantiles>,
-    /// The run that failed first (lowest index), if any did.
-    pub first_failure: Option<SampleRow>,
-    /// The completed sample with the largest `endpoint_error_max` (lowest index on ties).
-    pub worst_endpoint: Option<SampleRow>,
-    /// The completed sample with the largest `force_error_max_settled` (lowest index on ties).
-    pub worst_force: Option<SampleRow>,
-}
-
-impl SweepReport {
-    /// The sample to look at first: the first failed run if any run failed, else the
-    /// completed sample with the largest endpoint error; `None` if every sample was skipped.
-    pub fn worst(&self) -> Option<&SampleRow> {
-        self.first_failure.as_ref().or(self.worst_endpoint.as_ref())
-    }
-
-    /// How many samples had outcome `kind`.
-    pub fn count(&self, kind: OutcomeKind) -> u64 {
-        self.counts
-            .iter()
-            .find(|(k, _)| *k == kind)
-            .map_or(0, |(_, c)| *c)
-    }
-
-    /// How many runs failed (every failure outcome together).
-    pub fn failed(&self) -> u64 {
-        self.counts
-            .iter()
-            .filter(|(k, _)| k.is_failure())
-            .map(|(_, c)| c)
-            .sum()
-    }
-
-    /// How many runs ended without a verdict (integrator failures).
-    pub fn unresolved(&self) -> u64 {
-        self.count(OutcomeKind::IntegratorFailure)
-    }
-
-    /// How many samples were skipped (not run: non-physical, or rejected as a scenario).
-    pub fn skipped(&self) -> u64 {
-        self.counts
-            .iter()
-            .filter(|(k, _)| k.is_skipped())
-            .map(|(_, c)| c)
-            .sum()
-    }
-}
-
-/// Replaces `slot` by `row` when `row`'s `key` is larger, or equal at a lower index.
-fn keep_largest(slot: &mut Option<SampleRow>, row: &SampleRow, key: impl Fn(&SampleRow) -> f64) {
-    let better = match slot {
-        None => true,
-        Some(cur) => {
-            let (a, b) = (key(row), key(cur));
-            a > b || (a == b && row.index < cur.index)
-        }
-    };
-    if better {
-        *slot = Some(row.clone());
-    }
-}
-
-impl Aggregate {
-    /// An empty aggregate.
-    pub fn new() -> Aggregate {
-        Aggregate::default()
-    }
-
-    /// Counts one row.
-    pub fn push(&mut self, row: &SampleRow) {
-        self.total += 1;
-        let slot = OutcomeKind::ALL
-            .iter()
-            .position(|k| *k == row.kind)
-            .expect("listed");
-        self.counts[slot] += 1;
-        if row.kind.is_failure() {
-            if self
-                .first_failure
-                .as_ref()
-                .is_none_or(|f| row.index < f.index)
-            {
-                self.first_failure = Some(row.clone());
-            }
-            return;
-        }
-        let (OutcomeKind::Completed, Some(m)) = (row.kind, &row.metrics) else {
-            return;
-        };
-        self.endpoint_max.push(m.endpoint_error_max);
-        self.endpoint_rms.push(m.endpoint_error_rms);
-        self.force_max.push(m.force_error_max);
-        let settled = |r: &SampleRow| {
-            r.metrics
-                .as_ref()
-                .and_then(|m| m.force_error_max_settled)
-                .unwrap_or(f64::NEG_INFINITY)
-        };
-        if let Some(s) = m.force_error_max_settled {
-            self.force_settled.push(s);
-            keep_largest(&mut self.worst_force, row, settled);
-        }
-        keep_largest(&mut self.worst_endpoint, row, |r| {
-            r.metrics
-                .as_ref()
-                .map_or(f64::NEG_INFINITY, |m| m.endpoint_error_max)
-        });
-    }
-
-    /// The report.
-    pub fn finish(mut self) -> SweepReport {
-        SweepReport {
-            total: self.total,
-            counts: OutcomeKind::ALL.iter().copied().zip(self.counts).collect(),
-            endpoint_error_max: Quantiles::of(&mut self.endpoint_max),
-            endpoint_error_rms: Quantiles::of(&mut self.endpoint_rms),
-            force_error_max: Quantiles::of(&mut self.force_max),
-            force_error_max_settled: Quantiles::of(&mut self.force_settled),
-            first_failure: self.first_failure,
-            worst_endpoint: self.worst_endpoint,
-            worst_force: self.worst_force,
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -850,15 +567,6 @@ mod tests {
     }
 
     #[test]
-    fn nearest_rank_quantiles() {
-        let mut v: Vec<f64> = (1..=100).rev().map(f64::from).collect();
-        let q = Quantiles::of(&mut v).unwrap();
-        assert_eq!((q.median, q.p95, q.p99, q.max), (50.0, 95.0, 99.0, 100.0));
-        assert_eq!(quantile_nearest_rank(&[3.0], 0.5), 3.0);
-        assert!(Quantiles::of(&mut []).is_none());
-    }
-
-    #[test]
     fn fnv_matches_its_reference_values() {
         assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
         assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
@@ -868,10 +576,5 @@ mod tests {
     #[test]
     fn details_never_need_csv_quoting() {
         assert_eq!(clean("a, \"b\"\nc"), "a; 'b' c");
-        let d = non_physical_detail(
-            "needs Z3 (Z1 − Z3) > Z2² for M(θ) to be positive definite at every θ; \
-             Z = (1, 2, 3) gives Z3 (Z1 − Z3) − Z2² = -1e-3",
-        );
-        assert_eq!(d, "violates Z3 (Z1 − Z3) > Z2²: Z3 (Z1 − Z3) − Z2² = -1e-3");
     }
 }

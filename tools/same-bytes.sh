@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the armhand binary at two git revisions and compares, byte for byte, every file
 # their commands write: `run` on the default scenario and on scenarios/*.toml, `check --json`
-# (stdout) on the same, and a small seeded sweep. Exit 0 if all outputs are identical.
+# (stdout) and `compare` (files and table) on the same, a small seeded sweep, and two seeded
+# `compare --sweep` (CSV and Parquet tables). Exit 0 if all outputs are identical.
 #
 #   tools/same-bytes.sh REV_A [REV_B]     (REV_B defaults to the working tree's HEAD)
 #
@@ -44,8 +45,16 @@ outputs() { # bin out-dir: every command's files under out-dir
     # check exits 1 when a condition fails; its report is still the output to compare.
     # shellcheck disable=SC2086
     "$bin" check --json $s >"$out/check-$name.json" || echo "exit $?" >>"$out/check-$name.json"
+    # compare prints no timing: its table is compared too (the folder named relatively).
+    # shellcheck disable=SC2086
+    (cd "$out" && "$bin" compare --out "compare-$name" $s >"compare-$name.stdout")
   done
   "$bin" sweep --samples 8 --seed 7 -j 2 --out "$out/sweep" >/dev/null
+  (cd "$out" && "$bin" compare --sweep --samples 24 --seed 7 -j 2 --out compare-sweep \
+    >compare-sweep.stdout)
+  (cd "$out" && "$bin" compare "$root/scenarios/beta3.toml" --sweep --samples 16 --seed 3 \
+    --method latin-hypercube --format parquet -j 1 --out compare-sweep-parquet \
+    >compare-sweep-parquet.stdout)
 }
 
 bin_a=$(build "$rev_a")

@@ -3,7 +3,9 @@
 //! The rows are [`Controller::ALL`]: the arm controllers (RRCF, PD, PID, computed torque)
 //! and the hand controllers (RRCF, PI, each with and without the pressure disturbance).
 //! Each row runs its own loop alone ([`Controller::run`]): an arm controller without the
-//! hand, a hand controller with the arm at rest. The loops do not interact in the model,
+//! hand, a hand controller with the arm at rest. The runs, their figures, the skipped
+//! samples and the quantiles over a sweep are [`armhand::compare`]'s; this module writes
+//! and prints them. The loops do not interact in the model,
 //! so these are the figures each loop has in the whole system, and one loop's failure
 //! cannot end the other's rows. A row's figures are its own loop's, the other loop's cells
 //! are empty, and its outcome is its own. The laws, their gains and the PI's tuning rule
@@ -28,10 +30,11 @@ use crate::sweep_cmd::{MethodArg, TableFormat};
 use crate::{scenario_file, Failure};
 use anyhow::anyhow;
 use armhand::baseline::{pi_fingers, tuning_branch, Controller, Loop, PI_LAMBDA_STEPS};
-use armhand::scenario::{Scenario, ScenarioError};
-use armhand::sim::{Metrics, Outcome, Recorder, Sample};
+pub use armhand::compare::MAX_COMPARE_SAMPLES;
+use armhand::compare::{self as lib, Figures, Row, SweepRow, SweepSample};
+use armhand::scenario::Scenario;
+use armhand::sim::Outcome;
 use armhand::sweep::{OutcomeKind, Quantiles, Sweep};
-use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -98,23 +101,20 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     if args.sweep {
         return compare_sweep(args, sc);
     }
-    let rows: Vec<Row> = Controller::ALL
-        .iter()
-        .map(|&c| Row::run(c, &sc, true))
-        .collect();
+    let rows = lib::compare(&sc);
 
     let mut set = OutputSet::default();
     set.add("compare.csv", csv(&rows));
     let curves = |part: Loop| -> Vec<Curve> {
         rows.iter()
             .filter(|r| r.controller.part() == part)
-            .map(|r| Curve {
-                label: r.controller.label().to_string(),
-                x: r.curves.t.clone(),
-                y: match part {
-                    Loop::Arm => r.curves.e_xy.clone(),
-                    Loop::Hand => r.curves.force_error.clone(),
-                },
+            .map(|r| {
+                let c = r.curves.as_ref().expect("kept by compare");
+                Curve {
+                    label: r.controller.label().to_string(),
+                    x: c.t.clone(),
+                    y: c.of_loop(part).to_vec(),
+                }
             })
             .collect()
     };
@@ -151,131 +151,22 @@ pub struct OverlayCurve {
 /// row's curve (label, loop, time, and the endpoint error for an arm row or the largest
 /// force error over the fingers for a hand row), from the same runs `compare` makes.
 pub fn overlay(sc: &Scenario) -> (String, Vec<OverlayCurve>) {
-    let rows: Vec<Row> = Controller::ALL
-        .iter()
-        .map(|&c| Row::run(c, sc, true))
-        .collect();
+    let rows = lib::compare(sc);
     let json = json(sc, &rows, &OUTPUTS);
     let curves = rows
         .into_iter()
         .map(|r| {
             let part = r.controller.part();
-            let y = match part {
-                Loop::Arm => r.curves.e_xy,
-                Loop::Hand => r.curves.force_error,
-            };
+            let c = r.curves.expect("kept by compare");
             OverlayCurve {
                 label: r.controller.label().to_string(),
                 part: part.name().to_string(),
-                t: r.curves.t,
-                y,
+                y: c.of_loop(part).to_vec(),
+                t: c.t,
             }
         })
         .collect();
     (json, curves)
-}
-
-// ---------------------------------------------------------------------------------------
-// One row.
-
-/// What a row keeps of its run besides [`Metrics`]: the force error's RMS, and (for the
-/// figure) the time, the endpoint error and the largest force error over the fingers at
-/// every sample.
-#[derive(Debug, Clone, Default)]
-struct Curves {
-    keep: bool,
-    t: Vec<f64>,
-    e_xy: Vec<f64>,
-    force_error: Vec<f64>,
-    sum_sq: f64,
-    count: usize,
-}
-
-impl Recorder for Curves {
-    fn record(&mut self, s: &Sample<'_>) {
-        let mut worst = 0.0f64;
-        for f in s.fingers {
-            let e = f.force - s.f_ref;
-            self.sum_sq += e * e;
-            self.count += 1;
-            worst = worst.max(e.abs());
-        }
-        if self.keep {
-            self.t.push(s.t);
-            self.e_xy.push(s.e_xy);
-            self.force_error.push(worst);
-        }
-    }
-}
-
-/// One controller's run and its figures.
-#[derive(Debug, Clone)]
-struct Row {
-    controller: Controller,
-    outcome: Outcome,
-    metrics: Metrics,
-    curves: Curves,
-    /// Whether the run recorded samples at or after the settle time.
-    settled: bool,
-}
-
-impl Row {
-    /// Runs `c` on `sc`; `keep` keeps the curves for the figure.
-    fn run(c: Controller, sc: &Scenario, keep: bool) -> Row {
-        let mut rec = (
-            Metrics::for_scenario(sc),
-            Curves {
-                keep,
-                ..Curves::default()
-            },
-        );
-        let outcome = c.run(sc, &mut rec);
-        let (metrics, curves) = rec;
-        // The same comparison Metrics makes for each sample.
-        let settled =
-            metrics.samples > 0 && (metrics.samples - 1) as f64 * sc.step() >= metrics.settle_time;
-        Row {
-            controller: c,
-            outcome,
-            metrics,
-            curves,
-            settled,
-        }
-    }
-
-    fn figures(&self) -> Figures {
-        let m = &self.metrics;
-        let any = m.samples > 0;
-        let arm = any && self.controller.part() == Loop::Arm;
-        let hand = any && self.controller.part() == Loop::Hand;
-        let pressure_peak = m
-            .fingers
-            .iter()
-            .map(|f| f.pressure_min.abs().max(f.pressure_max.abs()))
-            .fold(0.0f64, f64::max);
-        Figures {
-            endpoint_error_max_m: arm.then_some(m.endpoint_error_max),
-            endpoint_error_rms_m: arm.then_some(m.endpoint_error_rms),
-            torque_peak_nm: arm.then_some(m.torque_peak),
-            force_error_max_n: hand.then_some(m.force_error_max),
-            force_error_max_settled_n: (hand && self.settled).then_some(m.force_error_max_settled),
-            force_error_rms_n: (hand && self.curves.count > 0)
-                .then(|| (self.curves.sum_sq / self.curves.count as f64).sqrt()),
-            pressure_peak_kpa: (hand && !m.fingers.is_empty()).then_some(pressure_peak),
-        }
-    }
-}
-
-/// A row's figures; `None` for the other loop's, and for what the run did not reach.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-struct Figures {
-    endpoint_error_max_m: Option<f64>,
-    endpoint_error_rms_m: Option<f64>,
-    torque_peak_nm: Option<[f64; 2]>,
-    force_error_max_n: Option<f64>,
-    force_error_max_settled_n: Option<f64>,
-    force_error_rms_n: Option<f64>,
-    pressure_peak_kpa: Option<f64>,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -315,7 +206,7 @@ fn csv(rows: &[Row]) -> String {
             r.outcome.kind().to_string(),
             num(&mut b, Some(r.outcome.t())),
         ];
-        cells.extend(figure_cells(&mut b, &r.figures()));
+        cells.extend(figure_cells(&mut b, &r.figures));
         out.push_str(&cells.join(","));
         out.push('\n');
     }
@@ -471,7 +362,7 @@ fn json(sc: &Scenario, rows: &[Row], files: &[&str]) -> String {
                     outcome: &r.outcome,
                     message: r.outcome.to_string(),
                 },
-                figures: r.figures(),
+                figures: r.figures,
             })
             .collect(),
         files: files.to_vec(),
@@ -509,7 +400,7 @@ controller with the arm at rest"
         "arm controller", "‖p − p_d‖ max", "RMS", "peak τ1", "peak τ2"
     );
     for r in rows.iter().filter(|r| r.controller.part() == Loop::Arm) {
-        let f = r.figures();
+        let f = r.figures;
         let tau = |j: usize| {
             f.torque_peak_nm
                 .map_or("—".to_string(), |t| format!("{:.4} N·m", t[j]))
@@ -535,7 +426,7 @@ controller with the arm at rest"
         "peak |p|"
     );
     for r in rows.iter().filter(|r| r.controller.part() == Loop::Hand) {
-        let f = r.figures();
+        let f = r.figures;
         let _ = writeln!(
             s,
             "  {:<26} {:>14} {:>14} {:>14} {:>11}   {}",
@@ -555,39 +446,6 @@ controller with the arm at rest"
 // ---------------------------------------------------------------------------------------
 // Over a sweep.
 
-/// One sample of a comparison over a sweep: its parameter values, and either why it was
-/// not run or each row's result, in [`Controller::ALL`]'s order.
-#[derive(Debug, Clone)]
-struct SweepSample {
-    index: u64,
-    values: Vec<f64>,
-    skipped: Option<OutcomeKind>,
-    rows: Vec<SampleResult>,
-}
-
-/// One row's result on one sample.
-#[derive(Debug, Clone, Copy)]
-struct SampleResult {
-    kind: OutcomeKind,
-    t_end: f64,
-    figures: Figures,
-}
-
-impl SampleResult {
-    /// The loop's two figures the summary is made of: the largest error (the endpoint
-    /// error, or the settled force error) and its RMS (m or N).
-    fn headline(&self, part: Loop) -> (Option<f64>, Option<f64>) {
-        let f = &self.figures;
-        match part {
-            Loop::Arm => (f.endpoint_error_max_m, f.endpoint_error_rms_m),
-            Loop::Hand => (f.force_error_max_settled_n, f.force_error_rms_n),
-        }
-    }
-}
-
-/// Most samples `compare --sweep` accepts: it keeps every sample's figures in memory.
-pub const MAX_COMPARE_SAMPLES: u64 = 1_000_000;
-
 /// The sweep of `armhand sweep` for these arguments (the same construction).
 fn configured(args: &CompareArgs, base: Scenario) -> Result<Sweep, Failure> {
     crate::sweep_cmd::sweep_of(
@@ -598,86 +456,6 @@ fn configured(args: &CompareArgs, base: Scenario) -> Result<Sweep, Failure> {
         args.samples,
         args.seed.unwrap_or(0),
     )
-}
-
-/// Runs every row on sample `index` of `sweep`.
-fn run_sample(sweep: &Sweep, index: u64) -> SweepSample {
-    let values = sweep.point(index);
-    match sweep.base().with_spec(sweep.spec_at(index)) {
-        Ok(sc) => SweepSample {
-            index,
-            values,
-            skipped: None,
-            rows: Controller::ALL
-                .iter()
-                .map(|&c| {
-                    let r = Row::run(c, &sc, false);
-                    SampleResult {
-                        kind: OutcomeKind::of(&r.outcome),
-                        t_end: r.outcome.t(),
-                        figures: r.figures(),
-                    }
-                })
-                .collect(),
-        },
-        Err(e) => SweepSample {
-            index,
-            values,
-            skipped: Some(match e {
-                ScenarioError::NonPhysical { .. } => OutcomeKind::NonPhysical,
-                _ => OutcomeKind::Invalid,
-            }),
-            rows: Vec::new(),
-        },
-    }
-}
-
-/// One controller's summary over a sweep.
-#[derive(Debug, Clone)]
-struct SweepRow {
-    controller: Controller,
-    counts: BTreeMap<OutcomeKind, u64>,
-    error_max: Option<Quantiles>,
-    error_rms: Option<Quantiles>,
-    /// The largest error of each completed sample, in index order (for the picture).
-    maxima: Vec<f64>,
-}
-
-impl SweepRow {
-    fn count(&self, pick: impl Fn(OutcomeKind) -> bool) -> u64 {
-        self.counts
-            .iter()
-            .filter(|(k, _)| pick(**k))
-            .map(|(_, n)| n)
-            .sum()
-    }
-}
-
-fn summarise(samples: &[SweepSample]) -> Vec<SweepRow> {
-    Controller::ALL
-        .iter()
-        .enumerate()
-        .map(|(j, &c)| {
-            let mut counts = BTreeMap::new();
-            let (mut maxima, mut rms) = (Vec::new(), Vec::new());
-            for s in samples {
-                let kind = s.skipped.unwrap_or_else(|| s.rows[j].kind);
-                *counts.entry(kind).or_insert(0) += 1;
-                if kind == OutcomeKind::Completed {
-                    let (m, r) = s.rows[j].headline(c.part());
-                    maxima.extend(m);
-                    rms.extend(r);
-                }
-            }
-            SweepRow {
-                controller: c,
-                counts,
-                error_max: Quantiles::of(&mut maxima.clone()),
-                error_rms: Quantiles::of(&mut rms),
-                maxima,
-            }
-        })
-        .collect()
 }
 
 /// What a loop's two summary figures are, and their unit.
@@ -940,25 +718,20 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
         .num_threads(threads)
         .build()
         .map_err(|e| Failure::Other(anyhow!("cannot start {threads} threads: {e}")))?;
-    // Each sample is a function of the sweep and its index; collecting in index order makes
-    // the outputs independent of the thread count.
+    // Each sample is a function of the sweep and its index, handed over in index order:
+    // the outputs do not depend on the thread count.
     let bar = crate::sweep_cmd::progress_bar(sweep.len(), 0, args.quiet);
-    let samples: Vec<SweepSample> = pool.install(|| {
-        (0..sweep.len())
-            .into_par_iter()
-            .map(|i| {
-                let s = run_sample(&sweep, i);
-                if let Some(b) = &bar {
-                    b.inc(1);
-                }
-                s
-            })
-            .collect()
-    });
+    let samples = lib::run_sweep(&sweep, &pool, |_| {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+        Ok::<(), std::convert::Infallible>(())
+    })
+    .unwrap_or_else(|never| match never {});
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let rows = summarise(&samples);
+    let rows = lib::summarise(&samples);
 
     let mut set = OutputSet::default();
     set.add("compare.csv", sweep_csv(&rows, sweep.len()));

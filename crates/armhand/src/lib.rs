@@ -109,6 +109,7 @@
 pub mod arm;
 pub mod baseline;
 pub mod check;
+pub mod compare;
 pub mod control;
 pub mod controller;
 pub mod dopri5;

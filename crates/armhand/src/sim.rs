@@ -814,6 +814,12 @@ pub struct Metrics {
     pub work: StepCounts,
     #[serde(skip)]
     sum_sq: f64,
+    /// `Σ (F_i − r2)²` over the fingers and samples, for [`Metrics::force_error_rms`].
+    #[serde(skip)]
+    force_sum_sq: f64,
+    /// How many finger samples `force_sum_sq` holds.
+    #[serde(skip)]
+    force_count: usize,
 }
 
 impl Metrics {
@@ -840,7 +846,33 @@ impl Metrics {
             ],
             work: StepCounts::default(),
             sum_sq: 0.0,
+            force_sum_sq: 0.0,
+            force_count: 0,
         }
+    }
+
+    /// Whether a sample at or after `settle_time` was recorded, on the output grid of step
+    /// `h` (s): the same comparison [`Metrics`] makes for each sample, so the `*_settled`
+    /// figures hold something exactly when this is true.
+    pub fn reached_settle_time(&self, h: f64) -> bool {
+        self.samples > 0 && (self.samples - 1) as f64 * h >= self.settle_time
+    }
+
+    /// RMS of the force error `F_i − r2` over every finger and every recorded sample (N);
+    /// `None` if no finger sample was recorded.
+    pub fn force_error_rms(&self) -> Option<f64> {
+        (self.force_count > 0).then(|| (self.force_sum_sq / self.force_count as f64).sqrt())
+    }
+
+    /// The largest commanded pressure magnitude `max |u_p|` over the fingers and the
+    /// recorded samples (kPa); `None` if the hand has no finger or nothing was recorded.
+    pub fn pressure_peak(&self) -> Option<f64> {
+        (self.samples > 0 && !self.fingers.is_empty()).then(|| {
+            self.fingers
+                .iter()
+                .map(|f| f.pressure_min.abs().max(f.pressure_max.abs()))
+                .fold(0.0f64, f64::max)
+        })
     }
 
     /// Metrics sized for a scenario.
@@ -872,6 +904,8 @@ impl Recorder for Metrics {
         let settled = s.t >= self.settle_time;
         for (m, f) in self.fingers.iter_mut().zip(s.fingers) {
             let e = (f.force - s.f_ref).abs();
+            self.force_sum_sq += e * e;
+            self.force_count += 1;
             m.force_error_max = m.force_error_max.max(e);
             self.force_error_max = self.force_error_max.max(e);
             if settled {

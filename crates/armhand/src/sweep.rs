@@ -120,6 +120,16 @@ impl OutcomeKind {
     pub fn is_skipped(self) -> bool {
         matches!(self, OutcomeKind::NonPhysical | OutcomeKind::Invalid)
     }
+
+    /// The kind of a sample that was not run because its scenario was rejected with `e`:
+    /// [`OutcomeKind::NonPhysical`] for a true arm outside the physical set, else
+    /// [`OutcomeKind::Invalid`].
+    pub fn of_rejected(e: &ScenarioError) -> OutcomeKind {
+        match e {
+            ScenarioError::NonPhysical { .. } => OutcomeKind::NonPhysical,
+            _ => OutcomeKind::Invalid,
+        }
+    }
 }
 
 /// The figures kept of one sample's run.
@@ -149,8 +159,7 @@ impl SampleMetrics {
         if m.samples == 0 {
             return None;
         }
-        // The same comparison `Metrics` makes for each sample.
-        let settled = (m.samples - 1) as f64 * h >= m.settle_time;
+        let settled = m.reached_settle_time(h);
         Some(SampleMetrics {
             endpoint_error_max: m.endpoint_error_max,
             endpoint_error_rms: m.endpoint_error_rms,
@@ -392,10 +401,13 @@ impl Sweep {
         };
         let sc = match self.base.with_spec(spec) {
             Ok(sc) => sc,
-            Err(ScenarioError::NonPhysical { bound, .. }) => {
-                return skipped(OutcomeKind::NonPhysical, non_physical_detail(&bound))
+            Err(e) => {
+                let detail = match &e {
+                    ScenarioError::NonPhysical { bound, .. } => non_physical_detail(bound),
+                    e => e.to_string(),
+                };
+                return skipped(OutcomeKind::of_rejected(&e), detail);
             }
-            Err(e) => return skipped(OutcomeKind::Invalid, e.to_string()),
         };
         let mut m = Metrics::for_scenario(&sc);
         let outcome = simulate(&sc, &mut m);
@@ -423,7 +435,25 @@ impl Sweep {
         &self,
         pool: &rayon::ThreadPool,
         range: Range<u64>,
-        mut sink: impl FnMut(SampleRow) -> Result<(), E>,
+        sink: impl FnMut(SampleRow) -> Result<(), E>,
+    ) -> Result<(), E> {
+        self.run_ordered_with(pool, range, |i| self.run_sample(i), sink)
+    }
+
+    /// The per-sample runner behind [`Sweep::run_ordered`], for any job on a sample:
+    /// `job(i)` runs sample `i` (for instance every row of a comparison,
+    /// [`crate::compare::run_sample`]) on `pool`, and `sink` receives the results strictly
+    /// in increasing index order, on the calling thread, as [`Sweep::run_ordered`] says.
+    ///
+    /// # Panics
+    ///
+    /// If `range` reaches past [`Sweep::len`].
+    pub fn run_ordered_with<T: Send, E>(
+        &self,
+        pool: &rayon::ThreadPool,
+        range: Range<u64>,
+        job: impl Fn(u64) -> T + Sync,
+        mut sink: impl FnMut(T) -> Result<(), E>,
     ) -> Result<(), E> {
         assert!(range.end <= self.len(), "range past the sweep's samples");
         if range.is_empty() {
@@ -432,24 +462,24 @@ impl Sweep {
         let next = AtomicU64::new(range.start);
         let stop = AtomicBool::new(false);
         let threads = pool.current_num_threads().max(1);
-        let (tx, rx) = std::sync::mpsc::sync_channel::<SampleRow>(4 * threads);
-        let (next, stop, end) = (&next, &stop, range.end);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(u64, T)>(4 * threads);
+        let (next, stop, end, job) = (&next, &stop, range.end, &job);
         std::thread::scope(|scope| {
             scope.spawn(move || {
                 pool.broadcast(|_| {
                     let tx = tx.clone();
                     while !stop.load(Ordering::Relaxed) {
                         let i = next.fetch_add(1, Ordering::Relaxed);
-                        if i >= end || tx.send(self.run_sample(i)).is_err() {
+                        if i >= end || tx.send((i, job(i))).is_err() {
                             break;
                         }
                     }
                 });
             });
-            let mut pending: BTreeMap<u64, SampleRow> = BTreeMap::new();
+            let mut pending: BTreeMap<u64, T> = BTreeMap::new();
             let mut want = range.start;
-            for row in rx {
-                pending.insert(row.index, row);
+            for (i, row) in rx {
+                pending.insert(i, row);
                 while let Some(r) = pending.remove(&want) {
                     if let Err(e) = sink(r) {
                         stop.store(true, Ordering::Relaxed);

@@ -195,7 +195,7 @@ fn figure_cells(b: &mut ryu::Buffer, f: &Figures) -> [String; 8] {
 
 /// `compare.csv`: [`CSV_HEADER`] and one row per controller; numbers in their shortest
 /// round-trip form, empty cells for the other loop's figures.
-fn csv(rows: &[Row]) -> String {
+pub fn csv(rows: &[Row]) -> String {
     let mut out = String::from(CSV_HEADER);
     out.push('\n');
     let mut b = ryu::Buffer::new();
@@ -340,7 +340,8 @@ fn arm_gains(sc: &Scenario) -> ArmGainsJson {
 
 /// `compare.json`: the rows, how they are defined, the gains and the PI's tuning, the
 /// files, the scenario. Never NaN or infinity: figures a run did not reach are `null`.
-fn json(sc: &Scenario, rows: &[Row], files: &[&str]) -> String {
+/// (`files` is the list the command writes, [`OUTPUTS`].)
+pub fn json(sc: &Scenario, rows: &[Row], files: &[&str]) -> String {
     let spec = sc.spec();
     let s = CompareJson {
         program: PROGRAM,
@@ -479,7 +480,9 @@ pub const SWEEP_CSV_HEADER: &str = "controller,loop,samples,completed,failed,ski
 error_max_median,error_max_p95,error_max_p99,error_max_max,\
 error_rms_median,error_rms_p95,error_rms_p99,error_rms_max";
 
-fn sweep_csv(rows: &[SweepRow], total: u64) -> String {
+/// `compare.csv` over a sweep: [`SWEEP_CSV_HEADER`] and one row per controller, of `total`
+/// samples.
+pub fn sweep_csv(rows: &[SweepRow], total: u64) -> String {
     let mut out = String::from(SWEEP_CSV_HEADER);
     out.push('\n');
     let mut b = ryu::Buffer::new();
@@ -512,7 +515,7 @@ fn sweep_csv(rows: &[SweepRow], total: u64) -> String {
 
 /// `compare_samples.csv`: one row per sample and controller: the sample's index and
 /// parameter values, the controller, its outcome and the figures of [`CSV_HEADER`].
-fn samples_csv(sweep: &Sweep, samples: &[SweepSample]) -> String {
+pub fn samples_csv(sweep: &Sweep, samples: &[SweepSample]) -> String {
     let mut head = vec!["sample".to_string()];
     head.extend(sweep.parameter_names());
     let rest: Vec<&str> = CSV_HEADER.split(',').collect();
@@ -596,7 +599,9 @@ struct CompareSweepJson<'a> {
     scenario: &'a armhand::scenario::ScenarioSpec,
 }
 
-fn sweep_json(sweep: &Sweep, rows: &[SweepRow], files: &[&str]) -> String {
+/// `compare.json` over a sweep: the sweep, the rows' counts and quantiles, the gains, the
+/// PI's tuning, the files (`files`, [`SWEEP_OUTPUTS`] with the table's format), the scenario.
+pub fn sweep_json(sweep: &Sweep, rows: &[SweepRow], files: &[&str]) -> String {
     let sc = sweep.base();
     let spec = sc.spec();
     let settle = spec.simulation.settle_time;

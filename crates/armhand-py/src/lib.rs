@@ -263,20 +263,14 @@ fn trajectory_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, 
 
 /// Runs a scenario (the GIL released): `(outcome dict, summary json text, trajectory)`.
 #[pyfunction]
-#[pyo3(signature = (scenario, sampled=false))]
 fn run<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
-    sampled: bool,
 ) -> PyResult<(PyObject, PyObject, Bound<'py, PyDict>)> {
     let sc = &scenario.inner;
     let (outcome, metrics, traj) = py.allow_threads(|| {
         let mut rec = (Metrics::for_scenario(sc), Trajectory::for_scenario(sc));
-        let o = if sampled {
-            armhand::controller::simulate_sampled(sc, &mut rec)
-        } else {
-            simulate(sc, &mut rec)
-        };
+        let o = simulate(sc, &mut rec);
         (o, rec.0, rec.1)
     });
     let summary = serde_json::to_string(&RunSummary::new(sc, &outcome, &metrics, None, &[]))
@@ -346,6 +340,56 @@ fn opt(v: Option<f64>) -> f64 {
     v.unwrap_or(f64::NAN)
 }
 
+/// The sweep of `armhand sweep` for these settings (the method and levels replace the
+/// scenario's `uncertainty.method` and `uncertainty.levels`, as the CLI's options do).
+fn build_sweep(
+    py: Python<'_>,
+    scenario: &PyScenario,
+    samples: Option<u64>,
+    seed: u64,
+    method: Option<&str>,
+    levels: Option<usize>,
+) -> PyResult<Sweep> {
+    let mut base = scenario.clone();
+    let changes = PyDict::new(py);
+    if let Some(m) = method {
+        changes.set_item("uncertainty.method", m)?;
+    }
+    if let Some(l) = levels {
+        changes.set_item("uncertainty.levels", l)?;
+    }
+    if !changes.is_empty() {
+        base = base.replace(&changes)?;
+    }
+    Sweep::new(base.inner, samples, seed).map_err(|e| InputError::new_err(e.to_string()))
+}
+
+/// A pool of `threads` workers (default: every core).
+fn thread_pool(threads: Option<usize>) -> PyResult<rayon::ThreadPool> {
+    if threads == Some(0) {
+        return Err(InputError::new_err("`threads` = 0: must be at least 1"));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// Every `64` samples and at the last: Ctrl-C becomes `KeyboardInterrupt` (which stops the
+/// workers), and the progress callback sees `(done, total)`.
+fn tick(done: u64, total: u64, progress: &Option<PyObject>) -> PyResult<()> {
+    if done % 64 == 0 || done == total {
+        Python::with_gil(|py| -> PyResult<()> {
+            py.check_signals()?;
+            if let Some(cb) = progress {
+                cb.call1(py, (done, total))?;
+            }
+            Ok(())
+        })?;
+    }
+    Ok(())
+}
+
 /// Runs a sweep: samples.csv's columns (`None` cells as NaN / empty strings).
 #[pyfunction]
 #[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None))]
@@ -360,26 +404,8 @@ fn sweep<'py>(
     threads: Option<usize>,
     progress: Option<PyObject>,
 ) -> PyResult<(Bound<'py, PyDict>, Vec<String>)> {
-    let mut base = scenario.clone();
-    let changes = PyDict::new(py);
-    if let Some(m) = method {
-        changes.set_item("uncertainty.method", m)?;
-    }
-    if let Some(l) = levels {
-        changes.set_item("uncertainty.levels", l)?;
-    }
-    if !changes.is_empty() {
-        base = base.replace(&changes)?;
-    }
-    let sweep =
-        Sweep::new(base.inner, samples, seed).map_err(|e| InputError::new_err(e.to_string()))?;
-    if threads == Some(0) {
-        return Err(InputError::new_err("`threads` = 0: must be at least 1"));
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
+    let pool = thread_pool(threads)?;
     let n = sweep.len();
     let names = sweep.parameter_names();
     let fingers = sweep.base().spec().hand.fingers.len();
@@ -410,17 +436,7 @@ fn sweep<'py>(
             }
             num[6 + fingers].push(opt(m.map(|m| m.torque_peak[0])));
             num[7 + fingers].push(opt(m.map(|m| m.torque_peak[1])));
-            let done = index.len() as u64;
-            if done % 64 == 0 || done == n {
-                Python::with_gil(|py| -> PyResult<()> {
-                    py.check_signals()?;
-                    if let Some(cb) = &progress {
-                        cb.call1(py, (done, n))?;
-                    }
-                    Ok(())
-                })?;
-            }
-            Ok::<(), PyErr>(())
+            tick(index.len() as u64, n, &progress)
         })
     });
     result?;
@@ -620,36 +636,79 @@ fn synth<'py>(
     Ok(d)
 }
 
-/// Each of `compare`'s controllers run on the scenario: `(name, label, loop, summary)`.
+/// `armhand compare` on the scenario (the GIL released): the texts of compare.csv and
+/// compare.json it writes, and each row's curve `(t, y)` (the endpoint error for an arm
+/// row, the largest force error for a hand row).
 #[pyfunction]
-fn compare(
+fn compare<'py>(
+    py: Python<'py>,
+    scenario: &PyScenario,
+) -> PyResult<(
+    String,
+    String,
+    Vec<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)>,
+)> {
+    use armhand_cli::compare_cmd;
+    let sc = &scenario.inner;
+    let (csv, json, rows) = py.allow_threads(|| {
+        let rows = armhand::compare::compare(sc);
+        (
+            compare_cmd::csv(&rows),
+            compare_cmd::json(sc, &rows, &compare_cmd::OUTPUTS),
+            rows,
+        )
+    });
+    let curves = rows
+        .into_iter()
+        .map(|r| {
+            let part = r.controller.part();
+            let c = r.curves.expect("kept by compare");
+            let y = c.of_loop(part).to_vec();
+            (c.t.into_pyarray(py), y.into_pyarray(py))
+        })
+        .collect();
+    Ok((csv, json, curves))
+}
+
+/// `armhand compare --sweep` (the GIL released, Ctrl-C stops the workers): the texts of
+/// compare.csv, compare_samples.csv and compare.json it writes.
+#[pyfunction]
+#[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn compare_sweep(
     py: Python<'_>,
     scenario: &PyScenario,
-) -> PyResult<Vec<(String, String, String, PyObject)>> {
-    use armhand::baseline::Controller as Baseline;
-    let sc = &scenario.inner;
-    let runs = py.allow_threads(|| {
-        Baseline::ALL
-            .iter()
-            .map(|&c| {
-                let mut m = Metrics::for_scenario(sc);
-                let o = c.run(sc, &mut m);
-                (c, o, m)
-            })
-            .collect::<Vec<_>>()
-    });
-    runs.into_iter()
-        .map(|(c, o, m)| {
-            let s =
-                serde_json::to_string(&RunSummary::new(sc, &o, &m, None, &[])).expect("serializes");
-            Ok((
-                c.name().to_string(),
-                c.label().to_string(),
-                c.part().name().to_string(),
-                json_loads(py, &s)?,
-            ))
-        })
-        .collect()
+    samples: Option<u64>,
+    seed: u64,
+    method: Option<&str>,
+    levels: Option<usize>,
+    threads: Option<usize>,
+    progress: Option<PyObject>,
+) -> PyResult<(String, String, String)> {
+    use armhand::compare::{self as lib, MAX_COMPARE_SAMPLES};
+    use armhand_cli::compare_cmd;
+    let sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
+    if sweep.len() > MAX_COMPARE_SAMPLES {
+        return Err(InputError::new_err(format!(
+            "compare --sweep: {} samples; at most {MAX_COMPARE_SAMPLES} are accepted",
+            sweep.len()
+        )));
+    }
+    let pool = thread_pool(threads)?;
+    let n = sweep.len();
+    py.allow_threads(|| {
+        let mut done = 0u64;
+        let samples = lib::run_sweep(&sweep, &pool, |_| {
+            done += 1;
+            tick(done, n, &progress)
+        })?;
+        let rows = lib::summarise(&samples);
+        Ok((
+            compare_cmd::sweep_csv(&rows, n),
+            compare_cmd::samples_csv(&sweep, &samples),
+            compare_cmd::sweep_json(&sweep, &rows, &compare_cmd::SWEEP_OUTPUTS),
+        ))
+    })
 }
 
 /// The scenario's arm law and hand loops, stepped by the caller.
@@ -675,12 +734,30 @@ impl PyController {
         }
     }
 
-    fn torques(&mut self, t: f64, q1: f64, q2: f64, dq1: f64, dq2: f64) -> PyResult<(f64, f64)> {
-        let tau = self
-            .inner
-            .torques(t, Vec2::new(q1, q2), Vec2::new(dq1, dq2))
-            .map_err(controller_err)?;
+    #[pyo3(signature = (t, q1, q2, dq1, dq2, integral=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn torques(
+        &mut self,
+        t: f64,
+        q1: f64,
+        q2: f64,
+        dq1: f64,
+        dq2: f64,
+        integral: Option<(f64, f64)>,
+    ) -> PyResult<(f64, f64)> {
+        let (q, dq) = (Vec2::new(q1, q2), Vec2::new(dq1, dq2));
+        let tau = match integral {
+            Some((i1, i2)) => self
+                .inner
+                .torques_with_integral(t, q, dq, Vec2::new(i1, i2)),
+            None => self.inner.torques(t, q, dq),
+        }
+        .map_err(controller_err)?;
         Ok((tau[0], tau[1]))
+    }
+
+    fn period(&self) -> Option<f64> {
+        self.inner.arm.period
     }
 
     fn pressures(&mut self, t: f64, forces: Vec<f64>) -> PyResult<Vec<f64>> {
@@ -820,5 +897,6 @@ fn _armhand(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(identify_fit, m)?)?;
     m.add_function(wrap_pyfunction!(synth, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(compare_sweep, m)?)?;
     Ok(())
 }

@@ -137,17 +137,48 @@ def test_identify_errors():
         armhand.synth(sweeps=0)
 
 
-def test_compare_rows(cli, tmp_path):
+def test_compare_is_what_the_cli_writes(cli, tmp_path):
     cli("compare", "--out", "cmp", "--quiet", check=0)
-    j = json.loads((tmp_path / "cmp" / "compare.json").read_text())
-    rows = armhand.compare()
-    assert [r["name"] for r in rows] == [r["controller"] for r in j["rows"]]
-    for r, jr in zip(rows, j["rows"]):
-        m = r["summary"]["metrics"]
-        if r["loop"] == "arm":
-            assert m["endpoint_error_max_m"] == jr["endpoint_error_max_m"]
+    r = armhand.compare()
+    # the same bytes as compare.csv and compare.json
+    assert r.csv == (tmp_path / "cmp" / "compare.csv").read_text()
+    assert r.json_text == (tmp_path / "cmp" / "compare.json").read_text()
+    assert r.json == json.loads((tmp_path / "cmp" / "compare.json").read_text())
+    # and the same numbers, column by column (force-error RMS and peak pressure included)
+    f = read_csv(tmp_path / "cmp" / "compare.csv")
+    assert list(r.table) == list(f)
+    for c in f:
+        if c in ("controller", "loop", "outcome"):
+            assert r.table[c] == f[c], c
         else:
-            assert m["force_error_max_n"] == jr["force_error_max_n"]
+            assert same(r.table[c], floats(f[c])), c
+    hand = [i for i, p in enumerate(r.table["loop"]) if p == "hand"]
+    assert np.all(np.isfinite(r.table["force_error_rms_n"][hand]))
+    assert np.all(r.table["pressure_peak_kpa"][hand] > 0)
+    assert [row["controller"] for row in r.rows] == list(r.curves)
+    t, y = r.curves["rrcf-arm"]
+    assert len(t) == len(y) == Scenario.default().samples
+    assert np.max(y) == r.rows[0]["endpoint_error_max_m"]
+
+
+def test_compare_sweep_is_what_the_cli_writes(cli, tmp_path):
+    cli("compare", "--sweep", "--samples", "12", "--seed", "4", "-j", "2", "--out", "cs", "--quiet", check=0)
+    r = armhand.compare(sweep=True, samples=12, seed=4, threads=1)
+    d = tmp_path / "cs"
+    assert r.csv == (d / "compare.csv").read_text()
+    assert r.samples_csv == (d / "compare_samples.csv").read_text()
+    assert r.json_text == (d / "compare.json").read_text()
+    f = read_csv(d / "compare_samples.csv")
+    assert list(r.samples) == list(f)
+    for c in ("endpoint_error_max_m", "force_error_rms_n", "pressure_peak_kpa"):
+        assert same(r.samples[c], floats(f[c])), c
+    assert r.curves is None and r.json["sweep"]["samples"] == 12
+    # whatever the thread count
+    assert armhand.compare(sweep=True, samples=12, seed=4, threads=2).samples_csv == r.samples_csv
+    with pytest.raises(InputError, match="need sweep=True"):
+        armhand.compare(samples=3)
+    with pytest.raises(InputError, match="threads"):
+        armhand.compare(sweep=True, samples=3, threads=0)
 
 
 def test_sweep_parquet_reads_back_as_the_python_table(cli, tmp_path):

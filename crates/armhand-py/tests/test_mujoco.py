@@ -8,11 +8,13 @@ with its RK4 at the scenario's step; the torque from Controller is held over eac
 the disturbance torque is applied at every RK4 stage through MuJoCo's control callback.
 The endpoint is MuJoCo's own (a site at the tip of link 2), not our kinematics.
 
-What it shows: the MuJoCo loop reproduces armhand.run_sampled (the same held law on our
-plant) to round-off, and differs from `armhand run` (the continuous law evaluated at every
-RK4 stage) by the effect of holding the torque over a step — a few micrometres in the
-endpoint error's maximum. With the disturbance held too (no callback), the 50 Hz ripple is
-sampled once per step and the difference grows a little.
+What it shows: the MuJoCo loop, with Controller's own integral of the tracking error,
+reproduces `armhand run` of the same scenario with the digital arm law at the step
+(`simulation.arm_period = step`, RK4) to 1e-10, and differs from `armhand run` of the
+default scenario (the continuous law evaluated at every integrator stage) by the effect of
+holding the torque over a step — a few micrometres in the endpoint error's maximum. With the
+disturbance held too (no callback), the 50 Hz ripple is sampled once per step and the
+difference grows a little.
 """
 
 import numpy as np
@@ -86,7 +88,8 @@ def mujoco_loop(s, stage_disturbance=True):
 @pytest.fixture(scope="module")
 def runs():
     s = Scenario.default()
-    return s, armhand.run(s).trajectory, armhand.run_sampled(s).trajectory, mujoco_loop(s)
+    digital = Scenario.from_toml('[simulation]\nmethod = "rk4"\narm_period = 0.001\n')
+    return s, armhand.run(s).trajectory, armhand.run(digital).trajectory, mujoco_loop(digital)
 
 
 def test_model_realises_the_true_z(runs):
@@ -103,7 +106,7 @@ def test_model_realises_the_true_z(runs):
         assert np.max(np.abs(data.qacc - a)) < 1e-11 * (1 + np.max(np.abs(a)))
 
 
-def test_mujoco_loop_reproduces_the_held_law(runs):
+def test_mujoco_loop_reproduces_armhand_run_with_the_digital_law(runs):
     s, cont, held, (q, p) = runs
     assert np.max(np.abs(q[:, 0] - held["q1"])) < 1e-10
     assert np.max(np.abs(q[:, 1] - held["q2"])) < 1e-10

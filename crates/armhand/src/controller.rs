@@ -2,16 +2,30 @@
 //! (another simulator, a hardware loop): the caller measures, calls, and applies.
 //!
 //! * The arm: [`SampledArmLaw`] is what a sampled inner-loop law is — called at the
-//!   caller's sample times `t_k` with the measured `(θ_k, θ̇_k)`, it returns the torque
-//!   `τ_k` that the caller holds until the next call (zero-order hold). The one here,
-//!   [`SampledRrcf`], is **the continuous law `τ = D1(r1) + A1(r1 − θ)` sampled at the
-//!   caller's times**:
-//!   `τ_k = D1(r1(t_k)) + Kp e_k + Kd ė_k + Ki I_k` with `e_k = θd(t_k) − θ_k`,
-//!   `ė_k = θ̇d(t_k) − θ̇_k`, and `A1`'s integral advanced by the rectangle rule on the held
-//!   error, `I_0 = 0`, `I_k = I_{k−1} + (t_k − t_{k−1}) e_{k−1}` — the exact integral of the
-//!   sampled-and-held error, known at `t_k` without the future. A digital law designed for a
-//!   controller period (a discretised `A1`) implements the same trait and plugs into
-//!   [`Controller`] unchanged.
+//!   caller's times `t_i` with the measured `(θ_i, θ̇_i)`, it returns the torque the caller
+//!   holds until the next call. The one here, [`DigitalRrcf`], is **the digital law that
+//!   `armhand run` runs with `simulation.arm_period` set** ([`crate::sim::Simulator::step`]):
+//!   at its sample times `t_k = k T` (`T` the scenario's `arm_period`; without one, every
+//!   call is a sample) it evaluates `τ_k = D1(r1(t_k)) + Kp e_k + Kd ė_k + Ki I(t_k)` with
+//!   `e = θd − θ`, `ė = θ̇d − θ̇`, `I(t) = ∫₀ᵗ e`, and holds `τ_k` until `t_{k+1}` (zero-order
+//!   hold); a call between two sample times returns the held torque.
+//!
+//!   The simulator integrates `I` as a state of the arm's ODE, from the continuous error
+//!   between samples. A stepping controller sees the plant only at its calls, so it cannot
+//!   have that integral exactly: the continuous `θ(t)` between two calls depends on the
+//!   plant's accelerations, which it never measures. Two ways, both here:
+//!   - **the plant's integral**: a plant that integrates `∫(θd − θ)` as a state of its own
+//!     ODE, as the simulator does ([`SampledArmLaw::torque_with_integral`], the reference
+//!     from [`DigitalRrcf::reference`]), gets `armhand run`'s law exactly: the project's own
+//!     plant driven so reproduces `armhand run` to round-off;
+//!   - **the controller's own integrator** ([`SampledArmLaw::torque`]): `I` advanced between
+//!     consecutive calls `t_{i−1}, t_i` (every call, sample or not, is a measurement) by the
+//!     cubic Hermite rule on the measured error and its rate,
+//!     `I_i = I_{i−1} + Δ/2 (e_{i−1} + e_i) + Δ²/12 (ė_{i−1} − ė_i)`, `Δ = t_i − t_{i−1}`,
+//!     exact when `e` is a cubic in `t` on `[t_{i−1}, t_i]` and `O(Δ⁵)` per interval for a
+//!     smooth `e` (the torque is held over the interval, so `θ` is smooth there). How close
+//!     it comes to the simulator's integral is measured by this module's tests and
+//!     docs/python.md.
 //! * The hand: per finger, the RRCF law with its observer, as [`crate::hand::FingerChannel`]
 //!   runs it: given the force `y_k` measured at `t_k`, `e_k = r2(t_k) − β y_k`,
 //!   `u_k = B2⁻¹(e_k)`, pressure `u_{p,k} = u_k − d̂_k`, then `d̂_{k+1} = R(y_k) − u_{p,k}`
@@ -19,13 +33,7 @@
 //!   algebraic loop, solved exactly); a plant that closes it so ([`HandLaw::affine`]
 //!   gives the law as `u_p = c − g y` for that) reproduces `armhand run`. A force measured
 //!   one sample late makes the iteration of findings §3, which diverges for β in (2, 3).
-//!
-//! [`simulate_sampled`] is the library's own closed loop of this held law with the
-//! scenario's true arm, integrated by RK4 at the scenario's step with `τ_k` held over
-//! `[t_k, t_{k+1})` and the disturbance torque evaluated at every RK4 stage: the reference a
-//! plant driven through [`Controller`] must reproduce.
 
-use crate::arm::ArmParams;
 use crate::hand::FingerChannel;
 use crate::kinematics::Links;
 use crate::observer::R;
@@ -33,11 +41,8 @@ use crate::operator::Operator;
 use crate::path::{joint_reference, ReferenceError, TanhPath};
 use crate::rcf::arm::{A1, D1};
 use crate::rcf::hand::B2Inverse;
-use crate::rk4::{OdeSystem, Rk4};
-use crate::scenario::{ForceReferenceSpec, Scenario, SineSpec};
+use crate::scenario::{ForceReferenceSpec, Scenario};
 use crate::signal::{Jet, Vec2};
-use crate::sim::{check, FingerSample, Outcome, Part, Recorder, Sample};
-use nalgebra::SVector;
 use thiserror::Error;
 
 /// Why a controller call cannot be answered.
@@ -77,23 +82,36 @@ pub enum ControllerError {
 /// A sampled inner-loop law: called at increasing times with the measured joint state, it
 /// returns the torque to hold until the next call.
 pub trait SampledArmLaw {
-    /// The torque `τ_k` (N·m) for the measurement `θ_k` (rad), `θ̇_k` (rad/s) at `t_k` (s).
+    /// The torque (N·m) for the measurement `θ` (rad), `θ̇` (rad/s) at `t` (s), with the
+    /// law's own memory.
     ///
     /// # Errors
     ///
     /// A time not after the previous call's, a non-finite measurement, a reference that
     /// cannot be built at `t`.
     fn torque(&mut self, t: f64, q: Vec2, dq: Vec2) -> Result<Vec2, ControllerError>;
-    /// The law's memory (for the RRCF law, `A1`'s integral `I_k`, rad·s).
+    /// The torque (N·m) as [`SampledArmLaw::torque`], with the integral of the tracking
+    /// error `∫₀ᵗ (θd − θ)` (rad·s) given by the plant instead of the law's own.
+    ///
+    /// # Errors
+    ///
+    /// As [`SampledArmLaw::torque`]; a non-finite integral.
+    fn torque_with_integral(
+        &mut self,
+        t: f64,
+        q: Vec2,
+        dq: Vec2,
+        integral: Vec2,
+    ) -> Result<Vec2, ControllerError>;
+    /// The law's memory (for the RRCF law, `A1`'s integral `I`, rad·s, at the last call).
     fn integral(&self) -> Vec2;
     /// Returns the law to its initial state.
     fn reset(&mut self);
 }
 
-/// The continuous RRCF law `D1(r1) + A1(r1 − θ)` sampled at the caller's times, with
-/// `A1`'s integral advanced by the rectangle rule on the held error (module doc).
+/// The digital RRCF arm law of `armhand run` with `simulation.arm_period` (module doc).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SampledRrcf {
+pub struct DigitalRrcf {
     /// `A1`.
     pub a1: A1,
     /// `D1` on the model.
@@ -102,21 +120,34 @@ pub struct SampledRrcf {
     pub links: Links,
     /// The endpoint path.
     pub path: TanhPath,
+    /// The sample period `T` (s); `None`: every call is a sample.
+    pub period: Option<f64>,
     integral: Vec2,
-    last: Option<(f64, Vec2)>,
+    /// The last call: its time, error and error rate.
+    last: Option<(f64, Vec2, Vec2)>,
+    /// The last sample: its time and the torque held since.
+    held: Option<(f64, Vec2)>,
 }
 
-impl SampledRrcf {
-    /// The law of a scenario, at `I = 0`.
+/// `∫` over `[0, Δ]` of the cubic with values `e0`, `e1` and slopes `de0`, `de1` at the
+/// ends (the cubic Hermite rule).
+pub fn hermite_integral(dt: f64, e0: Vec2, de0: Vec2, e1: Vec2, de1: Vec2) -> Vec2 {
+    (e0 + e1) * (0.5 * dt) + (de0 - de1) * (dt * dt / 12.0)
+}
+
+impl DigitalRrcf {
+    /// The law of a scenario (its `arm_period`), at `I = 0`, nothing held.
     pub fn of(sc: &Scenario) -> Self {
         let rcf = sc.arm_rcf();
-        SampledRrcf {
+        DigitalRrcf {
             a1: rcf.a1,
             d1: rcf.d1,
             links: sc.links(),
             path: sc.path(),
+            period: sc.spec().simulation.arm_period,
             integral: Vec2::zeros(),
             last: None,
+            held: None,
         }
     }
 
@@ -128,6 +159,65 @@ impl SampledRrcf {
     pub fn reference(&self, t: f64) -> Result<Jet, ReferenceError> {
         joint_reference(&self.links, &self.path, t)
     }
+
+    /// Whether a call at `t` is a sample time: the first call, or one at least a period
+    /// after the last sample (within 10⁻⁹ T, for times computed as `k h`).
+    fn sample_due(&self, t: f64) -> bool {
+        match (self.held, self.period) {
+            (None, _) | (_, None) => true,
+            (Some((ts, _)), Some(p)) => t - ts >= p * (1.0 - 1e-9),
+        }
+    }
+
+    fn step(
+        &mut self,
+        t: f64,
+        q: Vec2,
+        dq: Vec2,
+        given: Option<Vec2>,
+    ) -> Result<Vec2, ControllerError> {
+        finite("t", t, t)?;
+        for (name, v) in [
+            ("theta_1", q[0]),
+            ("theta_2", q[1]),
+            ("theta_dot_1", dq[0]),
+            ("theta_dot_2", dq[1]),
+        ] {
+            finite(name, v, t)?;
+        }
+        if let Some(i) = given {
+            finite("integral_error_1", i[0], t)?;
+            finite("integral_error_2", i[1], t)?;
+        }
+        if let Some((previous, _, _)) = self.last {
+            if t <= previous {
+                return Err(ControllerError::TimeNotIncreasing { t, previous });
+            }
+        }
+        let r = self.reference(t)?;
+        let (e, de) = (r.w - q, r.dw - dq);
+        let integral = match (given, self.last) {
+            (Some(i), _) => i,
+            (None, Some((t0, e0, de0))) => self.integral + hermite_integral(t - t0, e0, de0, e, de),
+            (None, None) => Vec2::zeros(),
+        };
+        let tau = if self.sample_due(t) {
+            let err = Jet {
+                w: e,
+                dw: de,
+                ddw: Vec2::zeros(),
+                iw: integral,
+            };
+            let tau = self.d1.apply(&r) + self.a1.apply(&err);
+            self.held = Some((t, tau));
+            tau
+        } else {
+            self.held.expect("held since the first call").1
+        };
+        self.integral = integral;
+        self.last = Some((t, e, de));
+        Ok(tau)
+    }
 }
 
 fn finite(quantity: &'static str, value: f64, t: f64) -> Result<(), ControllerError> {
@@ -138,35 +228,18 @@ fn finite(quantity: &'static str, value: f64, t: f64) -> Result<(), ControllerEr
     }
 }
 
-impl SampledArmLaw for SampledRrcf {
+impl SampledArmLaw for DigitalRrcf {
     fn torque(&mut self, t: f64, q: Vec2, dq: Vec2) -> Result<Vec2, ControllerError> {
-        finite("t", t, t)?;
-        for (name, v) in [
-            ("theta_1", q[0]),
-            ("theta_2", q[1]),
-            ("theta_dot_1", dq[0]),
-            ("theta_dot_2", dq[1]),
-        ] {
-            finite(name, v, t)?;
-        }
-        let integral = match self.last {
-            Some((previous, _)) if t <= previous => {
-                return Err(ControllerError::TimeNotIncreasing { t, previous })
-            }
-            Some((previous, e)) => self.integral + e * (t - previous),
-            None => Vec2::zeros(),
-        };
-        let r = self.reference(t)?;
-        let e = Jet {
-            w: r.w - q,
-            dw: r.dw - dq,
-            ddw: Vec2::zeros(),
-            iw: integral,
-        };
-        let tau = self.d1.apply(&r) + self.a1.apply(&e);
-        self.integral = integral;
-        self.last = Some((t, e.w));
-        Ok(tau)
+        self.step(t, q, dq, None)
+    }
+    fn torque_with_integral(
+        &mut self,
+        t: f64,
+        q: Vec2,
+        dq: Vec2,
+        integral: Vec2,
+    ) -> Result<Vec2, ControllerError> {
+        self.step(t, q, dq, Some(integral))
     }
     fn integral(&self) -> Vec2 {
         self.integral
@@ -174,6 +247,7 @@ impl SampledArmLaw for SampledRrcf {
     fn reset(&mut self) {
         self.integral = Vec2::zeros();
         self.last = None;
+        self.held = None;
     }
 }
 
@@ -230,7 +304,7 @@ impl HandLaw {
 
 /// The scenario's arm law and hand loops, stepped by the caller.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Controller<L = SampledRrcf> {
+pub struct Controller<L = DigitalRrcf> {
     /// The arm's sampled law.
     pub arm: L,
     /// One law per finger.
@@ -243,7 +317,7 @@ pub struct Controller<L = SampledRrcf> {
 impl Controller {
     /// The scenario's controllers at their initial state.
     pub fn new(sc: &Scenario) -> Self {
-        Controller::with_arm(sc, SampledRrcf::of(sc))
+        Controller::with_arm(sc, DigitalRrcf::of(sc))
     }
 }
 
@@ -266,6 +340,22 @@ impl<L: SampledArmLaw> Controller<L> {
     /// See [`SampledArmLaw::torque`].
     pub fn torques(&mut self, t: f64, q: Vec2, dq: Vec2) -> Result<Vec2, ControllerError> {
         self.arm.torque(t, q, dq)
+    }
+
+    /// The torques (N·m) as [`Controller::torques`], with the plant's integral of the
+    /// tracking error `∫₀ᵗ (θd − θ)` (rad·s) instead of the law's own.
+    ///
+    /// # Errors
+    ///
+    /// See [`SampledArmLaw::torque_with_integral`].
+    pub fn torques_with_integral(
+        &mut self,
+        t: f64,
+        q: Vec2,
+        dq: Vec2,
+        integral: Vec2,
+    ) -> Result<Vec2, ControllerError> {
+        self.arm.torque_with_integral(t, q, dq, integral)
     }
 
     /// The force reference `r2(t)` (N).
@@ -322,134 +412,14 @@ impl<L: SampledArmLaw> Controller<L> {
     }
 }
 
-/// The true arm under a held torque and the scenario's disturbance torque, as an ODE in
-/// `(θ, θ̇)`.
-#[derive(Debug, Clone, Copy)]
-pub struct HeldArm {
-    /// The true plant.
-    pub truth: ArmParams,
-    /// The held torque (N·m).
-    pub tau: Vec2,
-    /// The disturbance torque (both joints), evaluated at the stage's time.
-    pub disturbance: SineSpec,
-}
-
-impl OdeSystem<4> for HeldArm {
-    fn rhs(&self, t: f64, x: &SVector<f64, 4>, dx: &mut SVector<f64, 4>) {
-        let d = self.disturbance.at(t);
-        let q = Vec2::new(x[0], x[1]);
-        let dq = Vec2::new(x[2], x[3]);
-        let ddq = self
-            .truth
-            .forward_dynamics(&q, &dq, &(self.tau + Vec2::new(d, d)));
-        *dx = SVector::<f64, 4>::new(dq[0], dq[1], ddq[0], ddq[1]);
-    }
-}
-
-/// The closed loop of the scenario's true arm and hand with [`Controller`]'s held arm law
-/// at the scenario's step (module doc); the hand loops as in [`crate::sim::simulate`].
-/// Records as the simulator does; ends with the same outcomes.
-pub fn simulate_sampled<R: Recorder + ?Sized>(sc: &Scenario, rec: &mut R) -> Outcome {
-    let outcome = run_sampled(sc, rec);
-    rec.finish(&outcome);
-    outcome
-}
-
-fn run_sampled<R: Recorder + ?Sized>(sc: &Scenario, rec: &mut R) -> Outcome {
-    let h = sc.step();
-    let tables = sc.tables();
-    let limits = sc.limits();
-    let mut law = SampledRrcf::of(sc);
-    let mut fingers = sc.finger_channels();
-    let mut samples = vec![FingerSample::default(); fingers.len()];
-    let q0 = tables.r1[0].w;
-    let mut x = SVector::<f64, 4>::new(q0[0], q0[1], 0.0, 0.0);
-    let mut arm = HeldArm {
-        truth: sc.arm_truth(),
-        tau: Vec2::zeros(),
-        disturbance: sc.spec().arm.disturbance,
-    };
-    for k in 0..sc.samples() {
-        let t = k as f64 * h;
-        let r2 = tables.r2[k];
-        let ud = sc.spec().hand.disturbance.from_unit(tables.u2d_unit[k]);
-        for (i, f) in fingers.iter_mut().enumerate() {
-            let finger = i + 1;
-            let pt = match f.step(r2, ud) {
-                Ok(pt) => pt,
-                Err(e) => return Outcome::of_finger(t, finger, e),
-            };
-            let part = Part::Finger(finger);
-            if let Some(o) = check(t, part, "force", pt.force, limits.max_force)
-                .or_else(|| check(t, part, "pressure", pt.pressure, limits.max_pressure))
-            {
-                return o;
-            }
-            samples[i] = FingerSample {
-                force: pt.force,
-                pressure: pt.pressure,
-            };
-        }
-        let q = Vec2::new(x[0], x[1]);
-        let dq = Vec2::new(x[2], x[3]);
-        let tau = match law.torque(t, q, dq) {
-            Ok(tau) => tau,
-            // The state was checked finite and the scenario's reference exists on its grid.
-            Err(_) => {
-                return Outcome::Diverged {
-                    t,
-                    part: Part::Arm,
-                    quantity: "tau",
-                    value: None,
-                    limit: None,
-                }
-            }
-        };
-        for (c, name) in [(0, "tau_1"), (1, "tau_2")] {
-            if let Some(o) = check(t, Part::Arm, name, tau[c], f64::INFINITY) {
-                return o;
-            }
-        }
-        let p = sc.links().forward(&q);
-        let p_ref = tables.p_ref[k];
-        rec.record(&Sample {
-            k,
-            t,
-            q,
-            dq,
-            q_ref: tables.r1[2 * k].w,
-            p,
-            p_ref,
-            e_xy: (p - p_ref).norm(),
-            tau,
-            f_ref: r2,
-            fingers: &samples,
-        });
-        if k == sc.samples() - 1 {
-            return Outcome::Completed { t };
-        }
-        arm.tau = tau;
-        Rk4.step(&arm, t, h, &mut x);
-        let t1 = (k + 1) as f64 * h;
-        const NAMES: [&str; 4] = ["theta_1", "theta_2", "theta_dot_1", "theta_dot_2"];
-        for (c, name) in NAMES.iter().enumerate() {
-            let limit = if c >= 2 {
-                limits.max_joint_speed
-            } else {
-                f64::INFINITY
-            };
-            if let Some(o) = check(t1, Part::Arm, name, x[c], limit) {
-                return o;
-            }
-        }
-    }
-    unreachable!("the loop returns at the last sample")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::{simulate, Metrics, Trajectory};
+    use crate::arm::ArmParams;
+    use crate::rk4::{OdeSystem, Rk4};
+    use crate::scenario::{IntegrationMethod, SineSpec};
+    use crate::sim::{simulate, Trajectory};
+    use nalgebra::SVector;
 
     #[test]
     fn hand_law_closed_algebraically_reproduces_the_simulators_hand() {
@@ -482,20 +452,152 @@ mod tests {
         }
     }
 
-    #[test]
-    fn held_law_is_near_the_continuous_law_and_errors_are_reported() {
-        let sc = Scenario::paper();
-        let mut m = Metrics::for_scenario(&sc);
-        assert!(simulate_sampled(&sc, &mut m).is_completed());
-        let mut cont = Metrics::for_scenario(&sc);
-        simulate(&sc, &mut cont);
-        // The held torque differs from the continuous law within a step; both track to a mm.
-        assert!(m.endpoint_error_max < 2e-3, "{}", m.endpoint_error_max);
-        assert_ne!(m.endpoint_error_max, cont.endpoint_error_max);
-        assert_eq!(m.fingers, cont.fingers);
+    /// A plant outside the simulator: the true arm under the held torque and the
+    /// disturbance torque, with the integral of the tracking error as a state of its ODE
+    /// (the reference from the controller).
+    struct Plant<'a> {
+        truth: ArmParams,
+        disturbance: SineSpec,
+        law: &'a DigitalRrcf,
+        tau: Vec2,
+    }
 
+    impl OdeSystem<6> for Plant<'_> {
+        fn rhs(&self, t: f64, x: &SVector<f64, 6>, dx: &mut SVector<f64, 6>) {
+            let d = self.disturbance.at(t);
+            let q = Vec2::new(x[0], x[1]);
+            let dq = Vec2::new(x[2], x[3]);
+            let ddq = self
+                .truth
+                .forward_dynamics(&q, &dq, &(self.tau + Vec2::new(d, d)));
+            let r = self.law.reference(t).unwrap().w;
+            *dx = SVector::<f64, 6>::new(dq[0], dq[1], ddq[0], ddq[1], r[0] - q[0], r[1] - q[1]);
+        }
+    }
+
+    /// The paper's scenario integrated by RK4, with a digital arm law every `every` steps.
+    fn digital(every: usize, horizon: f64) -> Scenario {
+        let mut spec = Scenario::paper().spec().clone();
+        spec.simulation.method = IntegrationMethod::Rk4;
+        spec.simulation.horizon = horizon;
+        spec.simulation.arm_period = Some(every as f64 * spec.simulation.step);
+        Scenario::resolve(spec).unwrap()
+    }
+
+    /// Drives the plant through the controller, calling it at every step of the scenario:
+    /// with the plant's integral, or with the controller's own. Returns `θ`, `τ`, the
+    /// plant's integral and the controller's at every sample.
+    fn drive(sc: &Scenario, plant_integral: bool) -> [Vec<Vec2>; 4] {
+        let h = sc.step();
+        let mut c = Controller::new(sc);
+        let q0 = sc.tables().r1[0].w;
+        let mut x = SVector::<f64, 6>::new(q0[0], q0[1], 0.0, 0.0, 0.0, 0.0);
+        let (mut qs, mut taus, mut is, mut own) = (vec![], vec![], vec![], vec![]);
+        for k in 0..sc.samples() {
+            let t = k as f64 * h;
+            let q = Vec2::new(x[0], x[1]);
+            let dq = Vec2::new(x[2], x[3]);
+            let i = Vec2::new(x[4], x[5]);
+            let tau = if plant_integral {
+                c.torques_with_integral(t, q, dq, i).unwrap()
+            } else {
+                c.torques(t, q, dq).unwrap()
+            };
+            qs.push(q);
+            taus.push(tau);
+            is.push(i);
+            own.push(c.arm.integral());
+            let plant = Plant {
+                truth: sc.arm_truth(),
+                disturbance: sc.spec().arm.disturbance,
+                law: &c.arm,
+                tau,
+            };
+            Rk4.step(&plant, t, h, &mut x);
+        }
+        [qs, taus, is, own]
+    }
+
+    fn largest(a: &[Vec2], b: &[Vec2]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).amax())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn with_the_plants_integral_the_controller_reproduces_armhand_run() {
+        let sc = digital(2, 12.0);
+        let mut tr = Trajectory::for_scenario(&sc);
+        assert!(simulate(&sc, &mut tr).is_completed());
+        let [q, tau, _, _] = drive(&sc, true);
+        let dq = largest(&q, &tr.q);
+        let dtau = largest(&tau, &tr.tau);
+        eprintln!("plant's integral: θ {dq:e} rad, τ {dtau:e} N·m");
+        // Round-off: the reference and the disturbance evaluated at the stage times instead
+        // of read from the scenario's tables.
+        // Measured 3.3e-16 rad and 1.0e-13 N·m.
+        assert!(dq < 1e-14, "θ differs by {dq:e} rad");
+        assert!(dtau < 1e-12, "τ differs by {dtau:e} N·m");
+        // The torque is held over the period: calls between two sample times return it.
+        assert!(tau.chunks(2).all(|p| p.len() < 2 || p[0] == p[1]));
+    }
+
+    #[test]
+    fn the_controllers_own_integral_comes_within_its_quadrature_error() {
+        // The controller's own integral (cubic Hermite between calls) against the plant's
+        // continuous one: the whole difference of the two drives below. Measured on the
+        // paper's 12 s run by RK4 at h = 1 ms, T = 2 ms: the integral within 8.5e-13 rad·s
+        // of the simulator's, θ within 9.7e-13 rad, τ within 4.5e-10 N·m.
+        let sc = digital(2, 12.0);
+        let mut tr = Trajectory::for_scenario(&sc);
+        assert!(simulate(&sc, &mut tr).is_completed());
+        let [q, tau, plant_i, own_i] = drive(&sc, false);
+        let di = largest(&own_i, &plant_i);
+        let dq = largest(&q, &tr.q);
+        let dtau = largest(&tau, &tr.tau);
+        eprintln!("own integral: I {di:e} rad·s, θ {dq:e} rad, τ {dtau:e} N·m");
+        assert!(di < 2e-12, "I differs by {di:e} rad·s");
+        assert!(dq < 2e-12, "θ differs by {dq:e} rad");
+        assert!(dtau < 1e-9, "τ differs by {dtau:e} N·m");
+        // Not round-off: the rule's error is there, and Ki carries it to the torque.
+        assert!(dtau > 1e-12, "τ differs by only {dtau:e} N·m");
+    }
+
+    #[test]
+    fn hermite_rule_is_exact_for_cubics_and_the_law_holds_its_torque() {
+        let (a, b, c, d) = (0.3, -1.2, 2.5, -4.0);
+        let f = |t: f64| a + b * t + c * t * t + d * t * t * t;
+        let df = |t: f64| b + 2.0 * c * t + 3.0 * d * t * t;
+        let big_f = |t: f64| a * t + b * t * t / 2.0 + c * t.powi(3) / 3.0 + d * t.powi(4) / 4.0;
+        let (t0, t1) = (0.2, 0.35);
+        let v = |x: f64| Vec2::new(x, -x);
+        let got = hermite_integral(t1 - t0, v(f(t0)), v(df(t0)), v(f(t1)), v(df(t1)));
+        let want = big_f(t1) - big_f(t0);
+        assert!((got[0] - want).abs() < 1e-15 && (got[1] + want).abs() < 1e-15);
+
+        let sc = digital(3, 1.0);
+        let mut law = DigitalRrcf::of(&sc);
+        let q = Vec2::new(0.1, 0.2);
+        let t = |k: usize| k as f64 * 1e-3;
+        let tau0 = law.torque(t(0), q, Vec2::zeros()).unwrap();
+        assert_eq!(law.torque(t(1), q, Vec2::zeros()).unwrap(), tau0);
+        assert_eq!(law.torque(t(2), q, Vec2::zeros()).unwrap(), tau0);
+        let tau3 = law.torque(t(3), q, Vec2::zeros()).unwrap();
+        assert_ne!(tau3, tau0);
+        // Every call is a measurement: the integral went through t1 and t2.
+        let mut lone = DigitalRrcf::of(&sc);
+        lone.torque(t(0), q, Vec2::zeros()).unwrap();
+        lone.torque(t(3), q, Vec2::zeros()).unwrap();
+        assert_ne!(lone.integral(), law.integral());
+        assert!((lone.integral() - law.integral()).amax() < 1e-9);
+    }
+
+    #[test]
+    fn bad_calls_are_errors_and_reset_returns_to_the_start() {
+        let sc = Scenario::paper();
         let mut c = Controller::new(&sc);
-        c.torques(0.0, Vec2::zeros(), Vec2::zeros()).unwrap();
+        let tau = c.torques(0.0, Vec2::zeros(), Vec2::zeros()).unwrap();
         let e = c.torques(0.0, Vec2::zeros(), Vec2::zeros()).unwrap_err();
         assert_eq!(
             e,
@@ -511,23 +613,27 @@ mod tests {
                 ..
             })
         ));
+        assert!(matches!(
+            c.torques_with_integral(
+                1.0,
+                Vec2::zeros(),
+                Vec2::zeros(),
+                Vec2::new(0.0, f64::INFINITY)
+            ),
+            Err(ControllerError::NonFinite {
+                quantity: "integral_error_2",
+                ..
+            })
+        ));
         let mut p = [0.0; 2];
         assert!(matches!(
             c.pressures(0.0, &[0.0, 0.0], &mut p),
             Err(ControllerError::FingerCount { got: 2, fingers: 3 })
         ));
+        c.torques(0.5, Vec2::new(0.1, 0.1), Vec2::zeros()).unwrap();
+        assert_ne!(c.arm.integral(), Vec2::zeros());
         c.reset();
         assert_eq!(c.arm.integral(), Vec2::zeros());
-    }
-
-    #[test]
-    fn integral_is_the_rectangle_rule_on_the_held_error() {
-        let sc = Scenario::paper();
-        let mut law = SampledRrcf::of(&sc);
-        let q = Vec2::new(0.1, 0.2);
-        law.torque(0.0, q, Vec2::zeros()).unwrap();
-        let e0 = law.reference(0.0).unwrap().w - q;
-        law.torque(0.01, q, Vec2::zeros()).unwrap();
-        assert_eq!(law.integral(), e0 * 0.01);
+        assert_eq!(c.torques(0.0, Vec2::zeros(), Vec2::zeros()).unwrap(), tau);
     }
 }

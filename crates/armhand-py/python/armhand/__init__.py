@@ -14,11 +14,13 @@ during long calls and turns Ctrl-C into ``KeyboardInterrupt``.
 
 Names: :class:`Scenario`, :class:`ScenarioError`, :class:`InputError`, :func:`run`,
 :class:`RunResult`, :func:`check`, :func:`sweep`, :class:`SweepResult`, :func:`identify`,
-:func:`synth`, :func:`compare`, :class:`Controller`, :class:`Plant`. See docs/python.md.
+:func:`synth`, :func:`compare`, :class:`CompareResult`, :class:`Controller`, :class:`Plant`.
+See docs/python.md.
 """
 
 from __future__ import annotations
 
+import json as _json
 import os
 import sys
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Union
@@ -42,6 +44,7 @@ __all__ = [
     "identify",
     "synth",
     "compare",
+    "CompareResult",
     "Controller",
     "Plant",
     "RUN_COLUMNS",
@@ -184,16 +187,6 @@ def run(scenario: Optional[Scenario] = None) -> RunResult:
     """
     s = scenario or Scenario.default()
     outcome, summary, traj = _armhand.run(s._native)
-    return RunResult(outcome, summary, traj)
-
-
-def run_sampled(scenario: Optional[Scenario] = None) -> RunResult:
-    """The library's own closed loop with :class:`Controller`'s held arm law: the torque
-    computed at ``t_k = k h`` by the sampled law and held over ``[t_k, t_{k+1})``, the true
-    arm integrated by RK4 at ``h``. This is what a plant driven through
-    :class:`Controller` at the scenario's step reproduces; the hand is as in :func:`run`."""
-    s = scenario or Scenario.default()
-    outcome, summary, traj = _armhand.run(s._native, True)
     return RunResult(outcome, summary, traj)
 
 
@@ -345,27 +338,139 @@ def synth(
     return _armhand.synth(s._native, sweeps, seed, noise, drift, hysteresis)
 
 
-def compare(scenario: Optional[Scenario] = None) -> List[Dict[str, Any]]:
-    """The RRCF design and the classical baselines of ``armhand compare`` run on the
-    scenario, one dict per controller: ``name``, ``label``, ``loop`` (``arm`` or ``hand``)
-    and ``summary`` (the run's summary.json content: outcome and metrics)."""
+def _csv_columns(text: str) -> Dict[str, Any]:
+    """A CSV text the CLI writes as columns: numbers as float64 arrays (empty cells NaN;
+    the CLI writes shortest round-trip numbers, which ``float`` reads back exactly), text
+    columns as lists of str."""
+    lines = text.splitlines()
+    header = lines[0].split(",")
+    rows = [ln.split(",") for ln in lines[1:]]
+    out: Dict[str, Any] = {}
+    for i, name in enumerate(header):
+        cells = [r[i] for r in rows]
+        try:
+            out[name] = np.array([float(c) if c != "" else np.nan for c in cells], dtype=np.float64)
+        except ValueError:
+            out[name] = cells
+    return out
+
+
+class CompareResult:
+    """What ``armhand compare`` writes, as Python objects.
+
+    Attributes:
+        json: compare.json's content (a dict): the rows with their outcomes and figures,
+            how the rows are defined, the gains, the PI's tuning, the scenario.
+        table: compare.csv's columns (dict of column name → float64 array or list of str):
+            one row per controller, the same numbers as the file.
+        csv: compare.csv's text, byte for byte.
+        json_text: compare.json's text, byte for byte.
+        curves: single comparison: ``{controller: (t, y)}``, the endpoint error (m) of an
+            arm row or the largest force error (N) of a hand row at every sample (the
+            curves of compare.png); ``None`` over a sweep.
+        samples: over a sweep: compare_samples.csv's columns (one row per sample and
+            controller); ``None`` for a single comparison.
+        samples_csv: over a sweep: compare_samples.csv's text; else ``None``.
+    """
+
+    __slots__ = ("json", "table", "csv", "json_text", "curves", "samples", "samples_csv")
+
+    def __init__(self, csv: str, json_text: str, curves=None, samples_csv: Optional[str] = None) -> None:
+        self.csv = csv
+        self.json_text = json_text
+        self.json = _json.loads(json_text)
+        self.table = _csv_columns(csv)
+        self.curves = curves
+        self.samples_csv = samples_csv
+        self.samples = None if samples_csv is None else _csv_columns(samples_csv)
+
+    @property
+    def rows(self) -> List[Dict[str, Any]]:
+        """compare.json's ``rows``: one dict per controller."""
+        return self.json["rows"]
+
+    def to_pandas(self, samples: bool = False):
+        """compare.csv (or, with ``samples=True`` over a sweep, compare_samples.csv) as a
+        pandas DataFrame (needs pandas)."""
+        import pandas as pd
+
+        t = self.samples if samples else self.table
+        if t is None:
+            raise InputError("a single comparison has no samples table")
+        return pd.DataFrame(t)
+
+    def __repr__(self) -> str:
+        kind = "sweep" if self.samples is not None else "single"
+        return f"CompareResult({kind}, {len(self.rows)} controllers)"
+
+
+def compare(
+    scenario: Optional[Scenario] = None,
+    *,
+    sweep: bool = False,
+    samples: Optional[int] = None,
+    seed: int = 0,
+    method: Optional[str] = None,
+    levels: Optional[int] = None,
+    threads: Optional[int] = None,
+    progress: Union[bool, Callable[[int, int], None]] = False,
+) -> CompareResult:
+    """The RRCF design and the classical baselines run on the scenario, as
+    ``armhand compare`` does; returns what it writes (:class:`CompareResult`: compare.csv
+    and compare.json, the same bytes and numbers).
+
+    Each controller runs its own loop alone (an arm controller without the hand, a hand
+    controller with the arm at rest); a row's figures are its loop's: endpoint error max and
+    RMS and peak torques for an arm row, force error max (all samples and after the settle
+    time), force-error RMS over the fingers and samples and peak pressure for a hand row.
+
+    With ``sweep=True``, as ``armhand compare --sweep``: every controller on every sample
+    of the uncertainty set (the samples of :func:`sweep` with the same ``samples``,
+    ``seed``, ``method``, ``levels``), with outcome counts and nearest-rank quantiles over
+    the completed samples per controller (compare.csv) and one row per sample and
+    controller (compare_samples.csv, :attr:`CompareResult.samples`). ``threads`` and
+    ``progress`` as for :func:`sweep`; Ctrl-C stops the workers (``KeyboardInterrupt``).
+    The GIL is released while the runs go.
+    """
     s = scenario or Scenario.default()
-    return [
-        {"name": n, "label": l, "loop": p, "summary": sm}
-        for (n, l, p, sm) in _armhand.compare(s._native)
-    ]
+    if not sweep:
+        if (samples, method, levels, threads) != (None, None, None, None) or seed != 0 or progress:
+            raise InputError("samples, seed, method, levels, threads and progress need sweep=True")
+        csv, json_text, curves = _armhand.compare(s._native)
+        names = [r["controller"] for r in _json.loads(json_text)["rows"]]
+        return CompareResult(csv, json_text, curves=dict(zip(names, curves)))
+    cb = _bar if progress is True else (progress or None)
+    csv, samples_csv, json_text = _armhand.compare_sweep(
+        s._native, samples, seed, method, levels, threads, cb
+    )
+    return CompareResult(csv, json_text, samples_csv=samples_csv)
 
 
 class Controller:
     """The scenario's arm law and hand loops, stepped by the caller at its sample times,
     for a plant the library does not own (MuJoCo, PyBullet, hardware).
 
-    Arm (:meth:`torques`): **the continuous law τ = D1(r1) + A1(r1 − θ) sampled at the
-    caller's times**, the torque to be held until the next call (zero-order hold):
-    ``τ_k = D1(r1(t_k)) + Kp e_k + Kd ė_k + Ki I_k`` with ``e_k = θd(t_k) − θ_k``, and
-    A1's integral advanced by the rectangle rule on the held error,
-    ``I_0 = 0, I_k = I_{k−1} + (t_k − t_{k−1}) e_{k−1}``. (A digital law designed for a
-    controller period plugs into the same place in the library.)
+    Arm (:meth:`torques`): **the digital law that ``armhand run`` runs with
+    ``simulation.arm_period`` set** (zero-order hold). At its sample times ``t_k = k T``
+    (``T`` = :attr:`period`, the scenario's ``arm_period``; without one every call is a
+    sample) it returns ``τ_k = D1(r1(t_k)) + Kp e_k + Kd ė_k + Ki I(t_k)`` with
+    ``e = θd − θ``, ``ė = θ̇d − θ̇``, ``I(t) = ∫₀ᵗ e dt``; a call between two sample times
+    returns the held ``τ_k``. Call it as often as the plant steps (every call is a
+    measurement) or only at the sample times.
+
+    The integral ``I``: ``armhand run`` integrates it as a state of the arm's ODE, from the
+    continuous error between samples, which a controller that sees the plant only at its
+    calls cannot know exactly. So:
+
+    * pass ``integral=`` (rad·s, per joint) when your plant integrates ``∫(θd − θ) dt`` as
+      a state of its own ODE (the reference from :meth:`reference`): the law is then
+      exactly ``armhand run``'s, and the project's own plant driven so reproduces
+      ``armhand run`` to round-off (3e-16 rad, 1e-13 N·m measured);
+    * without it, the controller integrates the measured error between consecutive calls
+      by the cubic Hermite rule ``Δ/2 (e₀ + e₁) + Δ²/12 (ė₀ − ė₁)`` (exact for a cubic;
+      the torque is held over the interval, so the error is smooth there): on the paper's
+      run, within 8.5e-13 rad·s of ``armhand run``'s integral, 9.7e-13 rad and 4.5e-10 N·m
+      (docs/python.md).
 
     Hand (:meth:`pressures`): per finger, ``e = r2(t) − β y``, ``u = B2⁻¹(e)``, pressure
     ``u_p = u − d̂``, then the observer's delayed estimate ``d̂ ← R(y) − u_p``. In the
@@ -374,8 +479,9 @@ class Controller:
     A force measured one sample late makes the loop diverge for β in (2, 3)
     (findings §3).
 
-    State: :attr:`integral` (A1's ``I``, rad·s) and :attr:`estimates` (``d̂`` per finger,
-    kPa); :meth:`reset` returns both to zero. Times must increase from call to call.
+    State: :attr:`integral` (A1's ``I`` at the last call, rad·s), the held torque, and
+    :attr:`estimates` (``d̂`` per finger, kPa); :meth:`reset` returns them to zero. Times
+    must increase from call to call.
     """
 
     __slots__ = ("_native",)
@@ -383,13 +489,30 @@ class Controller:
     def __init__(self, scenario: Optional[Scenario] = None) -> None:
         self._native = _armhand.NativeController((scenario or Scenario.default())._native)
 
-    def torques(self, t: float, q: Iterable[float], dq: Iterable[float]) -> np.ndarray:
-        """Joint torques (N·m) for the measured angles ``q`` (rad) and velocities ``dq``
-        (rad/s) at time ``t`` (s); advances A1's integral. Raises :class:`InputError` for a
-        time not after the previous call's or a non-finite measurement."""
+    def torques(
+        self,
+        t: float,
+        q: Iterable[float],
+        dq: Iterable[float],
+        integral: Optional[Iterable[float]] = None,
+    ) -> np.ndarray:
+        """Joint torques (N·m) to hold from ``t`` (s), for the measured angles ``q`` (rad)
+        and velocities ``dq`` (rad/s): a new torque at a sample time, else the held one.
+
+        ``integral``: the plant's ``∫₀ᵗ (θd − θ) dt`` (rad·s) per joint, if it integrates
+        it; without it the controller's own integral (class doc). Raises
+        :class:`InputError` for a time not after the previous call's or a non-finite
+        measurement."""
         q1, q2 = q
         d1, d2 = dq
-        return np.array(self._native.torques(float(t), float(q1), float(q2), float(d1), float(d2)))
+        i = None if integral is None else tuple(float(v) for v in integral)
+        return np.array(self._native.torques(float(t), float(q1), float(q2), float(d1), float(d2), i))
+
+    @property
+    def period(self) -> Optional[float]:
+        """The arm law's sample period ``T`` (s), the scenario's ``simulation.arm_period``;
+        ``None``: every call is a sample."""
+        return self._native.period()
 
     def pressures(self, t: float, forces: Iterable[float]) -> np.ndarray:
         """Commanded pressures (kPa, before the plant's pressure disturbance) for the finger
@@ -420,7 +543,8 @@ class Controller:
         return np.array(self._native.estimates())
 
     def reset(self) -> None:
-        """Return to the initial state (``I = 0``, ``d̂ = 0``, no previous time)."""
+        """Return to the initial state (``I = 0``, nothing held, ``d̂ = 0``, no previous
+        time)."""
         self._native.reset()
 
 

@@ -33,7 +33,7 @@ use armhand::baseline::{pi_fingers, tuning_branch, Controller, Loop, PI_LAMBDA_S
 pub use armhand::compare::MAX_COMPARE_SAMPLES;
 use armhand::compare::{self as lib, Figures, Row, SweepRow, SweepSample};
 use armhand::scenario::Scenario;
-use armhand::sim::Outcome;
+use armhand::summary::OutcomeJson;
 use armhand::sweep::{OutcomeKind, Quantiles, Sweep};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -214,13 +214,6 @@ pub fn csv(rows: &[Row]) -> String {
 }
 
 #[derive(Serialize)]
-struct OutcomeJson<'a> {
-    #[serde(flatten)]
-    outcome: &'a Outcome,
-    message: String,
-}
-
-#[derive(Serialize)]
 struct RowJson<'a> {
     controller: &'static str,
     #[serde(rename = "loop")]
@@ -359,10 +352,7 @@ pub fn json(sc: &Scenario, rows: &[Row], files: &[&str]) -> String {
                 label: r.controller.label(),
                 law: law(r.controller),
                 pressure_disturbance: !r.controller.undisturbed(),
-                outcome: OutcomeJson {
-                    outcome: &r.outcome,
-                    message: r.outcome.to_string(),
-                },
+                outcome: OutcomeJson::new(&r.outcome),
                 figures: r.figures,
             })
             .collect(),
@@ -556,11 +546,8 @@ struct QuantilesJson {
     figure: String,
     unit: &'static str,
     over: &'static str,
-    count: u64,
-    median: f64,
-    p95: f64,
-    p99: f64,
-    max: f64,
+    #[serde(flatten)]
+    quantiles: Quantiles,
 }
 
 #[derive(Serialize)]
@@ -626,15 +613,11 @@ the fraction q of the values at or below it",
                 let part = r.controller.part();
                 let (max_name, rms_name, unit) = headline_names(part, settle);
                 let q = |q: &Option<Quantiles>, figure: String| {
-                    q.map(|q| QuantilesJson {
+                    q.map(|quantiles| QuantilesJson {
                         figure,
                         unit,
                         over: "completed samples",
-                        count: q.count,
-                        median: q.median,
-                        p95: q.p95,
-                        p99: q.p99,
-                        max: q.max,
+                        quantiles,
                     })
                 };
                 SweepRowJson {

@@ -26,7 +26,6 @@ use anyhow::{anyhow, Context as _};
 use armhand::scenario::{Scenario, ScenarioSpec};
 use armhand::sweep::{OutcomeKind, SampleMetrics, SampleRow, Shard, Sweep, SweepReport};
 use armhand::uncertainty::Method;
-use serde::Serialize;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::fs;
@@ -911,25 +910,9 @@ pub fn rerun_command(out: &Path) -> String {
     format!("armhand run {toml} --out {dir}")
 }
 
-#[derive(Serialize)]
-struct QuantilesJson {
-    count: u64,
-    median: f64,
-    p95: f64,
-    p99: f64,
-    max: f64,
-}
-
 fn quantiles_json(q: Option<armhand::sweep::Quantiles>) -> Value {
     q.map_or(Value::Null, |q| {
-        serde_json::to_value(QuantilesJson {
-            count: q.count,
-            median: q.median,
-            p95: q.p95,
-            p99: q.p99,
-            max: q.max,
-        })
-        .expect("serializes")
+        serde_json::to_value(q).expect("serializes")
     })
 }
 

@@ -32,6 +32,16 @@ pub struct OutcomeJson<'a> {
     message: String,
 }
 
+impl<'a> OutcomeJson<'a> {
+    /// `outcome` and its one-line message ([`Outcome`]'s `Display`).
+    pub fn new(outcome: &'a Outcome) -> Self {
+        OutcomeJson {
+            outcome,
+            message: outcome.to_string(),
+        }
+    }
+}
+
 /// A closed range.
 #[derive(Debug, Serialize)]
 pub struct Range {

@@ -655,7 +655,7 @@ impl core::str::FromStr for Shard {
 /// Median, 95 %, 99 % and largest value of a sample of numbers, by the nearest-rank rule
 /// (the `q`-quantile is the smallest value with at least a fraction `q` of the values at or
 /// below it: always one of the values, no interpolation).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Quantiles {
     /// How many values.
     pub count: u64,

@@ -112,6 +112,7 @@
 pub mod arm;
 pub mod baseline;
 pub mod check;
+pub mod compare;
 pub mod control;
 pub mod controller;
 pub mod dopri5;
@@ -143,7 +144,7 @@ pub mod verify;
 
 pub use check::{check, CheckReport, CheckSettings};
 pub use control::{ArmSignals, FingerLaw, RrcfArm};
-pub use controller::{Controller, ControllerError, HandLaw, SampledArmLaw, SampledRrcf};
+pub use controller::{Controller, ControllerError, DigitalRrcf, HandLaw, SampledArmLaw};
 pub use error::{FieldError, Inequality, PhysicalityError};
 pub use hand::FingerChannel;
 pub use operator::{CausalOperator, Invertible, Operator, OperatorExt};

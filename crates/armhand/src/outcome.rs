@@ -32,6 +32,16 @@ pub enum OutcomeKind {
 }
 
 impl OutcomeKind {
+    /// The kind of a sample that was not run because its scenario was rejected with `e`:
+    /// [`OutcomeKind::NonPhysical`] for a true arm outside the physical set, else
+    /// [`OutcomeKind::Invalid`].
+    pub fn of_rejected(e: &crate::scenario::ScenarioError) -> OutcomeKind {
+        match e {
+            crate::scenario::ScenarioError::NonPhysical(_) => OutcomeKind::NonPhysical,
+            _ => OutcomeKind::Invalid,
+        }
+    }
+
     /// Every kind, in the order summaries list them.
     pub const ALL: [OutcomeKind; 9] = [
         OutcomeKind::Completed,

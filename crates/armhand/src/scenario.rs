@@ -1115,6 +1115,11 @@ impl Scenario {
         &*self.reference
     }
 
+    /// The joint reference, shared (for a controller that outlives the borrow).
+    pub fn joint_reference_arc(&self) -> Arc<dyn JointReference> {
+        Arc::clone(&self.reference)
+    }
+
     /// Whether the joint reference was supplied rather than the spec's `[path]`.
     pub fn has_supplied_reference(&self) -> bool {
         self.supplied

@@ -4,7 +4,6 @@ use super::signals::{Family, SignalGen, TestSignal, FAMILIES};
 use super::{l2, CheckSettings, Condition, Item, LoopReport, TrueRun};
 use crate::arm::ArmParams;
 use crate::operator::Operator;
-use crate::path::joint_reference;
 use crate::rcf::arm::{ArmRcf, TrackingInput, A1};
 use crate::rk4::{OdeSystem, Rk4};
 use crate::scenario::{Scenario, SineSpec, Tables};
@@ -574,9 +573,8 @@ fn robust_stability(sc: &Scenario, s: &CheckSettings) -> (Condition, Option<f64>
 
 fn tracking_model(sc: &Scenario) -> Condition {
     let rcf = sc.arm_rcf();
-    let (links, path) = (sc.links(), sc.path());
     // The path was checked when the scenario was resolved; the stage times lie on its grid.
-    let r = |t: f64| joint_reference(&links, &path, t).unwrap_or_default();
+    let r = |t: f64| sc.joint_reference().at(t).unwrap_or_default();
     let input = TrackingInput {
         rcf: &rcf,
         reference: r,

@@ -60,7 +60,7 @@ impl SampleMetrics {
             return None;
         }
         // The same comparison `Metrics` makes for each sample.
-        let settled = (m.samples - 1) as f64 * h >= m.settle_time;
+        let settled = m.reached_settle_time(h);
         Some(SampleMetrics {
             endpoint_error_max: m.endpoint_error_max,
             endpoint_error_rms: m.endpoint_error_rms,
@@ -336,8 +336,26 @@ impl Sweep {
         range: Range<u64>,
         sink: impl FnMut(SampleRow) -> Result<(), E>,
     ) -> Result<(), E> {
+        self.run_ordered_with(pool, range, |i| self.run_sample(i), sink)
+    }
+
+    /// The per-sample runner behind [`Sweep::run_ordered`], for any job on a sample:
+    /// `job(i)` runs sample `i` (for instance every row of a comparison,
+    /// [`crate::compare::run_sample`]) on `pool`, and `sink` receives the results strictly
+    /// in increasing index order, on the calling thread, as [`Sweep::run_ordered`] says.
+    ///
+    /// # Panics
+    ///
+    /// If `range` reaches past [`Sweep::len`].
+    pub fn run_ordered_with<T: Send, E>(
+        &self,
+        pool: &rayon::ThreadPool,
+        range: Range<u64>,
+        job: impl Fn(u64) -> T + Sync,
+        sink: impl FnMut(T) -> Result<(), E>,
+    ) -> Result<(), E> {
         let threads = pool.current_num_threads();
-        pool.in_place_scope(|s| self.ordered_in(s, threads, range, sink))
+        pool.in_place_scope(|s| self.ordered_in(s, threads, range, &job, sink))
     }
 
     /// [`Sweep::run_ordered`] on the rayon pool the caller runs in: the pool whose
@@ -374,25 +392,27 @@ impl Sweep {
         sink: impl FnMut(SampleRow) -> Result<(), E>,
     ) -> Result<(), E> {
         let threads = rayon::current_num_threads();
-        rayon::in_place_scope(|s| self.ordered_in(s, threads, range, sink))
+        let job = |i| self.run_sample(i);
+        rayon::in_place_scope(|s| self.ordered_in(s, threads, range, &job, sink))
     }
 
     /// The ordered run on scope `s` of a pool of `threads` threads: one task per sample, at
     /// most `4 × threads` of them started and not yet handed to `sink`, so memory stays
     /// bounded however far the fastest sample runs ahead of the slowest.
-    fn ordered_in<'s, E>(
+    fn ordered_in<'s, T: Send + 's, E>(
         &'s self,
         s: &rayon::Scope<'s>,
         threads: usize,
         range: Range<u64>,
-        mut sink: impl FnMut(SampleRow) -> Result<(), E>,
+        job: &'s (impl Fn(u64) -> T + Sync),
+        mut sink: impl FnMut(T) -> Result<(), E>,
     ) -> Result<(), E> {
         assert!(range.end <= self.len(), "range past the sweep's samples");
         let window = 4 * threads.max(1) as u64;
         // A sample's row, or the panic it raised (re-raised here, on the calling thread).
-        type Sent = std::thread::Result<SampleRow>;
-        let (tx, rx) = std::sync::mpsc::channel::<Sent>();
-        let mut pending: BTreeMap<u64, SampleRow> = BTreeMap::new();
+        type Sent<T> = (u64, std::thread::Result<T>);
+        let (tx, rx) = std::sync::mpsc::channel::<Sent<T>>();
+        let mut pending: BTreeMap<u64, T> = BTreeMap::new();
         let (mut next, mut want) = (range.start, range.start);
         while want < range.end {
             while next < range.end && next < want + window {
@@ -400,8 +420,8 @@ impl Sweep {
                 // The receiver outlives every task (the scope waits for them before
                 // `rx` is dropped), so a send cannot fail.
                 s.spawn(move |_| {
-                    let row = std::panic::catch_unwind(AssertUnwindSafe(|| self.run_sample(i)));
-                    drop(tx.send(row));
+                    let row = std::panic::catch_unwind(AssertUnwindSafe(|| job(i)));
+                    drop(tx.send((i, row)));
                 });
                 next += 1;
             }
@@ -419,8 +439,9 @@ impl Sweep {
                     },
                 }
             };
-            let row = sent.unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-            pending.insert(row.index, row);
+            let (i, row) = sent;
+            let row = row.unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+            pending.insert(i, row);
             while let Some(r) = pending.remove(&want) {
                 sink(r)?;
                 want += 1;

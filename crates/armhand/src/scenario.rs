@@ -867,6 +867,14 @@ impl Tables {
         (r, ff)
     }
 
+    /// The index of the node nearest to time `t` ≥ 0 (s), clamped to the table: where RK4's
+    /// stage times read the tables.
+    #[inline]
+    pub fn index(&self, t: f64) -> usize {
+        // t ≥ 0, so adding ½ and truncating rounds to nearest, without a libm call.
+        ((t * self.inv_half_step + 0.5) as usize).min(self.r1.len() - 1)
+    }
+
     /// The first and last node of the smooth piece that holds `u` (in half steps).
     #[inline]
     fn piece(&self, u: f64) -> (usize, usize) {
@@ -894,7 +902,7 @@ impl Tables {
         if self.tau_d_omega * half > 0.4 {
             return (self.tau_d_omega * t).sin();
         }
-        let j = ((t * self.inv_half_step + 0.5).max(0.0) as usize).min(self.tau_d_unit.len() - 1);
+        let j = self.index(t.max(0.0));
         let x = self.tau_d_omega * (t - j as f64 * half);
         let x2 = x * x;
         // sin x = x (1 − x²/3! + x⁴/5! − …), cos x = 1 − x²/2! + x⁴/4! − …, Horner form.

@@ -100,8 +100,7 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
     /// The index in the half-step tables of time `t`.
     #[inline]
     fn index(&self, t: f64) -> usize {
-        // t ≥ 0, so adding ½ and truncating rounds to nearest, without a libm call.
-        ((t * self.tables.inv_half_step + 0.5) as usize).min(self.tables.r1.len() - 1)
+        self.tables.index(t)
     }
 
     /// The control torque at table index `j` for the state `x` (N·m).

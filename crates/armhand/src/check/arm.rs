@@ -277,7 +277,7 @@ fn v2(x: &X14, i: usize) -> Vec2 {
 
 impl OdeSystem<14> for Eq4<'_> {
     fn rhs(&self, t: f64, x: &X14, dx: &mut X14) {
-        let j = ((t * self.tables.inv_half_step + 0.5) as usize).min(self.tables.r1.len() - 1);
+        let j = self.tables.index(t);
         let r = self.tables.r1[j];
         let rjet = Jet { iw: v2(x, 6), ..r };
         // v = C1(r1) + p = A1 N1 (r1) + B1 D1 (r1) + p, with D1(r1) from the table.

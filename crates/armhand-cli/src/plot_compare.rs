@@ -15,8 +15,7 @@
 
 use crate::plot::{
     caption_strip, decimate, ensure_font, font, render, superscript, title_strip, Draw, DrawResult,
-    Figure, BLUE, DESC_PX, FINE_GRID, GREEN, GRID, LEGEND_PX, MARGIN, PURPLE, RED, TICK_PX,
-    X_LABEL_H,
+    Figure, BLUE, GREEN, LEGEND_PX, MARGIN, PURPLE, RED, X_LABEL_H,
 };
 use anyhow::{anyhow, Result};
 use plotters::coord::combinators::IntoLogRange;
@@ -315,18 +314,13 @@ impl Panel {
     {
         let x_fmt = |v: &f64| self.x.label(*v);
         let y_fmt = |v: &f64| self.y.label(*v);
-        chart
-            .configure_mesh()
+        crate::plot::styled_mesh(&mut chart)
             .x_labels(self.x.labels())
             .y_labels(self.y.labels())
             .x_label_formatter(&x_fmt)
             .y_label_formatter(&y_fmt)
             .x_desc(self.x_desc)
             .y_desc(self.y_desc)
-            .label_style(font(TICK_PX))
-            .axis_desc_style(font(DESC_PX))
-            .bold_line_style(GRID)
-            .light_line_style(FINE_GRID)
             .axis_style(BLACK)
             .draw()?;
         // In reverse, so that the first curve (the paper's design) is drawn on top.

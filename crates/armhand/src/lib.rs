@@ -28,8 +28,11 @@
 //! the joint reference `r1` that inverse kinematics ([`kinematics`]) makes of the endpoint
 //! path ([`path`]). The outer loop ([`rcf::hand`], [`hand`]) makes each finger's force
 //! ([`finger`], eq. 5) follow `r2` with the observers `S`, `R` ([`observer`], Fig. 4(b)).
-//! [`sim`] integrates the arm with [`rk4`] and solves each finger's algebraic loop exactly
-//! at every sample; a run ends with an [`sim::Outcome`], never a panic or a NaN.
+//! [`sim`] integrates the arm with [`dopri5`] (error-controlled, the default) or [`rk4`] and
+//! solves each finger's algebraic loop exactly at every sample; a run ends with an
+//! [`sim::Outcome`], never a panic or a NaN. An embedder may give the arm its own joint
+//! reference ([`path::JointReference`], [`scenario::Scenario::resolve_with_reference`]) and
+//! start it from its own state ([`sim::Simulator::starting_from`]).
 //! [`scenario`] holds every number, with its default, unit and bound.
 //!
 //! ## Paper symbols and code names
@@ -109,9 +112,11 @@
 pub mod arm;
 pub mod baseline;
 pub mod check;
+pub mod compare;
 pub mod control;
 pub mod controller;
 pub mod dopri5;
+pub mod error;
 pub mod finger;
 pub mod hand;
 pub mod identify;
@@ -122,23 +127,30 @@ pub mod kinematics;
 pub mod known;
 pub mod observer;
 pub mod operator;
+pub mod outcome;
 pub mod path;
 pub mod rcf;
 pub mod rk4;
-pub mod sampling;
 pub mod scenario;
 pub mod signal;
 pub mod sim;
 pub mod summary;
 pub mod sweep;
+/// The sweep's sampling of the uncertainty set, also at its former path `armhand::sampling`.
+pub use sweep::sampling;
 pub mod tune;
 pub mod uncertainty;
 pub mod verify;
 
+pub use check::{check, CheckReport, CheckSettings};
 pub use control::{ArmSignals, FingerLaw, RrcfArm};
+pub use controller::{Controller, ControllerError, DigitalRrcf, HandLaw, SampledArmLaw};
+pub use error::{FieldError, Inequality, PhysicalityError};
 pub use hand::FingerChannel;
 pub use operator::{CausalOperator, Invertible, Operator, OperatorExt};
+pub use outcome::OutcomeKind;
 pub use scenario::{Scenario, ScenarioError, ScenarioSpec};
 pub use sim::{simulate, Metrics, Outcome, Recorder, Simulator, Trajectory};
-pub use sweep::{Sweep, SweepReport};
+pub use summary::RunSummary;
+pub use sweep::{Aggregate, SampleMetrics, SampleRow, Shard, Sweep, SweepError, SweepReport};
 pub use uncertainty::UncertaintySpec;

@@ -9,6 +9,7 @@
 
 use crate::kinematics::{solve2, IkError, Links};
 use crate::signal::{Jet, Vec2};
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// The quintic smooth step `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` on `[0, 1]`, clamped outside, with
@@ -30,23 +31,41 @@ pub fn quintic(tau: f64) -> (f64, f64, f64) {
     }
 }
 
-/// The tanh endpoint path and its quintic time law.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The tanh endpoint path `y = scale · (tanh(steepness · (centre − x) + phase) + 1)` and its
+/// quintic time law from `x_start` to `x_end` in `t_move`; also a scenario's `[path]`
+/// section ([`crate::scenario::PathSpec`]), whose defaults are the paper's path (section 4)
+/// and the reconstructed 8 s motion.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct TanhPath {
-    /// Height scale `a` (m).
+    /// Height scale `a`, m.
     pub scale: f64,
-    /// Steepness `k` (1/m).
+    /// Steepness `k`, 1/m.
     pub steepness: f64,
-    /// Centre `x_c` (m).
+    /// Centre of the step `x_c`, m.
     pub centre: f64,
-    /// Phase `φ` (dimensionless).
+    /// Phase `φ` inside the tanh, dimensionless.
     pub phase: f64,
-    /// Start abscissa `x_0` (m).
+    /// Start abscissa `x_0`, m.
     pub x_start: f64,
-    /// End abscissa `x_1` (m).
+    /// End abscissa `x_1`, m.
     pub x_end: f64,
-    /// Duration of the motion `T_move` (s).
+    /// Duration of the motion `T_move`, s.
     pub t_move: f64,
+}
+
+impl Default for TanhPath {
+    fn default() -> Self {
+        TanhPath {
+            scale: 0.25,
+            steepness: 20.0,
+            centre: 0.3,
+            phase: 0.7,
+            x_start: 0.0,
+            x_end: 0.6,
+            t_move: 8.0,
+        }
+    }
 }
 
 /// The desired endpoint at one instant: position (m), velocity (m/s), acceleration (m/s²).
@@ -113,6 +132,59 @@ pub enum ReferenceError {
         /// the smallest `|sin θ2|` accepted.
         bound: f64,
     },
+    /// A supplied reference gave a value that is not finite.
+    #[error("the joint reference at t = {} s is not finite", crate::kinematics::fixed6(*t))]
+    NotFinite {
+        /// time, s.
+        t: f64,
+    },
+}
+
+/// A joint reference `r1(t) = (θd, θ̇d, θ̈d)`: what the inner loop follows. The default is
+/// the paper's tanh path through the inverse kinematics ([`TanhReference`]); an embedder
+/// supplies another with [`crate::scenario::Scenario::resolve_with_reference`].
+///
+/// The scenario tabulates it once (on the half-step grid of the output step), so it is
+/// evaluated about `4 T / h` times per scenario, not on the hot path; the error-controlled
+/// integrator interpolates the tables between its nodes, and evaluates the reference itself
+/// where that interpolation is not accurate enough (see `docs/numerics.md`).
+pub trait JointReference: core::fmt::Debug + Send + Sync {
+    /// `r1(t)` (its `iw` is not used), or why it cannot be computed at `t` (s).
+    fn at(&self, t: f64) -> Result<Jet, ReferenceError>;
+    /// The desired endpoint `p_d(t)` (m), for the endpoint error; by default `FK(θd(t))`.
+    fn endpoint(&self, links: &Links, t: f64) -> Result<Vec2, ReferenceError> {
+        Ok(links.forward(&self.at(t)?.w))
+    }
+    /// The times where the reference's higher derivatives jump (s, increasing): the
+    /// interpolation of its tables never reaches across one, and the error-controlled
+    /// integrator never steps across one. By default none.
+    fn breaks(&self) -> Vec<f64> {
+        Vec::new()
+    }
+}
+
+/// The paper's joint reference: the tanh path and its quintic time law, through the
+/// closed-form inverse kinematics of the links ([`joint_reference`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TanhReference {
+    /// The links.
+    pub links: Links,
+    /// The endpoint path and its time law.
+    pub path: TanhPath,
+}
+
+impl JointReference for TanhReference {
+    fn at(&self, t: f64) -> Result<Jet, ReferenceError> {
+        joint_reference(&self.links, &self.path, t)
+    }
+    /// The path's own point (the inverse kinematics is not undone).
+    fn endpoint(&self, _links: &Links, t: f64) -> Result<Vec2, ReferenceError> {
+        Ok(self.path.at(t).p)
+    }
+    /// The end of the time law, `T_move`, where the jerk jumps.
+    fn breaks(&self) -> Vec<f64> {
+        vec![self.path.t_move]
+    }
 }
 
 /// The smallest `|sin θ2|` at which the joint reference is computed: nearer to a singular

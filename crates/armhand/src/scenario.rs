@@ -10,16 +10,17 @@
 //! singular configuration.
 
 use crate::arm::ArmParams;
+use crate::error::{FieldError, Inequality, PhysicalityError};
 use crate::finger::FingerGains;
 use crate::hand::FingerChannel;
 use crate::kinematics::Links;
 use crate::operator::Operator;
-use crate::path::{joint_reference, quintic, ReferenceError, TanhPath};
+use crate::path::{quintic, JointReference, ReferenceError, TanhPath, TanhReference};
 use crate::rcf::arm::{ArmFactorization, ArmRcf, A1, D1};
 use crate::rcf::hand::BranchRule;
 use crate::signal::{Jet, Vec2};
 use crate::tune::TuneSpec;
-use crate::uncertainty::{ParamId, UncertaintyError, UncertaintySpec};
+use crate::uncertainty::{ParamId, UncertaintySpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use thiserror::Error;
@@ -158,40 +159,9 @@ impl Default for ArmSpec {
     }
 }
 
-/// The endpoint path `y = scale · (tanh(steepness · (centre − x) + phase) + 1)` and its
-/// quintic time law from `x_start` to `x_end` in `t_move`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct PathSpec {
-    /// Height scale, m.
-    pub scale: f64,
-    /// Steepness, 1/m.
-    pub steepness: f64,
-    /// Centre of the step, m.
-    pub centre: f64,
-    /// Phase inside the tanh, dimensionless.
-    pub phase: f64,
-    /// Start abscissa, m.
-    pub x_start: f64,
-    /// End abscissa, m.
-    pub x_end: f64,
-    /// Duration of the motion, s.
-    pub t_move: f64,
-}
-
-impl Default for PathSpec {
-    fn default() -> Self {
-        PathSpec {
-            scale: 0.25,
-            steepness: 20.0,
-            centre: 0.3,
-            phase: 0.7,
-            x_start: 0.0,
-            x_end: 0.6,
-            t_move: 8.0,
-        }
-    }
-}
+/// The `[path]` section: the model's [`TanhPath`] itself (its fields, units and defaults are
+/// the scenario's).
+pub type PathSpec = TanhPath;
 
 /// How the arm's ODE is integrated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -464,32 +434,16 @@ impl Default for ScenarioSpec {
 /// Why a scenario cannot be run. Found before anything runs.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ScenarioError {
-    /// A field is out of its bounds.
-    #[error("`{field}` = {value}: {bound}")]
-    Invalid {
-        /// The field's path in the scenario file, e.g. `arm.l1`.
-        field: String,
-        /// The offending value, as written.
-        value: String,
-        /// The bound it violates.
-        bound: String,
-    },
+    /// A field is out of its bounds (the `[uncertainty]` and `[tune]` declarations' fields
+    /// included).
+    #[error(transparent)]
+    Invalid(#[from] FieldError),
     /// The model or the true arm is not physically realisable (findings.md §4).
-    #[error("`{field}` = {value}: {bound}")]
-    NonPhysical {
-        /// `arm.z` (the model) or `arm.delta` (the true arm).
-        field: String,
-        /// The offending value.
-        value: String,
-        /// The inequality violated, with its figure.
-        bound: String,
-    },
+    #[error(transparent)]
+    NonPhysical(#[from] PhysicalityError),
     /// The joint reference cannot be built.
     #[error("`path`: {0}")]
     Path(#[from] ReferenceError),
-    /// The uncertainty declaration is invalid.
-    #[error("{0}")]
-    Uncertainty(#[from] UncertaintyError),
 }
 
 /// A field error: the field, its value and the bound it breaks.
@@ -498,11 +452,7 @@ pub(crate) fn invalid(
     value: impl core::fmt::Debug,
     bound: impl Into<String>,
 ) -> ScenarioError {
-    ScenarioError::Invalid {
-        field: field.into(),
-        value: format!("{value:?}"),
-        bound: bound.into(),
-    }
+    FieldError::new(field, value, bound).into()
 }
 
 fn finite(field: &str, v: f64) -> Result<f64, ScenarioError> {
@@ -575,58 +525,38 @@ pub(crate) mod exact {
 fn check_name(field: &str, name: &str) -> Result<(), ScenarioError> {
     let n = name.chars().count();
     if n > MAX_NAME {
-        return Err(ScenarioError::Invalid {
+        return Err(FieldError {
             field: field.into(),
             value: format!("a text of {n} characters"),
             bound: format!("at most {MAX_NAME} characters"),
-        });
+        }
+        .into());
     }
     Ok(())
 }
 /// Largest number of fingers accepted.
 pub const MAX_FINGERS: usize = 16;
 
-fn non_physical(field: &str, value: [f64; 3], bound: String) -> ScenarioError {
-    ScenarioError::NonPhysical {
-        field: field.to_string(),
-        value: format!("{value:?}"),
-        bound,
-    }
-}
-
 fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), ScenarioError> {
     let ph = p.physicality();
-    let [z1, z2, z3] = p.z;
-    if ph.z3 <= 0.0 {
-        return Err(non_physical(
-            field,
+    let failed = [
+        (Inequality::Z3Positive, ph.z3),
+        (Inequality::PositiveDefinite, ph.det_margin),
+        (Inequality::PositiveMasses, ph.z1_margin),
+    ]
+    .into_iter()
+    .find(|&(_, margin)| margin <= 0.0);
+    match failed {
+        None => Ok(()),
+        Some((inequality, margin)) => Err(PhysicalityError {
+            field: field.to_string(),
             value,
-            format!("needs Z3 > 0 for a physical arm; Z3 = {z3:?}"),
-        ));
+            z: p.z,
+            inequality,
+            margin,
+        }
+        .into()),
     }
-    if ph.det_margin <= 0.0 {
-        return Err(non_physical(
-            field,
-            value,
-            format!(
-                "needs Z3 (Z1 − Z3) > Z2² for M(θ) to be positive definite at every θ; \
-                 Z = ({z1:?}, {z2:?}, {z3:?}) gives Z3 (Z1 − Z3) − Z2² = {:.6e}",
-                ph.det_margin
-            ),
-        ));
-    }
-    if ph.z1_margin <= 0.0 {
-        return Err(non_physical(
-            field,
-            value,
-            format!(
-                "needs Z1 > 2 Z2 for positive masses and inertias; Z = ({z1:?}, {z2:?}, {z3:?}) gives \
-                 Z1 − 2 Z2 = {:.6e}",
-                ph.z1_margin
-            ),
-        ));
-    }
-    Ok(())
 }
 
 impl ScenarioSpec {
@@ -907,6 +837,10 @@ pub struct Tables {
     /// `sin(2π f t_j)` of the disturbance torque (`τ_d = bias + amplitude · this`, both
     /// joints), so that bias and amplitude may vary between runs that share the tables.
     pub tau_d_unit: Vec<f64>,
+    /// `cos(2π f t_j)` of the disturbance torque, for [`Tables::tau_d_unit_at`].
+    pub tau_d_cos: Vec<f64>,
+    /// `2π f` of the disturbance torque (rad/s).
+    pub tau_d_omega: f64,
     /// The desired endpoint `p_d(t_k)` (m).
     pub p_ref: Vec<Vec2>,
     /// The force reference `r2(t_k)` (N).
@@ -980,19 +914,44 @@ impl Tables {
             pre[m] = pre[m - 1] * d[m - 1];
             suf[5 - m] = suf[6 - m] * d[6 - m];
         }
-        const DEN: [f64; 6] = [-120.0, 24.0, -12.0, 12.0, -24.0, 120.0];
+        const INV_DEN: [f64; 6] = [
+            -1.0 / 120.0,
+            1.0 / 24.0,
+            -1.0 / 12.0,
+            1.0 / 12.0,
+            -1.0 / 24.0,
+            1.0 / 120.0,
+        ];
+        // Summed as the nearest node plus weighted differences from it, so that a node is
+        // returned exactly (every other weight is then exactly 0) and constant data stay
+        // exactly constant (a sum of weights off 1 by round-off would move an arm held at
+        // rest).
+        let b = ((s + 0.5) as usize).min(5);
+        let base = &self.r1[j0 + b];
+        let ff_base = self.feedforward[j0 + b];
         let z = Vec2::zeros();
-        let mut r = Jet::new(z, z, z, z);
-        let mut ff = Vec2::zeros();
+        let mut r = Jet::new(base.w, base.dw, base.ddw, z);
+        let mut ff = ff_base;
         for m in 0..6 {
-            let wm = pre[m] * suf[m] / DEN[m];
+            if m == b {
+                continue;
+            }
+            let wm = pre[m] * suf[m] * INV_DEN[m];
             let node = &self.r1[j0 + m];
-            r.w += node.w * wm;
-            r.dw += node.dw * wm;
-            r.ddw += node.ddw * wm;
-            ff += self.feedforward[j0 + m] * wm;
+            r.w += (node.w - base.w) * wm;
+            r.dw += (node.dw - base.dw) * wm;
+            r.ddw += (node.ddw - base.ddw) * wm;
+            ff += (self.feedforward[j0 + m] - ff_base) * wm;
         }
         (r, ff)
+    }
+
+    /// The index of the node nearest to time `t` ≥ 0 (s), clamped to the table: where RK4's
+    /// stage times read the tables.
+    #[inline]
+    pub fn index(&self, t: f64) -> usize {
+        // t ≥ 0, so adding ½ and truncating rounds to nearest, without a libm call.
+        ((t * self.inv_half_step + 0.5) as usize).min(self.r1.len() - 1)
     }
 
     /// The first and last node of the smooth piece that holds `u` (in half steps).
@@ -1008,6 +967,44 @@ impl Tables {
             lo = ub.ceil() as usize;
         }
         (lo, hi)
+    }
+
+    /// `sin(2π f t)` of the disturbance torque at any `t` in `[0, T]`: from the nearest node
+    /// `t_j` by the angle-addition formula, `sin(ω t_j) cos(ω δ) + cos(ω t_j) sin(ω δ)` with
+    /// `δ = t − t_j`, the small angle's sine and cosine by their Taylor series (to 1e-19
+    /// for `|ω δ| ≤ 0.2`, which `|δ| ≤ h/4` keeps when `ω h ≤ 0.8`); by `f64::sin` on a
+    /// coarser grid. Written out (rather than calling `sin`) because it is on the hot path:
+    /// about a fifth of an error-controlled run's time went to `sin`.
+    #[inline]
+    pub fn tau_d_unit_at(&self, t: f64) -> f64 {
+        let half = 1.0 / self.inv_half_step;
+        if self.tau_d_omega * half > 0.4 {
+            return (self.tau_d_omega * t).sin();
+        }
+        let j = self.index(t.max(0.0));
+        let x = self.tau_d_omega * (t - j as f64 * half);
+        let x2 = x * x;
+        // sin x = x (1 − x²/3! + x⁴/5! − …), cos x = 1 − x²/2! + x⁴/4! − …, Horner form.
+        // Reciprocal constants: a division costs several multiplications.
+        const S: [f64; 5] = [1.0 / 6.0, 1.0 / 20.0, 1.0 / 42.0, 1.0 / 72.0, 1.0 / 110.0];
+        const C: [f64; 6] = [
+            1.0 / 2.0,
+            1.0 / 12.0,
+            1.0 / 30.0,
+            1.0 / 56.0,
+            1.0 / 90.0,
+            1.0 / 132.0,
+        ];
+        let mut sin = 1.0;
+        for c in S.iter().rev() {
+            sin = 1.0 - x2 * c * sin;
+        }
+        let sin = x * sin;
+        let mut cos = 1.0;
+        for c in C.iter().rev() {
+            cos = 1.0 - x2 * c * cos;
+        }
+        self.tau_d_unit[j] * cos + self.tau_d_cos[j] * sin
     }
 
     /// Whether every smooth piece of the tables has the six nodes [`Tables::interpolate`]
@@ -1031,18 +1028,62 @@ impl Tables {
 }
 
 /// A validated scenario with its tables: ready to simulate, and impossible to make invalid.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Scenario {
     spec: ScenarioSpec,
     n: usize,
     tables: Arc<Tables>,
+    /// The joint reference the tables were built from.
+    reference: Arc<dyn JointReference>,
+    /// Whether it was supplied ([`Scenario::resolve_with_reference`]) rather than the
+    /// spec's tanh path.
+    supplied: bool,
+}
+
+impl PartialEq for Scenario {
+    /// The same spec and tables, and the same reference (the spec's path, or the very same
+    /// supplied one).
+    fn eq(&self, other: &Scenario) -> bool {
+        self.spec == other.spec
+            && self.n == other.n
+            && self.tables == other.tables
+            && self.supplied == other.supplied
+            && (!self.supplied || Arc::ptr_eq(&self.reference, &other.reference))
+    }
 }
 
 impl Scenario {
     /// Validates `spec` and builds its tables.
     /// Without a declared uncertainty set ([`UncertaintySpec::follows_hand`]), the
     /// scenario's set is the paper's for the fingers `spec.hand` has.
-    pub fn resolve(mut spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+    pub fn resolve(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
+        let reference = Arc::new(TanhReference {
+            links: Links {
+                l1: spec.arm.l1,
+                l2: spec.arm.l2,
+            },
+            path: path_of(&spec.path),
+        });
+        Scenario::build(spec, reference, false)
+    }
+
+    /// Like [`Scenario::resolve`], with the joint reference `reference` instead of the
+    /// spec's tanh path (`[path]` is then not used; the initial state is still at rest at
+    /// `r1(0)` unless the simulator is started elsewhere,
+    /// [`crate::sim::Simulator::starting_from`]). The reference is tabulated here; a value
+    /// it cannot give, or that is not finite, is an error naming the time.
+    pub fn resolve_with_reference(
+        spec: ScenarioSpec,
+        reference: Arc<dyn JointReference>,
+    ) -> Result<Scenario, ScenarioError> {
+        Scenario::build(spec, reference, true)
+    }
+
+    fn build(
+        mut spec: ScenarioSpec,
+        reference: Arc<dyn JointReference>,
+        supplied: bool,
+    ) -> Result<Scenario, ScenarioError> {
         spec.uncertainty = spec.uncertainty.for_fingers(spec.hand.fingers.len());
         spec.validate()?;
         let h = spec.simulation.step;
@@ -1051,7 +1092,17 @@ impl Scenario {
             l1: spec.arm.l1,
             l2: spec.arm.l2,
         };
-        let path = path_of(&spec.path);
+        let at = |t: f64| -> Result<Jet, ReferenceError> {
+            let r = reference.at(t)?;
+            let finite = [r.w, r.dw, r.ddw]
+                .iter()
+                .all(|v| v.iter().all(|x| x.is_finite()));
+            if finite {
+                Ok(r)
+            } else {
+                Err(ReferenceError::NotFinite { t })
+            }
+        };
         let d1 = D1 {
             model: ArmParams::new(spec.arm.z),
         };
@@ -1059,15 +1110,21 @@ impl Scenario {
         let mut r1 = Vec::with_capacity(2 * n + 1);
         let mut feedforward = Vec::with_capacity(2 * n + 1);
         let mut tau_d_unit = Vec::with_capacity(2 * n + 1);
+        let tau_d_omega = 2.0 * core::f64::consts::PI * spec.arm.disturbance.frequency;
+        let mut tau_d_cos = Vec::with_capacity(2 * n + 1);
         for j in 0..=2 * n {
             let t = j as f64 * half;
-            let r = joint_reference(&links, &path, t)?;
+            let r = at(t)?;
             feedforward.push(d1.apply(&r));
             r1.push(r);
             tau_d_unit.push(spec.arm.disturbance.unit(t));
+            tau_d_cos.push((tau_d_omega * t).cos());
         }
         let times = (0..=n).map(|k| k as f64 * h);
-        let p_ref = times.clone().map(|t| path.at(t).p).collect();
+        let p_ref = times
+            .clone()
+            .map(|t| reference.endpoint(&links, t))
+            .collect::<Result<_, _>>()?;
         let r2 = times.clone().map(|t| spec.hand.reference.at(t)).collect();
         let u2d_unit = times.map(|t| spec.hand.disturbance.unit(t)).collect();
         let mut tables = Tables {
@@ -1075,13 +1132,21 @@ impl Scenario {
             r1,
             feedforward,
             tau_d_unit,
+            tau_d_cos,
+            tau_d_omega,
             p_ref,
             r2,
             u2d_unit,
-            breaks: if path.t_move < spec.simulation.horizon {
-                vec![path.t_move]
-            } else {
-                vec![]
+            breaks: {
+                let horizon = spec.simulation.horizon;
+                let mut b: Vec<f64> = reference
+                    .breaks()
+                    .into_iter()
+                    .filter(|&b| b > 0.0 && b < horizon)
+                    .collect();
+                b.sort_by(f64::total_cmp);
+                b.dedup();
+                b
             },
             interpolation_error: InterpolationError::default(),
         };
@@ -1089,7 +1154,7 @@ impl Scenario {
             let mut e = InterpolationError::default();
             for j in 0..2 * n {
                 let t = (j as f64 + 0.5) * half;
-                let r = joint_reference(&links, &path, t)?;
+                let r = at(t)?;
                 let (ri, ffi) = tables.interpolate(t);
                 let far = |a: Vec2, b: Vec2| (a - b).abs().max();
                 e.w = e.w.max(far(ri.w, r.w));
@@ -1103,6 +1168,8 @@ impl Scenario {
             spec,
             n,
             tables: Arc::new(tables),
+            reference,
+            supplied,
         })
     }
 
@@ -1110,16 +1177,39 @@ impl Scenario {
     /// model `Z`, path, step, horizon, disturbance frequencies, force reference) are the
     /// same, and builds its own otherwise. A sweep varies the uncertain parameters this way
     /// without recomputing the joint reference or the feedforward.
+    /// A supplied joint reference is kept.
     pub fn with_spec(&self, spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
         if tables_key(&spec) != tables_key(&self.spec) {
-            return Scenario::resolve(spec);
+            return if self.supplied {
+                Scenario::resolve_with_reference(spec, Arc::clone(&self.reference))
+            } else {
+                Scenario::resolve(spec)
+            };
         }
         spec.validate()?;
         Ok(Scenario {
             spec,
             n: self.n,
             tables: Arc::clone(&self.tables),
+            reference: Arc::clone(&self.reference),
+            supplied: self.supplied,
         })
+    }
+
+    /// The joint reference `r1` the scenario follows (the spec's tanh path, or the one
+    /// supplied).
+    pub fn joint_reference(&self) -> &dyn JointReference {
+        &*self.reference
+    }
+
+    /// The joint reference, shared (for a controller that outlives the borrow).
+    pub fn joint_reference_arc(&self) -> Arc<dyn JointReference> {
+        Arc::clone(&self.reference)
+    }
+
+    /// Whether the joint reference was supplied rather than the spec's `[path]`.
+    pub fn has_supplied_reference(&self) -> bool {
+        self.supplied
     }
 
     /// Whether two scenarios share their tables (one was made from the other by
@@ -1221,10 +1311,9 @@ impl Scenario {
             .collect()
     }
     /// The reference functions, for evaluating `r1` and `D1(r1)` at any time.
-    pub fn exact_reference(&self) -> crate::sim::ExactReference {
+    pub fn exact_reference(&self) -> crate::sim::ExactReference<'_> {
         crate::sim::ExactReference {
-            links: self.links(),
-            path: self.path(),
+            reference: &*self.reference,
             d1: self.arm_rcf().d1,
         }
     }
@@ -1233,7 +1322,7 @@ impl Scenario {
     /// the functions ([`Tables::interpolation_error`]) is at most
     /// [`INTERPOLATION_TOLERANCE`] `× atol` in every channel, the functions themselves
     /// otherwise.
-    pub fn reference_evaluation(&self) -> crate::sim::ReferenceEvaluation {
+    pub fn reference_evaluation(&self) -> crate::sim::ReferenceEvaluation<'_> {
         use crate::sim::ReferenceEvaluation as R;
         let sim = &self.spec.simulation;
         match sim.method {
@@ -1267,14 +1356,7 @@ fn tables_key(s: &ScenarioSpec) -> impl PartialEq + '_ {
     )
 }
 
+/// The path a scenario runs (the `[path]` section is the path).
 fn path_of(p: &PathSpec) -> TanhPath {
-    TanhPath {
-        scale: p.scale,
-        steepness: p.steepness,
-        centre: p.centre,
-        phase: p.phase,
-        x_start: p.x_start,
-        x_end: p.x_end,
-        t_move: p.t_move,
-    }
+    *p
 }

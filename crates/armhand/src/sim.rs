@@ -22,9 +22,9 @@ use crate::control::{ArmSignals, FingerLaw, RrcfArm};
 use crate::dopri5::{Dopri5, FailureReason, StepCounts};
 use crate::finger::Branch;
 use crate::hand::{FingerChannel, FingerFailure};
-use crate::kinematics::Links;
 use crate::operator::Operator;
-use crate::path::{joint_reference, TanhPath};
+use crate::outcome::OutcomeKind;
+use crate::path::JointReference;
 use crate::rcf::arm::D1;
 use crate::rk4::{OdeSystem, Rk4};
 use crate::scenario::{IntegrationMethod, Scenario, Tables};
@@ -37,32 +37,37 @@ pub type ArmState = SVector<f64, 6>;
 
 /// The reference functions themselves, for an integrator whose stage times are not on the
 /// tables' half-step grid.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ExactReference {
-    /// The links, for the inverse kinematics.
-    pub links: Links,
-    /// The endpoint path and its time law.
-    pub path: TanhPath,
+#[derive(Debug, Clone, Copy)]
+pub struct ExactReference<'a> {
+    /// The joint reference `r1` (by default the tanh path through the inverse kinematics).
+    pub reference: &'a dyn JointReference,
     /// The model's inverse dynamics, for the feedforward.
     pub d1: D1,
 }
 
+impl PartialEq for ExactReference<'_> {
+    /// The same model and the very same reference.
+    fn eq(&self, other: &Self) -> bool {
+        self.d1 == other.d1 && core::ptr::addr_eq(self.reference, other.reference)
+    }
+}
+
 /// How the inner loop reads `r1`, `D1(r1)` and the disturbance at a time `t`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ReferenceEvaluation {
+pub enum ReferenceEvaluation<'a> {
     /// The nearest entry of the half-step tables: exact for RK4, whose stages are on
     /// that grid.
     Table,
     /// [`Tables::interpolate`] for `r1` and `D1(r1)` (degree 5 on the half-step tables,
     /// its distance from the functions measured at resolve time), the disturbance's sine
-    /// evaluated: what the error-controlled integrator reads at its stage times.
+    /// by [`Tables::tau_d_unit_at`]: what the error-controlled integrator reads at its stage times.
     Interpolated,
     /// The reference functions themselves at every stage (inverse kinematics, Jacobians
     /// and `D1` each time): the check on [`ReferenceEvaluation::Interpolated`].
-    Exact(ExactReference),
+    Exact(ExactReference<'a>),
 }
 
-impl ReferenceEvaluation {
+impl ReferenceEvaluation<'_> {
     /// `"table"`, `"interpolated"` or `"exact"`.
     pub fn name(&self) -> &'static str {
         match self {
@@ -86,7 +91,7 @@ pub struct ClosedArm<'a, L = RrcfArm> {
     /// The disturbance torque's bias and amplitude (N·m), both joints.
     pub disturbance: crate::scenario::SineSpec,
     /// How `r1`, `D1(r1)` and `τ_d` are read at a time.
-    pub reference: ReferenceEvaluation,
+    pub reference: ReferenceEvaluation<'a>,
     /// A torque held by a digital law (N·m); `None`: the law is evaluated at every stage.
     pub held: Option<Vec2>,
 }
@@ -95,8 +100,7 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
     /// The index in the half-step tables of time `t`.
     #[inline]
     fn index(&self, t: f64) -> usize {
-        // t ≥ 0, so adding ½ and truncating rounds to nearest, without a libm call.
-        ((t * self.tables.inv_half_step + 0.5) as usize).min(self.tables.r1.len() - 1)
+        self.tables.index(t)
     }
 
     /// The control torque at table index `j` for the state `x` (N·m).
@@ -113,7 +117,7 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
         match &self.reference {
             ReferenceEvaluation::Interpolated => {
                 let (r, ff) = self.tables.interpolate(t);
-                (r, ff, self.disturbance.unit(t))
+                (r, ff, self.tables.tau_d_unit_at(t))
             }
             ReferenceEvaluation::Table => {
                 let j = self.index(t);
@@ -125,12 +129,10 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
             }
             ReferenceEvaluation::Exact(e) => {
                 let nan = Vec2::repeat(f64::NAN);
-                let r = joint_reference(&e.links, &e.path, t).unwrap_or(Jet::new(
-                    nan,
-                    nan,
-                    nan,
-                    Vec2::zeros(),
-                ));
+                let r = e
+                    .reference
+                    .at(t)
+                    .unwrap_or(Jet::new(nan, nan, nan, Vec2::zeros()));
                 (r, e.d1.apply(&r), self.disturbance.unit(t))
             }
         }
@@ -329,91 +331,10 @@ impl Outcome {
             | Outcome::IntegratorFailure { t, .. } => *t,
         }
     }
-    /// A short machine name: `completed`, `diverged`, `no-loop-solution`, ….
+    /// A short machine name: `completed`, `diverged`, `no-loop-solution`, … (the table of
+    /// [`OutcomeKind::name`]).
     pub fn kind(&self) -> &'static str {
-        match self {
-            Outcome::Completed { .. } => "completed",
-            Outcome::Diverged { .. } => "diverged",
-            Outcome::NoLoopSolution { .. } => "no-loop-solution",
-            Outcome::SeveralLoopSolutions { .. } => "several-loop-solutions",
-            Outcome::LoopContinuum { .. } => "loop-continuum",
-            Outcome::OffBranch { .. } => "off-branch",
-            Outcome::IntegratorFailure { .. } => "integrator-failure",
-        }
-    }
-}
-
-/// A time in seconds as a message shows it: the sample time without the round-off of `k h`
-/// (at most nine decimals, trailing zeros dropped).
-struct Seconds(f64);
-
-impl core::fmt::Display for Seconds {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        let s = format!("{:.9}", self.0);
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        f.write_str(if s == "-0" { "0" } else { s })
-    }
-}
-
-impl core::fmt::Display for Outcome {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        let t = Seconds(self.t());
-        match self {
-            Outcome::Completed { .. } => write!(f, "completed at t = {t} s"),
-            Outcome::Diverged {
-                part,
-                quantity,
-                value,
-                limit,
-                ..
-            } => match (value, limit) {
-                (Some(v), Some(l)) => write!(
-                    f,
-                    "diverged at t = {t} s: {part} {quantity} = {v:.6e} exceeds its limit {l:e}"
-                ),
-                _ => write!(f, "diverged at t = {t} s: {part} {quantity} is not finite"),
-            },
-            Outcome::NoLoopSolution { finger, .. } => write!(
-                f,
-                "finger {finger}: the algebraic loop has no solution at t = {t} s"
-            ),
-            Outcome::SeveralLoopSolutions { finger, forces, .. } => write!(
-                f,
-                "finger {finger}: the algebraic loop has {} solutions at t = {t} s (forces {:?} N); none is picked",
-                forces.len(),
-                forces
-            ),
-            Outcome::LoopContinuum { finger, .. } => write!(
-                f,
-                "finger {finger}: the algebraic loop is singular (a continuum of solutions) at t = {t} s"
-            ),
-            Outcome::OffBranch {
-                finger,
-                pressure,
-                branch,
-                ..
-            } => write!(
-                f,
-                "finger {finger}: actuator pressure {pressure:.6} kPa left the {} branch at t = {t} s",
-                branch.name()
-            ),
-            Outcome::IntegratorFailure {
-                step,
-                error,
-                reason,
-                ..
-            } => {
-                write!(
-                    f,
-                    "integrator failure at t = {t} s (not a verdict on the system): dopri5 could not meet its tolerance, {}; step {step:.3e} s",
-                    reason.describe()
-                )?;
-                match error {
-                    Some(e) => write!(f, ", error estimate {e:.3e} × tolerance"),
-                    None => write!(f, ", error estimate not finite"),
-                }
-            }
-        }
+        OutcomeKind::of(self).name()
     }
 }
 
@@ -559,10 +480,27 @@ where
         }
     }
 
+    /// The same simulator restarted at `t = 0` from the arm state `x0 = (θ, θ̇, ∫e)` instead
+    /// of at rest on the reference (`θ(0) = r1(0)`, `θ̇(0) = 0`, `∫e = 0`): the sample
+    /// counter, the integrator and the fingers' laws (reset to their initial state) start
+    /// anew. A state that is not finite ends the run at `t = 0` as a divergence.
+    pub fn starting_from(mut self, x0: ArmState) -> Self {
+        self.x = x0;
+        self.k = 0;
+        self.done = None;
+        self.dopri5 = None;
+        self.rk4 = StepCounts::default();
+        self.arm.held = None;
+        for f in &mut self.fingers {
+            f.reset();
+        }
+        self
+    }
+
     /// The same simulator reading the reference as `r` says instead of as the scenario's
     /// method does ([`Scenario::reference_evaluation`]); for instance the reference
     /// functions at every stage, to check the interpolation.
-    pub fn with_reference_evaluation(mut self, r: ReferenceEvaluation) -> Self {
+    pub fn with_reference_evaluation(mut self, r: ReferenceEvaluation<'a>) -> Self {
         self.arm.reference = r;
         self
     }
@@ -814,6 +752,12 @@ pub struct Metrics {
     pub work: StepCounts,
     #[serde(skip)]
     sum_sq: f64,
+    /// `Σ (F_i − r2)²` over the fingers and samples, for [`Metrics::force_error_rms`].
+    #[serde(skip)]
+    force_sum_sq: f64,
+    /// How many finger samples `force_sum_sq` holds.
+    #[serde(skip)]
+    force_count: usize,
 }
 
 impl Metrics {
@@ -840,7 +784,33 @@ impl Metrics {
             ],
             work: StepCounts::default(),
             sum_sq: 0.0,
+            force_sum_sq: 0.0,
+            force_count: 0,
         }
+    }
+
+    /// Whether a sample at or after `settle_time` was recorded, on the output grid of step
+    /// `h` (s): the same comparison [`Metrics`] makes for each sample, so the `*_settled`
+    /// figures hold something exactly when this is true.
+    pub fn reached_settle_time(&self, h: f64) -> bool {
+        self.samples > 0 && (self.samples - 1) as f64 * h >= self.settle_time
+    }
+
+    /// RMS of the force error `F_i − r2` over every finger and every recorded sample (N);
+    /// `None` if no finger sample was recorded.
+    pub fn force_error_rms(&self) -> Option<f64> {
+        (self.force_count > 0).then(|| (self.force_sum_sq / self.force_count as f64).sqrt())
+    }
+
+    /// The largest commanded pressure magnitude `max |u_p|` over the fingers and the
+    /// recorded samples (kPa); `None` if the hand has no finger or nothing was recorded.
+    pub fn pressure_peak(&self) -> Option<f64> {
+        (self.samples > 0 && !self.fingers.is_empty()).then(|| {
+            self.fingers
+                .iter()
+                .map(|f| f.pressure_min.abs().max(f.pressure_max.abs()))
+                .fold(0.0f64, f64::max)
+        })
     }
 
     /// Metrics sized for a scenario.
@@ -872,6 +842,8 @@ impl Recorder for Metrics {
         let settled = s.t >= self.settle_time;
         for (m, f) in self.fingers.iter_mut().zip(s.fingers) {
             let e = (f.force - s.f_ref).abs();
+            self.force_sum_sq += e * e;
+            self.force_count += 1;
             m.force_error_max = m.force_error_max.max(e);
             self.force_error_max = self.force_error_max.max(e);
             if settled {

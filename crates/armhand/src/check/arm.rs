@@ -6,7 +6,6 @@ use super::signals::{Family, SignalGen, TestSignal, FAMILIES};
 use super::{l2, CheckSettings, Condition, Item, LoopReport, TrueRun};
 use crate::arm::ArmParams;
 use crate::operator::Operator;
-use crate::path::joint_reference;
 use crate::rcf::arm::{ArmRcf, TrackingInput, A1};
 use crate::rk4::{OdeSystem, Rk4};
 use crate::scenario::{RegionSpec, Scenario, SineSpec, Tables};
@@ -283,7 +282,7 @@ fn v2(x: &X14, i: usize) -> Vec2 {
 
 impl OdeSystem<14> for Eq4<'_> {
     fn rhs(&self, t: f64, x: &X14, dx: &mut X14) {
-        let j = ((t * self.tables.inv_half_step + 0.5) as usize).min(self.tables.r1.len() - 1);
+        let j = self.tables.index(t);
         let r = self.tables.r1[j];
         let rjet = Jet { iw: v2(x, 6), ..r };
         // v = C1(r1) + p = A1 N1 (r1) + B1 D1 (r1) + p, with D1(r1) from the table.
@@ -750,26 +749,13 @@ fn robust_stability(
         (None, None)
     } else {
         let model = sc.arm_model();
-        let dn = cert::certify(
-            &model,
-            &truth,
-            &f.rcf.a1,
-            &f.inner,
-            &region,
-            cert::Output::DeltaN,
-            sigma,
+        let certify =
+            |output| cert::certify(&model, &truth, &f.rcf.a1, &f.inner, &region, output, sigma);
+        // The two certificates are independent SDPs: solved side by side on rayon's pool.
+        let (dn, q) = rayon::join(
+            || certify(cert::Output::DeltaN),
+            || (!all_inner).then(|| certify(cert::Output::Q)),
         );
-        let q = (!all_inner).then(|| {
-            cert::certify(
-                &model,
-                &truth,
-                &f.rcf.a1,
-                &f.inner,
-                &region,
-                cert::Output::Q,
-                sigma,
-            )
-        });
         (Some(dn), q)
     };
     let weight = (sigma * horizon).exp();
@@ -919,9 +905,8 @@ fn robust_stability(
 
 fn tracking_model(sc: &Scenario) -> Condition {
     let rcf = sc.arm_rcf();
-    let (links, path) = (sc.links(), sc.path());
     // The path was checked when the scenario was resolved; the stage times lie on its grid.
-    let r = |t: f64| joint_reference(&links, &path, t).unwrap_or_default();
+    let r = |t: f64| sc.joint_reference().at(t).unwrap_or_default();
     let input = TrackingInput {
         rcf: &rcf,
         reference: r,

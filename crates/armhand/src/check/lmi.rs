@@ -129,9 +129,15 @@ impl Sdp {
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .max_iter(200)
-            .tol_gap_abs(1e-10)
-            .tol_gap_rel(1e-10)
-            .tol_feas(1e-10)
+            .tol_gap_abs(1e-8)
+            .tol_gap_rel(1e-8)
+            .tol_feas(1e-8)
+            // faer's supernodal LDLᵀ: the PSD cones make the KKT system's blocks dense, where
+            // QDLDL (the default) is 8× slower on the arm's certificate (measured).
+            .direct_solve_method("faer".to_string())
+            // One thread: the solves run in parallel on rayon's pool instead, and a serial
+            // factorization keeps the result the same bytes on any machine.
+            .max_threads(1)
             .build()
             .expect("Clarabel's default settings are valid");
         match DefaultSolver::new(&p, &self.c, &a, &b, &cones, settings) {
@@ -627,10 +633,24 @@ fn verify(l: &Lemma, x: &[f64], g2_hint: f64) -> (Option<f64>, f64, f64, f64) {
 /// eigenvalue of every vertex LMI, with an explicit multiplier, in `f64` below minus a
 /// floating-point error bound; `P ⪰ 0`). `gamma` is `Some` only for a verified point.
 pub fn certify_gain(d: &Descriptor) -> GainCertificate {
-    // Two output scalings (the SDP's conditioning depends on it, the answer does not): the
-    // smaller verified bound is kept; both are verified independently.
-    let a = certify_scaled(d, false);
-    let b = certify_scaled(d, true);
+    // Two output scalings (the SDP's conditioning depends on it, the answer does not). They
+    // differ only in the output's factor `c0`: when it is the same power of two, so is every
+    // matrix, and one scaling does.
+    if scaled(d, false).1 == scaled(d, true).1 {
+        let a = first_solve(d, false);
+        return finish(a, true);
+    }
+    let (a, b) = rayon::join(|| first_solve(d, false), || first_solve(d, true));
+    // A scaling whose first point did not verify is solved again with a margin only if its
+    // solver optimum could still beat the other's verified bound (no point of an SDP proves
+    // less than its optimum, up to the solver's tolerance of 1e-8 relative).
+    let could_win = |x: &FirstSolve, y: &FirstSolve| match (x.verified.0, y.verified.0) {
+        (Some(_), _) => false,
+        (None, Some(gy)) => x.g2 * (1.0 - 1e-6) < gy,
+        (None, None) => true,
+    };
+    let (wa, wb) = (could_win(&a, &b), could_win(&b, &a));
+    let (a, b) = rayon::join(|| finish(a, wa), || finish(b, wb));
     let iterations = a.iterations + b.iterations;
     let best = match (a.gamma, b.gamma) {
         (Some(x), Some(y)) if y < x => b,
@@ -641,10 +661,48 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
     GainCertificate { iterations, ..best }
 }
 
-fn certify_scaled(d: &Descriptor, c_unscaled: bool) -> GainCertificate {
+/// One scaling's first solve (least `γ²`) and the check of its point.
+struct FirstSolve {
+    lemma: Lemma,
+    c0: f64,
+    first: SdpSolution,
+    /// The solver's least `γ²` (scaled).
+    g2: f64,
+    /// [`verify`] of the first point: (verified `γ²`, margin, `λ_min(P)`, `λ_max(P)`).
+    verified: (Option<f64>, f64, f64, f64),
+}
+
+fn first_solve(d: &Descriptor, c_unscaled: bool) -> FirstSolve {
     let (ds, c0) = scaled(d, c_unscaled);
-    let l = lemma(&ds);
-    let first = l.sdp.solve();
+    let lemma = lemma(&ds);
+    let first = lemma.sdp.solve();
+    let g2 = first.x.first().copied().unwrap_or(0.0).max(0.0);
+    let verified = if usable(&first) {
+        verify(&lemma, &first.x, g2 * 1.01 + 1e-14)
+    } else {
+        (None, -1.0, 0.0, 0.0)
+    };
+    FirstSolve {
+        lemma,
+        c0,
+        first,
+        g2,
+        verified,
+    }
+}
+
+/// The certificate of one scaling: the first point if it verified; otherwise (when `retry`)
+/// the SDP solved again at `γ²` 1 % above the least (the least lies on the boundary of the
+/// feasible set, where round-off can leave it just outside) for a point with a strict
+/// margin, and that point checked.
+fn finish(f: FirstSolve, retry: bool) -> GainCertificate {
+    let FirstSolve {
+        lemma: l,
+        c0,
+        first,
+        g2,
+        verified,
+    } = f;
     if !usable(&first) {
         return GainCertificate {
             status: format!("{:?}", first.status),
@@ -656,24 +714,25 @@ fn certify_scaled(d: &Descriptor, c_unscaled: bool) -> GainCertificate {
             p_max: 0.0,
         };
     }
-    let g2 = first.x[0].max(0.0);
     let g2m = g2 * 1.01 + 1e-14;
-    let second = with_margin(&l, g2m);
-    // Both points are checked (the second has the strict decrease, the first the least γ);
-    // the smaller verified γ is kept.
-    let mut best = verify(&l, &first.x, g2m);
+    let mut best = verified;
     let mut status = first.status;
-    if usable(&second) {
-        let v2 = verify(&l, &second.x, g2m);
-        if v2.0.is_some() && best.0.is_none_or(|g| v2.0.is_some_and(|g2| g2 < g)) {
-            best = v2;
-            status = second.status;
+    let mut iterations = first.iterations;
+    if best.0.is_none() && retry {
+        let second = with_margin(&l, g2m);
+        iterations += second.iterations;
+        if usable(&second) {
+            let v2 = verify(&l, &second.x, g2m);
+            if v2.0.is_some() {
+                best = v2;
+                status = second.status;
+            }
         }
     }
     let (g2v, m, p_min, p_max) = best;
     GainCertificate {
         status: format!("{status:?}"),
-        iterations: first.iterations + second.iterations,
+        iterations,
         gamma: g2v.map(|g2v| g2v.sqrt() * c0),
         gamma_solver: Some(g2.sqrt() * c0),
         margin: m,

@@ -28,6 +28,10 @@ pub struct CheckArgs {
     /// Signal pairs per uncertainty point for the arm's Lipschitz estimate.
     #[arg(long, default_value_t = CheckSettings::default().pairs as u64, value_parser = clap::value_parser!(u64).range(1..10_000))]
     pub pairs: u64,
+    /// Certify the arm's condition (4) over the declared δ box (its physical corners' convex
+    /// hull) instead of at the scenario's δ alone: one larger SDP, minutes rather than seconds.
+    #[arg(long)]
+    pub certify_box: bool,
     /// Print the README section "What the paper claims, and what holds" for these scenario
     /// files (ignores the other options).
     #[arg(long, num_args = 1.., value_name = "SCENARIO")]
@@ -63,6 +67,7 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
     let settings = CheckSettings {
         seed: args.seed,
         pairs: args.pairs as usize,
+        certify_box: args.certify_box,
         ..CheckSettings::default()
     };
     let report = run_check(&sc, &settings);

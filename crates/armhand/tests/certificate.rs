@@ -64,7 +64,7 @@ fn linear_arm_bound_is_its_hinf_norm() {
     let a1 = gains(400.0, 40.0, 2000.0);
     let inner = gains(400.0, 40.0, 1000.0);
     let region = RegionSpec::default();
-    let q = certify(&model, &truth, &a1, &inner, &region, Output::Q, 0.0);
+    let q = certify(&model, &[truth], &a1, &inner, &region, Output::Q, 0.0);
     let eig = SymmetricEigen::new(model.mass_matrix_cos(1.0)).eigenvalues;
     let h = hinf_closed_form(
         eig.as_slice(),

@@ -738,7 +738,27 @@ fn robust_stability(
     let ig = |g: Vec2| g[0];
     let inner_gains = [ig(f.inner.kp), ig(f.inner.kd), ig(f.inner.ki)];
     let all_inner = f.all_inner();
-    let refusal = cert::inner_loop_refusal(&truth, &f.inner, &region);
+    // The certificate's set of true arms: the scenario's own δ; with `certify_box`, the
+    // physical corners of the declared δ box (the LMI is affine in M̃, linear in Z̃: one
+    // storage function for the corners holds on their convex hull), or the scenario's δ
+    // when the box has no physical corner.
+    let b = delta_box(sc);
+    let z = sc.arm_model();
+    let mut cert_deltas: Vec<[f64; 3]> = if s.certify_box {
+        corners(&b)
+            .into_iter()
+            .filter(|c| z.perturbed(*c).physicality().holds())
+            .collect()
+    } else {
+        Vec::new()
+    };
+    if cert_deltas.is_empty() {
+        cert_deltas.push(own);
+    }
+    let cert_truths: Vec<ArmParams> = cert_deltas.iter().map(|d| z.perturbed(*d)).collect();
+    let refusal = cert_truths
+        .iter()
+        .find_map(|t| cert::inner_loop_refusal(t, &f.inner, &region));
     // A marginal mode (∫θ, not fed back when Ki′ = 0) needs the weighted lemma on [0, T].
     let sigma = if f.inner.ki.min() > 0.0 {
         0.0
@@ -749,8 +769,17 @@ fn robust_stability(
         (None, None)
     } else {
         let model = sc.arm_model();
-        let certify =
-            |output| cert::certify(&model, &truth, &f.rcf.a1, &f.inner, &region, output, sigma);
+        let certify = |output| {
+            cert::certify(
+                &model,
+                &cert_truths,
+                &f.rcf.a1,
+                &f.inner,
+                &region,
+                output,
+                sigma,
+            )
+        };
         // The two certificates are independent SDPs: solved side by side on rayon's pool.
         let (dn, q) = rayon::join(
             || certify(cert::Output::DeltaN),
@@ -772,13 +801,16 @@ fn robust_stability(
     } else {
         cert::Verdict::EstimatedOnly
     };
-    let b = delta_box(sc);
-    let z = sc.arm_model();
     let excluded: Vec<[f64; 3]> = corners(&b)
         .into_iter()
         .filter(|c| !z.perturbed(*c).physicality().holds())
         .collect();
-    let uncertified: Vec<[f64; 3]> = est.points.iter().copied().filter(|p| *p != own).collect();
+    // Which of the points evaluated (the scenario's δ first) the certificate covers.
+    let mut tested = vec![own];
+    tested.extend(est.points.iter().copied().filter(|p| *p != own));
+    let (covered, uncertified): (Vec<[f64; 3]>, Vec<[f64; 3]>) = tested
+        .into_iter()
+        .partition(|p| cert::in_hull(&cert_deltas, p));
     let status = |c: &Option<lmi::GainCertificate>| {
         c.as_ref()
             .map_or("not run".to_string(), |c| c.status.clone())
@@ -811,6 +843,8 @@ fn robust_stability(
         ),
         refusal: refusal.clone(),
         excluded_corners: excluded,
+        certified_vertices: cert_deltas.clone(),
+        covered_points: covered,
         uncertified_points: uncertified,
     };
     items.insert(
@@ -849,16 +883,42 @@ fn robust_stability(
         (None, false, Some(u)) => Item::verdict("upper bound U (certified on the region)", u, u < 1.0),
         (None, false, None) => Item::verdict("upper bound U: no certificate", 0.0, false),
     };
+    let cert_set = if s.certify_box && cert_deltas.len() > 1 {
+        format!(
+            "for every true arm in the hull of the box's {} physical corners",
+            cert_deltas.len()
+        )
+    } else {
+        "at the scenario's δ".to_string()
+    };
     if refusal.is_none() && !all_inner {
         cert_item = cert_item.with_note(format!(
-            "LMI at δ = scenario's, σ = {sigma:.4} /s; Clarabel: {}; margin {:.3e}",
+            "LMI {cert_set}, σ = {sigma:.4} /s; Clarabel: {}; margin {:.3e}",
             status(&q_c),
             q_c.as_ref().map_or(0.0, |c| c.margin)
         ));
     }
     items.insert(2, cert_item);
+    let n_points = certificate.covered_points.len() + certificate.uncertified_points.len();
     items.insert(
         3,
+        Item::value(
+            "points evaluated that the certificate covers",
+            certificate.covered_points.len() as f64,
+        )
+        .with_note(format!(
+            "of {n_points} (the scenario's δ, the box's physical corners, random physical points); \
+             excluded non-physical corners: {}{}",
+            certificate.excluded_corners.len(),
+            if s.certify_box {
+                ""
+            } else {
+                "; `--certify-box` certifies the box's physical hull"
+            }
+        )),
+    );
+    items.insert(
+        4,
         match inner_gain {
             Some(g) => Item::verdict(
                 "inner loop: certified incremental gain of v ↦ θ − w (rad per N·m)",
@@ -894,7 +954,7 @@ fn robust_stability(
             "lower bound L: Lipschitz ratio ‖Q(va) − Q(vb)‖ / ‖va − vb‖ in L2[0, {horizon} s], Q = A′ ΔN′ T′⁻¹, \
              ΔN′ = P̃′ D′ − N′, over {} signal pairs (random, smooth, step-like torques around C1(r1)) at each of {} \
              physical points of the δ box ({npairs} pairs), and a Jacobian search; upper bound U: bounded real \
-             lemma on the declared region (Clarabel), at the scenario's δ",
+             lemma on the declared region (Clarabel), {cert_set}",
             est.pairs,
             est.per_point.len()
         ),

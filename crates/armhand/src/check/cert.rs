@@ -61,7 +61,7 @@ fn sin_cos_max(r: &RegionSpec) -> (f64, f64) {
 /// and the inner part `inner` of it, on `region`, in error coordinates (module doc).
 pub fn arm_descriptor(
     model: &ArmParams,
-    truth: &ArmParams,
+    truths: &[ArmParams],
     a1: &A1,
     inner: &A1,
     region: &RegionSpec,
@@ -109,34 +109,40 @@ pub fn arm_descriptor(
     let [lo, hi] = region.theta2;
     let cos_vertices = [lo.cos(), hi.cos()];
     let mut vertices = Vec::new();
-    for &cw in &cos_vertices {
-        for &ct in &cos_vertices {
-            let mut g = DMatrix::zeros(4, n + 4 + 2);
-            let m = model.mass_matrix_cos(cw);
-            let mt = truth.mass_matrix_cos(ct);
-            for j in 0..2 {
-                for k in 0..2 {
-                    // model row: −M δẅ; error row (true − model): −M̃ δë − (M̃ − M) δẅ
-                    g[(j, n + k)] = -m[(j, k)];
-                    g[(2 + j, n + 2 + k)] = -mt[(j, k)];
-                    g[(2 + j, n + k)] = m[(j, k)] - mt[(j, k)];
+    // Every true arm given (the vertices of a set of them: the LMI is affine in `M̃`, which
+    // is linear in `Z̃`) × the two postures of each arm.
+    for truth in truths {
+        for &cw in &cos_vertices {
+            for &ct in &cos_vertices {
+                let mut g = DMatrix::zeros(4, n + 4 + 2);
+                let m = model.mass_matrix_cos(cw);
+                let mt = truth.mass_matrix_cos(ct);
+                for j in 0..2 {
+                    for k in 0..2 {
+                        // model row: −M δẅ; error row (true − model): −M̃ δë − (M̃ − M) δẅ
+                        g[(j, n + k)] = -m[(j, k)];
+                        g[(2 + j, n + 2 + k)] = -mt[(j, k)];
+                        g[(2 + j, n + k)] = m[(j, k)] - mt[(j, k)];
+                    }
+                    g[(j, j)] = -a1.kp[j];
+                    g[(j, 2 + j)] = -a1.kd[j];
+                    g[(j, 4 + j)] = -a1.ki[j];
+                    g[(j, n + 4 + j)] = 1.0;
+                    // A′ + A_in = A1 cancels on δw: only A_in(δe) is left (∫δe = κ ξ).
+                    g[(2 + j, 6 + j)] = -inner.kp[j];
+                    g[(2 + j, 8 + j)] = -inner.kd[j];
+                    g[(2 + j, 10 + j)] = -inner.ki[j] * kappa;
                 }
-                g[(j, j)] = -a1.kp[j];
-                g[(j, 2 + j)] = -a1.kd[j];
-                g[(j, 4 + j)] = -a1.ki[j];
-                g[(j, n + 4 + j)] = 1.0;
-                // A′ + A_in = A1 cancels on δw: only A_in(δe) is left (∫δe = κ ξ).
-                g[(2 + j, 6 + j)] = -inner.kp[j];
-                g[(2 + j, 8 + j)] = -inner.kd[j];
-                g[(2 + j, 10 + j)] = -inner.ki[j] * kappa;
+                vertices.push(g);
             }
-            vertices.push(g);
         }
     }
     let (sb, cb) = sin_cos_max(region);
     let (om, al) = (region.omega, region.alpha);
     let mut uncertain = Vec::new();
-    for (is_truth, z2) in [(false, model.z[1]), (true, truth.z[1])] {
+    // The true arm's bounds: the largest `Z̃2` of the set (every bound is proportional to it).
+    let z2_truth = truths.iter().map(|t| t.z[1].abs()).fold(0.0, f64::max);
+    for (is_truth, z2) in [(false, model.z[1]), (true, z2_truth)] {
         // (row, column of δq, bound): g1, g2 on δq2; C11, C12, C21 on δq̇.
         for (r, col, b) in [
             (0, 1, z2 * (3.0 * al * sb + 3.0 * om * om * cb)),
@@ -222,10 +228,11 @@ pub fn inner_loop_refusal(truth: &ArmParams, inner: &A1, region: &RegionSpec) ->
     None
 }
 
-/// Bounds the chosen output's incremental L2 gain on the region (see the module doc).
+/// Bounds the chosen output's incremental L2 gain on the region (see the module doc), for
+/// every true arm in the convex hull of `truths` (one storage function for all of them).
 pub fn certify(
     model: &ArmParams,
-    truth: &ArmParams,
+    truths: &[ArmParams],
     a1: &A1,
     inner: &A1,
     region: &RegionSpec,
@@ -233,7 +240,7 @@ pub fn certify(
     sigma: f64,
 ) -> GainCertificate {
     certify_gain(&arm_descriptor(
-        model, truth, a1, inner, region, output, sigma,
+        model, truths, a1, inner, region, output, sigma,
     ))
 }
 
@@ -272,7 +279,7 @@ pub struct ArmCertificate {
     /// Certified incremental L2 gain of `v ↦ θ − w = ΔN′ T′⁻¹ v` on the region (the inner
     /// loop's obligation).
     pub inner_gain: Option<f64>,
-    /// The δ at which the certificate was computed.
+    /// The scenario's own δ.
     pub delta: [f64; 3],
     /// The declared region.
     pub region: RegionSpec,
@@ -295,6 +302,79 @@ pub struct ArmCertificate {
     pub refusal: Option<String>,
     /// Corners of the uncertainty box left out as non-physical.
     pub excluded_corners: Vec<[f64; 3]>,
-    /// Physical points of the box at which condition (4) was estimated but not certified.
+    /// The δ of the true arms the LMI was written for (the box's physical corners): the
+    /// certificate holds for every true arm in their convex hull.
+    pub certified_vertices: Vec<[f64; 3]>,
+    /// The points evaluated (the scenario's δ, the corners, random physical points) inside
+    /// that hull: the certificate covers them.
+    pub covered_points: Vec<[f64; 3]>,
+    /// The points evaluated outside the hull: condition (4) estimated there, not certified.
     pub uncertified_points: Vec<[f64; 3]>,
+}
+
+/// Whether `p` lies in the convex hull of `vertices` (to 1e-9 in δ): the linear program
+/// `Σ λ_i v_i = p, Σ λ_i = 1, λ ≥ 0`, feasible or not (Clarabel).
+pub fn in_hull(vertices: &[[f64; 3]], p: &[f64; 3]) -> bool {
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{
+        DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+    };
+    if vertices.iter().any(|v| v == p) {
+        return true;
+    }
+    let k = vertices.len();
+    if k == 0 {
+        return false;
+    }
+    // Rows: the 3 coordinates and Σλ = 1 (zero cone), then −λ ≤ 0 (non-negative cone).
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for (j, v) in vertices.iter().enumerate() {
+        for (i, &vi) in v.iter().enumerate() {
+            if vi != 0.0 {
+                rowval.push(i);
+                nzval.push(vi);
+            }
+        }
+        rowval.push(3);
+        nzval.push(1.0);
+        rowval.push(4 + j);
+        nzval.push(-1.0);
+        colptr.push(rowval.len());
+    }
+    let a = CscMatrix::new(4 + k, k, colptr, rowval, nzval);
+    let pm = CscMatrix::zeros((k, k));
+    let mut b = vec![p[0], p[1], p[2], 1.0];
+    b.extend(std::iter::repeat_n(0.0, k));
+    let cones = [
+        SupportedConeT::ZeroConeT(4),
+        SupportedConeT::NonnegativeConeT(k),
+    ];
+    let Ok(settings) = DefaultSettingsBuilder::default().verbose(false).build() else {
+        return false;
+    };
+    let Ok(mut solver) = DefaultSolver::new(&pm, &vec![0.0; k], &a, &b, &cones, settings) else {
+        return false;
+    };
+    solver.solve();
+    if !matches!(
+        solver.solution.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    ) {
+        return false;
+    }
+    // The solver's point, checked: λ ≥ 0 (clipped), Σ λ v within 1e-9 of p.
+    let lam: Vec<f64> = solver.solution.x.iter().map(|l| l.max(0.0)).collect();
+    let sum: f64 = lam.iter().sum();
+    if sum <= 0.0 {
+        return false;
+    }
+    (0..3).all(|i| {
+        let x: f64 = vertices
+            .iter()
+            .zip(&lam)
+            .map(|(v, l)| v[i] * l)
+            .sum::<f64>()
+            / sum;
+        (x - p[i]).abs() <= 1e-9
+    })
 }

@@ -155,6 +155,9 @@ pub struct CheckSettings {
     pub points: usize,
     /// Grid points per axis for the physical fraction of the arm's box.
     pub grid: usize,
+    /// The arm's certificate for every true arm in the convex hull of the δ box's physical
+    /// corners (one SDP with 4 vertex LMIs per corner), not at the scenario's δ alone (4).
+    pub certify_box: bool,
 }
 
 impl Default for CheckSettings {
@@ -165,6 +168,7 @@ impl Default for CheckSettings {
             pairs: 12,
             points: 2,
             grid: 100,
+            certify_box: false,
         }
     }
 }

@@ -775,6 +775,18 @@ pub struct Tables {
     /// How far [`Tables::interpolate`] is from the reference functions, measured at
     /// resolve time at the midpoint of every half-step interval.
     pub interpolation_error: InterpolationError,
+    /// Each break in half steps `u_b = b · inv_half_step`, with `⌊u_b⌋` and `⌈u_b⌉`: made
+    /// once here so that [`Tables::interpolate`], on the hot path, calls no `floor` or
+    /// `ceil` (the same values as computing them there).
+    break_nodes: Vec<BreakNode>,
+}
+
+/// A break of the reference in half steps, and the nodes on either side of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct BreakNode {
+    u: f64,
+    floor: usize,
+    ceil: usize,
 }
 
 /// The largest difference between [`Tables::interpolate`] and the reference functions
@@ -879,13 +891,12 @@ impl Tables {
     #[inline]
     fn piece(&self, u: f64) -> (usize, usize) {
         let (mut lo, mut hi) = (0, self.r1.len() - 1);
-        for &b in &self.breaks {
-            let ub = b * self.inv_half_step;
-            if u < ub {
-                hi = hi.min(ub.floor() as usize);
+        for b in &self.break_nodes {
+            if u < b.u {
+                hi = hi.min(b.floor);
                 break;
             }
-            lo = ub.ceil() as usize;
+            lo = b.ceil;
         }
         (lo, hi)
     }
@@ -1070,7 +1081,20 @@ impl Scenario {
                 b
             },
             interpolation_error: InterpolationError::default(),
+            break_nodes: Vec::new(),
         };
+        tables.break_nodes = tables
+            .breaks
+            .iter()
+            .map(|&b| {
+                let u = b * tables.inv_half_step;
+                BreakNode {
+                    u,
+                    floor: u.floor() as usize,
+                    ceil: u.ceil() as usize,
+                }
+            })
+            .collect();
         if tables.interpolates() {
             let mut e = InterpolationError::default();
             for j in 0..2 * n {

@@ -779,6 +779,9 @@ pub struct Tables {
     /// once here so that [`Tables::interpolate`], on the hot path, calls no `floor` or
     /// `ceil` (the same values as computing them there).
     break_nodes: Vec<BreakNode>,
+    /// `1 / inv_half_step` (s), made once: [`Tables::tau_d_unit_at`] needs it at every
+    /// right-hand side, and a division there cost more than the rest of its arithmetic.
+    half_step: f64,
 }
 
 /// A break of the reference in half steps, and the nodes on either side of it.
@@ -909,7 +912,7 @@ impl Tables {
     /// about a fifth of an error-controlled run's time went to `sin`.
     #[inline]
     pub fn tau_d_unit_at(&self, t: f64) -> f64 {
-        let half = 1.0 / self.inv_half_step;
+        let half = self.half_step;
         if self.tau_d_omega * half > 0.4 {
             return (self.tau_d_omega * t).sin();
         }
@@ -1082,7 +1085,9 @@ impl Scenario {
             },
             interpolation_error: InterpolationError::default(),
             break_nodes: Vec::new(),
+            half_step: 0.0,
         };
+        tables.half_step = 1.0 / tables.inv_half_step;
         tables.break_nodes = tables
             .breaks
             .iter()

@@ -86,8 +86,6 @@ pub struct StepCounts {
     pub rhs_evaluations: u64,
 }
 
-/// β of the PI step controller.
-const BETA: f64 = 0.04;
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
 const C4: f64 = 4.0 / 5.0;
@@ -134,9 +132,8 @@ pub struct Dopri5<const N: usize> {
     x: SVector<f64, N>,
     f: SVector<f64, N>,
     h: f64,
-    /// `max(err, 1e-4)^β` of the last accepted step (the PI controller's memory), kept
-    /// raised to β so that a step computes one exponential, not two.
-    fac_old_beta: f64,
+    /// `ln max(err, 1e-4)` of the last accepted step (the PI controller's memory).
+    ln_fac_old: f64,
     last_rejected: bool,
     /// Start of the last accepted step and its size.
     t_old: f64,
@@ -162,7 +159,7 @@ impl<const N: usize> Dopri5<N> {
             x: x0,
             f: SVector::zeros(),
             h: 0.0,
-            fac_old_beta: (BETA * 1e-4f64.ln()).exp(),
+            ln_fac_old: 1e-4f64.ln(),
             last_rejected: false,
             t_old: t0,
             h_old: 0.0,
@@ -272,7 +269,7 @@ impl<const N: usize> Dopri5<N> {
         t_stop: f64,
     ) -> Result<(), Dopri5Failure> {
         let st = self.settings;
-        let expo1 = 0.2 - BETA * 0.75;
+        let expo1 = 0.2 - 0.04 * 0.75;
         let mut rejections = 0u32;
         let mut k2 = SVector::<f64, N>::zeros();
         let mut k3 = SVector::<f64, N>::zeros();
@@ -324,17 +321,17 @@ impl<const N: usize> Dopri5<N> {
             if !err.is_finite() || !x_new.iter().all(|v| v.is_finite()) {
                 err = f64::INFINITY;
             }
-            // err^expo1 by one logarithm and one exponential (err_old^β is kept from the
-            // last accepted step): `powf` twice a step was a tenth of a run's time.
+            // err^expo1 and err_old^β by one logarithm and two exponentials: `powf` twice a
+            // step was a tenth of a run's time.
             let ln_err = err.ln();
             let fac11 = (expo1 * ln_err).exp();
             if err <= 1.0 {
-                let fac = (fac11 / self.fac_old_beta / 0.9).clamp(0.1, 5.0);
+                let fac = (fac11 / (0.04 * self.ln_fac_old).exp() / 0.9).clamp(0.1, 5.0);
                 let mut h_new = h / fac;
                 if self.last_rejected {
                     h_new = h_new.min(h);
                 }
-                self.fac_old_beta = (BETA * ln_err.max(1e-4f64.ln())).exp();
+                self.ln_fac_old = ln_err.max(1e-4f64.ln());
                 self.last_rejected = false;
                 // Dense output (Hairer's dopri5 `contd5`).
                 let dx = x_new - x;

@@ -294,7 +294,29 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
         w.out.push('\n');
     }
     w.out.push_str("]\n");
+    if let Some(t) = &s.tune {
+        out.push_str(&tune_toml(t));
+    }
     out
+}
+
+/// The `[tune]` section (what `armhand tune` may change, what it minimises, the
+/// constraints) as TOML, after a comment line.
+fn tune_toml(t: &armhand::tune::TuneSpec) -> String {
+    #[derive(serde::Serialize)]
+    struct Wrap<'a> {
+        tune: &'a armhand::tune::TuneSpec,
+    }
+    let mut s = String::from(
+        "\n# What `armhand tune` may change, what it minimises, and the constraints.\n",
+    );
+    // A validated `TuneSpec` is plain numbers, strings and lists, which TOML always writes;
+    // the fallback keeps this total rather than panicking.
+    match toml::to_string(&Wrap { tune: t }) {
+        Ok(text) => s.push_str(&text),
+        Err(e) => s.push_str(&format!("# the [tune] section could not be written: {e}\n")),
+    }
+    s
 }
 
 #[cfg(test)]
@@ -367,6 +389,22 @@ mod tests {
         let tree: toml::Value = toml::from_str(&text).unwrap();
         assert_eq!(tree, toml::Value::try_from(&s).unwrap());
         assert_eq!(parse(&text).unwrap(), s);
+    }
+
+    /// The `[tune]` section is kept: `armhand scenario`, `tuned.toml`, `worst.toml` and
+    /// Python's `to_toml` write it, and it reads back identical.
+    #[test]
+    fn commented_toml_keeps_the_tune_section() {
+        let text = include_str!("../../../scenarios/tune-paper.toml");
+        let s = parse(text).unwrap();
+        assert!(s.tune.is_some());
+        let written = commented_toml(&s);
+        assert!(written.contains("\n[tune]\n"), "{written}");
+        assert_eq!(parse(&written).unwrap(), s);
+        let tree: toml::Value = toml::from_str(&written).unwrap();
+        assert_eq!(tree, toml::Value::try_from(&s).unwrap());
+        // Without one, none is written.
+        assert!(!commented_toml(&ScenarioSpec::default()).contains("[tune"));
     }
 
     #[test]

@@ -192,7 +192,8 @@ pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
 
     let mut set = OutputSet::default();
     let spec = problem.design_spec(&result.best().x);
-    set.add("tuned.toml", tuned_toml(&spec).map_err(Failure::Other)?);
+    // The scenario as commented TOML, its `[tune]` section kept.
+    set.add("tuned.toml", scenario_file::commented_toml(&spec));
     set.add(
         "tune.json",
         format!("{:#}\n", tune_json(&problem, &result, &validation)),
@@ -215,22 +216,6 @@ pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
-}
-
-/// The scenario as commented TOML, with its `[tune]` section after it.
-fn tuned_toml(spec: &armhand::scenario::ScenarioSpec) -> anyhow::Result<String> {
-    let mut bare = spec.clone();
-    bare.tune = None;
-    let mut s = scenario_file::commented_toml(&bare);
-    if let Some(t) = &spec.tune {
-        #[derive(serde::Serialize)]
-        struct Wrap<'a> {
-            tune: &'a armhand::tune::TuneSpec,
-        }
-        s.push_str("\n# What `armhand tune` may change, what it minimises, and the constraints.\n");
-        s.push_str(&toml::to_string(&Wrap { tune: t })?);
-    }
-    Ok(s)
 }
 
 fn jnum(v: Option<f64>) -> Value {

@@ -37,7 +37,8 @@ fn bad_input(dir: &Path, args: &[&str]) -> String {
 }
 
 /// scenarios/tune-paper.toml with a smaller budget and sample sets, and a shorter horizon
-/// (the example has a `[simulation]` table: it pins the integrator).
+/// (a `[simulation]` table put before `[tune]`; the example has none: it runs the default
+/// integrator).
 fn example(dir: &Path, solver: &str, evaluations: u64, horizon: f64) -> PathBuf {
     let text = fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -48,9 +49,9 @@ fn example(dir: &Path, solver: &str, evaluations: u64, horizon: f64) -> PathBuf 
     for line in text.lines() {
         let key = line.split('=').next().unwrap_or("").trim();
         let l = match key {
-            // The example's own [simulation] table gets the shorter horizon.
-            "[simulation]" => format!(
-                "[simulation]\nhorizon = {horizon:?}\nsettle_time = {:?}",
+            "[simulation]" => panic!("the example pins no [simulation] field"),
+            "[tune]" => format!(
+                "[simulation]\nhorizon = {horizon:?}\nsettle_time = {:?}\n\n[tune]",
                 horizon / 2.0
             ),
             "solver" => format!("solver = \"{solver}\""),
@@ -213,4 +214,37 @@ fn bad_tune_input_exits_2_naming_the_field_and_writes_nothing() {
     let err = bad_input(d, &["tune", "plain.toml", "--out", "never"]);
     assert!(err.contains("[tune]"), "{err}");
     assert!(!d.join("never").exists());
+}
+
+#[test]
+fn the_scenario_command_keeps_the_tune_section() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    let shipped = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/tune-paper.toml"
+    );
+    let o = ok(d, &["scenario", shipped]);
+    let printed = String::from_utf8(o.stdout).unwrap();
+    for part in [
+        "\n[tune]\n",
+        "evaluations = 400\n",
+        "[[tune.parameters]]\nname = \"hand.beta\"\nbounds = [2.05, 2.95]\n",
+        "[[tune.objective]]\nmetric = \"force_error_max_settled\"\nstatistic = \"quantile\"\nq = 0.99\nweight = 3333.0\n",
+        "[tune.constraints]\ncompleted = 0.8\ntorque_peak = 10.0\npressure_peak = 50.0\nconditions = [\"robust-stability\"]\n",
+    ] {
+        assert!(printed.contains(part), "{part}\nnot in\n{printed}");
+    }
+    // The printed file is the same scenario: printed again it gives the same text, and
+    // `tune` reads its `[tune]` (a bad budget in it is named).
+    fs::write(d.join("printed.toml"), &printed).unwrap();
+    let again = ok(d, &["scenario", "printed.toml"]);
+    assert_eq!(String::from_utf8(again.stdout).unwrap(), printed);
+    fs::write(
+        d.join("bad.toml"),
+        printed.replacen("evaluations = 400", "evaluations = 0", 1),
+    )
+    .unwrap();
+    let err = bad_input(d, &["tune", "bad.toml", "--out", "never"]);
+    assert!(err.contains("tune.evaluations"), "{err}");
 }

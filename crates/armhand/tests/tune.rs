@@ -2,6 +2,7 @@
 //! replay of recorded evaluations, and validation of the `[tune]` declaration.
 
 use armhand::scenario::{Scenario, ScenarioError, ScenarioSpec};
+use armhand::sweep::OutcomeKind;
 use armhand::tune::{
     tune, DesignParameter, Evaluation, Metric, ObjectiveTerm, RequiredCondition, Silent,
     SolverKind, StatisticKind, TuneObserver, TuneProblem, TuneSpec, TuneStatus,
@@ -59,51 +60,77 @@ fn beta_tune(solver: SolverKind) -> TuneSpec {
     }
 }
 
-/// The first sample's force error of finger `i` at `β`, in closed form. At `t = 0` the
-/// observer's estimate is `d̂ = 0`, so `e = r − β y`, `u = e / ((1 − β) a)`,
-/// `y = ã (u + w)` with `w = u2d(0)`; with `ρ = ã / a` this gives
-/// `y − r = (1 − β)(ρ r + ρ a w − r) / ((1 − β) + ρ β)`, whose magnitude grows with β on
-/// β > 1 (its derivative is `ρ |ρ r + ρ a w − r| / ((1 − β) + ρ β)²`).
-fn first_error(s: &ScenarioSpec, i: usize, beta: f64) -> f64 {
+/// The first sample's force error of finger `i` at `β`, in closed form, for true gains
+/// `a + delta[i]` on the positive branch. At `t = 0` the observer's estimate is `d̂ = 0`, so
+/// `e = r − β y`, `u = e / ((1 − β) a)`, `y = ã (u + w)` with `w = u2d(0)`; with
+/// `ρ = ã / a` and `K = ρ r + ρ a w − r` this gives
+/// `y − r = K (1 − β) / ((1 − β) + ρ β)`. Its derivative in β is `−K ρ / ((1 − β) + ρ β)²`:
+/// for `K > 0` (here: ρ > 1) the magnitude falls on β < 1 and grows on β > 1, and it
+/// vanishes at β = 1, the high-gain limit the `[tune]` box may not contain.
+fn first_error(s: &ScenarioSpec, delta: &[f64; 3], i: usize, beta: f64) -> f64 {
     let f = &s.hand.fingers[i];
     let a = f.gains[0];
-    let rho = (a + 0.02) / a;
+    let rho = (a + delta[i]) / a;
     let r = s.hand.reference.preload;
     let w = s.hand.disturbance.bias;
     ((1.0 - beta) * (rho * r + rho * a * w - r) / ((1.0 - beta) + rho * beta)).abs()
 }
 
+/// The largest of the fingers' first-sample errors: the objective `max force_error_max` of
+/// a one-point set on a short horizon (the observer's transient then only shrinks the
+/// error, by `|c| < 1` a sample, check/hand.rs).
+fn first_error_max(s: &ScenarioSpec, delta: &[f64; 3], beta: f64) -> f64 {
+    (0..3)
+        .map(|i| first_error(s, delta, i, beta))
+        .fold(0.0, f64::max)
+}
+
 #[test]
-fn the_hand_beta_with_a_closed_form_optimum_is_found_by_both_solvers() {
+fn the_hand_beta_with_a_closed_form_interior_optimum_is_found_by_both_solvers() {
+    // Every force error of the exact algebraic loop vanishes as β → 1 (`first_error`), so
+    // no force-error objective has an unconstrained optimum inside a box that excludes 1:
+    // the optimum inside the box is made by a constraint, here `check`'s condition (4).
+    // With the thumb's true gain 0.1 N/kPa above its model (ρ = 2.74), the objective
+    // `max force_error_max` falls on β ∈ [0.3, 0.95] towards 1, and robust stability,
+    // β |Δ| / a < 1, holds exactly for β < β* = a / |Δ| = 0.57468 (the other fingers, with
+    // Δ = 0.02, allow β < 3.68): the constrained optimum is β*, strictly inside the box
+    // (56 % along it), where neither the swarm's clamping nor the box's corners put it.
+    // Tolerance: the best candidate is feasible (β < β*) and within 0.2 % of β*.
+    let delta = [0.1, 0.02, 0.02];
     for solver in [SolverKind::ParticleSwarm, SolverKind::NelderMead] {
         let mut s = fixed_point(0.05);
-        s.tune = Some(beta_tune(solver));
+        for (f, d) in delta.iter().enumerate() {
+            s.uncertainty.parameters[3 + f].values = Some(vec![*d]);
+        }
+        s.hand.beta = 0.4;
+        let mut t = beta_tune(solver);
+        t.evaluations = 200;
+        t.parameters[0].bounds = [0.3, 0.95];
+        t.constraints.conditions = vec![RequiredCondition::RobustStability];
+        s.tune = Some(t);
         let sc = Scenario::resolve(s.clone()).unwrap();
         let p = TuneProblem::new(&sc).unwrap();
         let r = tune(&p, &pool(2), &mut Silent).unwrap();
-        assert_eq!(r.status, TuneStatus::Feasible);
+        assert_eq!(r.status, TuneStatus::Feasible, "{solver:?}");
+        let a = s.hand.fingers[0].gains[0];
+        let beta_star = a / delta[0];
         let best = r.best();
-        // The optimum is the lower bound β = 1.5; the objective there is the largest of the
-        // fingers' first-sample errors.
         assert!(
-            (best.x[0] - 1.5).abs() <= 1e-3 * 1.5,
-            "{solver:?}: β = {}",
+            best.x[0] < beta_star && beta_star - best.x[0] <= 2e-3 * beta_star,
+            "{solver:?}: β = {} against β* = {beta_star}",
             best.x[0]
         );
-        let want = (0..3)
-            .map(|i| first_error(&s, i, best.x[0]))
-            .fold(0.0, f64::max);
-        let got = best.objective.unwrap();
-        assert!(
-            (got - want).abs() <= 1e-9 * want,
-            "{solver:?}: {got} vs closed form {want}"
-        );
-        // And the closed form is what every evaluation reports, at its own β.
+        // Every evaluation's objective is the closed form at its own β, and it is feasible
+        // exactly below β*.
         for e in &r.evaluations {
-            let want = (0..3)
-                .map(|i| first_error(&s, i, e.x[0]))
-                .fold(0.0, f64::max);
-            assert!((e.objective.unwrap() - want).abs() <= 1e-9 * want);
+            let want = first_error_max(&s, &delta, e.x[0]);
+            let got = e.objective.unwrap();
+            assert!(
+                (got - want).abs() <= 1e-9 * want,
+                "{solver:?}: β = {}: {got} vs closed form {want}",
+                e.x[0]
+            );
+            assert_eq!(e.feasible, e.x[0] < beta_star, "β = {}", e.x[0]);
         }
     }
 }
@@ -137,6 +164,110 @@ fn the_robust_stability_constraint_is_condition_4_in_closed_form() {
         assert_eq!(c.holds, want < 1.0);
         assert_eq!(e.feasible, want < 1.0);
     }
+}
+
+/// The actuator pressures `v_0, v_1, v_2` of finger `i` at `β`, in closed form, for the true
+/// gain `a + delta` on the positive branch, the list stopping at the first below 0 (the run
+/// leaves the branch there). Solving the loop of `first_error` with the estimate `d̂_k`:
+/// `v_k = (r / a − (1 − β)(d̂_k − w_k)) / ((1 − β) + ρ β)`, and the observer's update
+/// `d̂_{k+1} = R(y_k) − u_{p,k} = (ρ − 1) v_k + w_k`, from `d̂_0 = 0`.
+fn first_pressures(s: &ScenarioSpec, i: usize, delta: f64, beta: f64) -> Vec<f64> {
+    let a = s.hand.fingers[i].gains[0];
+    let rho = (a + delta) / a;
+    let r = s.hand.reference.preload;
+    let den = (1.0 - beta) + rho * beta;
+    let mut d = 0.0;
+    let mut v = Vec::new();
+    for k in 0..3 {
+        let w = s.hand.disturbance.at(k as f64 * s.simulation.step);
+        let vk = (r / a - (1.0 - beta) * (d - w)) / den;
+        v.push(vk);
+        if vk < 0.0 {
+            break;
+        }
+        d = (rho - 1.0) * vk + w;
+    }
+    v
+}
+
+#[test]
+fn the_branch_constraint_is_checks_branch_condition_in_closed_form() {
+    // The thumb's true gain 0.02 N/kPa below its model (ρ = 0.65), the other fingers 0.02
+    // above: the thumb leaves the branch for the larger β of [1.5, 2.5] (docs/tune.md).
+    let mut s = fixed_point(0.05);
+    s.uncertainty.parameters[3].values = Some(vec![-0.02]);
+    let mut t = beta_tune(SolverKind::NelderMead);
+    t.parameters[0].bounds = [1.5, 2.5];
+    t.constraints.completed = 0.0;
+    t.constraints.conditions = vec![RequiredCondition::Branch];
+    s.tune = Some(t);
+    let sc = Scenario::resolve(s.clone()).unwrap();
+    assert_eq!(sc.hand_every(), 1);
+    let p = TuneProblem::new(&sc).unwrap();
+    let xs: Vec<Vec<f64>> = (0..=40).map(|k| vec![1.5 + 0.025 * k as f64]).collect();
+    let evals = p.evaluate(&pool(2), &xs, 0).unwrap();
+    let (mut holds, mut fails) = (0, 0);
+    for e in &evals {
+        let beta = e.x[0];
+        let c = e
+            .constraints
+            .iter()
+            .find(|c| c.name == "branch finger 1")
+            .unwrap();
+        // The figure: the worst of the first pressures (kPa).
+        let v = first_pressures(&s, 0, -0.02, beta);
+        let worst = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let got = c.value.unwrap();
+        assert!(
+            (got - worst).abs() <= 1e-9 * worst.abs().max(1.0),
+            "β = {beta}: {got} vs closed form {worst}"
+        );
+        // The verdict: on the branch at those samples, and the observer's transient
+        // contracts, |c| = |(ρ − 1)(β − 1) / ((1 − β) + ρ β)| < 1 (the steady state
+        // r / ã > 0 is on the branch for every β).
+        let a = s.hand.fingers[0].gains[0];
+        let rho = (a - 0.02) / a;
+        let factor = ((rho - 1.0) * (beta - 1.0) / ((1.0 - beta) + rho * beta)).abs();
+        assert_eq!(c.holds, worst >= 0.0 && factor < 1.0, "β = {beta}");
+        assert_eq!(c.holds, c.violation == 0.0);
+        if worst < 0.0 {
+            assert!((c.violation + worst).abs() <= 1e-12, "β = {beta}");
+        }
+        // The other fingers stay on the branch.
+        for f in ["branch finger 2", "branch finger 3"] {
+            assert!(e.constraints.iter().find(|c| c.name == f).unwrap().holds);
+        }
+        // It is check's own condition for the design.
+        let mut d = p.design_spec(&e.x);
+        d.tune = None;
+        let dsc = Scenario::resolve(d).unwrap();
+        let report = armhand::check::hand::check_finger(
+            &dsc,
+            0,
+            &armhand::check::CheckSettings::default(),
+            &armhand::check::TrueRun::of(&dsc),
+        );
+        let cond = report.get("branch").unwrap();
+        assert_eq!((cond.figure, cond.holds), (c.value, c.holds));
+        // And the run agrees where the condition is decisive: a design that holds it
+        // completes; one whose first pressures leave the branch goes off it.
+        let off = e.counts[OutcomeKind::ALL
+            .iter()
+            .position(|k| *k == OutcomeKind::OffBranch)
+            .unwrap()];
+        if c.holds {
+            assert_eq!(off, 0, "β = {beta}");
+            holds += 1;
+        } else {
+            assert!(!e.feasible);
+            fails += 1;
+        }
+        if worst < 0.0 {
+            assert_eq!(off, 2, "β = {beta}");
+        }
+    }
+    // Both verdicts occur on the grid.
+    assert!(holds > 0 && fails > 0, "{holds} hold, {fails} fail");
 }
 
 #[test]

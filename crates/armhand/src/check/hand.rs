@@ -791,3 +791,15 @@ pub fn check_finger(sc: &Scenario, i: usize, _s: &CheckSettings, run: &TrueRun) 
         ],
     }
 }
+
+/// Finger `i`'s `robust-stability` condition alone, as [`check_finger`] reports it (the
+/// normalised condition (4) over the declared Δ; needs no simulation).
+pub fn robust_stability_condition(sc: &Scenario, i: usize) -> Condition {
+    robust_stability(&Finger::of(sc, i)).0
+}
+
+/// Finger `i`'s `branch` condition alone, as [`check_finger`] reports it (the commanded
+/// pressure's worst case over the declared Δ of the operating branch; needs no simulation).
+pub fn branch_condition(sc: &Scenario, i: usize) -> Condition {
+    branch(&Finger::of(sc, i), sc)
+}

@@ -2,7 +2,7 @@
 //! samples through the sweep's per-sample runner ([`Sweep::run_sample_metrics`]).
 
 use super::spec::{Metric, RequiredCondition, Statistic, TuneSpec};
-use crate::check::{self, CheckSettings, TrueRun};
+use crate::check::{self, CheckSettings};
 use crate::scenario::{Scenario, ScenarioError, ScenarioSpec};
 use crate::sim::Metrics;
 use crate::sweep::{OutcomeKind, SampleRow, Sweep, SweepError};
@@ -325,34 +325,37 @@ impl TuneProblem {
         out
     }
 
-    /// The constraints that `check` computes for the design's nominal scenario, before the
-    /// branch and physicality (see [`TuneProblem::summarise`]).
+    /// The constraints that `check` computes for the design's nominal scenario, in the
+    /// order of the declared conditions, per finger: `robust-stability` and `branch`
+    /// (physicality does not depend on the design: see [`TuneProblem::summarise`]). Each is
+    /// `check`'s own condition for that finger, computed without the simulation `check`
+    /// runs for its tracking figures.
     fn check_constraints(&self, sc: &Scenario) -> Vec<ConstraintValue> {
+        let fingers = sc.spec().hand.fingers.len();
         let mut out = Vec::new();
-        if self
-            .spec
-            .constraints
-            .conditions
-            .contains(&RequiredCondition::RobustStability)
-        {
-            let run = TrueRun::of(sc);
-            for i in 0..sc.spec().hand.fingers.len() {
-                let report = check::hand::check_finger(sc, i, &CheckSettings::default(), &run);
-                let c = report
-                    .get("robust-stability")
-                    .expect("every finger has a robust-stability condition");
-                let violation = match c.figure {
-                    _ if c.holds => 0.0,
-                    Some(f) => (f - 1.0).max(1e-12),
-                    None => 1.0,
-                };
-                out.push(ConstraintValue {
-                    name: format!("robust-stability finger {}", i + 1),
-                    value: c.figure,
-                    bound: c.bound.clone(),
-                    holds: c.holds,
-                    violation,
-                });
+        for k in &self.spec.constraints.conditions {
+            match k {
+                RequiredCondition::RobustStability => {
+                    for i in 0..fingers {
+                        let c = check::hand::robust_stability_condition(sc, i);
+                        let violation = match c.figure {
+                            _ if c.holds => 0.0,
+                            Some(f) => (f - 1.0).max(1e-12),
+                            None => 1.0,
+                        };
+                        out.push(ConstraintValue {
+                            name: format!("robust-stability finger {}", i + 1),
+                            value: c.figure,
+                            bound: c.bound.clone(),
+                            holds: c.holds,
+                            violation,
+                        });
+                    }
+                }
+                RequiredCondition::Branch => {
+                    out.extend((0..fingers).map(|i| branch_constraint(sc, i)));
+                }
+                RequiredCondition::Physical => {}
             }
         }
         out
@@ -445,10 +448,13 @@ impl TuneProblem {
                 violation,
             });
         }
+        let mut checks = checks.into_iter();
         for k in &c.conditions {
             match k {
-                RequiredCondition::RobustStability => constraints.extend(checks.iter().cloned()),
-                RequiredCondition::Branch => constraints.push(branch_constraint(&counts, run)),
+                RequiredCondition::RobustStability | RequiredCondition::Branch => {
+                    let fingers = self.base.spec().hand.fingers.len();
+                    constraints.extend(checks.by_ref().take(fingers));
+                }
                 RequiredCondition::Physical => {
                     let p = self.physical.as_ref().expect("computed when required");
                     constraints.push(ConstraintValue {
@@ -482,25 +488,27 @@ impl TuneProblem {
     }
 }
 
-/// The `branch` constraint: no sample's pressure leaves the declared branch. Computed from
-/// the sweep's `off-branch` outcome count over the run samples (the value is the off-branch
-/// fraction). This is the one place to switch to `check`'s own branch condition when the
-/// library has one (check/hand.rs).
-pub fn branch_constraint(counts: &[u64], run: u64) -> ConstraintValue {
-    let k = OutcomeKind::ALL
-        .iter()
-        .position(|k| *k == OutcomeKind::OffBranch)
-        .expect("listed");
-    let frac = if run == 0 {
-        0.0
-    } else {
-        counts[k] as f64 / run as f64
+/// The `branch` constraint of finger `i`: `check`'s `branch` condition for the design's
+/// nominal scenario `sc`, a worst case over the declared Δ interval of the operating
+/// branch (the commanded pressure at `t = 0` and at the observers' first two updates, the
+/// observer's transient contraction, the steady state; check/hand.rs). It is not the
+/// share of tuning samples that leave the branch: that share is reported with the outcome
+/// counts, and the condition can fail when no tuning sample happens to lie in the part of
+/// the interval that leaves. The value is the worst pressure into the branch (kPa, ≥ 0 on
+/// it); the violation is how far below the branch it goes, per kPa, or 1 when the
+/// pressures stay on the branch but the transient or the steady state does not.
+pub fn branch_constraint(sc: &Scenario, i: usize) -> ConstraintValue {
+    let c = check::hand::branch_condition(sc, i);
+    let violation = match c.figure {
+        _ if c.holds => 0.0,
+        Some(f) if f < 0.0 => (-f).max(1e-12),
+        _ => 1.0,
     };
     ConstraintValue {
-        name: "branch".into(),
-        value: Some(frac),
-        bound: "= 0 samples off-branch".into(),
-        holds: counts[k] == 0,
-        violation: frac,
+        name: format!("branch finger {}", i + 1),
+        value: c.figure,
+        bound: c.bound.clone(),
+        holds: c.holds,
+        violation,
     }
 }

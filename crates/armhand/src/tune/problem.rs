@@ -44,12 +44,12 @@ pub enum TuneError {
 /// One constraint's value for one candidate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ConstraintValue {
-    /// `completed`, `torque_peak`, `pressure_peak`, `robust-stability finger 1`, `branch`,
-    /// `physical`.
+    /// `completed`, `torque_peak`, `pressure_peak`, `robust-stability finger 1`,
+    /// `branch finger 1`, `physical`.
     pub name: String,
     /// The figure (`None` when it cannot be computed, e.g. no completed sample).
     pub value: Option<f64>,
-    /// `≥ 0.95`, `≤ 60 N·m`, `< 1`, `= 0`.
+    /// `≥ 0.95`, `≤ 60 N·m`, `< 1`, `≥ 0 into the positive branch`.
     pub bound: String,
     /// Whether it holds.
     pub holds: bool,

@@ -854,6 +854,21 @@ pub struct Tables {
     /// How far [`Tables::interpolate`] is from the reference functions, measured at
     /// resolve time at the midpoint of every half-step interval.
     pub interpolation_error: InterpolationError,
+    /// Each break in half steps `u_b = b · inv_half_step`, with `⌊u_b⌋` and `⌈u_b⌉`: made
+    /// once here so that [`Tables::interpolate`], on the hot path, calls no `floor` or
+    /// `ceil` (the same values as computing them there).
+    break_nodes: Vec<BreakNode>,
+    /// `1 / inv_half_step` (s), made once: [`Tables::tau_d_unit_at`] needs it at every
+    /// right-hand side, and a division there cost more than the rest of its arithmetic.
+    half_step: f64,
+}
+
+/// A break of the reference in half steps, and the nodes on either side of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct BreakNode {
+    u: f64,
+    floor: usize,
+    ceil: usize,
 }
 
 /// The largest difference between [`Tables::interpolate`] and the reference functions
@@ -958,13 +973,12 @@ impl Tables {
     #[inline]
     fn piece(&self, u: f64) -> (usize, usize) {
         let (mut lo, mut hi) = (0, self.r1.len() - 1);
-        for &b in &self.breaks {
-            let ub = b * self.inv_half_step;
-            if u < ub {
-                hi = hi.min(ub.floor() as usize);
+        for b in &self.break_nodes {
+            if u < b.u {
+                hi = hi.min(b.floor);
                 break;
             }
-            lo = ub.ceil() as usize;
+            lo = b.ceil;
         }
         (lo, hi)
     }
@@ -977,7 +991,7 @@ impl Tables {
     /// about a fifth of an error-controlled run's time went to `sin`.
     #[inline]
     pub fn tau_d_unit_at(&self, t: f64) -> f64 {
-        let half = 1.0 / self.inv_half_step;
+        let half = self.half_step;
         if self.tau_d_omega * half > 0.4 {
             return (self.tau_d_omega * t).sin();
         }
@@ -1149,7 +1163,22 @@ impl Scenario {
                 b
             },
             interpolation_error: InterpolationError::default(),
+            break_nodes: Vec::new(),
+            half_step: 0.0,
         };
+        tables.half_step = 1.0 / tables.inv_half_step;
+        tables.break_nodes = tables
+            .breaks
+            .iter()
+            .map(|&b| {
+                let u = b * tables.inv_half_step;
+                BreakNode {
+                    u,
+                    floor: u.floor() as usize,
+                    ceil: u.ceil() as usize,
+                }
+            })
+            .collect();
         if tables.interpolates() {
             let mut e = InterpolationError::default();
             for j in 0..2 * n {

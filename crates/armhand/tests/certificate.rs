@@ -136,3 +136,43 @@ fn the_closed_loop_is_the_same_whichever_factorization() {
         assert!(worst < 1e-12, "A_in = ({kp}, {kd}, {ki}): {worst:e}");
     }
 }
+
+#[test]
+fn one_certificate_covers_the_hull_of_its_true_arms() {
+    // The linear arm of `linear_arm_bound_is_its_hinf_norm` with M̃ = (1 + δ) M for every δ in
+    // [0.2, 0.5]: one storage function written at the two ends must bound the H∞ norm at
+    // every δ between them (soundness). It is not tight: one storage function and one
+    // Finsler multiplier for both ends gave 7.7× the worst norm (measured: U = 0.1125 against
+    // 0.01456); the second assertion guards that figure, not a theorem.
+    let model = ArmParams::new([0.4507, 0.0, 0.1530]);
+    let ends = [0.2, 0.5];
+    let truths = ends.map(|d| model.perturbed([d; 3]));
+    let (a1, inner) = ((400.0, 40.0, 2000.0), (400.0, 40.0, 1000.0));
+    let region = RegionSpec::default();
+    let q = certify(
+        &model,
+        &truths,
+        &gains(a1.0, a1.1, a1.2),
+        &gains(inner.0, inner.1, inner.2),
+        &region,
+        Output::Q,
+        0.0,
+    );
+    let eig = SymmetricEigen::new(model.mass_matrix_cos(1.0)).eigenvalues;
+    let worst = (0..=30)
+        .map(|k| ends[0] + (ends[1] - ends[0]) * k as f64 / 30.0)
+        .map(|d| hinf_closed_form(eig.as_slice(), d, a1, inner))
+        .fold(0.0, f64::max);
+    let u = q.gamma.expect("certified");
+    eprintln!("hull: U = {u}, worst H∞ over δ ∈ [0.2, 0.5] = {worst}");
+    assert!(
+        u >= worst * (1.0 - 1e-6),
+        "U = {u} below the worst H∞ {worst}"
+    );
+    assert!(u <= 8.0 * worst, "U = {u}, worst H∞ = {worst}");
+    // and the points the hull covers
+    let v = [[0.2; 3], [0.5; 3]];
+    assert!(armhand::check::cert::in_hull(&v, &[0.3; 3]));
+    assert!(!armhand::check::cert::in_hull(&v, &[0.3, 0.3, 0.31]));
+    assert!(!armhand::check::cert::in_hull(&v, &[0.6; 3]));
+}

@@ -811,6 +811,23 @@ fn robust_stability(
     let (covered, uncertified): (Vec<[f64; 3]>, Vec<[f64; 3]>) = tested
         .into_iter()
         .partition(|p| cert::in_hull(&cert_deltas, p));
+    // The share of the box's physical part the hull covers, on a 10³ midpoint grid (the
+    // hull is convex and inside the physical part, which is convex: M ≻ 0 is an LMI in Z).
+    let covered_fraction = if s.certify_box {
+        let n = 10;
+        let span = |i: usize, k: usize| b[i].0 + (b[i].1 - b[i].0) * (k as f64 + 0.5) / n as f64;
+        let physical: Vec<[f64; 3]> = (0..n * n * n)
+            .map(|k| [span(0, k / (n * n)), span(1, k / n % n), span(2, k % n)])
+            .filter(|d| z.perturbed(*d).physicality().holds())
+            .collect();
+        let inside = physical
+            .par_iter()
+            .filter(|d| cert::in_hull(&cert_deltas, d))
+            .count();
+        (!physical.is_empty()).then(|| inside as f64 / physical.len() as f64)
+    } else {
+        None
+    };
     let status = |c: &Option<lmi::GainCertificate>| {
         c.as_ref()
             .map_or("not run".to_string(), |c| c.status.clone())
@@ -844,6 +861,7 @@ fn robust_stability(
         refusal: refusal.clone(),
         excluded_corners: excluded,
         certified_vertices: cert_deltas.clone(),
+        covered_fraction,
         covered_points: covered,
         uncertified_points: uncertified,
     };
@@ -910,10 +928,12 @@ fn robust_stability(
             "of {n_points} (the scenario's δ, the box's physical corners, random physical points); \
              excluded non-physical corners: {}{}",
             certificate.excluded_corners.len(),
-            if s.certify_box {
-                ""
-            } else {
-                "; `--certify-box` certifies the box's physical hull"
+            match certificate.covered_fraction {
+                Some(f) => format!(
+                    "; the hull holds {:.1} % of the box's physical part (10³ grid)",
+                    100.0 * f
+                ),
+                None => "; `--certify-box` certifies the box's physical hull".to_string(),
             }
         )),
     );

@@ -305,6 +305,9 @@ pub struct ArmCertificate {
     /// The δ of the true arms the LMI was written for (the box's physical corners): the
     /// certificate holds for every true arm in their convex hull.
     pub certified_vertices: Vec<[f64; 3]>,
+    /// With `certify_box`: the share of the box's physical part (on a 10³ midpoint grid)
+    /// inside that hull.
+    pub covered_fraction: Option<f64>,
     /// The points evaluated (the scenario's δ, the corners, random physical points) inside
     /// that hull: the certificate covers them.
     pub covered_points: Vec<[f64; 3]>,

@@ -301,14 +301,18 @@ fn simulate_seconds(py: Python<'_>, scenario: &PyScenario, repeats: usize) -> f6
 
 /// `armhand check`'s report as JSON text (the CLI's `--json`).
 #[pyfunction]
-#[pyo3(signature = (scenario, seed=None, pairs=None))]
+#[pyo3(signature = (scenario, seed=None, pairs=None, certify_box=false))]
 fn check(
     py: Python<'_>,
     scenario: &PyScenario,
     seed: Option<u64>,
     pairs: Option<usize>,
+    certify_box: bool,
 ) -> PyResult<PyObject> {
-    let mut settings = armhand::check::CheckSettings::default();
+    let mut settings = armhand::check::CheckSettings {
+        certify_box,
+        ..armhand::check::CheckSettings::default()
+    };
     if let Some(s) = seed {
         settings.seed = s;
     }

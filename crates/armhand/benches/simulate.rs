@@ -63,22 +63,5 @@ fn benches(c: &mut Criterion) {
     });
 }
 
-/// `check` on the default scenario: every condition of every loop, with the arm's Lipschitz
-/// estimate on all threads of the global rayon pool.
-fn check(c: &mut Criterion) {
-    let sc = Scenario::paper();
-    let mut g = c.benchmark_group("check");
-    g.sample_size(10);
-    g.bench_function("paper", |b| {
-        b.iter(|| {
-            black_box(armhand::check::check(
-                &sc,
-                &armhand::check::CheckSettings::default(),
-            ))
-        })
-    });
-    g.finish();
-}
-
-criterion_group!(simulation, benches, check);
+criterion_group!(simulation, benches);
 criterion_main!(simulation);

@@ -176,3 +176,58 @@ fn one_certificate_covers_the_hull_of_its_true_arms() {
     assert!(!armhand::check::cert::in_hull(&v, &[0.3, 0.3, 0.31]));
     assert!(!armhand::check::cert::in_hull(&v, &[0.6; 3]));
 }
+
+/// `check --certify-box` end to end on a box that is a segment of δ₁ (the other two fixed at
+/// the scenario's 0.5): the LMI is written for the segment's two ends, their hull is the
+/// whole box, so every point `check` evaluates is covered. Without `certify_box` only the
+/// scenario's own δ is: the other points evaluated are reported as uncertified.
+#[test]
+fn certify_box_covers_the_box_when_the_box_is_its_hull() {
+    use armhand::check::{check, CheckSettings};
+    use armhand::scenario::{Scenario, ScenarioSpec};
+    use armhand::uncertainty::UncertainParameter;
+    let mut spec = ScenarioSpec::default();
+    spec.simulation.horizon = 2.0;
+    spec.simulation.settle_time = 0.0;
+    spec.uncertainty.parameters = vec![UncertainParameter::interval("arm.delta[0]", 0.4, 0.5)];
+    spec.uncertainty.follows_hand = false;
+    let sc = Scenario::resolve(spec).unwrap();
+    assert_eq!(sc.spec().arm.delta, [0.5, 0.5, 0.5]);
+
+    let boxed = check(
+        &sc,
+        &CheckSettings {
+            certify_box: true,
+            pairs: 2,
+            ..CheckSettings::default()
+        },
+    )
+    .arm_certificate;
+    let mut ends = boxed.certified_vertices.clone();
+    ends.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    assert_eq!(ends, vec![[0.4, 0.5, 0.5], [0.5, 0.5, 0.5]]);
+    assert!(boxed.excluded_corners.is_empty());
+    assert_eq!(boxed.covered_fraction, Some(1.0));
+    assert!(boxed.uncertified_points.is_empty(), "{boxed:?}");
+    assert!(boxed.covered_points.len() >= 2, "{boxed:?}");
+    assert!(boxed.covered_points.iter().any(|p| p[0] < 0.5));
+    let u_box = boxed
+        .upper_bound
+        .expect("a verified bound over the segment");
+
+    let settings = CheckSettings {
+        pairs: 2,
+        ..CheckSettings::default()
+    };
+    let own = check(&sc, &settings).arm_certificate;
+    assert_eq!(own.certified_vertices, vec![[0.5, 0.5, 0.5]]);
+    assert_eq!(own.covered_fraction, None);
+    assert_eq!(own.covered_points, vec![[0.5, 0.5, 0.5]]);
+    assert!(!own.uncertified_points.is_empty());
+    let u_own = own
+        .upper_bound
+        .expect("a verified bound at the scenario's δ");
+    // One storage function for more arms proves no less than one for the scenario's alone
+    // (up to the solver's tolerance).
+    assert!(u_box >= u_own * (1.0 - 1e-6), "{u_box} < {u_own}");
+}

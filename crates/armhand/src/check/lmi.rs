@@ -36,6 +36,21 @@ impl Lmi {
     }
 }
 
+// OpenBLAS's own threads (Debian's default build is the pthread one) spin in `sched_yield`
+// beside rayon's workers on the small dense blocks of the PSD cone: `check` on the default
+// scenario took 19.8 s wall / 31 s CPU with them, 12.9 s / 19.8 s with one. The SDPs are
+// already solved side by side on rayon's pool, so OpenBLAS runs serial in every caller.
+extern "C" {
+    fn openblas_set_num_threads(num_threads: std::os::raw::c_int);
+}
+
+fn serial_blas() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    // SAFETY: OpenBLAS's documented setter, linked by `openblas-src`; it only stores the
+    // thread count, and `Once` makes it run before any solve and never concurrently with one.
+    ONCE.call_once(|| unsafe { openblas_set_num_threads(1) });
+}
+
 /// A semidefinite program in the form above.
 #[derive(Debug, Clone)]
 pub struct Sdp {
@@ -64,6 +79,7 @@ pub struct SdpSolution {
 impl Sdp {
     /// Solves with Clarabel's defaults (quiet).
     pub fn solve(&self) -> SdpSolution {
+        serial_blas();
         let n = self.c.len();
         // Column-wise triplets of A; rows: each LMI's svec, then the non-negative variables.
         let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];

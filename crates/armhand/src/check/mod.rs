@@ -8,7 +8,9 @@
 //! whether the design passes.
 
 pub mod arm;
+pub mod cert;
 pub mod hand;
+pub mod lmi;
 pub mod signals;
 
 use crate::scenario::Scenario;
@@ -135,6 +137,9 @@ pub struct CheckReport {
     pub loops: Vec<LoopReport>,
     /// Whether every counting condition holds.
     pub all_hold: bool,
+    /// The arm's condition (4): verdict, lower and upper bounds, region, LMI margin, solver
+    /// status.
+    pub arm_certificate: cert::ArmCertificate,
 }
 
 /// Sample sizes and the seed of the estimates.
@@ -150,6 +155,9 @@ pub struct CheckSettings {
     pub points: usize,
     /// Grid points per axis for the physical fraction of the arm's box.
     pub grid: usize,
+    /// The arm's certificate for every true arm in the convex hull of the δ box's physical
+    /// corners (one SDP with 4 vertex LMIs per corner), not at the scenario's δ alone (4).
+    pub certify_box: bool,
 }
 
 impl Default for CheckSettings {
@@ -160,6 +168,7 @@ impl Default for CheckSettings {
             pairs: 12,
             points: 2,
             grid: 100,
+            certify_box: false,
         }
     }
 }
@@ -225,12 +234,17 @@ injective on the whole quasi-state space (findings §1): the check finds both pr
 loop with the uncertain plant (N + ΔN) D⁻¹ is BIBO stable if ‖(A(N + ΔN) − A N) M⁻¹‖ < 1. For a finger \
 the operators are static and linear per branch: A2 = β, ΔN2 = Δ_b w, M = a_b w, so the operator is \
 w ↦ β Δ_b w / a_b with norm β |Δ_b| / |a_b|, computed exactly for each branch over the declared Δ \
-interval (the operating branch decides). For the arm, ΔN1 = P̃ D1 − N1 (the true arm driven by the \
-model's inverse dynamics, with the disturbance torque, as the paper summarises both into ΔN), and the \
-operator v ↦ A1(ΔN1(T1⁻¹ v)) is dynamic: its Lipschitz norm on the horizon is estimated in the L2[0, T] \
-norm from signal pairs around the tracking input C1(r1), at the physical corners of the declared box and \
-at random physical points. A sampled supremum is a lower bound of the norm: a figure ≥ 1 shows the \
-condition fails; a figure < 1 does not prove it holds.",
+interval (the operating branch decides). For the arm, the factorization is the scenario's [arm.factorization]: a part A_in of A1 moved \
+into the plant (0 is the paper's; the same controller and closed loop for every choice), \
+ΔN′ = P̃′ D′ − N′ (the true arm under its inner loop, driven by the model's feedforward, with the \
+disturbance torque) and Q = A′ ΔN′ T′⁻¹ with A′ = A1 − A_in. Lower bound L: the Lipschitz ratio in \
+L2[0, T] over signal pairs around C1(r1) at the physical corners of the declared box and random \
+physical points, and a Jacobian search (the top singular direction of Q's finite-difference \
+Jacobian on a sinusoid basis, then a genuine pair along it). Upper bound U: the bounded real lemma \
+for the incremental system of the model and the true inner loop on the declared [arm.region], \
+an LMI solved by Clarabel and verified independently (docs/check.md says what it proves). \
+Verdict: holds (certified: U < 1, region confirmed by simulation), holds (estimated only: L < 1), \
+or fails (L ≥ 1).",
         "robust-stability-eq15" => "Eq. (15) writes ‖A2(N + ΔN) − A2 N‖ = β Δ and concludes stability from \
 β Δ < 1. It drops the normalisation by M⁻¹ of condition (4); the normalised figure is β |Δ| / |a_b| \
 (see robust-stability). Shown for comparison, with the branches where the two disagree.",
@@ -282,7 +296,8 @@ pub fn check_finger_branch_boundary(sc: &Scenario, i: usize) -> Option<f64> {
 /// current rayon pool; its result does not depend on their number.
 pub fn check(sc: &Scenario, settings: &CheckSettings) -> CheckReport {
     let run = TrueRun::of(sc);
-    let mut loops = vec![arm::check_arm(sc, settings, &run)];
+    let (arm_loop, arm_certificate) = arm::check_arm(sc, settings, &run);
+    let mut loops = vec![arm_loop];
     for i in 0..sc.spec().hand.fingers.len() {
         loops.push(hand::check_finger(sc, i, settings, &run));
     }
@@ -295,6 +310,7 @@ pub fn check(sc: &Scenario, settings: &CheckSettings) -> CheckReport {
         settings: *settings,
         loops,
         all_hold,
+        arm_certificate,
     }
 }
 

@@ -1,0 +1,233 @@
+//! The arm's certificate: known answers.
+
+use armhand::arm::ArmParams;
+use armhand::check::cert::{certify, inner_loop_refusal, Output};
+use armhand::rcf::arm::A1;
+use armhand::scenario::RegionSpec;
+use armhand::signal::Vec2;
+use nalgebra::{Complex, SymmetricEigen};
+
+fn gains(kp: f64, kd: f64, ki: f64) -> A1 {
+    A1 {
+        kp: Vec2::repeat(kp),
+        kd: Vec2::repeat(kd),
+        ki: Vec2::repeat(ki),
+    }
+}
+
+/// `sup_ω |G_λ(jω)|` over the eigenvalues λ of the constant `M`, for the linear arm with a
+/// uniformly scaled true arm `M̃ = (1 + δ) M`: per eigen-direction of `M`,
+/// `G_λ(s) = A′(s) · (−δ λ s²) / ((1 + δ) λ s² + A_in(s)) / (λ s² + A1(s))`.
+fn hinf_closed_form(m_eig: &[f64], delta: f64, a1: (f64, f64, f64), inner: (f64, f64, f64)) -> f64 {
+    let poly = |g: (f64, f64, f64), s: Complex<f64>| g.0 + g.1 * s + g.2 / s;
+    let outer = (a1.0 - inner.0, a1.1 - inner.1, a1.2 - inner.2);
+    let mag = |lam: f64, om: f64| {
+        let s = Complex::new(0.0, om);
+        let num = poly(outer, s) * (-delta * lam) * s * s;
+        let den = ((1.0 + delta) * lam * s * s + poly(inner, s)) * (lam * s * s + poly(a1, s));
+        (num / den).norm()
+    };
+    let mut best: f64 = 0.0;
+    for &lam in m_eig {
+        // dense log grid, then golden-section refinement around the best grid point
+        let grid: Vec<f64> = (0..=20000)
+            .map(|k| 10f64.powf(-3.0 + 7.0 * k as f64 / 20000.0))
+            .collect();
+        let (k, _) = grid
+            .iter()
+            .enumerate()
+            .map(|(k, &w)| (k, mag(lam, w)))
+            .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        let (mut a, mut b) = (grid[k.saturating_sub(1)], grid[(k + 1).min(grid.len() - 1)]);
+        let r = (5f64.sqrt() - 1.0) / 2.0;
+        for _ in 0..200 {
+            let c = b - r * (b - a);
+            let d = a + r * (b - a);
+            if mag(lam, c) > mag(lam, d) {
+                b = d
+            } else {
+                a = c
+            }
+        }
+        best = best.max(mag(lam, 0.5 * (a + b)));
+    }
+    best
+}
+
+#[test]
+fn linear_arm_bound_is_its_hinf_norm() {
+    // Z2 = 0: M constant, the arm linear; M̃ = 1.5 M. An inner PID (Ki′ > 0) has no marginal
+    // mode, so the lemma is applied unweighted (σ = 0) and is exact for a linear system.
+    let model = ArmParams::new([0.4507, 0.0, 0.1530]);
+    let delta = 0.5;
+    let truth = model.perturbed([delta; 3]);
+    let a1 = gains(400.0, 40.0, 2000.0);
+    let inner = gains(400.0, 40.0, 1000.0);
+    let region = RegionSpec::default();
+    let q = certify(&model, &[truth], &a1, &inner, &region, Output::Q, 0.0);
+    let eig = SymmetricEigen::new(model.mass_matrix_cos(1.0)).eigenvalues;
+    let h = hinf_closed_form(
+        eig.as_slice(),
+        delta,
+        (400.0, 40.0, 2000.0),
+        (400.0, 40.0, 1000.0),
+    );
+    eprintln!("{q:?} hinf {h}");
+    let u = q.gamma.expect("certified");
+    assert!(u >= h * (1.0 - 1e-6) && u <= 1.01 * h, "U = {u}, H∞ = {h}");
+}
+
+#[test]
+fn a_negative_inner_kd_is_refused() {
+    let truth = ArmParams::new([0.4507, 0.1575, 0.1530]).perturbed([0.5; 3]);
+    let r = inner_loop_refusal(&truth, &gains(400.0, -10.0, 0.0), &RegionSpec::default());
+    assert!(
+        r.as_deref().is_some_and(|m| m.contains("not stable")),
+        "{r:?}"
+    );
+    assert!(inner_loop_refusal(&truth, &gains(400.0, 40.0, 0.0), &RegionSpec::default()).is_none());
+}
+
+#[test]
+fn the_closed_loop_is_the_same_whichever_factorization() {
+    use armhand::control::{FactoredArm, RrcfArm};
+    use armhand::scenario::{FactorizationSpec, IntegrationMethod, Scenario, ScenarioSpec};
+    use armhand::sim::{Recorder, Sample, Simulator};
+    struct Rec(Vec<(Vec2, Vec2)>);
+    impl Recorder for Rec {
+        fn record(&mut self, s: &Sample<'_>) {
+            self.0.push((s.q, s.tau));
+        }
+    }
+    // RK4 (fixed steps): dopri5's accepted steps depend on round-off, which would blur the
+    // comparison to the error tolerance.
+    let mut spec0 = ScenarioSpec::default();
+    spec0.simulation.method = IntegrationMethod::Rk4;
+    let base = Scenario::resolve(spec0.clone()).unwrap();
+    let mut reference = Rec(Vec::new());
+    let law = RrcfArm {
+        a1: base.arm_rcf().a1,
+    };
+    let _ = Simulator::with_laws(&base, law, base.finger_channels()).run(&mut reference);
+    for (kp, kd, ki) in [
+        (0.0, 0.0, 0.0),
+        (400.0, 40.0, 0.0),
+        (400.0, 40.0, 2000.0),
+        (100.0, -5.0, 7.0),
+    ] {
+        let mut spec = spec0.clone();
+        spec.arm.factorization = FactorizationSpec { kp, kd, ki };
+        let sc = Scenario::resolve(spec).unwrap();
+        let mut rec = Rec(Vec::new());
+        let law = FactoredArm {
+            f: sc.arm_factorization(),
+        };
+        let _ = Simulator::with_laws(&sc, law, sc.finger_channels()).run(&mut rec);
+        assert_eq!(rec.0.len(), reference.0.len());
+        let worst = rec
+            .0
+            .iter()
+            .zip(&reference.0)
+            .map(|(a, b)| {
+                ((a.0 - b.0).norm() / (1.0 + b.0.norm()))
+                    .max((a.1 - b.1).norm() / (1.0 + b.1.norm()))
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "A_in = ({kp}, {kd}, {ki}): {worst:e}");
+    }
+}
+
+#[test]
+fn one_certificate_covers_the_hull_of_its_true_arms() {
+    // The linear arm of `linear_arm_bound_is_its_hinf_norm` with M̃ = (1 + δ) M for every δ in
+    // [0.2, 0.5]: one storage function written at the two ends must bound the H∞ norm at
+    // every δ between them (soundness). It is not tight: one storage function and one
+    // Finsler multiplier for both ends gave 7.7× the worst norm (measured: U = 0.1125 against
+    // 0.01456); the second assertion guards that figure, not a theorem.
+    let model = ArmParams::new([0.4507, 0.0, 0.1530]);
+    let ends = [0.2, 0.5];
+    let truths = ends.map(|d| model.perturbed([d; 3]));
+    let (a1, inner) = ((400.0, 40.0, 2000.0), (400.0, 40.0, 1000.0));
+    let region = RegionSpec::default();
+    let q = certify(
+        &model,
+        &truths,
+        &gains(a1.0, a1.1, a1.2),
+        &gains(inner.0, inner.1, inner.2),
+        &region,
+        Output::Q,
+        0.0,
+    );
+    let eig = SymmetricEigen::new(model.mass_matrix_cos(1.0)).eigenvalues;
+    let worst = (0..=30)
+        .map(|k| ends[0] + (ends[1] - ends[0]) * k as f64 / 30.0)
+        .map(|d| hinf_closed_form(eig.as_slice(), d, a1, inner))
+        .fold(0.0, f64::max);
+    let u = q.gamma.expect("certified");
+    eprintln!("hull: U = {u}, worst H∞ over δ ∈ [0.2, 0.5] = {worst}");
+    assert!(
+        u >= worst * (1.0 - 1e-6),
+        "U = {u} below the worst H∞ {worst}"
+    );
+    assert!(u <= 8.0 * worst, "U = {u}, worst H∞ = {worst}");
+    // and the points the hull covers
+    let v = [[0.2; 3], [0.5; 3]];
+    assert!(armhand::check::cert::in_hull(&v, &[0.3; 3]));
+    assert!(!armhand::check::cert::in_hull(&v, &[0.3, 0.3, 0.31]));
+    assert!(!armhand::check::cert::in_hull(&v, &[0.6; 3]));
+}
+
+/// `check --certify-box` end to end on a box that is a segment of δ₁ (the other two fixed at
+/// the scenario's 0.5): the LMI is written for the segment's two ends, their hull is the
+/// whole box, so every point `check` evaluates is covered. Without `certify_box` only the
+/// scenario's own δ is: the other points evaluated are reported as uncertified.
+#[test]
+fn certify_box_covers_the_box_when_the_box_is_its_hull() {
+    use armhand::check::{check, CheckSettings};
+    use armhand::scenario::{Scenario, ScenarioSpec};
+    use armhand::uncertainty::UncertainParameter;
+    let mut spec = ScenarioSpec::default();
+    spec.simulation.horizon = 2.0;
+    spec.simulation.settle_time = 0.0;
+    spec.uncertainty.parameters = vec![UncertainParameter::interval("arm.delta[0]", 0.4, 0.5)];
+    spec.uncertainty.follows_hand = false;
+    let sc = Scenario::resolve(spec).unwrap();
+    assert_eq!(sc.spec().arm.delta, [0.5, 0.5, 0.5]);
+
+    let boxed = check(
+        &sc,
+        &CheckSettings {
+            certify_box: true,
+            pairs: 2,
+            ..CheckSettings::default()
+        },
+    )
+    .arm_certificate;
+    let mut ends = boxed.certified_vertices.clone();
+    ends.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    assert_eq!(ends, vec![[0.4, 0.5, 0.5], [0.5, 0.5, 0.5]]);
+    assert!(boxed.excluded_corners.is_empty());
+    assert_eq!(boxed.covered_fraction, Some(1.0));
+    assert!(boxed.uncertified_points.is_empty(), "{boxed:?}");
+    assert!(boxed.covered_points.len() >= 2, "{boxed:?}");
+    assert!(boxed.covered_points.iter().any(|p| p[0] < 0.5));
+    let u_box = boxed
+        .upper_bound
+        .expect("a verified bound over the segment");
+
+    let settings = CheckSettings {
+        pairs: 2,
+        ..CheckSettings::default()
+    };
+    let own = check(&sc, &settings).arm_certificate;
+    assert_eq!(own.certified_vertices, vec![[0.5, 0.5, 0.5]]);
+    assert_eq!(own.covered_fraction, None);
+    assert_eq!(own.covered_points, vec![[0.5, 0.5, 0.5]]);
+    assert!(!own.uncertified_points.is_empty());
+    let u_own = own
+        .upper_bound
+        .expect("a verified bound at the scenario's δ");
+    // One storage function for more arms proves no less than one for the scenario's alone
+    // (up to the solver's tolerance).
+    assert!(u_box >= u_own * (1.0 - 1e-6), "{u_box} < {u_own}");
+}

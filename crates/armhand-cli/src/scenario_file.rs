@@ -130,7 +130,8 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
         "\n# The factorization `armhand check` analyses: the part A_in(y) = kp y + kd ẏ + ki ∫y of A1\n\
          # moved inside the plant (τ = u − A_in(θ)); the controller and the closed loop are the\n\
          # same for every choice. 0, 0, 0 is the paper's (N1 = I, D1 = inverse dynamics);\n\
-         # arm.kp, arm.kd, 0 the prestabilised one; arm.kp, arm.kd, arm.ki leaves A′ = 0 (Q ≡ 0).\n\
+         # arm.kp, arm.kd, 0 the prestabilised one (no certificate: docs/check.md); the default keeps\n\
+         # 0.8 arm.ki inside, the one check certifies; arm.kp, arm.kd, arm.ki leaves A′ = 0 (Q ≡ 0).\n\
          [arm.factorization]\n",
     );
     let f = &a.factorization;

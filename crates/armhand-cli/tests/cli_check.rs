@@ -220,11 +220,18 @@ fn a_design_without_uncertainty_passes_and_exits_0() {
         serde_json::to_string_pretty(&r).unwrap()
     );
     assert_eq!(code, 0);
-    assert!(
-        condition(&r, 0, "robust-stability")["figure"]
-            .as_f64()
-            .unwrap()
-            < 1e-6
+    // With the true arm the model, ΔN′ = 0: the lower bound is round-off; the figure is the
+    // certified upper bound, which does not know that (its remainder terms bound the model's
+    // own nonlinearity on the region) but is below 1.
+    let rs = condition(&r, 0, "robust-stability");
+    let lower = item(rs, "lower bound L")["value"].as_f64().unwrap();
+    assert!(lower < 1e-6, "{lower}");
+    let upper = rs["figure"].as_f64().unwrap();
+    assert!(upper < 1.0, "{upper}");
+    assert_eq!(
+        item(rs, "upper bound U")["value"].as_f64(),
+        Some(upper),
+        "the figure is the certified bound"
     );
 }
 
@@ -259,8 +266,8 @@ fn explain_and_bad_input() {
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
         text.contains(
-            "verdict: 4 of 23 conditions fail: arm robust-stability, arm physical, \
-             finger 1 (thumb) branch, finger 2 (index) branch"
+            "verdict: 3 of 23 conditions fail: arm physical, finger 1 (thumb) branch, \
+             finger 2 (index) branch"
         ),
         "{text}"
     );

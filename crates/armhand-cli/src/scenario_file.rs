@@ -152,7 +152,8 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
     );
     w.out.push_str(
         "\n# The region on which `armhand check` certifies the inner loop: every trajectory it\n\
-         # speaks of keeps θ2 in theta2, |θ̇_i| ≤ omega and |θ̈_i| ≤ alpha (checked by simulation).\n\
+         # speaks of keeps θ2 in theta2, |θ̇_i| ≤ omega and |θ̈_i| ≤ alpha (proved by the bound for\n\
+         # the nominal run, checked by simulation for every trajectory it evaluates).\n\
          [arm.region]\n",
     );
     let r = &a.region;

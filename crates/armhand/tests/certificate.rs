@@ -231,3 +231,70 @@ fn certify_box_covers_the_box_when_the_box_is_its_hull() {
     // (up to the solver's tolerance).
     assert!(u_box >= u_own * (1.0 - 1e-6), "{u_box} < {u_own}");
 }
+
+/// The region by the bound, on the paper's scenario: proved, and sound and tight against the
+/// simulated closed loop (the same loop, `the_closed_loop_is_the_same_whichever_factorization`):
+/// the error the bound allows is at least the simulated one, and within 1.5× of it. A region
+/// whose speed bound the reference itself exceeds is not proved, and the reason says so.
+#[test]
+fn the_region_is_proved_around_the_nominal_run() {
+    use armhand::check::cert::kappa;
+    use armhand::check::region::{prove, Nominal};
+    use armhand::check::TrueRun;
+    use armhand::scenario::{Scenario, ScenarioSpec};
+    let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
+    let f = sc.arm_factorization();
+    let (model, truth) = (sc.arm_model(), sc.arm_truth());
+    let nominal = Nominal {
+        model: &model,
+        inner: &f.inner,
+        reference: sc.joint_reference(),
+        disturbance: &sc.spec().arm.disturbance,
+        horizon: sc.spec().simulation.horizon,
+        step: sc.step(),
+    };
+    let run = |region: &RegionSpec| {
+        let c = certify(
+            &model,
+            &[truth],
+            &f.rcf.a1,
+            &f.inner,
+            region,
+            Output::DeltaN,
+            0.0,
+        );
+        assert!(c.gamma.is_some(), "{c:?}");
+        prove(
+            &nominal,
+            &[truth],
+            region,
+            &c.state_bound,
+            kappa(&f.rcf.a1, &f.inner, 0.0),
+            0.0,
+        )
+    };
+    let region = sc.spec().arm.region;
+    let p = run(&region);
+    assert!(p.holds, "{p:?}");
+    let sim = TrueRun::of(&sc).joint_error_max;
+    assert!(
+        p.error * std::f64::consts::SQRT_2 >= sim,
+        "bound {} < simulated {sim}",
+        p.error
+    );
+    assert!(p.error <= 1.5 * sim, "bound {} vs simulated {sim}", p.error);
+    assert!(p.deviation < 1e-3 && p.alpha < region.alpha, "{p:?}");
+
+    let slow = RegionSpec {
+        omega: 2.0,
+        ..region
+    };
+    let q = run(&slow);
+    assert!(!q.holds, "{q:?}");
+    assert!(
+        q.why_not
+            .as_deref()
+            .is_some_and(|w| w.contains("joint speed")),
+        "{q:?}"
+    );
+}

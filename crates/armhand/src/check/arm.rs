@@ -1,9 +1,9 @@
 //! The inner loop's conditions, computed from the operators of [`crate::rcf::arm`].
 
 use super::cert::{self, ArmCertificate};
-use super::lmi;
 use super::signals::{Family, SignalGen, TestSignal, FAMILIES};
 use super::{l2, CheckSettings, Condition, Item, LoopReport, TrueRun};
+use super::{lmi, region};
 use crate::arm::ArmParams;
 use crate::operator::Operator;
 use crate::rcf::arm::{ArmRcf, TrackingInput, A1};
@@ -794,9 +794,34 @@ fn robust_stability(
     } else {
         q_c.as_ref().and_then(|c| c.gamma).map(|g| g * weight)
     };
+    // The region by the bound, from the inner loop's storage (cert::Output::DeltaN).
+    let region_proof = inner_c.as_ref().filter(|c| c.gamma.is_some()).map(|c| {
+        let model = sc.arm_model();
+        let nominal = region::Nominal {
+            model: &model,
+            inner: &f.inner,
+            reference: sc.joint_reference(),
+            disturbance: &sc.spec().arm.disturbance,
+            horizon,
+            step: sc.step(),
+        };
+        region::prove(
+            &nominal,
+            &cert_truths,
+            &region,
+            &c.state_bound,
+            cert::kappa(&f.rcf.a1, &f.inner, sigma),
+            sigma,
+        )
+    });
+    let region_proved = region_proof.as_ref().is_some_and(|p| p.holds);
     let verdict = if lower.is_none_or(|l| l >= 1.0) {
         cert::Verdict::Fails
-    } else if upper.is_some_and(|u| u < 1.0) && inner_gain.is_some() && region_holds {
+    } else if upper.is_some_and(|u| u < 1.0)
+        && inner_gain.is_some()
+        && region_holds
+        && region_proved
+    {
         cert::Verdict::Certified
     } else {
         cert::Verdict::EstimatedOnly
@@ -845,6 +870,7 @@ fn robust_stability(
         region,
         region_seen: est.envelope,
         region_holds,
+        region_proof: region_proof.clone(),
         sigma,
         horizon,
         lmi_margin: q_c.as_ref().map(|c| c.margin),
@@ -893,6 +919,30 @@ fn robust_stability(
             env.theta2[0], env.theta2[1], env.omega, env.alpha
         )),
     );
+    items.insert(
+        2,
+        match &region_proof {
+            Some(p) => Item::verdict(
+                "region, by the bound: the reference, the disturbance and every true arm certified keep the state inside",
+                p.margin,
+                p.holds,
+            )
+            .with_note(format!(
+                "a computed nominal run and the inner loop's storage: |θ − θ̂| ≤ {:.3e} rad around it \
+                 (residual ≤ {:.3e} N·m), |θ − r1| ≤ {:.3e} rad, θ2 ∈ [{:.4}, {:.4}], |θ̇| ≤ {:.4}, \
+                 |θ̈| ≤ {:.4} (value: smallest relative margin){}",
+                p.deviation,
+                p.residual,
+                p.error,
+                p.theta2[0],
+                p.theta2[1],
+                p.omega,
+                p.alpha,
+                p.why_not.as_ref().map_or(String::new(), |w| format!("; not proved {w}"))
+            )),
+            None => Item::verdict("region, by the bound: no inner-loop storage to bound it", 0.0, false),
+        },
+    );
     let mut cert_item = match (&refusal, all_inner, upper) {
         (Some(r), _, _) => Item::verdict("upper bound U: refused", 0.0, false).with_note(r.clone()),
         (None, true, _) => Item::value("upper bound U: Q ≡ 0 (A′ = 0)", 0.0).with_note(
@@ -916,10 +966,10 @@ fn robust_stability(
             q_c.as_ref().map_or(0.0, |c| c.margin)
         ));
     }
-    items.insert(2, cert_item);
+    items.insert(3, cert_item);
     let n_points = certificate.covered_points.len() + certificate.uncertified_points.len();
     items.insert(
-        3,
+        4,
         Item::value(
             "points evaluated that the certificate covers",
             certificate.covered_points.len() as f64,
@@ -938,10 +988,10 @@ fn robust_stability(
         )),
     );
     items.insert(
-        4,
+        5,
         match inner_gain {
             Some(g) => Item::verdict(
-                "inner loop: certified incremental gain of v ↦ θ − w (rad per N·m)",
+                "inner loop: certified incremental gain of (v, f) ↦ θ − w (rad per N·m; f: a torque added to the true arm)",
                 g,
                 true,
             ),

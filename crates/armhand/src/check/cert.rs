@@ -42,7 +42,10 @@ use nalgebra::{DMatrix, DVector, SymmetricEigen};
 pub enum Output {
     /// `z = A′(θ − w) = Q(v)`.
     Q,
-    /// `z = θ − w = ΔN′(T′⁻¹ v)`: the inner loop's incremental stability.
+    /// `z = θ − w = ΔN′(T′⁻¹ v)`: the inner loop's incremental stability, with a second
+    /// input, a torque `f` added to the true arm's: the gain bounds both `v ↦ θ − w` and
+    /// `f ↦ θ − w`, and the storage bounds the state pointwise (the region's proof,
+    /// [`super::region`]: the model's mismatch along the reference enters as such an `f`).
     DeltaN,
 }
 
@@ -55,6 +58,17 @@ fn sin_cos_max(r: &RegionSpec) -> (f64, f64) {
         lo.sin().max(hi.sin())
     };
     (s, lo.cos().abs().max(hi.cos().abs()))
+}
+
+/// The scale `κ` of the last two states `ξ = ∫δe / κ`: with σ > 0 the marginal mode of ∫δθ
+/// (not fed back when Ki′ = 0) needs a storage weight ~ (Ki″)² / 2σ; κ = √(2σ) / Ki″ keeps
+/// it O(1).
+pub fn kappa(a1: &A1, inner: &A1, sigma: f64) -> f64 {
+    if sigma > 0.0 {
+        (2.0 * sigma).sqrt() / (a1.ki - inner.ki).amax().max(1.0)
+    } else {
+        1.0
+    }
 }
 
 /// The incremental system for the model `model`, the true arm `truth`, the controller `a1`
@@ -74,13 +88,7 @@ pub fn arm_descriptor(
         ki: a1.ki - inner.ki,
     };
     let n = 12;
-    // The last two states are ξ = ∫δe / κ: with σ > 0 the marginal mode of ∫δθ (not fed
-    // back when Ki′ = 0) needs a storage weight ~ (Ki″)² / 2σ; κ = √(2σ) / Ki″ keeps it O(1).
-    let kappa = if sigma > 0.0 {
-        (2.0 * sigma).sqrt() / outer.ki.amax().max(1.0)
-    } else {
-        1.0
-    };
+    let kappa = kappa(a1, inner, sigma);
     let mut s = DMatrix::zeros(n, n);
     for j in 0..2 {
         s[(j, 2 + j)] = 1.0; // d δw = δẇ
@@ -106,6 +114,8 @@ pub fn arm_descriptor(
             }
         }
     }
+    // Inputs: δv; for the inner loop's bound also a torque δf on the true arm.
+    let nv = if output == Output::DeltaN { 4 } else { 2 };
     let [lo, hi] = region.theta2;
     let cos_vertices = [lo.cos(), hi.cos()];
     let mut vertices = Vec::new();
@@ -114,7 +124,7 @@ pub fn arm_descriptor(
     for truth in truths {
         for &cw in &cos_vertices {
             for &ct in &cos_vertices {
-                let mut g = DMatrix::zeros(4, n + 4 + 2);
+                let mut g = DMatrix::zeros(4, n + 4 + nv);
                 let m = model.mass_matrix_cos(cw);
                 let mt = truth.mass_matrix_cos(ct);
                 for j in 0..2 {
@@ -128,6 +138,10 @@ pub fn arm_descriptor(
                     g[(j, 2 + j)] = -a1.kd[j];
                     g[(j, 4 + j)] = -a1.ki[j];
                     g[(j, n + 4 + j)] = 1.0;
+                    if nv == 4 {
+                        // a torque f added to the true arm's (the region's bound, [`Output`])
+                        g[(2 + j, n + 6 + j)] = 1.0;
+                    }
                     // A′ + A_in = A1 cancels on δw: only A_in(δe) is left (∫δe = κ ξ).
                     g[(2 + j, 6 + j)] = -inner.kp[j];
                     g[(2 + j, 8 + j)] = -inner.kd[j];
@@ -187,7 +201,7 @@ pub fn arm_descriptor(
         c,
         vertices,
         uncertain,
-        nv: 2,
+        nv,
         sigma,
         x_scale,
         a_scale: vec![w0 * w0; 4],
@@ -248,8 +262,9 @@ pub fn certify(
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Verdict {
-    /// Holds, certified: the upper bound `U < 1` is proved on the region, and the region was
-    /// confirmed by simulation.
+    /// Holds, certified: the upper bound `U < 1` is proved on the region, the region is
+    /// proved for the nominal trajectories by the inner loop's bound, and confirmed by
+    /// simulation of every trajectory evaluated.
     Certified,
     /// Holds, estimated only: the lower bound `L < 1`, no certificate.
     EstimatedOnly,
@@ -276,8 +291,8 @@ pub struct ArmCertificate {
     pub lower_bound_jacobian: Option<f64>,
     /// Upper bound `U` on the Lipschitz norm of `Q` in `L2[0, T]` (certified).
     pub upper_bound: Option<f64>,
-    /// Certified incremental L2 gain of `v ↦ θ − w = ΔN′ T′⁻¹ v` on the region (the inner
-    /// loop's obligation).
+    /// Certified incremental L2 gain of `(v, f) ↦ θ − w` on the region (the inner loop's
+    /// obligation `ΔN′ T′⁻¹ v`, and a torque `f` added to the true arm's: the region's bound).
     pub inner_gain: Option<f64>,
     /// The scenario's own δ.
     pub delta: [f64; 3],
@@ -288,6 +303,8 @@ pub struct ArmCertificate {
     pub region_seen: crate::check::arm::Envelope,
     /// Whether every trajectory evaluated stayed inside the region.
     pub region_holds: bool,
+    /// The region by the bound ([`super::region`]), when the inner loop was certified.
+    pub region_proof: Option<super::region::RegionProof>,
     /// Exponential weight `σ` (1/s) and horizon `T` (s): `U = e^{σT} γ_σ`.
     pub sigma: f64,
     /// The horizon `T` (s).

@@ -230,6 +230,12 @@ pub struct GainCertificate {
     pub p_min: f64,
     /// `λ_max(P)`.
     pub p_max: f64,
+    /// `W` (n × n, original coordinates) with `(cᵀ δx(t))² ≤ cᵀ W c · E(t)` for every
+    /// functional `c`, `E(t) = ∫₀ᵗ e^{2σ(t−s)} |δv(s)|² ds`, from `δx(0) = 0`: the storage
+    /// bounds the state pointwise (`V̇ ≤ 2σ V + γ² |δv|²`, so `V(t) ≤ γ² E(t)`, and
+    /// `(cᵀ x)² ≤ V cᵀ P⁻¹ c`); `W = γ² P⁻¹` in these coordinates, from the eigenvalues of `P`
+    /// less a bound on their floating-point error (empty without a verified point).
+    pub state_bound: DMatrix<f64>,
 }
 
 /// The nearest power of two (exact scaling in floating point).
@@ -485,7 +491,7 @@ fn with_margin(l: &Lemma, g2: f64) -> SdpSolution {
 /// negative at every vertex. The check is made after an exact congruence (powers of two)
 /// that balances `γ² |δv|²` against the rest. Returns `(γ², relative margin, λ_min(P),
 /// λ_max(P))`, `γ²` only if verified.
-fn verify(l: &Lemma, x: &[f64], g2_hint: f64) -> (Option<f64>, f64, f64, f64) {
+fn verify(l: &Lemma, x: &[f64], g2_hint: f64) -> Verified {
     let n = l.n;
     let mut p = DMatrix::zeros(n, n);
     let mut v = 1;
@@ -579,7 +585,13 @@ fn verify(l: &Lemma, x: &[f64], g2_hint: f64) -> (Option<f64>, f64, f64, f64) {
         }
         w
     };
-    let fails = (None, -1.0, p_min, p_max);
+    let fails = Verified {
+        g2: None,
+        margin: -1.0,
+        p_min,
+        p_max,
+        p: DMatrix::zeros(0, 0),
+    };
     let mut hi = g2_hint.max(1e-300);
     let mut k = 0;
     while worst_on_kernel(hi) >= 0.0 {
@@ -624,7 +636,50 @@ fn verify(l: &Lemma, x: &[f64], g2_hint: f64) -> (Option<f64>, f64, f64, f64) {
         }
         margin = margin.min(-bound / mag.norm().max(1e-300));
     }
-    (Some(g2), margin, p_min, p_max)
+    let mut pv = p;
+    for i in 0..n {
+        pv[(i, i)] += mu;
+    }
+    Verified {
+        g2: Some(g2),
+        margin,
+        p_min,
+        p_max,
+        p: pv,
+    }
+}
+
+/// `W = γ² D P⁻¹ D` (see [`GainCertificate::state_bound`]): `P = Σ λ_k v_k v_kᵀ`,
+/// `P⁻¹ = Σ_k v_k v_kᵀ / λ_k`, each `λ_k` lowered by `4 n ε ‖P‖_F` (the eigen-solver's
+/// backward error, generously), and the result raised by 1e-12 relative: empty if a
+/// lowered `λ_k ≤ 0`.
+fn state_bound(p: &DMatrix<f64>, g2: f64, xs: &[f64]) -> DMatrix<f64> {
+    let n = p.nrows();
+    if n == 0 || xs.len() != n {
+        return DMatrix::zeros(0, 0);
+    }
+    let e = SymmetricEigen::new(p.clone());
+    let pad = 4.0 * n as f64 * f64::EPSILON * p.norm();
+    if e.eigenvalues.iter().any(|l| *l - pad <= 0.0) {
+        return DMatrix::zeros(0, 0);
+    }
+    DMatrix::from_fn(n, n, |i, j| {
+        let inv: f64 = (0..n)
+            .map(|k| e.eigenvectors[(i, k)] * e.eigenvectors[(j, k)] / (e.eigenvalues[k] - pad))
+            .sum();
+        g2 * xs[i] * xs[j] * inv * (1.0 + 1e-12)
+    })
+}
+
+/// What [`verify`] found: the verified `γ²` (scaled), the relative margin, `λ_min(P)`,
+/// `λ_max(P)` of the solver's `P`, and the storage matrix verified (`P + μ I`; empty if not).
+#[derive(Debug, Clone)]
+struct Verified {
+    g2: Option<f64>,
+    margin: f64,
+    p_min: f64,
+    p_max: f64,
+    p: DMatrix<f64>,
 }
 
 /// Finds a common quadratic storage `V = δxᵀ P δx`, `P ⪰ 0`, with
@@ -660,7 +715,7 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
     // A scaling whose first point did not verify is solved again with a margin only if its
     // solver optimum could still beat the other's verified bound (no point of an SDP proves
     // less than its optimum, up to the solver's tolerance of 1e-8 relative).
-    let could_win = |x: &FirstSolve, y: &FirstSolve| match (x.verified.0, y.verified.0) {
+    let could_win = |x: &FirstSolve, y: &FirstSolve| match (x.verified.g2, y.verified.g2) {
         (Some(_), _) => false,
         (None, Some(gy)) => x.g2 * (1.0 - 1e-6) < gy,
         (None, None) => true,
@@ -684,8 +739,10 @@ struct FirstSolve {
     first: SdpSolution,
     /// The solver's least `γ²` (scaled).
     g2: f64,
-    /// [`verify`] of the first point: (verified `γ²`, margin, `λ_min(P)`, `λ_max(P)`).
-    verified: (Option<f64>, f64, f64, f64),
+    /// [`verify`] of the first point.
+    verified: Verified,
+    /// The state scaling (powers of two): `δx_i = xs_i x̃_i`.
+    xs: Vec<f64>,
 }
 
 fn first_solve(d: &Descriptor, c_unscaled: bool) -> FirstSolve {
@@ -696,14 +753,24 @@ fn first_solve(d: &Descriptor, c_unscaled: bool) -> FirstSolve {
     let verified = if usable(&first) {
         verify(&lemma, &first.x, g2 * 1.01 + 1e-14)
     } else {
-        (None, -1.0, 0.0, 0.0)
+        Verified {
+            g2: None,
+            margin: -1.0,
+            p_min: 0.0,
+            p_max: 0.0,
+            p: DMatrix::zeros(0, 0),
+        }
     };
+    let xs = (0..d.s.nrows())
+        .map(|i| pow2(d.x_scale.get(i).copied().unwrap_or(1.0)))
+        .collect();
     FirstSolve {
         lemma,
         c0,
         first,
         g2,
         verified,
+        xs,
     }
 }
 
@@ -718,6 +785,7 @@ fn finish(f: FirstSolve, retry: bool) -> GainCertificate {
         first,
         g2,
         verified,
+        xs,
     } = f;
     if !usable(&first) {
         return GainCertificate {
@@ -728,24 +796,35 @@ fn finish(f: FirstSolve, retry: bool) -> GainCertificate {
             margin: -1.0,
             p_min: 0.0,
             p_max: 0.0,
+            state_bound: DMatrix::zeros(0, 0),
         };
     }
     let g2m = g2 * 1.01 + 1e-14;
     let mut best = verified;
     let mut status = first.status;
     let mut iterations = first.iterations;
-    if best.0.is_none() && retry {
+    if best.g2.is_none() && retry {
         let second = with_margin(&l, g2m);
         iterations += second.iterations;
         if usable(&second) {
             let v2 = verify(&l, &second.x, g2m);
-            if v2.0.is_some() {
+            if v2.g2.is_some() {
                 best = v2;
                 status = second.status;
             }
         }
     }
-    let (g2v, m, p_min, p_max) = best;
+    let state_bound = best.g2.map_or_else(
+        || DMatrix::zeros(0, 0),
+        |g2v| state_bound(&best.p, g2v, &xs),
+    );
+    let Verified {
+        g2: g2v,
+        margin: m,
+        p_min,
+        p_max,
+        ..
+    } = best;
     GainCertificate {
         status: format!("{status:?}"),
         iterations,
@@ -754,6 +833,7 @@ fn finish(f: FirstSolve, retry: bool) -> GainCertificate {
         margin: m,
         p_min,
         p_max,
+        state_bound,
     }
 }
 
@@ -778,6 +858,13 @@ mod tests {
         let g = certify_gain(&d);
         let gamma = g.gamma.expect("certified");
         assert!((1.0..1.005).contains(&gamma), "{gamma} {g:?}");
+        // Pointwise: `sup |x(t)| / ‖v‖_{L2[0,t]} = (∫ e^{−2s} ds)^{1/2} = 1/√2`, reached by
+        // `v(s) = e^{s − t}`; the storage (P = 1 at γ = 1) proves `k = γ / √P ≈ 1`.
+        let k = g.state_bound[(0, 0)].sqrt();
+        assert!(
+            (std::f64::consts::FRAC_1_SQRT_2..1.1).contains(&k),
+            "{k} {g:?}"
+        );
     }
 
     #[test]

@@ -11,6 +11,7 @@ pub mod arm;
 pub mod cert;
 pub mod hand;
 pub mod lmi;
+pub mod region;
 pub mod signals;
 
 use crate::scenario::Scenario;
@@ -243,8 +244,8 @@ physical points, and a Jacobian search (the top singular direction of Q's finite
 Jacobian on a sinusoid basis, then a genuine pair along it). Upper bound U: the bounded real lemma \
 for the incremental system of the model and the true inner loop on the declared [arm.region], \
 an LMI solved by Clarabel and verified independently (docs/check.md says what it proves). \
-Verdict: holds (certified: U < 1, region confirmed by simulation), holds (estimated only: L < 1), \
-or fails (L ≥ 1).",
+Verdict: holds (certified: U < 1, region proved by the bound for the nominal run and confirmed \
+by simulation), holds (estimated only: L < 1), or fails (L ≥ 1).",
         "robust-stability-eq15" => "Eq. (15) writes ‖A2(N + ΔN) − A2 N‖ = β Δ and concludes stability from \
 β Δ < 1. It drops the normalisation by M⁻¹ of condition (4); the normalised figure is β |Δ| / |a_b| \
 (see robust-stability). Shown for comparison, with the branches where the two disagree.",

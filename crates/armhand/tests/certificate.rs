@@ -1,7 +1,7 @@
 //! The arm's certificate: known answers.
 
 use armhand::arm::ArmParams;
-use armhand::check::cert::{certify, inner_loop_refusal, Output};
+use armhand::check::cert::{certify, certify_inner_loop, inner_loop_refusal};
 use armhand::rcf::arm::A1;
 use armhand::scenario::RegionSpec;
 use armhand::signal::Vec2;
@@ -64,7 +64,7 @@ fn linear_arm_bound_is_its_hinf_norm() {
     let a1 = gains(400.0, 40.0, 2000.0);
     let inner = gains(400.0, 40.0, 1000.0);
     let region = RegionSpec::default();
-    let q = certify(&model, &[truth], &a1, &inner, &region, Output::Q, 0.0);
+    let q = certify(&model, &[truth], &a1, &inner, &region, 0.0);
     let eig = SymmetricEigen::new(model.mass_matrix_cos(1.0)).eigenvalues;
     let h = hinf_closed_form(
         eig.as_slice(),
@@ -155,7 +155,6 @@ fn one_certificate_covers_the_hull_of_its_true_arms() {
         &gains(a1.0, a1.1, a1.2),
         &gains(inner.0, inner.1, inner.2),
         &region,
-        Output::Q,
         0.0,
     );
     let eig = SymmetricEigen::new(model.mass_matrix_cos(1.0)).eigenvalues;
@@ -238,7 +237,6 @@ fn certify_box_covers_the_box_when_the_box_is_its_hull() {
 /// whose speed bound the reference itself exceeds is not proved, and the reason says so.
 #[test]
 fn the_region_is_proved_around_the_nominal_run() {
-    use armhand::check::cert::kappa;
     use armhand::check::region::{prove, Nominal};
     use armhand::check::TrueRun;
     use armhand::scenario::{Scenario, ScenarioSpec};
@@ -254,24 +252,9 @@ fn the_region_is_proved_around_the_nominal_run() {
         step: sc.step(),
     };
     let run = |region: &RegionSpec| {
-        let c = certify(
-            &model,
-            &[truth],
-            &f.rcf.a1,
-            &f.inner,
-            region,
-            Output::DeltaN,
-            0.0,
-        );
+        let c = certify_inner_loop(&[truth], &f.inner, region);
         assert!(c.gamma.is_some(), "{c:?}");
-        prove(
-            &nominal,
-            &[truth],
-            region,
-            &c.state_bound,
-            kappa(&f.rcf.a1, &f.inner, 0.0),
-            0.0,
-        )
+        prove(&nominal, &[truth], region, &c.state_bound)
     };
     let region = sc.spec().arm.region;
     let p = run(&region);

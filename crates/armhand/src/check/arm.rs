@@ -769,32 +769,26 @@ fn robust_stability(
         (None, None)
     } else {
         let model = sc.arm_model();
-        let certify = |output| {
-            cert::certify(
-                &model,
-                &cert_truths,
-                &f.rcf.a1,
-                &f.inner,
-                &region,
-                output,
-                sigma,
-            )
-        };
         // The two certificates are independent SDPs: solved side by side on rayon's pool.
         let (dn, q) = rayon::join(
-            || certify(cert::Output::DeltaN),
-            || (!all_inner).then(|| certify(cert::Output::Q)),
+            || cert::certify_inner_loop(&cert_truths, &f.inner, &region),
+            || {
+                (!all_inner).then(|| {
+                    cert::certify(&model, &cert_truths, &f.rcf.a1, &f.inner, &region, sigma)
+                })
+            },
         );
         (Some(dn), q)
     };
     let weight = (sigma * horizon).exp();
-    let inner_gain = inner_c.as_ref().and_then(|c| c.gamma).map(|g| g * weight);
+    // The inner loop alone is asymptotically stable (σ = 0): its bound holds for every horizon.
+    let inner_gain = inner_c.as_ref().and_then(|c| c.gamma);
     let upper = if all_inner {
         inner_gain.map(|_| 0.0)
     } else {
         q_c.as_ref().and_then(|c| c.gamma).map(|g| g * weight)
     };
-    // The region by the bound, from the inner loop's storage (cert::Output::DeltaN).
+    // The region by the bound, from the inner loop's storage (cert::inner_loop_descriptor).
     let region_proof = inner_c.as_ref().filter(|c| c.gamma.is_some()).map(|c| {
         let model = sc.arm_model();
         let nominal = region::Nominal {
@@ -805,14 +799,7 @@ fn robust_stability(
             horizon,
             step: sc.step(),
         };
-        region::prove(
-            &nominal,
-            &cert_truths,
-            &region,
-            &c.state_bound,
-            cert::kappa(&f.rcf.a1, &f.inner, sigma),
-            sigma,
-        )
+        region::prove(&nominal, &cert_truths, &region, &c.state_bound)
     });
     let region_proved = region_proof.as_ref().is_some_and(|p| p.holds);
     let verdict = if lower.is_none_or(|l| l >= 1.0) {
@@ -991,7 +978,7 @@ fn robust_stability(
         5,
         match inner_gain {
             Some(g) => Item::verdict(
-                "inner loop: certified incremental gain of (v, f) ↦ θ − w (rad per N·m; f: a torque added to the true arm)",
+                "inner loop: the true inner loop's certified incremental gain, added torque ↦ θ (rad per N·m)",
                 g,
                 true,
             ),

@@ -22,32 +22,21 @@
 //! `|g1| ≤ Z2 (3 ᾱ s̄ + 3 ω̄² c̄)`, `|g2| ≤ Z2 (ᾱ s̄ + ω̄² c̄)`, `|C11|, |C21| ≤ 2 Z2 ω̄ s̄`,
 //! `|C12| ≤ 4 Z2 ω̄ s̄` with `s̄ = max |sin θ2|`, `c̄ = max |cos θ2|` on the range — and enters as
 //! a bounded time-varying scalar (S-procedure). The output is `A′(δθ − δw) = δQ` (the
-//! Lipschitz bound `U` of `Q`), or `δθ − δw` (the incremental gain of `ΔN′ T′⁻¹`, the inner
-//! loop's obligation).
+//! Lipschitz bound `U` of `Q`). The true inner loop alone — the obligation condition (4) rests
+//! on — has its own, smaller system ([`inner_loop_descriptor`]).
 //!
 //! What this proves (docs/check.md): for inputs `va, vb` in a convex set every member of
 //! which drives the model and the true arm along trajectories inside the region, from the
 //! same initial state, `‖Q va − Q vb‖ ≤ U ‖va − vb‖` in `L2[0, T]` for every `T` (integrate
-//! the differential bound along `v_s = vb + s (va − vb)`). That the region holds is not part of
-//! the proof: `check` confirms it by simulation.
+//! the differential bound along `v_s = vb + s (va − vb)`). That the region holds is proved for
+//! the nominal trajectories from the inner loop's storage ([`super::region`]) and confirmed by
+//! simulation for every trajectory `check` evaluates.
 
 use super::lmi::{certify_gain, Descriptor, GainCertificate};
 use crate::arm::ArmParams;
 use crate::rcf::arm::A1;
 use crate::scenario::RegionSpec;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
-
-/// Which output the bound is on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Output {
-    /// `z = A′(θ − w) = Q(v)`.
-    Q,
-    /// `z = θ − w = ΔN′(T′⁻¹ v)`: the inner loop's incremental stability, with a second
-    /// input, a torque `f` added to the true arm's: the gain bounds both `v ↦ θ − w` and
-    /// `f ↦ θ − w`, and the storage bounds the state pointwise (the region's proof,
-    /// [`super::region`]: the model's mismatch along the reference enters as such an `f`).
-    DeltaN,
-}
 
 /// `(s̄, c̄)`: the largest `|sin θ2|` and `|cos θ2|` on `[lo, hi] ⊂ [0, π]`.
 fn sin_cos_max(r: &RegionSpec) -> (f64, f64) {
@@ -63,7 +52,7 @@ fn sin_cos_max(r: &RegionSpec) -> (f64, f64) {
 /// The scale `κ` of the last two states `ξ = ∫δe / κ`: with σ > 0 the marginal mode of ∫δθ
 /// (not fed back when Ki′ = 0) needs a storage weight ~ (Ki″)² / 2σ; κ = √(2σ) / Ki″ keeps
 /// it O(1).
-pub fn kappa(a1: &A1, inner: &A1, sigma: f64) -> f64 {
+fn kappa(a1: &A1, inner: &A1, sigma: f64) -> f64 {
     if sigma > 0.0 {
         (2.0 * sigma).sqrt() / (a1.ki - inner.ki).amax().max(1.0)
     } else {
@@ -79,7 +68,6 @@ pub fn arm_descriptor(
     a1: &A1,
     inner: &A1,
     region: &RegionSpec,
-    output: Output,
     sigma: f64,
 ) -> Descriptor {
     let outer = A1 {
@@ -103,19 +91,10 @@ pub fn arm_descriptor(
     }
     let mut c = DMatrix::zeros(2, n);
     for j in 0..2 {
-        match output {
-            Output::Q => {
-                c[(j, 6 + j)] = outer.kp[j];
-                c[(j, 8 + j)] = outer.kd[j];
-                c[(j, 10 + j)] = outer.ki[j] * kappa;
-            }
-            Output::DeltaN => {
-                c[(j, 6 + j)] = 1.0;
-            }
-        }
+        c[(j, 6 + j)] = outer.kp[j];
+        c[(j, 8 + j)] = outer.kd[j];
+        c[(j, 10 + j)] = outer.ki[j] * kappa;
     }
-    // Inputs: δv; for the inner loop's bound also a torque δf on the true arm.
-    let nv = if output == Output::DeltaN { 4 } else { 2 };
     let [lo, hi] = region.theta2;
     let cos_vertices = [lo.cos(), hi.cos()];
     let mut vertices = Vec::new();
@@ -124,7 +103,7 @@ pub fn arm_descriptor(
     for truth in truths {
         for &cw in &cos_vertices {
             for &ct in &cos_vertices {
-                let mut g = DMatrix::zeros(4, n + 4 + nv);
+                let mut g = DMatrix::zeros(4, n + 4 + 2);
                 let m = model.mass_matrix_cos(cw);
                 let mt = truth.mass_matrix_cos(ct);
                 for j in 0..2 {
@@ -138,10 +117,6 @@ pub fn arm_descriptor(
                     g[(j, 2 + j)] = -a1.kd[j];
                     g[(j, 4 + j)] = -a1.ki[j];
                     g[(j, n + 4 + j)] = 1.0;
-                    if nv == 4 {
-                        // a torque f added to the true arm's (the region's bound, [`Output`])
-                        g[(2 + j, n + 6 + j)] = 1.0;
-                    }
                     // A′ + A_in = A1 cancels on δw: only A_in(δe) is left (∫δe = κ ξ).
                     g[(2 + j, 6 + j)] = -inner.kp[j];
                     g[(2 + j, 8 + j)] = -inner.kd[j];
@@ -201,7 +176,7 @@ pub fn arm_descriptor(
         c,
         vertices,
         uncertain,
-        nv,
+        nv: 2,
         sigma,
         x_scale,
         a_scale: vec![w0 * w0; 4],
@@ -242,7 +217,7 @@ pub fn inner_loop_refusal(truth: &ArmParams, inner: &A1, region: &RegionSpec) ->
     None
 }
 
-/// Bounds the chosen output's incremental L2 gain on the region (see the module doc), for
+/// Bounds `Q`'s incremental L2 gain (its Lipschitz norm) on the region (see the module doc), for
 /// every true arm in the convex hull of `truths` (one storage function for all of them).
 pub fn certify(
     model: &ArmParams,
@@ -250,12 +225,103 @@ pub fn certify(
     a1: &A1,
     inner: &A1,
     region: &RegionSpec,
-    output: Output,
     sigma: f64,
 ) -> GainCertificate {
-    certify_gain(&arm_descriptor(
-        model, truths, a1, inner, region, output, sigma,
-    ))
+    certify_gain(&arm_descriptor(model, truths, a1, inner, region, sigma))
+}
+
+/// The true inner loop alone, for the arms in the hull of `truths`: the variational system of
+/// `M̃(θ) θ̈ + H̃(θ, θ̇) + A_in(θ − r) = τ(t) + f` for a fixed reference `r` and torque `τ`,
+/// `M̃ δθ̈ + g̃ δθ2 + C̃ δθ̇ + A_in(δθ) = δf`, state `(δθ, δθ̇, ∫δθ)` (the integral only when
+/// `Ki′ > 0`), output `δθ`. A bound `γ` is its incremental L2 gain from an added torque `f`:
+/// the true inner loop's incremental stability (contraction) on the region, the obligation
+/// condition (4) rests on; its storage bounds the state pointwise ([`super::region`]).
+pub fn inner_loop_descriptor(truths: &[ArmParams], inner: &A1, region: &RegionSpec) -> Descriptor {
+    let with_integral = inner.ki.max() > 0.0;
+    let n = if with_integral { 6 } else { 4 };
+    let mut s = DMatrix::zeros(n, n);
+    let mut t = DMatrix::zeros(n, 2);
+    let mut c = DMatrix::zeros(2, n);
+    for j in 0..2 {
+        s[(j, 2 + j)] = 1.0; // d δθ = δθ̇
+        t[(2 + j, j)] = 1.0; // d δθ̇ = δθ̈
+        if with_integral {
+            s[(4 + j, j)] = 1.0; // d ∫δθ = δθ
+        }
+        c[(j, j)] = 1.0;
+    }
+    let [lo, hi] = region.theta2;
+    let mut vertices = Vec::new();
+    for truth in truths {
+        for ct in [lo.cos(), hi.cos()] {
+            let mt = truth.mass_matrix_cos(ct);
+            let mut g = DMatrix::zeros(2, n + 2 + 2);
+            for j in 0..2 {
+                for k in 0..2 {
+                    g[(j, n + k)] = -mt[(j, k)];
+                }
+                g[(j, j)] = -inner.kp[j];
+                g[(j, 2 + j)] = -inner.kd[j];
+                if with_integral {
+                    g[(j, 4 + j)] = -inner.ki[j];
+                }
+                g[(j, n + 2 + j)] = 1.0;
+            }
+            vertices.push(g);
+        }
+    }
+    let (sb, cb) = sin_cos_max(region);
+    let (om, al) = (region.omega, region.alpha);
+    let z2 = truths.iter().map(|t| t.z[1].abs()).fold(0.0, f64::max);
+    let mut uncertain = Vec::new();
+    for (r, col, b) in [
+        (0, 1, z2 * (3.0 * al * sb + 3.0 * om * om * cb)),
+        (1, 1, z2 * (al * sb + om * om * cb)),
+        (0, 2, 2.0 * z2 * om * sb),
+        (0, 3, 4.0 * z2 * om * sb),
+        (1, 2, 2.0 * z2 * om * sb),
+    ] {
+        if b > 0.0 {
+            let mut l = DVector::zeros(2);
+            l[r] = -1.0;
+            let mut rr = DVector::zeros(n);
+            rr[col] = 1.0;
+            uncertain.push((l, rr, b));
+        }
+    }
+    // Conditioning only (see `arm_descriptor`): ω0 = √(Kp′ / m).
+    let m_mid = truths
+        .iter()
+        .map(|t| t.mass_matrix_cos(0.5 * (lo.cos() + hi.cos())).trace() * 0.5)
+        .fold(0.0, f64::max);
+    let w0 = (inner.kp.amax() / m_mid.max(1e-12)).sqrt().max(1.0);
+    let mut x_scale = vec![1.0; n];
+    for j in 0..2 {
+        x_scale[2 + j] = w0;
+        if with_integral {
+            x_scale[4 + j] = 1.0 / w0;
+        }
+    }
+    Descriptor {
+        s,
+        t,
+        c,
+        vertices,
+        uncertain,
+        nv: 2,
+        sigma: 0.0,
+        x_scale,
+        a_scale: vec![w0 * w0; 2],
+    }
+}
+
+/// [`certify_gain`] of [`inner_loop_descriptor`].
+pub fn certify_inner_loop(
+    truths: &[ArmParams],
+    inner: &A1,
+    region: &RegionSpec,
+) -> GainCertificate {
+    certify_gain(&inner_loop_descriptor(truths, inner, region))
 }
 
 /// The three-way verdict on the arm's condition (4).
@@ -291,8 +357,8 @@ pub struct ArmCertificate {
     pub lower_bound_jacobian: Option<f64>,
     /// Upper bound `U` on the Lipschitz norm of `Q` in `L2[0, T]` (certified).
     pub upper_bound: Option<f64>,
-    /// Certified incremental L2 gain of `(v, f) ↦ θ − w` on the region (the inner loop's
-    /// obligation `ΔN′ T′⁻¹ v`, and a torque `f` added to the true arm's: the region's bound).
+    /// Certified incremental L2 gain of the true inner loop from a torque added to the true
+    /// arm's to `θ`, on the region ([`inner_loop_descriptor`]): its incremental stability.
     pub inner_gain: Option<f64>,
     /// The scenario's own δ.
     pub delta: [f64; 3],

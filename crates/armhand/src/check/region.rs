@@ -11,9 +11,9 @@
 //! residual `ρ = M̃(θ̂) θ̂̈ + H̃(θ̂, θ̂̇) + A_in(ẑ′, ẑ″, ẑ) − u − d`. The family
 //! `M̃(θ_s) θ̈_s + H̃ + A_in(e_s) = u + d − (1 − s) ρ` is `θ̂` at `s = 0` and the true arm at
 //! `s = 1`; `∂x_s/∂s` solves the variational system certified for the inner loop
-//! ([`super::cert::Output::DeltaN`]) with the torque `δf = ρ`, from zero, as long as `θ_s`
+//! ([`super::cert::inner_loop_descriptor`]) with the torque `δf = ρ`, from zero, as long as `θ_s`
 //! stays in the region, and its storage bounds it: `(cᵀ(x_1 − x̂))(t)² ≤ cᵀ W c · E(t)`,
-//! `E(t) = ∫₀ᵗ e^{2σ(t−s)} |ρ(s)|² ds`. Continuity closes the argument: if these bounds put
+//! `E(t) = ∫₀ᵗ |ρ(s)|² ds`. Continuity closes the argument: if these bounds put
 //! every `θ_s` strictly inside the region at every `t ≤ T`, no `θ_s` can leave it first.
 //! The error of the integration is not assumed small: it is what `ρ` measures.
 //!
@@ -207,15 +207,13 @@ type Y6 = SVector<f64, 6>;
 
 /// Proves (or not) that the nominal trajectories stay in `region` (module doc), for each of
 /// `truths`. `bound`: the inner loop certificate's state bound
-/// ([`super::lmi::GainCertificate::state_bound`], states `δw, δẇ, ∫δw, δe, δė, ξ`,
-/// ξ = ∫δe / `kappa`); `sigma`: its exponential weight.
+/// ([`super::lmi::GainCertificate::state_bound`], states `δθ, δθ̇` and, when `Ki′ > 0`,
+/// `∫δθ`; the certificate has no exponential weight).
 pub fn prove(
     nominal: &Nominal<'_>,
     truths: &[ArmParams],
     region: &RegionSpec,
     bound: &DMatrix<f64>,
-    kappa: f64,
-    sigma: f64,
 ) -> RegionProof {
     let mut proof = RegionProof {
         holds: false,
@@ -228,12 +226,13 @@ pub fn prove(
         margin: f64::INFINITY,
         why_not: None,
     };
-    if bound.nrows() != 12 || truths.is_empty() {
+    let with_integral = nominal.inner.ki.max() > 0.0;
+    if bound.nrows() != if with_integral { 6 } else { 4 } || truths.is_empty() {
         proof.why_not = Some("no verified storage of the inner loop".into());
         return proof;
     }
     for truth in truths {
-        one_truth(nominal, truth, region, bound, kappa, sigma, &mut proof);
+        one_truth(nominal, truth, region, bound, &mut proof);
     }
     let [lo_r, hi_r] = region.theta2;
     proof.margin = proof
@@ -254,8 +253,6 @@ fn one_truth(
     truth: &ArmParams,
     region: &RegionSpec,
     bound: &DMatrix<f64>,
-    kappa: f64,
-    sigma: f64,
     proof: &mut RegionProof,
 ) {
     let inner = nm.inner;
@@ -288,8 +285,22 @@ fn one_truth(
         let ddq = truth.forward_dynamics(&q, &dq, &(u + Vec2::new(d, d) - ain(&e, &de, &ie)));
         *dy = Y6::from_column_slice(&[dq[0], dq[1], ddq[0], ddq[1], e[0], e[1]]);
     };
-    let h = nm.step;
-    let n = (nm.horizon / h).round() as usize;
+    // The run's step resolves the true inner loop's fastest mode (≈ Kd′ / λ_min(M̃)): ten
+    // steps per time constant. The residual measures what it misses; a step too long for the
+    // transient leaves a residual too large to prove anything.
+    let lam_min = [region.theta2[0], region.theta2[1]]
+        .iter()
+        .map(|th| {
+            nalgebra::SymmetricEigen::new(truth.mass_matrix_cos(th.cos()))
+                .eigenvalues
+                .min()
+        })
+        .fold(f64::INFINITY, f64::min)
+        .max(1e-12);
+    let fast = inner.kd.max() / lam_min;
+    let sub = ((nm.step * fast / 0.1).ceil() as usize).clamp(1, 64);
+    let h = nm.step / sub as f64;
+    let n = (nm.horizon / nm.step).round() as usize * sub;
     let r0 = match nm.reference.at(0.0) {
         Ok(r) => r,
         Err(e) => return fail(proof, 0.0, format!("the reference: {e:?}")),
@@ -318,13 +329,14 @@ fn one_truth(
     }
     let zt = truth.z.map(Iv::pt);
     let [lo_r, hi_r] = region.theta2;
-    let grow = (2.0 * sigma * h).exp() * (1.0 + 1e-15);
     let mut energy = 0.0;
     let ain_gain: [f64; 2] = std::array::from_fn(|j| {
-        let mut c = DVector::zeros(12);
-        c[6 + j] = inner.kp[j];
-        c[8 + j] = inner.kd[j];
-        c[10 + j] = inner.ki[j] * kappa;
+        let mut c = DVector::zeros(bound.nrows());
+        c[j] = inner.kp[j];
+        c[2 + j] = inner.kd[j];
+        if bound.nrows() == 6 {
+            c[4 + j] = inner.ki[j];
+        }
         (c.transpose() * bound * &c)[(0, 0)].max(0.0).sqrt()
     });
     let gain = |i: usize| bound[(i, i)].max(0.0).sqrt();
@@ -373,10 +385,10 @@ fn one_truth(
         let t1 = t0 + h;
         let rho2 = en[8].sq_sup() + en[9].sq_sup();
         proof.residual = proof.residual.max(en[8].mag()).max(en[9].mag());
-        let amp = (grow.max(1.0) * (energy + h * rho2)).sqrt() * (1.0 + 1e-12);
-        energy = grow * energy + h * grow.max(1.0) * rho2;
-        let dev = [gain(6) * amp, gain(7) * amp];
-        let ddev = [gain(8) * amp, gain(9) * amp];
+        energy += h * rho2;
+        let amp = energy.sqrt() * (1.0 + 1e-12);
+        let dev = [gain(0) * amp, gain(1) * amp];
+        let ddev = [gain(2) * amp, gain(3) * amp];
         proof.deviation = proof.deviation.max(dev[0]).max(dev[1]);
         proof.error = proof
             .error

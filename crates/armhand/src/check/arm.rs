@@ -675,12 +675,104 @@ fn jacobian_lower_bound(sc: &Scenario, truth: ArmParams) -> Option<f64> {
     Some(best)
 }
 
+/// The certificates of condition (4) for the arm, independent of the lower bound's
+/// searches (computed beside them).
+struct Certificates {
+    /// The δ of the true arms the LMIs are written for.
+    cert_deltas: Vec<[f64; 3]>,
+    /// Why the inner loop was refused before the LMI.
+    refusal: Option<String>,
+    /// The exponential weight of `Q`'s lemma (1/s).
+    sigma: f64,
+    /// The true inner loop's certificate.
+    inner_c: Option<lmi::GainCertificate>,
+    /// `Q`'s certificate (`None` when `Q ≡ 0` or refused).
+    q_c: Option<lmi::GainCertificate>,
+    /// The region by the bound.
+    region_proof: Option<region::RegionProof>,
+}
+
+fn certificates(sc: &Scenario, s: &CheckSettings) -> Certificates {
+    let horizon = sc.spec().simulation.horizon;
+    let f = sc.arm_factorization();
+    let own = sc.spec().arm.delta;
+    let region = sc.spec().arm.region;
+    let all_inner = f.all_inner();
+    // The certificate's set of true arms: the scenario's own δ; with `certify_box`, the
+    // physical corners of the declared δ box (the LMI is affine in M̃, linear in Z̃: one
+    // storage function for the corners holds on their convex hull), or the scenario's δ
+    // when the box has no physical corner.
+    let b = delta_box(sc);
+    let z = sc.arm_model();
+    let mut cert_deltas: Vec<[f64; 3]> = if s.certify_box {
+        corners(&b)
+            .into_iter()
+            .filter(|c| z.perturbed(*c).physicality().holds())
+            .collect()
+    } else {
+        Vec::new()
+    };
+    if cert_deltas.is_empty() {
+        cert_deltas.push(own);
+    }
+    let cert_truths: Vec<ArmParams> = cert_deltas.iter().map(|d| z.perturbed(*d)).collect();
+    let refusal = cert_truths
+        .iter()
+        .find_map(|t| cert::inner_loop_refusal(t, &f.inner, &region));
+    // A marginal mode (∫θ, not fed back when Ki′ = 0) needs the weighted lemma on [0, T].
+    let sigma = if f.inner.ki.min() > 0.0 {
+        0.0
+    } else {
+        1.0 / horizon
+    };
+    let (inner_c, q_c) = if refusal.is_some() {
+        (None, None)
+    } else {
+        let model = sc.arm_model();
+        // The two certificates are independent SDPs: solved side by side on rayon's pool.
+        let (dn, q) = rayon::join(
+            || cert::certify_inner_loop(&cert_truths, &f.inner, &region),
+            || {
+                (!all_inner).then(|| {
+                    cert::certify(&model, &cert_truths, &f.rcf.a1, &f.inner, &region, sigma)
+                })
+            },
+        );
+        (Some(dn), q)
+    };
+    // The region by the bound, from the inner loop's storage (cert::inner_loop_descriptor).
+    let region_proof = inner_c.as_ref().filter(|c| c.gamma.is_some()).map(|c| {
+        let model = sc.arm_model();
+        let nominal = region::Nominal {
+            model: &model,
+            inner: &f.inner,
+            reference: sc.joint_reference(),
+            disturbance: &sc.spec().arm.disturbance,
+            horizon,
+            step: sc.step(),
+        };
+        region::prove(&nominal, &cert_truths, &region, &c.state_bound)
+    });
+    Certificates {
+        cert_deltas,
+        refusal,
+        sigma,
+        inner_c,
+        q_c,
+        region_proof,
+    }
+}
+
 fn robust_stability(
     sc: &Scenario,
     s: &CheckSettings,
 ) -> (Condition, Option<f64>, usize, ArmCertificate) {
     let horizon = sc.spec().simulation.horizon;
-    let est = lipschitz(sc, s);
+    // The lower bound's searches and the certificates are independent: side by side.
+    let ((est, jac_l), certs) = rayon::join(
+        || (lipschitz(sc, s), jacobian_lower_bound(sc, sc.arm_truth())),
+        || certificates(sc, s),
+    );
     let fmt_d = |d: &[f64; 3]| format!("δ = ({:+.4}, {:+.4}, {:+.4})", d[0], d[1], d[2]);
     let worst = |which: usize| -> Option<(f64, String)> {
         let mut w: Option<(f64, String)> = Some((0.0, String::new()));
@@ -727,8 +819,6 @@ fn robust_stability(
     let npairs = est.pairs * est.per_point.len();
     let f = sc.arm_factorization();
     let own = sc.spec().arm.delta;
-    let truth = sc.arm_truth();
-    let jac_l = jacobian_lower_bound(sc, truth);
     let lower = match (pairs_l, jac_l) {
         (Some(a), Some(b)) => Some(a.max(b)),
         _ => None,
@@ -738,48 +828,16 @@ fn robust_stability(
     let ig = |g: Vec2| g[0];
     let inner_gains = [ig(f.inner.kp), ig(f.inner.kd), ig(f.inner.ki)];
     let all_inner = f.all_inner();
-    // The certificate's set of true arms: the scenario's own δ; with `certify_box`, the
-    // physical corners of the declared δ box (the LMI is affine in M̃, linear in Z̃: one
-    // storage function for the corners holds on their convex hull), or the scenario's δ
-    // when the box has no physical corner.
+    let Certificates {
+        cert_deltas,
+        refusal,
+        sigma,
+        inner_c,
+        q_c,
+        region_proof,
+    } = certs;
     let b = delta_box(sc);
     let z = sc.arm_model();
-    let mut cert_deltas: Vec<[f64; 3]> = if s.certify_box {
-        corners(&b)
-            .into_iter()
-            .filter(|c| z.perturbed(*c).physicality().holds())
-            .collect()
-    } else {
-        Vec::new()
-    };
-    if cert_deltas.is_empty() {
-        cert_deltas.push(own);
-    }
-    let cert_truths: Vec<ArmParams> = cert_deltas.iter().map(|d| z.perturbed(*d)).collect();
-    let refusal = cert_truths
-        .iter()
-        .find_map(|t| cert::inner_loop_refusal(t, &f.inner, &region));
-    // A marginal mode (∫θ, not fed back when Ki′ = 0) needs the weighted lemma on [0, T].
-    let sigma = if f.inner.ki.min() > 0.0 {
-        0.0
-    } else {
-        1.0 / horizon
-    };
-    let (inner_c, q_c) = if refusal.is_some() {
-        (None, None)
-    } else {
-        let model = sc.arm_model();
-        // The two certificates are independent SDPs: solved side by side on rayon's pool.
-        let (dn, q) = rayon::join(
-            || cert::certify_inner_loop(&cert_truths, &f.inner, &region),
-            || {
-                (!all_inner).then(|| {
-                    cert::certify(&model, &cert_truths, &f.rcf.a1, &f.inner, &region, sigma)
-                })
-            },
-        );
-        (Some(dn), q)
-    };
     let weight = (sigma * horizon).exp();
     // The inner loop alone is asymptotically stable (σ = 0): its bound holds for every horizon.
     let inner_gain = inner_c.as_ref().and_then(|c| c.gamma);
@@ -788,19 +846,6 @@ fn robust_stability(
     } else {
         q_c.as_ref().and_then(|c| c.gamma).map(|g| g * weight)
     };
-    // The region by the bound, from the inner loop's storage (cert::inner_loop_descriptor).
-    let region_proof = inner_c.as_ref().filter(|c| c.gamma.is_some()).map(|c| {
-        let model = sc.arm_model();
-        let nominal = region::Nominal {
-            model: &model,
-            inner: &f.inner,
-            reference: sc.joint_reference(),
-            disturbance: &sc.spec().arm.disturbance,
-            horizon,
-            step: sc.step(),
-        };
-        region::prove(&nominal, &cert_truths, &region, &c.state_bound)
-    });
     let region_proved = region_proof.as_ref().is_some_and(|p| p.holds);
     let verdict = if lower.is_none_or(|l| l >= 1.0) {
         cert::Verdict::Fails

@@ -697,8 +697,7 @@ struct Verified {
 ///
 /// Numerics, by construction: the system is rescaled exactly (powers of two, see
 /// [`Descriptor::x_scale`]) so that the dynamic rows are of order one, the output either
-/// normalised after the state scaling or before it (both tried, the smaller verified bound
-/// kept); the minimum `γ̃²` is found, then a second
+/// normalised before the state scaling or, if that point does not verify, after it; the minimum `γ̃²` is found, then a second
 /// solve at `γ̃²` 1 % above it maximises the storage's strict decrease; the `γ` that this
 /// storage proves is then recomputed and **verified independently** ([`verify`]: largest
 /// eigenvalue of every vertex LMI, with an explicit multiplier, in `f64` below minus a
@@ -711,24 +710,17 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
         let a = first_solve(d, false);
         return finish(a, true);
     }
-    let (a, b) = rayon::join(|| first_solve(d, false), || first_solve(d, true));
-    // A scaling whose first point did not verify is solved again with a margin only if its
-    // solver optimum could still beat the other's verified bound (no point of an SDP proves
-    // less than its optimum, up to the solver's tolerance of 1e-8 relative).
-    let could_win = |x: &FirstSolve, y: &FirstSolve| match (x.verified.g2, y.verified.g2) {
-        (Some(_), _) => false,
-        (None, Some(gy)) => x.g2 * (1.0 - 1e-6) < gy,
-        (None, None) => true,
-    };
-    let (wa, wb) = (could_win(&a, &b), could_win(&b, &a));
-    let (a, b) = rayon::join(|| finish(a, wa), || finish(b, wb));
+    // The output's factor taken before the state scaling first: on every system measured
+    // (the paper's arm, the linear arm, the hulls of tests/certificate.rs) it is the one whose
+    // point verifies, with the same bound as the best of both; the other is solved only when
+    // it does not (one SDP instead of two on the usual path).
+    let a = finish(first_solve(d, true), true);
+    if a.gamma.is_some() {
+        return a;
+    }
+    let b = finish(first_solve(d, false), true);
     let iterations = a.iterations + b.iterations;
-    let best = match (a.gamma, b.gamma) {
-        (Some(x), Some(y)) if y < x => b,
-        (Some(_), _) => a,
-        (None, Some(_)) => b,
-        (None, None) => a,
-    };
+    let best = if b.gamma.is_some() { b } else { a };
     GainCertificate { iterations, ..best }
 }
 

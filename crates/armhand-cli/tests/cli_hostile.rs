@@ -521,12 +521,16 @@ fn sweep_outputs_are_all_old_or_all_new_under_sigkill() {
         kill_after(c, ms);
         let now = outputs(&d.path().join("o"));
         assert!(now == old || now == new, "after a kill at {ms} ms: a mix");
-        // Finish the interrupted sweep (or start afresh) and go back to the old one.
-        let o = armhand(d.path())
-            .args(sweep("2"))
-            .arg("--resume")
-            .output()
-            .unwrap();
+        // Finish the interrupted sweep (or start afresh) and go back to the old one. A kill
+        // before the new sweep wrote its journal's heading leaves the old finished sweep,
+        // which `--resume` rightly refuses to continue as another: then start afresh.
+        let journal = std::fs::read_to_string(d.path().join("o/journal.csv")).unwrap_or_default();
+        let mut again = armhand(d.path());
+        again.args(sweep("2"));
+        if journal.lines().count() >= 2 || now == new {
+            again.arg("--resume");
+        }
+        let o = again.output().unwrap();
         assert!(o.status.success(), "{}", stderr(&o));
         assert_eq!(outputs(&d.path().join("o")), new);
         assert!(armhand(d.path())

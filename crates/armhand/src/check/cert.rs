@@ -60,6 +60,20 @@ fn kappa(a1: &A1, inner: &A1, sigma: f64) -> f64 {
     }
 }
 
+/// The bounds on the region of the remainder's entries for an arm with `Z2 = z2`, as
+/// `(row, column of δq, bound)`: `g1`, `g2` on `δq2`, `C11`, `C12`, `C21` on `δq̇` (module doc).
+fn remainder_bounds(z2: f64, region: &RegionSpec) -> [(usize, usize, f64); 5] {
+    let (sb, cb) = sin_cos_max(region);
+    let (om, al) = (region.omega, region.alpha);
+    [
+        (0, 1, z2 * (3.0 * al * sb + 3.0 * om * om * cb)),
+        (1, 1, z2 * (al * sb + om * om * cb)),
+        (0, 2, 2.0 * z2 * om * sb),
+        (0, 3, 4.0 * z2 * om * sb),
+        (1, 2, 2.0 * z2 * om * sb),
+    ]
+}
+
 /// The incremental system for the model `model`, the true arm `truth`, the controller `a1`
 /// and the inner part `inner` of it, on `region`, in error coordinates (module doc).
 pub fn arm_descriptor(
@@ -126,20 +140,11 @@ pub fn arm_descriptor(
             }
         }
     }
-    let (sb, cb) = sin_cos_max(region);
-    let (om, al) = (region.omega, region.alpha);
     let mut uncertain = Vec::new();
     // The true arm's bounds: the largest `Z̃2` of the set (every bound is proportional to it).
     let z2_truth = truths.iter().map(|t| t.z[1].abs()).fold(0.0, f64::max);
     for (is_truth, z2) in [(false, model.z[1]), (true, z2_truth)] {
-        // (row, column of δq, bound): g1, g2 on δq2; C11, C12, C21 on δq̇.
-        for (r, col, b) in [
-            (0, 1, z2 * (3.0 * al * sb + 3.0 * om * om * cb)),
-            (1, 1, z2 * (al * sb + om * om * cb)),
-            (0, 2, 2.0 * z2 * om * sb),
-            (0, 3, 4.0 * z2 * om * sb),
-            (1, 2, 2.0 * z2 * om * sb),
-        ] {
+        for (r, col, b) in remainder_bounds(z2, region) {
             if b > 0.0 {
                 let mut l = DVector::zeros(4);
                 let mut rr = DVector::zeros(n);
@@ -270,17 +275,9 @@ pub fn inner_loop_descriptor(truths: &[ArmParams], inner: &A1, region: &RegionSp
             vertices.push(g);
         }
     }
-    let (sb, cb) = sin_cos_max(region);
-    let (om, al) = (region.omega, region.alpha);
     let z2 = truths.iter().map(|t| t.z[1].abs()).fold(0.0, f64::max);
     let mut uncertain = Vec::new();
-    for (r, col, b) in [
-        (0, 1, z2 * (3.0 * al * sb + 3.0 * om * om * cb)),
-        (1, 1, z2 * (al * sb + om * om * cb)),
-        (0, 2, 2.0 * z2 * om * sb),
-        (0, 3, 4.0 * z2 * om * sb),
-        (1, 2, 2.0 * z2 * om * sb),
-    ] {
+    for (r, col, b) in remainder_bounds(z2, region) {
         if b > 0.0 {
             let mut l = DVector::zeros(2);
             l[r] = -1.0;

@@ -28,6 +28,10 @@ pub struct CheckArgs {
     /// Signal pairs per uncertainty point for the arm's Lipschitz estimate.
     #[arg(long, default_value_t = CheckSettings::default().pairs as u64, value_parser = clap::value_parser!(u64).range(1..10_000))]
     pub pairs: u64,
+    /// Physical points of the arm's δ box swept to confirm its region by simulation (each
+    /// true arm under the nominal input and the disturbance).
+    #[arg(long, default_value_t = CheckSettings::default().region_samples as u64, value_parser = clap::value_parser!(u64).range(1..100_000))]
+    pub region_samples: u64,
     /// Certify the arm's condition (4) over the declared δ box (its physical corners' convex
     /// hull) instead of at the scenario's δ alone: one larger SDP, minutes rather than seconds.
     #[arg(long)]
@@ -67,6 +71,7 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
     let settings = CheckSettings {
         seed: args.seed,
         pairs: args.pairs as usize,
+        region_samples: args.region_samples as usize,
         certify_box: args.certify_box,
         ..CheckSettings::default()
     };

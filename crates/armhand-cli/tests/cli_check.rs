@@ -202,9 +202,47 @@ fn the_arm_conditions_are_computed_and_reported_with_their_method() {
         .as_str()
         .unwrap()
         .starts_with("worst pair"));
+    // The region confirmed over a sweep of the δ box: 64 physical true arms by default.
+    let sweep = &r["arm_certificate"]["region_sweep"];
+    assert_eq!(sweep["samples"], 64, "{sweep}");
+    assert_eq!(sweep["holds"], true, "{sweep}");
+    assert!(sweep["margin"].as_f64().unwrap() > 0.1, "{sweep}");
+    assert_eq!(item(rs, "region, over a sweep of the δ box")["holds"], true);
     // Same seed, same figures.
     let (again, _) = check_json(None);
     assert_eq!(rs, condition(&again, 0, "robust-stability"));
+}
+
+/// A declared region the uncertain arms leave: the sweep says so (negative margin) and the
+/// arm is not certified, whatever the bound at the scenario's δ says.
+#[test]
+fn a_region_the_box_leaves_fails_the_region_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("tight.toml");
+    // The paper's arms reach 2.33 rad/s over the box; 2.1 is not enough room.
+    fs::write(
+        &p,
+        "[arm.region]
+omega = 2.1
+",
+    )
+    .unwrap();
+    let out = armhand()
+        .args(["check", "--json", "--pairs", "1", "--region-samples", "8"])
+        .arg(&p)
+        .output()
+        .unwrap();
+    let r: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let c = &r["arm_certificate"];
+    assert_eq!(c["region_sweep"]["samples"], 8, "{c}");
+    assert_eq!(c["region_sweep"]["holds"], false, "{c}");
+    assert!(c["region_sweep"]["margin"].as_f64().unwrap() < 0.0, "{c}");
+    assert_ne!(c["verdict"], "certified", "{c}");
+    armhand()
+        .args(["check", "--region-samples", "0"])
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("--region-samples"));
 }
 
 #[test]

@@ -301,13 +301,14 @@ fn simulate_seconds(py: Python<'_>, scenario: &PyScenario, repeats: usize) -> f6
 
 /// `armhand check`'s report as JSON text (the CLI's `--json`).
 #[pyfunction]
-#[pyo3(signature = (scenario, seed=None, pairs=None, certify_box=false))]
+#[pyo3(signature = (scenario, seed=None, pairs=None, certify_box=false, region_samples=None))]
 fn check(
     py: Python<'_>,
     scenario: &PyScenario,
     seed: Option<u64>,
     pairs: Option<usize>,
     certify_box: bool,
+    region_samples: Option<usize>,
 ) -> PyResult<PyObject> {
     let mut settings = armhand::check::CheckSettings {
         certify_box,
@@ -323,6 +324,14 @@ fn check(
             )));
         }
         settings.pairs = p;
+    }
+    if let Some(n) = region_samples {
+        if !(1..100_000).contains(&n) {
+            return Err(InputError::new_err(format!(
+                "`region_samples` = {n}: must lie in [1, 99999]"
+            )));
+        }
+        settings.region_samples = n;
     }
     let sc = &scenario.inner;
     let report = py.allow_threads(|| armhand::check::check(sc, &settings));

@@ -67,6 +67,8 @@ def test_check_matches_the_cli(cli):
 def test_check_errors():
     with pytest.raises(InputError, match="`pairs` = 0"):
         armhand.check(pairs=0)
+    with pytest.raises(InputError, match="`region_samples` = 0"):
+        armhand.check(region_samples=0)
 
 
 def test_sweep_matches_the_cli_at_every_thread_count(cli, tmp_path):

@@ -281,3 +281,69 @@ fn the_region_is_proved_around_the_nominal_run() {
         "{q:?}"
     );
 }
+
+/// The region sweep's runs (`region::extent`, a confirmation by simulation): at the scenario's
+/// δ the trajectory lies inside what the bound proves (the proof is sound against it) and
+/// reaches most of it (the bound's speed and elbow range within 1 % of it; the bound's
+/// acceleration, an interval evaluation, at most 1.5× the simulated one), and its figures do
+/// not depend on the run's step once the fastest mode is resolved; a physical arm whose
+/// fastest mode RK4 cannot resolve at the step's limit is reported as unresolved, not as a
+/// divergence of the system.
+#[test]
+fn the_region_sweep_runs_agree_with_the_bound_and_name_what_they_cannot_resolve() {
+    use armhand::check::region::{extent, prove, ExtentError, Nominal};
+    use armhand::scenario::{Scenario, ScenarioSpec};
+    let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
+    let f = sc.arm_factorization();
+    let (model, truth) = (sc.arm_model(), sc.arm_truth());
+    let nominal = Nominal {
+        model: &model,
+        inner: &f.inner,
+        reference: sc.joint_reference(),
+        disturbance: &sc.spec().arm.disturbance,
+        horizon: sc.spec().simulation.horizon,
+        step: sc.step(),
+    };
+    let region = sc.spec().arm.region;
+    let c = certify_inner_loop(&[truth], &f.inner, &region);
+    let p = prove(&nominal, &[truth], &region, &c.state_bound);
+    assert!(p.holds, "{p:?}");
+    let x = extent(&nominal, sc.tables(), &truth, &region).unwrap();
+    assert!(
+        x.theta2[0] >= p.theta2[0] && x.theta2[1] <= p.theta2[1],
+        "{x:?} {p:?}"
+    );
+    assert!(x.omega <= p.omega && x.alpha <= p.alpha, "{x:?} {p:?}");
+    assert!(p.omega <= 1.01 * x.omega, "{x:?} {p:?}");
+    assert!(p.theta2[0] >= x.theta2[0] - 0.01 && p.theta2[1] <= x.theta2[1] + 0.01);
+    assert!(p.alpha <= 1.5 * x.alpha, "{x:?} {p:?}");
+    // A finer step: the same figures to 1e-5 (the extremes are taken at the nodes, so a
+    // finer grid also samples the peaks more closely).
+    let fine = Nominal {
+        step: sc.step() / 4.0,
+        ..nominal
+    };
+    let y = extent(&fine, sc.tables(), &truth, &region).unwrap();
+    for (a, b) in [
+        (x.theta2[0], y.theta2[0]),
+        (x.theta2[1], y.theta2[1]),
+        (x.omega, y.omega),
+        (x.alpha, y.alpha),
+    ] {
+        assert!((a - b).abs() < 1e-5 * b.abs().max(1.0), "{x:?} {y:?}");
+    }
+    // Z3 (Z1 − Z3) barely above Z2²: physical, with λ_min(M̃) ≈ 3e-6 kg·m² at θ2 = 0 (a
+    // region whose elbow range starts there), so Kd′ / λ_min ≈ 1.4e7 /s.
+    let z3 = 0.153;
+    let z1 = z3 + (truth.z[1] * truth.z[1] + 2e-6) / z3;
+    let stiff = ArmParams::new([z1, truth.z[1], z3]);
+    assert!(stiff.physicality().holds());
+    let straight = RegionSpec {
+        theta2: [0.0, 3.0],
+        ..region
+    };
+    match extent(&nominal, sc.tables(), &stiff, &straight) {
+        Err(ExtentError::Unresolved(h_lambda)) => assert!(h_lambda > 1.0, "{h_lambda}"),
+        other => panic!("{other:?}"),
+    }
+}

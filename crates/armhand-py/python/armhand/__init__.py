@@ -190,15 +190,15 @@ def run(scenario: Optional[Scenario] = None) -> RunResult:
     return RunResult(outcome, summary, traj)
 
 
-def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pairs: Optional[int] = None, certify_box: bool = False) -> Dict[str, Any]:
+def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pairs: Optional[int] = None, certify_box: bool = False, region_samples: Optional[int] = None) -> Dict[str, Any]:
     """The paper's conditions computed from the scenario's operators: the dict
     ``armhand check --json`` prints (``verdict``, ``arm``, ``fingers``, each condition with
     its figure, bound and verdict; ``arm_certificate``: the arm's condition (4) with its
-    lower bound, certified upper bound and what it covers). ``seed``, ``pairs`` and
-    ``certify_box`` as the CLI's options. Releases the GIL (it takes about 13 s on 2 cores,
+    lower bound, certified upper bound and what it covers). ``seed``, ``pairs``,
+    ``certify_box`` and ``region_samples`` as the CLI's options. Releases the GIL (it takes about 13 s on 2 cores,
     most of it the arm's certificate; minutes with ``certify_box``)."""
     s = scenario or Scenario.default()
-    return _armhand.check(s._native, seed, pairs, certify_box)
+    return _armhand.check(s._native, seed, pairs, certify_box, region_samples)
 
 
 class SweepResult:

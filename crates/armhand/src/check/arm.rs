@@ -361,6 +361,16 @@ impl Envelope {
         self.omega = self.omega.max(o.omega);
         self.alpha = self.alpha.max(o.alpha);
     }
+    /// The smallest relative margin to the region's bounds (`1 − used / bound`; for `θ2`, the
+    /// room left relative to the range's width), as [`super::region::RegionProof::margin`].
+    pub fn margin(&self, r: &RegionSpec) -> f64 {
+        let width = r.theta2[1] - r.theta2[0];
+        (1.0 - self.omega / r.omega)
+            .min(1.0 - self.alpha / r.alpha)
+            .min((self.theta2[0] - r.theta2[0]) / width)
+            .min((r.theta2[1] - self.theta2[1]) / width)
+    }
+
     /// Whether it lies inside the declared region.
     pub fn inside(&self, r: &RegionSpec) -> bool {
         self.theta2[0] >= r.theta2[0]
@@ -422,6 +432,125 @@ fn eq4_run(sc: &Scenario, truth: ArmParams, p: &[Vec2], disturbance: bool) -> Op
         }
     }
     Some((q, ws, env))
+}
+
+/// The region confirmed over a sweep of the declared uncertainty set: seeded δ drawn
+/// uniformly from the box's physical part, each true arm driven by the nominal input
+/// `C1(r1)` and the disturbance (the trajectories the region proof speaks of).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RegionSweep {
+    /// Physical samples run.
+    pub samples: usize,
+    /// Samples whose run diverged (counted outside the region).
+    pub diverged: usize,
+    /// Samples whose fastest mode the run's step cannot resolve (left out, not counted
+    /// either way: [`region::ExtentError::Unresolved`]).
+    pub unresolved: usize,
+    /// The extent of every trajectory of the sweep (model and true arm).
+    pub envelope: Envelope,
+    /// Its smallest relative margin to the region ([`Envelope::margin`]); `-inf` if a run
+    /// diverged.
+    pub margin: f64,
+    /// Whether every sample stayed strictly inside the region.
+    pub holds: bool,
+    /// Of the samples, those inside the certificate's hull (the certified true arms).
+    pub in_hull: usize,
+    /// Whether every sample inside the hull stayed strictly inside the region.
+    pub holds_in_hull: bool,
+}
+
+/// Runs the region sweep (`s.region_samples` physical points, seed `s.seed`), in parallel;
+/// the result does not depend on the thread count (the runs are independent and merged in
+/// order).
+fn region_sweep(sc: &Scenario, s: &CheckSettings) -> SweepRuns {
+    let b = delta_box(sc);
+    let z = sc.arm_model();
+    let region = sc.spec().arm.region;
+    let mut g = SignalGen::new(s.seed ^ 0x5EE9_0F4E);
+    let mut deltas = Vec::with_capacity(s.region_samples);
+    let mut tries = 0;
+    while deltas.len() < s.region_samples && tries < 100 * s.region_samples.max(1) {
+        tries += 1;
+        let d = [0, 1, 2].map(|i| {
+            if b[i].0 < b[i].1 {
+                g.uniform(b[i].0, b[i].1)
+            } else {
+                b[i].0
+            }
+        });
+        if z.perturbed(d).physicality().holds() {
+            deltas.push(d);
+        }
+    }
+    let f = sc.arm_factorization();
+    let model = sc.arm_model();
+    let nominal = region::Nominal {
+        model: &model,
+        inner: &f.inner,
+        reference: sc.joint_reference(),
+        disturbance: &sc.spec().arm.disturbance,
+        horizon: sc.spec().simulation.horizon,
+        step: sc.step(),
+    };
+    deltas
+        .par_iter()
+        .map(|d| {
+            (
+                *d,
+                region::extent(&nominal, sc.tables(), &z.perturbed(*d), &region),
+            )
+        })
+        .collect()
+}
+
+/// The region sweep's runs: each δ and its trajectory's extent.
+type SweepRuns = Vec<([f64; 3], Result<region::Extent, region::ExtentError>)>;
+
+/// The region sweep's figures, with `hull` the certificate's vertices.
+fn region_sweep_summary(sc: &Scenario, runs: &SweepRuns, hull: &[[f64; 3]]) -> RegionSweep {
+    let region = sc.spec().arm.region;
+    let mut envelope = Envelope::empty();
+    let (mut diverged, mut unresolved, mut in_hull, mut holds_in_hull) = (0, 0, 0, true);
+    for (d, e) in runs {
+        let e = match e {
+            Ok(x) => Some(Envelope {
+                theta2: x.theta2,
+                omega: x.omega,
+                alpha: x.alpha,
+            }),
+            Err(region::ExtentError::Stopped(..)) => {
+                diverged += 1;
+                None
+            }
+            Err(region::ExtentError::Unresolved(_)) => {
+                unresolved += 1;
+                None
+            }
+        };
+        let ok = e.is_some_and(|e| e.margin(&region) > 0.0);
+        if let Some(e) = &e {
+            envelope.merge(e);
+        }
+        if cert::in_hull(hull, d) {
+            in_hull += 1;
+            holds_in_hull &= ok;
+        }
+    }
+    let margin = if diverged > 0 || runs.len() == unresolved {
+        f64::NEG_INFINITY
+    } else {
+        envelope.margin(&region)
+    };
+    RegionSweep {
+        samples: runs.len(),
+        diverged,
+        unresolved,
+        envelope,
+        margin,
+        holds: margin > 0.0,
+        in_hull,
+        holds_in_hull,
+    }
 }
 
 /// The largest ratio found and the pair that gave it (`None`: an evaluation diverged).
@@ -769,8 +898,14 @@ fn robust_stability(
 ) -> (Condition, Option<f64>, usize, ArmCertificate) {
     let horizon = sc.spec().simulation.horizon;
     // The lower bound's searches and the certificates are independent: side by side.
-    let ((est, jac_l), certs) = rayon::join(
-        || (lipschitz(sc, s), jacobian_lower_bound(sc, sc.arm_truth())),
+    let ((est, jac_l, sweep_runs), certs) = rayon::join(
+        || {
+            let ((est, jac_l), sweep_runs) = rayon::join(
+                || (lipschitz(sc, s), jacobian_lower_bound(sc, sc.arm_truth())),
+                || region_sweep(sc, s),
+            );
+            (est, jac_l, sweep_runs)
+        },
         || certificates(sc, s),
     );
     let fmt_d = |d: &[f64; 3]| format!("δ = ({:+.4}, {:+.4}, {:+.4})", d[0], d[1], d[2]);
@@ -836,6 +971,7 @@ fn robust_stability(
         q_c,
         region_proof,
     } = certs;
+    let sweep = region_sweep_summary(sc, &sweep_runs, &cert_deltas);
     let b = delta_box(sc);
     let z = sc.arm_model();
     let weight = (sigma * horizon).exp();
@@ -853,6 +989,7 @@ fn robust_stability(
         && inner_gain.is_some()
         && region_holds
         && region_proved
+        && sweep.holds_in_hull
     {
         cert::Verdict::Certified
     } else {
@@ -903,6 +1040,7 @@ fn robust_stability(
         region_seen: est.envelope,
         region_holds,
         region_proof: region_proof.clone(),
+        region_sweep: sweep.clone(),
         sigma,
         horizon,
         lmi_margin: q_c.as_ref().map(|c| c.margin),
@@ -974,6 +1112,31 @@ fn robust_stability(
             )),
             None => Item::verdict("region, by the bound: no inner-loop storage to bound it", 0.0, false),
         },
+    );
+    let se = sweep.envelope;
+    items.insert(
+        3,
+        Item::verdict(
+            format!(
+                "region, over a sweep of the δ box: {} physical true arms under C1(r1) and the disturbance stay inside",
+                sweep.samples
+            ),
+            sweep.margin,
+            sweep.holds,
+        )
+        .with_note(format!(
+            "seen θ2 ∈ [{:.4}, {:.4}], |θ̇| ≤ {:.4}, |θ̈| ≤ {:.4}; {} diverged, {} too stiff for the run's step; \
+             {} inside the certificate's hull{} (value: smallest relative margin; seed {})",
+            se.theta2[0],
+            se.theta2[1],
+            se.omega,
+            se.alpha,
+            sweep.diverged,
+            sweep.unresolved,
+            sweep.in_hull,
+            if sweep.holds_in_hull { "" } else { ", not all inside the region" },
+            s.seed
+        )),
     );
     let mut cert_item = match (&refusal, all_inner, upper) {
         (Some(r), _, _) => Item::verdict("upper bound U: refused", 0.0, false).with_note(r.clone()),

@@ -368,6 +368,8 @@ pub struct ArmCertificate {
     pub region_holds: bool,
     /// The region by the bound ([`super::region`]), when the inner loop was certified.
     pub region_proof: Option<super::region::RegionProof>,
+    /// The region confirmed over a sweep of the declared δ box (its physical part).
+    pub region_sweep: crate::check::arm::RegionSweep,
     /// Exponential weight `σ` (1/s) and horizon `T` (s): `U = e^{σT} γ_σ`.
     pub sigma: f64,
     /// The horizon `T` (s).

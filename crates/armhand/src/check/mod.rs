@@ -156,6 +156,8 @@ pub struct CheckSettings {
     pub points: usize,
     /// Grid points per axis for the physical fraction of the arm's box.
     pub grid: usize,
+    /// Physical points of the δ box swept to confirm the arm's region by simulation.
+    pub region_samples: usize,
     /// The arm's certificate for every true arm in the convex hull of the δ box's physical
     /// corners (one SDP with 4 vertex LMIs per corner), not at the scenario's δ alone (4).
     pub certify_box: bool,
@@ -169,6 +171,7 @@ impl Default for CheckSettings {
             pairs: 12,
             points: 2,
             grid: 100,
+            region_samples: 64,
             certify_box: false,
         }
     }

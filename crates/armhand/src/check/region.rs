@@ -26,14 +26,14 @@
 //! this allows twice that). Interval operations are widened outward by two units of
 //! round-off. The true arms are the certificate's vertices (the scenario's δ, or with
 //! `--certify-box` the box's physical corners): between the corners the region is confirmed
-//! by the simulation of every point evaluated, not proved.
+//! by simulation (`check`'s region sweep of the δ box, [`extent`]), not proved.
 
 use crate::arm::ArmParams;
 use crate::path::JointReference;
 use crate::rcf::arm::A1;
 use crate::rk4::Rk4;
-use crate::scenario::{RegionSpec, SineSpec};
-use crate::signal::Vec2;
+use crate::scenario::{RegionSpec, SineSpec, Tables};
+use crate::signal::{Jet, Vec2};
 use nalgebra::{DMatrix, DVector, SVector};
 
 /// A closed interval of reals. Written here (a dozen lines) rather than taken from an
@@ -187,6 +187,156 @@ fn quintic_hermite(a: [f64; 3], b: [f64; 3], h: f64, tau: f64) -> [f64; 4] {
     [p, d1 / h, d2 / (h * h), d3 / (h * h * h)]
 }
 
+/// `Kd′ / λ_min(M̃)` over the region's elbow range (1/s): the rate of the true inner loop's
+/// fastest mode.
+fn fastest_mode(truth: &ArmParams, inner: &A1, region: &RegionSpec) -> f64 {
+    let lam_min = [region.theta2[0], region.theta2[1]]
+        .iter()
+        .map(|th| {
+            nalgebra::SymmetricEigen::new(truth.mass_matrix_cos(th.cos()))
+                .eigenvalues
+                .min()
+        })
+        .fold(f64::INFINITY, f64::min)
+        .max(1e-12);
+    inner.kd.max() / lam_min
+}
+
+/// The nominal run's inputs at `t`: the reference `r1` and the feedforward `D1(r1)` (N·m),
+/// `None` where they cannot be evaluated.
+type Inputs<'a> = &'a dyn Fn(f64) -> Option<(Jet, Vec2)>;
+
+/// The exact inputs: the reference function and the model's inverse dynamics along it.
+fn exact_inputs<'a>(nm: &'a Nominal<'a>) -> impl Fn(f64) -> Option<(Jet, Vec2)> + 'a {
+    move |t| {
+        let r = nm.reference.at(t).ok()?;
+        Some((r, nm.model.inverse_dynamics(&r.w, &r.dw, &r.ddw)))
+    }
+}
+
+/// `(θ̇, θ̈, e)` of the true inner loop driven by the feedforward `u = D1(r1)` and the
+/// disturbance, at `(t, y)`, `y = (θ, θ̇, ∫e)`.
+fn inner_rhs(nm: &Nominal<'_>, truth: &ArmParams, t: f64, r: &Jet, u: &Vec2, y: &Y6) -> Y6 {
+    let inner = nm.inner;
+    let (q, dq, ie) = (
+        Vec2::new(y[0], y[1]),
+        Vec2::new(y[2], y[3]),
+        Vec2::new(y[4], y[5]),
+    );
+    let (e, de) = (q - r.w, dq - r.dw);
+    let ain =
+        inner.kp.component_mul(&e) + inner.kd.component_mul(&de) + inner.ki.component_mul(&ie);
+    let d = nm.disturbance_at(t);
+    let ddq = truth.forward_dynamics(&q, &dq, &(u + Vec2::new(d, d) - ain));
+    Y6::from_column_slice(&[dq[0], dq[1], ddq[0], ddq[1], e[0], e[1]])
+}
+
+/// Integrates [`inner_rhs`] from rest on the reference (RK4, `sub` steps per scenario step)
+/// and shows `visit` every node `(t, y, r1, D1(r1))`; `Err((t, why))` where it stopped.
+fn inner_loop_run(
+    nm: &Nominal<'_>,
+    truth: &ArmParams,
+    sub: usize,
+    inputs: Inputs<'_>,
+    mut visit: impl FnMut(f64, &Y6, &Jet, &Vec2),
+) -> Result<(), (f64, String)> {
+    let bad = std::cell::Cell::new(None::<f64>);
+    let rhs = |t: f64, y: &Y6, dy: &mut Y6| match inputs(t) {
+        Some((r, u)) => *dy = inner_rhs(nm, truth, t, &r, &u, y),
+        None => {
+            bad.set(Some(t));
+            *dy = Y6::zeros();
+        }
+    };
+    let h = nm.step / sub as f64;
+    let n = (nm.horizon / nm.step).round() as usize * sub;
+    let cannot = |t: f64| (t, "the reference cannot be evaluated".to_string());
+    let (r0, _) = inputs(0.0).ok_or_else(|| cannot(0.0))?;
+    let mut y = Y6::from_column_slice(&[r0.w[0], r0.w[1], r0.dw[0], r0.dw[1], 0.0, 0.0]);
+    for k in 0..=n {
+        let t = k as f64 * h;
+        if !y.iter().all(|v| v.is_finite()) {
+            return Err((t, "the nominal run diverged".into()));
+        }
+        if let Some(tb) = bad.get() {
+            return Err(cannot(tb));
+        }
+        let (r, u) = inputs(t).ok_or_else(|| cannot(t))?;
+        visit(t, &y, &r, &u);
+        if k < n {
+            Rk4.step(&rhs, t, h, &mut y);
+        }
+    }
+    Ok(())
+}
+
+/// The extent of one true arm's nominal trajectory and the model's (`w = r1`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extent {
+    /// `[min, max]` of `θ2` and `r1_2` (rad).
+    pub theta2: [f64; 2],
+    /// `max |θ̇_i|, |ṙ1_i|` (rad/s).
+    pub omega: f64,
+    /// `max |θ̈_i|, |r̈1_i|` (rad/s²).
+    pub alpha: f64,
+}
+
+/// Why a true arm's run was not used: its run stopped (`Stopped`, the system's outcome: a
+/// non-finite state), or its fastest mode is beyond what the run's step resolves
+/// (`Unresolved`, the numerics': more than [`MAX_SUBSTEPS`] RK4 steps per scenario step).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExtentError {
+    /// The run stopped at `t` (s), why.
+    Stopped(f64, String),
+    /// `h · Kd′ / λ_min(M̃)` at [`MAX_SUBSTEPS`] steps per scenario step.
+    Unresolved(f64),
+}
+
+/// The most RK4 steps per scenario step a sweep run takes.
+pub const MAX_SUBSTEPS: usize = 128;
+
+/// The extent of the true inner loop's trajectory for `truth` under the nominal input and the
+/// disturbance (what the region proof speaks of), for the region's sweep: RK4 with at least
+/// one step per time constant of the fastest mode (`h · Kd′ / λ_min(M̃) ≤ 1`, inside RK4's
+/// stability interval `2.79`, a local error of `1/120` of that mode's part a step), `r1` and `D1(r1)` interpolated from the scenario's tables
+/// (`Tables::interpolate`, within about 1e-13 of the functions; a confirmation by
+/// simulation, not a proof).
+pub fn extent(
+    nm: &Nominal<'_>,
+    tables: &Tables,
+    truth: &ArmParams,
+    region: &RegionSpec,
+) -> Result<Extent, ExtentError> {
+    let fast = fastest_mode(truth, nm.inner, region);
+    let need = (nm.step * fast).ceil();
+    if need > MAX_SUBSTEPS as f64 {
+        return Err(ExtentError::Unresolved(
+            nm.step * fast / MAX_SUBSTEPS as f64,
+        ));
+    }
+    let sub = (need as usize).max(1);
+    let mut x = Extent {
+        theta2: [f64::INFINITY, f64::NEG_INFINITY],
+        omega: 0.0,
+        alpha: 0.0,
+    };
+    let inputs = |t: f64| Some(tables.interpolate(t));
+    inner_loop_run(nm, truth, sub, &inputs, |t, y, r, u| {
+        let dy = inner_rhs(nm, truth, t, r, u, y);
+        for v in [y[1], r.w[1]] {
+            x.theta2 = [x.theta2[0].min(v), x.theta2[1].max(v)];
+        }
+        x.omega = [y[2], y[3], r.dw[0], r.dw[1]]
+            .iter()
+            .fold(x.omega, |a, v| a.max(v.abs()));
+        x.alpha = [dy[2], dy[3], r.ddw[0], r.ddw[1]]
+            .iter()
+            .fold(x.alpha, |a, v| a.max(v.abs()));
+    })
+    .map_err(|(t, w)| ExtentError::Stopped(t, w))?;
+    Ok(x)
+}
+
 /// The settings of the nominal run the bound is built around.
 pub struct Nominal<'a> {
     /// The model (what `D1` knows).
@@ -201,6 +351,14 @@ pub struct Nominal<'a> {
     pub horizon: f64,
     /// The integration step (s).
     pub step: f64,
+}
+
+impl Nominal<'_> {
+    /// The disturbance torque at `t` (N·m, both joints).
+    fn disturbance_at(&self, t: f64) -> f64 {
+        self.disturbance
+            .from_unit((2.0 * std::f64::consts::PI * self.disturbance.frequency * t).sin())
+    }
 }
 
 type Y6 = SVector<f64, 6>;
@@ -256,80 +414,30 @@ fn one_truth(
     proof: &mut RegionProof,
 ) {
     let inner = nm.inner;
-    let dist = |t: f64| {
-        nm.disturbance
-            .from_unit((2.0 * std::f64::consts::PI * nm.disturbance.frequency * t).sin())
-    };
     let ain = |e: &Vec2, de: &Vec2, ie: &Vec2| {
         inner.kp.component_mul(e) + inner.kd.component_mul(de) + inner.ki.component_mul(ie)
-    };
-    // The nominal run: y = (θ, θ̇, ∫e), the exact reference at every stage.
-    let bad = std::cell::Cell::new(None::<f64>);
-    let rhs = |t: f64, y: &Y6, dy: &mut Y6| {
-        let r = match nm.reference.at(t) {
-            Ok(r) => r,
-            Err(_) => {
-                bad.set(Some(t));
-                *dy = Y6::zeros();
-                return;
-            }
-        };
-        let (q, dq, ie) = (
-            Vec2::new(y[0], y[1]),
-            Vec2::new(y[2], y[3]),
-            Vec2::new(y[4], y[5]),
-        );
-        let (e, de) = (q - r.w, dq - r.dw);
-        let u = nm.model.inverse_dynamics(&r.w, &r.dw, &r.ddw);
-        let d = dist(t);
-        let ddq = truth.forward_dynamics(&q, &dq, &(u + Vec2::new(d, d) - ain(&e, &de, &ie)));
-        *dy = Y6::from_column_slice(&[dq[0], dq[1], ddq[0], ddq[1], e[0], e[1]]);
     };
     // The run's step resolves the true inner loop's fastest mode (≈ Kd′ / λ_min(M̃)): ten
     // steps per time constant. The residual measures what it misses; a step too long for the
     // transient leaves a residual too large to prove anything.
-    let lam_min = [region.theta2[0], region.theta2[1]]
-        .iter()
-        .map(|th| {
-            nalgebra::SymmetricEigen::new(truth.mass_matrix_cos(th.cos()))
-                .eigenvalues
-                .min()
-        })
-        .fold(f64::INFINITY, f64::min)
-        .max(1e-12);
-    let fast = inner.kd.max() / lam_min;
+    let fast = fastest_mode(truth, inner, region);
     let sub = ((nm.step * fast / 0.1).ceil() as usize).clamp(1, 64);
-    let h = nm.step / sub as f64;
-    let n = (nm.horizon / nm.step).round() as usize * sub;
-    let r0 = match nm.reference.at(0.0) {
-        Ok(r) => r,
-        Err(e) => return fail(proof, 0.0, format!("the reference: {e:?}")),
-    };
-    let mut y = Y6::from_column_slice(&[r0.w[0], r0.w[1], r0.dw[0], r0.dw[1], 0.0, 0.0]);
     // (∫e, e, ė) at every node.
-    let mut nodes: Vec<[[f64; 3]; 2]> = Vec::with_capacity(n + 1);
-    let node = |t: f64, y: &Y6| -> Option<[[f64; 3]; 2]> {
-        let r = nm.reference.at(t).ok()?;
-        Some(std::array::from_fn(|j| {
+    let mut nodes: Vec<[[f64; 3]; 2]> = Vec::new();
+    let run = inner_loop_run(nm, truth, sub, &exact_inputs(nm), |_, y, r, _| {
+        nodes.push(std::array::from_fn(|j| {
             [y[4 + j], y[j] - r.w[j], y[2 + j] - r.dw[j]]
         }))
-    };
-    for k in 0..=n {
-        let t = k as f64 * h;
-        if !y.iter().all(|v| v.is_finite()) || bad.get().is_some() {
-            return fail(proof, t, "the nominal run diverged".into());
-        }
-        match node(t, &y) {
-            Some(nd) => nodes.push(nd),
-            None => return fail(proof, t, "the reference cannot be evaluated".into()),
-        }
-        if k < n {
-            Rk4.step(&rhs, t, h, &mut y);
-        }
+    });
+    if let Err((t, why)) = run {
+        return fail(proof, t, why);
     }
+    let h = nm.step / sub as f64;
+    let n = nodes.len() - 1;
+    let dist = |t: f64| nm.disturbance_at(t);
     let zt = truth.z.map(Iv::pt);
-    let [lo_r, hi_r] = region.theta2;
     let mut energy = 0.0;
+    let [lo_r, hi_r] = region.theta2;
     let ain_gain: [f64; 2] = std::array::from_fn(|j| {
         let mut c = DVector::zeros(bound.nrows());
         c[j] = inner.kp[j];

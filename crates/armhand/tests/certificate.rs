@@ -243,14 +243,7 @@ fn the_region_is_proved_around_the_nominal_run() {
     let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
     let f = sc.arm_factorization();
     let (model, truth) = (sc.arm_model(), sc.arm_truth());
-    let nominal = Nominal {
-        model: &model,
-        inner: &f.inner,
-        reference: sc.joint_reference(),
-        disturbance: &sc.spec().arm.disturbance,
-        horizon: sc.spec().simulation.horizon,
-        step: sc.step(),
-    };
+    let nominal = Nominal::of(&sc, &model, &f.inner);
     let run = |region: &RegionSpec| {
         let c = certify_inner_loop(&[truth], &f.inner, region);
         assert!(c.gamma.is_some(), "{c:?}");
@@ -296,14 +289,7 @@ fn the_region_sweep_runs_agree_with_the_bound_and_name_what_they_cannot_resolve(
     let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
     let f = sc.arm_factorization();
     let (model, truth) = (sc.arm_model(), sc.arm_truth());
-    let nominal = Nominal {
-        model: &model,
-        inner: &f.inner,
-        reference: sc.joint_reference(),
-        disturbance: &sc.spec().arm.disturbance,
-        horizon: sc.spec().simulation.horizon,
-        step: sc.step(),
-    };
+    let nominal = Nominal::of(&sc, &model, &f.inner);
     let region = sc.spec().arm.region;
     let c = certify_inner_loop(&[truth], &f.inner, &region);
     let p = prove(&nominal, &[truth], &region, &c.state_bound);

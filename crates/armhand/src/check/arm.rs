@@ -468,30 +468,11 @@ fn region_sweep(sc: &Scenario, s: &CheckSettings) -> SweepRuns {
     let region = sc.spec().arm.region;
     let mut g = SignalGen::new(s.seed ^ 0x5EE9_0F4E);
     let mut deltas = Vec::with_capacity(s.region_samples);
-    let mut tries = 0;
-    while deltas.len() < s.region_samples && tries < 100 * s.region_samples.max(1) {
-        tries += 1;
-        let d = [0, 1, 2].map(|i| {
-            if b[i].0 < b[i].1 {
-                g.uniform(b[i].0, b[i].1)
-            } else {
-                b[i].0
-            }
-        });
-        if z.perturbed(d).physicality().holds() {
-            deltas.push(d);
-        }
-    }
+    let tries = 100 * s.region_samples.max(1);
+    physical_points(&b, &z, &mut g, s.region_samples, tries, &mut deltas);
     let f = sc.arm_factorization();
     let model = sc.arm_model();
-    let nominal = region::Nominal {
-        model: &model,
-        inner: &f.inner,
-        reference: sc.joint_reference(),
-        disturbance: &sc.spec().arm.disturbance,
-        horizon: sc.spec().simulation.horizon,
-        step: sc.step(),
-    };
+    let nominal = region::Nominal::of(sc, &model, &f.inner);
     deltas
         .par_iter()
         .map(|d| {
@@ -501,6 +482,35 @@ fn region_sweep(sc: &Scenario, s: &CheckSettings) -> SweepRuns {
             )
         })
         .collect()
+}
+
+/// Appends to `out` up to `n` physical points drawn uniformly from the δ box `b` (a fixed
+/// coordinate where the box is flat), in at most `tries` draws of `g`.
+fn physical_points(
+    b: &[(f64, f64); 3],
+    z: &ArmParams,
+    g: &mut SignalGen,
+    n: usize,
+    tries: usize,
+    out: &mut Vec<[f64; 3]>,
+) {
+    let mut added = 0;
+    for _ in 0..tries {
+        if added == n {
+            break;
+        }
+        let d = [0, 1, 2].map(|i| {
+            if b[i].0 < b[i].1 {
+                g.uniform(b[i].0, b[i].1)
+            } else {
+                b[i].0
+            }
+        });
+        if z.perturbed(d).physicality().holds() {
+            out.push(d);
+            added += 1;
+        }
+    }
 }
 
 /// The region sweep's runs: each δ and its trajectory's extent.
@@ -586,22 +596,7 @@ fn lipschitz(sc: &Scenario, s: &CheckSettings) -> Lipschitz {
         points.push(own);
     }
     let mut g = SignalGen::new(s.seed ^ 0x5EED);
-    let mut tries = 0;
-    let mut added = 0;
-    while added < s.points && tries < 1000 {
-        tries += 1;
-        let d = [0, 1, 2].map(|i| {
-            if b[i].0 < b[i].1 {
-                g.uniform(b[i].0, b[i].1)
-            } else {
-                b[i].0
-            }
-        });
-        if z.perturbed(d).physicality().holds() {
-            points.push(d);
-            added += 1;
-        }
-    }
+    physical_points(&b, &z, &mut g, s.points, 1000, &mut points);
     let horizon = sc.spec().simulation.horizon;
     // Pairs of torque perturbations around C1(r1), the same at every point: even pairs far
     // apart (two independent signals), odd pairs near (a signal and a 10 % perturbation of it).
@@ -872,14 +867,7 @@ fn certificates(sc: &Scenario, s: &CheckSettings) -> Certificates {
     // The region by the bound, from the inner loop's storage (cert::inner_loop_descriptor).
     let region_proof = inner_c.as_ref().filter(|c| c.gamma.is_some()).map(|c| {
         let model = sc.arm_model();
-        let nominal = region::Nominal {
-            model: &model,
-            inner: &f.inner,
-            reference: sc.joint_reference(),
-            disturbance: &sc.spec().arm.disturbance,
-            horizon,
-            step: sc.step(),
-        };
+        let nominal = region::Nominal::of(sc, &model, &f.inner);
         region::prove(&nominal, &cert_truths, &region, &c.state_bound)
     });
     Certificates {

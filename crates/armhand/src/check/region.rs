@@ -353,7 +353,20 @@ pub struct Nominal<'a> {
     pub step: f64,
 }
 
-impl Nominal<'_> {
+impl<'a> Nominal<'a> {
+    /// The scenario's nominal run: its reference, disturbance, horizon and step, for the
+    /// model `model` and the inner part `inner` of `A1`.
+    pub fn of(sc: &'a crate::scenario::Scenario, model: &'a ArmParams, inner: &'a A1) -> Self {
+        Nominal {
+            model,
+            inner,
+            reference: sc.joint_reference(),
+            disturbance: &sc.spec().arm.disturbance,
+            horizon: sc.spec().simulation.horizon,
+            step: sc.step(),
+        }
+    }
+
     /// The disturbance torque at `t` (N·m, both joints).
     fn disturbance_at(&self, t: f64) -> f64 {
         self.disturbance

@@ -266,6 +266,8 @@ fn a_design_without_uncertainty_passes_and_exits_0() {
     assert!(lower < 1e-6, "{lower}");
     let upper = rs["figure"].as_f64().unwrap();
     assert!(upper < 1.0, "{upper}");
+    // No arm uncertainty: the region sweep runs the one true arm once.
+    assert_eq!(r["arm_certificate"]["region_sweep"]["samples"], 1);
     assert_eq!(
         item(rs, "upper bound U")["value"].as_f64(),
         Some(upper),

@@ -470,6 +470,10 @@ fn region_sweep(sc: &Scenario, s: &CheckSettings) -> SweepRuns {
     let mut deltas = Vec::with_capacity(s.region_samples);
     let tries = 100 * s.region_samples.max(1);
     physical_points(&b, &z, &mut g, s.region_samples, tries, &mut deltas);
+    // A flat box draws one δ again and again: run it once.
+    if b.iter().all(|(lo, hi)| lo == hi) {
+        deltas.truncate(1);
+    }
     let f = sc.arm_factorization();
     let model = sc.arm_model();
     let nominal = region::Nominal::of(sc, &model, &f.inner);

@@ -336,7 +336,7 @@ pub struct Envelope {
 }
 
 impl Envelope {
-    fn empty() -> Self {
+    pub(crate) fn empty() -> Self {
         Envelope {
             theta2: [f64::INFINITY, f64::NEG_INFINITY],
             omega: 0.0,
@@ -518,7 +518,7 @@ fn physical_points(
 }
 
 /// The region sweep's runs: each δ and its trajectory's extent.
-type SweepRuns = Vec<([f64; 3], Result<region::Extent, region::ExtentError>)>;
+type SweepRuns = Vec<([f64; 3], Result<Envelope, region::ExtentError>)>;
 
 /// The region sweep's figures, with `hull` the certificate's vertices.
 fn region_sweep_summary(sc: &Scenario, runs: &SweepRuns, hull: &[[f64; 3]]) -> RegionSweep {
@@ -527,11 +527,7 @@ fn region_sweep_summary(sc: &Scenario, runs: &SweepRuns, hull: &[[f64; 3]]) -> R
     let (mut diverged, mut unresolved, mut in_hull, mut holds_in_hull) = (0, 0, 0, true);
     for (d, e) in runs {
         let e = match e {
-            Ok(x) => Some(Envelope {
-                theta2: x.theta2,
-                omega: x.omega,
-                alpha: x.alpha,
-            }),
+            Ok(x) => Some(*x),
             Err(region::ExtentError::Stopped(..)) => {
                 diverged += 1;
                 None

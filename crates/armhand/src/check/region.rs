@@ -28,6 +28,7 @@
 //! `--certify-box` the box's physical corners): between the corners the region is confirmed
 //! by simulation (`check`'s region sweep of the δ box, [`extent`]), not proved.
 
+use super::arm::Envelope;
 use crate::arm::ArmParams;
 use crate::path::JointReference;
 use crate::rcf::arm::A1;
@@ -270,17 +271,6 @@ fn inner_loop_run(
     Ok(())
 }
 
-/// The extent of one true arm's nominal trajectory and the model's (`w = r1`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Extent {
-    /// `[min, max]` of `θ2` and `r1_2` (rad).
-    pub theta2: [f64; 2],
-    /// `max |θ̇_i|, |ṙ1_i|` (rad/s).
-    pub omega: f64,
-    /// `max |θ̈_i|, |r̈1_i|` (rad/s²).
-    pub alpha: f64,
-}
-
 /// Why a true arm's run was not used: its run stopped (`Stopped`, the system's outcome: a
 /// non-finite state), or its fastest mode is beyond what the run's step resolves
 /// (`Unresolved`, the numerics': more than [`MAX_SUBSTEPS`] RK4 steps per scenario step).
@@ -295,18 +285,19 @@ pub enum ExtentError {
 /// The most RK4 steps per scenario step a sweep run takes.
 pub const MAX_SUBSTEPS: usize = 128;
 
-/// The extent of the true inner loop's trajectory for `truth` under the nominal input and the
-/// disturbance (what the region proof speaks of), for the region's sweep: RK4 with at least
-/// one step per time constant of the fastest mode (`h · Kd′ / λ_min(M̃) ≤ 1`, inside RK4's
-/// stability interval `2.79`, a local error of `1/120` of that mode's part a step), `r1` and `D1(r1)` interpolated from the scenario's tables
-/// (`Tables::interpolate`, within about 1e-13 of the functions; a confirmation by
+/// The extent of the true inner loop's trajectory for `truth`, and of the model's (`w = r1`),
+/// under the nominal input and the disturbance (what the region proof speaks of), for the
+/// region's sweep: RK4 with at least one step per time constant of the fastest mode
+/// (`h · Kd′ / λ_min(M̃) ≤ 1`, inside RK4's stability interval `2.79`, a local error of
+/// `1/120` of that mode's part a step), `r1` and `D1(r1)` interpolated from the scenario's
+/// tables (`Tables::interpolate`, within about 1e-13 of the functions; a confirmation by
 /// simulation, not a proof).
 pub fn extent(
     nm: &Nominal<'_>,
     tables: &Tables,
     truth: &ArmParams,
     region: &RegionSpec,
-) -> Result<Extent, ExtentError> {
+) -> Result<Envelope, ExtentError> {
     let fast = fastest_mode(truth, nm.inner, region);
     let need = (nm.step * fast).ceil();
     if need > MAX_SUBSTEPS as f64 {
@@ -315,11 +306,7 @@ pub fn extent(
         ));
     }
     let sub = (need as usize).max(1);
-    let mut x = Extent {
-        theta2: [f64::INFINITY, f64::NEG_INFINITY],
-        omega: 0.0,
-        alpha: 0.0,
-    };
+    let mut x = Envelope::empty();
     let inputs = |t: f64| Some(tables.interpolate(t));
     inner_loop_run(nm, truth, sub, &inputs, |t, y, r, u| {
         let dy = inner_rhs(nm, truth, t, r, u, y);

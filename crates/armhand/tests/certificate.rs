@@ -333,3 +333,71 @@ fn the_region_sweep_runs_agree_with_the_bound_and_name_what_they_cannot_resolve(
         other => panic!("{other:?}"),
     }
 }
+
+/// The region between the vertices, by the bound (`RegionProof::between`): on the paper's
+/// tetrahedron of physical corners scaled by a sixth towards `(0.5, 0.5, 0.5)` it is proved,
+/// and sound against a true arm inside that hull (its simulated envelope inside what the bound
+/// allows); the residual falls with the square of the hull's size (a twelfth: about a quarter
+/// of a sixth's — a first-order bound would halve it); on the whole tetrahedron it is not
+/// proved, and the reason names the acceleration.
+#[test]
+fn the_region_between_the_vertices_is_proved_on_a_small_hull_and_not_on_the_whole_box() {
+    use armhand::check::region::{extent, prove, Nominal};
+    use armhand::scenario::{Scenario, ScenarioSpec};
+    let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
+    let f = sc.arm_factorization();
+    let model = sc.arm_model();
+    let nominal = Nominal::of(&sc, &model, &f.inner);
+    let region = sc.spec().arm.region;
+    let tet = [
+        [-0.5, -0.5, -0.5],
+        [0.5, -0.5, -0.5],
+        [0.5, -0.5, 0.5],
+        [0.5, 0.5, 0.5],
+    ];
+    let hull = |w: f64| tet.map(|d: [f64; 3]| d.map(|x| 0.5 + w * (x - 0.5)));
+    let prove_on = |ds: &[[f64; 3]]| {
+        let truths: Vec<ArmParams> = ds.iter().map(|d| model.perturbed(*d)).collect();
+        assert!(truths.iter().all(|t| t.physicality().holds()));
+        let c = certify_inner_loop(&truths, &f.inner, &region);
+        assert!(c.gamma.is_some(), "{c:?}");
+        prove(&nominal, &truths, &region, &c.state_bound)
+    };
+    let small = hull(1.0 / 6.0);
+    let p = prove_on(&small);
+    let b = p
+        .between
+        .as_deref()
+        .expect("several vertices: the hull's proof");
+    assert!(b.holds && p.holds, "{p:?}");
+    let centroid: [f64; 3] = std::array::from_fn(|i| small.iter().map(|d| d[i]).sum::<f64>() / 4.0);
+    let x = extent(&nominal, sc.tables(), &model.perturbed(centroid), &region).unwrap();
+    assert!(
+        x.theta2[0] >= b.theta2[0] && x.theta2[1] <= b.theta2[1],
+        "{x:?} {b:?}"
+    );
+    assert!(x.omega <= b.omega && x.alpha <= b.alpha, "{x:?} {b:?}");
+
+    let finer = prove_on(&hull(1.0 / 12.0));
+    let bf = finer.between.as_deref().unwrap();
+    assert!(bf.holds, "{finer:?}");
+    let ratio = b.residual / bf.residual;
+    assert!(
+        (3.0..5.0).contains(&ratio),
+        "{} / {}",
+        b.residual,
+        bf.residual
+    );
+
+    let whole = prove_on(&hull(1.0));
+    let bw = whole.between.as_deref().unwrap();
+    assert!(!bw.holds && !whole.holds, "{whole:?}");
+    assert!(
+        bw.why_not
+            .as_deref()
+            .is_some_and(|w| w.contains("acceleration")),
+        "{bw:?}"
+    );
+    // The vertices themselves are proved: what fails is between them.
+    assert!(whole.why_not.is_none(), "{whole:?}");
+}

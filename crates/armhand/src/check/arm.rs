@@ -1097,7 +1097,18 @@ fn robust_stability(
                 p.omega,
                 p.alpha,
                 p.why_not.as_ref().map_or(String::new(), |w| format!("; not proved {w}"))
-            )),
+            ) + &p.between.as_ref().map_or(String::new(), |b| match &b.why_not {
+                None => format!(
+                    "; between the vertices (every true arm in their hull): proved, residual \
+                     ≤ {:.3e} N·m, |θ − θ̂| ≤ {:.3e} rad, |θ̈| ≤ {:.4}, margin {:.3}",
+                    b.residual, b.deviation, b.alpha, b.margin
+                ),
+                Some(w) => format!(
+                    "; between the vertices: not proved {w} (residual ≤ {:.3e} N·m; \
+                     confirmed by the sweep only)",
+                    b.residual
+                ),
+            })),
             None => Item::verdict("region, by the bound: no inner-loop storage to bound it", 0.0, false),
         },
     );

@@ -9,7 +9,7 @@
 //! quintic Hermite interpolant `ẑ` of `z = ∫e` through `(∫e, e, ė)` at every node, and
 //! `θ̂ = r1 + ẑ′` — so the kinematic rows hold exactly and only the dynamic row has a
 //! residual `ρ = M̃(θ̂) θ̂̈ + H̃(θ̂, θ̂̇) + A_in(ẑ′, ẑ″, ẑ) − u − d`. The family
-//! `M̃(θ_s) θ̈_s + H̃ + A_in(e_s) = u + d − (1 − s) ρ` is `θ̂` at `s = 0` and the true arm at
+//! `M̃(θ_s) θ̈_s + H̃ + A_in(e_s) = u + d + (1 − s) ρ` is `θ̂` at `s = 0` and the true arm at
 //! `s = 1`; `∂x_s/∂s` solves the variational system certified for the inner loop
 //! ([`super::cert::inner_loop_descriptor`]) with the torque `δf = ρ`, from zero, as long as `θ_s`
 //! stays in the region, and its storage bounds it: `(cᵀ(x_1 − x̂))(t)² ≤ cᵀ W c · E(t)`,
@@ -18,15 +18,31 @@
 //! The error of the integration is not assumed small: it is what `ρ` measures.
 //!
 //! The accelerations are bounded from the dynamics, in interval arithmetic, over the box the
-//! bound allows around `θ̂`: `θ̈_s = M̃(θ_s)⁻¹ (u + d − (1 − s) ρ − A_in(e_s) − H̃(θ_s, θ̇_s))`.
+//! bound allows around `θ̂`: `θ̈_s = M̃(θ_s)⁻¹ (u + d + (1 − s) ρ − A_in(e_s) − H̃(θ_s, θ̇_s))`.
 //!
 //! Between samples: every signal is evaluated at five points of each step (its ends and
 //! quarters) and taken, on the step, in the hull of those values widened by a quarter of
 //! their largest second difference (the chord's error is `Δ² |x″| / 8` with `Δ` the spacing;
 //! this allows twice that). Interval operations are widened outward by two units of
 //! round-off. The true arms are the certificate's vertices (the scenario's δ, or with
-//! `--certify-box` the box's physical corners): between the corners the region is confirmed
-//! by simulation (`check`'s region sweep of the δ box, [`extent`]), not proved.
+//! `--certify-box` the box's physical corners).
+//!
+//! Between the vertices (several true arms `Z̃_v`, one storage for their hull): for
+//! `Z̃ = Σ λ_v Z̃_v` the same argument runs around `θ̂ = Σ λ_v θ̂_v`, the same combination of
+//! the vertices' smooth trajectories (each run with the finest step any of them needs). With
+//! `G(Z̃, x) = M̃(θ2) θ̈ + H̃(θ̇, θ2)`, linear in `Z̃`, and `A_in`, `u`, `d` the same for every
+//! arm, its residual is `ρ = G(Z̃, x̂) − Σ λ_v G(Z̃_v, x̂_v) + Σ λ_v ρ_v`; Taylor's theorem
+//! around `(Z̃, x̂)` leaves only second-order terms (`Σ λ_v Δ_v = 0`): `ρ = Σ λ_v (ρ_v − R_v)`,
+//! `R_v = ½ Δ_vᵀ ∇²G(ξ) Δ_v`, bounded whatever `λ` over the box of the vertices' `Z̃` and
+//! states. It is a product of the parameters' spread and the trajectories' (`ΔZ̃ Δθ̈`, …): it
+//! falls with the square of the hull's size. The acceleration is `θ̂̈` (in the vertices' hull)
+//! plus `θ̈_s − θ̂̈ = −M̃(θ_s)⁻¹ (s ρ + ΔH̃ + ΔM̃ θ̂̈ + A_in(δ))`, `δ = x_s − x̂` within the
+//! bound, `ΔH̃`, `ΔM̃` by the mean value over the box it allows, `‖M̃⁻¹‖` from the least
+//! eigenvalue at the vertices and the ends of `cos θ2` (`M̃` affine in both, `λ_min`
+//! concave). On the paper's whole ±0.5 box this does not close (the vertices' accelerations
+//! differ by about 1 rad/s² at `t = 0`: a residual of 1.1 N·m); on hulls a sixth of that size
+//! it does (`tests/certificate.rs`). Where it does not, the region between the vertices is
+//! confirmed by simulation only (`check`'s region sweep of the δ box, [`extent`]).
 
 use super::arm::Envelope;
 use crate::arm::ArmParams;
@@ -36,6 +52,7 @@ use crate::rk4::Rk4;
 use crate::scenario::{RegionSpec, SineSpec, Tables};
 use crate::signal::{Jet, Vec2};
 use nalgebra::{DMatrix, DVector, SVector};
+use rayon::prelude::*;
 
 /// A closed interval of reals. Written here (a dozen lines) rather than taken from an
 /// interval crate: only `+ − × ÷` and a monotone `cos`/`sin` on `[0, π]` are needed, and the
@@ -158,6 +175,10 @@ pub struct RegionProof {
     pub margin: f64,
     /// Why the bound does not prove the region, if it does not (the first reason, with `t`).
     pub why_not: Option<String>,
+    /// With several true arms (the vertices of `--certify-box`): the same, for every true arm
+    /// in their convex hull (module doc, "Between the vertices"); its verdict is part of
+    /// [`RegionProof::holds`]. `None` for one true arm.
+    pub between: Option<Box<RegionProof>>,
 }
 
 /// The five samples' hull widened by a quarter of their largest second difference.
@@ -364,40 +385,97 @@ impl<'a> Nominal<'a> {
 type Y6 = SVector<f64, 6>;
 
 /// Proves (or not) that the nominal trajectories stay in `region` (module doc), for each of
-/// `truths`. `bound`: the inner loop certificate's state bound
+/// `truths` and, when there are several, for every true arm in their convex hull
+/// ([`RegionProof::between`]). `bound`: the inner loop certificate's state bound
 /// ([`super::lmi::GainCertificate::state_bound`], states `δθ, δθ̇` and, when `Ki′ > 0`,
-/// `∫δθ`; the certificate has no exponential weight).
+/// `∫δθ`; the certificate has no exponential weight), written for the hull of `truths`.
 pub fn prove(
     nominal: &Nominal<'_>,
     truths: &[ArmParams],
     region: &RegionSpec,
     bound: &DMatrix<f64>,
 ) -> RegionProof {
-    let mut proof = RegionProof {
-        holds: false,
-        theta2: [f64::INFINITY, f64::NEG_INFINITY],
-        omega: 0.0,
-        alpha: 0.0,
-        error: 0.0,
-        deviation: 0.0,
-        residual: 0.0,
-        margin: f64::INFINITY,
-        why_not: None,
-    };
+    let mut proof = RegionProof::empty();
     let with_integral = nominal.inner.ki.max() > 0.0;
     if bound.nrows() != if with_integral { 6 } else { 4 } || truths.is_empty() {
         proof.why_not = Some("no verified storage of the inner loop".into());
         return proof;
     }
-    for truth in truths {
-        one_truth(nominal, truth, region, bound, &mut proof);
+    // One step for every run (the finest any true arm needs), so that the runs can be
+    // combined node by node between the vertices.
+    let sub = truths
+        .iter()
+        .map(|t| run_substeps(nominal, t, region))
+        .max()
+        .unwrap_or(1);
+    let nodes_per_run = (nominal.horizon / nominal.step).round() as usize * sub + 1;
+    let between = truths.len() > 1;
+    let runs: Vec<Result<Nodes, (f64, String)>> = if between {
+        truths
+            .par_iter()
+            .map(|t| vertex_nodes(nominal, t, sub))
+            .collect()
+    } else {
+        vec![vertex_nodes(nominal, &truths[0], sub)]
+    };
+    for (truth, run) in truths.iter().zip(&runs) {
+        match run {
+            Ok(nodes) => one_truth(nominal, truth, region, bound, nodes, sub, &mut proof),
+            Err((t, why)) => fail(&mut proof, *t, why.clone()),
+        }
     }
-    let [lo_r, hi_r] = region.theta2;
-    proof.margin = proof
-        .margin
-        .min((proof.theta2[0] - lo_r).min(hi_r - proof.theta2[1]) / (hi_r - lo_r));
-    proof.holds = proof.why_not.is_none() && proof.margin > 0.0;
+    proof.close(region);
+    if between {
+        let mut hull = RegionProof::empty();
+        let held: Vec<&Nodes> = runs.iter().filter_map(|r| r.as_ref().ok()).collect();
+        if held.len() < truths.len() {
+            hull.why_not = Some("a vertex's run stopped".into());
+        } else if nodes_per_run.saturating_mul(truths.len()) > MAX_HULL_NODES {
+            hull.why_not = Some(format!(
+                "the vertices' runs ({} nodes each) are too long to be held together (at most \
+                 {MAX_HULL_NODES} nodes in all)",
+                nodes_per_run
+            ));
+        } else {
+            between_vertices(nominal, truths, &held, region, bound, sub, &mut hull);
+        }
+        hull.close(region);
+        proof.holds &= hull.holds;
+        proof.between = Some(Box::new(hull));
+    }
     proof
+}
+
+/// The most nodes the runs of the hull's vertices may hold together (48 bytes each).
+const MAX_HULL_NODES: usize = 40_000_000;
+
+/// `(∫e, e, ė)` per joint at every node of a run.
+type Nodes = Vec<[[f64; 3]; 2]>;
+
+impl RegionProof {
+    fn empty() -> Self {
+        RegionProof {
+            holds: false,
+            theta2: [f64::INFINITY, f64::NEG_INFINITY],
+            omega: 0.0,
+            alpha: 0.0,
+            error: 0.0,
+            deviation: 0.0,
+            residual: 0.0,
+            margin: f64::INFINITY,
+            why_not: None,
+            between: None,
+        }
+    }
+
+    /// The `θ2` margin, and the verdict.
+    fn close(&mut self, region: &RegionSpec) {
+        let [lo_r, hi_r] = region.theta2;
+        self.margin = self
+            .margin
+            .min((self.theta2[0] - lo_r).min(hi_r - self.theta2[1]) / (hi_r - lo_r));
+        self.holds = self.why_not.is_none() && self.margin > 0.0;
+    }
 }
 
 fn fail(proof: &mut RegionProof, t: f64, what: String) {
@@ -406,39 +484,88 @@ fn fail(proof: &mut RegionProof, t: f64, what: String) {
     }
 }
 
-fn one_truth(
-    nm: &Nominal<'_>,
-    truth: &ArmParams,
-    region: &RegionSpec,
-    bound: &DMatrix<f64>,
-    proof: &mut RegionProof,
-) {
-    let inner = nm.inner;
-    let ain = |e: &Vec2, de: &Vec2, ie: &Vec2| {
-        inner.kp.component_mul(e) + inner.kd.component_mul(de) + inner.ki.component_mul(ie)
-    };
-    // The run's step resolves the true inner loop's fastest mode (≈ Kd′ / λ_min(M̃)): ten
-    // steps per time constant. The residual measures what it misses; a step too long for the
-    // transient leaves a residual too large to prove anything.
-    let fast = fastest_mode(truth, inner, region);
-    let sub = ((nm.step * fast / 0.1).ceil() as usize).clamp(1, 64);
-    // (∫e, e, ė) at every node.
-    let mut nodes: Vec<[[f64; 3]; 2]> = Vec::new();
-    let run = inner_loop_run(nm, truth, sub, &exact_inputs(nm), |_, y, r, _| {
+/// RK4 steps per scenario step for a true arm's run: ten per time constant of its fastest
+/// mode (≈ Kd′ / λ_min(M̃)). The residual measures what the run misses; a step too long for
+/// the transient leaves a residual too large to prove anything.
+fn run_substeps(nm: &Nominal<'_>, truth: &ArmParams, region: &RegionSpec) -> usize {
+    let fast = fastest_mode(truth, nm.inner, region);
+    ((nm.step * fast / 0.1).ceil() as usize).clamp(1, 64)
+}
+
+/// The run of `truth`'s inner loop (`sub` RK4 steps per scenario step), node by node.
+fn vertex_nodes(nm: &Nominal<'_>, truth: &ArmParams, sub: usize) -> Result<Nodes, (f64, String)> {
+    let mut nodes: Nodes = Vec::new();
+    inner_loop_run(nm, truth, sub, &exact_inputs(nm), |_, y, r, _| {
         nodes.push(std::array::from_fn(|j| {
             [y[4 + j], y[j] - r.w[j], y[2 + j] - r.dw[j]]
         }))
-    });
-    if let Err((t, why)) = run {
-        return fail(proof, t, why);
-    }
-    let h = nm.step / sub as f64;
-    let n = nodes.len() - 1;
-    let dist = |t: f64| nm.disturbance_at(t);
-    let zt = truth.z.map(Iv::pt);
-    let mut energy = 0.0;
-    let [lo_r, hi_r] = region.theta2;
-    let ain_gain: [f64; 2] = std::array::from_fn(|j| {
+    })?;
+    Ok(nodes)
+}
+
+/// The smooth trajectory `θ̂` of a run at one instant, and what it leaves.
+struct Sample {
+    /// The reference `r1`.
+    r: Jet,
+    /// `θ̂`, `θ̂̇`, `θ̂̈`.
+    q: Vec2,
+    dq: Vec2,
+    ddq: Vec2,
+    /// `ê = θ̂ − r1` and `∫ê`.
+    e: Vec2,
+    /// `u + d − A_in(ê)` (N·m).
+    drive: Vec2,
+    /// `ρ` (N·m), the dynamic row's residual for the run's true arm.
+    rho: Vec2,
+}
+
+/// [`Sample`] at `τ ∈ [0, 1]` of step `k` (length `h`) of a run of `truth`; `Err(t)` where
+/// the reference cannot be evaluated.
+fn sample(
+    nm: &Nominal<'_>,
+    truth: &ArmParams,
+    nodes: &Nodes,
+    k: usize,
+    h: f64,
+    tau: f64,
+) -> Result<Sample, f64> {
+    let inner = nm.inner;
+    let t = k as f64 * h + tau * h;
+    let r = nm.reference.at(t).map_err(|_| t)?;
+    let zj: [[f64; 4]; 2] =
+        std::array::from_fn(|j| quintic_hermite(nodes[k][j], nodes[k + 1][j], h, tau));
+    let ie = Vec2::new(zj[0][0], zj[1][0]);
+    let e = Vec2::new(zj[0][1], zj[1][1]);
+    let de = Vec2::new(zj[0][2], zj[1][2]);
+    let dde = Vec2::new(zj[0][3], zj[1][3]);
+    let (q, dq, ddq) = (r.w + e, r.dw + de, r.ddw + dde);
+    let u = nm.model.inverse_dynamics(&r.w, &r.dw, &r.ddw);
+    let d = nm.disturbance_at(t);
+    let ain =
+        inner.kp.component_mul(&e) + inner.kd.component_mul(&de) + inner.ki.component_mul(&ie);
+    let applied = u + Vec2::new(d, d);
+    let drive = applied - ain;
+    let rho = truth.inverse_dynamics(&q, &dq, &ddq) + ain - applied;
+    Ok(Sample {
+        r,
+        q,
+        dq,
+        ddq,
+        e,
+        drive,
+        rho,
+    })
+}
+
+/// `|cᵀ δx|` per unit of `√E` for `A_in(δθ)` (per joint) and `√W_ii` (per state).
+struct Gains {
+    ain: [f64; 2],
+    state: Vec<f64>,
+}
+
+fn gains(nm: &Nominal<'_>, bound: &DMatrix<f64>) -> Gains {
+    let inner = nm.inner;
+    let ain = std::array::from_fn(|j| {
         let mut c = DVector::zeros(bound.nrows());
         c[j] = inner.kp[j];
         c[2 + j] = inner.kd[j];
@@ -447,91 +574,122 @@ fn one_truth(
         }
         (c.transpose() * bound * &c)[(0, 0)].max(0.0).sqrt()
     });
-    let gain = |i: usize| bound[(i, i)].max(0.0).sqrt();
+    let state = (0..bound.nrows())
+        .map(|i| bound[(i, i)].max(0.0).sqrt())
+        .collect();
+    Gains { ain, state }
+}
+
+/// The model's `θ2 = r1₂` and the speeds and accelerations of the reference, on a step.
+fn check_reference(en: &[Iv], t1: f64, region: &RegionSpec, proof: &mut RegionProof) {
+    let w2 = en[0];
+    proof.theta2[0] = proof.theta2[0].min(w2.lo);
+    proof.theta2[1] = proof.theta2[1].max(w2.hi);
+    let [lo_r, hi_r] = region.theta2;
+    if w2.lo < lo_r || w2.hi > hi_r {
+        fail(
+            proof,
+            t1,
+            format!("θ2 may reach [{:.4}, {:.4}]", w2.lo, w2.hi),
+        );
+    }
+    for v in [en[1], en[2]] {
+        proof.omega = proof.omega.max(v.mag());
+        proof.margin = proof.margin.min(1.0 - v.mag() / region.omega);
+    }
+    for v in [en[3], en[4]] {
+        proof.alpha = proof.alpha.max(v.mag());
+        proof.margin = proof.margin.min(1.0 - v.mag() / region.alpha);
+    }
+}
+
+/// The true arm's `θ2` and speeds on a step, and the accelerations `accel`; failures named.
+fn check_state(
+    th2: Iv,
+    dth: &Iv2,
+    accel: &[f64],
+    t1: f64,
+    region: &RegionSpec,
+    proof: &mut RegionProof,
+) {
+    let [lo_r, hi_r] = region.theta2;
+    proof.theta2[0] = proof.theta2[0].min(th2.lo);
+    proof.theta2[1] = proof.theta2[1].max(th2.hi);
+    if th2.lo < lo_r || th2.hi > hi_r {
+        fail(
+            proof,
+            t1,
+            format!("θ2 may reach [{:.4}, {:.4}]", th2.lo, th2.hi),
+        );
+    }
+    for v in dth {
+        proof.omega = proof.omega.max(v.mag());
+        proof.margin = proof.margin.min(1.0 - v.mag() / region.omega);
+    }
+    if proof.omega >= region.omega {
+        let m = format!("a joint speed may reach {:.4} rad/s", proof.omega);
+        fail(proof, t1, m);
+    }
+    for a in accel {
+        proof.alpha = proof.alpha.max(*a);
+        proof.margin = proof.margin.min(1.0 - a / region.alpha);
+    }
+    if proof.alpha >= region.alpha {
+        let m = format!("a joint acceleration may reach {:.4} rad/s²", proof.alpha);
+        fail(proof, t1, m);
+    }
+}
+
+const TAUS: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
+
+fn one_truth(
+    nm: &Nominal<'_>,
+    truth: &ArmParams,
+    region: &RegionSpec,
+    bound: &DMatrix<f64>,
+    nodes: &Nodes,
+    sub: usize,
+    proof: &mut RegionProof,
+) {
+    let h = nm.step / sub as f64;
+    let n = nodes.len() - 1;
+    let zt = truth.z.map(Iv::pt);
+    let mut energy = 0.0;
+    let g = gains(nm, bound);
     for k in 0..n {
-        let t0 = k as f64 * h;
         // Five samples of the interpolant, the reference, the residual.
         let mut smp = [[0.0; 5]; 14];
-        for (i, tau) in [0.0, 0.25, 0.5, 0.75, 1.0].into_iter().enumerate() {
-            let t = t0 + tau * h;
-            let Ok(r) = nm.reference.at(t) else {
-                return fail(proof, t, "the reference cannot be evaluated".into());
+        for (i, tau) in TAUS.into_iter().enumerate() {
+            let s = match sample(nm, truth, nodes, k, h, tau) {
+                Ok(s) => s,
+                Err(t) => return fail(proof, t, "the reference cannot be evaluated".into()),
             };
-            let zj: [[f64; 4]; 2] =
-                std::array::from_fn(|j| quintic_hermite(nodes[k][j], nodes[k + 1][j], h, tau));
-            let ie = Vec2::new(zj[0][0], zj[1][0]);
-            let e = Vec2::new(zj[0][1], zj[1][1]);
-            let de = Vec2::new(zj[0][2], zj[1][2]);
-            let dde = Vec2::new(zj[0][3], zj[1][3]);
-            let (q, dq, ddq) = (r.w + e, r.dw + de, r.ddw + dde);
-            let u = nm.model.inverse_dynamics(&r.w, &r.dw, &r.ddw);
-            let d = dist(t);
-            let tau_applied = u + Vec2::new(d, d);
-            let rho = truth.inverse_dynamics(&q, &dq, &ddq) + ain(&e, &de, &ie) - tau_applied;
-            let ai = ain(&e, &de, &ie);
             let vals = [
-                r.w[1],
-                r.dw[0],
-                r.dw[1],
-                r.ddw[0],
-                r.ddw[1],
-                q[1],
-                dq[0],
-                dq[1],
-                rho[0],
-                rho[1],
-                e[0],
-                e[1],
-                tau_applied[0] - ai[0],
-                tau_applied[1] - ai[1],
+                s.r.w[1], s.r.dw[0], s.r.dw[1], s.r.ddw[0], s.r.ddw[1], s.q[1], s.dq[0], s.dq[1],
+                s.rho[0], s.rho[1], s.e[0], s.e[1], s.drive[0], s.drive[1],
             ];
             for (c, v) in smp.iter_mut().zip(vals) {
                 c[i] = v;
             }
         }
         let en: [Iv; 14] = std::array::from_fn(|c| enclose(&smp[c]));
-        let t1 = t0 + h;
-        let rho2 = en[8].sq_sup() + en[9].sq_sup();
+        let t1 = k as f64 * h + h;
         proof.residual = proof.residual.max(en[8].mag()).max(en[9].mag());
-        energy += h * rho2;
+        energy += h * (en[8].sq_sup() + en[9].sq_sup());
         let amp = energy.sqrt() * (1.0 + 1e-12);
-        let dev = [gain(0) * amp, gain(1) * amp];
-        let ddev = [gain(2) * amp, gain(3) * amp];
+        let dev = [g.state[0] * amp, g.state[1] * amp];
+        let ddev = [g.state[2] * amp, g.state[3] * amp];
         proof.deviation = proof.deviation.max(dev[0]).max(dev[1]);
         proof.error = proof
             .error
             .max(en[10].mag() + dev[0])
             .max(en[11].mag() + dev[1]);
-        // The model: w = r1.
-        let w2 = en[0];
+        check_reference(&en, t1, region, proof);
         let th2 = en[5].add(Iv::around(0.0, dev[1]));
-        for th in [w2, th2] {
-            proof.theta2[0] = proof.theta2[0].min(th.lo);
-            proof.theta2[1] = proof.theta2[1].max(th.hi);
-            if th.lo < lo_r || th.hi > hi_r {
-                fail(
-                    proof,
-                    t1,
-                    format!("θ2 may reach [{:.4}, {:.4}]", th.lo, th.hi),
-                );
-            }
-        }
         let dth: Iv2 = [
             en[6].add(Iv::around(0.0, ddev[0])),
             en[7].add(Iv::around(0.0, ddev[1])),
         ];
-        for v in [en[1], en[2], dth[0], dth[1]] {
-            proof.omega = proof.omega.max(v.mag());
-            proof.margin = proof.margin.min(1.0 - v.mag() / region.omega);
-        }
-        if proof.omega >= region.omega {
-            let m = format!("a joint speed may reach {:.4} rad/s", proof.omega);
-            fail(proof, t1, m);
-        }
-        for v in [en[3], en[4]] {
-            proof.alpha = proof.alpha.max(v.mag());
-            proof.margin = proof.margin.min(1.0 - v.mag() / region.alpha);
-        }
         // The family's acceleration over the box the bound allows.
         let tc = Iv {
             lo: th2.lo.max(0.0),
@@ -541,24 +699,262 @@ fn one_truth(
         let tau: Iv2 = std::array::from_fn(|j| {
             en[12 + j]
                 .sub(rho_box[j])
-                .add(Iv::around(0.0, ain_gain[j] * amp))
+                .add(Iv::around(0.0, g.ain[j] * amp))
         });
         match forward_dynamics(&zt, tc.cos(), tc.sin(), &dth, &tau) {
-            Some(a) => {
-                for v in a {
-                    proof.alpha = proof.alpha.max(v.mag());
-                    proof.margin = proof.margin.min(1.0 - v.mag() / region.alpha);
-                }
+            Some(a) => check_state(th2, &dth, &[a[0].mag(), a[1].mag()], t1, region, proof),
+            None => {
+                check_state(th2, &dth, &[], t1, region, proof);
+                fail(
+                    proof,
+                    t1,
+                    "the inertia's box holds a singular matrix".into(),
+                )
             }
-            None => fail(
-                proof,
-                t1,
-                "the inertia's box holds a singular matrix".into(),
-            ),
-        }
-        if proof.alpha >= region.alpha {
-            let m = format!("a joint acceleration may reach {:.4} rad/s²", proof.alpha);
-            fail(proof, t1, m);
         }
     }
+}
+
+/// The smallest eigenvalue of `M̃(θ2)` over the arms in the hull of `truths` and `cos θ2` in
+/// `c` (`M̃` is affine in `Z̃` and in `cos θ2`, `λ_min` concave: the least is at a vertex),
+/// lowered by a relative 1e-12 for round-off.
+fn least_inertia(truths: &[ArmParams], c: Iv) -> f64 {
+    truths
+        .iter()
+        .flat_map(|t| [c.lo, c.hi].map(|ct| t.mass_matrix_cos(ct)))
+        .map(|m| {
+            let (a, b, d) = (m[(0, 0)], m[(0, 1)], m[(1, 1)]);
+            0.5 * (a + d) - (0.25 * (a - d) * (a - d) + b * b).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
+        * (1.0 - 1e-12)
+}
+
+/// The region for every true arm `Z̃ = Σ λ_v Z̃_v` in the hull of the vertices `truths`
+/// (module doc, "Between the vertices"): around `θ̂ = Σ λ_v θ̂_v`, the same combination of
+/// the vertices' smooth trajectories, whose residual for `Z̃` is
+/// `ρ = Σ λ_v (ID_v(x̂) − ID_v(x̂_v) + ρ_v)` (`ID_v = M̃_v θ̈ + H̃_v`, linear in `Z̃`; `A_in`,
+/// `u` and `d` are the same for every arm) and is bounded, whatever `λ`, by the largest over
+/// `v` of `|ID_v(B) − ID_v(x̂_v) + ρ_v|` with `B` the box of the vertices' states.
+fn between_vertices(
+    nm: &Nominal<'_>,
+    truths: &[ArmParams],
+    runs: &[&Nodes],
+    region: &RegionSpec,
+    bound: &DMatrix<f64>,
+    sub: usize,
+    proof: &mut RegionProof,
+) {
+    let h = nm.step / sub as f64;
+    let n = runs[0].len() - 1;
+    let g = gains(nm, bound);
+    let zbox: [Iv; 3] = std::array::from_fn(|i| {
+        truths.iter().fold(
+            Iv {
+                lo: f64::INFINITY,
+                hi: f64::NEG_INFINITY,
+            },
+            |a, t| Iv {
+                lo: a.lo.min(t.z[i]),
+                hi: a.hi.max(t.z[i]),
+            },
+        )
+    });
+    let z2 = zbox[1];
+    let mut energy = 0.0;
+    let mut s = Vec::with_capacity(truths.len());
+    for k in 0..n {
+        // Per sample: the reference (5), the hull's θ2 low and high, |θ̇_j|, |θ̈_j| (6), |ê_j|
+        // (2), the residual's bound (2).
+        let mut smp = [[0.0; 5]; 15];
+        for (i, tau) in TAUS.into_iter().enumerate() {
+            s.clear();
+            for (truth, nodes) in truths.iter().zip(runs) {
+                match sample(nm, truth, nodes, k, h, tau) {
+                    Ok(x) => s.push(x),
+                    Err(t) => return fail(proof, t, "the reference cannot be evaluated".into()),
+                }
+            }
+            let hull = |f: &dyn Fn(&Sample) -> f64| {
+                s.iter().map(f).fold(
+                    Iv {
+                        lo: f64::INFINITY,
+                        hi: f64::NEG_INFINITY,
+                    },
+                    |a, v| Iv {
+                        lo: a.lo.min(v),
+                        hi: a.hi.max(v),
+                    },
+                )
+            };
+            let q2 = hull(&|x| x.q[1]);
+            let dq = [hull(&|x| x.dq[0]), hull(&|x| x.dq[1])];
+            let ddq = [hull(&|x| x.ddq[0]), hull(&|x| x.ddq[1])];
+            let tc = Iv {
+                lo: q2.lo.max(0.0),
+                hi: q2.hi.min(std::f64::consts::PI),
+            };
+            let (c, sn) = (tc.cos(), tc.sin());
+            let mut rb = [0.0f64; 2];
+            for (truth, x) in truths.iter().zip(&s) {
+                let rem = second_order(truth, &zbox, x, c, sn, q2, &dq, &ddq);
+                for j in 0..2 {
+                    rb[j] = rb[j].max(Iv::pt(x.rho[j]).sub(rem[j]).mag());
+                }
+            }
+            let r = &s[0].r;
+            let vals = [
+                r.w[1],
+                r.dw[0],
+                r.dw[1],
+                r.ddw[0],
+                r.ddw[1],
+                q2.lo,
+                q2.hi,
+                dq[0].mag(),
+                dq[1].mag(),
+                ddq[0].mag(),
+                ddq[1].mag(),
+                hull(&|x| x.e[0]).mag(),
+                hull(&|x| x.e[1]).mag(),
+                rb[0],
+                rb[1],
+            ];
+            for (col, v) in smp.iter_mut().zip(vals) {
+                col[i] = v;
+            }
+        }
+        let en: [Iv; 15] = std::array::from_fn(|c| enclose(&smp[c]));
+        let t1 = k as f64 * h + h;
+        let rho = [en[13].mag(), en[14].mag()];
+        proof.residual = proof.residual.max(rho[0]).max(rho[1]);
+        energy += h * (en[13].sq_sup() + en[14].sq_sup());
+        let amp = energy.sqrt() * (1.0 + 1e-12);
+        let dev = [g.state[0] * amp, g.state[1] * amp];
+        let ddev = [g.state[2] * amp, g.state[3] * amp];
+        proof.deviation = proof.deviation.max(dev[0]).max(dev[1]);
+        proof.error = proof
+            .error
+            .max(en[11].mag() + dev[0])
+            .max(en[12].mag() + dev[1]);
+        check_reference(&en, t1, region, proof);
+        let th2 = Iv {
+            lo: en[5].lo,
+            hi: en[6].hi,
+        }
+        .add(Iv::around(0.0, dev[1]));
+        let dth: Iv2 = [
+            Iv::around(0.0, en[7].mag() + ddev[0]),
+            Iv::around(0.0, en[8].mag() + ddev[1]),
+        ];
+        let acc_hat = [Iv::around(0.0, en[9].mag()), Iv::around(0.0, en[10].mag())];
+        // θ̈_s − θ̂̈ = −M̃(θ_s)⁻¹ (s ρ + ΔH + ΔM θ̂̈ + A_in(δ)), δ = x_s − x̂ within the bound;
+        // ΔH and ΔM θ̂̈ by the mean value over the box the bound allows.
+        let tc = Iv {
+            lo: th2.lo.max(0.0),
+            hi: th2.hi.min(std::f64::consts::PI),
+        };
+        let (c, sn) = (tc.cos(), tc.sin());
+        let d2 = Iv::around(0.0, dev[1]);
+        let dd = [Iv::around(0.0, ddev[0]), Iv::around(0.0, ddev[1])];
+        let [w1, w2] = dth;
+        let z2c = z2.mul(c);
+        let z2s = z2.mul(sn);
+        // H1 = −z2 s (θ̇2² + 2 θ̇1 θ̇2), H2 = z2 s θ̇1².
+        let dh1 = z2c
+            .mul(w2.mul(w2).add(w1.mul(w2).scale(2.0)))
+            .mul(d2)
+            .add(z2s.mul(w2).scale(2.0).mul(dd[0]))
+            .add(z2s.mul(w1.add(w2)).scale(2.0).mul(dd[1]));
+        let dh2 = z2c
+            .mul(w1.mul(w1))
+            .mul(d2)
+            .add(z2s.mul(w1).scale(2.0).mul(dd[0]));
+        // ∂M/∂θ2 = −z2 sin θ2 [[2, 1], [1, 0]].
+        let dm1 = z2s.mul(acc_hat[0].scale(2.0).add(acc_hat[1])).mul(d2);
+        let dm2 = z2s.mul(acc_hat[0]).mul(d2);
+        let num = [
+            rho[0] + dh1.mag() + dm1.mag() + g.ain[0] * amp,
+            rho[1] + dh2.mag() + dm2.mag() + g.ain[1] * amp,
+        ];
+        let lam = least_inertia(truths, c);
+        if lam.is_nan() || lam <= 0.0 {
+            check_state(th2, &dth, &[], t1, region, proof);
+            fail(proof, t1, "an inertia in the hull may be singular".into());
+            continue;
+        }
+        let extra = (num[0] * num[0] + num[1] * num[1]).sqrt() * (1.0 + 1e-12) / lam;
+        let accel = [acc_hat[0].mag() + extra, acc_hat[1].mag() + extra];
+        check_state(th2, &dth, &accel, t1, region, proof);
+    }
+}
+
+/// The second-order remainder `R_v` of `G(Z̃, x) = M̃(θ2) θ̈ + H̃(θ̇, θ2)` (linear in `Z̃`)
+/// between `(Z̃, x̂)` and the vertex `(Z̃_v, x̂_v)`: `G(Z̃_v, x̂_v) = G(Z̃, x̂) + ∇G(Z̃, x̂) Δ + R_v`,
+/// `R_v = ½ Δᵀ ∇²G(ξ) Δ` with `ξ` on the segment, over `Z̃` in `zbox` and `x̂` in the box
+/// `(q2, dq, ddq)` (`c`, `s`: `cos`, `sin` over `q2`). The first-order terms vanish in
+/// `Σ λ_v` (`Σ λ_v Δ_v = 0`), so `ρ = Σ λ_v (ρ_v − R_v)`.
+#[allow(clippy::too_many_arguments)]
+fn second_order(
+    truth: &ArmParams,
+    zbox: &[Iv; 3],
+    x: &Sample,
+    c: Iv,
+    s: Iv,
+    q2: Iv,
+    dq: &Iv2,
+    ddq: &Iv2,
+) -> Iv2 {
+    let dz: [Iv; 3] = std::array::from_fn(|i| Iv::pt(truth.z[i]).sub(zbox[i]));
+    let d2 = Iv::pt(x.q[1]).sub(q2);
+    let dv = [Iv::pt(x.dq[0]).sub(dq[0]), Iv::pt(x.dq[1]).sub(dq[1])];
+    let da = [Iv::pt(x.ddq[0]).sub(ddq[0]), Iv::pt(x.ddq[1]).sub(ddq[1])];
+    let [w1, w2] = *dq;
+    let [a1, a2] = *ddq;
+    let two = |v: Iv| v.scale(2.0);
+    let half = |v: Iv| v.scale(0.5);
+    // G1 = Z1 θ̈1 + Z2 P + Z3 θ̈2, P = c (2 θ̈1 + θ̈2) − s (θ̇2² + 2 θ̇1 θ̇2).
+    let a12 = two(a1).add(a2);
+    let w22 = w2.mul(w2).add(two(w1.mul(w2)));
+    let w12 = w1.add(w2);
+    let p_x = s
+        .mul(a12)
+        .add(c.mul(w22))
+        .scale(-1.0)
+        .mul(d2)
+        .sub(two(s.mul(w2)).mul(dv[0]))
+        .sub(two(s.mul(w12)).mul(dv[1]))
+        .add(two(c).mul(da[0]))
+        .add(c.mul(da[1]));
+    let p_xx = half(s.mul(w22).sub(c.mul(a12)))
+        .mul(d2.mul(d2))
+        .sub(two(c.mul(w2)).mul(d2.mul(dv[0])))
+        .sub(two(c.mul(w12)).mul(d2.mul(dv[1])))
+        .sub(two(s).mul(d2.mul(da[0])))
+        .sub(s.mul(d2.mul(da[1])))
+        .sub(two(s).mul(dv[0].mul(dv[1])))
+        .sub(s.mul(dv[1].mul(dv[1])));
+    let r1 = dz[0]
+        .mul(da[0])
+        .add(dz[2].mul(da[1]))
+        .add(dz[1].mul(p_x))
+        .add(zbox[1].mul(p_xx));
+    // G2 = Z2 Q + Z3 (θ̈1 + θ̈2), Q = c θ̈1 + s θ̇1².
+    let q_x = c
+        .mul(w1.mul(w1))
+        .sub(s.mul(a1))
+        .mul(d2)
+        .add(two(s.mul(w1)).mul(dv[0]))
+        .add(c.mul(da[0]));
+    let q_xx = half(c.mul(a1).add(s.mul(w1.mul(w1))))
+        .scale(-1.0)
+        .mul(d2.mul(d2))
+        .add(two(c.mul(w1)).mul(d2.mul(dv[0])))
+        .sub(s.mul(d2.mul(da[0])))
+        .add(s.mul(dv[0].mul(dv[0])));
+    let r2 = dz[1]
+        .mul(q_x)
+        .add(dz[2].mul(da[0].add(da[1])))
+        .add(zbox[1].mul(q_xx));
+    [r1, r2]
 }

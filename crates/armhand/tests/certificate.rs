@@ -247,7 +247,7 @@ fn the_region_is_proved_around_the_nominal_run() {
     let run = |region: &RegionSpec| {
         let c = certify_inner_loop(&[truth], &f.inner, region);
         assert!(c.gamma.is_some(), "{c:?}");
-        prove(&nominal, &[truth], region, &c.state_bound)
+        prove(&nominal, &[truth], region, &c.state_bound, 0)
     };
     let region = sc.spec().arm.region;
     let p = run(&region);
@@ -292,7 +292,7 @@ fn the_region_sweep_runs_agree_with_the_bound_and_name_what_they_cannot_resolve(
     let nominal = Nominal::of(&sc, &model, &f.inner);
     let region = sc.spec().arm.region;
     let c = certify_inner_loop(&[truth], &f.inner, &region);
-    let p = prove(&nominal, &[truth], &region, &c.state_bound);
+    let p = prove(&nominal, &[truth], &region, &c.state_bound, 0);
     assert!(p.holds, "{p:?}");
     let x = extent(&nominal, sc.tables(), &truth, &region).unwrap();
     assert!(
@@ -335,13 +335,14 @@ fn the_region_sweep_runs_agree_with_the_bound_and_name_what_they_cannot_resolve(
 }
 
 /// The region between the vertices, by the bound (`RegionProof::between`): on the paper's
-/// tetrahedron of physical corners scaled by a sixth towards `(0.5, 0.5, 0.5)` it is proved,
-/// and sound against a true arm inside that hull (its simulated envelope inside what the bound
-/// allows); the residual falls with the square of the hull's size (a twelfth: about a quarter
-/// of a sixth's — a first-order bound would halve it); on the whole tetrahedron it is not
-/// proved, and the reason names the acceleration.
+/// tetrahedron of physical corners scaled by a sixth towards `(0.5, 0.5, 0.5)` it is proved in
+/// one cell, and sound against a true arm inside that hull (its simulated envelope inside what
+/// the bound allows); the residual falls with the square of the hull's size (a twelfth: about
+/// a quarter of a sixth's — a first-order bound would halve it); half the tetrahedron
+/// is not proved whole and is proved in its 8 halves; the whole tetrahedron taken whole is
+/// not proved, and the reason names the acceleration.
 #[test]
-fn the_region_between_the_vertices_is_proved_on_a_small_hull_and_not_on_the_whole_box() {
+fn the_region_between_the_vertices_is_proved_on_small_cells_and_not_on_the_whole_box() {
     use armhand::check::region::{extent, prove, Nominal};
     use armhand::scenario::{Scenario, ScenarioSpec};
     let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
@@ -356,20 +357,20 @@ fn the_region_between_the_vertices_is_proved_on_a_small_hull_and_not_on_the_whol
         [0.5, 0.5, 0.5],
     ];
     let hull = |w: f64| tet.map(|d: [f64; 3]| d.map(|x| 0.5 + w * (x - 0.5)));
-    let prove_on = |ds: &[[f64; 3]]| {
+    let prove_on = |ds: &[[f64; 3]], halvings: usize| {
         let truths: Vec<ArmParams> = ds.iter().map(|d| model.perturbed(*d)).collect();
         assert!(truths.iter().all(|t| t.physicality().holds()));
         let c = certify_inner_loop(&truths, &f.inner, &region);
         assert!(c.gamma.is_some(), "{c:?}");
-        prove(&nominal, &truths, &region, &c.state_bound)
+        prove(&nominal, &truths, &region, &c.state_bound, halvings)
     };
     let small = hull(1.0 / 6.0);
-    let p = prove_on(&small);
+    let p = prove_on(&small, 0);
     let b = p
         .between
         .as_deref()
         .expect("several vertices: the hull's proof");
-    assert!(b.holds && p.holds, "{p:?}");
+    assert!(b.holds && p.holds && b.cells == 1, "{p:?}");
     let centroid: [f64; 3] = std::array::from_fn(|i| small.iter().map(|d| d[i]).sum::<f64>() / 4.0);
     let x = extent(&nominal, sc.tables(), &model.perturbed(centroid), &region).unwrap();
     assert!(
@@ -378,7 +379,7 @@ fn the_region_between_the_vertices_is_proved_on_a_small_hull_and_not_on_the_whol
     );
     assert!(x.omega <= b.omega && x.alpha <= b.alpha, "{x:?} {b:?}");
 
-    let finer = prove_on(&hull(1.0 / 12.0));
+    let finer = prove_on(&hull(1.0 / 12.0), 0);
     let bf = finer.between.as_deref().unwrap();
     assert!(bf.holds, "{finer:?}");
     let ratio = b.residual / bf.residual;
@@ -389,7 +390,14 @@ fn the_region_between_the_vertices_is_proved_on_a_small_hull_and_not_on_the_whol
         bf.residual
     );
 
-    let whole = prove_on(&hull(1.0));
+    let half = hull(0.5);
+    let whole_half = prove_on(&half, 0);
+    assert!(!whole_half.holds, "{whole_half:?}");
+    let halved = prove_on(&half, 1);
+    let bh = halved.between.as_deref().unwrap();
+    assert!(bh.holds && halved.holds && bh.cells == 8, "{halved:?}");
+
+    let whole = prove_on(&hull(1.0), 0);
     let bw = whole.between.as_deref().unwrap();
     assert!(!bw.holds && !whole.holds, "{whole:?}");
     assert!(

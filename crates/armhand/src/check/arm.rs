@@ -868,7 +868,13 @@ fn certificates(sc: &Scenario, s: &CheckSettings) -> Certificates {
     let region_proof = inner_c.as_ref().filter(|c| c.gamma.is_some()).map(|c| {
         let model = sc.arm_model();
         let nominal = region::Nominal::of(sc, &model, &f.inner);
-        region::prove(&nominal, &cert_truths, &region, &c.state_bound)
+        region::prove(
+            &nominal,
+            &cert_truths,
+            &region,
+            &c.state_bound,
+            region::MAX_HALVINGS,
+        )
     });
     Certificates {
         cert_deltas,
@@ -1099,14 +1105,14 @@ fn robust_stability(
                 p.why_not.as_ref().map_or(String::new(), |w| format!("; not proved {w}"))
             ) + &p.between.as_ref().map_or(String::new(), |b| match &b.why_not {
                 None => format!(
-                    "; between the vertices (every true arm in their hull): proved, residual \
-                     ≤ {:.3e} N·m, |θ − θ̂| ≤ {:.3e} rad, |θ̈| ≤ {:.4}, margin {:.3}",
-                    b.residual, b.deviation, b.alpha, b.margin
+                    "; between the vertices (every true arm in their hull, {} cells): proved, \
+                     residual ≤ {:.3e} N·m, |θ − θ̂| ≤ {:.3e} rad, |θ̈| ≤ {:.4}, margin {:.3}",
+                    b.cells, b.residual, b.deviation, b.alpha, b.margin
                 ),
                 Some(w) => format!(
-                    "; between the vertices: not proved {w} (residual ≤ {:.3e} N·m; \
+                    "; between the vertices ({} cells): not proved {w} (residual ≤ {:.3e} N·m; \
                      confirmed by the sweep only)",
-                    b.residual
+                    b.cells, b.residual
                 ),
             })),
             None => Item::verdict("region, by the bound: no inner-loop storage to bound it", 0.0, false),

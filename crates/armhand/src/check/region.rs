@@ -39,10 +39,13 @@
 //! plus `θ̈_s − θ̂̈ = −M̃(θ_s)⁻¹ (s ρ + ΔH̃ + ΔM̃ θ̂̈ + A_in(δ))`, `δ = x_s − x̂` within the
 //! bound, `ΔH̃`, `ΔM̃` by the mean value over the box it allows, `‖M̃⁻¹‖` from the least
 //! eigenvalue at the vertices and the ends of `cos θ2` (`M̃` affine in both, `λ_min`
-//! concave). On the paper's whole ±0.5 box this does not close (the vertices' accelerations
-//! differ by about 1 rad/s² at `t = 0`: a residual of 1.1 N·m); on hulls a sixth of that size
-//! it does (`tests/certificate.rs`). Where it does not, the region between the vertices is
-//! confirmed by simulation only (`check`'s region sweep of the δ box, [`extent`]).
+//! concave). The check runs on every RK4 sub-step over the start's transient and on whole
+//! scenario steps after it ([`check_intervals`]). Where a hull does not close in one piece
+//! (on the paper's ±0.5 box the vertices' accelerations differ by about 1 rad/s² at `t = 0`: a
+//! residual bound of 1.1 N·m), a simplex of arms is halved edgewise (Freudenthal, `2^d`
+//! cells, each proved around its own vertices' runs; the storage is the hull's, valid in every
+//! cell) up to [`MAX_HALVINGS`] times. Where it still does not close, the region between the
+//! vertices is confirmed by simulation only (`check`'s region sweep of the δ box, [`extent`]).
 
 use super::arm::Envelope;
 use crate::arm::ArmParams;
@@ -179,6 +182,9 @@ pub struct RegionProof {
     /// in their convex hull (module doc, "Between the vertices"); its verdict is part of
     /// [`RegionProof::holds`]. `None` for one true arm.
     pub between: Option<Box<RegionProof>>,
+    /// The cells the proof is made of: 1 at a vertex or over a whole hull, more where the hull
+    /// was halved ([`MAX_HALVINGS`]).
+    pub cells: usize,
 }
 
 /// The five samples' hull widened by a quarter of their largest second difference.
@@ -386,7 +392,8 @@ type Y6 = SVector<f64, 6>;
 
 /// Proves (or not) that the nominal trajectories stay in `region` (module doc), for each of
 /// `truths` and, when there are several, for every true arm in their convex hull
-/// ([`RegionProof::between`]). `bound`: the inner loop certificate's state bound
+/// ([`RegionProof::between`]; a simplex of arms is halved up to `halvings` times where the
+/// proof over a cell does not close, other hulls are taken whole). `bound`: the inner loop certificate's state bound
 /// ([`super::lmi::GainCertificate::state_bound`], states `δθ, δθ̇` and, when `Ki′ > 0`,
 /// `∫δθ`; the certificate has no exponential weight), written for the hull of `truths`.
 pub fn prove(
@@ -394,6 +401,7 @@ pub fn prove(
     truths: &[ArmParams],
     region: &RegionSpec,
     bound: &DMatrix<f64>,
+    halvings: usize,
 ) -> RegionProof {
     let mut proof = RegionProof::empty();
     let with_integral = nominal.inner.ki.max() > 0.0;
@@ -408,9 +416,7 @@ pub fn prove(
         .map(|t| run_substeps(nominal, t, region))
         .max()
         .unwrap_or(1);
-    let nodes_per_run = (nominal.horizon / nominal.step).round() as usize * sub + 1;
-    let between = truths.len() > 1;
-    let runs: Vec<Result<Nodes, (f64, String)>> = if between {
+    let runs: Vec<Result<Nodes, (f64, String)>> = if truths.len() > 1 {
         truths
             .par_iter()
             .map(|t| vertex_nodes(nominal, t, sub))
@@ -425,25 +431,151 @@ pub fn prove(
         }
     }
     proof.close(region);
-    if between {
-        let mut hull = RegionProof::empty();
-        let held: Vec<&Nodes> = runs.iter().filter_map(|r| r.as_ref().ok()).collect();
-        if held.len() < truths.len() {
-            hull.why_not = Some("a vertex's run stopped".into());
-        } else if nodes_per_run.saturating_mul(truths.len()) > MAX_HULL_NODES {
-            hull.why_not = Some(format!(
-                "the vertices' runs ({} nodes each) are too long to be held together (at most \
-                 {MAX_HULL_NODES} nodes in all)",
-                nodes_per_run
-            ));
+    if truths.len() > 1 {
+        let hull = if affinely_independent(truths) {
+            cells(nominal, truths, region, bound, halvings)
         } else {
-            between_vertices(nominal, truths, &held, region, bound, sub, &mut hull);
-        }
-        hull.close(region);
+            between_cell(nominal, truths, region, bound)
+        };
         proof.holds &= hull.holds;
         proof.between = Some(Box::new(hull));
     }
     proof
+}
+
+/// How many times `check` halves a cell of the hull whose proof does not close (edgewise,
+/// into `2^d` cells) before the failure stands: cells down to a sixteenth of the hull's size.
+pub const MAX_HALVINGS: usize = 4;
+
+/// The region between the vertices of the simplex `truths`: proved on it, or, where that does
+/// not close, on its edgewise halves (the residual falls with the square of a cell's size),
+/// `halvings` times at most.
+fn cells(
+    nm: &Nominal<'_>,
+    truths: &[ArmParams],
+    region: &RegionSpec,
+    bound: &DMatrix<f64>,
+    halvings: usize,
+) -> RegionProof {
+    let whole = between_cell(nm, truths, region, bound);
+    if whole.holds || halvings == 0 {
+        return whole;
+    }
+    let parts: Vec<RegionProof> = halve(truths)
+        .par_iter()
+        .map(|c| cells(nm, c, region, bound, halvings - 1))
+        .collect();
+    let mut out = RegionProof::empty();
+    out.cells = 0;
+    for p in &parts {
+        out.theta2 = [
+            out.theta2[0].min(p.theta2[0]),
+            out.theta2[1].max(p.theta2[1]),
+        ];
+        out.omega = out.omega.max(p.omega);
+        out.alpha = out.alpha.max(p.alpha);
+        out.error = out.error.max(p.error);
+        out.deviation = out.deviation.max(p.deviation);
+        out.residual = out.residual.max(p.residual);
+        out.margin = out.margin.min(p.margin);
+        out.cells += p.cells;
+        if out.why_not.is_none() {
+            out.why_not.clone_from(&p.why_not);
+        }
+    }
+    out.holds = parts.iter().all(|p| p.holds);
+    out
+}
+
+/// The proof between the vertices `truths` over their whole hull (one cell).
+fn between_cell(
+    nm: &Nominal<'_>,
+    truths: &[ArmParams],
+    region: &RegionSpec,
+    bound: &DMatrix<f64>,
+) -> RegionProof {
+    let mut hull = RegionProof::empty();
+    let sub = truths
+        .iter()
+        .map(|t| run_substeps(nm, t, region))
+        .max()
+        .unwrap_or(1);
+    let nodes_per_run = (nm.horizon / nm.step).round() as usize * sub + 1;
+    if nodes_per_run.saturating_mul(truths.len()) > MAX_HULL_NODES {
+        hull.why_not = Some(format!(
+            "the vertices' runs ({nodes_per_run} nodes each) are too long to be held together \
+             (at most {MAX_HULL_NODES} nodes in all)"
+        ));
+        return hull;
+    }
+    let runs: Result<Vec<Nodes>, (f64, String)> =
+        truths.iter().map(|t| vertex_nodes(nm, t, sub)).collect();
+    match runs {
+        Ok(runs) => {
+            let held: Vec<&Nodes> = runs.iter().collect();
+            between_vertices(nm, truths, &held, region, bound, sub, &mut hull);
+        }
+        Err((t, why)) => fail(&mut hull, t, format!("a vertex's run: {why}")),
+    }
+    hull.close(region);
+    hull
+}
+
+/// Whether the true arms' `Z̃` span a simplex (`n` points, `n − 1` independent differences).
+fn affinely_independent(truths: &[ArmParams]) -> bool {
+    let n = truths.len();
+    if n > 4 {
+        return false;
+    }
+    let d = DMatrix::from_fn(3, n - 1, |i, j| truths[j + 1].z[i] - truths[0].z[i]);
+    let scale = d.abs().max().max(f64::MIN_POSITIVE);
+    let sv = d.singular_values();
+    sv.iter().all(|v| *v > 1e-9 * scale)
+}
+
+/// The edgewise halving of a simplex (`d + 1` vertices, `d ≤ 3`) into `2^d` simplices:
+/// with `p(x) = v0 + Σ_j x_j (v_j − v_{j−1})` on `1 ≥ x_1 ≥ … ≥ x_d ≥ 0`, the Kuhn simplices of
+/// the half grid (a corner `a ∈ {0, 1}^d`, an order `π`: `a, a + e_π1, a + e_π1 + e_π2, …`)
+/// that lie in it (Freudenthal's subdivision).
+fn halve(v: &[ArmParams]) -> Vec<Vec<ArmParams>> {
+    let d = v.len() - 1;
+    let perms: &[&[usize]] = match d {
+        1 => &[&[0]],
+        2 => &[&[0, 1], &[1, 0]],
+        _ => &[
+            &[0, 1, 2],
+            &[0, 2, 1],
+            &[1, 0, 2],
+            &[1, 2, 0],
+            &[2, 0, 1],
+            &[2, 1, 0],
+        ],
+    };
+    let inside = |x: &[usize]| (0..d).all(|j| x[j] <= 2 && (j + 1 == d || x[j] >= x[j + 1]));
+    let point = |x: &[usize]| {
+        let mut z = v[0].z;
+        for j in 0..d {
+            for (i, zi) in z.iter_mut().enumerate() {
+                *zi += 0.5 * x[j] as f64 * (v[j + 1].z[i] - v[j].z[i]);
+            }
+        }
+        ArmParams::new(z)
+    };
+    let mut out = Vec::new();
+    for a in 0..(1usize << d) {
+        for perm in perms {
+            let mut x: Vec<usize> = (0..d).map(|j| (a >> j) & 1).collect();
+            let mut verts = vec![x.clone()];
+            for &j in perm.iter() {
+                x[j] += 1;
+                verts.push(x.clone());
+            }
+            if verts.iter().all(|x| inside(x)) {
+                out.push(verts.iter().map(|x| point(x)).collect());
+            }
+        }
+    }
+    out
 }
 
 /// The most nodes the runs of the hull's vertices may hold together (48 bytes each).
@@ -465,6 +597,7 @@ impl RegionProof {
             margin: f64::INFINITY,
             why_not: None,
             between: None,
+            cells: 1,
         }
     }
 
@@ -715,6 +848,23 @@ fn one_truth(
     }
 }
 
+/// The intervals `(first sub-step, sub-steps)` the check between the vertices takes at once:
+/// single sub-steps over the first 200 (twenty time constants of the fastest mode, the start's
+/// transient, at ten sub-steps per time constant), whole scenario steps (`sub` sub-steps)
+/// after it, where every signal is smooth on that scale (the reference, the disturbance's
+/// sine and the loop's forced response).
+fn check_intervals(n: usize, sub: usize) -> Vec<(usize, usize)> {
+    let start = 200usize.div_ceil(sub) * sub;
+    let mut out: Vec<(usize, usize)> = (0..start.min(n)).map(|k| (k, 1)).collect();
+    let mut k = start;
+    while k < n {
+        let m = sub.min(n - k);
+        out.push((k, m));
+        k += m;
+    }
+    out
+}
+
 /// The smallest eigenvalue of `M̃(θ2)` over the arms in the hull of `truths` and `cos θ2` in
 /// `c` (`M̃` is affine in `Z̃` and in `cos θ2`, `λ_min` concave: the least is at a vertex),
 /// lowered by a relative 1e-12 for round-off.
@@ -763,14 +913,17 @@ fn between_vertices(
     let z2 = zbox[1];
     let mut energy = 0.0;
     let mut s = Vec::with_capacity(truths.len());
-    for k in 0..n {
+    for (k, m) in check_intervals(n, sub) {
         // Per sample: the reference (5), the hull's θ2 low and high, |θ̇_j|, |θ̈_j| (6), |ê_j|
         // (2), the residual's bound (2).
         let mut smp = [[0.0; 5]; 15];
         for (i, tau) in TAUS.into_iter().enumerate() {
             s.clear();
+            // The sub-step holding this sample, and the sample's place in it.
+            let kk = (k + (tau * m as f64).floor() as usize).min(k + m - 1);
+            let local = tau * m as f64 - (kk - k) as f64;
             for (truth, nodes) in truths.iter().zip(runs) {
-                match sample(nm, truth, nodes, k, h, tau) {
+                match sample(nm, truth, nodes, kk, h, local) {
                     Ok(x) => s.push(x),
                     Err(t) => return fail(proof, t, "the reference cannot be evaluated".into()),
                 }
@@ -825,10 +978,10 @@ fn between_vertices(
             }
         }
         let en: [Iv; 15] = std::array::from_fn(|c| enclose(&smp[c]));
-        let t1 = k as f64 * h + h;
+        let t1 = (k + m) as f64 * h;
         let rho = [en[13].mag(), en[14].mag()];
         proof.residual = proof.residual.max(rho[0]).max(rho[1]);
-        energy += h * (en[13].sq_sup() + en[14].sq_sup());
+        energy += m as f64 * h * (en[13].sq_sup() + en[14].sq_sup());
         let amp = energy.sqrt() * (1.0 + 1e-12);
         let dev = [g.state[0] * amp, g.state[1] * amp];
         let ddev = [g.state[2] * amp, g.state[3] * amp];
@@ -957,4 +1110,51 @@ fn second_order(
         .add(dz[2].mul(da[0].add(da[1])))
         .add(zbox[1].mul(q_xx));
     [r1, r2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn edges(v: &[ArmParams]) -> nalgebra::Matrix3<f64> {
+        nalgebra::Matrix3::from_fn(|i, j| v[j + 1].z[i] - v[0].z[i])
+    }
+
+    fn volume(v: &[ArmParams]) -> f64 {
+        edges(v).determinant().abs() / 6.0
+    }
+
+    /// Freudenthal's halving: `2^d` simplices, each of the parent's volume over `2^d`, whose
+    /// vertices lie in the parent (barycentric weights in [0, 1]); a flat set of arms is not
+    /// a simplex.
+    #[test]
+    fn halving_a_simplex_gives_two_to_the_d_equal_parts_inside_it() {
+        let tet = [
+            ArmParams::new([1.0, 0.1, 0.2]),
+            ArmParams::new([1.5, 0.1, 0.2]),
+            ArmParams::new([1.5, 0.1, 0.3]),
+            ArmParams::new([1.5, 0.2, 0.3]),
+        ];
+        assert!(affinely_independent(&tet));
+        let parts = halve(&tet);
+        assert_eq!(parts.len(), 8);
+        let whole = volume(&tet);
+        for p in &parts {
+            assert!((volume(p) - whole / 8.0).abs() < 1e-12 * whole, "{p:?}");
+            let inv = edges(&tet).try_inverse().unwrap();
+            for q in p {
+                let l = inv * nalgebra::Vector3::from_fn(|i, _| q.z[i] - tet[0].z[i]);
+                assert!(
+                    l.iter().all(|x| *x >= -1e-12) && l.sum() <= 1.0 + 1e-12,
+                    "{l}"
+                );
+            }
+        }
+        let total: f64 = parts.iter().map(|p| volume(p)).sum();
+        assert!((total - whole).abs() < 1e-12 * whole);
+        assert_eq!(halve(&tet[..3]).len(), 4);
+        assert_eq!(halve(&tet[..2]).len(), 2);
+        let flat = [tet[0], tet[1], ArmParams::new([2.0, 0.1, 0.2])];
+        assert!(!affinely_independent(&flat));
+    }
 }

@@ -713,6 +713,27 @@ fn gains(nm: &Nominal<'_>, bound: &DMatrix<f64>) -> Gains {
     Gains { ain, state }
 }
 
+/// One step of the storage's bound: the residual `rho`'s energy over `len` seconds added to
+/// `energy`; returns `√E` and the distances `|δθ_j|`, `|δθ̇_j|` it allows, recorded in
+/// `proof` with the tracking error they allow beside `|ê_j| ≤ err_j`.
+fn storage_step(
+    energy: &mut f64,
+    len: f64,
+    rho: [Iv; 2],
+    err: [f64; 2],
+    g: &Gains,
+    proof: &mut RegionProof,
+) -> (f64, [f64; 2], [f64; 2]) {
+    proof.residual = proof.residual.max(rho[0].mag()).max(rho[1].mag());
+    *energy += len * (rho[0].sq_sup() + rho[1].sq_sup());
+    let amp = energy.sqrt() * (1.0 + 1e-12);
+    let dev = [g.state[0] * amp, g.state[1] * amp];
+    let ddev = [g.state[2] * amp, g.state[3] * amp];
+    proof.deviation = proof.deviation.max(dev[0]).max(dev[1]);
+    proof.error = proof.error.max(err[0] + dev[0]).max(err[1] + dev[1]);
+    (amp, dev, ddev)
+}
+
 /// The model's `θ2 = r1₂` and the speeds and accelerations of the reference, on a step.
 fn check_reference(en: &[Iv], t1: f64, region: &RegionSpec, proof: &mut RegionProof) {
     let w2 = en[0];
@@ -807,16 +828,8 @@ fn one_truth(
         }
         let en: [Iv; 14] = std::array::from_fn(|c| enclose(&smp[c]));
         let t1 = k as f64 * h + h;
-        proof.residual = proof.residual.max(en[8].mag()).max(en[9].mag());
-        energy += h * (en[8].sq_sup() + en[9].sq_sup());
-        let amp = energy.sqrt() * (1.0 + 1e-12);
-        let dev = [g.state[0] * amp, g.state[1] * amp];
-        let ddev = [g.state[2] * amp, g.state[3] * amp];
-        proof.deviation = proof.deviation.max(dev[0]).max(dev[1]);
-        proof.error = proof
-            .error
-            .max(en[10].mag() + dev[0])
-            .max(en[11].mag() + dev[1]);
+        let err = [en[10].mag(), en[11].mag()];
+        let (amp, dev, ddev) = storage_step(&mut energy, h, [en[8], en[9]], err, &g, proof);
         check_reference(&en, t1, region, proof);
         let th2 = en[5].add(Iv::around(0.0, dev[1]));
         let dth: Iv2 = [
@@ -980,16 +993,9 @@ fn between_vertices(
         let en: [Iv; 15] = std::array::from_fn(|c| enclose(&smp[c]));
         let t1 = (k + m) as f64 * h;
         let rho = [en[13].mag(), en[14].mag()];
-        proof.residual = proof.residual.max(rho[0]).max(rho[1]);
-        energy += m as f64 * h * (en[13].sq_sup() + en[14].sq_sup());
-        let amp = energy.sqrt() * (1.0 + 1e-12);
-        let dev = [g.state[0] * amp, g.state[1] * amp];
-        let ddev = [g.state[2] * amp, g.state[3] * amp];
-        proof.deviation = proof.deviation.max(dev[0]).max(dev[1]);
-        proof.error = proof
-            .error
-            .max(en[11].mag() + dev[0])
-            .max(en[12].mag() + dev[1]);
+        let err = [en[11].mag(), en[12].mag()];
+        let len = m as f64 * h;
+        let (amp, dev, ddev) = storage_step(&mut energy, len, [en[13], en[14]], err, &g, proof);
         check_reference(&en, t1, region, proof);
         let th2 = Iv {
             lo: en[5].lo,

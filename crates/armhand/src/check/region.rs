@@ -79,6 +79,19 @@ impl Iv {
     fn pt(x: f64) -> Iv {
         Iv { lo: x, hi: x }
     }
+    /// The smallest interval holding every value (empty, `lo > hi`, for none).
+    fn span(values: impl Iterator<Item = f64>) -> Iv {
+        values.fold(
+            Iv {
+                lo: f64::INFINITY,
+                hi: f64::NEG_INFINITY,
+            },
+            |a, v| Iv {
+                lo: a.lo.min(v),
+                hi: a.hi.max(v),
+            },
+        )
+    }
     fn around(x: f64, r: f64) -> Iv {
         out(x - r, x + r)
     }
@@ -411,11 +424,7 @@ pub fn prove(
     }
     // One step for every run (the finest any true arm needs), so that the runs can be
     // combined node by node between the vertices.
-    let sub = truths
-        .iter()
-        .map(|t| run_substeps(nominal, t, region))
-        .max()
-        .unwrap_or(1);
+    let sub = common_substeps(nominal, truths, region);
     let runs: Vec<Result<Nodes, (f64, String)>> = if truths.len() > 1 {
         truths
             .par_iter()
@@ -432,10 +441,12 @@ pub fn prove(
     }
     proof.close(region);
     if truths.len() > 1 {
+        let held: Option<Vec<&Nodes>> = runs.iter().map(|r| r.as_ref().ok()).collect();
+        let held = held.as_deref();
         let hull = if affinely_independent(truths) {
-            cells(nominal, truths, region, bound, halvings)
+            cells(nominal, truths, held, region, bound, halvings)
         } else {
-            between_cell(nominal, truths, region, bound)
+            between_cell(nominal, truths, held, region, bound)
         };
         proof.holds &= hull.holds;
         proof.between = Some(Box::new(hull));
@@ -453,17 +464,18 @@ pub const MAX_HALVINGS: usize = 4;
 fn cells(
     nm: &Nominal<'_>,
     truths: &[ArmParams],
+    held: Option<&[&Nodes]>,
     region: &RegionSpec,
     bound: &DMatrix<f64>,
     halvings: usize,
 ) -> RegionProof {
-    let whole = between_cell(nm, truths, region, bound);
+    let whole = between_cell(nm, truths, held, region, bound);
     if whole.holds || halvings == 0 {
         return whole;
     }
     let parts: Vec<RegionProof> = halve(truths)
         .par_iter()
-        .map(|c| cells(nm, c, region, bound, halvings - 1))
+        .map(|c| cells(nm, c, None, region, bound, halvings - 1))
         .collect();
     let mut out = RegionProof::empty();
     out.cells = 0;
@@ -487,19 +499,17 @@ fn cells(
     out
 }
 
-/// The proof between the vertices `truths` over their whole hull (one cell).
+/// The proof between the vertices `truths` over their whole hull (one cell); `held`: their
+/// runs at [`common_substeps`], when already made.
 fn between_cell(
     nm: &Nominal<'_>,
     truths: &[ArmParams],
+    held: Option<&[&Nodes]>,
     region: &RegionSpec,
     bound: &DMatrix<f64>,
 ) -> RegionProof {
     let mut hull = RegionProof::empty();
-    let sub = truths
-        .iter()
-        .map(|t| run_substeps(nm, t, region))
-        .max()
-        .unwrap_or(1);
+    let sub = common_substeps(nm, truths, region);
     let nodes_per_run = (nm.horizon / nm.step).round() as usize * sub + 1;
     if nodes_per_run.saturating_mul(truths.len()) > MAX_HULL_NODES {
         hull.why_not = Some(format!(
@@ -508,14 +518,18 @@ fn between_cell(
         ));
         return hull;
     }
-    let runs: Result<Vec<Nodes>, (f64, String)> =
-        truths.iter().map(|t| vertex_nodes(nm, t, sub)).collect();
-    match runs {
-        Ok(runs) => {
-            let held: Vec<&Nodes> = runs.iter().collect();
-            between_vertices(nm, truths, &held, region, bound, sub, &mut hull);
+    if let Some(held) = held {
+        between_vertices(nm, truths, held, region, bound, sub, &mut hull);
+    } else {
+        let runs: Result<Vec<Nodes>, (f64, String)> =
+            truths.iter().map(|t| vertex_nodes(nm, t, sub)).collect();
+        match runs {
+            Ok(runs) => {
+                let held: Vec<&Nodes> = runs.iter().collect();
+                between_vertices(nm, truths, &held, region, bound, sub, &mut hull);
+            }
+            Err((t, why)) => fail(&mut hull, t, format!("a vertex's run: {why}")),
         }
-        Err((t, why)) => fail(&mut hull, t, format!("a vertex's run: {why}")),
     }
     hull.close(region);
     hull
@@ -623,6 +637,15 @@ fn fail(proof: &mut RegionProof, t: f64, what: String) {
 fn run_substeps(nm: &Nominal<'_>, truth: &ArmParams, region: &RegionSpec) -> usize {
     let fast = fastest_mode(truth, nm.inner, region);
     ((nm.step * fast / 0.1).ceil() as usize).clamp(1, 64)
+}
+
+/// The finest of `truths`' [`run_substeps`]: one step for runs combined node by node.
+fn common_substeps(nm: &Nominal<'_>, truths: &[ArmParams], region: &RegionSpec) -> usize {
+    truths
+        .iter()
+        .map(|t| run_substeps(nm, t, region))
+        .max()
+        .unwrap_or(1)
 }
 
 /// The run of `truth`'s inner loop (`sub` RK4 steps per scenario step), node by node.
@@ -911,18 +934,7 @@ fn between_vertices(
     let h = nm.step / sub as f64;
     let n = runs[0].len() - 1;
     let g = gains(nm, bound);
-    let zbox: [Iv; 3] = std::array::from_fn(|i| {
-        truths.iter().fold(
-            Iv {
-                lo: f64::INFINITY,
-                hi: f64::NEG_INFINITY,
-            },
-            |a, t| Iv {
-                lo: a.lo.min(t.z[i]),
-                hi: a.hi.max(t.z[i]),
-            },
-        )
-    });
+    let zbox: [Iv; 3] = std::array::from_fn(|i| Iv::span(truths.iter().map(|t| t.z[i])));
     let z2 = zbox[1];
     let mut energy = 0.0;
     let mut s = Vec::with_capacity(truths.len());
@@ -941,18 +953,7 @@ fn between_vertices(
                     Err(t) => return fail(proof, t, "the reference cannot be evaluated".into()),
                 }
             }
-            let hull = |f: &dyn Fn(&Sample) -> f64| {
-                s.iter().map(f).fold(
-                    Iv {
-                        lo: f64::INFINITY,
-                        hi: f64::NEG_INFINITY,
-                    },
-                    |a, v| Iv {
-                        lo: a.lo.min(v),
-                        hi: a.hi.max(v),
-                    },
-                )
-            };
+            let hull = |f: &dyn Fn(&Sample) -> f64| Iv::span(s.iter().map(f));
             let q2 = hull(&|x| x.q[1]);
             let dq = [hull(&|x| x.dq[0]), hull(&|x| x.dq[1])];
             let ddq = [hull(&|x| x.ddq[0]), hull(&|x| x.ddq[1])];

@@ -109,6 +109,14 @@
 //! ```
 #![warn(missing_docs)]
 
+// Clarabel's SDP cone (check::lmi) calls BLAS/LAPACK symbols that some crate must define. By
+// default it is armhand-lapack (pure Rust on faer). Nothing here calls it by name, and Rust
+// links no crate that is not used, so this `use` is what puts its symbols in the binary. With
+// the `openblas` feature the system OpenBLAS defines them and the shim stays out (the same
+// symbols twice would not link).
+#[cfg(not(feature = "openblas"))]
+use armhand_lapack as _;
+
 pub mod arm;
 pub mod baseline;
 pub mod check;

@@ -36,20 +36,26 @@ impl Lmi {
     }
 }
 
-// OpenBLAS's own threads (Debian's default build is the pthread one) spin in `sched_yield`
-// beside rayon's workers on the small dense blocks of the PSD cone: `check` on the default
-// scenario took 19.8 s wall / 31 s CPU with them, 12.9 s / 19.8 s with one. The SDPs are
-// already solved side by side on rayon's pool, so OpenBLAS runs serial in every caller.
+// With the `openblas` feature: OpenBLAS's own threads (Debian's default build is the pthread
+// one) spin in `sched_yield` beside rayon's workers on the small dense blocks of the PSD cone:
+// `check` on the default scenario took 19.8 s wall / 31 s CPU with them, 12.9 s / 19.8 s with
+// one. The SDPs are already solved side by side on rayon's pool, so OpenBLAS runs serial in
+// every caller. (The default backend, armhand-lapack, is serial already.)
+#[cfg(feature = "openblas")]
 extern "C" {
     fn openblas_set_num_threads(num_threads: std::os::raw::c_int);
 }
 
+#[cfg(feature = "openblas")]
 fn serial_blas() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     // SAFETY: OpenBLAS's documented setter, linked by `openblas-src`; it only stores the
     // thread count, and `Once` makes it run before any solve and never concurrently with one.
     ONCE.call_once(|| unsafe { openblas_set_num_threads(1) });
 }
+
+#[cfg(not(feature = "openblas"))]
+fn serial_blas() {}
 
 /// A semidefinite program in the form above.
 #[derive(Debug, Clone)]

@@ -341,3 +341,111 @@ fn readme_section_is_what_check_prints_on_the_shipped_scenarios() {
         "README section is stale: regenerate with `armhand check --markdown scenarios/*.toml`"
     );
 }
+
+/// Where `got` and `want` differ: equal strings, booleans and nulls, the same keys and lengths,
+/// numbers within `rel` of the larger magnitude (`abs` below it, for round-off residues such as
+/// a Bezout identity's 1e-15). `None` when they agree.
+fn json_difference(got: &Value, want: &Value, rel: f64, abs: f64, path: &str) -> Option<String> {
+    match (got, want) {
+        (Value::Number(a), Value::Number(b)) => {
+            let (a, b) = (a.as_f64()?, b.as_f64()?);
+            let tol = (rel * a.abs().max(b.abs())).max(abs);
+            ((a - b).abs() > tol).then(|| format!("{path}: {a:e} vs {b:e}"))
+        }
+        (Value::Array(a), Value::Array(b)) => {
+            if a.len() != b.len() {
+                return Some(format!("{path}: {} vs {} entries", a.len(), b.len()));
+            }
+            a.iter()
+                .zip(b)
+                .enumerate()
+                .find_map(|(i, (x, y))| json_difference(x, y, rel, abs, &format!("{path}[{i}]")))
+        }
+        (Value::Object(a), Value::Object(b)) => {
+            let keys = |o: &serde_json::Map<String, Value>| o.keys().cloned().collect::<Vec<_>>();
+            if keys(a) != keys(b) {
+                return Some(format!("{path}: keys {:?} vs {:?}", keys(a), keys(b)));
+            }
+            a.iter()
+                .find_map(|(k, x)| json_difference(x, &b[k], rel, abs, &format!("{path}.{k}")))
+        }
+        (Value::String(a), Value::String(b)) => {
+            // Notes print figures to 4 significant digits: the same words, the numbers within
+            // the last digit.
+            let (ta, tb) = (tokens(a), tokens(b));
+            let same = ta.len() == tb.len()
+                && ta.iter().zip(&tb).all(|(x, y)| match (x, y) {
+                    (Ok(u), Ok(v)) => (u - v).abs() <= 1e-3 * u.abs().max(v.abs()),
+                    _ => x == y,
+                });
+            (!same).then(|| format!("{path}: {a:?} vs {b:?}"))
+        }
+        _ => (got != want).then(|| format!("{path}: {got} vs {want}")),
+    }
+}
+
+/// A text as numbers (`Ok`) and the words between them (`Err`).
+fn tokens(s: &str) -> Vec<Result<f64, String>> {
+    let mut out = Vec::new();
+    let mut word = String::new();
+    let mut rest = s;
+    while let Some(c) = rest.chars().next() {
+        let len = rest
+            .find(|ch: char| !(ch.is_ascii_digit() || "+-.e".contains(ch)))
+            .unwrap_or(rest.len());
+        match (c.is_ascii_digit(), rest[..len].parse::<f64>()) {
+            (true, Ok(v)) => {
+                if !word.is_empty() {
+                    out.push(Err(std::mem::take(&mut word)));
+                }
+                out.push(Ok(v));
+                rest = &rest[len..];
+            }
+            _ => {
+                word.push(c);
+                rest = &rest[c.len_utf8()..];
+            }
+        }
+    }
+    if !word.is_empty() {
+        out.push(Err(word));
+    }
+    out
+}
+
+/// The certificate's dense linear algebra is armhand-lapack by default and the system OpenBLAS
+/// with the `openblas` feature (`.ci/cert.sh` runs this test in both builds): `check --json`
+/// on the paper's scenario is the committed fixture (made with OpenBLAS) in every verdict,
+/// status and word, whichever backend solved the SDPs. Figures computed without the SDPs are
+/// the same bits; the SDPs' optima (the inner loop's gain, the region's deviation) are
+/// Clarabel's to its stopping tolerance 1e-8 and move by up to 4e-8 relative between the
+/// backends (measured, docs/check.md), margins near zero by round-off (1e-13 absolute): the
+/// bound is 1e-6 relative.
+#[test]
+fn check_json_is_the_same_on_either_linear_algebra_backend() {
+    let (got, code) = check_json(None);
+    assert_eq!(code, 1);
+    let fixture = root().join("crates/armhand-cli/tests/fixtures/check-paper.json");
+    let want: Value = serde_json::from_str(&fs::read_to_string(&fixture).unwrap()).unwrap();
+    if let Some(d) = json_difference(&got, &want, 1e-6, 1e-13, "") {
+        panic!("check --json differs from {}: {d}", fixture.display());
+    }
+    // The comparison can fail: a figure moved by 1e-5 relative, or a status, is caught.
+    let mut moved = want.clone();
+    let f = &mut moved["loops"][0]["conditions"][1]["figure"];
+    *f = serde_json::json!(f.as_f64().unwrap() * (1.0 + 1e-5));
+    assert!(json_difference(&moved, &want, 1e-6, 1e-13, "").is_some());
+    let mut moved = want.clone();
+    moved["arm_certificate"]["solver_status"] = "Q: AlmostSolved; inner loop: Solved".into();
+    assert!(json_difference(&moved, &want, 1e-6, 1e-13, "").is_some());
+    assert_eq!(
+        tokens("δ 6.043e-7 rad, 2 x"),
+        vec![
+            Err("δ ".into()),
+            Ok(6.043e-7),
+            Err(" rad, ".into()),
+            Ok(2.0),
+            Err(" x".into())
+        ]
+    );
+}

@@ -110,7 +110,8 @@ pub fn gemm<T: Real>(
     if m == 0 || n == 0 || ((alpha == T::ZERO || k == 0) && beta == T::ONE) {
         return;
     }
-    if alpha == T::ZERO {
+    // With k = 0 the product is empty and `A`, `B` may be zero-length slices.
+    if alpha == T::ZERO || k == 0 {
         for j in 0..n {
             scale(col_mut(c, ldc, j, 0, m), beta);
         }
@@ -261,7 +262,8 @@ pub fn syrk<T: Real>(
     }
     for j in 0..n {
         let (r0, r1) = tri_rows(uplo, j, n);
-        if alpha == T::ZERO {
+        // With k = 0 the update is empty and `A`, `B` may be zero-length slices.
+        if alpha == T::ZERO || k == 0 {
             scale(col_mut(c, ldc, j, r0, r1), beta);
         } else if !trans {
             let cj = col_mut(c, ldc, j, r0, r1);
@@ -298,7 +300,8 @@ pub fn syr2k<T: Real>(
     }
     for j in 0..n {
         let (r0, r1) = tri_rows(uplo, j, n);
-        if alpha == T::ZERO {
+        // With k = 0 the update is empty and `A`, `B` may be zero-length slices.
+        if alpha == T::ZERO || k == 0 {
             scale(col_mut(c, ldc, j, r0, r1), beta);
         } else if !trans {
             let cj = col_mut(c, ldc, j, r0, r1);

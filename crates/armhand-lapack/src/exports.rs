@@ -171,7 +171,14 @@ pub(crate) unsafe fn gemv<T: Real>(
         let arrays = unsafe {
             (|| {
                 let a = slice(a, if read { mat_len(m, n, lda)? } else { 0 })?;
-                let x = slice(x, if read { crate::ffi::vec_len(lenx, incx)? } else { 0 })?;
+                let x = slice(
+                    x,
+                    if read {
+                        crate::ffi::vec_len(lenx, incx)?
+                    } else {
+                        0
+                    },
+                )?;
                 let y = slice_mut(y, crate::ffi::vec_len(leny, incy)?)?;
                 Some((a, x, y))
             })()
@@ -239,7 +246,14 @@ pub(crate) unsafe fn symv<T: Real>(
         let arrays = unsafe {
             (|| {
                 let a = slice(a, if read { mat_len(n, n, lda)? } else { 0 })?;
-                let x = slice(x, if read { crate::ffi::vec_len(n, incx)? } else { 0 })?;
+                let x = slice(
+                    x,
+                    if read {
+                        crate::ffi::vec_len(n, incx)?
+                    } else {
+                        0
+                    },
+                )?;
                 let y = slice_mut(y, crate::ffi::vec_len(n, incy)?)?;
                 Some((a, x, y))
             })()
@@ -348,7 +362,19 @@ pub(crate) unsafe fn syr2k<T: Real>(
                 let (n, k) = (dim_arg(n)?, dim_arg(k)?);
                 let (ra, ca) = if t { (k, n) } else { (n, k) };
                 let (lda, ldb, ldc) = (ld_arg(lda, ra)?, ld_arg(ldb, ra)?, ld_arg(ldc, n)?);
-                Some((uplo, t, n, k, ra, ca, arg(alpha)?, lda, ldb, arg(beta)?, ldc))
+                Some((
+                    uplo,
+                    t,
+                    n,
+                    k,
+                    ra,
+                    ca,
+                    arg(alpha)?,
+                    lda,
+                    ldb,
+                    arg(beta)?,
+                    ldc,
+                ))
             })()
         };
         let Some((uplo, t, n, k, ra, ca, alpha, lda, ldb, beta, ldc)) = scalars else {
@@ -516,7 +542,9 @@ pub(crate) unsafe fn syevr<T: Real>(
                     let mut zs = None;
                     let zv = if wantz {
                         let zsl = slice_mut(z, mat_len(n, n, ldz).ok_or(-15)?).ok_or(-14)?;
-                        Some(MatMut::from_column_major_slice_with_stride_mut(zsl, n, n, ldz))
+                        Some(MatMut::from_column_major_slice_with_stride_mut(
+                            zsl, n, n, ldz,
+                        ))
                     } else {
                         None
                     };
@@ -527,9 +555,14 @@ pub(crate) unsafe fn syevr<T: Real>(
                     (0, n, zs)
                 }
                 ref s => {
-                    let mut zall = if wantz { vec![T::ZERO; n * n] } else { Vec::new() };
-                    let zv = wantz
-                        .then(|| MatMut::from_column_major_slice_with_stride_mut(&mut zall, n, n, n));
+                    let mut zall = if wantz {
+                        vec![T::ZERO; n * n]
+                    } else {
+                        Vec::new()
+                    };
+                    let zv = wantz.then(|| {
+                        MatMut::from_column_major_slice_with_stride_mut(&mut zall, n, n, n)
+                    });
                     lapack::symmetric_eigen(uplo, n, (a, lda), w, zv)?;
                     let (lo, hi) = match *s {
                         Sel::Index(lo, hi) => (lo, hi),
@@ -682,7 +715,9 @@ unsafe fn svd_into<T: Real>(
         let (input, mut a_out): (MatRef<'_, T>, Option<MatMut<'_, T>>) = match &copy {
             Some(c) => (
                 c.as_ref(),
-                Some(MatMut::from_column_major_slice_with_stride_mut(a_all, m, n, lda)),
+                Some(MatMut::from_column_major_slice_with_stride_mut(
+                    a_all, m, n, lda,
+                )),
             ),
             None => (
                 MatRef::from_column_major_slice_with_stride(&*a_all, m, n, lda),
@@ -694,7 +729,9 @@ unsafe fn svd_into<T: Real>(
             Out::Full | Out::Thin => {
                 let cols = if matches!(ju, Out::Full) { m } else { mn };
                 let us = slice_mut(u, mat_len(m, cols, ldu).ok_or(pos[2])?).ok_or(pos[2])?;
-                Some(MatMut::from_column_major_slice_with_stride_mut(us, m, cols, ldu))
+                Some(MatMut::from_column_major_slice_with_stride_mut(
+                    us, m, cols, ldu,
+                ))
             }
             Out::OverA => a_out.take().map(|x| x.submatrix_mut(0, 0, m, mn)),
         };
@@ -703,7 +740,10 @@ unsafe fn svd_into<T: Real>(
             Out::Full | Out::Thin => {
                 let rows = if matches!(jv, Out::Full) { n } else { mn };
                 let vs = slice_mut(vt, mat_len(rows, n, ldvt).ok_or(pos[3])?).ok_or(pos[3])?;
-                Some(MatMut::from_column_major_slice_with_stride_mut(vs, rows, n, ldvt).transpose_mut())
+                Some(
+                    MatMut::from_column_major_slice_with_stride_mut(vs, rows, n, ldvt)
+                        .transpose_mut(),
+                )
             }
             Out::OverA => a_out
                 .take()

@@ -65,6 +65,14 @@ fn view_mut<T: Real>(a: &mut [T], rows: usize, cols: usize, ld: usize) -> MatMut
     MatMut::from_column_major_slice_with_stride_mut(a, rows, cols, ld)
 }
 
+/// The rows of column `j` in the strict triangle opposite to `uplo`.
+fn other_rows(uplo: Uplo, j: usize, n: usize) -> std::ops::Range<usize> {
+    match uplo {
+        Uplo::Upper => j + 1..n,
+        Uplo::Lower => 0..j,
+    }
+}
+
 /// The referenced triangle of the n×n symmetric `A` holds only finite numbers.
 fn triangle_finite<T: Real>(uplo: Uplo, n: usize, a: &[T], lda: usize) -> bool {
     (0..n).all(|j| {
@@ -127,15 +135,30 @@ pub fn cholesky<T: Real>(uplo: Uplo, n: usize, (a, lda): (&mut [T], usize)) -> i
     if n == 0 {
         return 0;
     }
-    let a = view_mut(a, n, n, lda);
-    let a = match uplo {
-        Uplo::Lower => a,
-        Uplo::Upper => a.transpose_mut(),
+    // faer's in-place factorization uses the strict other triangle as scratch; LAPACK leaves
+    // it as it was, and callers may keep data there, so it is saved and put back.
+    let other: Vec<T> = (0..n)
+        .flat_map(|j| other_rows(uplo, j, n).map(move |i| (i, j)))
+        .map(|(i, j)| a[j * lda + i])
+        .collect();
+    let mut m = view_mut(a, n, n, lda);
+    let m = match uplo {
+        Uplo::Lower => m.rb_mut(),
+        Uplo::Upper => m.rb_mut().transpose_mut(),
     };
     let req = cholesky_in_place_scratch::<T>(n, Par::Seq, Default::default());
-    match with_stack(req, |stack| {
-        cholesky_in_place(a, Default::default(), Par::Seq, stack, Default::default())
-    }) {
+    let result = with_stack(req, |stack| {
+        cholesky_in_place(m, Default::default(), Par::Seq, stack, Default::default())
+    });
+    let mut saved = other.into_iter();
+    for j in 0..n {
+        for i in other_rows(uplo, j, n) {
+            if let Some(v) = saved.next() {
+                a[j * lda + i] = v;
+            }
+        }
+    }
+    match result {
         Some(Ok(_)) => 0,
         Some(Err(LltError::NonPositivePivot { index })) => {
             i32::try_from(index + 1).unwrap_or(INTERNAL_ERROR)

@@ -9,7 +9,18 @@ use common::*;
 use std::os::raw::c_int;
 
 #[allow(clippy::too_many_arguments)]
-fn gemm(ta: u8, tb: u8, m: usize, n: usize, k: usize, alpha: f64, a: &M, b: &M, beta: f64, c: &mut M) {
+fn gemm(
+    ta: u8,
+    tb: u8,
+    m: usize,
+    n: usize,
+    k: usize,
+    alpha: f64,
+    a: &M,
+    b: &M,
+    beta: f64,
+    c: &mut M,
+) {
     // SAFETY: the arrays have the dimensions the arguments imply (checked by the caller's test).
     unsafe {
         dgemm_(
@@ -54,7 +65,11 @@ fn gemm_matches_naive_loops_for_every_transpose_and_scaling() {
         for ta in [b'N', b'T', b'C', b'n', b't'] {
             for tb in [b'N', b'T', b'c'] {
                 for &(alpha, beta) in &[(1.0, 0.0), (2.5, -0.5), (-1.0, 1.0), (0.3, 0.0)] {
-                    let (ra, ca) = if ta == b'N' || ta == b'n' { (m, k) } else { (k, m) };
+                    let (ra, ca) = if ta == b'N' || ta == b'n' {
+                        (m, k)
+                    } else {
+                        (k, m)
+                    };
                     let (rb, cb) = if tb == b'N' { (k, n) } else { (n, k) };
                     let a = M::rand(ra, ca, ra + 3, &mut rng);
                     let b = M::rand(rb, cb, rb + 1, &mut rng);
@@ -97,7 +112,9 @@ fn gemm_clarabel_values() {
         r: 3,
         c: 4,
         ld: 3,
-        d: vec![1.0, 5.0, 9.0, 2.0, 6.0, 10.0, 3.0, 7.0, 11.0, 4.0, 8.0, 12.0],
+        d: vec![
+            1.0, 5.0, 9.0, 2.0, 6.0, 10.0, 3.0, 7.0, 11.0, 4.0, 8.0, 12.0,
+        ],
     };
     let mut c = M {
         r: 2,
@@ -134,10 +151,21 @@ fn gemm_invalid_arguments_leave_c_untouched() {
     let a = M::rand(3, 3, 3, &mut rng);
     let b = M::rand(3, 3, 3, &mut rng);
     let c0 = M::rand(3, 3, 3, &mut rng);
-    let cases: [(u8, u8, usize, usize); 4] = [(b'X', b'N', 3, 3), (b'N', b'?', 3, 3), (b'N', b'N', 2, 3), (b'N', b'N', 3, 2)];
+    let cases: [(u8, u8, usize, usize); 4] = [
+        (b'X', b'N', 3, 3),
+        (b'N', b'?', 3, 3),
+        (b'N', b'N', 2, 3),
+        (b'N', b'N', 3, 2),
+    ];
     for (ta, tb, lda, ldc) in cases {
-        let a = M { ld: lda, ..a.clone() };
-        let mut c = M { ld: ldc, ..c0.clone() };
+        let a = M {
+            ld: lda,
+            ..a.clone()
+        };
+        let mut c = M {
+            ld: ldc,
+            ..c0.clone()
+        };
         gemm(ta, tb, 3, 3, 3, 1.0, &a, &b, 0.0, &mut c);
         assert_eq!(c.d, c0.d);
     }
@@ -190,7 +218,11 @@ fn strided(v: &[f64], inc: c_int) -> Vec<f64> {
     let step = inc.unsigned_abs() as usize;
     let mut out = vec![PAD; 1 + (len - 1) * step];
     for (i, &x) in v.iter().enumerate() {
-        let p = if inc > 0 { i * step } else { (len - 1 - i) * step };
+        let p = if inc > 0 {
+            i * step
+        } else {
+            (len - 1 - i) * step
+        };
         out[p] = x;
     }
     out
@@ -199,7 +231,13 @@ fn strided(v: &[f64], inc: c_int) -> Vec<f64> {
 fn unstrided(s: &[f64], len: usize, inc: c_int) -> Vec<f64> {
     let step = inc.unsigned_abs() as usize;
     (0..len)
-        .map(|i| s[if inc > 0 { i * step } else { (len - 1 - i) * step }])
+        .map(|i| {
+            s[if inc > 0 {
+                i * step
+            } else {
+                (len - 1 - i) * step
+            }]
+        })
         .collect()
 }
 
@@ -262,14 +300,38 @@ fn gemv_matches_naive_loops_with_strides() {
     let mut y = [-1.0, -2.0];
     // SAFETY: as above.
     unsafe {
-        dgemv_(&ch(b'N'), &2, &3, &2.0, a.d.as_ptr(), &2, x.as_ptr(), &1, &3.0, y.as_mut_ptr(), &1)
+        dgemv_(
+            &ch(b'N'),
+            &2,
+            &3,
+            &2.0,
+            a.d.as_ptr(),
+            &2,
+            x.as_ptr(),
+            &1,
+            &3.0,
+            y.as_mut_ptr(),
+            &1,
+        )
     };
     assert_eq!(y, [25.0, 58.0]);
     // incx = 0 is refused.
     let mut y = [1.0, 1.0];
     // SAFETY: refused before any array is read.
     unsafe {
-        dgemv_(&ch(b'N'), &2, &3, &2.0, a.d.as_ptr(), &2, x.as_ptr(), &0, &0.0, y.as_mut_ptr(), &1)
+        dgemv_(
+            &ch(b'N'),
+            &2,
+            &3,
+            &2.0,
+            a.d.as_ptr(),
+            &2,
+            x.as_ptr(),
+            &0,
+            &0.0,
+            y.as_mut_ptr(),
+            &1,
+        )
     };
     assert_eq!(y, [1.0, 1.0]);
 }
@@ -311,7 +373,10 @@ fn symv_reads_one_triangle_only() {
                     for i in 0..n {
                         let s: f64 = (0..n).map(|l| full.get(i, l) * x[l]).sum();
                         let want = combine(alpha, s, beta, y0[i]);
-                        assert!((got[i] - want).abs() <= 1e-13 * (1.0 + want.abs()), "{got:?}");
+                        assert!(
+                            (got[i] - want).abs() <= 1e-13 * (1.0 + want.abs()),
+                            "{got:?}"
+                        );
                     }
                 }
             }
@@ -323,7 +388,18 @@ fn symv_reads_one_triangle_only() {
     let mut y = [-4.0, -1.0, 3.0];
     // SAFETY: as above.
     unsafe {
-        dsymv_(&ch(b'U'), &3, &2.0, a.d.as_ptr(), &3, x.as_ptr(), &1, &3.0, y.as_mut_ptr(), &1)
+        dsymv_(
+            &ch(b'U'),
+            &3,
+            &2.0,
+            a.d.as_ptr(),
+            &3,
+            x.as_ptr(),
+            &1,
+            &3.0,
+            y.as_mut_ptr(),
+            &1,
+        )
     };
     assert_eq!(y, [6.0, 19.0, 33.0]);
 }
@@ -336,9 +412,17 @@ fn check_triangle(uplo: u8, c: &M, c0: &M, want: impl Fn(usize, usize) -> f64) {
         for i in 0..c.r {
             if (upper && i <= j) || (!upper && i >= j) {
                 let w = want(i, j);
-                assert!((c.get(i, j) - w).abs() <= 1e-13 * (1.0 + w.abs()), "{i},{j}: {} vs {w}", c.get(i, j));
+                assert!(
+                    (c.get(i, j) - w).abs() <= 1e-13 * (1.0 + w.abs()),
+                    "{i},{j}: {} vs {w}",
+                    c.get(i, j)
+                );
             } else {
-                assert_eq!(c.get(i, j).to_bits(), c0.get(i, j).to_bits(), "other triangle touched");
+                assert_eq!(
+                    c.get(i, j).to_bits(),
+                    c0.get(i, j).to_bits(),
+                    "other triangle touched"
+                );
             }
         }
     }
@@ -379,7 +463,9 @@ fn syrk_matches_naive_loops_on_its_triangle() {
                     };
                     let oa = op(t, &a);
                     let p = oa.mul(&oa.t());
-                    check_triangle(uplo, &c, &c0, |i, j| combine(alpha, p.get(i, j), beta, c0.get(i, j)));
+                    check_triangle(uplo, &c, &c0, |i, j| {
+                        combine(alpha, p.get(i, j), beta, c0.get(i, j))
+                    });
                 }
             }
         }
@@ -388,11 +474,37 @@ fn syrk_matches_naive_loops_on_its_triangle() {
     let a = M::from_rows(&[&[1.0, 2.0, 3.0], &[4.0, 5.0, 6.0]], 2);
     let mut c = M::zeros(2, 2);
     // SAFETY: as above.
-    unsafe { dsyrk_(&ch(b'U'), &ch(b'N'), &2, &3, &1.0, a.d.as_ptr(), &2, &0.0, c.d.as_mut_ptr(), &2) };
+    unsafe {
+        dsyrk_(
+            &ch(b'U'),
+            &ch(b'N'),
+            &2,
+            &3,
+            &1.0,
+            a.d.as_ptr(),
+            &2,
+            &0.0,
+            c.d.as_mut_ptr(),
+            &2,
+        )
+    };
     assert_eq!(c.d, vec![14.0, 0.0, 32.0, 77.0]);
     let mut c = M::filled(3, 3, 3, 1.0);
     // SAFETY: as above.
-    unsafe { dsyrk_(&ch(b'U'), &ch(b'T'), &3, &2, &2.0, a.d.as_ptr(), &2, &1.0, c.d.as_mut_ptr(), &3) };
+    unsafe {
+        dsyrk_(
+            &ch(b'U'),
+            &ch(b'T'),
+            &3,
+            &2,
+            &2.0,
+            a.d.as_ptr(),
+            &2,
+            &1.0,
+            c.d.as_mut_ptr(),
+            &3,
+        )
+    };
     assert_eq!(c.d, vec![35.0, 1.0, 1.0, 45.0, 59.0, 1.0, 55.0, 73.0, 91.0]);
 }
 
@@ -446,9 +558,29 @@ fn syr2k_matches_naive_loops_on_its_triangle() {
     let mut c = M::eye(3);
     // SAFETY: as above.
     unsafe {
-        dsyr2k_(&ch(b'U'), &ch(b'N'), &3, &2, &2.0, a.d.as_ptr(), &3, b.d.as_ptr(), &3, &1.0, c.d.as_mut_ptr(), &3)
+        dsyr2k_(
+            &ch(b'U'),
+            &ch(b'N'),
+            &3,
+            &2,
+            &2.0,
+            a.d.as_ptr(),
+            &3,
+            b.d.as_ptr(),
+            &3,
+            &1.0,
+            c.d.as_mut_ptr(),
+            &3,
+        )
     };
-    let want = M::from_rows(&[&[-83.0, 22.0, 90.0], &[0.0, -55.0, -4.0], &[0.0, 0.0, -71.0]], 3);
+    let want = M::from_rows(
+        &[
+            &[-83.0, 22.0, 90.0],
+            &[0.0, -55.0, -4.0],
+            &[0.0, 0.0, -71.0],
+        ],
+        3,
+    );
     assert_eq!(c.d, want.d);
 }
 
@@ -495,10 +627,57 @@ fn single_precision_blas_agrees_with_double() {
     let mut ys = vec![0.0f32; k];
     // SAFETY: as above.
     unsafe {
-        sgemv_(&ch(b'N'), &int(m), &int(k), &1.0, a32.as_ptr(), &int(m), x32.as_ptr(), &1, &0.0, y32.as_mut_ptr(), &1);
-        ssymv_(&ch(b'L'), &int(k), &1.0, s32.as_ptr(), &int(k), x32.as_ptr(), &1, &0.0, ys.as_mut_ptr(), &1);
-        ssyrk_(&ch(b'U'), &ch(b'T'), &int(k), &int(m), &1.0, a32.as_ptr(), &int(m), &0.0, c2.as_mut_ptr(), &int(k));
-        ssyr2k_(&ch(b'L'), &ch(b'N'), &int(k), &int(k), &1.0, s32.as_ptr(), &int(k), s32.as_ptr(), &int(k), &0.0, c3.as_mut_ptr(), &int(k));
+        sgemv_(
+            &ch(b'N'),
+            &int(m),
+            &int(k),
+            &1.0,
+            a32.as_ptr(),
+            &int(m),
+            x32.as_ptr(),
+            &1,
+            &0.0,
+            y32.as_mut_ptr(),
+            &1,
+        );
+        ssymv_(
+            &ch(b'L'),
+            &int(k),
+            &1.0,
+            s32.as_ptr(),
+            &int(k),
+            x32.as_ptr(),
+            &1,
+            &0.0,
+            ys.as_mut_ptr(),
+            &1,
+        );
+        ssyrk_(
+            &ch(b'U'),
+            &ch(b'T'),
+            &int(k),
+            &int(m),
+            &1.0,
+            a32.as_ptr(),
+            &int(m),
+            &0.0,
+            c2.as_mut_ptr(),
+            &int(k),
+        );
+        ssyr2k_(
+            &ch(b'L'),
+            &ch(b'N'),
+            &int(k),
+            &int(k),
+            &1.0,
+            s32.as_ptr(),
+            &int(k),
+            s32.as_ptr(),
+            &int(k),
+            &0.0,
+            c3.as_mut_ptr(),
+            &int(k),
+        );
     }
     for i in 0..m {
         let want: f64 = (0..k).map(|l| a.get(i, l) * f64::from(x32[l])).sum();

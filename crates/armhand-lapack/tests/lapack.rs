@@ -19,7 +19,17 @@ struct Eig {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn syevr(jobz: u8, range: u8, uplo: u8, a: &M, vl: f64, vu: f64, il: c_int, iu: c_int, ldz: usize) -> Eig {
+fn syevr(
+    jobz: u8,
+    range: u8,
+    uplo: u8,
+    a: &M,
+    vl: f64,
+    vu: f64,
+    il: c_int,
+    iu: c_int,
+    ldz: usize,
+) -> Eig {
     let n = a.r;
     let mut a = a.clone();
     let mut w = vec![f64::NAN; n];
@@ -85,7 +95,12 @@ fn syevr(jobz: u8, range: u8, uplo: u8, a: &M, vl: f64, vu: f64, il: c_int, iu: 
 fn syevr_clarabel_matrix_and_reconstruction() {
     // Clarabel's own test (syevr.rs): eigenvalues −1, −1, 8, 9.
     let a = M::from_rows(
-        &[&[3.0, 2.0, 4.0, 0.0], &[2.0, 0.0, 2.0, 0.0], &[4.0, 2.0, 3.0, 0.0], &[0.0, 0.0, 0.0, 9.0]],
+        &[
+            &[3.0, 2.0, 4.0, 0.0],
+            &[2.0, 0.0, 2.0, 0.0],
+            &[4.0, 2.0, 3.0, 0.0],
+            &[0.0, 0.0, 0.0, 9.0],
+        ],
         4,
     );
     let e = syevr(b'N', b'A', b'U', &a, 0.0, 0.0, 0, 0, 4);
@@ -110,7 +125,10 @@ fn syevr_clarabel_matrix_and_reconstruction() {
                     zw.set(i, j, z.get(i, j) * e.w[j]);
                 }
             }
-            assert!(zw.mul(&z.t()).diff(&full.packed()) < 1e-12 * n as f64, "A = Z diag(w) Zᵀ");
+            assert!(
+                zw.mul(&z.t()).diff(&full.packed()) < 1e-12 * n as f64,
+                "A = Z diag(w) Zᵀ"
+            );
             assert!(z.t().mul(&z).diff(&M::eye(n)) < 1e-12 * n as f64, "ZᵀZ = I");
             // The values alone are the same.
             let v = syevr(b'N', b'A', uplo, &a, 0.0, 0.0, 0, 0, 1);
@@ -122,7 +140,10 @@ fn syevr_clarabel_matrix_and_reconstruction() {
             for j in 0..n {
                 let first = (0..n).position(|i| z.get(i, j) != 0.0).unwrap() + 1;
                 let last = (0..n).rposition(|i| z.get(i, j) != 0.0).unwrap() + 1;
-                assert_eq!((e.isuppz[2 * j], e.isuppz[2 * j + 1]), (int(first), int(last)));
+                assert_eq!(
+                    (e.isuppz[2 * j], e.isuppz[2 * j + 1]),
+                    (int(first), int(last))
+                );
             }
         }
     }
@@ -233,7 +254,15 @@ fn syevr_non_finite_input_gives_nan_not_a_failure() {
 fn potrf(uplo: u8, a: &mut M) -> c_int {
     let mut info = -99;
     // SAFETY: A is (ld, n).
-    unsafe { dpotrf_(&ch(uplo), &int(a.r), a.d.as_mut_ptr(), &int(a.ld), &mut info) };
+    unsafe {
+        dpotrf_(
+            &ch(uplo),
+            &int(a.r),
+            a.d.as_mut_ptr(),
+            &int(a.ld),
+            &mut info,
+        )
+    };
     info
 }
 
@@ -241,7 +270,16 @@ fn potrs(uplo: u8, f: &M, b: &mut M) -> c_int {
     let mut info = -99;
     // SAFETY: A is (ld, n), B (ld, nrhs).
     unsafe {
-        dpotrs_(&ch(uplo), &int(f.r), &int(b.c), f.d.as_ptr(), &int(f.ld), b.d.as_mut_ptr(), &int(b.ld), &mut info)
+        dpotrs_(
+            &ch(uplo),
+            &int(f.r),
+            &int(b.c),
+            f.d.as_ptr(),
+            &int(f.ld),
+            b.d.as_mut_ptr(),
+            &int(b.ld),
+            &mut info,
+        )
     };
     info
 }
@@ -249,7 +287,15 @@ fn potrs(uplo: u8, f: &M, b: &mut M) -> c_int {
 #[test]
 fn potrf_known_factor_both_triangles() {
     // A = L Lᵀ with a known L.
-    let l = M::from_rows(&[&[2.0, 0.0, 0.0, 0.0], &[1.0, 3.0, 0.0, 0.0], &[-1.0, 0.5, 1.5, 0.0], &[4.0, -2.0, 1.0, 0.5]], 4);
+    let l = M::from_rows(
+        &[
+            &[2.0, 0.0, 0.0, 0.0],
+            &[1.0, 3.0, 0.0, 0.0],
+            &[-1.0, 0.5, 1.5, 0.0],
+            &[4.0, -2.0, 1.0, 0.5],
+        ],
+        4,
+    );
     let a0 = l.mul(&l.t());
     let mut a = M::filled(4, 4, 6, 0.0);
     for j in 0..4 {
@@ -262,7 +308,10 @@ fn potrf_known_factor_both_triangles() {
     let mut got = a.packed();
     got.poison_other_triangle(false, 0.0);
     assert!(got.diff(&l) < 1e-14, "L");
-    assert!((0..4).all(|j| (0..j).all(|i| a.get(i, j) == -42.0)), "upper triangle untouched");
+    assert!(
+        (0..4).all(|j| (0..j).all(|i| a.get(i, j) == -42.0)),
+        "upper triangle untouched"
+    );
     assert!(a.padding_intact());
     // 'U': A = Uᵀ U with U = Lᵀ.
     let mut a = M::filled(4, 4, 5, 0.0);
@@ -276,7 +325,10 @@ fn potrf_known_factor_both_triangles() {
     let mut got = a.packed();
     got.poison_other_triangle(true, 0.0);
     assert!(got.diff(&l.t()) < 1e-14, "U");
-    assert!((0..4).all(|j| (j + 1..4).all(|i| a.get(i, j) == -42.0)), "lower triangle untouched");
+    assert!(
+        (0..4).all(|j| (j + 1..4).all(|i| a.get(i, j) == -42.0)),
+        "lower triangle untouched"
+    );
 }
 
 #[test]
@@ -290,7 +342,11 @@ fn potrf_and_potrs_solve_random_spd_systems() {
             // L Lᵀ = A (or Uᵀ U).
             let mut t = f.packed();
             t.poison_other_triangle(uplo == b'U', 0.0);
-            let recon = if uplo == b'L' { t.mul(&t.t()) } else { t.t().mul(&t) };
+            let recon = if uplo == b'L' {
+                t.mul(&t.t())
+            } else {
+                t.t().mul(&t)
+            };
             assert!(recon.diff(&a0.packed()) < 1e-11 * n as f64);
             let x = M::rand(n, 3, n, &mut rng);
             let bp = a0.packed().mul(&x);
@@ -310,9 +366,25 @@ fn potrf_and_potrs_solve_random_spd_systems() {
 #[test]
 fn potrf_reports_the_first_minor_that_is_not_positive_definite() {
     // The leading 2×2 is positive definite, the 3×3 is not.
-    let mut a = M::from_rows(&[&[4.0, 2.0, 2.0, 0.0], &[2.0, 5.0, 3.0, 0.0], &[2.0, 3.0, 2.0, 0.0], &[0.0, 0.0, 0.0, 1.0]], 4);
+    let mut a = M::from_rows(
+        &[
+            &[4.0, 2.0, 2.0, 0.0],
+            &[2.0, 5.0, 3.0, 0.0],
+            &[2.0, 3.0, 2.0, 0.0],
+            &[0.0, 0.0, 0.0, 1.0],
+        ],
+        4,
+    );
     assert_eq!(potrf(b'L', &mut a), 3);
-    let mut a = M::from_rows(&[&[4.0, 2.0, 2.0, 0.0], &[2.0, 5.0, 3.0, 0.0], &[2.0, 3.0, 2.0, 0.0], &[0.0, 0.0, 0.0, 1.0]], 4);
+    let mut a = M::from_rows(
+        &[
+            &[4.0, 2.0, 2.0, 0.0],
+            &[2.0, 5.0, 3.0, 0.0],
+            &[2.0, 3.0, 2.0, 0.0],
+            &[0.0, 0.0, 0.0, 1.0],
+        ],
+        4,
+    );
     assert_eq!(potrf(b'U', &mut a), 3);
     let mut a = M::from_rows(&[&[-1.0, 0.0], &[0.0, 1.0]], 2);
     assert_eq!(potrf(b'L', &mut a), 1);
@@ -330,7 +402,10 @@ fn potrf_reports_the_first_minor_that_is_not_positive_definite() {
     assert_eq!(potrf(b'L', &mut short), -4);
     let mut b = M::zeros(3, 1);
     assert_eq!(potrs(b'Q', &a, &mut b), -1);
-    let mut b2 = M { ld: 2, ..M::zeros(3, 1) };
+    let mut b2 = M {
+        ld: 2,
+        ..M::zeros(3, 1)
+    };
     assert_eq!(potrs(b'L', &a, &mut b2), -7);
     let mut info = 0;
     // SAFETY: a negative n is refused before any array is read.
@@ -344,7 +419,14 @@ fn potrf_reports_the_first_minor_that_is_not_positive_definite() {
 
 /// `?gesdd` (`dd = true`) or `?gesvd` with a workspace query first. Returns
 /// `(info, s, u, vt, a after)`.
-fn svd(dd: bool, jobu: u8, jobvt: u8, a: &M, ldu: usize, ldvt: usize) -> (c_int, Vec<f64>, M, M, M) {
+fn svd(
+    dd: bool,
+    jobu: u8,
+    jobvt: u8,
+    a: &M,
+    ldu: usize,
+    ldvt: usize,
+) -> (c_int, Vec<f64>, M, M, M) {
     let (m, n) = (a.r, a.c);
     let mn = m.min(n);
     let ucols = if jobu == b'A' { m } else { mn };
@@ -408,7 +490,10 @@ fn svd(dd: bool, jobu: u8, jobvt: u8, a: &M, ldu: usize, ldvt: usize) -> (c_int,
 
 fn check_svd(a: &M, s: &[f64], u: &M, vt: &M) {
     let mn = s.len();
-    assert!(s.windows(2).all(|p| p[0] >= p[1]) && s.iter().all(|&v| v >= 0.0), "{s:?}");
+    assert!(
+        s.windows(2).all(|p| p[0] >= p[1]) && s.iter().all(|&v| v >= 0.0),
+        "{s:?}"
+    );
     // Only the first mn columns of U and rows of Vᵀ enter A.
     let mut us = M::zeros(a.r, mn);
     let mut v = M::zeros(mn, a.c);
@@ -436,7 +521,17 @@ fn gesdd_and_gesvd_reconstruct_every_shape() {
     let (info, s, ..) = svd(true, b'N', b'N', &a, 1, 1);
     assert_eq!(info, 0);
     assert!((s[0] - 3.0).abs() < 1e-15 && (s[1] - 2.0).abs() < 1e-15);
-    for &(m, n) in &[(2, 2), (4, 4), (2, 4), (4, 2), (6, 6), (30, 30), (30, 7), (7, 30), (1, 5)] {
+    for &(m, n) in &[
+        (2, 2),
+        (4, 4),
+        (2, 4),
+        (4, 2),
+        (6, 6),
+        (30, 30),
+        (30, 7),
+        (7, 30),
+        (1, 5),
+    ] {
         let a = M::rand(m, n, m + 3, &mut rng);
         let mn = m.min(n);
         for dd in [true, false] {
@@ -459,19 +554,35 @@ fn gesdd_and_gesvd_reconstruct_every_shape() {
         let (info, s, u, vt, after) = svd(true, b'O', b'O', &a, m, n);
         assert_eq!(info, 0);
         if m >= n {
-            let over = M { r: m, c: n, ..after.clone() };
+            let over = M {
+                r: m,
+                c: n,
+                ..after.clone()
+            };
             check_svd(&a, &s, &over, &vt);
         } else {
-            let over = M { r: m, c: n, ..after.clone() };
+            let over = M {
+                r: m,
+                c: n,
+                ..after.clone()
+            };
             check_svd(&a, &s, &u, &over);
         }
         let (info, s, _, vt, after) = svd(false, b'O', b'S', &a, 1, mn);
         assert_eq!(info, 0);
-        let over = M { r: m, c: mn, ..after.clone() };
+        let over = M {
+            r: m,
+            c: mn,
+            ..after.clone()
+        };
         check_svd(&a, &s, &over, &vt);
         let (info, s, u, _, after) = svd(false, b'S', b'O', &a, m, 1);
         assert_eq!(info, 0);
-        let over = M { r: mn, c: n, ..after.clone() };
+        let over = M {
+            r: mn,
+            c: n,
+            ..after.clone()
+        };
         check_svd(&a, &s, &u, &over);
     }
 }
@@ -489,7 +600,12 @@ fn svd_arguments_workspaces_and_non_finite_input() {
     assert_eq!(svd(false, b'A', b'S', &a, 3, 3).0, -9);
     assert_eq!(svd(false, b'S', b'A', &a, 4, 2).0, -11);
     // The query's answers are LAPACK's documented minima; one less is refused.
-    for (dd, job, want) in [(true, b'S', 4 * 9 + 21), (true, b'N', 9 + 21), (true, b'A', 4 * 9 + 18 + 4), (false, b'S', 15)] {
+    for (dd, job, want) in [
+        (true, b'S', 4 * 9 + 21),
+        (true, b'N', 9 + 21),
+        (true, b'A', 4 * 9 + 18 + 4),
+        (false, b'S', 15),
+    ] {
         let mut a = a.clone();
         let (mut s, mut u, mut vt) = (vec![0.0; 3], vec![0.0; 16], vec![0.0; 9]);
         let mut work = vec![0.0; want as usize];
@@ -499,9 +615,39 @@ fn svd_arguments_workspaces_and_non_finite_input() {
             // SAFETY: the arrays have the dimensions the arguments imply.
             unsafe {
                 if dd {
-                    dgesdd_(&ch(job), &4, &3, a.d.as_mut_ptr(), &4, s.as_mut_ptr(), u.as_mut_ptr(), &4, vt.as_mut_ptr(), &3, work.as_mut_ptr(), &lwork, iwork.as_mut_ptr(), &mut info)
+                    dgesdd_(
+                        &ch(job),
+                        &4,
+                        &3,
+                        a.d.as_mut_ptr(),
+                        &4,
+                        s.as_mut_ptr(),
+                        u.as_mut_ptr(),
+                        &4,
+                        vt.as_mut_ptr(),
+                        &3,
+                        work.as_mut_ptr(),
+                        &lwork,
+                        iwork.as_mut_ptr(),
+                        &mut info,
+                    )
                 } else {
-                    dgesvd_(&ch(job), &ch(job), &4, &3, a.d.as_mut_ptr(), &4, s.as_mut_ptr(), u.as_mut_ptr(), &4, vt.as_mut_ptr(), &3, work.as_mut_ptr(), &lwork, &mut info)
+                    dgesvd_(
+                        &ch(job),
+                        &ch(job),
+                        &4,
+                        &3,
+                        a.d.as_mut_ptr(),
+                        &4,
+                        s.as_mut_ptr(),
+                        u.as_mut_ptr(),
+                        &4,
+                        vt.as_mut_ptr(),
+                        &3,
+                        work.as_mut_ptr(),
+                        &lwork,
+                        &mut info,
+                    )
                 }
             };
             match lwork {
@@ -516,7 +662,11 @@ fn svd_arguments_workspaces_and_non_finite_input() {
     b.set(1, 1, f64::NAN);
     let (info, s, u, vt, _) = svd(true, b'S', b'S', &b, 4, 3);
     assert_eq!(info, 0);
-    assert!(s.iter().chain(&u.packed().d).chain(&vt.packed().d).all(|v| v.is_nan()));
+    assert!(s
+        .iter()
+        .chain(&u.packed().d)
+        .chain(&vt.packed().d)
+        .all(|v| v.is_nan()));
     // Empty.
     let (info, ..) = svd(true, b'S', b'S', &M::zeros(0, 3), 1, 1);
     assert_eq!(info, 0);
@@ -526,7 +676,16 @@ fn gesv(a: &mut M, ipiv: &mut [c_int], b: &mut M) -> c_int {
     let mut info = -99;
     // SAFETY: A (ld, n), IPIV (n), B (ld, nrhs).
     unsafe {
-        dgesv_(&int(a.r), &int(b.c), a.d.as_mut_ptr(), &int(a.ld), ipiv.as_mut_ptr(), b.d.as_mut_ptr(), &int(b.ld), &mut info)
+        dgesv_(
+            &int(a.r),
+            &int(b.c),
+            a.d.as_mut_ptr(),
+            &int(a.ld),
+            ipiv.as_mut_ptr(),
+            b.d.as_mut_ptr(),
+            &int(b.ld),
+            &mut info,
+        )
     };
     info
 }
@@ -594,14 +753,28 @@ fn gesv_singular_and_bad_arguments() {
     assert_eq!(b, b0, "B is not solved");
     let mut a = M::zeros(3, 3);
     assert_eq!(gesv(&mut a, &mut ipiv, &mut b), 1);
-    let mut a = M { ld: 2, ..M::zeros(3, 3) };
+    let mut a = M {
+        ld: 2,
+        ..M::zeros(3, 3)
+    };
     assert_eq!(gesv(&mut a, &mut ipiv, &mut b), -4);
     let mut a = M::eye(3);
     let mut b2 = M { ld: 2, ..b.clone() };
     assert_eq!(gesv(&mut a, &mut ipiv, &mut b2), -7);
     let mut info = 0;
     // SAFETY: a negative n is refused before any array is read.
-    unsafe { dgesv_(&-1, &1, a.d.as_mut_ptr(), &3, ipiv.as_mut_ptr(), b.d.as_mut_ptr(), &3, &mut info) };
+    unsafe {
+        dgesv_(
+            &-1,
+            &1,
+            a.d.as_mut_ptr(),
+            &3,
+            ipiv.as_mut_ptr(),
+            b.d.as_mut_ptr(),
+            &3,
+            &mut info,
+        )
+    };
     assert_eq!(info, -1);
 }
 
@@ -624,7 +797,29 @@ fn single_precision_lapack_routines() {
     let mut ac = a32.clone();
     // SAFETY: every array has the dimensions LAPACK documents for these arguments.
     unsafe {
-        ssyevr_(&ch(b'V'), &ch(b'A'), &ch(b'U'), &ni, ac.as_mut_ptr(), &ni, &0.0, &0.0, &0, &0, &0.0, &mut m, w.as_mut_ptr(), z.as_mut_ptr(), &ni, isuppz.as_mut_ptr(), work.as_mut_ptr(), &int(26 * n), iwork.as_mut_ptr(), &int(10 * n), &mut info)
+        ssyevr_(
+            &ch(b'V'),
+            &ch(b'A'),
+            &ch(b'U'),
+            &ni,
+            ac.as_mut_ptr(),
+            &ni,
+            &0.0,
+            &0.0,
+            &0,
+            &0,
+            &0.0,
+            &mut m,
+            w.as_mut_ptr(),
+            z.as_mut_ptr(),
+            &ni,
+            isuppz.as_mut_ptr(),
+            work.as_mut_ptr(),
+            &int(26 * n),
+            iwork.as_mut_ptr(),
+            &int(10 * n),
+            &mut info,
+        )
     };
     assert_eq!((info, m), (0, ni));
     for (x, y) in w.iter().zip(&e.w) {
@@ -638,7 +833,18 @@ fn single_precision_lapack_routines() {
     let mut b: Vec<f32> = (0..n).map(|i| i as f32).collect();
     let b0 = b.clone();
     // SAFETY: as above.
-    unsafe { spotrs_(&ch(b'L'), &ni, &1, f.as_ptr(), &ni, b.as_mut_ptr(), &ni, &mut info) };
+    unsafe {
+        spotrs_(
+            &ch(b'L'),
+            &ni,
+            &1,
+            f.as_ptr(),
+            &ni,
+            b.as_mut_ptr(),
+            &ni,
+            &mut info,
+        )
+    };
     assert_eq!(info, 0);
     for i in 0..n {
         let r: f64 = (0..n).map(|j| a.get(i, j) * f64::from(b[j])).sum::<f64>() - f64::from(b0[i]);
@@ -649,7 +855,18 @@ fn single_precision_lapack_routines() {
     let mut ipiv = vec![0; n];
     let mut b = b0.clone();
     // SAFETY: as above.
-    unsafe { sgesv_(&ni, &1, lu.as_mut_ptr(), &ni, ipiv.as_mut_ptr(), b.as_mut_ptr(), &ni, &mut info) };
+    unsafe {
+        sgesv_(
+            &ni,
+            &1,
+            lu.as_mut_ptr(),
+            &ni,
+            ipiv.as_mut_ptr(),
+            b.as_mut_ptr(),
+            &ni,
+            &mut info,
+        )
+    };
     assert_eq!(info, 0);
     for i in 0..n {
         let r: f64 = (0..n).map(|j| a.get(i, j) * f64::from(b[j])).sum::<f64>() - f64::from(b0[i]);
@@ -667,9 +884,39 @@ fn single_precision_lapack_routines() {
         // SAFETY: as above.
         unsafe {
             if dd {
-                sgesdd_(&ch(b'S'), &ni, &ni, ac.as_mut_ptr(), &ni, s.as_mut_ptr(), u.as_mut_ptr(), &ni, vt.as_mut_ptr(), &ni, work.as_mut_ptr(), &lwork, iwork.as_mut_ptr(), &mut info)
+                sgesdd_(
+                    &ch(b'S'),
+                    &ni,
+                    &ni,
+                    ac.as_mut_ptr(),
+                    &ni,
+                    s.as_mut_ptr(),
+                    u.as_mut_ptr(),
+                    &ni,
+                    vt.as_mut_ptr(),
+                    &ni,
+                    work.as_mut_ptr(),
+                    &lwork,
+                    iwork.as_mut_ptr(),
+                    &mut info,
+                )
             } else {
-                sgesvd_(&ch(b'S'), &ch(b'S'), &ni, &ni, ac.as_mut_ptr(), &ni, s.as_mut_ptr(), u.as_mut_ptr(), &ni, vt.as_mut_ptr(), &ni, work.as_mut_ptr(), &lwork, &mut info)
+                sgesvd_(
+                    &ch(b'S'),
+                    &ch(b'S'),
+                    &ni,
+                    &ni,
+                    ac.as_mut_ptr(),
+                    &ni,
+                    s.as_mut_ptr(),
+                    u.as_mut_ptr(),
+                    &ni,
+                    vt.as_mut_ptr(),
+                    &ni,
+                    work.as_mut_ptr(),
+                    &lwork,
+                    &mut info,
+                )
             }
         };
         assert_eq!(info, 0);

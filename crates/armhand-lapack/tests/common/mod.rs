@@ -40,8 +40,10 @@ pub struct M {
 impl M {
     pub fn filled(r: usize, c: usize, ld: usize, v: f64) -> Self {
         let mut d = vec![PAD; ld * c.max(1)];
+        // `ld < r` is a dummy array (an output the routine must not reference, such as `Z`
+        // for `jobz = 'N'`): only its first `ld` rows exist.
         for j in 0..c {
-            for i in 0..r {
+            for i in 0..r.min(ld) {
                 d[j * ld + i] = v;
             }
         }

@@ -1,6 +1,8 @@
 //! The BLAS routines through their exported symbols, against naive loops: every `trans` and
 //! `uplo`, leading dimensions larger than the row count (padding untouched), alpha/beta
 //! including `beta = 0` with NaN in the output on entry, invalid arguments.
+// Matrix tests index rows and columns by number: clearer than iterator chains here.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
@@ -679,9 +681,9 @@ fn single_precision_blas_agrees_with_double() {
             &int(k),
         );
     }
-    for i in 0..m {
+    for (i, &yi) in y32.iter().enumerate().take(m) {
         let want: f64 = (0..k).map(|l| a.get(i, l) * f64::from(x32[l])).sum();
-        assert!((f64::from(y32[i]) - want).abs() < 1e-5);
+        assert!((f64::from(yi) - want).abs() < 1e-5);
     }
     let ata = a.t().mul(&a);
     let ss = s.mul(&s);

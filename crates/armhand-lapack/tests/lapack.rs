@@ -2,6 +2,8 @@
 //! identities (A = Z diag(w) Zᵀ, U S Vᵀ = A, L Lᵀ = A), solves checked by residuals,
 //! workspace queries, `info` for invalid arguments, non-positive-definite minors, singular
 //! pivots and non-finite input; leading dimensions larger than the row count throughout.
+// Matrix tests index rows and columns by number: clearer than iterator chains here.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 

@@ -4,6 +4,8 @@
 //! values to round-off, eigen/singular vectors up to sign. Only with the `compare-openblas`
 //! feature (`.ci/cert.sh` runs it after installing OpenBLAS); the crate links nothing either
 //! way, so the two implementations live side by side in this one test binary.
+// Matrix tests index rows and columns by number: clearer than iterator chains here.
+#![allow(clippy::needless_range_loop)]
 #![cfg(feature = "compare-openblas")]
 
 mod common;

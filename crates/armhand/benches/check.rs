@@ -1,6 +1,8 @@
 //! Speed of `check` on the embedded default scenario (the paper's), with the arm's
 //! certificate at the scenario's δ: `check/default` (the target: under 10 s on 2
-//! cores), on a pool of 2 threads.
+//! cores), on a pool of 2 threads. The id names the dense linear algebra under Clarabel's SDP
+//! cone: `check/default/armhand-lapack` (the default build) or `check/default/openblas`
+//! (`--features openblas`); run both to compare them.
 
 use armhand::check::{check, CheckSettings};
 use armhand::scenario::{Scenario, ScenarioSpec};
@@ -15,7 +17,12 @@ fn bench(c: &mut Criterion) {
         .expect("a pool of 2 threads");
     let mut g = c.benchmark_group("check");
     g.sample_size(10).measurement_time(Duration::from_secs(60));
-    g.bench_function("default", |b| {
+    let backend = if cfg!(feature = "openblas") {
+        "openblas"
+    } else {
+        "armhand-lapack"
+    };
+    g.bench_function(format!("default/{backend}"), |b| {
         b.iter(|| pool.install(|| black_box(check(&sc, &CheckSettings::default()))))
     });
     g.finish();

@@ -10,6 +10,7 @@
 //! `Z1, Z2, Z3` (kg·m²) are the structural parameters. The same type serves the model (what
 //! the controller knows) and the true plant (what is simulated).
 
+use crate::lanes::Lanes;
 use crate::signal::Vec2;
 use nalgebra::Matrix2;
 use serde::{Deserialize, Serialize};
@@ -127,22 +128,40 @@ impl ArmParams {
     /// simulation, and a general LU costs several times as much for the same digits.
     #[inline]
     pub fn forward_dynamics(&self, q: &Vec2, dq: &Vec2, tau: &Vec2) -> Vec2 {
-        let (s2, c2) = q[1].sin_cos();
-        let [z1, z2, z3] = self.z;
-        let m11 = z1 + 2.0 * z2 * c2;
-        let m12 = z3 + z2 * c2;
-        let rhs = tau - self.coriolis_sin(s2, dq);
-        let det = m11 * z3 - m12 * m12;
-        Vec2::new(
-            (z3 * rhs[0] - m12 * rhs[1]) / det,
-            (m11 * rhs[1] - m12 * rhs[0]) / det,
-        )
+        let z = self.z;
+        let a = forward_dynamics(z, q[1], [dq[0], dq[1]], [tau[0], tau[1]]);
+        Vec2::new(a[0], a[1])
     }
 
     /// Kinetic energy `½ θ̇ᵀ M(θ) θ̇` (J).
     pub fn kinetic_energy(&self, q: &Vec2, dq: &Vec2) -> f64 {
         0.5 * dq.dot(&(self.mass_matrix(q) * dq))
     }
+}
+
+/// `θ̈ = M(θ)⁻¹ (τ − H(θ̇, θ))` for the structural parameters `z` (`Z1, Z2, Z3`), the elbow
+/// angle `q2` (rad), the rates `dq` (rad/s) and the torque `tau` (N·m), in any number of
+/// [`Lanes`]: the one arm dynamics of the simulator, of a sweep's lanes and of
+/// [`ArmParams::forward_dynamics`]. `sin θ2` and `cos θ2` by [`crate::lanes::sin_cos`], the
+/// 2×2 system by Cramer's rule (`M` is symmetric and positive definite on a physical arm).
+#[inline(always)]
+pub fn forward_dynamics<T: Lanes>(z: [T; 3], q2: T, dq: [T; 2], tau: [T; 2]) -> [T; 2] {
+    let (s2, c2) = crate::lanes::sin_cos(q2);
+    let [z1, z2, z3] = z;
+    let m11 = z1 + T::splat(2.0) * z2 * c2;
+    let m12 = z3 + z2 * c2;
+    // H, as `coriolis_sin` writes it.
+    let z2s = z2 * s2;
+    let h = [
+        z2s.neg() * (dq[1] * dq[1] + T::splat(2.0) * dq[0] * dq[1]),
+        z2s * dq[0] * dq[0],
+    ];
+    let rhs = [tau[0] - h[0], tau[1] - h[1]];
+    let det = m11 * z3 - m12 * m12;
+    [
+        (z3 * rhs[0] - m12 * rhs[1]) / det,
+        (m11 * rhs[1] - m12 * rhs[0]) / det,
+    ]
 }
 
 #[cfg(test)]

@@ -22,6 +22,7 @@
 //! nothing, works on nalgebra's fixed-size vectors, and says why it stops; see
 //! `docs/numerics.md` for the crates considered.
 
+use crate::lanes::Lanes;
 use crate::rk4::OdeSystem;
 use nalgebra::SVector;
 use serde::Serialize;
@@ -141,6 +142,8 @@ pub struct Dopri5<const N: usize> {
     /// Dense output coefficients.
     r: [SVector<f64, N>; 5],
     counts: StepCounts,
+    /// Rejections in a row of the step being tried.
+    rejections: u32,
 }
 
 impl<const N: usize> Dopri5<N> {
@@ -171,6 +174,7 @@ impl<const N: usize> Dopri5<N> {
                 SVector::zeros(),
             ],
             counts: StepCounts::default(),
+            rejections: 0,
         };
         sys.rhs(t0, &x0, &mut s.f);
         s.counts.rhs_evaluations += 1;
@@ -262,119 +266,244 @@ impl<const N: usize> Dopri5<N> {
     }
 
     /// Takes one accepted step from [`Dopri5::t`], never past `t_stop` (> t), rejecting and
-    /// shrinking as the tolerance needs.
+    /// shrinking as the tolerance needs: [`Dopri5::propose`], [`stages`] and
+    /// [`Dopri5::conclude`] until a try is accepted or the control gives up.
     pub fn step<S: OdeSystem<N> + ?Sized>(
         &mut self,
         sys: &S,
         t_stop: f64,
     ) -> Result<(), Dopri5Failure> {
+        let mut rhs = |t: f64, x: &[f64; N]| {
+            let mut dx = SVector::<f64, N>::zeros();
+            sys.rhs(t, &SVector::from(*x), &mut dx);
+            dx.into()
+        };
+        loop {
+            let p = self.propose(t_stop);
+            let st = stages(&mut rhs, p.t, &self.x.into(), &self.f.into(), p.h, p.t_new);
+            match self.conclude(&p, &st)? {
+                Verdict::Accepted => return Ok(()),
+                Verdict::Rejected => {}
+            }
+        }
+    }
+
+    /// The next try from [`Dopri5::t`] toward `t_stop` (> t): the controller's step, capped
+    /// by `max_step`, and the exact rest to `t_stop` when that is within reach (or nearly:
+    /// no sliver step).
+    pub fn propose(&self, t_stop: f64) -> Try {
+        let st = &self.settings;
+        let mut h = self.h.min(st.max_step);
+        let rest = t_stop - self.t;
+        let last = h >= rest * (1.0 - 1e-12) || rest - h < 1e-3 * st.min_step;
+        if last {
+            h = rest;
+        }
+        Try {
+            t: self.t,
+            h,
+            t_new: if last { t_stop } else { self.t + h },
+            last,
+        }
+    }
+
+    /// The state, as an array (what [`stages`] starts from).
+    pub fn x_array(&self) -> [f64; N] {
+        self.x.into()
+    }
+
+    /// The derivative at [`Dopri5::t`] (the try's first stage), as an array.
+    pub fn f_array(&self) -> [f64; N] {
+        self.f.into()
+    }
+
+    /// Accepts or rejects the try `p` whose [`stages`] are `s` (computed from this stepper's
+    /// state): on acceptance the stepper moves to its end with the dense output of the step;
+    /// on rejection it shrinks the step; past `max_rejections` in a row, or below
+    /// `min_step`, it gives up.
+    pub fn conclude(&mut self, p: &Try, s: &Stages<f64, N>) -> Result<Verdict, Dopri5Failure> {
         let st = self.settings;
         let expo1 = 0.2 - 0.04 * 0.75;
-        let mut rejections = 0u32;
-        let mut k2 = SVector::<f64, N>::zeros();
-        let mut k3 = SVector::<f64, N>::zeros();
-        let mut k4 = SVector::<f64, N>::zeros();
-        let mut k5 = SVector::<f64, N>::zeros();
-        let mut k6 = SVector::<f64, N>::zeros();
-        let mut k7 = SVector::<f64, N>::zeros();
-        loop {
-            let mut h = self.h.min(st.max_step);
-            // Reach t_stop exactly when it is within reach (or nearly: no sliver step).
-            let rest = t_stop - self.t;
-            let last = h >= rest * (1.0 - 1e-12) || rest - h < 1e-3 * st.min_step;
-            if last {
-                h = rest;
+        let (t, h) = (p.t, p.h);
+        self.counts.rhs_evaluations += 6;
+        let x = self.x;
+        let x_new = SVector::<f64, N>::from(s.x_new);
+        let mut err = {
+            let mut sum = 0.0;
+            for i in 0..N {
+                let sk = st.atol + st.rtol * x[i].abs().max(x_new[i].abs());
+                sum += (s.e[i] / sk).powi(2);
             }
-            let t = self.t;
-            let x = &self.x;
-            let k1 = &self.f;
-            sys.rhs(t + C2 * h, &(x + k1 * (A21 * h)), &mut k2);
-            sys.rhs(t + C3 * h, &(x + (k1 * A31 + k2 * A32) * h), &mut k3);
-            sys.rhs(
-                t + C4 * h,
-                &(x + (k1 * A41 + k2 * A42 + k3 * A43) * h),
-                &mut k4,
-            );
-            sys.rhs(
-                t + C5 * h,
-                &(x + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h),
-                &mut k5,
-            );
-            let t_new = if last { t_stop } else { t + h };
-            sys.rhs(
-                t_new,
-                &(x + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h),
-                &mut k6,
-            );
-            let x_new = x + (k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h;
-            sys.rhs(t_new, &x_new, &mut k7);
-            self.counts.rhs_evaluations += 6;
-            let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
-            let mut err = {
-                let mut sum = 0.0;
-                for i in 0..N {
-                    let sk = st.atol + st.rtol * x[i].abs().max(x_new[i].abs());
-                    sum += (e[i] / sk).powi(2);
-                }
-                (sum / N as f64).sqrt()
-            };
-            if !err.is_finite() || !x_new.iter().all(|v| v.is_finite()) {
-                err = f64::INFINITY;
-            }
-            // err^expo1 and err_old^β by one logarithm and two exponentials: `powf` twice a
-            // step was a tenth of a run's time.
-            let ln_err = err.ln();
-            let fac11 = (expo1 * ln_err).exp();
-            if err <= 1.0 {
-                let fac = (fac11 / (0.04 * self.ln_fac_old).exp() / 0.9).clamp(0.1, 5.0);
-                let mut h_new = h / fac;
-                if self.last_rejected {
-                    h_new = h_new.min(h);
-                }
-                self.ln_fac_old = ln_err.max(1e-4f64.ln());
-                self.last_rejected = false;
-                // Dense output (Hairer's dopri5 `contd5`).
-                let dx = x_new - x;
-                let bspl = k1 * h - dx;
-                self.r = [
-                    *x,
-                    dx,
-                    bspl,
-                    dx - k7 * h - bspl,
-                    (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h,
-                ];
-                self.t_old = t;
-                self.h_old = h;
-                self.t = t_new;
-                self.x = x_new;
-                self.f = k7;
-                self.counts.accepted += 1;
-                // A last step clipped to t_stop keeps the step the controller wanted.
-                self.h = if last { h_new.max(self.h) } else { h_new };
-                return Ok(());
-            }
-            self.counts.rejected += 1;
-            rejections += 1;
-            self.last_rejected = true;
-            let h_new = if err.is_finite() {
-                h / (fac11 / 0.9).min(5.0)
-            } else {
-                0.1 * h
-            };
-            let fail = |reason| Dopri5Failure {
-                t,
-                step: h,
-                error: err,
-                reason,
-            };
-            if rejections >= st.max_rejections {
-                return Err(fail(FailureReason::TooManyRejections));
-            }
-            if h_new < st.min_step {
-                return Err(fail(FailureReason::StepTooSmall));
-            }
-            self.h = h_new;
+            (sum / N as f64).sqrt()
+        };
+        if !err.is_finite() || !x_new.iter().all(|v| v.is_finite()) {
+            err = f64::INFINITY;
         }
+        // err^expo1 and err_old^β by one logarithm and two exponentials: `powf` twice a
+        // step was a tenth of a run's time.
+        let ln_err = err.ln();
+        let fac11 = (expo1 * ln_err).exp();
+        if err <= 1.0 {
+            let fac = (fac11 / (0.04 * self.ln_fac_old).exp() / 0.9).clamp(0.1, 5.0);
+            let mut h_new = h / fac;
+            if self.last_rejected {
+                h_new = h_new.min(h);
+            }
+            self.ln_fac_old = ln_err.max(1e-4f64.ln());
+            self.last_rejected = false;
+            self.rejections = 0;
+            let k = |j: usize| SVector::<f64, N>::from(s.k[j]);
+            let (k1, k3, k4, k5, k6, k7) = (k(0), k(2), k(3), k(4), k(5), k(6));
+            // Dense output (Hairer's dopri5 `contd5`).
+            let dx = x_new - x;
+            let bspl = k1 * h - dx;
+            self.r = [
+                x,
+                dx,
+                bspl,
+                dx - k7 * h - bspl,
+                (k1 * D1 + k3 * D3 + k4 * D4 + k5 * D5 + k6 * D6 + k7 * D7) * h,
+            ];
+            self.t_old = t;
+            self.h_old = h;
+            self.t = p.t_new;
+            self.x = x_new;
+            self.f = k7;
+            self.counts.accepted += 1;
+            // A last step clipped to t_stop keeps the step the controller wanted.
+            self.h = if p.last { h_new.max(self.h) } else { h_new };
+            return Ok(Verdict::Accepted);
+        }
+        self.counts.rejected += 1;
+        self.rejections += 1;
+        self.last_rejected = true;
+        let h_new = if err.is_finite() {
+            h / (fac11 / 0.9).min(5.0)
+        } else {
+            0.1 * h
+        };
+        let fail = |reason| Dopri5Failure {
+            t,
+            step: h,
+            error: err,
+            reason,
+        };
+        if self.rejections >= st.max_rejections {
+            self.rejections = 0;
+            return Err(fail(FailureReason::TooManyRejections));
+        }
+        if h_new < st.min_step {
+            self.rejections = 0;
+            return Err(fail(FailureReason::StepTooSmall));
+        }
+        self.h = h_new;
+        Ok(Verdict::Rejected)
+    }
+}
+
+/// One try of a step: from `t` by `h` to `t_new` (exactly `t_stop` for the `last` try).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Try {
+    /// Start, s.
+    pub t: f64,
+    /// Size, s.
+    pub h: f64,
+    /// End, s.
+    pub t_new: f64,
+    /// Whether the try ends at the caller's `t_stop`.
+    pub last: bool,
+}
+
+/// What [`Dopri5::conclude`] made of a try.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// The stepper moved to the try's end.
+    Accepted,
+    /// The step was shrunk; try again.
+    Rejected,
+}
+
+/// The stages of one try in [`Lanes`]: `k[0] … k[6]` (`k1 = f(t, x)` given, `k7` at the
+/// new point, the next step's first), the fifth-order solution and the error estimate
+/// (the difference from the embedded fourth-order one).
+#[derive(Debug, Clone, Copy)]
+pub struct Stages<T, const N: usize> {
+    /// The stage derivatives.
+    pub k: [[T; N]; 7],
+    /// The fifth-order solution at the try's end.
+    pub x_new: [T; N],
+    /// Its local error estimate.
+    pub e: [T; N],
+}
+
+impl<T: Lanes, const N: usize> Stages<T, N> {
+    /// Lane `i`'s stages.
+    pub fn lane(&self, i: usize) -> Stages<f64, N> {
+        let a = |v: &[T; N]| core::array::from_fn(|c| v[c].lane(i));
+        Stages {
+            k: core::array::from_fn(|j| a(&self.k[j])),
+            x_new: a(&self.x_new),
+            e: a(&self.e),
+        }
+    }
+}
+
+#[inline(always)]
+fn comb<T: Lanes, const N: usize, const M: usize>(
+    x: &[T; N],
+    k: [&[T; N]; M],
+    a: [f64; M],
+    h: T,
+) -> [T; N] {
+    core::array::from_fn(|i| {
+        let mut s = k[0][i] * T::splat(a[0]);
+        for m in 1..M {
+            s = s + k[m][i] * T::splat(a[m]);
+        }
+        x[i] + s * h
+    })
+}
+
+/// The six new stages of a try from `(t, x)` with `k1 = f(t, x)` by `h` to `t_new`, in any
+/// number of [`Lanes`] (each lane its own `t`, `x` and `h`): the one implementation of the
+/// method's arithmetic, used by [`Dopri5::step`] on one sample and by a sweep on several.
+#[inline(always)]
+pub fn stages<T: Lanes, const N: usize>(
+    rhs: &mut impl FnMut(T, &[T; N]) -> [T; N],
+    t: T,
+    x: &[T; N],
+    k1: &[T; N],
+    h: T,
+    t_new: T,
+) -> Stages<T, N> {
+    let s = T::splat;
+    // Stage 2, written as `x + k1 (a21 h)`, as before the split.
+    let x2: [T; N] = core::array::from_fn(|i| x[i] + k1[i] * (s(A21) * h));
+    let k2 = rhs(t + s(C2) * h, &x2);
+    let k3 = rhs(t + s(C3) * h, &comb(x, [k1, &k2], [A31, A32], h));
+    let k4 = rhs(t + s(C4) * h, &comb(x, [k1, &k2, &k3], [A41, A42, A43], h));
+    let k5 = rhs(
+        t + s(C5) * h,
+        &comb(x, [k1, &k2, &k3, &k4], [A51, A52, A53, A54], h),
+    );
+    let k6 = rhs(
+        t_new,
+        &comb(x, [k1, &k2, &k3, &k4, &k5], [A61, A62, A63, A64, A65], h),
+    );
+    let x_new = comb(x, [k1, &k3, &k4, &k5, &k6], [A71, A73, A74, A75, A76], h);
+    let k7 = rhs(t_new, &x_new);
+    let zero = [s(0.0); N];
+    let e = comb(
+        &zero,
+        [k1, &k3, &k4, &k5, &k6, &k7],
+        [E1, E3, E4, E5, E6, E7],
+        h,
+    );
+    // `0 + v` is `v` for every v but −0, which the error norm squares away.
+    Stages {
+        k: [*k1, k2, k3, k4, k5, k6, k7],
+        x_new,
+        e,
     }
 }
 

@@ -129,6 +129,7 @@ pub mod finger;
 pub mod hand;
 pub mod identify;
 pub mod kinematics;
+pub mod lanes;
 // Problems with known answers (the free arm, a scalar test equation) for this crate's tests
 // and benchmarks, which reach it as `armhand::known`; not part of the API.
 #[doc(hidden)]

@@ -861,6 +861,52 @@ pub struct Tables {
     /// `1 / inv_half_step` (s), made once: [`Tables::tau_d_unit_at`] needs it at every
     /// right-hand side, and a division there cost more than the rest of its arithmetic.
     half_step: f64,
+    /// [`Tables::interpolate`]'s polynomials, one per half-step interval (empty when the
+    /// tables do not interpolate); see [`Piecewise`].
+    piecewise: Piecewise,
+}
+
+/// The eight channels `r1.w`, `r1.dw`, `r1.ddw` (two joints each) and `D1(r1)` as one
+/// polynomial of degree 5 per half-step interval `[j, j + 1]` (in half steps), in powers of
+/// `σ = u − j`: the Lagrange interpolant of the six-node stencil [`Tables::interpolate_lagrange`]
+/// uses on that interval, expanded once at resolve time so that the hot path is five Horner
+/// steps over the channels side by side (no weights, no stencil search). An interval that
+/// holds a break has a second polynomial for the part past it.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Piecewise {
+    /// `coef[j][k][c]`: the coefficient of `σ^k` of channel `c` on interval `j`.
+    coef: Vec<[[f64; 8]; 6]>,
+    /// `(j, u_b, coefficients)`: interval `j` past the break at `u_b`.
+    splits: Vec<(usize, f64, [[f64; 8]; 6])>,
+}
+
+/// The monomial coefficients in `σ` of the Lagrange basis polynomials `ℓ_m` (`m = 0..5`) of
+/// the six nodes at `σ_m = m − o`.
+fn lagrange_basis(o: f64) -> [[f64; 6]; 6] {
+    let mut out = [[0.0; 6]; 6];
+    for (m, row) in out.iter_mut().enumerate() {
+        // ∏_{l≠m} (σ − σ_l) / (σ_m − σ_l), multiplied out factor by factor.
+        let mut poly = [0.0; 6];
+        poly[0] = 1.0;
+        let mut den = 1.0;
+        let mut deg = 0;
+        for l in 0..6 {
+            if l == m {
+                continue;
+            }
+            let root = l as f64 - o;
+            for k in (0..=deg).rev() {
+                poly[k + 1] += poly[k];
+                poly[k] *= -root;
+            }
+            deg += 1;
+            den *= m as f64 - l as f64;
+        }
+        for k in 0..6 {
+            row[k] = poly[k] / den;
+        }
+    }
+    out
 }
 
 /// A break of the reference in half steps, and the nodes on either side of it.
@@ -915,6 +961,38 @@ impl Tables {
     /// Needs at least six nodes (callers check [`Tables::interpolates`]).
     #[inline]
     pub fn interpolate(&self, t: f64) -> (Jet, Vec2) {
+        if self.piecewise.coef.is_empty() {
+            return self.interpolate_lagrange(t);
+        }
+        let u = (t * self.inv_half_step).max(0.0);
+        let last = self.piecewise.coef.len() - 1;
+        let j = (u as usize).min(last);
+        let sigma = u - j as f64;
+        let mut c = &self.piecewise.coef[j];
+        for (js, ub, cs) in &self.piecewise.splits {
+            if *js == j && u >= *ub {
+                c = cs;
+            }
+        }
+        let mut acc = c[5];
+        for ck in c[..5].iter().rev() {
+            for (a, &x) in acc.iter_mut().zip(ck) {
+                *a = *a * sigma + x;
+            }
+        }
+        let r = Jet::new(
+            Vec2::new(acc[0], acc[1]),
+            Vec2::new(acc[2], acc[3]),
+            Vec2::new(acc[4], acc[5]),
+            Vec2::zeros(),
+        );
+        (r, Vec2::new(acc[6], acc[7]))
+    }
+
+    /// The stencil interpolation [`Tables::interpolate`]'s polynomials are expanded from,
+    /// evaluated directly (Lagrange weights at `t`): the definition the hot path is tested
+    /// against.
+    pub fn interpolate_lagrange(&self, t: f64) -> (Jet, Vec2) {
         let u = (t * self.inv_half_step).max(0.0);
         let (lo, hi) = self.piece(u);
         // The stencil j0..j0+5 around u, shifted inside its piece at the piece's ends.
@@ -967,6 +1045,58 @@ impl Tables {
     pub fn index(&self, t: f64) -> usize {
         // t ≥ 0, so adding ½ and truncating rounds to nearest, without a libm call.
         ((t * self.inv_half_step + 0.5) as usize).min(self.r1.len() - 1)
+    }
+
+    /// [`Piecewise`] for these tables: on each interval `j`, the stencil
+    /// [`Tables::interpolate_lagrange`] takes for `u ∈ [j, j + 1)`, as `y_b + Σ (y_m − y_b) ℓ_m`
+    /// around its node `b` nearest to `j` (so that a node is its value exactly and constant
+    /// data stay exactly constant, as there).
+    fn expand(&self) -> Piecewise {
+        let channels = |i: usize| -> [f64; 8] {
+            let (r, f) = (&self.r1[i], &self.feedforward[i]);
+            [
+                r.w[0], r.w[1], r.dw[0], r.dw[1], r.ddw[0], r.ddw[1], f[0], f[1],
+            ]
+        };
+        let mut bases: Vec<(i64, [[f64; 6]; 6])> = Vec::new();
+        let mut poly = |j: usize, u: f64| -> [[f64; 8]; 6] {
+            let (lo, hi) = self.piece(u);
+            let j0 = j.saturating_sub(2).clamp(lo, hi - 5);
+            let o = j as i64 - j0 as i64;
+            let basis = match bases.iter().find(|(oo, _)| *oo == o) {
+                Some((_, b)) => *b,
+                None => {
+                    let b = lagrange_basis(o as f64);
+                    bases.push((o, b));
+                    b
+                }
+            };
+            let b = o.clamp(0, 5) as usize;
+            let yb = channels(j0 + b);
+            let mut c = [[0.0; 8]; 6];
+            c[0] = yb;
+            for (m, lm) in basis.iter().enumerate() {
+                if m == b {
+                    continue;
+                }
+                let ym = channels(j0 + m);
+                for (k, ck) in c.iter_mut().enumerate() {
+                    for ch in 0..8 {
+                        ck[ch] += (ym[ch] - yb[ch]) * lm[k];
+                    }
+                }
+            }
+            c
+        };
+        let intervals = self.r1.len() - 1;
+        let coef = (0..intervals).map(|j| poly(j, j as f64)).collect();
+        let splits = self
+            .break_nodes
+            .iter()
+            .filter(|b| b.floor != b.ceil && b.floor < intervals)
+            .map(|b| (b.floor, b.u, poly(b.floor, b.u)))
+            .collect();
+        Piecewise { coef, splits }
     }
 
     /// The first and last node of the smooth piece that holds `u` (in half steps).
@@ -1165,6 +1295,7 @@ impl Scenario {
             interpolation_error: InterpolationError::default(),
             break_nodes: Vec::new(),
             half_step: 0.0,
+            piecewise: Piecewise::default(),
         };
         tables.half_step = 1.0 / tables.inv_half_step;
         tables.break_nodes = tables
@@ -1180,6 +1311,7 @@ impl Scenario {
             })
             .collect();
         if tables.interpolates() {
+            tables.piecewise = tables.expand();
             let mut e = InterpolationError::default();
             for j in 0..2 * n {
                 let t = (j as f64 + 0.5) * half;

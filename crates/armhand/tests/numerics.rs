@@ -402,6 +402,66 @@ fn the_interpolated_reference_is_the_reference() {
     }
 }
 
+/// The hot path's piecewise polynomials are the stencil interpolation they are expanded from
+/// (to round-off, relative to each channel's scale), on either side of a break between two
+/// nodes, at the ends and past them; at a node both are the node's value exactly.
+#[test]
+fn the_piecewise_polynomials_are_the_stencil_interpolation() {
+    let mut spec = ScenarioSpec::default();
+    spec.path.t_move = 7.99987;
+    let sc = Scenario::resolve(spec).unwrap();
+    let tb = sc.tables();
+    let channels = |r: &armhand::signal::Jet, f: &Vec2| {
+        [
+            r.w[0], r.w[1], r.dw[0], r.dw[1], r.ddw[0], r.ddw[1], f[0], f[1],
+        ]
+    };
+    let mut scale = [0.0_f64; 8];
+    for (r, f) in tb.r1.iter().zip(&tb.feedforward) {
+        for (s, v) in scale.iter_mut().zip(channels(r, f)) {
+            *s = s.max(v.abs());
+        }
+    }
+    let n = 100_000;
+    let mut worst: f64 = 0.0;
+    for i in 0..=n {
+        let t = match i % 3 {
+            0 => 12.0005 * i as f64 / n as f64,
+            1 => 7.99987 + 2e-3 * (i as f64 / n as f64 - 0.5),
+            _ => 1e-3 * i as f64 / n as f64,
+        };
+        let (a, fa) = tb.interpolate(t);
+        let (b, fb) = tb.interpolate_lagrange(t);
+        for ((x, y), s) in channels(&a, &fa)
+            .into_iter()
+            .zip(channels(&b, &fb))
+            .zip(scale)
+        {
+            worst = worst.max((x - y).abs() / s.max(1e-300));
+        }
+    }
+    assert!(
+        worst < 1e-13,
+        "piecewise vs stencil: {worst:e} of the channel's scale"
+    );
+    let mut nodes = 0;
+    for j in (0..tb.r1.len()).step_by(97) {
+        let t = j as f64 / tb.inv_half_step;
+        // Only where the time maps back onto the node exactly.
+        if t * tb.inv_half_step != j as f64 {
+            continue;
+        }
+        nodes += 1;
+        let (a, fa) = tb.interpolate(t);
+        assert_eq!(
+            channels(&a, &fa),
+            channels(&tb.r1[j], &tb.feedforward[j]),
+            "node {j}"
+        );
+    }
+    assert!(nodes > 100, "{nodes} nodes checked");
+}
+
 /// Where the tables are too coarse for the interpolation to stay within its tolerance (a
 /// fast motion on a 20 ms output grid), the integrator evaluates the functions instead,
 /// and says so.

@@ -952,9 +952,13 @@ impl Tables {
     /// `r1(t)` and `D1(r1)(t)` at any `t` in `[0, T]`, by degree-5 Lagrange interpolation of
     /// the half-step tables on the six nodes around `t`, all on `t`'s side of every break
     /// (one-sided at the ends and at the breaks): what an
-    /// error-controlled integrator reads at its stage times. Written out here (rather than
-    /// taken from an interpolation crate) because it is on the hot path: one set of six
-    /// weights serves all eight channels, and nothing is allocated.
+    /// error-controlled integrator reads at its stage times. Evaluated from the stencil's
+    /// polynomials, expanded once per half-step interval when the tables are built (in
+    /// powers of the offset from the interval's left node, so a node's value is returned
+    /// as stored) by Horner's rule; [`Tables::interpolate_lagrange`] is the same
+    /// interpolant from its Lagrange weights, and a test holds the two together. Written
+    /// out here (rather than taken from an interpolation crate) because it is on the hot
+    /// path: one offset serves all eight channels, and nothing is allocated.
     ///
     /// The tables hold `joint_reference` and `D1` exactly at the nodes; between them the
     /// interpolant's distance from the functions is [`Tables::interpolation_error`].

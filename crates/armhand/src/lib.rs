@@ -143,6 +143,7 @@ pub mod rk4;
 pub mod scenario;
 pub mod signal;
 pub mod sim;
+pub mod stepper;
 pub mod summary;
 pub mod sweep;
 /// The sweep's sampling of the uncertainty set, also at its former path `armhand::sampling`.

@@ -26,9 +26,10 @@ use crate::operator::Operator;
 use crate::outcome::OutcomeKind;
 use crate::path::JointReference;
 use crate::rcf::arm::D1;
-use crate::rk4::{OdeSystem, Rk4};
+use crate::rk4::OdeSystem;
 use crate::scenario::{IntegrationMethod, Scenario, Tables};
 use crate::signal::{Jet, Vec2};
+use crate::stepper::{AnyStepper, Rk4Stepper, Stepper};
 use nalgebra::SVector;
 use serde::Serialize;
 
@@ -430,10 +431,9 @@ pub struct Simulator<'a, L = RrcfArm, F = FingerChannel> {
     fingers: Vec<F>,
     samples: Vec<FingerSample>,
     done: Option<Outcome>,
-    /// The error-controlled stepper, made at the first step (it needs the derivative).
-    dopri5: Option<Dopri5<6>>,
-    /// RK4's work.
-    rk4: StepCounts,
+    /// The integrator ([`Stepper`]), made at the first step (the error-controlled one
+    /// needs the derivative there).
+    stepper: Option<AnyStepper<6>>,
 }
 
 impl<'a> Simulator<'a> {
@@ -475,8 +475,7 @@ where
             fingers,
             samples: vec![FingerSample::default(); n],
             done: None,
-            dopri5: None,
-            rk4: StepCounts::default(),
+            stepper: None,
         }
     }
 
@@ -488,8 +487,7 @@ where
         self.x = x0;
         self.k = 0;
         self.done = None;
-        self.dopri5 = None;
-        self.rk4 = StepCounts::default();
+        self.stepper = None;
         self.arm.held = None;
         for f in &mut self.fingers {
             f.reset();
@@ -508,10 +506,9 @@ where
     /// The integrator's work so far: steps accepted and rejected, right-hand-side
     /// evaluations.
     pub fn work(&self) -> StepCounts {
-        match &self.dopri5 {
-            Some(d) => d.counts(),
-            None => self.rk4,
-        }
+        self.stepper
+            .as_ref()
+            .map_or(StepCounts::default(), |s| s.counts())
     }
 
     /// The current arm state.
@@ -572,7 +569,7 @@ where
             Some(m) if k % m == 0 => {
                 let u = self.arm.torque_at(j, &self.x);
                 self.arm.held = Some(u);
-                if let Some(d) = self.dopri5.as_mut() {
+                if let Some(d) = self.stepper.as_mut() {
                     d.restart(&self.arm, t, self.x);
                 }
                 u
@@ -606,37 +603,41 @@ where
             return self.finish(Outcome::Completed { t }, rec);
         }
         let t1 = (k + 1) as f64 * h;
-        match sc.spec().simulation.method {
-            IntegrationMethod::Rk4 => {
-                Rk4.step(&self.arm, t, h, &mut self.x);
-                self.rk4.accepted += 1;
-                self.rk4.rhs_evaluations += 4;
-            }
-            IntegrationMethod::Dopri5 => {
-                // Steps never cross the horizon or the next sample of a digital law.
-                let k_stop = match arm_every {
-                    Some(m) => ((k / m + 1) * m).min(sc.steps()),
-                    None => sc.steps(),
+        let method = sc.spec().simulation.method;
+        // Error-controlled steps never cross the horizon or the next sample of a digital
+        // law, nor a break of the reference (where its higher derivatives jump); fixed
+        // steps go sample to sample.
+        let k_stop = match arm_every {
+            Some(m) => ((k / m + 1) * m).min(sc.steps()),
+            None => sc.steps(),
+        };
+        let t_end = k_stop as f64 * h;
+        let t_stop = |from: f64| match method {
+            IntegrationMethod::Rk4 => t1,
+            IntegrationMethod::Dopri5 => tables.next_break(from).map_or(t_end, |b| b.min(t_end)),
+        };
+        let arm = &self.arm;
+        let x = self.x;
+        let d = self.stepper.get_or_insert_with(|| match method {
+            IntegrationMethod::Rk4 => AnyStepper::Rk4(Rk4Stepper::new(h, t, x)),
+            IntegrationMethod::Dopri5 => AnyStepper::Dopri5(Dopri5::new(
+                sc.spec().simulation.dopri5(),
+                arm,
+                t,
+                x,
+                t_stop(t) - t,
+            )),
+        });
+        match d.advance_to(arm, t1, t_stop) {
+            Ok(x) => self.x = x,
+            Err(e) => {
+                let o = Outcome::IntegratorFailure {
+                    t: e.t,
+                    step: e.step,
+                    error: e.error.is_finite().then_some(e.error),
+                    reason: e.reason,
                 };
-                // Nor a break of the reference (where its higher derivatives jump).
-                let t_end = k_stop as f64 * h;
-                let t_stop = |from: f64| tables.next_break(from).map_or(t_end, |b| b.min(t_end));
-                let arm = &self.arm;
-                let d = self.dopri5.get_or_insert_with(|| {
-                    Dopri5::new(sc.spec().simulation.dopri5(), arm, t, self.x, t_stop(t) - t)
-                });
-                while d.t() < t1 {
-                    if let Err(e) = d.step(arm, t_stop(d.t())) {
-                        let o = Outcome::IntegratorFailure {
-                            t: e.t,
-                            step: e.step,
-                            error: e.error.is_finite().then_some(e.error),
-                            reason: e.reason,
-                        };
-                        return self.finish(o, rec);
-                    }
-                }
-                self.x = d.dense(t1);
+                return self.finish(o, rec);
             }
         }
         self.k += 1;

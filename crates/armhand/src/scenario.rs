@@ -20,7 +20,7 @@ use crate::rcf::arm::{ArmFactorization, ArmRcf, A1, D1};
 use crate::rcf::hand::BranchRule;
 use crate::signal::{Jet, Vec2};
 use crate::tune::TuneSpec;
-use crate::uncertainty::{ParamId, UncertaintySpec};
+use crate::uncertainty::{Distribution, ParamId, UncertaintySpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use thiserror::Error;
@@ -121,6 +121,7 @@ impl Default for FactorizationSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct RegionSpec {
     /// Elbow angle range `[θ2_min, θ2_max]`, rad, inside `[0, π]`.
+    #[serde(deserialize_with = "exact::array")]
     pub theta2: [f64; 2],
     /// Joint speed bound `ω̄`, rad/s.
     pub omega: f64,
@@ -484,6 +485,8 @@ fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
 /// Largest number of steps accepted: the time tables hold about 180 bytes per step
 /// (about 1.8 GB at this bound), and are built before the run starts.
 pub const MAX_STEPS: usize = 10_000_000;
+/// Most rejected steps in a row `simulation.max_rejections` may allow.
+pub const MAX_REJECTIONS: u32 = 1000;
 /// Longest `name` (of the scenario or of a finger) accepted, in characters.
 pub const MAX_NAME: usize = 256;
 /// Largest link length accepted, m: beyond it the kinematics' squares lose all precision.
@@ -560,8 +563,97 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
 }
 
 impl ScenarioSpec {
-    /// Checks every field against its bounds (the first violation is returned).
+    /// Checks every field against its bounds (the first violation is returned): each field
+    /// alone, the work the `[simulation]` section and the disturbances imply, every value
+    /// the `[uncertainty]` set can reach ([`ScenarioSpec::validate_uncertain_values`]) and
+    /// the `[tune]` section. The one validation every command, the sweep and the Python
+    /// package call (through [`Scenario::resolve`]).
     pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.validate_fields()?;
+        self.validate_uncertain_values()?;
+        if let Some(t) = &self.tune {
+            t.validate(self)?;
+        }
+        Ok(())
+    }
+
+    /// Every value each declared uncertain parameter can reach is one the scenario accepts:
+    /// the ends of an interval, of a normal's bounds and of a list of values (the values a
+    /// single field accepts form an interval, so its ends decide, except `hand.beta`, which
+    /// must avoid 1: an interval or normal over 1 is refused, and so is a listed 1). Only
+    /// the physicality of the true arm, which depends on the three `δ` together, is left to
+    /// each sample (a sweep skips and counts a non-physical one).
+    pub fn validate_uncertain_values(&self) -> Result<(), ScenarioError> {
+        let fingers = self.hand.fingers.len();
+        let params = self.uncertainty.for_fingers(fingers).resolve(fingers)?;
+        if params.is_empty() {
+            return Ok(());
+        }
+        // The scenario without its sets: cheap to copy, and its check does not recurse.
+        let core = ScenarioSpec {
+            name: String::new(),
+            arm: self.arm.clone(),
+            path: self.path,
+            simulation: self.simulation,
+            hand: self.hand.clone(),
+            limits: self.limits,
+            uncertainty: UncertaintySpec {
+                parameters: Vec::new(),
+                follows_hand: false,
+                ..UncertaintySpec::default()
+            },
+            tune: None,
+        };
+        for (k, u) in params.iter().enumerate() {
+            let (kind, value): (&str, String) = match &u.dist {
+                Distribution::Interval(lo, hi) => ("interval", format!("{:?}", [*lo, *hi])),
+                Distribution::Normal(n) => ("normal", format!("{n:?}")),
+                Distribution::Values(v) => ("values", format!("{v:?}")),
+            };
+            let field = format!("uncertainty.parameters[{k}].{kind}");
+            let at = |bound: String| -> ScenarioError {
+                FieldError {
+                    field: field.clone(),
+                    value: if value.len() > 200 {
+                        format!("a list of {} values", value.matches(',').count() + 1)
+                    } else {
+                        value.clone()
+                    },
+                    bound,
+                }
+                .into()
+            };
+            let (lo, hi) = u.dist.bounds();
+            if u.id == ParamId::HandBeta {
+                let one = |v: f64| (v - 1.0).abs() < 1e-12;
+                let hits = match &u.dist {
+                    Distribution::Values(v) => v.iter().copied().find(|&v| one(v)),
+                    _ => (lo <= 1.0 && hi >= 1.0).then_some(1.0),
+                };
+                if let Some(v) = hits {
+                    return Err(at(format!(
+                        "reaches hand.beta = {v:?}, which the scenario rejects: B2⁻¹(e) = e / \
+                         ((1 − β) a) is undefined at β = 1"
+                    )));
+                }
+            }
+            for v in [lo, hi] {
+                let mut s = core.clone();
+                u.id.set(&mut s, v);
+                match s.validate_fields() {
+                    Ok(()) | Err(ScenarioError::NonPhysical { .. }) => {}
+                    Err(e) => {
+                        return Err(at(format!("reaches {v:?}, which the scenario rejects: {e}")))
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Every field alone and the work they imply, without the values of the `[uncertainty]`
+    /// set and without `[tune]` (each bound of which is checked with this).
+    pub fn validate_fields(&self) -> Result<(), ScenarioError> {
         check_name("name", &self.name)?;
         let a = &self.arm;
         for (field, l) in [("arm.l1", a.l1), ("arm.l2", a.l2)] {
@@ -658,11 +750,24 @@ impl ScenarioSpec {
             }
             Ok(())
         };
+        // A sample period past the horizon is never sampled again: the hand (or the arm)
+        // would run open loop, and a huge one overflows the count of steps it spans.
+        let within = |field: &str, v: f64| -> Result<(), ScenarioError> {
+            multiple(field, v)?;
+            if v > horizon * (1.0 + 1e-12) {
+                return Err(invalid(
+                    field,
+                    v,
+                    format!("must be ≤ simulation.horizon = {horizon:?} s"),
+                ));
+            }
+            Ok(())
+        };
         if let Some(v) = s.hand_period {
-            multiple("simulation.hand_period", v)?;
+            within("simulation.hand_period", v)?;
         }
         if let Some(v) = s.arm_period {
-            multiple("simulation.arm_period", v)?;
+            within("simulation.arm_period", v)?;
         }
         for (field, v) in [("simulation.rtol", s.rtol), ("simulation.atol", s.atol)] {
             positive(field, v)?;
@@ -671,6 +776,20 @@ impl ScenarioSpec {
             return Err(invalid("simulation.rtol", s.rtol, "must be < 1"));
         }
         positive("simulation.max_step", s.max_step)?;
+        // The error-controlled integrator takes at least horizon / max_step steps.
+        let least = horizon / s.max_step;
+        if s.method == IntegrationMethod::Dopri5 && least > MAX_STEPS as f64 {
+            return Err(invalid(
+                "simulation.max_step",
+                s.max_step,
+                format!(
+                    "with simulation.horizon = {horizon:?} s, horizon / max_step = {least:.4e} \
+                     integrator steps at least; at most {MAX_STEPS} are accepted (max_step ≥ \
+                     {:.4e} s)",
+                    horizon / MAX_STEPS as f64
+                ),
+            ));
+        }
         positive("simulation.min_step", s.min_step)?;
         if s.min_step >= s.max_step {
             return Err(invalid(
@@ -679,8 +798,12 @@ impl ScenarioSpec {
                 format!("must be < simulation.max_step = {} s", s.max_step),
             ));
         }
-        if s.max_rejections == 0 {
-            return Err(invalid("simulation.max_rejections", 0, "must be ≥ 1"));
+        if s.max_rejections == 0 || s.max_rejections > MAX_REJECTIONS {
+            return Err(invalid(
+                "simulation.max_rejections",
+                s.max_rejections,
+                format!("must be in 1 ..= {MAX_REJECTIONS}"),
+            ));
         }
         non_negative("simulation.settle_time", s.settle_time)?;
         if s.settle_time > horizon {
@@ -759,12 +882,27 @@ impl ScenarioSpec {
         positive("limits.max_joint_speed", l.max_joint_speed)?;
         positive("limits.max_force", l.max_force)?;
         positive("limits.max_pressure", l.max_pressure)?;
+        // A disturbance faster than the output grid resolves (at least two samples a
+        // period) is aliased in every table and drives the integrator to its smallest steps.
+        let nyquist = 0.5 / h;
+        for (field, f) in [
+            ("arm.disturbance.frequency", a.disturbance.frequency),
+            ("hand.disturbance.frequency", self.hand.disturbance.frequency),
+        ] {
+            if f > nyquist {
+                return Err(invalid(
+                    field,
+                    f,
+                    format!(
+                        "must be ≤ 1 / (2 · simulation.step) = {nyquist:?} Hz: at least two \
+                         samples a period on the output grid"
+                    ),
+                ));
+            }
+        }
         self.uncertainty
             .for_fingers(hd.fingers.len())
             .resolve(hd.fingers.len())?;
-        if let Some(t) = &self.tune {
-            t.validate(self)?;
-        }
         Ok(())
     }
 }

@@ -330,8 +330,9 @@ pub const MAX_SUBSTEPS: usize = 128;
 /// region's sweep: RK4 with at least one step per time constant of the fastest mode
 /// (`h · Kd′ / λ_min(M̃) ≤ 1`, inside RK4's stability interval `2.79`, a local error of
 /// `1/120` of that mode's part a step), `r1` and `D1(r1)` interpolated from the scenario's
-/// tables (`Tables::interpolate`, within about 1e-13 of the functions; a confirmation by
-/// simulation, not a proof).
+/// tables (`Tables::interpolate`, within about 1e-13 of the functions; the functions
+/// themselves on a horizon too short to interpolate); a confirmation by simulation, not a
+/// proof.
 pub fn extent(
     nm: &Nominal<'_>,
     tables: &Tables,
@@ -347,8 +348,15 @@ pub fn extent(
     }
     let sub = (need as usize).max(1);
     let mut x = Envelope::empty();
-    let inputs = |t: f64| Some(tables.interpolate(t));
-    inner_loop_run(nm, truth, sub, &inputs, |t, y, r, u| {
+    // A horizon of a few steps has too few nodes to interpolate: the functions themselves.
+    let interpolated = |t: f64| Some(tables.interpolate(t));
+    let exact = exact_inputs(nm);
+    let inputs: Inputs<'_> = if tables.interpolates() {
+        &interpolated
+    } else {
+        &exact
+    };
+    inner_loop_run(nm, truth, sub, inputs, |t, y, r, u| {
         let dy = inner_rhs(nm, truth, t, r, u, y);
         for v in [y[1], r.w[1]] {
             x.theta2 = [x.theta2[0].min(v), x.theta2[1].max(v)];

@@ -137,6 +137,7 @@ pub struct DesignParameter {
     /// `arm.kp`, `arm.kd`, `arm.ki` or `hand.beta`.
     pub name: String,
     /// `[lower, upper]`, the field's unit.
+    #[serde(deserialize_with = "crate::scenario::exact::array")]
     pub bounds: [f64; 2],
 }
 
@@ -275,8 +276,16 @@ pub const TUNABLE: &str = "arm.kp, arm.kd, arm.ki, hand.beta";
 
 /// Largest candidate budget accepted.
 pub const MAX_EVALUATIONS: u64 = 1_000_000;
-/// Largest sample count accepted (per candidate, or for validation).
+/// Largest sample count accepted (per candidate, or for validation, or the corners of the
+/// box the tuned design is validated on).
 pub const MAX_SAMPLES: u64 = 10_000_000;
+/// Most runs one batch holds at once (a swarm's iteration: particles × samples; the
+/// validation of a design: samples + validation samples + corners): every run's figures are
+/// kept until the batch is summarised.
+pub const MAX_BATCH_RUNS: u64 = 10_000_000;
+/// Most runs a whole tune may make: (evaluations + 3) × samples + 2 × (validation samples +
+/// corners), the scenario's design and the tuned one validated.
+pub const MAX_RUNS: u64 = 1_000_000_000;
 
 fn count(field: &str, v: u64, lo: u64, hi: u64) -> Result<(), ScenarioError> {
     if v < lo || v > hi {
@@ -290,6 +299,77 @@ fn count(field: &str, v: u64, lo: u64, hi: u64) -> Result<(), ScenarioError> {
 }
 
 impl TuneSpec {
+    /// The corners of the declared uncertainty box the tuned design is validated on: `2^d`
+    /// for `d` uncertain parameters (saturating).
+    pub fn corners(spec: &ScenarioSpec) -> u64 {
+        let d = spec
+            .uncertainty
+            .for_fingers(spec.hand.fingers.len())
+            .parameters
+            .len();
+        1u64.checked_shl(d as u32).unwrap_or(u64::MAX)
+    }
+
+    /// The runs a tune makes, counted before any runs: every batch and the whole within
+    /// their bounds ([`MAX_BATCH_RUNS`], [`MAX_RUNS`]).
+    fn check_work(&self, spec: &ScenarioSpec) -> Result<(), ScenarioError> {
+        let corners = Self::corners(spec);
+        if corners > MAX_SAMPLES {
+            let d = spec
+                .uncertainty
+                .for_fingers(spec.hand.fingers.len())
+                .parameters
+                .len();
+            return Err(bad(
+                "uncertainty.parameters",
+                format!("{d} parameters"),
+                format!(
+                    "tune validates the tuned design on the box's 2^{d} corners; at most \
+                     {MAX_SAMPLES} corners (23 parameters) are accepted"
+                ),
+            ));
+        }
+        let per_batch = match self.solver {
+            SolverKind::ParticleSwarm => self.particles,
+            SolverKind::NelderMead => self.parameters.len() as u64 + 1,
+        };
+        let search = per_batch as u128 * self.samples as u128;
+        let check = self.samples as u128 + self.validation_samples as u128 + corners as u128;
+        let batch = search.max(check);
+        if batch > MAX_BATCH_RUNS as u128 {
+            let (field, value) = match self.solver {
+                _ if search < check => ("tune.validation_samples", self.validation_samples),
+                SolverKind::ParticleSwarm => ("tune.particles", self.particles),
+                SolverKind::NelderMead => ("tune.samples", self.samples),
+            };
+            return Err(bad(
+                field,
+                value,
+                format!(
+                    "with tune.samples = {}, tune.validation_samples = {} and {corners} corners, \
+                     one batch holds {batch} runs at once (candidates × samples, or samples + \
+                     validation samples + corners); at most {MAX_BATCH_RUNS} are accepted",
+                    self.samples, self.validation_samples
+                ),
+            ));
+        }
+        let total = (self.evaluations as u128 + 3) * self.samples as u128
+            + 2 * (self.validation_samples as u128 + corners as u128);
+        if total > MAX_RUNS as u128 {
+            return Err(bad(
+                "tune.evaluations",
+                self.evaluations,
+                format!(
+                    "with tune.samples = {}, the tune makes (evaluations + 3) × samples + 2 × \
+                     (validation_samples + corners) = {total} runs; at most {MAX_RUNS} are \
+                     accepted",
+                    self.samples
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// The design parameters' fields, in order (valid after [`TuneSpec::validate`]).
     pub fn ids(&self) -> Vec<ParamId> {
         self.parameters
@@ -312,6 +392,7 @@ impl TuneSpec {
         if self.solver == SolverKind::ParticleSwarm {
             count("particles", self.particles, 2, self.evaluations.max(2))?;
         }
+        self.check_work(spec)?;
         if self.validation_seed == self.seed {
             return Err(bad(
                 "tune.validation_seed",
@@ -381,7 +462,7 @@ impl TuneSpec {
                 let mut s = spec.clone();
                 s.tune = None;
                 id.set(&mut s, v);
-                match s.validate() {
+                match s.validate_fields() {
                     Ok(()) | Err(ScenarioError::NonPhysical { .. }) => {}
                     Err(e) => {
                         return Err(bad(

@@ -2,7 +2,8 @@
 
 use crate::{scenario_file, summary::PROGRAM, Failure};
 use armhand::check::{
-    check as run_check, explain, CheckReport, CheckSettings, Condition, CONDITIONS,
+    check as run_check, check_watched, explain, CheckReport, CheckSettings, CheckWatch, Condition,
+    CONDITIONS,
 };
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -23,19 +24,24 @@ pub struct CheckArgs {
     #[arg(long, short)]
     pub verbose: bool,
     /// Seed of the sampled signals and uncertainty points.
-    #[arg(long, default_value_t = CheckSettings::default().seed)]
+    #[arg(long, default_value_t = CheckSettings::default().seed, allow_negative_numbers = true, value_parser = crate::args::seed)]
     pub seed: u64,
     /// Signal pairs per uncertainty point for the arm's Lipschitz estimate.
-    #[arg(long, default_value_t = CheckSettings::default().pairs as u64, value_parser = clap::value_parser!(u64).range(1..10_000))]
+    #[arg(long, default_value_t = CheckSettings::default().pairs as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, 9_999>)]
     pub pairs: u64,
     /// Physical points of the arm's δ box swept to confirm its region by simulation (each
     /// true arm under the nominal input and the disturbance).
-    #[arg(long, default_value_t = CheckSettings::default().region_samples as u64, value_parser = clap::value_parser!(u64).range(1..100_000))]
+    #[arg(long, default_value_t = CheckSettings::default().region_samples as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, 99_999>)]
     pub region_samples: u64,
     /// Certify the arm's condition (4) over the declared δ box (its physical corners' convex
     /// hull) instead of at the scenario's δ alone: one larger SDP, minutes rather than seconds.
     #[arg(long)]
     pub certify_box: bool,
+    /// A time budget for the long stages (the certificate's SDPs, the proof of the region
+    /// cell by cell; with --certify-box, minutes otherwise): past it they stop cleanly and
+    /// what they would have certified is reported as estimated (listed under "not done").
+    #[arg(long, value_name = "SECONDS", allow_negative_numbers = true, value_parser = crate::args::seconds)]
+    pub budget: Option<f64>,
     /// Print the README section "What the paper claims, and what holds" for these scenario
     /// files (ignores the other options).
     #[arg(long, num_args = 1.., value_name = "SCENARIO")]
@@ -75,7 +81,11 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
         certify_box: args.certify_box,
         ..CheckSettings::default()
     };
-    let report = run_check(&sc, &settings);
+    let watch = Watch::new(args.budget);
+    let report = check_watched(&sc, &settings, &watch);
+    if let Some(b) = &watch.bar {
+        b.finish_and_clear();
+    }
     if args.json {
         let j = JsonReport {
             program: PROGRAM,
@@ -92,6 +102,57 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
         Ok(())
     } else {
         Err(Failure::ConditionsFail)
+    }
+}
+
+/// `check`'s watch: the budget's deadline, and a spinner on a terminal (stderr) naming the
+/// stage and the time spent.
+struct Watch {
+    deadline: Option<std::time::Instant>,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl Watch {
+    fn new(budget: Option<f64>) -> Watch {
+        use std::io::IsTerminal as _;
+        let now = std::time::Instant::now();
+        let deadline = budget.map(|b| now + std::time::Duration::from_secs_f64(b));
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = indicatif::ProgressBar::with_draw_target(
+                None,
+                indicatif::ProgressDrawTarget::stderr(),
+            );
+            let budget = budget.map_or(String::new(), |b| format!(" of {b} s"));
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(&format!(
+                    "{{spinner}} check · {{elapsed_precise}}{budget} · {{msg}}"
+                ))
+                .expect("a valid template"),
+            );
+            bar.set_message("the lower bound's searches and the certificates");
+            bar.enable_steady_tick(std::time::Duration::from_millis(250));
+            bar
+        });
+        Watch { deadline, bar }
+    }
+}
+
+impl CheckWatch for Watch {
+    fn seconds_left(&self) -> Option<f64> {
+        self.deadline.map(|d| {
+            d.saturating_duration_since(std::time::Instant::now())
+                .as_secs_f64()
+        })
+    }
+    fn progress(&self, stage: &str, done: u64) {
+        if let Some(b) = &self.bar {
+            b.set_message(format!("{stage}: {done}"));
+        }
+    }
+    fn stopped(&self, what: &str) {
+        if let Some(b) = &self.bar {
+            b.set_message(format!("budget spent: {what}"));
+        }
     }
 }
 
@@ -192,6 +253,15 @@ pub fn table(r: &CheckReport, verbose: bool) -> String {
             failing.len(),
             failing.join(", ")
         );
+    }
+    if !r.not_done.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nnot done within the time budget (--budget), so estimated, not certified:"
+        );
+        for w in &r.not_done {
+            let _ = writeln!(s, "  · {w}");
+        }
     }
     let _ = writeln!(
         s,

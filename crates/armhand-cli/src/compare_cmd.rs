@@ -55,19 +55,19 @@ pub struct CompareArgs {
     pub sweep: bool,
     /// With --sweep: the number of samples (monte-carlo, latin-hypercube; corners and grid
     /// determine their own).
-    #[arg(long, requires = "sweep")]
+    #[arg(long, requires = "sweep", allow_negative_numbers = true, value_parser = crate::args::whole::<0, { u64::MAX }>)]
     pub samples: Option<u64>,
     /// With --sweep: the base seed (default 0, as `armhand sweep`).
-    #[arg(long, requires = "sweep")]
+    #[arg(long, requires = "sweep", allow_negative_numbers = true, value_parser = crate::args::seed)]
     pub seed: Option<u64>,
     /// With --sweep: the sampling method; default: the scenario's `uncertainty.method`.
     #[arg(long, value_enum, requires = "sweep")]
     pub method: Option<MethodArg>,
     /// With --sweep: values per parameter of a grid; default: `uncertainty.levels`.
-    #[arg(long, requires = "sweep")]
+    #[arg(long, requires = "sweep", allow_negative_numbers = true, value_parser = crate::args::whole_usize::<0, { u64::MAX }>)]
     pub levels: Option<usize>,
     /// With --sweep: worker threads; default: every available core.
-    #[arg(long, short = 'j', requires = "sweep")]
+    #[arg(long, short = 'j', requires = "sweep", allow_negative_numbers = true, value_parser = crate::args::threads)]
     pub threads: Option<usize>,
     /// With --sweep: format of the per-sample table, `compare_samples.csv` or
     /// `compare_samples.parquet` (the same columns, exact f64 values).

@@ -79,13 +79,13 @@ pub struct IdentifyArgs {
     #[arg(long, value_enum, default_value = "bound")]
     pub true_delta: TrueDeltaArg,
     /// The quantile of |per-sweep gain − pooled gain| reported as Δ_q, in [0, 1].
-    #[arg(long, default_value_t = 0.95)]
+    #[arg(long, default_value_t = 0.95, allow_negative_numbers = true, value_parser = crate::args::fraction)]
     pub delta_quantile: f64,
     /// Significance level of the through-origin test (0 switches it off).
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value_t = 1e-6, allow_negative_numbers = true, value_parser = crate::args::level_or_zero)]
     pub origin_alpha: f64,
     /// Significance level of the lack-of-fit (residuals within the noise) and drift tests.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_negative_numbers = true, value_parser = crate::args::level)]
     pub noise_alpha: f64,
     /// Print nothing on success.
     #[arg(long, short)]
@@ -99,10 +99,10 @@ pub struct SynthArgs {
     /// the embedded default scenario.
     pub scenario: Option<PathBuf>,
     /// Sweeps per finger (each −16 kPa to 40 kPa by 1 kPa, 57 readings).
-    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, default_value_t = 50, allow_negative_numbers = true, value_parser = crate::args::whole::<1, { u64::MAX }>)]
     pub sweeps: u64,
     /// Seed of the ChaCha20 generator.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = crate::args::seed)]
     pub seed: u64,
     /// Standard deviation σ of the Gaussian force noise, N.
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.005)]

@@ -6,6 +6,7 @@
 //! horizon (divergence, an algebraic loop without a unique solution, a pressure off the
 //! operating branch), with its outputs written and the outcome in `summary.json`.
 
+pub mod args;
 pub mod check_cmd;
 pub mod compare_cmd;
 pub mod identify_cmd;
@@ -150,7 +151,7 @@ pub struct RunArgs {
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Write every N-th sample to run.csv (the last sample is always written).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = crate::args::whole::<1, { u64::MAX }>)]
     pub every: u64,
     /// Print nothing on success.
     #[arg(long, short)]

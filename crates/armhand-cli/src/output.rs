@@ -138,9 +138,9 @@ pub fn read_input(path: &Path, what: &str, max: u64) -> Result<Vec<u8>, Failure>
         return Ok(buf);
     }
     let f = open_input(path, what, max).map_err(|e| match e {
-        Failure::BadInput(m) if m.ends_with("is not read)") => Failure::BadInput(
-            m.replace("is not read)", "is not read; use `-` for standard input)"),
-        ),
+        Failure::BadInput(m) if m.ends_with("is not read)") => {
+            Failure::BadInput(m.replace("is not read)", "is not read; use `-` for standard input)"))
+        }
         e => e,
     })?;
     let len = f.metadata().map_or(0, |m| m.len());
@@ -296,7 +296,10 @@ pub fn lock_folder(dir: &Path) -> Result<FolderLock, Failure> {
                 )))
             }
             Err(fs4::TryLockError::Error(e)) => {
-                return Err(Failure::Other(anyhow!("cannot lock {}: {e}", dir.display())))
+                return Err(Failure::Other(anyhow!(
+                    "cannot lock {}: {e}",
+                    dir.display()
+                )))
             }
         }
         if same_file(&f, path) {

@@ -166,8 +166,66 @@ impl<W: Write + Send> Writer<W> {
     }
 }
 
+/// Runs `f`, which decodes Parquet from `path`, so that a panic inside the decoder (the
+/// `parquet` crate panics on some corrupt pages) does not escape: it becomes an error naming
+/// the file, and its message is not printed (this thread's panics are silent meanwhile;
+/// another thread's go to the usual hook).
+pub fn guarded<T>(path: &Path, f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
+    use std::panic;
+    let me = std::thread::current().id();
+    let previous: Arc<dyn Fn(&panic::PanicHookInfo<'_>) + Send + Sync> =
+        Arc::from(panic::take_hook());
+    let chained = Arc::clone(&previous);
+    panic::set_hook(Box::new(move |info| {
+        if std::thread::current().id() != me {
+            chained(info);
+        }
+    }));
+    let result = panic::catch_unwind(panic::AssertUnwindSafe(f));
+    let _ = panic::take_hook();
+    panic::set_hook(Box::new(move |info| previous(info)));
+    match result {
+        Ok(r) => r,
+        Err(payload) => {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a decoder failure".into());
+            Err(anyhow!(
+                "{}: corrupt Parquet data (the decoder failed: {what})",
+                path.display()
+            ))
+        }
+    }
+}
+
+/// Opens a Parquet file read by a command: a regular file of at most
+/// [`crate::output::MAX_PARQUET_BYTES`] (a FIFO or device is refused unread), its footer
+/// decoded.
+fn open(path: &Path) -> anyhow::Result<SerializedFileReader<File>> {
+    let file = crate::output::open_input(path, "Parquet file", crate::output::MAX_PARQUET_BYTES)
+        .map_err(|e| match e {
+            crate::Failure::BadInput(m) => anyhow!(m),
+            crate::Failure::Other(e) => e,
+            _ => anyhow!("cannot read {}", path.display()),
+        })?;
+    SerializedFileReader::new(file)
+        .with_context(|| format!("{}: not a Parquet file", path.display()))
+}
+
+/// The rows a Parquet file's footer declares.
+pub fn row_count(path: &Path) -> anyhow::Result<u64> {
+    guarded(path, || {
+        let reader = open(path)?;
+        let n = reader.metadata().file_metadata().num_rows();
+        u64::try_from(n).map_err(|_| anyhow!("{}: a negative row count ({n})", path.display()))
+    })
+}
+
 /// Calls `each` with every row of a `samples.parquet` written by [`Writer`], checking its
-/// columns against `columns`.
+/// columns against `columns`, and its rows' count against its footer's. Corrupt data, or a
+/// panic of the decoder ([`guarded`]), is an error naming the file.
 pub fn read_rows(
     path: &Path,
     columns: &[String],
@@ -175,9 +233,19 @@ pub fn read_rows(
     fingers: usize,
     each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
-    let file = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let reader = SerializedFileReader::new(file)
-        .with_context(|| format!("{}: not a Parquet file", path.display()))?;
+    guarded(path, || {
+        read_rows_unguarded(path, columns, dims, fingers, each)
+    })
+}
+
+fn read_rows_unguarded(
+    path: &Path,
+    columns: &[String],
+    dims: usize,
+    fingers: usize,
+    each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let reader = open(path)?;
     let schema = reader.metadata().file_metadata().schema_descr();
     let names: Vec<String> = schema
         .columns()
@@ -190,11 +258,25 @@ pub fn read_rows(
             path.display()
         ));
     }
+    let declared = reader.metadata().file_metadata().num_rows();
     let o = 1 + dims;
-    for (n, row) in reader.get_row_iter(None)?.enumerate() {
+    let mut seen = 0i64;
+    let rows = reader
+        .get_row_iter(None)
+        .with_context(|| format!("{}: corrupt Parquet data", path.display()))?;
+    for (n, row) in rows.enumerate() {
         let bad = |what: &str| anyhow!("{} row {}: {what}", path.display(), n + 1);
-        let row = row?;
+        let row =
+            row.with_context(|| format!("{} row {}: corrupt Parquet data", path.display(), n + 1))?;
+        seen += 1;
         let f: Vec<&Field> = row.get_column_iter().map(|(_, f)| f).collect();
+        if f.len() != columns.len() {
+            return Err(bad(&format!(
+                "{} cells for {} columns",
+                f.len(),
+                columns.len()
+            )));
+        }
         let num = |x: &Field| -> anyhow::Result<Option<f64>> {
             match x {
                 Field::Null => Ok(None),
@@ -252,7 +334,66 @@ pub fn read_rows(
             metrics,
         })?;
     }
+    if seen != declared {
+        return Err(anyhow!(
+            "{}: {seen} rows where its footer declares {declared}: the file is corrupt",
+            path.display()
+        ));
+    }
     Ok(())
+}
+
+/// A Parquet table as the plain CSV text [`from_csv`] reads (a header line; numbers in
+/// shortest round-trip form, an empty cell for a null; text as is), for readers of either
+/// format (`report --sweep`). Guarded as [`read_rows`]; at most `max_bytes` of text.
+pub fn to_csv(path: &Path, max_bytes: usize) -> anyhow::Result<String> {
+    guarded(path, || {
+        let reader = open(path)?;
+        let schema = reader.metadata().file_metadata().schema_descr();
+        let mut out: String = schema
+            .columns()
+            .iter()
+            .map(|c| c.name().to_string())
+            .collect::<Vec<_>>()
+            .join(",");
+        out.push('\n');
+        let rows = reader
+            .get_row_iter(None)
+            .with_context(|| format!("{}: corrupt Parquet data", path.display()))?;
+        let mut b = ryu::Buffer::new();
+        for (n, row) in rows.enumerate() {
+            let row = row.with_context(|| {
+                format!("{} row {}: corrupt Parquet data", path.display(), n + 1)
+            })?;
+            for (c, (_, f)) in row.get_column_iter().enumerate() {
+                if c > 0 {
+                    out.push(',');
+                }
+                match f {
+                    Field::Null => {}
+                    Field::Double(v) if v.is_finite() => out.push_str(b.format_finite(*v)),
+                    Field::ULong(v) => out.push_str(&v.to_string()),
+                    Field::Long(v) => out.push_str(&v.to_string()),
+                    Field::Str(s) => out.push_str(&s.replace([',', '\n', '\r'], " ")),
+                    _ => {
+                        return Err(anyhow!(
+                            "{} row {}: a cell of an unexpected type",
+                            path.display(),
+                            n + 1
+                        ))
+                    }
+                }
+            }
+            out.push('\n');
+            if out.len() > max_bytes {
+                return Err(anyhow!(
+                    "{}: more than {max_bytes} bytes as a table, the most accepted",
+                    path.display()
+                ));
+            }
+        }
+        Ok(out)
+    })
 }
 
 /// A plain CSV table (a header line, no quoting, empty cells for missing values, numbers in

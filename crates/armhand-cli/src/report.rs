@@ -50,6 +50,10 @@ const PAGE_JS: &str = include_str!("../assets/report/page.js");
 /// Runs `armhand report`.
 pub fn report(args: &ReportArgs) -> Result<(), Failure> {
     let dir = &args.dir;
+    // The folder's lock from the first read to the swap: a `run` replacing the folder
+    // meanwhile is refused (or this is), so the page never mixes two runs.
+    report_files::folder(dir)?;
+    let _lock = crate::output::lock_folder(dir)?;
     let csv = report_files::read_text(dir, "run.csv")?;
     let summary = report_files::read_text(dir, "summary.json")?;
     let mut page = report_files::run_page(&csv, &summary)?;
@@ -102,6 +106,14 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
     }
 
     if let Some(sw) = &args.sweep {
+        // The sweep's folder is read under its lock too (unless it is the run's folder).
+        report_files::folder(sw)?;
+        let same = std::fs::canonicalize(sw).ok() == std::fs::canonicalize(dir).ok();
+        let _sweep_lock = if same {
+            None
+        } else {
+            Some(crate::output::lock_folder(sw)?)
+        };
         page.sweep = Some(report_files::sweep_data(sw)?);
     }
 
@@ -109,7 +121,7 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
     set.add(FILE, html(&page));
     // The run folder's other files stay; report.html is swapped in with them, all or none,
     // under the folder's lock.
-    set.commit_folder(dir, &[FILE])?;
+    set.commit_locked(dir, &[FILE])?;
     if !args.quiet {
         crate::outln!("wrote {}", dir.join(FILE).display())?;
     }

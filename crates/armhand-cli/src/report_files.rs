@@ -384,19 +384,31 @@ fn bad(m: String) -> Failure {
     Failure::BadInput(m)
 }
 
-/// Reads a file of a folder as text; a missing one is bad input naming it.
+/// Reads a file of a folder as text: the folder must be one, the file a regular file of at
+/// most [`crate::output::MAX_DATA_BYTES`] (a FIFO or a device is refused unread), UTF-8
+/// text; a missing one is bad input naming it.
 pub fn read_text(dir: &Path, name: &str) -> Result<String, Failure> {
+    folder(dir)?;
     let p = dir.join(name);
-    std::fs::read_to_string(&p).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound {
-            bad(format!(
-                "{}: no such file (`armhand report` takes a folder written by `armhand run`)",
-                p.display()
-            ))
-        } else {
-            Failure::Other(anyhow::anyhow!("cannot read {}: {e}", p.display()))
-        }
-    })
+    if std::fs::symlink_metadata(&p).is_err() {
+        return Err(bad(format!(
+            "{}: no such file (`armhand report` takes a folder written by `armhand run`)",
+            p.display()
+        )));
+    }
+    crate::output::read_text(&p, name, crate::output::MAX_DATA_BYTES)
+}
+
+/// `dir` is a folder (bad input naming it otherwise).
+pub fn folder(dir: &Path) -> Result<(), Failure> {
+    match std::fs::metadata(dir) {
+        Ok(m) if m.is_dir() => Ok(()),
+        Ok(_) => Err(bad(format!(
+            "{}: not a folder (`armhand report` takes the folder `armhand run` wrote)",
+            dir.display()
+        ))),
+        Err(e) => Err(bad(format!("{}: {e}", dir.display()))),
+    }
 }
 
 fn get<'a>(v: &'a Value, keys: &[&str]) -> Option<&'a Value> {
@@ -936,7 +948,14 @@ pub fn sweep_data(dir: &Path) -> Result<SweepData, Failure> {
         }
     });
 
-    let samples = read_text(dir, k::SAMPLES)?;
+    // A Parquet sweep's table is read as the same text (`samples.parquet` alone there).
+    let parquet = dir.join("samples.parquet");
+    let samples = if std::fs::symlink_metadata(dir.join(k::SAMPLES)).is_err() && parquet.exists() {
+        crate::parquet_table::to_csv(&parquet, crate::output::MAX_DATA_BYTES as usize)
+            .map_err(|e| bad(format!("{e:#}")))?
+    } else {
+        read_text(dir, k::SAMPLES)?
+    };
     let mut reader = csv::ReaderBuilder::new().from_reader(samples.as_bytes());
     let header: Vec<String> = reader
         .headers()

@@ -66,10 +66,10 @@ pub struct SweepArgs {
     pub scenario: Option<PathBuf>,
     /// Number of samples for monte-carlo and latin-hypercube. Corners and grid determine
     /// their own count (2^d, levels^d); leave it out for them, or give exactly that count.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::args::whole::<0, { u64::MAX }>)]
     pub samples: Option<u64>,
     /// Base seed: sample i's parameters are a function of the seed and i alone.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true, value_parser = crate::args::seed)]
     pub seed: u64,
     /// Output folder.
     #[arg(long, default_value = "sweep")]
@@ -78,10 +78,10 @@ pub struct SweepArgs {
     #[arg(long, value_enum)]
     pub method: Option<MethodArg>,
     /// Values per parameter of a grid; default: the scenario's `uncertainty.levels`.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::args::whole_usize::<0, { u64::MAX }>)]
     pub levels: Option<usize>,
     /// Worker threads; default: every available core.
-    #[arg(long, short = 'j')]
+    #[arg(long, short = 'j', allow_negative_numbers = true, value_parser = crate::args::threads)]
     pub threads: Option<usize>,
     /// Continue the interrupted sweep whose journal is in the output folder.
     #[arg(long)]
@@ -151,7 +151,7 @@ pub struct MergeArgs {
 
 /// Most worker threads `--threads` accepts (starting thousands of threads takes longer
 /// than the work they would share).
-pub const MAX_THREADS: usize = 256;
+pub const MAX_THREADS: usize = crate::args::MAX_THREADS as usize;
 
 /// The journal of a running sweep, in its output folder.
 pub const JOURNAL: &str = "journal.csv";
@@ -406,14 +406,12 @@ fn scan_journal(
     sweep: &Sweep,
     range: &Range<u64>,
 ) -> Result<(u64, u64), Failure> {
-    let file = fs::File::open(path)
-        .map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))?;
+    let file = crate::output::open_input(path, "sweep journal", u64::MAX)?;
     let mut r = BufReader::new(file);
     let mut line = Vec::new();
     let read_line = |r: &mut BufReader<fs::File>, line: &mut Vec<u8>| {
-        line.clear();
-        r.read_until(b'\n', line)
-            .map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))
+        crate::output::read_line(r, line)
+            .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))
     };
     let mut offset = 0u64;
     for (expected, what) in [(title, "title"), (header, "columns")] {
@@ -634,7 +632,11 @@ enum Finished {
 
 /// Whether `out` holds the finished outputs of this sweep and shard, or of another.
 fn finished_here(out: &Path, sweep: &Sweep, shard: Shard) -> Finished {
-    let Ok(text) = fs::read_to_string(out.join("summary.json")) else {
+    let Ok(text) = crate::output::read_text(
+        &out.join("summary.json"),
+        "summary",
+        crate::output::MAX_DATA_BYTES,
+    ) else {
         return Finished::Nothing;
     };
     let Ok(v) = serde_json::from_str::<Value>(&text) else {
@@ -657,7 +659,7 @@ fn finished_here(out: &Path, sweep: &Sweep, shard: Shard) -> Finished {
 
 /// Whether a journal holds its two heading lines (title and columns), whole.
 fn journal_has_heading(path: &Path) -> bool {
-    let Ok(f) = fs::File::open(path) else {
+    let Ok(f) = crate::output::open_input(path, "sweep journal", u64::MAX) else {
         return false;
     };
     let mut r = BufReader::new(f).take(1 << 20);
@@ -720,14 +722,33 @@ fn read_rows(
     first: u64,
     each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
-    let file = fs::File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let rows = BufReader::new(file).lines().enumerate().skip(skip);
-    for (want, (n, line)) in (first..).zip(rows) {
-        let line = line.with_context(|| format!("cannot read {}", path.display()))?;
-        let line = line.strip_suffix('\r').unwrap_or(&line);
+    let file = crate::output::open_input(path, "samples table", u64::MAX).map_err(|e| match e {
+        Failure::BadInput(m) => anyhow!(m),
+        Failure::Other(e) => e,
+        _ => anyhow!("cannot read {}", path.display()),
+    })?;
+    let mut r = BufReader::new(file);
+    let mut buf = Vec::new();
+    let mut n = 0usize;
+    let mut want = first;
+    loop {
+        let len = crate::output::read_line(&mut r, &mut buf)
+            .with_context(|| format!("cannot read {} line {}", path.display(), n + 1))?;
+        if len == 0 {
+            break;
+        }
+        n += 1;
+        if n <= skip {
+            continue;
+        }
+        let line = std::str::from_utf8(&buf)
+            .map_err(|_| anyhow!("{} line {n}: not UTF-8 text", path.display()))?;
+        let line = line.strip_suffix('\n').unwrap_or(line);
+        let line = line.strip_suffix('\r').unwrap_or(line);
         let row = checked_row(sweep, line, want)
-            .map_err(|e| anyhow!("{} line {}: {e}", path.display(), n + 1))?;
+            .map_err(|e| anyhow!("{} line {n}: {e}", path.display()))?;
         each(row)?;
+        want += 1;
     }
     Ok(())
 }
@@ -840,7 +861,14 @@ fn finish(
         stage.write("summary.json", json.as_bytes())?;
         Ok(report)
     })();
-    let report = result.map_err(Failure::Other)?;
+    // An I/O failure (a full disk) names the file being written.
+    let report = result.map_err(|e| {
+        if e.downcast_ref::<std::io::Error>().is_some() {
+            Failure::Other(e.context(format!("cannot write {}", stage.describe(table_file))))
+        } else {
+            Failure::Other(e)
+        }
+    })?;
     // The outputs (both table formats, so that one of the other format left by an earlier
     // sweep goes), the journal and an earlier verification are replaced.
     let mut replaced: Vec<&str> = OUTPUTS.to_vec();
@@ -1141,14 +1169,15 @@ fn read_shard(dir: &Path) -> Result<ShardDir, Failure> {
             dir.display()
         )));
     }
-    let text = match fs::read_to_string(&path) {
+    let text = match crate::output::read_text(&path, "summary", crate::output::MAX_DATA_BYTES) {
         Ok(t) => t,
-        Err(e) => {
+        Err(Failure::BadInput(e)) | Err(Failure::Outcome(e)) => {
             return Err(bad(format!(
-                "{}: not the output of a sweep or shard (cannot read summary.json: {e})",
+                "{}: not the output of a sweep or shard ({e})",
                 dir.display()
             )))
         }
+        Err(e) => return Err(e),
     };
     let malformed = |what: &str| bad(format!("{}: {what}", path.display()));
     let v: Value = serde_json::from_str(&text).map_err(|e| malformed(&format!("not JSON: {e}")))?;
@@ -1334,6 +1363,18 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
     for s in &shards {
         let path = s.dir.join(s.format.file());
         if s.format == TableFormat::Parquet {
+            // The footer's count against the shard's summary first, then every row.
+            let declared = parquet_table::row_count(&path).map_err(|e| bad(format!("{e:#}")))?;
+            let expected = s.range.end - s.range.start;
+            if declared != expected {
+                return Err(bad(format!(
+                    "{}: holds {declared} rows, its shard {} (summary.json) has {expected}                      (samples {}..{}): the file is corrupt or from another shard",
+                    path.display(),
+                    s.shard,
+                    s.range.start,
+                    s.range.end
+                )));
+            }
             let mut want = s.range.start;
             shard_rows(s, &mut |_| {
                 want += 1;
@@ -1352,22 +1393,36 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
             }
             continue;
         }
-        let file = fs::File::open(&path)
-            .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
-        let mut lines = BufReader::new(file).lines();
-        let h = lines.next().transpose().ok().flatten().unwrap_or_default();
-        if h != head {
+        let file = crate::output::open_input(&path, "samples table", u64::MAX)?;
+        let mut r = BufReader::new(file);
+        let mut buf = Vec::new();
+        let mut line = |r: &mut BufReader<fs::File>, n: u64| -> Result<Option<String>, Failure> {
+            let len = crate::output::read_line(r, &mut buf)
+                .map_err(|e| bad(format!("{} line {n}: {e}", path.display())))?;
+            if len == 0 {
+                return Ok(None);
+            }
+            let text = std::str::from_utf8(&buf)
+                .map_err(|_| bad(format!("{} line {n}: not UTF-8 text", path.display())))?;
+            Ok(Some(
+                text.trim_end_matches('\n')
+                    .trim_end_matches('\r')
+                    .to_string(),
+            ))
+        };
+        if line(&mut r, 1)?.as_deref() != Some(head.as_str()) {
             return Err(bad(format!(
                 "{}: its columns are not this sweep's",
                 path.display()
             )));
         }
         let mut want = s.range.start;
-        for (n, line) in lines.enumerate() {
-            let line = line.map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
-            checked_row(&sweep, &line, want)
-                .map_err(|e| bad(format!("{} line {}: {e}", path.display(), n + 2)))?;
+        let mut n = 2u64;
+        while let Some(text) = line(&mut r, n)? {
+            checked_row(&sweep, &text, want)
+                .map_err(|e| bad(format!("{} line {n}: {e}", path.display())))?;
             want += 1;
+            n += 1;
         }
         if want != s.range.end {
             return Err(bad(format!(
@@ -1394,8 +1449,13 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
             }
             Ok(())
         },
-    )?;
+    );
+    // A failure (a full disk) leaves no folder it created.
+    if report.is_err() && lock.created {
+        let _ = fs::remove_dir(&lock.folder.path);
+    }
     drop(lock);
+    let report = report?;
     if !args.quiet {
         crate::outln!(
             "merged {} shard{} of sweep {:016x}",

@@ -22,7 +22,7 @@ use armhand::tune::{tune, Evaluation, TuneError, TuneObserver, TuneProblem, Tune
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::fs;
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -35,7 +35,7 @@ pub struct TuneArgs {
     #[arg(long, default_value = "tune")]
     pub out: PathBuf,
     /// Worker threads; default: every available core.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = crate::args::threads)]
     pub threads: Option<usize>,
     /// Continue the interrupted tune whose journal is in the output folder.
     #[arg(long)]
@@ -91,30 +91,58 @@ impl TuneObserver for Watch {
     }
 }
 
-/// Reads the journal's valid lines (a line torn by an interruption ends the prefix).
-fn read_journal(path: &Path, want_title: &str) -> Result<(Vec<Evaluation>, u64), Failure> {
-    let f = fs::File::open(path)
-        .map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))?;
-    let mut lines = BufReader::new(f).lines();
-    let first = lines
-        .next()
-        .transpose()
-        .map_err(|e| Failure::Other(anyhow!("cannot read {}: {e}", path.display())))?;
-    if first.as_deref() != Some(want_title) {
-        return Err(Failure::BadInput(format!(
-            "{} belongs to another tune (its title is {:?}; this scenario's is {want_title:?}): \
-             run with the same scenario, or remove the folder to start again",
-            path.display(),
-            first.unwrap_or_default()
-        )));
+/// What a folder's journal holds at its head.
+enum Heading {
+    /// No journal, or one whose title line is empty or torn (a kill while it was being
+    /// written): treated as none, as `sweep` does.
+    Nothing,
+    /// A whole title line.
+    Title(String),
+}
+
+/// Reads the journal's title line (bounded: [`crate::output::read_line`]); the journal must
+/// be a regular file.
+fn heading(path: &Path) -> Result<Heading, Failure> {
+    if fs::symlink_metadata(path).is_err() {
+        return Ok(Heading::Nothing);
     }
+    let f = crate::output::open_input(path, "tune journal", u64::MAX)?;
+    let mut r = BufReader::new(f);
+    let mut line = Vec::new();
+    match crate::output::read_line(&mut r, &mut line) {
+        Ok(n) if n > 1 && line.last() == Some(&b'\n') => {
+            let text = String::from_utf8_lossy(&line[..n - 1]).into_owned();
+            let text = text.strip_suffix('\r').unwrap_or(&text).to_string();
+            if text.starts_with("# armhand tune journal") {
+                Ok(Heading::Title(text))
+            } else {
+                Ok(Heading::Nothing)
+            }
+        }
+        _ => Ok(Heading::Nothing),
+    }
+}
+
+/// Reads the journal's valid lines (a line torn by an interruption ends the prefix); its
+/// title has been checked ([`heading`]).
+fn read_journal(path: &Path, want_title: &str) -> Result<(Vec<Evaluation>, u64), Failure> {
+    let f = crate::output::open_input(path, "tune journal", u64::MAX)?;
+    let mut r = BufReader::new(f);
+    let mut buf = Vec::new();
+    let _title = crate::output::read_line(&mut r, &mut buf)
+        .map_err(|e| Failure::BadInput(format!("cannot read {}: {e}", path.display())))?;
     let mut len = want_title.len() as u64 + 1;
     let mut evals = Vec::new();
-    for line in lines {
-        let Ok(line) = line else { break };
-        match serde_json::from_str::<Evaluation>(&line) {
+    while let Ok(n) = crate::output::read_line(&mut r, &mut buf) {
+        if n == 0 || buf.last() != Some(&b'\n') {
+            break;
+        }
+        let Ok(line) = std::str::from_utf8(&buf[..n - 1]) else {
+            break;
+        };
+        match serde_json::from_str::<Evaluation>(line) {
             Ok(e) if e.index == evals.len() as u64 => {
-                len += line.len() as u64 + 1;
+                len += n as u64;
                 evals.push(e);
             }
             _ => break,
@@ -122,6 +150,9 @@ fn read_journal(path: &Path, want_title: &str) -> Result<(Vec<Evaluation>, u64),
     }
     Ok((evals, len))
 }
+
+/// The files `tune` writes; the journal goes with the old folder when they are swapped in.
+pub const OUTPUTS: [&str; 4] = ["tuned.toml", "tune.json", "tune.png", "tune.svg"];
 
 /// `armhand tune`.
 pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
@@ -135,26 +166,54 @@ pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
     })?;
     let threads = match args.threads {
         Some(0) => return Err(Failure::BadInput("--threads must be at least 1".into())),
+        Some(t) if t > crate::args::MAX_THREADS as usize => {
+            return Err(Failure::BadInput(format!(
+                "--threads {t}: at most {} worker threads are accepted",
+                crate::args::MAX_THREADS
+            )))
+        }
         Some(t) => t,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    // The folder is ours from the journal's first read to the swap: a second tune (or a
+    // `--resume` beside another) is refused at once; what a killed one left is removed.
+    let lock = crate::output::lock_folder(&args.out)?;
+    let result = tune_locked(args, &sc, &problem, threads);
+    if result.is_err() && lock.created {
+        let _ = fs::remove_dir(&lock.folder.path);
+    }
+    drop(lock);
+    result
+}
+
+fn tune_locked(
+    args: &TuneArgs,
+    sc: &armhand::scenario::Scenario,
+    problem: &TuneProblem,
+    threads: usize,
+) -> Result<(), Failure> {
     let out = &args.out;
     let path = out.join(JOURNAL);
     let hash = tune_hash(sc.spec());
     let head = title(hash);
-    if path.exists() && !args.resume {
-        return Err(Failure::BadInput(format!(
+    let (recorded, keep) = match heading(&path)? {
+        Heading::Title(_) if !args.resume => {
+            return Err(Failure::BadInput(format!(
             "{} holds the journal of an unfinished tune: continue it with --resume, or remove it",
             path.display()
-        )));
-    }
-    let (recorded, keep) = if args.resume && path.exists() {
-        read_journal(&path, &head)?
-    } else {
-        (Vec::new(), 0)
+        )))
+        }
+        Heading::Title(t) if t != head => {
+            return Err(Failure::BadInput(format!(
+                "{} belongs to another tune (its title is {t:?}; this scenario's is {head:?}): \
+                 run with the same scenario, or remove the folder to start again",
+                path.display(),
+            )))
+        }
+        Heading::Title(_) => read_journal(&path, &head)?,
+        Heading::Nothing => (Vec::new(), 0),
     };
     let io = |e: std::io::Error| Failure::Other(anyhow!("cannot write {}: {e}", path.display()));
-    fs::create_dir_all(out).map_err(io)?;
     let journal = if keep > 0 {
         let f = fs::OpenOptions::new().write(true).open(&path).map_err(io)?;
         f.set_len(keep).map_err(io)?;
@@ -165,6 +224,7 @@ pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
         f.flush().map_err(io)?;
         f
     } else {
+        // No journal, or one with an empty or torn title: a fresh one.
         let mut f = fs::File::create(&path).map_err(io)?;
         writeln!(f, "{head}").and_then(|()| f.flush()).map_err(io)?;
         f
@@ -181,7 +241,7 @@ pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
         bar: crate::sweep_cmd::counting_bar(total, 0, args.quiet, "candidates"),
     };
     let started = Instant::now();
-    let result = tune(&problem, &pool, &mut watch).map_err(|e| Failure::Other(anyhow!("{e}")))?;
+    let result = tune(problem, &pool, &mut watch).map_err(|e| Failure::Other(anyhow!("{e}")))?;
     if let Some(b) = &watch.bar {
         b.finish_and_clear();
     }
@@ -196,24 +256,26 @@ pub fn tune_cmd(args: &TuneArgs) -> Result<(), Failure> {
     set.add("tuned.toml", scenario_file::commented_toml(&spec));
     set.add(
         "tune.json",
-        format!("{:#}\n", tune_json(&problem, &result, &validation)),
+        format!("{:#}\n", tune_json(problem, &result, &validation)),
     );
-    let fig = plot_tune::figure(&problem, &result).map_err(Failure::Other)?;
+    let fig = plot_tune::figure(problem, &result).map_err(Failure::Other)?;
     set.add("tune.png", fig.png);
     set.add("tune.svg", fig.svg);
-    set.commit(out).map_err(Failure::Other)?;
-    fs::remove_file(&path)
-        .map_err(|e| Failure::Other(anyhow!("cannot remove {}: {e}", path.display())))?;
+    // One swap: the outputs appear and the journal goes together.
+    let mut replaced: Vec<&str> = OUTPUTS.to_vec();
+    replaced.push(JOURNAL);
+    set.commit_locked(out, &replaced)?;
+    drop(watch);
     if !args.quiet {
-        print!("{}", table(&problem, &result, &validation, out));
+        crate::out!("{}", table(problem, &result, &validation, out))?;
         let ran = result.evaluations.len() as u64 - result.replayed;
         let samples = problem.spec().samples;
-        println!(
+        crate::outln!(
             "{ran} evaluations × {samples} samples in {elapsed:.1} s · {:.2} evaluations/s · {:.0} samples/s on {threads} thread{}",
             ran as f64 / elapsed,
             (ran * samples) as f64 / elapsed,
             if threads == 1 { "" } else { "s" }
-        );
+        )?;
     }
     Ok(())
 }

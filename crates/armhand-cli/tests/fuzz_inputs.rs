@@ -1,7 +1,9 @@
-//! A fuzz test of the scenario parser and the identify CSV reader, on the stable toolchain:
-//! proptest mutates valid files (numbers replaced by extreme or malformed values, lines
-//! deleted, duplicated, swapped, bytes inserted, files truncated) and runs the real binary on
-//! each. Every case must end without a panic, with an exit code in {0, 1, 2, 3}, with nothing
+//! A fuzz test of the scenario parser (the whole file, and its `[simulation]` and `[tune]`
+//! sections through `run` and `tune`), the identify CSV reader and Parquet shards (a seeded
+//! byte-flipper over a real shard, through `merge`), on the stable toolchain: proptest
+//! mutates valid files (numbers replaced by extreme or malformed values, lines deleted,
+//! duplicated, swapped, bytes inserted, files truncated, bytes flipped) and runs the real
+//! binary on each. Every case must end without a panic, with an exit code in {0, 1, 2, 3}, with nothing
 //! written on exit 2, and with no NaN or infinity in any text output.
 //!
 //! The seed is `ARMHAND_FUZZ_SEED` (CI fixes it; unset, each run draws a new one). The number
@@ -246,4 +248,139 @@ fn mutated_identify_data_get_a_clear_answer() {
             )
         })
         .unwrap();
+}
+
+/// The shipped tune example shrunk to seconds: 2 candidates × 2 samples on a 0.2 s horizon,
+/// its `[simulation]` section written out in full (every field, for the mutations to reach).
+fn small_tune() -> String {
+    let text = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/tune-paper.toml"
+    ))
+    .unwrap();
+    let mut out = String::new();
+    for line in text.lines() {
+        let key = line.split('=').next().unwrap_or("").trim();
+        let l = match key {
+            "[tune]" => "[simulation]\nstep = 0.001\nhorizon = 0.2\nsettle_time = 0.1\n\
+                         method = \"dopri5\"\nrtol = 1e-9\natol = 1e-9\nmax_step = 0.001\n\
+                         min_step = 1e-12\nmax_rejections = 50\nhand_period = 0.001\n\
+                         arm_period = 0.001\n\n[tune]"
+                .to_string(),
+            "evaluations" => "evaluations = 2".into(),
+            "samples" => "samples = 2".into(),
+            "particles" => "particles = 2".into(),
+            "validation_samples" => "validation_samples = 2".into(),
+            _ => line.to_string(),
+        };
+        out.push_str(&l);
+        out.push('\n');
+    }
+    out
+}
+
+/// Mutations aimed at the `[simulation]` and `[tune]` sections: a nasty value in one of
+/// their lines (most cases), or any of the generic mutations.
+#[test]
+fn mutated_simulation_and_tune_sections_get_a_clear_answer() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = small_tune();
+    // The lines of the two sections (0-based), for the targeted replacements.
+    let mut targets = Vec::new();
+    let mut inside = false;
+    for (i, l) in base.lines().enumerate() {
+        if l.starts_with('[') {
+            inside =
+                l.starts_with("[simulation]") || l.starts_with("[tune") || l.starts_with("[[tune");
+        } else if inside && l.contains('=') {
+            targets.push(i);
+        }
+    }
+    assert!(targets.len() > 20, "{targets:?}");
+    let file = dir.path().join("t.toml");
+    let targeted = (0..targets.len(), 0..NASTY.len()).prop_map(|(k, token)| (k, token));
+    runner()
+        .run(
+            &(
+                prop::collection::vec(targeted, 1..3),
+                prop::collection::vec(op(), 0..2),
+            ),
+            |(picks, ops)| {
+                let mut ops: Vec<Op> = ops;
+                for (k, token) in picks {
+                    ops.push(Op::Replace {
+                        line: targets[k],
+                        token,
+                    });
+                }
+                let text = mutate(&base, &ops, ',');
+                fs::write(&file, &text).unwrap();
+                check_run(
+                    dir.path(),
+                    &["tune", "t.toml", "--out", "o", "-q", "--threads", "2"],
+                    "o",
+                    &text,
+                )?;
+                check_run(
+                    dir.path(),
+                    &["run", "t.toml", "--out", "r", "-q"],
+                    "r",
+                    &text,
+                )
+            },
+        )
+        .unwrap();
+}
+
+/// A seeded byte-flipper over a real Parquet shard: `merge` must end without a panic, with
+/// an exit code in {0, 1, 2, 3} and nothing written on exit 2, whatever bytes are flipped.
+#[test]
+fn flipped_bytes_in_a_parquet_shard_get_a_clear_answer() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fs::write(
+        d.join("s.toml"),
+        "[simulation]\nstep = 0.001\nhorizon = 0.2\nsettle_time = 0.1\n",
+    )
+    .unwrap();
+    for (k, out) in [("1/2", "a"), ("2/2", "b")] {
+        let o = Command::new(env!("CARGO_BIN_EXE_armhand"))
+            .current_dir(d)
+            .args([
+                "sweep",
+                "s.toml",
+                "--samples",
+                "6",
+                "--shard",
+                k,
+                "--format",
+                "parquet",
+                "--out",
+                out,
+                "-q",
+            ])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let path = d.join("b/samples.parquet");
+    let good = fs::read(&path).unwrap();
+    let n = good.len();
+    let flips = prop::collection::vec((0..n, 1..=255u8), 1..4);
+    runner()
+        .run(&flips, |flips| {
+            let mut bytes = good.clone();
+            for &(at, x) in &flips {
+                bytes[at] ^= x;
+            }
+            fs::write(&path, &bytes).unwrap();
+            check_run(
+                d,
+                &["merge", "a", "b", "--out", "m", "-q"],
+                "m",
+                &format!("{flips:?}"),
+            )
+        })
+        .unwrap();
+    fs::write(&path, &good).unwrap();
 }

@@ -643,7 +643,9 @@ impl ScenarioSpec {
                 match s.validate_fields() {
                     Ok(()) | Err(ScenarioError::NonPhysical { .. }) => {}
                     Err(e) => {
-                        return Err(at(format!("reaches {v:?}, which the scenario rejects: {e}")))
+                        return Err(at(format!(
+                            "reaches {v:?}, which the scenario rejects: {e}"
+                        )))
                     }
                 }
             }
@@ -887,7 +889,10 @@ impl ScenarioSpec {
         let nyquist = 0.5 / h;
         for (field, f) in [
             ("arm.disturbance.frequency", a.disturbance.frequency),
-            ("hand.disturbance.frequency", self.hand.disturbance.frequency),
+            (
+                "hand.disturbance.frequency",
+                self.hand.disturbance.frequency,
+            ),
         ] {
             if f > nyquist {
                 return Err(invalid(

@@ -816,7 +816,7 @@ struct Certificates {
     region_proof: Option<region::RegionProof>,
 }
 
-fn certificates(sc: &Scenario, s: &CheckSettings) -> Certificates {
+fn certificates(sc: &Scenario, s: &CheckSettings, watch: &dyn super::CheckWatch) -> Certificates {
     let horizon = sc.spec().simulation.horizon;
     let f = sc.arm_factorization();
     let own = sc.spec().arm.delta;
@@ -854,11 +854,20 @@ fn certificates(sc: &Scenario, s: &CheckSettings) -> Certificates {
     } else {
         let model = sc.arm_model();
         // The two certificates are independent SDPs: solved side by side on rayon's pool.
+        watch.progress("the certificates' SDPs", cert_truths.len() as u64);
         let (dn, q) = rayon::join(
-            || cert::certify_inner_loop(&cert_truths, &f.inner, &region),
+            || cert::certify_inner_loop_watched(&cert_truths, &f.inner, &region, watch),
             || {
                 (!all_inner).then(|| {
-                    cert::certify(&model, &cert_truths, &f.rcf.a1, &f.inner, &region, sigma)
+                    cert::certify_watched(
+                        &model,
+                        &cert_truths,
+                        &f.rcf.a1,
+                        &f.inner,
+                        &region,
+                        sigma,
+                        watch,
+                    )
                 })
             },
         );
@@ -868,12 +877,13 @@ fn certificates(sc: &Scenario, s: &CheckSettings) -> Certificates {
     let region_proof = inner_c.as_ref().filter(|c| c.gamma.is_some()).map(|c| {
         let model = sc.arm_model();
         let nominal = region::Nominal::of(sc, &model, &f.inner);
-        region::prove(
+        region::prove_watched(
             &nominal,
             &cert_truths,
             &region,
             &c.state_bound,
             region::MAX_HALVINGS,
+            watch,
         )
     });
     Certificates {
@@ -889,6 +899,7 @@ fn certificates(sc: &Scenario, s: &CheckSettings) -> Certificates {
 fn robust_stability(
     sc: &Scenario,
     s: &CheckSettings,
+    watch: &dyn super::CheckWatch,
 ) -> (Condition, Option<f64>, usize, ArmCertificate) {
     let horizon = sc.spec().simulation.horizon;
     // The lower bound's searches and the certificates are independent: side by side.
@@ -900,7 +911,7 @@ fn robust_stability(
             );
             (est, jac_l, sweep_runs)
         },
-        || certificates(sc, s),
+        || certificates(sc, s, watch),
     );
     let fmt_d = |d: &[f64; 3]| format!("δ = ({:+.4}, {:+.4}, {:+.4})", d[0], d[1], d[2]);
     let worst = |which: usize| -> Option<(f64, String)> {
@@ -1283,8 +1294,13 @@ fn tracking_true(run: &TrueRun) -> Condition {
 }
 
 /// The arm's report.
-pub fn check_arm(sc: &Scenario, s: &CheckSettings, run: &TrueRun) -> (LoopReport, ArmCertificate) {
-    let (rs, inv_gain, pairs, certificate) = robust_stability(sc, s);
+pub fn check_arm(
+    sc: &Scenario,
+    s: &CheckSettings,
+    run: &TrueRun,
+    watch: &dyn super::CheckWatch,
+) -> (LoopReport, ArmCertificate) {
+    let (rs, inv_gain, pairs, certificate) = robust_stability(sc, s, watch);
     let report = LoopReport {
         name: "arm".into(),
         conditions: vec![

@@ -32,7 +32,7 @@
 //! the nominal trajectories from the inner loop's storage ([`super::region`]) and confirmed by
 //! simulation for every trajectory `check` evaluates.
 
-use super::lmi::{certify_gain, Descriptor, GainCertificate};
+use super::lmi::{certify_gain, certify_gain_watched, Descriptor, GainCertificate};
 use crate::arm::ArmParams;
 use crate::rcf::arm::A1;
 use crate::scenario::RegionSpec;
@@ -235,6 +235,22 @@ pub fn certify(
     certify_gain(&arm_descriptor(model, truths, a1, inner, region, sigma))
 }
 
+/// [`certify`] within the time `watch` leaves ([`super::CheckWatch`]).
+pub fn certify_watched(
+    model: &ArmParams,
+    truths: &[ArmParams],
+    a1: &A1,
+    inner: &A1,
+    region: &RegionSpec,
+    sigma: f64,
+    watch: &dyn super::CheckWatch,
+) -> GainCertificate {
+    certify_gain_watched(
+        &arm_descriptor(model, truths, a1, inner, region, sigma),
+        watch,
+    )
+}
+
 /// The true inner loop alone, for the arms in the hull of `truths`: the variational system of
 /// `M̃(θ) θ̈ + H̃(θ, θ̇) + A_in(θ − r) = τ(t) + f` for a fixed reference `r` and torque `τ`,
 /// `M̃ δθ̈ + g̃ δθ2 + C̃ δθ̇ + A_in(δθ) = δf`, state `(δθ, δθ̇, ∫δθ)` (the integral only when
@@ -319,6 +335,16 @@ pub fn certify_inner_loop(
     region: &RegionSpec,
 ) -> GainCertificate {
     certify_gain(&inner_loop_descriptor(truths, inner, region))
+}
+
+/// [`certify_inner_loop`] within the time `watch` leaves ([`super::CheckWatch`]).
+pub fn certify_inner_loop_watched(
+    truths: &[ArmParams],
+    inner: &A1,
+    region: &RegionSpec,
+    watch: &dyn super::CheckWatch,
+) -> GainCertificate {
+    certify_gain_watched(&inner_loop_descriptor(truths, inner, region), watch)
 }
 
 /// The three-way verdict on the arm's condition (4).

@@ -8,6 +8,7 @@
 //!
 //! [`certify_gain`] is the bounded real lemma used by the arm's certificate: see its doc.
 
+use super::{CheckWatch, Unwatched};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
@@ -85,6 +86,19 @@ pub struct SdpSolution {
 impl Sdp {
     /// Solves with Clarabel's defaults (quiet).
     pub fn solve(&self) -> SdpSolution {
+        self.solve_within(None)
+    }
+
+    /// [`Sdp::solve`] stopped after `seconds` (Clarabel's time limit; status `MaxTime`),
+    /// and not started when `seconds ≤ 0`.
+    pub fn solve_within(&self, seconds: Option<f64>) -> SdpSolution {
+        if seconds.is_some_and(|s| s <= 0.0) {
+            return SdpSolution {
+                status: SolverStatus::MaxTime,
+                x: vec![0.0; self.c.len()],
+                iterations: 0,
+            };
+        }
         serial_blas();
         let n = self.c.len();
         // Column-wise triplets of A; rows: each LMI's svec, then the non-negative variables.
@@ -160,6 +174,7 @@ impl Sdp {
             // One thread: the solves run in parallel on rayon's pool instead, and a serial
             // factorization keeps the result the same bytes on any machine.
             .max_threads(1)
+            .time_limit(seconds.unwrap_or(f64::INFINITY))
             .build()
             .expect("Clarabel's default settings are valid");
         match DefaultSolver::new(&p, &self.c, &a, &b, &cones, settings) {
@@ -449,7 +464,7 @@ fn usable(s: &SdpSolution) -> bool {
 /// storage with a strict decrease, whose margin is not limited by the slack in `γ²`, since
 /// [`verify`] then works on the kernel and recomputes `γ`); with several in every direction
 /// (`F_v + t I ⪯ 0`, the point checked with its multiplier).
-fn with_margin(l: &Lemma, g2: f64) -> SdpSolution {
+fn with_margin(l: &Lemma, g2: f64, watch: &dyn CheckWatch) -> SdpSolution {
     let full = !l.g.iter().all(|g| g == &l.g[0]);
     let nvars = l.sdp.c.len();
     let mut second = l.sdp.clone();
@@ -479,7 +494,7 @@ fn with_margin(l: &Lemma, g2: f64) -> SdpSolution {
     });
     second.c = vec![0.0; nv2];
     second.c[nvars] = -1.0;
-    let mut s2 = second.solve();
+    let mut s2 = second.solve_within(watch.seconds_left());
     s2.x.truncate(nvars);
     s2
 }
@@ -709,22 +724,36 @@ struct Verified {
 /// eigenvalue of every vertex LMI, with an explicit multiplier, in `f64` below minus a
 /// floating-point error bound; `P ⪰ 0`). `gamma` is `Some` only for a verified point.
 pub fn certify_gain(d: &Descriptor) -> GainCertificate {
+    certify_gain_watched(d, &Unwatched)
+}
+
+/// [`certify_gain`] within the time `watch` leaves ([`CheckWatch::seconds_left`]): a solve
+/// it stops gives no certificate (status `MaxTime`), reported to `watch`.
+pub fn certify_gain_watched(d: &Descriptor, watch: &dyn CheckWatch) -> GainCertificate {
+    let c = certify_gain_in(d, watch);
+    if c.status == format!("{:?}", SolverStatus::MaxTime) {
+        watch.stopped("an SDP of the certificate (no certificate: estimated)");
+    }
+    c
+}
+
+fn certify_gain_in(d: &Descriptor, watch: &dyn CheckWatch) -> GainCertificate {
     // Two output scalings (the SDP's conditioning depends on it, the answer does not). They
     // differ only in the output's factor `c0`: when it is the same power of two, so is every
     // matrix, and one scaling does.
     if scaled(d, false).1 == scaled(d, true).1 {
-        let a = first_solve(d, false);
-        return finish(a, true);
+        let a = first_solve(d, false, watch);
+        return finish(a, true, watch);
     }
     // The output's factor taken before the state scaling first: on every system measured
     // (the paper's arm, the linear arm, the hulls of tests/certificate.rs) it is the one whose
     // point verifies, with the same bound as the best of both; the other is solved only when
     // it does not (one SDP instead of two on the usual path).
-    let a = finish(first_solve(d, true), true);
+    let a = finish(first_solve(d, true, watch), true, watch);
     if a.gamma.is_some() {
         return a;
     }
-    let b = finish(first_solve(d, false), true);
+    let b = finish(first_solve(d, false, watch), true, watch);
     let iterations = a.iterations + b.iterations;
     let best = if b.gamma.is_some() { b } else { a };
     GainCertificate { iterations, ..best }
@@ -743,10 +772,10 @@ struct FirstSolve {
     xs: Vec<f64>,
 }
 
-fn first_solve(d: &Descriptor, c_unscaled: bool) -> FirstSolve {
+fn first_solve(d: &Descriptor, c_unscaled: bool, watch: &dyn CheckWatch) -> FirstSolve {
     let (ds, c0) = scaled(d, c_unscaled);
     let lemma = lemma(&ds);
-    let first = lemma.sdp.solve();
+    let first = lemma.sdp.solve_within(watch.seconds_left());
     let g2 = first.x.first().copied().unwrap_or(0.0).max(0.0);
     let verified = if usable(&first) {
         verify(&lemma, &first.x, g2 * 1.01 + 1e-14)
@@ -776,7 +805,7 @@ fn first_solve(d: &Descriptor, c_unscaled: bool) -> FirstSolve {
 /// the SDP solved again at `γ²` 1 % above the least (the least lies on the boundary of the
 /// feasible set, where round-off can leave it just outside) for a point with a strict
 /// margin, and that point checked.
-fn finish(f: FirstSolve, retry: bool) -> GainCertificate {
+fn finish(f: FirstSolve, retry: bool, watch: &dyn CheckWatch) -> GainCertificate {
     let FirstSolve {
         lemma: l,
         c0,
@@ -802,7 +831,7 @@ fn finish(f: FirstSolve, retry: bool) -> GainCertificate {
     let mut status = first.status;
     let mut iterations = first.iterations;
     if best.g2.is_none() && retry {
-        let second = with_margin(&l, g2m);
+        let second = with_margin(&l, g2m, watch);
         iterations += second.iterations;
         if usable(&second) {
             let v2 = verify(&l, &second.x, g2m);

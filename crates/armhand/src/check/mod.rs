@@ -141,6 +141,10 @@ pub struct CheckReport {
     /// The arm's condition (4): verdict, lower and upper bounds, region, LMI margin, solver
     /// status.
     pub arm_certificate: cert::ArmCertificate,
+    /// What a time budget ([`CheckWatch::seconds_left`]) cut short: the conditions it would
+    /// have certified are estimated only. Empty (and absent from the JSON) without one.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub not_done: Vec<String>,
 }
 
 /// Sample sizes and the seed of the estimates.
@@ -296,11 +300,69 @@ pub fn check_finger_branch_boundary(sc: &Scenario, i: usize) -> Option<f64> {
     hand::branch_boundary(sc, i)
 }
 
+/// What watches a check while it runs (argmin's observers): its progress, and a time
+/// budget the caller keeps. The library reads no clock: `seconds_left` is the caller's.
+/// The long stages (the certificate's SDPs, the proof of the region cell by cell) ask it
+/// before they start, and an SDP is given what is left as its time limit; a stage the
+/// budget cuts is reported to [`CheckWatch::stopped`] and in [`CheckReport::not_done`], and
+/// what it would have proved is then estimated only (never certified).
+pub trait CheckWatch: Sync {
+    /// Seconds of the budget left (`None`: no budget; `≤ 0`: spent).
+    fn seconds_left(&self) -> Option<f64> {
+        None
+    }
+    /// A stage of the check began, or made progress: `done` units (cells, vertices) so far.
+    fn progress(&self, _stage: &str, _done: u64) {}
+    /// The budget cut `what` short.
+    fn stopped(&self, _what: &str) {}
+}
+
+/// No progress, no budget.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Unwatched;
+
+impl CheckWatch for Unwatched {}
+
+/// Collects what the budget cut, around the caller's watch.
+struct Collect<'a> {
+    inner: &'a dyn CheckWatch,
+    cut: std::sync::Mutex<Vec<String>>,
+}
+
+impl CheckWatch for Collect<'_> {
+    fn seconds_left(&self) -> Option<f64> {
+        self.inner.seconds_left()
+    }
+    fn progress(&self, stage: &str, done: u64) {
+        self.inner.progress(stage, done);
+    }
+    fn stopped(&self, what: &str) {
+        self.inner.stopped(what);
+        let mut cut = self.cut.lock().unwrap_or_else(|e| e.into_inner());
+        if !cut.iter().any(|c| c == what) {
+            cut.push(what.to_string());
+        }
+    }
+}
+
 /// Runs every check on a scenario. The arm's Lipschitz estimate uses all threads of the
 /// current rayon pool; its result does not depend on their number.
 pub fn check(sc: &Scenario, settings: &CheckSettings) -> CheckReport {
+    check_watched(sc, settings, &Unwatched)
+}
+
+/// [`check`] watched by `watch`: progress, and a time budget (see [`CheckWatch`]).
+pub fn check_watched(
+    sc: &Scenario,
+    settings: &CheckSettings,
+    watch: &dyn CheckWatch,
+) -> CheckReport {
+    let watch = Collect {
+        inner: watch,
+        cut: std::sync::Mutex::new(Vec::new()),
+    };
     let run = TrueRun::of(sc);
-    let (arm_loop, arm_certificate) = arm::check_arm(sc, settings, &run);
+    let (arm_loop, arm_certificate) = arm::check_arm(sc, settings, &run, &watch);
     let mut loops = vec![arm_loop];
     for i in 0..sc.spec().hand.fingers.len() {
         loops.push(hand::check_finger(sc, i, settings, &run));
@@ -309,12 +371,15 @@ pub fn check(sc: &Scenario, settings: &CheckSettings) -> CheckReport {
         .iter()
         .flat_map(|l| &l.conditions)
         .all(|c| !c.counts || c.holds);
+    let mut not_done = watch.cut.into_inner().unwrap_or_else(|e| e.into_inner());
+    not_done.sort();
     CheckReport {
         scenario: sc.spec().name.clone(),
         settings: *settings,
         loops,
         all_hold,
         arm_certificate,
+        not_done,
     }
 }
 

@@ -424,6 +424,46 @@ pub fn prove(
     bound: &DMatrix<f64>,
     halvings: usize,
 ) -> RegionProof {
+    prove_watched(nominal, truths, region, bound, halvings, &super::Unwatched)
+}
+
+/// What a cell the time budget cut says ([`prove_watched`]).
+pub const BUDGET_CUT: &str =
+    "the region between the vertices: cells not proved within the time budget (estimated)";
+
+/// The cells proved so far, for the watch's progress.
+struct Cells<'a> {
+    watch: &'a dyn super::CheckWatch,
+    done: std::sync::atomic::AtomicU64,
+}
+
+impl Cells<'_> {
+    /// Whether the budget is spent (then reported once per cut cell's reason).
+    fn spent(&self) -> bool {
+        let spent = self.watch.seconds_left().is_some_and(|s| s <= 0.0);
+        if spent {
+            self.watch.stopped(BUDGET_CUT);
+        }
+        spent
+    }
+    fn proved(&self) {
+        let n = self.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        self.watch
+            .progress("the region between the vertices: cells proved", n);
+    }
+}
+
+/// [`prove`] watched: the halving stops where the budget of `watch` is spent (each cell not
+/// begun then does not hold, with [`BUDGET_CUT`] as its reason, so the region is estimated,
+/// not certified), and each cell proved is reported as progress.
+pub fn prove_watched(
+    nominal: &Nominal<'_>,
+    truths: &[ArmParams],
+    region: &RegionSpec,
+    bound: &DMatrix<f64>,
+    halvings: usize,
+    watch: &dyn super::CheckWatch,
+) -> RegionProof {
     let mut proof = RegionProof::empty();
     let with_integral = nominal.inner.ki.max() > 0.0;
     if bound.nrows() != if with_integral { 6 } else { 4 } || truths.is_empty() {
@@ -451,8 +491,12 @@ pub fn prove(
     if truths.len() > 1 {
         let held: Option<Vec<&Nodes>> = runs.iter().map(|r| r.as_ref().ok()).collect();
         let held = held.as_deref();
+        let counter = Cells {
+            watch,
+            done: std::sync::atomic::AtomicU64::new(0),
+        };
         let hull = if affinely_independent(truths) {
-            cells(nominal, truths, held, region, bound, halvings)
+            cells(nominal, truths, held, region, bound, halvings, &counter)
         } else {
             between_cell(nominal, truths, held, region, bound)
         };
@@ -476,14 +520,22 @@ fn cells(
     region: &RegionSpec,
     bound: &DMatrix<f64>,
     halvings: usize,
+    counter: &Cells<'_>,
 ) -> RegionProof {
+    if counter.spent() {
+        let mut cut = RegionProof::empty();
+        cut.why_not = Some(BUDGET_CUT.into());
+        cut.cells = 0;
+        return cut;
+    }
     let whole = between_cell(nm, truths, held, region, bound);
+    counter.proved();
     if whole.holds || halvings == 0 {
         return whole;
     }
     let parts: Vec<RegionProof> = halve(truths)
         .par_iter()
-        .map(|c| cells(nm, c, None, region, bound, halvings - 1))
+        .map(|c| cells(nm, c, None, region, bound, halvings - 1, counter))
         .collect();
     let mut out = RegionProof::empty();
     out.cells = 0;

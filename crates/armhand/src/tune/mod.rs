@@ -26,5 +26,6 @@ pub use driver::{best_of, tune, Silent, TuneObserver, TuneResult, TuneStatus};
 pub use problem::{branch_constraint, ConstraintValue, Evaluation, SetRun, TuneError, TuneProblem};
 pub use spec::{
     ConstraintSpec, DesignParameter, Metric, ObjectiveTerm, RequiredCondition, SolverKind,
-    Statistic, StatisticKind, TuneSpec, MAX_BATCH_RUNS, MAX_EVALUATIONS, MAX_RUNS, MAX_SAMPLES, TUNABLE,
+    Statistic, StatisticKind, TuneSpec, MAX_BATCH_RUNS, MAX_EVALUATIONS, MAX_RUNS, MAX_SAMPLES,
+    TUNABLE,
 };

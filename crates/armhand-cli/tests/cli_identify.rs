@@ -184,7 +184,7 @@ fn the_written_scenario_runs_and_passes_check() {
     fs::write(
         &base,
         "name = \"lab\"\n[uncertainty]\nparameters = [\n  { name = \"arm.delta[0]\", interval = [-0.1, 0.1] },\n  \
-         { name = \"hand.fingers[1].delta[0]\", interval = [-0.5, 0.5] },\n  \
+         { name = \"hand.fingers[1].delta[0]\", interval = [-0.01, 0.01] },\n  \
          { name = \"hand.beta\", interval = [2.2, 2.8] },\n]\n",
     )
     .unwrap();
@@ -460,7 +460,7 @@ fn each_bad_input_is_named_by_line_and_column_and_nothing_is_written() {
         &["line 4, column 5 (`direction`)", "`up` is not a direction"],
     );
     rejected(&good, &["--direction-col", "dir"], &["no column `dir`"]);
-    rejected(&good, &["--origin-alpha", "2"], &["origin_alpha"]);
+    rejected(&good, &["--origin-alpha", "2"], &["--origin-alpha", "[0, 1)"]);
 }
 
 #[test]

@@ -456,7 +456,10 @@ fn bad_settings_are_clear_errors_and_write_nothing() {
             &["unknown.toml", "--samples", "5"],
             "unknown parameter; the names are",
         ),
-        (&["kp.toml", "--samples", "5"], "(`arm.kp`) reaches -10"),
+        (
+            &["kp.toml", "--samples", "5"],
+            "reaches -10.0, which the scenario rejects: `arm.kp`",
+        ),
         (
             &["--samples", "5", "--shard", "0/3"],
             "shard 0/3: K and N count from 1",

@@ -168,22 +168,28 @@ impl<W: Write + Send> Writer<W> {
 
 /// Runs `f`, which decodes Parquet from `path`, so that a panic inside the decoder (the
 /// `parquet` crate panics on some corrupt pages) does not escape: it becomes an error naming
-/// the file, and its message is not printed (this thread's panics are silent meanwhile;
-/// another thread's go to the usual hook).
+/// the file, and its message is not printed. The panic hook is replaced once per process by
+/// one that stays silent on a thread inside `guarded` (a thread-local flag) and calls the
+/// previous hook otherwise, so that guarded reads on several threads at once cannot leave a
+/// wrong hook behind.
 pub fn guarded<T>(path: &Path, f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
+    use std::cell::Cell;
     use std::panic;
-    let me = std::thread::current().id();
-    let previous: Arc<dyn Fn(&panic::PanicHookInfo<'_>) + Send + Sync> =
-        Arc::from(panic::take_hook());
-    let chained = Arc::clone(&previous);
-    panic::set_hook(Box::new(move |info| {
-        if std::thread::current().id() != me {
-            chained(info);
-        }
-    }));
+    thread_local! {
+        static SILENT: Cell<bool> = const { Cell::new(false) };
+    }
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = panic::take_hook();
+        panic::set_hook(Box::new(move |info| {
+            if !SILENT.with(Cell::get) {
+                previous(info);
+            }
+        }));
+    });
+    let was = SILENT.with(|s| s.replace(true));
     let result = panic::catch_unwind(panic::AssertUnwindSafe(f));
-    let _ = panic::take_hook();
-    panic::set_hook(Box::new(move |info| previous(info)));
+    SILENT.with(|s| s.set(was));
     match result {
         Ok(r) => r,
         Err(payload) => {

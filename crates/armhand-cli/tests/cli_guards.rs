@@ -93,7 +93,11 @@ fn simulation_and_disturbance_work_is_bounded_before_any_work() {
         ),
         (
             "[arm.disturbance]\nbias = 0.5\namplitude = 0.05\nfrequency = 1e300\n",
-            &["arm.disturbance.frequency", "1e300", "500"][..],
+            &["arm.disturbance.frequency", "1e300", "1e6 periods"][..],
+        ),
+        (
+            "[simulation]\nmethod = \"rk4\"\n[arm.disturbance]\nbias = 0.5\namplitude = 0.05\nfrequency = 600\n",
+            &["arm.disturbance.frequency", "600", "500", "rk4"][..],
         ),
         (
             "[hand.disturbance]\nbias = 0.02\namplitude = 0.02\nfrequency = 1e30\n",

@@ -460,7 +460,11 @@ fn each_bad_input_is_named_by_line_and_column_and_nothing_is_written() {
         &["line 4, column 5 (`direction`)", "`up` is not a direction"],
     );
     rejected(&good, &["--direction-col", "dir"], &["no column `dir`"]);
-    rejected(&good, &["--origin-alpha", "2"], &["--origin-alpha", "[0, 1)"]);
+    rejected(
+        &good,
+        &["--origin-alpha", "2"],
+        &["--origin-alpha", "[0, 1)"],
+    );
 }
 
 #[test]

@@ -482,6 +482,10 @@ fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
+/// The most periods of the arm's disturbance over the horizon (Dormand–Prince), so that the
+/// steps they cost stay of the order of [`MAX_STEPS`].
+pub const MAX_DISTURBANCE_PERIODS: f64 = 1e6;
+
 /// Largest number of steps accepted: the time tables hold about 180 bytes per step
 /// (about 1.8 GB at this bound), and are built before the run starts.
 pub const MAX_STEPS: usize = 10_000_000;
@@ -884,26 +888,50 @@ impl ScenarioSpec {
         positive("limits.max_joint_speed", l.max_joint_speed)?;
         positive("limits.max_force", l.max_force)?;
         positive("limits.max_pressure", l.max_pressure)?;
-        // A disturbance faster than the output grid resolves (at least two samples a
-        // period) is aliased in every table and drives the integrator to its smallest steps.
+        // The arm's disturbance enters the integrated dynamics: Dormand–Prince resolves any
+        // frequency with its own steps (a few tens a period), so what bounds its work is the
+        // number of periods over the horizon; RK4 steps on the output grid, which must then
+        // hold at least two samples a period (a faster sine is not integrated but aliased).
+        // The hand's disturbance is only sampled, on the output grid: the same two samples.
         let nyquist = 0.5 / h;
-        for (field, f) in [
-            ("arm.disturbance.frequency", a.disturbance.frequency),
-            (
-                "hand.disturbance.frequency",
-                self.hand.disturbance.frequency,
-            ),
-        ] {
-            if f > nyquist {
-                return Err(invalid(
-                    field,
-                    f,
-                    format!(
-                        "must be ≤ 1 / (2 · simulation.step) = {nyquist:?} Hz: at least two \
-                         samples a period on the output grid"
-                    ),
-                ));
+        let f_arm = a.disturbance.frequency;
+        match s.method {
+            IntegrationMethod::Dopri5 => {
+                let bound = MAX_DISTURBANCE_PERIODS / horizon;
+                if f_arm > bound {
+                    return Err(invalid(
+                        "arm.disturbance.frequency",
+                        f_arm,
+                        format!(
+                            "must be ≤ {MAX_DISTURBANCE_PERIODS:e} periods / simulation.horizon                              = {bound:?} Hz: each period costs the integrator tens of steps"
+                        ),
+                    ));
+                }
             }
+            IntegrationMethod::Rk4 => {
+                if f_arm > nyquist {
+                    return Err(invalid(
+                        "arm.disturbance.frequency",
+                        f_arm,
+                        format!(
+                            "must be ≤ 1 / (2 · simulation.step) = {nyquist:?} Hz with \
+                             method = \"rk4\", which steps on the output grid: at least two \
+                             steps a period"
+                        ),
+                    ));
+                }
+            }
+        }
+        let f_hand = self.hand.disturbance.frequency;
+        if f_hand > nyquist {
+            return Err(invalid(
+                "hand.disturbance.frequency",
+                f_hand,
+                format!(
+                    "must be ≤ 1 / (2 · simulation.step) = {nyquist:?} Hz: the hand loop samples \
+                     it on the output grid, at least two samples a period"
+                ),
+            ));
         }
         self.uncertainty
             .for_fingers(hd.fingers.len())

@@ -214,12 +214,10 @@ fn bad_settings_are_errors_naming_the_setting() {
     spec.uncertainty
         .parameters
         .push(UncertainParameter::interval("arm.kp", -10.0, 10.0));
-    let e = Sweep::new(Scenario::resolve(spec).unwrap(), Some(10), 0).unwrap_err();
-    assert!(
-        matches!(&e, SweepError::OutOfBounds { index: 9, value, .. } if *value == -10.0),
-        "{e}"
-    );
-    assert!(e.to_string().contains("`arm.kp`"), "{e}");
+    // Refused by the one validation every command calls, before any sweep is made.
+    let e = Scenario::resolve(spec).unwrap_err().to_string();
+    assert!(e.contains("uncertainty.parameters[9]"), "{e}");
+    assert!(e.contains("reaches -10.0") && e.contains("`arm.kp`"), "{e}");
     let mut spec = ScenarioSpec::default();
     spec.uncertainty.parameters[0].interval = Some([0.3, 0.3]);
     let e = Scenario::resolve(spec).unwrap_err();

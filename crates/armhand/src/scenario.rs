@@ -20,7 +20,7 @@ use crate::rcf::arm::{ArmFactorization, ArmRcf, A1, D1};
 use crate::rcf::hand::BranchRule;
 use crate::signal::{Jet, Vec2};
 use crate::tune::TuneSpec;
-use crate::uncertainty::{ParamId, UncertaintySpec};
+use crate::uncertainty::{Distribution, ParamId, UncertaintySpec};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use thiserror::Error;
@@ -121,6 +121,7 @@ impl Default for FactorizationSpec {
 #[serde(deny_unknown_fields, default)]
 pub struct RegionSpec {
     /// Elbow angle range `[θ2_min, θ2_max]`, rad, inside `[0, π]`.
+    #[serde(deserialize_with = "exact::array")]
     pub theta2: [f64; 2],
     /// Joint speed bound `ω̄`, rad/s.
     pub omega: f64,
@@ -481,9 +482,15 @@ fn non_negative(field: &str, v: f64) -> Result<f64, ScenarioError> {
     }
 }
 
+/// The most periods of the arm's disturbance over the horizon (Dormand–Prince), so that the
+/// steps they cost stay of the order of [`MAX_STEPS`].
+pub const MAX_DISTURBANCE_PERIODS: f64 = 1e6;
+
 /// Largest number of steps accepted: the time tables hold about 180 bytes per step
 /// (about 1.8 GB at this bound), and are built before the run starts.
 pub const MAX_STEPS: usize = 10_000_000;
+/// Most rejected steps in a row `simulation.max_rejections` may allow.
+pub const MAX_REJECTIONS: u32 = 1000;
 /// Longest `name` (of the scenario or of a finger) accepted, in characters.
 pub const MAX_NAME: usize = 256;
 /// Largest link length accepted, m: beyond it the kinematics' squares lose all precision.
@@ -560,8 +567,99 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
 }
 
 impl ScenarioSpec {
-    /// Checks every field against its bounds (the first violation is returned).
+    /// Checks every field against its bounds (the first violation is returned): each field
+    /// alone, the work the `[simulation]` section and the disturbances imply, every value
+    /// the `[uncertainty]` set can reach ([`ScenarioSpec::validate_uncertain_values`]) and
+    /// the `[tune]` section. The one validation every command, the sweep and the Python
+    /// package call (through [`Scenario::resolve`]).
     pub fn validate(&self) -> Result<(), ScenarioError> {
+        self.validate_fields()?;
+        self.validate_uncertain_values()?;
+        if let Some(t) = &self.tune {
+            t.validate(self)?;
+        }
+        Ok(())
+    }
+
+    /// Every value each declared uncertain parameter can reach is one the scenario accepts:
+    /// the ends of an interval, of a normal's bounds and of a list of values (the values a
+    /// single field accepts form an interval, so its ends decide, except `hand.beta`, which
+    /// must avoid 1: an interval or normal over 1 is refused, and so is a listed 1). Only
+    /// the physicality of the true arm, which depends on the three `δ` together, is left to
+    /// each sample (a sweep skips and counts a non-physical one).
+    pub fn validate_uncertain_values(&self) -> Result<(), ScenarioError> {
+        let fingers = self.hand.fingers.len();
+        let params = self.uncertainty.for_fingers(fingers).resolve(fingers)?;
+        if params.is_empty() {
+            return Ok(());
+        }
+        // The scenario without its sets: cheap to copy, and its check does not recurse.
+        let core = ScenarioSpec {
+            name: String::new(),
+            arm: self.arm.clone(),
+            path: self.path,
+            simulation: self.simulation,
+            hand: self.hand.clone(),
+            limits: self.limits,
+            uncertainty: UncertaintySpec {
+                parameters: Vec::new(),
+                follows_hand: false,
+                ..UncertaintySpec::default()
+            },
+            tune: None,
+        };
+        for (k, u) in params.iter().enumerate() {
+            let (kind, value): (&str, String) = match &u.dist {
+                Distribution::Interval(lo, hi) => ("interval", format!("{:?}", [*lo, *hi])),
+                Distribution::Normal(n) => ("normal", format!("{n:?}")),
+                Distribution::Values(v) => ("values", format!("{v:?}")),
+            };
+            let field = format!("uncertainty.parameters[{k}].{kind}");
+            let at = |bound: String| -> ScenarioError {
+                FieldError {
+                    field: field.clone(),
+                    value: if value.len() > 200 {
+                        format!("a list of {} values", value.matches(',').count() + 1)
+                    } else {
+                        value.clone()
+                    },
+                    bound,
+                }
+                .into()
+            };
+            let (lo, hi) = u.dist.bounds();
+            if u.id == ParamId::HandBeta {
+                let one = |v: f64| (v - 1.0).abs() < 1e-12;
+                let hits = match &u.dist {
+                    Distribution::Values(v) => v.iter().copied().find(|&v| one(v)),
+                    _ => (lo <= 1.0 && hi >= 1.0).then_some(1.0),
+                };
+                if let Some(v) = hits {
+                    return Err(at(format!(
+                        "reaches hand.beta = {v:?}, which the scenario rejects: B2⁻¹(e) = e / \
+                         ((1 − β) a) is undefined at β = 1"
+                    )));
+                }
+            }
+            for v in [lo, hi] {
+                let mut s = core.clone();
+                u.id.set(&mut s, v);
+                match s.validate_fields() {
+                    Ok(()) | Err(ScenarioError::NonPhysical { .. }) => {}
+                    Err(e) => {
+                        return Err(at(format!(
+                            "reaches {v:?}, which the scenario rejects: {e}"
+                        )))
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Every field alone and the work they imply, without the values of the `[uncertainty]`
+    /// set and without `[tune]` (each bound of which is checked with this).
+    pub fn validate_fields(&self) -> Result<(), ScenarioError> {
         check_name("name", &self.name)?;
         let a = &self.arm;
         for (field, l) in [("arm.l1", a.l1), ("arm.l2", a.l2)] {
@@ -658,11 +756,24 @@ impl ScenarioSpec {
             }
             Ok(())
         };
+        // A sample period past the horizon is never sampled again: the hand (or the arm)
+        // would run open loop, and a huge one overflows the count of steps it spans.
+        let within = |field: &str, v: f64| -> Result<(), ScenarioError> {
+            multiple(field, v)?;
+            if v > horizon * (1.0 + 1e-12) {
+                return Err(invalid(
+                    field,
+                    v,
+                    format!("must be ≤ simulation.horizon = {horizon:?} s"),
+                ));
+            }
+            Ok(())
+        };
         if let Some(v) = s.hand_period {
-            multiple("simulation.hand_period", v)?;
+            within("simulation.hand_period", v)?;
         }
         if let Some(v) = s.arm_period {
-            multiple("simulation.arm_period", v)?;
+            within("simulation.arm_period", v)?;
         }
         for (field, v) in [("simulation.rtol", s.rtol), ("simulation.atol", s.atol)] {
             positive(field, v)?;
@@ -671,6 +782,20 @@ impl ScenarioSpec {
             return Err(invalid("simulation.rtol", s.rtol, "must be < 1"));
         }
         positive("simulation.max_step", s.max_step)?;
+        // The error-controlled integrator takes at least horizon / max_step steps.
+        let least = horizon / s.max_step;
+        if s.method == IntegrationMethod::Dopri5 && least > MAX_STEPS as f64 {
+            return Err(invalid(
+                "simulation.max_step",
+                s.max_step,
+                format!(
+                    "with simulation.horizon = {horizon:?} s, horizon / max_step = {least:.4e} \
+                     integrator steps at least; at most {MAX_STEPS} are accepted (max_step ≥ \
+                     {:.4e} s)",
+                    horizon / MAX_STEPS as f64
+                ),
+            ));
+        }
         positive("simulation.min_step", s.min_step)?;
         if s.min_step >= s.max_step {
             return Err(invalid(
@@ -679,8 +804,12 @@ impl ScenarioSpec {
                 format!("must be < simulation.max_step = {} s", s.max_step),
             ));
         }
-        if s.max_rejections == 0 {
-            return Err(invalid("simulation.max_rejections", 0, "must be ≥ 1"));
+        if s.max_rejections == 0 || s.max_rejections > MAX_REJECTIONS {
+            return Err(invalid(
+                "simulation.max_rejections",
+                s.max_rejections,
+                format!("must be in 1 ..= {MAX_REJECTIONS}"),
+            ));
         }
         non_negative("simulation.settle_time", s.settle_time)?;
         if s.settle_time > horizon {
@@ -759,12 +888,54 @@ impl ScenarioSpec {
         positive("limits.max_joint_speed", l.max_joint_speed)?;
         positive("limits.max_force", l.max_force)?;
         positive("limits.max_pressure", l.max_pressure)?;
+        // The arm's disturbance enters the integrated dynamics: Dormand–Prince resolves any
+        // frequency with its own steps (a few tens a period), so what bounds its work is the
+        // number of periods over the horizon; RK4 steps on the output grid, which must then
+        // hold at least two samples a period (a faster sine is not integrated but aliased).
+        // The hand's disturbance is only sampled, on the output grid: the same two samples.
+        let nyquist = 0.5 / h;
+        let f_arm = a.disturbance.frequency;
+        match s.method {
+            IntegrationMethod::Dopri5 => {
+                let bound = MAX_DISTURBANCE_PERIODS / horizon;
+                if f_arm > bound {
+                    return Err(invalid(
+                        "arm.disturbance.frequency",
+                        f_arm,
+                        format!(
+                            "must be ≤ {MAX_DISTURBANCE_PERIODS:e} periods / simulation.horizon                              = {bound:?} Hz: each period costs the integrator tens of steps"
+                        ),
+                    ));
+                }
+            }
+            IntegrationMethod::Rk4 => {
+                if f_arm > nyquist {
+                    return Err(invalid(
+                        "arm.disturbance.frequency",
+                        f_arm,
+                        format!(
+                            "must be ≤ 1 / (2 · simulation.step) = {nyquist:?} Hz with \
+                             method = \"rk4\", which steps on the output grid: at least two \
+                             steps a period"
+                        ),
+                    ));
+                }
+            }
+        }
+        let f_hand = self.hand.disturbance.frequency;
+        if f_hand > nyquist {
+            return Err(invalid(
+                "hand.disturbance.frequency",
+                f_hand,
+                format!(
+                    "must be ≤ 1 / (2 · simulation.step) = {nyquist:?} Hz: the hand loop samples \
+                     it on the output grid, at least two samples a period"
+                ),
+            ));
+        }
         self.uncertainty
             .for_fingers(hd.fingers.len())
             .resolve(hd.fingers.len())?;
-        if let Some(t) = &self.tune {
-            t.validate(self)?;
-        }
         Ok(())
     }
 }

@@ -2,8 +2,9 @@
 //! [`Dopri5`] and by fixed-step [`Rk4Stepper`], so that a caller advances either the same
 //! way. The shape follows diffsol's `OdeSolverMethod`: take one step toward a stop time the
 //! step never crosses, read the state at any time of the last step, count the work, and say
-//! why the integration could not go on ([`Dopri5Failure`]; fixed steps never fail, a state
-//! that is not finite is the caller's to judge).
+//! why the integration could not go on ([`Stepper::Failure`]: [`Dopri5Failure`]; fixed steps
+//! cannot fail, their failure type is uninhabited, and a state that is not finite is the
+//! caller's to judge).
 
 use crate::dopri5::{Dopri5, Dopri5Failure, StepCounts};
 use crate::rk4::{OdeSystem, Rk4};
@@ -11,6 +12,8 @@ use nalgebra::SVector;
 
 /// An integrator of `ẋ = f(t, x)` advanced one accepted step at a time.
 pub trait Stepper<const N: usize> {
+    /// Why a step could not be taken.
+    type Failure;
     /// The time reached, s.
     fn t(&self) -> f64;
     /// The state at [`Stepper::t`].
@@ -19,7 +22,7 @@ pub trait Stepper<const N: usize> {
     fn counts(&self) -> StepCounts;
     /// One accepted step from [`Stepper::t`], never past `t_stop` (> t).
     fn step<S: OdeSystem<N> + ?Sized>(&mut self, sys: &S, t_stop: f64)
-        -> Result<(), Dopri5Failure>;
+        -> Result<(), Self::Failure>;
     /// The state at `t` within the last step (at its ends, its end states exactly).
     fn interpolate(&self, t: f64) -> SVector<f64, N>;
     /// Goes on from `(t, x)` after a discontinuity of the right-hand side.
@@ -32,7 +35,7 @@ pub trait Stepper<const N: usize> {
         sys: &S,
         t_out: f64,
         t_stop: impl Fn(f64) -> f64,
-    ) -> Result<SVector<f64, N>, Dopri5Failure> {
+    ) -> Result<SVector<f64, N>, Self::Failure> {
         while self.t() < t_out {
             self.step(sys, t_stop(self.t()))?;
         }
@@ -41,6 +44,7 @@ pub trait Stepper<const N: usize> {
 }
 
 impl<const N: usize> Stepper<N> for Dopri5<N> {
+    type Failure = Dopri5Failure;
     fn t(&self) -> f64 {
         Dopri5::t(self)
     }
@@ -98,6 +102,7 @@ impl<const N: usize> Rk4Stepper<N> {
 }
 
 impl<const N: usize> Stepper<N> for Rk4Stepper<N> {
+    type Failure = core::convert::Infallible;
     fn t(&self) -> f64 {
         self.t
     }
@@ -111,7 +116,7 @@ impl<const N: usize> Stepper<N> for Rk4Stepper<N> {
         &mut self,
         sys: &S,
         t_stop: f64,
-    ) -> Result<(), Dopri5Failure> {
+    ) -> Result<(), Self::Failure> {
         let rest = t_stop - self.t;
         // A stop within round-off of a whole step (times of order k h carry k ulps) is one.
         let short = rest < self.h * (1.0 - 1e-6);
@@ -174,6 +179,7 @@ macro_rules! each {
 }
 
 impl<const N: usize> Stepper<N> for AnyStepper<N> {
+    type Failure = Dopri5Failure;
     fn t(&self) -> f64 {
         each!(self, s => s.t())
     }
@@ -188,7 +194,13 @@ impl<const N: usize> Stepper<N> for AnyStepper<N> {
         sys: &S,
         t_stop: f64,
     ) -> Result<(), Dopri5Failure> {
-        each!(self, s => Stepper::step(s, sys, t_stop))
+        match self {
+            AnyStepper::Rk4(s) => {
+                let Ok(()) = Stepper::step(s, sys, t_stop);
+                Ok(())
+            }
+            AnyStepper::Dopri5(s) => Stepper::step(s, sys, t_stop),
+        }
     }
     fn interpolate(&self, t: f64) -> SVector<f64, N> {
         each!(self, s => s.interpolate(t))
@@ -216,7 +228,7 @@ mod tests {
         let mut x = x0;
         for k in 0..1000 {
             let t1 = (k + 1) as f64 * h;
-            let got = s.advance_to(&oscillator, t1, |_| t1).unwrap();
+            let Ok(got) = s.advance_to(&oscillator, t1, |_| t1);
             Rk4.step(&oscillator, k as f64 * h, h, &mut x);
             assert_eq!(got, x, "step {k}");
             assert_eq!(s.t(), t1);
@@ -224,7 +236,7 @@ mod tests {
         assert_eq!(s.counts().accepted, 1000);
         assert_eq!(s.counts().rhs_evaluations, 4000);
         // A stop closer than a step shortens the last one to end on it.
-        s.step(&oscillator, 1.0 + 0.25 * h).unwrap();
+        let Ok(()) = s.step(&oscillator, 1.0 + 0.25 * h);
         assert_eq!(s.t(), 1.0 + 0.25 * h);
         let exact = (1.0 + 0.25 * h).cos();
         assert!((s.x()[0] - exact).abs() < 1e-10, "{}", s.x()[0] - exact);

@@ -7,9 +7,10 @@ use super::{lmi, region};
 use crate::arm::ArmParams;
 use crate::operator::Operator;
 use crate::rcf::arm::{ArmRcf, TrackingInput, A1};
-use crate::rk4::{OdeSystem, Rk4};
+use crate::rk4::OdeSystem;
 use crate::scenario::{RegionSpec, Scenario, SineSpec, Tables};
 use crate::signal::{Jet, Vec2};
+use crate::stepper::{Rk4Stepper, Stepper};
 use crate::uncertainty::ParamId;
 use nalgebra::{DMatrix, SVector, SymmetricEigen};
 use rayon::prelude::*;
@@ -419,6 +420,7 @@ fn eq4_run(sc: &Scenario, truth: ArmParams, p: &[Vec2], disturbance: bool) -> Op
             iw: v2(x, 12),
         })
     };
+    let mut stepper = Rk4Stepper::new(h, 0.0, x);
     for k in 0..=n {
         if !x.iter().all(|v| v.is_finite()) || x.iter().any(|v| v.abs() > 1e9) {
             return None;
@@ -428,7 +430,9 @@ fn eq4_run(sc: &Scenario, truth: ArmParams, p: &[Vec2], disturbance: bool) -> Op
         sys.rhs(k as f64 * h, &x, &mut dx);
         env.add(&x, &dx);
         if k < n {
-            Rk4.step(&sys, k as f64 * h, h, &mut x);
+            let t1 = (k + 1) as f64 * h;
+            let Ok(x1) = stepper.advance_to(&sys, t1, |_| t1);
+            x = x1;
         }
     }
     Some((q, ws, env))

@@ -51,9 +51,9 @@ use super::arm::Envelope;
 use crate::arm::ArmParams;
 use crate::path::JointReference;
 use crate::rcf::arm::A1;
-use crate::rk4::Rk4;
 use crate::scenario::{RegionSpec, SineSpec, Tables};
 use crate::signal::{Jet, Vec2};
+use crate::stepper::{Rk4Stepper, Stepper};
 use nalgebra::{DMatrix, DVector, SVector};
 use rayon::prelude::*;
 
@@ -294,6 +294,7 @@ fn inner_loop_run(
     let cannot = |t: f64| (t, "the reference cannot be evaluated".to_string());
     let (r0, _) = inputs(0.0).ok_or_else(|| cannot(0.0))?;
     let mut y = Y6::from_column_slice(&[r0.w[0], r0.w[1], r0.dw[0], r0.dw[1], 0.0, 0.0]);
+    let mut stepper = Rk4Stepper::new(h, 0.0, y);
     for k in 0..=n {
         let t = k as f64 * h;
         if !y.iter().all(|v| v.is_finite()) {
@@ -305,7 +306,9 @@ fn inner_loop_run(
         let (r, u) = inputs(t).ok_or_else(|| cannot(t))?;
         visit(t, &y, &r, &u);
         if k < n {
-            Rk4.step(&rhs, t, h, &mut y);
+            let t1 = (k + 1) as f64 * h;
+            let Ok(y1) = stepper.advance_to(&rhs, t1, |_| t1);
+            y = y1;
         }
     }
     Ok(())

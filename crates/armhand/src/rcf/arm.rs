@@ -15,8 +15,8 @@
 
 use crate::arm::ArmParams;
 use crate::operator::{Compose, Identity, Operator, OperatorExt, Sum};
-use crate::rk4::Rk4;
 use crate::signal::{Jet, Vec2};
+use crate::stepper::{Rk4Stepper, Stepper};
 use nalgebra::SVector;
 
 /// `N1(w) = w`: the arm's output is its quasi-state (joint angles).
@@ -126,8 +126,11 @@ impl ArmRcf {
         x[3] = dw0[1];
         let mut out = Vec::with_capacity(n + 1);
         out.push(w0);
+        let mut stepper = Rk4Stepper::new(h, 0.0, x);
         for k in 0..n {
-            Rk4.step(&sys, k as f64 * h, h, &mut x);
+            let t1 = (k + 1) as f64 * h;
+            let Ok(x1) = stepper.advance_to(&sys, t1, |_| t1);
+            x = x1;
             out.push(Vec2::new(x[0], x[1]));
         }
         out

@@ -55,7 +55,7 @@ struct JsonReport<'a> {
     report: &'a CheckReport,
 }
 
-/// Runs `armhand check`: exit 0 when every counting condition holds, 1 when one fails.
+/// Runs `armhand check`: exit 0 when every counting condition holds, 4 when one fails.
 pub fn check(args: &CheckArgs) -> Result<(), Failure> {
     if let Some(id) = &args.explain {
         return match explain(id) {
@@ -101,7 +101,18 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
     if report.all_hold {
         Ok(())
     } else {
-        Err(Failure::ConditionsFail)
+        let counted: Vec<_> = report
+            .loops
+            .iter()
+            .flat_map(|l| &l.conditions)
+            .filter(|c| c.counts)
+            .collect();
+        let failing = counted.iter().filter(|c| !c.holds).count();
+        Err(Failure::Fails(format!(
+            "{failing} of {} conditions fail (exit {})",
+            counted.len(),
+            crate::EXIT_FAILS
+        )))
     }
 }
 

@@ -1,10 +1,13 @@
 //! The `armhand` command-line tool. The library crate `armhand` computes; this crate owns
 //! files, figures and the terminal.
 //!
-//! Exit codes: 0 success; 1 an I/O or internal failure, or a `check` condition that fails; 2 bad input (arguments, scenario
-//! file), found before anything runs or is written; 3 a run that ended without reaching its
-//! horizon (divergence, an algebraic loop without a unique solution, a pressure off the
-//! operating branch), with its outputs written and the outcome in `summary.json`.
+//! Exit codes ([`EXIT_STATUS`], the one table `--help`, the man pages and the README show):
+//! 0 success; 1 an I/O or internal failure; 2 bad input (arguments, scenario file), found
+//! before anything runs or is written; 3 a run that ended without reaching its horizon
+//! (divergence, an algebraic loop without a unique solution, a pressure off the operating
+//! branch), with its outputs written and the outcome in `summary.json`; 4 a verdict against:
+//! `check` found a counted condition that fails, `tune` found no candidate meeting every
+//! constraint (the report and the outputs written).
 
 pub mod args;
 pub mod check_cmd;
@@ -66,6 +69,46 @@ macro_rules! outln {
     ($($t:tt)*) => { $crate::emit(&format!("{}\n", format_args!($($t)*))) };
 }
 
+/// Exit code of an I/O or internal failure.
+pub const EXIT_IO: u8 = 1;
+/// Exit code of bad input (found before anything runs or is written).
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code of a run that did not reach its horizon.
+pub const EXIT_OUTCOME: u8 = 3;
+/// Exit code of a verdict against (a command that judges: `check`, `tune`).
+pub const EXIT_FAILS: u8 = 4;
+
+/// The exit codes of every command: (code, meaning). One table, shown by `--help`, the man
+/// pages and the README.
+pub const EXIT_STATUS: [(u8, &str); 5] = [
+    (0, "success (also when standard output was closed by its reader)"),
+    (
+        EXIT_IO,
+        "an I/O or internal failure (a full disk, > /dev/full)",
+    ),
+    (
+        EXIT_BAD_INPUT,
+        "bad input, found before anything is written: the message names the field, the value and the bound; also an output folder in use by another armhand command",
+    ),
+    (
+        EXIT_OUTCOME,
+        "a run did not reach its horizon (diverged, no or several loop solutions, off-branch, integrator failure): outputs written, the outcome in summary.json",
+    ),
+    (
+        EXIT_FAILS,
+        "a verdict against: check found a counted condition that fails, tune found no candidate that meets every constraint (the report and outputs written)",
+    ),
+];
+
+/// [`EXIT_STATUS`] as the text after `--help`.
+pub fn exit_status_help() -> String {
+    let mut s = String::from("Exit status:\n");
+    for (code, meaning) in EXIT_STATUS {
+        s.push_str(&format!("  {code}  {meaning}\n"));
+    }
+    s
+}
+
 /// Why a command failed, and so its exit code.
 #[derive(Debug)]
 pub enum Failure {
@@ -73,8 +116,9 @@ pub enum Failure {
     BadInput(String),
     /// The run ended with an outcome other than completion (exit 3).
     Outcome(String),
-    /// `check` found a condition that fails (exit 1, after the report is printed).
-    ConditionsFail,
+    /// A verdict against (exit 4, after the report is printed): `check` found a counted
+    /// condition that fails, `tune` no feasible candidate. The message says which.
+    Fails(String),
     /// Anything else: I/O, internal errors (exit 1).
     Other(anyhow::Error),
 }
@@ -165,33 +209,47 @@ pub struct RunArgs {
     pub verify: bool,
 }
 
+/// The command line: [`Cli`] with the exit-status table after every command's `--help`.
+pub fn command() -> clap::Command {
+    let help = exit_status_help();
+    let cmd = <Cli as clap::CommandFactory>::command().after_long_help(help.clone());
+    cmd.mut_subcommands(|c| c.after_long_help(help.clone()))
+}
+
 /// Runs the tool on `args` (including the program name) and returns its exit code.
 pub fn main_with_args<I, T>(args: I) -> ExitCode
 where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
-    let cli = match Cli::try_parse_from(args) {
+    use clap::FromArgMatches as _;
+    let cli = match command()
+        .try_get_matches_from(args)
+        .and_then(|m| Cli::from_arg_matches(&m))
+    {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
-            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+            return ExitCode::from(if e.use_stderr() { EXIT_BAD_INPUT } else { 0 });
         }
     };
     match dispatch(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::BadInput(m)) => {
             eprintln!("error: {m}");
-            ExitCode::from(2)
+            ExitCode::from(EXIT_BAD_INPUT)
         }
         Err(Failure::Outcome(m)) => {
-            eprintln!("armhand: the run did not complete: {m}");
-            ExitCode::from(3)
+            eprintln!("error: the run did not complete: {m}");
+            ExitCode::from(EXIT_OUTCOME)
         }
-        Err(Failure::ConditionsFail) => ExitCode::from(1),
+        Err(Failure::Fails(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::from(EXIT_FAILS)
+        }
         Err(Failure::Other(e)) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(1)
+            ExitCode::from(EXIT_IO)
         }
     }
 }
@@ -206,7 +264,7 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
         Command::Synth(a) => identify_cmd::synth(&a),
         Command::Compare(a) => compare_cmd::compare(&a),
         Command::Completions { shell } => {
-            let mut cmd = <Cli as clap::CommandFactory>::command();
+            let mut cmd = command();
             clap_complete::generate(shell, &mut cmd, "armhand", &mut std::io::stdout());
             Ok(())
         }
@@ -222,24 +280,70 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
 }
 
 /// `armhand man`: the page of the whole tool on stdout, or every command's page into `out`.
+/// Each page has clap's sections and an EXIT STATUS section ([`EXIT_STATUS`]); the pages
+/// refer only to each other (no `armhand-help(1)`: `help` is clap's, not a command of ours).
 fn man(out: Option<&std::path::Path>) -> Result<(), Failure> {
     use anyhow::Context;
-    let cmd = <Cli as clap::CommandFactory>::command();
+    let mut cmd = command().disable_help_subcommand(true);
+    cmd.build();
     match out {
         None => {
-            let mut page = Vec::new();
-            clap_mangen::Man::new(cmd)
-                .render(&mut page)
-                .context("cannot render the man page")?;
-            std::io::Write::write_all(&mut std::io::stdout(), &page)
-                .context("cannot write the man page")?;
+            let page = man_page(&cmd).context("cannot render the man page")?;
+            crate::emit(&page)?;
         }
         Some(dir) => {
             std::fs::create_dir_all(dir)
                 .with_context(|| format!("cannot create {}", dir.display()))?;
-            clap_mangen::generate_to(cmd, dir)
-                .with_context(|| format!("cannot write the man pages into {}", dir.display()))?;
+            // A built subcommand's display name is `armhand-run`: its page's title and file.
+            let mut pages = vec![cmd.clone()];
+            pages.extend(cmd.get_subcommands().filter(|s| !s.is_hide_set()).cloned());
+            let pages = pages.into_iter().map(|c| {
+                let file = clap_mangen::Man::new(c.clone()).get_filename();
+                (file, man_page(&c))
+            });
+            for (file, page) in pages {
+                let page = page.context("cannot render the man pages")?;
+                let path = dir.join(&file);
+                std::fs::write(&path, page)
+                    .with_context(|| format!("cannot write {}", path.display()))?;
+            }
         }
     }
     Ok(())
+}
+
+/// Escapes text for roff: backslashes, and a leading `.` or `'` that would read as a request.
+fn roff_text(s: &str) -> String {
+    let s = s.replace('\\', "\\e").replace('-', "\\-");
+    if s.starts_with('.') || s.starts_with('\'') {
+        format!("\\&{s}")
+    } else {
+        s
+    }
+}
+
+/// One man page: clap_mangen's sections, then EXIT STATUS, then the version.
+fn man_page(cmd: &clap::Command) -> std::io::Result<String> {
+    use std::fmt::Write as _;
+    let man = clap_mangen::Man::new(cmd.clone());
+    let mut page = Vec::new();
+    man.render_title(&mut page)?;
+    man.render_name_section(&mut page)?;
+    man.render_synopsis_section(&mut page)?;
+    man.render_description_section(&mut page)?;
+    if cmd.get_arguments().any(|a| !a.is_hide_set()) {
+        man.render_options_section(&mut page)?;
+    }
+    if cmd.get_subcommands().any(|s| !s.is_hide_set()) {
+        man.render_subcommands_section(&mut page)?;
+    }
+    let mut s = String::from_utf8_lossy(&page).into_owned();
+    let _ = writeln!(s, ".SH \"EXIT STATUS\"");
+    for (code, meaning) in EXIT_STATUS {
+        let _ = writeln!(s, ".TP\n{code}\n{}", roff_text(meaning));
+    }
+    let mut version = Vec::new();
+    man.render_version_section(&mut version)?;
+    s.push_str(&String::from_utf8_lossy(&version));
+    Ok(s)
 }

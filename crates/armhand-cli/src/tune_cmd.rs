@@ -277,6 +277,13 @@ fn tune_locked(
             if threads == 1 { "" } else { "s" }
         )?;
     }
+    if result.status == armhand::tune::TuneStatus::Infeasible {
+        return Err(Failure::Fails(format!(
+            "infeasible: no candidate meets every constraint (outputs written to {}; exit {})",
+            out.display(),
+            crate::EXIT_FAILS
+        )));
+    }
     Ok(())
 }
 

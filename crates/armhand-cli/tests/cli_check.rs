@@ -57,7 +57,7 @@ fn digits(v: &Value, n: usize) -> String {
 #[test]
 fn findings_2_robust_stability_per_branch_and_the_papers_eq_15() {
     let (r, code) = check_json(None);
-    assert_eq!(code, 1, "the default scenario has failing conditions");
+    assert_eq!(code, 4, "the default scenario has failing conditions");
     let pos = ["0.870", "0.679", "0.555"];
     let neg = ["1.457", "1.137", "0.930"];
     for f in 0..3 {
@@ -85,7 +85,7 @@ fn findings_2_robust_stability_per_branch_and_the_papers_eq_15() {
     );
 
     let (r, code) = check_json(Some("[hand]\nbeta = 3.0\n"));
-    assert_eq!(code, 1);
+    assert_eq!(code, 4);
     let c = condition(&r, 1, "robust-stability");
     assert_eq!(digits(&c["figure"], 3), "1.044");
     assert_eq!(c["holds"], false);
@@ -424,7 +424,7 @@ fn tokens(s: &str) -> Vec<Result<f64, String>> {
 #[test]
 fn check_json_is_the_same_on_either_linear_algebra_backend() {
     let (got, code) = check_json(None);
-    assert_eq!(code, 1);
+    assert_eq!(code, 4);
     let fixture = root().join("crates/armhand-cli/tests/fixtures/check-paper.json");
     let want: Value = serde_json::from_str(&fs::read_to_string(&fixture).unwrap()).unwrap();
     if let Some(d) = json_difference(&got, &want, 1e-6, 1e-13, "") {

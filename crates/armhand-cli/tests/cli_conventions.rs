@@ -355,3 +355,115 @@ fn every_column_and_metric_field_written_is_in_the_vocabulary_table() {
         "a column named index"
     );
 }
+
+/// A failed condition has its own exit code, 4, distinct from an I/O failure (1) and bad
+/// input (2), and the same for every command that judges (`check`, `tune`); `--help`, the
+/// man pages and the README list the one table, and every failure says `error:` first.
+#[test]
+fn a_verdict_against_exits_4_apart_from_io_failure_on_every_judging_command() {
+    // `check` on the paper's scenario (cheap settings: the verdict is the same, the box's
+    // `physical` fails whatever the budget).
+    let quick = [
+        "check",
+        "--budget",
+        "0.1",
+        "--pairs",
+        "1",
+        "--region-samples",
+        "1",
+    ];
+    let o = armhand().args(quick).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "{e}");
+    assert!(
+        e.starts_with("error: ") && e.contains("conditions fail"),
+        "{e}"
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("verdict:"));
+    // The same command into a full standard output: an I/O failure, 1.
+    if let Ok(full) = fs::OpenOptions::new().write(true).open("/dev/full") {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_armhand"))
+            .args(quick)
+            .stdout(full)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.starts_with("error: "), "{e}");
+    }
+    // `tune` with a constraint no design meets: every output written, exit 4.
+    let d = tempfile::tempdir().unwrap();
+    let text = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/tune-paper.toml"
+    ))
+    .unwrap();
+    let mut s = String::new();
+    for line in text.lines() {
+        let l = match line.split('=').next().unwrap_or("").trim() {
+            "[tune]" => "[simulation]\nhorizon = 0.5\nsettle_time = 0.25\n\n[tune]".into(),
+            "solver" => "solver = \"nelder-mead\"".into(),
+            "evaluations" => "evaluations = 3".into(),
+            "samples" => "samples = 4".into(),
+            "validation_samples" => "validation_samples = 4".into(),
+            "torque_peak" => "torque_peak = 0.001".into(),
+            _ => line.to_string(),
+        };
+        s.push_str(&l);
+        s.push('\n');
+    }
+    fs::write(d.path().join("t.toml"), s).unwrap();
+    let o = armhand()
+        .current_dir(d.path())
+        .args(["tune", "t.toml", "--out", "o", "--quiet"])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "{e}");
+    assert!(e.starts_with("error: infeasible"), "{e}");
+    assert!(d.path().join("o/tuned.toml").is_file());
+    let j: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.path().join("o/tune.json")).unwrap()).unwrap();
+    assert_eq!(j["status"], "infeasible");
+
+    // The table: in every command's --help, every man page, the README and robustness.md.
+    let readme =
+        fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    let robust = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/robustness.md"
+    ))
+    .unwrap();
+    let man = tempfile::tempdir().unwrap();
+    stdout(&["man", "--out", man.path().to_str().unwrap()]);
+    for code in 0..=4 {
+        assert!(
+            readme.contains(&format!("| `{code}` |")),
+            "README lacks exit {code}"
+        );
+        assert!(
+            robust.contains(&format!("| {code} |")),
+            "robustness.md lacks exit {code}"
+        );
+    }
+    for sub in SUBCOMMANDS {
+        let help = stdout(&[sub, "--help"]);
+        assert!(help.contains("Exit status:"), "{sub} --help");
+        for code in 0..=4 {
+            assert!(
+                help.contains(&format!("\n  {code}  ")),
+                "{sub} --help lacks {code}"
+            );
+        }
+        let page = fs::read_to_string(man.path().join(format!("armhand-{sub}.1"))).unwrap();
+        assert!(
+            page.contains(".SH \"EXIT STATUS\"\n.TP\n0\n"),
+            "armhand-{sub}.1"
+        );
+        assert!(
+            page.contains(".TP\n4\na verdict against"),
+            "armhand-{sub}.1"
+        );
+    }
+    assert!(stdout(&["--help"]).contains("  4  a verdict against"));
+}

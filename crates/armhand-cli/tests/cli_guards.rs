@@ -285,11 +285,11 @@ fn check_on_a_horizon_of_one_or_two_steps_does_not_panic() {
         let e = stderr(&o);
         assert!(!e.contains("panicked"), "horizon {horizon}: {e}");
         assert!(
-            matches!(o.status.code(), Some(0 | 1)),
+            matches!(o.status.code(), Some(0 | 4)),
             "horizon {horizon}: {e}"
         );
         let o = run(d, &["check", &f, "--json"]);
-        assert!(matches!(o.status.code(), Some(0 | 1)), "{}", stderr(&o));
+        assert!(matches!(o.status.code(), Some(0 | 4)), "{}", stderr(&o));
     }
 }
 

@@ -280,7 +280,7 @@ fn a_closed_or_full_stdout_ends_quietly_without_a_panic() {
         let e = stderr(&o);
         assert!(!e.contains("panicked"), "{args:?}: {e}");
         assert!(
-            matches!(o.status.code(), Some(0) | Some(1)),
+            matches!(o.status.code(), Some(0) | Some(4)),
             "{args:?}: {e}"
         );
         if args[0] != "check" {

@@ -258,7 +258,7 @@ fn the_written_scenario_runs_and_passes_check() {
         .assert()
         .code(0);
     assert!(run_out.join("summary.json").is_file());
-    // ... and `check` accepts it: 0 (every condition holds) or 1 (a condition fails — the
+    // ... and `check` accepts it: 0 (every condition holds) or 4 (a condition fails — the
     // reference arm's ±50 % box does), never 2 (bad input).
     let check = armhand()
         .arg("check")
@@ -268,7 +268,7 @@ fn the_written_scenario_runs_and_passes_check() {
         .unwrap();
     let code = check.status.code().unwrap();
     assert!(
-        code == 0 || code == 1,
+        code == 0 || code == 4,
         "check exited {code}: {}",
         String::from_utf8_lossy(&check.stderr)
     );
@@ -460,7 +460,11 @@ fn each_bad_input_is_named_by_line_and_column_and_nothing_is_written() {
         &["line 4, column 5 (`direction`)", "`up` is not a direction"],
     );
     rejected(&good, &["--direction-col", "dir"], &["no column `dir`"]);
-    rejected(&good, &["--origin-alpha", "2"], &["--origin-alpha", "[0, 1)"]);
+    rejected(
+        &good,
+        &["--origin-alpha", "2"],
+        &["--origin-alpha", "[0, 1)"],
+    );
 }
 
 #[test]

@@ -94,7 +94,7 @@ fn the_example_tunes_and_its_tuned_scenario_runs_and_is_checked() {
     assert_eq!(v["evaluations"].as_array().unwrap().len(), 9);
     assert_eq!(v["start"]["parameters"]["arm.kp"], 400.0);
     let best = &v["best"]["parameters"];
-    // The tuned scenario holds the best values, runs, and check accepts it (exit 0 or 1 for
+    // The tuned scenario holds the best values, runs, and check accepts it (exit 0 or 4 for
     // a failing condition, never 2).
     let tuned = fs::read_to_string(d.join("o/tuned.toml")).unwrap();
     assert!(
@@ -104,7 +104,7 @@ fn the_example_tunes_and_its_tuned_scenario_runs_and_is_checked() {
     let r = run(d, &["run", "o/tuned.toml", "--out", "r", "-q"]);
     assert!(matches!(r.status.code(), Some(0 | 3)), "{r:?}");
     let c = run(d, &["check", "o/tuned.toml"]);
-    assert!(matches!(c.status.code(), Some(0 | 1)), "{c:?}");
+    assert!(matches!(c.status.code(), Some(0 | 4)), "{c:?}");
     // Tuning the tuned file again is accepted as it is; one thread gives the same bytes.
     ok(
         d,

@@ -155,7 +155,7 @@ fn check_run(dir: &Path, args: &[&str], out: &str, input: &str) -> Result<(), Te
         "{args:?} panicked on\n{input}\n{err}"
     );
     prop_assert!(
-        matches!(code, Some(0..=3)),
+        matches!(code, Some(0..=4)),
         "{args:?}: exit {code:?} on\n{input}\n{err}"
     );
     let out = dir.join(out);

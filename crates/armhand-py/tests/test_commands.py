@@ -60,7 +60,7 @@ def test_dataframes():
 
 def test_check_matches_the_cli(cli):
     p = cli("check", "--json")
-    assert p.returncode == 1  # the paper's scenario has conditions that fail
+    assert p.returncode == 4  # the paper's scenario has conditions that fail
     assert armhand.check(Scenario.default()) == json.loads(p.stdout)
 
 

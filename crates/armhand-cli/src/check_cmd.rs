@@ -23,6 +23,10 @@ pub struct CheckArgs {
     /// Show each condition's items and method.
     #[arg(long, short)]
     pub verbose: bool,
+    /// Print nothing (no spinner, no table): the verdict is the exit code (0 every counted
+    /// condition holds, 4 one fails); errors still go to standard error.
+    #[arg(long, short, conflicts_with_all = ["json", "verbose"])]
+    pub quiet: bool,
     /// Seed of the sampled signals and uncertainty points.
     #[arg(long, default_value_t = CheckSettings::default().seed, allow_negative_numbers = true, value_parser = crate::args::seed)]
     pub seed: u64,
@@ -81,12 +85,12 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
         certify_box: args.certify_box,
         ..CheckSettings::default()
     };
-    let watch = Watch::new(args.budget);
+    let watch = Watch::new(args.budget, args.quiet);
     let report = check_watched(&sc, &settings, &watch);
     if let Some(b) = &watch.bar {
         b.finish_and_clear();
     }
-    if args.json {
+    if args.json && !args.quiet {
         let j = JsonReport {
             program: PROGRAM,
             report: &report,
@@ -95,7 +99,7 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
             "{}",
             serde_json::to_string_pretty(&j).map_err(anyhow::Error::from)?
         )?;
-    } else {
+    } else if !args.quiet {
         crate::out!("{}", table(&report, args.verbose))?;
     }
     if report.all_hold {
@@ -124,11 +128,11 @@ struct Watch {
 }
 
 impl Watch {
-    fn new(budget: Option<f64>) -> Watch {
+    fn new(budget: Option<f64>, quiet: bool) -> Watch {
         use std::io::IsTerminal as _;
         let now = std::time::Instant::now();
         let deadline = budget.map(|b| now + std::time::Duration::from_secs_f64(b));
-        let bar = std::io::stderr().is_terminal().then(|| {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let bar = indicatif::ProgressBar::with_draw_target(
                 None,
                 indicatif::ProgressDrawTarget::stderr(),
@@ -175,9 +179,17 @@ fn fmt_figure(c: &Condition) -> String {
             if c.unit.is_empty() {
                 num
             } else {
-                format!("{num} {}", c.unit)
+                format!("{num} {}", unit_for(v, c.unit))
             }
         }
+    }
+}
+
+/// A count unit (`solutions`, `preimages`, `corners`) in the singular for exactly one.
+fn unit_for(v: f64, unit: &str) -> &str {
+    match unit {
+        "solutions" | "preimages" | "corners" | "samples" if v == 1.0 => &unit[..unit.len() - 1],
+        u => u,
     }
 }
 

@@ -374,10 +374,10 @@ fn table(sc: &Scenario, rows: &[Row], dir: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "armhand {} · compare · scenario \"{}\" · {} samples at h = {} s",
+        "armhand {} · compare · scenario \"{}\" · {} at h = {} s",
         PROGRAM.version,
         spec.name,
-        sc.samples(),
+        crate::count(sc.samples() as u128, "sample"),
         spec.simulation.step
     );
     let _ = writeln!(
@@ -646,10 +646,10 @@ fn sweep_table(sweep: &Sweep, rows: &[SweepRow], dir: &str, outputs: &[&str]) ->
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "armhand {} · compare over a sweep of scenario \"{}\" · {} samples ({}, seed {}) · hash {:016x}",
+        "armhand {} · compare over a sweep of scenario \"{}\" · {} ({}, seed {}) · hash {:016x}",
         PROGRAM.version,
         spec.name,
-        sweep.len(),
+        crate::count(sweep.len() as u128, "sample"),
         sweep.method_name(),
         sweep.seed(),
         sweep.hash()
@@ -750,8 +750,8 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
             .collect()
     };
     let title = format!(
-        "RRCF and classical baselines over {} samples ({}) — scenario “{}”",
-        sweep.len(),
+        "RRCF and classical baselines over {} ({}) — scenario “{}”",
+        crate::count(sweep.len() as u128, "sample"),
         sweep.method_name(),
         sweep.base().spec().name
     );

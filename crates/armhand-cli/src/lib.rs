@@ -33,6 +33,17 @@ use std::ffi::OsString;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// A count and its noun, plural unless the count is 1: `count(1, "sample")` is `1 sample`,
+/// `count(0, "sample")` is `0 samples`.
+pub fn count(n: impl Into<u128>, noun: &str) -> String {
+    let n = n.into();
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
 /// Writes `text` to standard output. A closed pipe (`armhand run | head -1`, or a reader
 /// that exits) is not an error: the files are complete when anything is printed, so the
 /// command ends quietly with its own exit code, as ripgrep does; further output is dropped.
@@ -149,6 +160,10 @@ pub enum Command {
     Scenario {
         /// A scenario file to print with its defaults filled in.
         file: Option<PathBuf>,
+        /// Print nothing: only validate the file (exit 0 valid, 2 bad input naming the
+        /// field, the value and the bound).
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Verify the paper's conditions (Bezout, unimodularity, robust stability, tracking,
     /// well-posedness, physicality) from the operators of a scenario.
@@ -271,9 +286,11 @@ fn dispatch(cli: Cli) -> Result<(), Failure> {
         Command::Man { out } => man(out.as_deref()),
         Command::Report(a) => report::report(&a),
         Command::Tune(a) => tune_cmd::tune_cmd(&a),
-        Command::Scenario { file } => {
+        Command::Scenario { file, quiet } => {
             let sc = scenario_file::load(file.as_deref())?;
-            crate::out!("{}", scenario_file::commented_toml(sc.spec()))?;
+            if !quiet {
+                crate::out!("{}", scenario_file::commented_toml(sc.spec()))?;
+            }
             Ok(())
         }
     }

@@ -199,9 +199,9 @@ impl SweepPlot {
             format!(" · shard {shard}")
         };
         let title = format!(
-            "Sweep “{}”: {} samples ({}, seed {}){part} — {completed} completed · {failed} failed · {skipped} skipped",
+            "Sweep “{}”: {} ({}, seed {}){part} — {completed} completed · {failed} failed · {skipped} skipped",
             spec.name,
-            report.total,
+            crate::count(report.total as u128, "sample"),
             sweep.method_name(),
             sweep.seed(),
         );

@@ -78,8 +78,11 @@ pub fn table(
     let spec = sc.spec();
     let _ = writeln!(
         s,
-        "armhand {} · scenario \"{}\" · {} samples at h = {} s",
-        PROGRAM.version, spec.name, m.samples, spec.simulation.step
+        "armhand {} · scenario \"{}\" · {} at h = {} s",
+        PROGRAM.version,
+        spec.name,
+        crate::count(m.samples as u128, "sample"),
+        spec.simulation.step
     );
     let _ = writeln!(s, "outcome: {outcome}");
     accuracy_lines(&mut s, sc, m, verification);

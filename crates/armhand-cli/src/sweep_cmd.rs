@@ -105,9 +105,9 @@ pub struct SweepArgs {
 /// The format of a sweep's samples table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TableFormat {
-    /// `samples.csv`.
+    /// CSV text (`.csv`).
     Csv,
-    /// `samples.parquet`.
+    /// Apache Parquet (`.parquet`), the same columns with exact f64 values.
     Parquet,
 }
 
@@ -611,9 +611,10 @@ fn run_locked(
         let ran = total - done;
         if ran > 0 && elapsed > 0.0 {
             crate::outln!(
-                "{ran} samples in {elapsed:.1} s · {:.0} samples/s on {threads} thread{}",
+                "{} in {elapsed:.1} s · {:.0} samples/s on {}",
+                crate::count(ran as u128, "sample"),
                 ran as f64 / elapsed,
-                if threads == 1 { "" } else { "s" }
+                crate::count(threads as u128, "thread")
             )?;
         }
     }
@@ -1061,10 +1062,10 @@ fn table(
     let spec = sweep.base().spec();
     let _ = writeln!(
         s,
-        "armhand {} · sweep of scenario \"{}\" · {} samples ({}, seed {}) · hash {:016x}",
+        "armhand {} · sweep of scenario \"{}\" · {} ({}, seed {}) · hash {:016x}",
         summary::PROGRAM.version,
         spec.name,
-        sweep.len(),
+        crate::count(sweep.len() as u128, "sample"),
         sweep.method_name(),
         sweep.seed(),
         sweep.hash()
@@ -1072,10 +1073,10 @@ fn table(
     if !shard.is_whole() {
         let _ = writeln!(
             s,
-            "shard {shard}: samples {}..{} ({} samples)",
+            "shard {shard}: samples {}..{} ({})",
             range.start,
             range.end,
-            range.end - range.start
+            crate::count((range.end - range.start) as u128, "sample")
         );
     }
     let counts: Vec<String> = report

@@ -35,7 +35,7 @@ pub struct TuneArgs {
     #[arg(long, default_value = "tune")]
     pub out: PathBuf,
     /// Worker threads; default: every available core.
-    #[arg(long, allow_negative_numbers = true, value_parser = crate::args::threads)]
+    #[arg(long, short = 'j', allow_negative_numbers = true, value_parser = crate::args::threads)]
     pub threads: Option<usize>,
     /// Continue the interrupted tune whose journal is in the output folder.
     #[arg(long)]
@@ -271,10 +271,12 @@ fn tune_locked(
         let ran = result.evaluations.len() as u64 - result.replayed;
         let samples = problem.spec().samples;
         crate::outln!(
-            "{ran} evaluations × {samples} samples in {elapsed:.1} s · {:.2} evaluations/s · {:.0} samples/s on {threads} thread{}",
+            "{} × {} in {elapsed:.1} s · {:.2} evaluations/s · {:.0} samples/s on {}",
+            crate::count(ran as u128, "evaluation"),
+            crate::count(samples as u128, "sample"),
             ran as f64 / elapsed,
             (ran * samples) as f64 / elapsed,
-            if threads == 1 { "" } else { "s" }
+            crate::count(threads as u128, "thread")
         )?;
     }
     if result.status == armhand::tune::TuneStatus::Infeasible {
@@ -413,11 +415,14 @@ fn table(p: &TuneProblem, r: &TuneResult, v: &Validation, out: &Path) -> String 
     }
     let _ = writeln!(
         t,
-        "\n  validation: {} samples (seed {}), {} corners; in-sample: the {} tuning samples",
-        s.validation_samples,
+        "\n  validation: {} (seed {}), {}; in-sample: the {}",
+        crate::count(s.validation_samples as u128, "sample"),
         s.validation_seed,
-        v.tuned.corners.evaluation.counts.iter().sum::<u64>(),
-        s.samples
+        crate::count(
+            v.tuned.corners.evaluation.counts.iter().sum::<u64>() as u128,
+            "corner"
+        ),
+        crate::count(s.samples as u128, "tuning sample")
     );
     let _ = writeln!(
         t,

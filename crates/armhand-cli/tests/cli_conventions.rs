@@ -467,3 +467,93 @@ fn a_verdict_against_exits_4_apart_from_io_failure_on_every_judging_command() {
     }
     assert!(stdout(&["--help"]).contains("  4  a verdict against"));
 }
+
+/// Conventions one command had and another lacked: `-j` on tune, `--quiet` on check and
+/// scenario, one `error:` prefix (exit 3 included), counts in the singular for one, the
+/// compare `--format` help naming its own file, and the README's sample run output being
+/// what `run` prints.
+#[test]
+fn j_quiet_error_prefix_plurals_and_the_readmes_sample_are_one_convention() {
+    let d = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| armhand().current_dir(d.path()).args(args).output().unwrap();
+    // -j on tune: parsed as --threads (0 is refused naming --threads, before any work).
+    fs::write(d.path().join("t.toml"), "[tune]\n").unwrap();
+    let o = run(&["tune", "t.toml", "-j", "0", "--out", "tj"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("--threads") && !e.contains("unexpected argument"),
+        "{e}"
+    );
+    // --quiet on check: nothing on stdout, the verdict in the exit code; on scenario: validates.
+    let o = run(&[
+        "check",
+        "-q",
+        "--budget",
+        "0.1",
+        "--pairs",
+        "1",
+        "--region-samples",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(4));
+    assert!(o.stdout.is_empty());
+    let o = run(&["scenario", "--quiet"]);
+    assert!(o.status.success() && o.stdout.is_empty() && o.stderr.is_empty());
+    fs::write(d.path().join("bad.toml"), "[hand]\nbeta = 1.0\n").unwrap();
+    let o = run(&["scenario", "-q", "bad.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).starts_with("error: bad.toml"));
+    // Exit 3 says `error:` as every failure does.
+    fs::write(
+        d.path().join("soe.toml"),
+        "[hand]\nbranch = \"sign-of-error\"\n",
+    )
+    .unwrap();
+    let o = run(&["run", "soe.toml", "--out", "soe", "-q"]);
+    assert_eq!(o.status.code(), Some(3));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.starts_with("error: the run did not complete: "), "{e}");
+    // Plurals: a one-sample sweep says "1 sample", check's well-posedness "1 solution".
+    let o = run(&["sweep", "--samples", "1", "-j", "1", "--out", "one"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("· 1 sample (") && !text.contains(" 1 samples"),
+        "{text}"
+    );
+    assert!(!text.contains(" 1 threads"), "{text}");
+    let o = run(&[
+        "check",
+        "--budget",
+        "0.1",
+        "--pairs",
+        "1",
+        "--region-samples",
+        "1",
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains(" 1 solution ") && !text.contains(" 1 solutions"),
+        "{text}"
+    );
+    // compare --format names compare's own table.
+    let help = stdout(&["compare", "--help"]);
+    assert!(help.contains("compare_samples.csv"), "{help}");
+    for line in help.lines().filter(|l| l.trim_start().starts_with("- csv")) {
+        assert!(!line.contains("`samples.csv`"), "{line}");
+    }
+    // The README's sample output is what `run` prints, the accuracy line included.
+    let readme =
+        fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    let start = readme
+        .find("```\narmhand 0.1.0 · scenario \"paper\"")
+        .unwrap()
+        + 4;
+    let sample = &readme[start..start + readme[start..].find("```").unwrap()];
+    let o = run(&["run"]);
+    assert!(o.status.success());
+    let printed = String::from_utf8(o.stdout).unwrap();
+    assert!(printed.contains("\naccuracy: "));
+    assert_eq!(sample, printed, "the README's sample run output is stale");
+}

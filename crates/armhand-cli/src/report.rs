@@ -56,10 +56,10 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
     let _lock = crate::output::lock_folder(dir)?;
     let csv = report_files::read_text(dir, "run.csv")?;
     let summary = report_files::read_text(dir, "summary.json")?;
-    let mut page = report_files::run_page(&csv, &summary)?;
+    let mut page = report_files::run_page(&csv, &summary, Some(dir))?;
     let needs_scenario = args.check || args.compare;
     let sc = if needs_scenario {
-        let spec = report_files::run_spec(&summary)?;
+        let spec = report_files::run_spec(&summary, Some(dir))?;
         Some(Scenario::resolve(spec).map_err(|e| {
             Failure::BadInput(format!(
                 "{}: invalid scenario: {e}",
@@ -131,7 +131,7 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
 /// The report of a run from the texts of its `run.csv` and `summary.json`, for
 /// `armhand run --report`.
 pub fn run_report(csv: &str, summary: &str) -> Result<String, Failure> {
-    Ok(html(&report_files::run_page(csv, summary)?))
+    Ok(html(&report_files::run_page(csv, summary, None)?))
 }
 
 /// The page: the template with the style, the scripts and the data inlined.

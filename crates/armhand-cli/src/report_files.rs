@@ -446,14 +446,23 @@ fn b64(values: &[f64]) -> String {
 }
 
 /// The run's data for the page, from the texts of `run.csv` and `summary.json`.
-pub fn run_page(csv_text: &str, summary_text: &str) -> Result<PageData, Failure> {
+///
+/// `dir` is the folder they were read from: every message names the file by its path in it
+/// (`out/summary.json: not valid JSON`); `None` names them alone (`run --report`, whose
+/// files are being written).
+pub fn run_page(
+    csv_text: &str,
+    summary_text: &str,
+    dir: Option<&Path>,
+) -> Result<PageData, Failure> {
+    let (csv_name, summary_name) = (in_dir(dir, "run.csv"), in_dir(dir, "summary.json"));
     let summary: Value = serde_json::from_str(summary_text)
-        .map_err(|e| bad(format!("summary.json: not valid JSON: {e}")))?;
+        .map_err(|e| bad(format!("{summary_name}: not valid JSON: {e}")))?;
     let scenario = summary
         .get(run_keys::SCENARIO)
-        .ok_or_else(|| bad("summary.json: no `scenario`".into()))?;
+        .ok_or_else(|| bad(format!("{summary_name}: no `scenario`")))?;
     let spec: ScenarioSpec = serde_json::from_value(scenario.clone())
-        .map_err(|e| bad(format!("summary.json: `scenario`: {e}")))?;
+        .map_err(|e| bad(format!("{summary_name}: `scenario`: {e}")))?;
     let fingers: Vec<String> = spec.hand.fingers.iter().map(|f| f.name.clone()).collect();
 
     // run.csv: the header mapped to the page's names, then the rows.
@@ -462,7 +471,7 @@ pub fn run_page(csv_text: &str, summary_text: &str) -> Result<PageData, Failure>
         .from_reader(csv_text.as_bytes());
     let header: Vec<String> = reader
         .headers()
-        .map_err(|e| bad(format!("run.csv: {e}")))?
+        .map_err(|e| bad(format!("{csv_name}: {e}")))?
         .iter()
         .map(str::to_string)
         .collect();
@@ -472,7 +481,7 @@ pub fn run_page(csv_text: &str, summary_text: &str) -> Result<PageData, Failure>
             .find_map(|a| header.iter().position(|h| h == a))
             .ok_or_else(|| {
                 bad(format!(
-                    "run.csv: no column `{}` (accepted names: {}; the header is `{}`)",
+                    "{csv_name}: no column `{}` (accepted names: {}; the header is `{}`)",
                     accepted[0],
                     accepted.join(", "),
                     header.join(",")
@@ -506,19 +515,19 @@ pub fn run_page(csv_text: &str, summary_text: &str) -> Result<PageData, Failure>
     }
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); wanted.len()];
     for (line, rec) in reader.records().enumerate() {
-        let rec = rec.map_err(|e| bad(format!("run.csv: {e}")))?;
+        let rec = rec.map_err(|e| bad(format!("{csv_name}: {e}")))?;
         for (slot, (name, col)) in values.iter_mut().zip(&wanted) {
             let cell = rec.get(*col).unwrap_or("");
             let v: f64 = cell.parse().map_err(|_| {
                 bad(format!(
-                    "run.csv line {}: column `{}` = `{cell}`: not a number",
+                    "{csv_name} line {}: column `{}` = `{cell}`: not a number",
                     line + 2,
                     header[*col]
                 ))
             })?;
             if !v.is_finite() {
                 return Err(bad(format!(
-                    "run.csv line {}: column `{name}` = {cell}: must be finite",
+                    "{csv_name} line {}: column `{name}` = {cell}: must be finite",
                     line + 2
                 )));
             }
@@ -542,7 +551,7 @@ pub fn run_page(csv_text: &str, summary_text: &str) -> Result<PageData, Failure>
     // summary.json: outcome, metrics, scenario.
     let o = summary
         .get(run_keys::OUTCOME)
-        .ok_or_else(|| bad("summary.json: no `outcome`".into()))?;
+        .ok_or_else(|| bad(format!("{summary_name}: no `outcome`")))?;
     let kind = text(o.get(run_keys::KIND));
     let part = match (o.get(run_keys::PART), o.get(run_keys::FINGER)) {
         (Some(Value::String(p)), _) => Some(p.clone()),
@@ -593,14 +602,20 @@ pub fn run_page(csv_text: &str, summary_text: &str) -> Result<PageData, Failure>
 }
 
 /// The scenario's scenario spec, from `summary.json` (for `--check` and `--compare`).
-pub fn run_spec(summary_text: &str) -> Result<ScenarioSpec, Failure> {
+pub fn run_spec(summary_text: &str, dir: Option<&Path>) -> Result<ScenarioSpec, Failure> {
+    let summary_name = in_dir(dir, "summary.json");
     let summary: Value = serde_json::from_str(summary_text)
-        .map_err(|e| bad(format!("summary.json: not valid JSON: {e}")))?;
+        .map_err(|e| bad(format!("{summary_name}: not valid JSON: {e}")))?;
     let scenario = summary
         .get(run_keys::SCENARIO)
-        .ok_or_else(|| bad("summary.json: no `scenario`".into()))?;
+        .ok_or_else(|| bad(format!("{summary_name}: no `scenario`")))?;
     serde_json::from_value(scenario.clone())
-        .map_err(|e| bad(format!("summary.json: `scenario`: {e}")))
+        .map_err(|e| bad(format!("{summary_name}: `scenario`: {e}")))
+}
+
+/// `name` in `dir` as a message names it (`out/run.csv`), or `name` alone.
+fn in_dir(dir: Option<&Path>, name: &str) -> String {
+    dir.map_or_else(|| name.to_string(), |d| d.join(name).display().to_string())
 }
 
 /// Every field of a scenario with the reference scenario's value beside it.

@@ -1369,7 +1369,8 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
             let expected = s.range.end - s.range.start;
             if declared != expected {
                 return Err(bad(format!(
-                    "{}: holds {declared} rows, its shard {} (summary.json) has {expected}                      (samples {}..{}): the file is corrupt or from another shard",
+                    "{}: holds {declared} rows, its shard {} (summary.json) has {expected} \
+                     (samples {}..{}): the file is corrupt or from another shard",
                     path.display(),
                     s.shard,
                     s.range.start,

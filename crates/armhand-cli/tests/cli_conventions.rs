@@ -557,3 +557,119 @@ fn j_quiet_error_prefix_plurals_and_the_readmes_sample_are_one_convention() {
     assert!(printed.contains("\naccuracy: "));
     assert_eq!(sample, printed, "the README's sample run output is stale");
 }
+
+/// Every string literal of the sources reads as one line where it is one: a literal that
+/// breaks a line without `\` (its next line's indentation becomes part of the message), or a
+/// message with a run of spaces inside it, is a seam. Literals that start with white space or
+/// `\n` are table layout and keep their columns.
+#[test]
+fn no_string_literal_has_a_seam_from_wrapping() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let mut files = Vec::new();
+    for dir in ["armhand-cli/src", "armhand/src"] {
+        let mut stack = vec![std::path::Path::new(root).join(dir)];
+        while let Some(d) = stack.pop() {
+            for e in fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p.extension().is_some_and(|x| x == "rs") {
+                    files.push(p);
+                }
+            }
+        }
+    }
+    assert!(files.len() > 40, "{} files", files.len());
+    let mut seams = Vec::new();
+    let mut literals = 0;
+    for f in &files {
+        let src = fs::read_to_string(f).unwrap();
+        for (line, lit) in string_literals(&src) {
+            literals += 1;
+            // `\` + newline + indentation is skipped by the compiler.
+            let mut flat = String::new();
+            let mut rest = lit.as_str();
+            while let Some(i) = rest.find("\\\n") {
+                flat.push_str(&rest[..i]);
+                rest = rest[i + 2..].trim_start();
+            }
+            flat.push_str(rest);
+            let raw_break = flat.contains("\n ") || flat.contains("\n\t");
+            let layout = flat.starts_with([' ', '\t']) || flat.starts_with("\\n");
+            let run = !layout && flat.trim_end().contains("   ");
+            if raw_break || run {
+                seams.push(format!("{}:{line}: {flat:?}", f.display()));
+            }
+        }
+    }
+    assert!(literals > 1000, "{literals} literals read");
+    assert!(seams.is_empty(), "seams:\n{}", seams.join("\n"));
+}
+
+/// The ordinary (not raw) string literals of Rust source with their line numbers, comments
+/// and character literals skipped.
+fn string_literals(src: &str) -> Vec<(usize, String)> {
+    let b = src.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if b.get(i + 1) == Some(&b'*') => {
+                i += 2;
+                while i + 1 < b.len() && !(b[i] == b'*' && b[i + 1] == b'/') {
+                    i += 1;
+                }
+                i += 2;
+            }
+            b'r' if (b.get(i + 1) == Some(&b'"') || b.get(i + 1) == Some(&b'#'))
+                && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_')) =>
+            {
+                let mut j = i + 1;
+                let mut hashes = 0;
+                while b.get(j) == Some(&b'#') {
+                    hashes += 1;
+                    j += 1;
+                }
+                if b.get(j) != Some(&b'"') {
+                    i += 1;
+                    continue;
+                }
+                let close = format!("\"{}", "#".repeat(hashes));
+                i = j + 1 + src[j + 1..].find(&close).unwrap() + close.len();
+            }
+            b'\'' => {
+                // A character literal ('x', '\n', '\'', '\u{..}') or a lifetime.
+                if b.get(i + 1) == Some(&b'\\') {
+                    i += 2;
+                    while i < b.len() && b[i] != b'\'' {
+                        i += 1;
+                    }
+                    i += 1;
+                } else {
+                    let c = src[i + 1..].chars().next().map_or(1, char::len_utf8);
+                    if b.get(i + 1 + c) == Some(&b'\'') {
+                        i += 2 + c;
+                    } else {
+                        i += 1;
+                    }
+                }
+            }
+            b'"' => {
+                let line = src[..i].matches('\n').count() + 1;
+                let mut j = i + 1;
+                while j < b.len() && b[j] != b'"' {
+                    j += if b[j] == b'\\' { 2 } else { 1 };
+                }
+                out.push((line, src[i + 1..j].to_string()));
+                i = j + 1;
+            }
+            _ => i += 1,
+        }
+    }
+    out
+}

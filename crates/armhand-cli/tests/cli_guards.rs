@@ -30,12 +30,27 @@ fn ok(dir: &Path, args: &[&str]) -> Output {
     o
 }
 
-/// Exit 2, no panic, every needle in the message, and `out` not created.
+/// A message without a seam: no run of spaces inside a line (a wrapped string literal whose
+/// continuation kept its indentation reads "wait for it to                finish"); a
+/// TOML error's source excerpt is layout, not a seam.
+fn assert_no_seam(e: &str) {
+    for line in e.lines() {
+        // A TOML error's excerpt (`3 | kp = …`, `  |   ^^^`) keeps its columns.
+        let t = line.trim();
+        let excerpt = t.starts_with('|')
+            || t.split_once(" |")
+                .is_some_and(|(n, _)| n.bytes().all(|c| c.is_ascii_digit()));
+        assert!(excerpt || !t.contains("  "), "a run of spaces in: {line:?}");
+    }
+}
+
+/// Exit 2, no panic, no seam, every needle in the message, and `out` not created.
 fn refused(dir: &Path, args: &[&str], needles: &[&str], out: &str) -> String {
     let o = run(dir, args);
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
     assert!(!e.contains("panicked"), "{e}");
+    assert_no_seam(&e);
     for n in needles {
         assert!(e.contains(n), "{args:?}: `{n}` not in: {e}");
     }

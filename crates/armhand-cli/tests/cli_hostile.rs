@@ -22,12 +22,27 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// Exit 2, no panic, every needle in the message, and `out` not created.
+/// A message without a seam: no run of spaces inside a line (a wrapped string literal whose
+/// continuation kept its indentation reads "wait for it to                finish"); a
+/// TOML error's source excerpt is layout, not a seam.
+fn assert_no_seam(e: &str) {
+    for line in e.lines() {
+        // A TOML error's excerpt (`3 | kp = …`, `  |   ^^^`) keeps its columns.
+        let t = line.trim();
+        let excerpt = t.starts_with('|')
+            || t.split_once(" |")
+                .is_some_and(|(n, _)| n.bytes().all(|c| c.is_ascii_digit()));
+        assert!(excerpt || !t.contains("  "), "a run of spaces in: {line:?}");
+    }
+}
+
+/// Exit 2, no panic, no seam, every needle in the message, and `out` not created.
 fn refused(dir: &Path, args: &[&str], needles: &[&str], out: &str) {
     let o = run(dir, args);
     let e = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
     assert!(!e.contains("panicked"), "{e}");
+    assert_no_seam(&e);
     for n in needles {
         assert!(e.contains(n), "{args:?}: `{n}` not in: {e}");
     }
@@ -566,6 +581,12 @@ fn a_second_sweep_into_a_busy_folder_is_refused_and_a_killed_ones_lock_is_gone()
     let o = run(d.path(), &args);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("in use"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("(wait for it to finish, or choose another --out)"),
+        "{}",
+        stderr(&o)
+    );
+    assert_no_seam(&stderr(&o));
     let o = run(d.path(), &[&args[..], &["--resume"]].concat());
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(t1.elapsed() < Duration::from_secs(10));

@@ -372,7 +372,23 @@ fn a_run_csv_without_a_column_names_it() {
         .arg(&out)
         .assert()
         .code(2)
-        .stderr(predicates::str::contains("run.csv: no column `e_xy`"));
+        .stderr(predicates::str::contains(format!(
+            "{}: no column `e_xy`",
+            out.join("run.csv").display()
+        )));
+    assert!(!out.join("report.html").exists());
+    // A summary.json that is not JSON is named with its folder, as every file is.
+    fs::write(out.join("run.csv"), &text).unwrap();
+    fs::write(out.join("summary.json"), "{bad").unwrap();
+    armhand()
+        .arg("report")
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicates::str::starts_with(format!(
+            "error: {}: not valid JSON",
+            out.join("summary.json").display()
+        )));
     assert!(!out.join("report.html").exists());
 }
 

@@ -18,6 +18,35 @@ fn run(dir: &Path, args: &[&str]) -> Output {
     armhand(dir).args(args).output().unwrap()
 }
 
+/// A tune that ran to the end: exit 0 when tune.json's status is `feasible`, 4 (a verdict
+/// against, with every output written) when it is `infeasible`.
+fn tune_ran(dir: &Path, args: &[&str]) -> Output {
+    let o = run(dir, args);
+    let out = args[args.iter().position(|a| *a == "--out").unwrap() + 1];
+    let text = fs::read_to_string(dir.join(out).join("tune.json")).unwrap_or_else(|e| {
+        panic!(
+            "armhand {args:?}: {e}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        )
+    });
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let want = match v["status"].as_str().unwrap() {
+        "feasible" => 0,
+        "infeasible" => 4,
+        s => panic!("status {s}"),
+    };
+    assert_eq!(
+        o.status.code(),
+        Some(want),
+        "armhand {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    if want == 4 {
+        assert!(String::from_utf8_lossy(&o.stderr).starts_with("error: infeasible"));
+    }
+    o
+}
+
 fn ok(dir: &Path, args: &[&str]) -> Output {
     let o = run(dir, args);
     assert!(
@@ -33,7 +62,22 @@ fn bad_input(dir: &Path, args: &[&str]) -> String {
     let o = run(dir, args);
     let err = String::from_utf8_lossy(&o.stderr).to_string();
     assert_eq!(o.status.code(), Some(2), "armhand {args:?}: {err}");
+    assert_no_seam(&err);
     err
+}
+
+/// A message without a seam: no run of spaces inside a line (a wrapped string literal whose
+/// continuation kept its indentation reads "wait for it to                finish"); a
+/// TOML error's source excerpt is layout, not a seam.
+fn assert_no_seam(e: &str) {
+    for line in e.lines() {
+        // A TOML error's excerpt (`3 | kp = …`, `  |   ^^^`) keeps its columns.
+        let t = line.trim();
+        let excerpt = t.starts_with('|')
+            || t.split_once(" |")
+                .is_some_and(|(n, _)| n.bytes().all(|c| c.is_ascii_digit()));
+        assert!(excerpt || !t.contains("  "), "a run of spaces in: {line:?}");
+    }
 }
 
 /// scenarios/tune-paper.toml with a smaller budget and sample sets, and a shorter horizon
@@ -81,7 +125,7 @@ fn the_example_tunes_and_its_tuned_scenario_runs_and_is_checked() {
     let t = tempfile::tempdir().unwrap();
     let d = t.path();
     example(d, "particle-swarm", 8, 1.0);
-    let o = ok(d, &["tune", "tune.toml", "--out", "o", "--threads", "2"]);
+    let o = tune_ran(d, &["tune", "tune.toml", "--out", "o", "--threads", "2"]);
     let table = String::from_utf8_lossy(&o.stdout);
     assert!(table.contains("status: "), "{table}");
     assert!(table.contains("evaluations/s"), "{table}");
@@ -106,7 +150,7 @@ fn the_example_tunes_and_its_tuned_scenario_runs_and_is_checked() {
     let c = run(d, &["check", "o/tuned.toml"]);
     assert!(matches!(c.status.code(), Some(0 | 4)), "{c:?}");
     // Tuning the tuned file again is accepted as it is; one thread gives the same bytes.
-    ok(
+    tune_ran(
         d,
         &[
             "tune",
@@ -126,7 +170,7 @@ fn a_killed_tune_resumes_to_the_same_bytes() {
     let t = tempfile::tempdir().unwrap();
     let d = t.path();
     example(d, "nelder-mead", 40, 12.0);
-    ok(d, &["tune", "tune.toml", "--out", "whole", "--quiet"]);
+    tune_ran(d, &["tune", "tune.toml", "--out", "whole", "--quiet"]);
     let mut child = armhand(d)
         .args(["tune", "tune.toml", "--out", "cut", "--quiet"])
         .stdout(Stdio::null())
@@ -156,7 +200,7 @@ fn a_killed_tune_resumes_to_the_same_bytes() {
     // Without --resume the folder is refused.
     let err = bad_input(d, &["tune", "tune.toml", "--out", "cut", "--quiet"]);
     assert!(err.contains("--resume"), "{err}");
-    ok(
+    tune_ran(
         d,
         &["tune", "tune.toml", "--out", "cut", "--resume", "--quiet"],
     );

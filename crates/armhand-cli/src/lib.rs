@@ -339,7 +339,143 @@ fn roff_text(s: &str) -> String {
     }
 }
 
-/// One man page: clap_mangen's sections, then EXIT STATUS, then the version.
+/// The EXAMPLES of each command's man page: (command line, what it does). Each line parses
+/// as written up to a `>` or `|` (a test runs them through the parser).
+pub fn examples(command: &str) -> &'static [(&'static str, &'static str)] {
+    match command {
+        "armhand" => &[
+            (
+                "armhand run",
+                "simulate the embedded default scenario into out/",
+            ),
+            (
+                "armhand scenario > my.toml",
+                "the default scenario as a commented file, to edit",
+            ),
+            (
+                "armhand check my.toml",
+                "the paper's conditions on it (exit 4 when one fails)",
+            ),
+            (
+                "armhand sweep my.toml --samples 1000 -j 2",
+                "the closed loop across its uncertainty set",
+            ),
+        ],
+        "armhand-run" => &[
+            (
+                "armhand run",
+                "the default scenario: run.csv, summary.json, fig5, fig6 in out/",
+            ),
+            (
+                "armhand run my.toml --out my-out --report",
+                "a scenario of yours, with report.html",
+            ),
+            (
+                "armhand run my.toml --verify -q",
+                "repeat at 100 times tighter tolerances, print nothing",
+            ),
+        ],
+        "armhand-scenario" => &[
+            (
+                "armhand scenario > my.toml",
+                "the default scenario, every field commented",
+            ),
+            (
+                "armhand scenario my.toml",
+                "a partial file with its defaults filled in",
+            ),
+            (
+                "armhand scenario -q my.toml",
+                "validate only: exit 0, or 2 naming the field",
+            ),
+        ],
+        "armhand-check" => &[
+            (
+                "armhand check",
+                "the default scenario's conditions, as tables",
+            ),
+            (
+                "armhand check my.toml --json > check.json",
+                "as JSON (report reads check.json)",
+            ),
+            (
+                "armhand check my.toml -q",
+                "nothing printed: 0 every counted condition holds, 4 one fails",
+            ),
+            (
+                "armhand check --explain robust-stability",
+                "what a condition means",
+            ),
+        ],
+        "armhand-sweep" => &[
+            (
+                "armhand sweep my.toml --samples 1000 --seed 0 --out sweep",
+                "1000 Monte Carlo samples",
+            ),
+            (
+                "armhand sweep my.toml --method corners --out corners",
+                "every corner of the box",
+            ),
+            (
+                "armhand sweep my.toml --samples 1000000 --shard 3/64 --resume --out shard-3",
+                "one shard of a cluster job, resumable",
+            ),
+        ],
+        "armhand-merge" => &[(
+            "armhand merge shard-1 shard-2 shard-3 --out merged",
+            "join a sweep's shards (refused if one is missing or from another sweep)",
+        )],
+        "armhand-identify" => &[(
+            "armhand identify data.csv --out fit --write new.toml",
+            "fit the finger gains, write a scenario with them",
+        )],
+        "armhand-synth" => &[(
+            "armhand synth --sweeps 50 --seed 1 --noise 0.005 --out data.csv",
+            "a synthetic data set from the default scenario's true gains",
+        )],
+        "armhand-compare" => &[
+            (
+                "armhand compare my.toml --out cmp",
+                "RRCF against PD, PID, computed torque and PI",
+            ),
+            (
+                "armhand compare --sweep --samples 200 -j 2",
+                "the same over a sweep's samples",
+            ),
+        ],
+        "armhand-completions" => &[(
+            "armhand completions bash > ~/.local/share/bash-completion/completions/armhand",
+            "bash completion",
+        )],
+        "armhand-man" => &[
+            ("armhand man | man -l -", "read the tool's page"),
+            ("armhand man --out man1", "a page per command into man1/"),
+        ],
+        "armhand-report" => &[
+            (
+                "armhand report out --check --compare",
+                "report.html of a run folder, with check and compare",
+            ),
+            (
+                "armhand report out --sweep sweep",
+                "with a sweep's histograms",
+            ),
+        ],
+        "armhand-tune" => &[
+            (
+                "armhand tune scenarios/tune-paper.toml --out tuned -j 2",
+                "tune the paper's design (exit 4 when infeasible)",
+            ),
+            (
+                "armhand tune my.toml --out tuned --resume",
+                "continue a killed tune",
+            ),
+        ],
+        _ => &[],
+    }
+}
+
+/// One man page: clap_mangen's sections, then EXIT STATUS, EXAMPLES and the version.
 fn man_page(cmd: &clap::Command) -> std::io::Result<String> {
     use std::fmt::Write as _;
     let man = clap_mangen::Man::new(cmd.clone());
@@ -358,6 +494,14 @@ fn man_page(cmd: &clap::Command) -> std::io::Result<String> {
     let _ = writeln!(s, ".SH \"EXIT STATUS\"");
     for (code, meaning) in EXIT_STATUS {
         let _ = writeln!(s, ".TP\n{code}\n{}", roff_text(meaning));
+    }
+    let name = cmd.get_display_name().unwrap_or_else(|| cmd.get_name());
+    let examples = examples(name);
+    if !examples.is_empty() {
+        let _ = writeln!(s, ".SH EXAMPLES");
+        for (line, what) in examples {
+            let _ = writeln!(s, ".TP\n\\fB{}\\fR\n{}", roff_text(line), roff_text(what));
+        }
     }
     let mut version = Vec::new();
     man.render_version_section(&mut version)?;

@@ -673,3 +673,51 @@ fn string_literals(src: &str) -> Vec<(usize, String)> {
     }
     out
 }
+
+/// Every man page has EXIT STATUS and EXAMPLES; every example parses as written; no page
+/// refers to a page `man --out` does not write (`armhand-help(1)`).
+#[test]
+fn man_pages_have_exit_status_and_examples_that_parse_and_refer_to_written_pages() {
+    let dir = tempfile::tempdir().unwrap();
+    stdout(&["man", "--out", dir.path().to_str().unwrap()]);
+    let written: Vec<String> = fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    let mut pages = vec![("armhand".to_string(), stdout(&["man"]))];
+    for f in &written {
+        let name = f.strip_suffix(".1").unwrap().to_string();
+        pages.push((name, fs::read_to_string(dir.path().join(f)).unwrap()));
+    }
+    for (name, page) in &pages {
+        assert!(page.contains(".SH \"EXIT STATUS\""), "{name}");
+        assert!(page.contains(".SH EXAMPLES\n.TP\n\\fBarmhand"), "{name}");
+        // Every `armhand-x(1)` named is a page that was written.
+        for (i, _) in page.match_indices("armhand\\-") {
+            let rest = &page[i + "armhand\\-".len()..];
+            if let Some(end) = rest.find("(1)") {
+                let sub = &rest[..end];
+                if sub.bytes().all(|b| b.is_ascii_lowercase()) {
+                    let file = format!("armhand-{sub}.1");
+                    assert!(written.contains(&file), "{name} refers to {file}");
+                }
+            }
+        }
+        assert!(!page.contains("armhand\\-help"), "{name}");
+        let examples = armhand_cli::examples(name);
+        assert!(!examples.is_empty(), "{name} has no examples");
+        for (line, _) in examples {
+            let words: Vec<&str> = line
+                .split_whitespace()
+                .take_while(|w| *w != ">" && *w != "|")
+                .collect();
+            if name != "armhand" {
+                assert_eq!(words[1], &name["armhand-".len()..], "{line}");
+            }
+            if let Err(e) = armhand_cli::command().try_get_matches_from(&words) {
+                panic!("{name}: example `{line}` does not parse: {e}");
+            }
+        }
+    }
+    assert_eq!(pages.len(), SUBCOMMANDS.len() + 2);
+}

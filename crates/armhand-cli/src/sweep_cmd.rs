@@ -1040,6 +1040,7 @@ fn summary_json(
         },
         "worst": worst,
         "first_failure": extreme(&report.first_failure),
+        "worst_failure": extreme(&report.worst_failure),
         "largest_endpoint_error": extreme(&report.worst_endpoint),
         "largest_force_error_settled": extreme(&report.worst_force),
         "files": files,
@@ -1122,16 +1123,42 @@ fn table(
                 .zip(&w.values)
                 .map(|(n, v)| format!("{n} = {v}"))
                 .collect();
+            let t = w.t.map_or(String::new(), |t| {
+                format!(" at t = {} s", armhand::outcome::Seconds(t))
+            });
             let what = if w.kind.is_failure() {
-                format!("{} ({})", w.kind.name(), w.detail)
+                format!("{}{t} ({})", w.kind.name(), w.detail)
             } else {
-                "largest endpoint error".to_string()
+                let e = w
+                    .metrics
+                    .as_ref()
+                    .map_or(f64::NAN, |m| m.endpoint_error_max);
+                format!("completed, the largest endpoint error {e:.4e} m")
             };
-            let _ = writeln!(s, "\nworst: sample {} · {what}", w.index);
+            let _ = writeln!(
+                s,
+                "\nworst (the most severe failure, else the largest endpoint error; docs/sweep.md): sample {} · {what}",
+                w.index
+            );
             if !params.is_empty() {
                 let _ = writeln!(s, "  {}", params.join(", "));
             }
             let _ = writeln!(s, "  rerun: {}", rerun_command(out));
+            if let Some(c) = report
+                .worst_endpoint
+                .as_ref()
+                .filter(|_| w.kind.is_failure())
+            {
+                let e = c
+                    .metrics
+                    .as_ref()
+                    .map_or(f64::NAN, |m| m.endpoint_error_max);
+                let _ = writeln!(
+                    s,
+                    "  of the completed runs, the largest endpoint error: sample {} · {e:.4e} m",
+                    c.index
+                );
+            }
         }
         None => {
             let _ = writeln!(s, "\nno sample ran: every one was skipped");

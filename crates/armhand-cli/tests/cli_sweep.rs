@@ -388,7 +388,7 @@ fn a_sweep_whose_every_run_fails_still_writes_a_complete_summary() {
         dir.path(),
         &["sweep", "scenario.toml", "--samples", "20", "--out", "out"],
     );
-    assert!(String::from_utf8_lossy(&o.stdout).contains("worst: sample"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("\nworst (the most severe failure"));
     let out = dir.path().join("out");
     let s = summary(&out);
     let c = &s["counts"];
@@ -518,4 +518,98 @@ fn the_shipped_sweep_example_runs() {
     assert_eq!(s["sweep"]["method"], "latin-hypercube");
     assert_eq!(s["sweep"]["parameters"].as_array().unwrap().len(), 8);
     assert_eq!(s["counts"]["total"], 6);
+}
+
+/// The worst sample follows docs/sweep.md's rule over samples.csv (the most severe kind, then
+/// the earliest failure, then the largest endpoint error, then the lowest index), and the
+/// terminal prints its numbers as `run` does (`-3.298791 kPa`, not `-3.2987912125134686e0`).
+#[test]
+fn the_worst_sample_is_the_stated_rules_and_reads_like_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = ok(
+        dir.path(),
+        &[
+            "sweep",
+            "--samples",
+            "60",
+            "--seed",
+            "0",
+            "-j",
+            "2",
+            "--out",
+            "out",
+        ],
+    );
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    let s = summary(&dir.path().join("out"));
+    let csv = fs::read_to_string(dir.path().join("out/samples.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (ks, kt, ke, kd) = (
+        col("outcome"),
+        col("outcome_t_s"),
+        col("endpoint_error_max_m"),
+        col("outcome_detail"),
+    );
+    let severity = |k: &str| match k {
+        "diverged" => 3,
+        "no-loop-solution" | "several-loop-solutions" | "loop-continuum" => 2,
+        "off-branch" => 1,
+        _ => 0,
+    };
+    let mut best: Option<(i32, f64, f64, i64, Vec<String>)> = None;
+    for l in lines {
+        let c: Vec<String> = l.split(',').map(str::to_string).collect();
+        let sev = severity(&c[ks]);
+        if sev == 0 {
+            continue;
+        }
+        let key = (
+            sev,
+            -c[kt].parse::<f64>().unwrap(),
+            c[ke].parse::<f64>().unwrap_or(f64::NEG_INFINITY),
+            -c[0].parse::<i64>().unwrap(),
+            c,
+        );
+        let better = match &best {
+            None => true,
+            Some(b) => (key.0, key.1, key.2, key.3)
+                .partial_cmp(&(b.0, b.1, b.2, b.3))
+                .unwrap()
+                .is_gt(),
+        };
+        if better {
+            best = Some(key);
+        }
+    }
+    let best = best.expect("the paper's set has failed samples");
+    assert_eq!(s["worst"]["sample"].as_i64(), Some(-best.3), "{text}");
+    assert_eq!(s["worst_failure"]["sample"], s["worst"]["sample"]);
+    let detail = &best.4[kd];
+    assert!(text.contains(detail.as_str()), "{detail} not in {text}");
+    // Numbers as run writes them: a pressure to 6 decimals, never Rust's `e0` form.
+    assert!(
+        !text.contains("e0 kPa") && !csv.contains("e0 kPa"),
+        "{text}"
+    );
+    if detail.contains("kPa") {
+        let p = detail
+            .split("pressure ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap();
+        assert_eq!(p.split('.').nth(1).map(str::len), Some(6), "{detail}");
+    }
+    assert!(
+        text.contains(" s ("),
+        "the worst line gives the time: {text}"
+    );
+    // A failure is the worst, and the largest completed error is named beside it.
+    assert!(
+        text.contains("of the completed runs, the largest endpoint error: sample"),
+        "{text}"
+    );
 }

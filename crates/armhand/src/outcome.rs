@@ -113,7 +113,7 @@ impl OutcomeKind {
 
 /// A time in seconds as a message shows it: the sample time without the round-off of `k h`
 /// (at most nine decimals, trailing zeros dropped).
-struct Seconds(f64);
+pub struct Seconds(pub f64);
 
 impl core::fmt::Display for Seconds {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
@@ -188,7 +188,8 @@ impl core::fmt::Display for Outcome {
 impl Outcome {
     /// The part, finger or quantity the outcome names, on one line without commas (empty
     /// for a completed run): the `detail` column of a sweep's samples. [`Outcome`]'s
-    /// `Display` is the sentence for a person.
+    /// `Display` is the sentence for a person; the numbers are written as it writes them
+    /// (a pressure to 6 decimals, a diverged value to 7 significant digits).
     pub fn detail(&self) -> String {
         match self {
             Outcome::Completed { .. } => String::new(),
@@ -198,7 +199,7 @@ impl Outcome {
                 value: Some(v),
                 limit: Some(l),
                 ..
-            } => format!("{part} {quantity} = {v:e} exceeds {l:e}"),
+            } => format!("{part} {quantity} = {v:.6e} exceeds {l:e}"),
             Outcome::Diverged { part, quantity, .. } => format!("{part} {quantity} not finite"),
             Outcome::NoLoopSolution { finger, .. } => format!("finger {finger}: no solution"),
             Outcome::SeveralLoopSolutions { finger, forces, .. } => {
@@ -211,7 +212,7 @@ impl Outcome {
                 branch,
                 ..
             } => format!(
-                "finger {finger}: pressure {pressure:e} kPa left the {} branch",
+                "finger {finger}: pressure {pressure:.6} kPa left the {} branch",
                 branch.name()
             ),
             Outcome::IntegratorFailure {
@@ -220,9 +221,9 @@ impl Outcome {
                 reason,
                 ..
             } => format!(
-                "{}: step {step:e} s; error {}",
+                "{}: step {step:.3e} s; error {}",
                 reason.describe(),
-                error.map_or("not finite".to_string(), |e| format!("{e:e}"))
+                error.map_or("not finite".to_string(), |e| format!("{e:.3e}"))
             ),
         }
     }
@@ -289,14 +290,17 @@ mod tests {
     fn the_detail_is_one_line_naming_the_part() {
         let d: Vec<String> = every_outcome().iter().map(Outcome::detail).collect();
         assert_eq!(d[0], "");
-        assert_eq!(d[1], "arm theta_dot_2 = 2e3 exceeds 1e3");
+        assert_eq!(d[1], "arm theta_dot_2 = 2.000000e3 exceeds 1e3");
         assert_eq!(d[2], "finger 2: no solution");
         assert_eq!(d[3], "finger 1: 2 solutions");
         assert_eq!(d[4], "finger 3: continuum");
-        assert_eq!(d[5], "finger 1: pressure -3e0 kPa left the positive branch");
+        assert_eq!(
+            d[5],
+            "finger 1: pressure -3.000000 kPa left the positive branch"
+        );
         assert_eq!(
             d[6],
-            "the step fell below its floor: step 1e-9 s; error not finite"
+            "the step fell below its floor: step 1.000e-9 s; error not finite"
         );
         assert!(d.iter().all(|s| !s.contains(['\n', ','])));
     }

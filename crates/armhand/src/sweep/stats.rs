@@ -57,6 +57,7 @@ pub struct Aggregate {
     force_max: Vec<f64>,
     force_settled: Vec<f64>,
     first_failure: Option<SampleRow>,
+    worst_failure: Option<SampleRow>,
     worst_endpoint: Option<SampleRow>,
     worst_force: Option<SampleRow>,
 }
@@ -78,6 +79,8 @@ pub struct SweepReport {
     pub force_error_max_settled: Option<Quantiles>,
     /// The run that failed first (lowest index), if any did.
     pub first_failure: Option<SampleRow>,
+    /// The most severe failed run, by [`worse_failure`]'s rule, if any failed.
+    pub worst_failure: Option<SampleRow>,
     /// The completed sample with the largest `endpoint_error_max` (lowest index on ties).
     pub worst_endpoint: Option<SampleRow>,
     /// The completed sample with the largest `force_error_max_settled` (lowest index on ties).
@@ -85,10 +88,12 @@ pub struct SweepReport {
 }
 
 impl SweepReport {
-    /// The sample to look at first: the first failed run if any run failed, else the
-    /// completed sample with the largest endpoint error; `None` if every sample was skipped.
+    /// The sample to look at first: a failed run outranks every completed one, so it is the
+    /// most severe failure ([`worse_failure`]) if any run failed, else the completed sample
+    /// with the largest endpoint error (lowest index on ties); `None` if every sample was
+    /// skipped. Integrator failures are no verdict on the system and are never the worst.
     pub fn worst(&self) -> Option<&SampleRow> {
-        self.first_failure.as_ref().or(self.worst_endpoint.as_ref())
+        self.worst_failure.as_ref().or(self.worst_endpoint.as_ref())
     }
 
     /// How many samples had outcome `kind`.
@@ -121,6 +126,43 @@ impl SweepReport {
             .map(|(_, c)| c)
             .sum()
     }
+}
+
+/// How severe a failure's kind is: a diverged state (3) before an algebraic loop without a
+/// unique solution (2) before a pressure off its branch (1); 0 for what is not a failure.
+pub fn failure_severity(kind: OutcomeKind) -> u8 {
+    match kind {
+        OutcomeKind::Diverged => 3,
+        OutcomeKind::NoLoopSolution
+        | OutcomeKind::SeveralLoopSolutions
+        | OutcomeKind::LoopContinuum => 2,
+        OutcomeKind::OffBranch => 1,
+        _ => 0,
+    }
+}
+
+/// Whether failed run `a` is worse than failed run `b`, the rule of the sweep's "worst":
+/// the more severe kind ([`failure_severity`]); then the earlier failure (it held less of
+/// its path); then the larger endpoint error recorded up to the failure; then the lower
+/// index.
+pub fn worse_failure(a: &SampleRow, b: &SampleRow) -> bool {
+    let t = |r: &SampleRow| r.t.unwrap_or(f64::INFINITY);
+    let e = |r: &SampleRow| {
+        r.metrics
+            .as_ref()
+            .map_or(f64::NEG_INFINITY, |m| m.endpoint_error_max)
+    };
+    let (sa, sb) = (failure_severity(a.kind), failure_severity(b.kind));
+    if sa != sb {
+        return sa > sb;
+    }
+    if t(a) != t(b) {
+        return t(a) < t(b);
+    }
+    if e(a) != e(b) {
+        return e(a) > e(b);
+    }
+    a.index < b.index
 }
 
 /// Replaces `slot` by `row` when `row`'s `key` is larger, or equal at a lower index.
@@ -159,6 +201,13 @@ impl Aggregate {
             {
                 self.first_failure = Some(row.clone());
             }
+            if self
+                .worst_failure
+                .as_ref()
+                .is_none_or(|w| worse_failure(row, w))
+            {
+                self.worst_failure = Some(row.clone());
+            }
             return;
         }
         let (OutcomeKind::Completed, Some(m)) = (row.kind, &row.metrics) else {
@@ -194,6 +243,7 @@ impl Aggregate {
             force_error_max: Quantiles::of(&mut self.force_max),
             force_error_max_settled: Quantiles::of(&mut self.force_settled),
             first_failure: self.first_failure,
+            worst_failure: self.worst_failure,
             worst_endpoint: self.worst_endpoint,
             worst_force: self.worst_force,
         }
@@ -203,6 +253,61 @@ impl Aggregate {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn row(index: u64, kind: OutcomeKind, t: f64, endpoint: f64) -> SampleRow {
+        SampleRow {
+            index,
+            values: vec![],
+            kind,
+            t: Some(t),
+            detail: String::new(),
+            metrics: Some(crate::sweep::SampleMetrics {
+                endpoint_error_max: endpoint,
+                endpoint_error_rms: endpoint,
+                endpoint_error_final: endpoint,
+                force_error_max: 0.0,
+                force_error_max_settled: None,
+                finger_force_error_max_settled: vec![],
+                torque_peak: [0.0; 2],
+            }),
+        }
+    }
+
+    /// The worst sample is the rule's, not the lowest index: a divergence before any
+    /// off-branch run, an earlier failure before a later one of its kind, a larger endpoint
+    /// error on a tie; a completed run only when none failed; integrator failures never.
+    #[test]
+    fn the_worst_sample_ranks_severity_then_time_then_endpoint_error() {
+        use OutcomeKind::*;
+        let worst = |rows: &[SampleRow]| {
+            let mut a = Aggregate::new();
+            for r in rows {
+                a.push(r);
+            }
+            a.finish().worst().map(|w| w.index)
+        };
+        let off0 = row(0, OffBranch, 0.001, 1e-17);
+        let div = row(5, Diverged, 3.0, 1e-2);
+        let done = row(2, Completed, 12.0, 5e-3);
+        assert_eq!(worst(&[off0.clone(), done.clone(), div.clone()]), Some(5));
+        let off_late = row(1, OffBranch, 0.5, 1e-3);
+        assert_eq!(worst(&[off_late.clone(), off0.clone()]), Some(0));
+        let off_tie = row(7, OffBranch, 0.001, 1e-16);
+        assert_eq!(worst(&[off0.clone(), off_tie.clone()]), Some(7));
+        let loop_fail = row(9, NoLoopSolution, 6.0, 0.0);
+        assert_eq!(worst(&[off0.clone(), loop_fail]), Some(9));
+        let integ = row(3, IntegratorFailure, 0.1, 1.0);
+        assert_eq!(worst(&[done.clone(), integ.clone()]), Some(2));
+        assert_eq!(worst(&[integ, off_late]), Some(1));
+        // The report keeps the first failure by index apart from the worst.
+        let mut a = Aggregate::new();
+        for r in [off0, div] {
+            a.push(&r);
+        }
+        let r = a.finish();
+        assert_eq!(r.first_failure.map(|f| f.index), Some(0));
+        assert_eq!(r.worst_failure.map(|f| f.index), Some(5));
+    }
 
     #[test]
     fn nearest_rank_quantiles() {

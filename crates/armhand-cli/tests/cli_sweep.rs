@@ -613,3 +613,30 @@ fn the_worst_sample_is_the_stated_rules_and_reads_like_run() {
         "{text}"
     );
 }
+
+/// docs/sweep.md sizes cluster jobs from the per-sample CPU time it measures, not from an
+/// older figure: the cluster section's bold figure is the measured one.
+#[test]
+fn the_cluster_section_sizes_jobs_from_the_measured_per_sample_time() {
+    let doc =
+        fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/sweep.md")).unwrap();
+    let figure = |text: &str| {
+        let end = text
+            .find(" ms of CPU per")
+            .expect("a per-sample CPU figure");
+        let start = text[..end].rfind("**").expect("in bold") + 2;
+        text[start..end].to_string()
+    };
+    let cluster = &doc[doc.find("Resources come from the submitter").unwrap()..];
+    let cluster = &cluster[..cluster.find("\n\n").unwrap()];
+    let measured = &doc[doc.find("It took 2 h 8 min").unwrap()..];
+    assert_eq!(figure(cluster), figure(measured), "{cluster}");
+    assert!(!cluster.contains("about 1 ms of CPU per sample"));
+    // The worked example is that figure's arithmetic: 15,625 samples a task on 2 CPUs.
+    let ms: f64 = figure(cluster).parse().unwrap();
+    let secs = 1_000_000.0 / 64.0 * ms * 1e-3 / 2.0;
+    assert!(
+        cluster.contains(&format!("≈ {secs:.0} s a task")),
+        "{secs}: {cluster}"
+    );
+}

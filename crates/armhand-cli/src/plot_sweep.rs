@@ -191,19 +191,18 @@ impl SweepPlot {
     pub fn new(sweep: &Sweep, shard: Shard, report: &SweepReport, ranges: Ranges) -> SweepPlot {
         let spec = sweep.base().spec();
         let finger_names: Vec<String> = spec.hand.fingers.iter().map(|f| f.name.clone()).collect();
-        let (failed, skipped) = (report.failed(), report.skipped());
-        let completed = report.count(OutcomeKind::Completed);
         let part = if shard.is_whole() {
             String::new()
         } else {
             format!(" · shard {shard}")
         };
         let title = format!(
-            "Sweep “{}”: {} ({}, seed {}){part} — {completed} completed · {failed} failed · {skipped} skipped",
+            "Sweep “{}”: {} ({}, seed {}){part} — {}",
             spec.name,
             crate::count(report.total as u128, "sample"),
             sweep.method_name(),
             sweep.seed(),
+            crate::sweep_cmd::outcome_counts(report),
         );
         let marks = |q: Option<armhand::sweep::Quantiles>, unit: &str| {
             q.map_or(Vec::new(), |q| {

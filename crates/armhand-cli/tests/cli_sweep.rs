@@ -607,6 +607,15 @@ fn the_worst_sample_is_the_stated_rules_and_reads_like_run() {
         text.contains(" s ("),
         "the worst line gives the time: {text}"
     );
+    // One vocabulary: sweep.png/.svg's title counts the outcomes by the terminal's names
+    // ("off-branch 6", not "6 failed").
+    let outcomes = text
+        .lines()
+        .find_map(|l| l.strip_prefix("outcomes: "))
+        .unwrap();
+    let svg = fs::read_to_string(dir.path().join("out/sweep.svg")).unwrap();
+    assert!(svg.contains(&format!("— {outcomes}")), "{outcomes}");
+    assert!(!svg.contains(" failed · "));
     // A failure is the worst, and the largest completed error is named beside it.
     assert!(
         text.contains("of the completed runs, the largest endpoint error: sample"),

@@ -246,9 +246,20 @@ fn tune_locked(
         b.finish_and_clear();
     }
     let elapsed = started.elapsed().as_secs_f64();
+    let spin = crate::sweep_cmd::spinner(
+        args.quiet,
+        &format!(
+            "tune · validation on {} and the corners",
+            crate::count(problem.spec().validation_samples as u128, "sample")
+        ),
+    );
     let validation = problem
         .validate(&pool, &result.best().x)
-        .map_err(|e| Failure::Other(anyhow!("{e}")))?;
+        .map_err(|e| Failure::Other(anyhow!("{e}")));
+    if let Some(s) = spin {
+        s.finish_and_clear();
+    }
+    let validation = validation?;
 
     let mut set = OutputSet::default();
     let spec = problem.design_spec(&result.best().x);

@@ -721,3 +721,69 @@ fn man_pages_have_exit_status_and_examples_that_parse_and_refer_to_written_pages
     }
     assert_eq!(pages.len(), SUBCOMMANDS.len() + 2);
 }
+
+/// Long work without a count shows a spinner with a name on a terminal (`check`, tune's
+/// validation, `report --check`), and nothing off one.
+#[test]
+fn long_silent_stages_show_a_named_spinner_on_a_terminal_only() {
+    let bin = assert_cmd::cargo::cargo_bin("armhand");
+    let d = tempfile::tempdir().unwrap();
+    let text = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/tune-paper.toml"
+    ))
+    .unwrap();
+    let mut s = String::new();
+    for line in text.lines() {
+        let l = match line.split('=').next().unwrap_or("").trim() {
+            "[tune]" => "[simulation]\nhorizon = 2.0\nsettle_time = 1.0\n\n[tune]".into(),
+            "solver" => "solver = \"nelder-mead\"".into(),
+            "evaluations" => "evaluations = 2".into(),
+            "samples" => "samples = 4".into(),
+            "validation_samples" => "validation_samples = 4".into(),
+            _ => line.to_string(),
+        };
+        s.push_str(&l);
+        s.push('\n');
+    }
+    fs::write(d.path().join("t.toml"), s).unwrap();
+    // Off a terminal: nothing on stderr but what a failure says.
+    let o = armhand()
+        .current_dir(d.path())
+        .args(["tune", "t.toml", "--out", "plain", "-q"])
+        .output()
+        .unwrap();
+    assert!(matches!(o.status.code(), Some(0 | 4)));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("validation on"));
+    let o = armhand()
+        .current_dir(d.path())
+        .args(["run", "--out", "r", "-q"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let on_terminal = |args: &str| {
+        let cmd = format!("{} {args} >/dev/null", bin.display());
+        std::process::Command::new("script")
+            .args(["-qec", &cmd, "/dev/null"])
+            .current_dir(d.path())
+            .output()
+            .ok()
+            .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+    };
+    let Some(drawn) = on_terminal("tune t.toml --out o") else {
+        eprintln!("no `script` (util-linux): terminal spinners not tested");
+        return;
+    };
+    assert!(
+        drawn.contains("tune · validation on 4 samples and the corners"),
+        "{drawn}"
+    );
+    let drawn = on_terminal("check --budget 0.5 --pairs 1 --region-samples 1").unwrap();
+    assert!(drawn.contains("check · "), "{drawn}");
+    let drawn = on_terminal("report r --check").unwrap();
+    assert!(drawn.contains("report · check"), "{drawn}");
+    assert!(d.path().join("r/report.html").is_file());
+    // Quiet: no spinner even on a terminal.
+    let drawn = on_terminal("report r --check -q").unwrap();
+    assert!(!drawn.contains("report · check"), "{drawn}");
+}

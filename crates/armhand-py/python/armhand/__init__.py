@@ -195,7 +195,7 @@ def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pa
     ``armhand check --json`` prints (``verdict``, ``arm``, ``fingers``, each condition with
     its figure, bound and verdict; ``arm_certificate``: the arm's condition (4) with its
     lower bound, certified upper bound and what it covers). ``seed``, ``pairs``,
-    ``certify_box`` and ``region_samples`` as the CLI's options. Releases the GIL (it takes about 13 s on 2 cores,
+    ``certify_box`` and ``region_samples`` as the CLI's options. Releases the GIL (it takes about 9 s on 2 cores,
     most of it the arm's certificate; minutes with ``certify_box``)."""
     s = scenario or Scenario.default()
     return _armhand.check(s._native, seed, pairs, certify_box, region_samples)

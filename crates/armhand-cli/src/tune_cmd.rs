@@ -320,7 +320,7 @@ fn eval_json(p: &TuneProblem, e: &Evaluation) -> Value {
         .map(|(k, c)| (k.name().to_string(), json!(c)))
         .collect();
     json!({
-        "index": e.index,
+        "evaluation": e.index,
         "parameters": params,
         "objective": jnum(e.objective),
         "terms": p.spec().objective.iter().zip(&e.terms).map(|(t, v)| json!({"term": t.label(), "value": jnum(*v)})).collect::<Vec<_>>(),
@@ -330,8 +330,8 @@ fn eval_json(p: &TuneProblem, e: &Evaluation) -> Value {
             "name": c.name, "value": jnum(c.value), "bound": c.bound, "holds": c.holds, "violation": c.violation
         })).collect::<Vec<_>>(),
         "counts": counts,
-        "endpoint_error_q99": jnum(e.endpoint_error_q99),
-        "torque_peak_max": jnum(e.torque_peak_max),
+        "endpoint_error_q99_m": jnum(e.endpoint_error_q99),
+        "torque_peak_max_nm": jnum(e.torque_peak_max),
     })
 }
 

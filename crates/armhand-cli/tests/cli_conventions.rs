@@ -787,3 +787,49 @@ fn long_silent_stages_show_a_named_spinner_on_a_terminal_only() {
     let drawn = on_terminal("report r --check -q").unwrap();
     assert!(!drawn.contains("report · check"), "{drawn}");
 }
+
+/// tune.json's evaluation fields are in docs/columns.md, figures with their unit suffixes.
+#[test]
+fn tune_json_fields_are_in_the_vocabulary_table_with_units() {
+    let d = tempfile::tempdir().unwrap();
+    let text = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/tune-paper.toml"
+    ))
+    .unwrap();
+    let mut s = String::new();
+    for line in text.lines() {
+        let l = match line.split('=').next().unwrap_or("").trim() {
+            "[tune]" => "[simulation]\nhorizon = 0.5\nsettle_time = 0.25\n\n[tune]".into(),
+            "solver" => "solver = \"nelder-mead\"".into(),
+            "evaluations" => "evaluations = 2".into(),
+            "samples" => "samples = 4".into(),
+            "validation_samples" => "validation_samples = 4".into(),
+            _ => line.to_string(),
+        };
+        s.push_str(&l);
+        s.push('\n');
+    }
+    fs::write(d.path().join("t.toml"), s).unwrap();
+    let o = armhand()
+        .current_dir(d.path())
+        .args(["tune", "t.toml", "--out", "o", "-q"])
+        .output()
+        .unwrap();
+    assert!(matches!(o.status.code(), Some(0 | 4)));
+    let v: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.path().join("o/tune.json")).unwrap()).unwrap();
+    let names = documented_names();
+    let e = &v["best"];
+    let mut keys: Vec<&String> = e.as_object().unwrap().keys().collect();
+    keys.extend(e["terms"][0].as_object().unwrap().keys());
+    keys.extend(e["constraints"][0].as_object().unwrap().keys());
+    for k in keys {
+        assert!(
+            names.contains(k.as_str()),
+            "tune.json `{k}` not in docs/columns.md"
+        );
+        assert!(k != "index", "tune.json names its evaluation `index`");
+    }
+    assert!(e.get("endpoint_error_q99_m").is_some() && e.get("torque_peak_max_nm").is_some());
+}

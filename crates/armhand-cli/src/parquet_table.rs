@@ -1,6 +1,6 @@
 //! `samples.parquet`: a sweep's samples table in Parquet, with the columns of
 //! `samples.csv` (same names, same order) and the exact f64 values. An empty CSV cell is a
-//! null; `index` is an unsigned 64-bit integer; `outcome` and `outcome_detail` are UTF-8
+//! null; `sample` is an unsigned 64-bit integer; `outcome` and `outcome_detail` are UTF-8
 //! strings. Rows are written in row groups of [`ROW_GROUP`] so that memory stays bounded.
 //!
 //! Written with the `parquet` crate's low-level column writers (no Arrow: the dependency

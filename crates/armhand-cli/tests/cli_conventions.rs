@@ -833,3 +833,26 @@ fn tune_json_fields_are_in_the_vocabulary_table_with_units() {
     }
     assert!(e.get("endpoint_error_q99_m").is_some() && e.get("torque_peak_max_nm").is_some());
 }
+
+/// The Python package's `OUTCOMES` (the keys of `SweepResult.counts()`, zeros included) is the
+/// library's one table of outcome names, in its order.
+#[test]
+fn the_python_outcome_names_are_the_librarys() {
+    let py = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../armhand-py/python/armhand/__init__.py"
+    ))
+    .unwrap();
+    let start = py
+        .find("\nOUTCOMES = (\n")
+        .expect("OUTCOMES in __init__.py")
+        + 13;
+    let body = &py[start..start + py[start..].find("\n)").unwrap()];
+    let names: Vec<&str> = body
+        .lines()
+        .map(|l| l.trim().trim_end_matches(',').trim_matches('"'))
+        .filter(|l| !l.is_empty())
+        .collect();
+    let want: Vec<&str> = armhand::OutcomeKind::ALL.iter().map(|k| k.name()).collect();
+    assert_eq!(names, want);
+}

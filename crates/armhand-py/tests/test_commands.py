@@ -83,6 +83,11 @@ def test_sweep_matches_the_cli_at_every_thread_count(cli, tmp_path):
             else:
                 assert same(t[c], floats(csv[c])), c
     assert sum(t.counts().values()) == 40
+    # Every outcome is a key, zeros included, as the sweep's summary.json counts them.
+    summary = json.loads((tmp_path / "sw" / "summary.json").read_text())
+    named = {k: v for k, v in summary["counts"].items() if k in armhand.OUTCOMES}
+    assert t.counts() == named and set(named) == set(armhand.OUTCOMES)
+    assert t.counts()["diverged"] == 0
 
 
 def test_sweep_method_and_errors(cli, tmp_path):

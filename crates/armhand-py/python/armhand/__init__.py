@@ -33,6 +33,7 @@ from ._armhand import InputError, ScenarioError
 __version__ = _armhand.__version__
 
 __all__ = [
+    "OUTCOMES",
     "Scenario",
     "ScenarioError",
     "InputError",
@@ -49,6 +50,20 @@ __all__ = [
     "Plant",
     "RUN_COLUMNS",
 ]
+
+#: Every outcome name, in the order of the library's ``OutcomeKind::ALL`` (summary.json's
+#: ``counts``): a run's seven and a sweep's two skips.
+OUTCOMES = (
+    "completed",
+    "diverged",
+    "no-loop-solution",
+    "several-loop-solutions",
+    "loop-continuum",
+    "off-branch",
+    "integrator-failure",
+    "non-physical",
+    "invalid",
+)
 
 #: The columns of ``run.csv`` (for three fingers), the keys of :attr:`RunResult.trajectory`.
 RUN_COLUMNS = (
@@ -192,8 +207,9 @@ def run(scenario: Optional[Scenario] = None) -> RunResult:
 
 def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pairs: Optional[int] = None, certify_box: bool = False, region_samples: Optional[int] = None) -> Dict[str, Any]:
     """The paper's conditions computed from the scenario's operators: the dict
-    ``armhand check --json`` prints (``verdict``, ``arm``, ``fingers``, each condition with
-    its figure, bound and verdict; ``arm_certificate``: the arm's condition (4) with its
+    ``armhand check --json`` prints (``program``, ``scenario``, ``settings``, ``all_hold`` — whether every
+    counted condition holds —, ``loops`` — the arm's and each finger's conditions, each with
+    its figure, bound and verdict —, ``not_done``; ``arm_certificate``: the arm's condition (4) with its
     lower bound, certified upper bound and what it covers). ``seed``, ``pairs``,
     ``certify_box`` and ``region_samples`` as the CLI's options. Releases the GIL (it takes about 9 s on 2 cores,
     most of it the arm's certificate; minutes with ``certify_box``)."""
@@ -221,8 +237,10 @@ class SweepResult:
         return len(self.table["sample"])
 
     def counts(self) -> Dict[str, int]:
-        """Samples per outcome."""
-        out: Dict[str, int] = {}
+        """Samples per outcome: every outcome name (``OUTCOMES``), zeros included, as the
+        sweep's ``summary.json`` counts them, so ``counts()["diverged"]`` is 0, never a
+        ``KeyError``."""
+        out: Dict[str, int] = {k: 0 for k in OUTCOMES}
         for k in self.table["outcome"]:
             out[k] = out.get(k, 0) + 1
         return out

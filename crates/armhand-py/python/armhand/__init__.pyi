@@ -7,6 +7,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+OUTCOMES: Tuple[str, ...]
 RUN_COLUMNS: Tuple[str, ...]
 
 class ScenarioError(ValueError):

@@ -56,10 +56,10 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
     let _lock = crate::output::lock_folder(dir)?;
     let csv = report_files::read_text(dir, "run.csv")?;
     let summary = report_files::read_text(dir, "summary.json")?;
-    let mut page = report_files::run_page(&csv, &summary)?;
+    let mut page = report_files::run_page(&csv, &summary, Some(dir))?;
     let needs_scenario = args.check || args.compare;
     let sc = if needs_scenario {
-        let spec = report_files::run_spec(&summary)?;
+        let spec = report_files::run_spec(&summary, Some(dir))?;
         Some(Scenario::resolve(spec).map_err(|e| {
             Failure::BadInput(format!(
                 "{}: invalid scenario: {e}",
@@ -71,7 +71,12 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
     };
 
     if let Some(sc) = sc.as_ref().filter(|_| args.check) {
+        let spin =
+            crate::sweep_cmd::spinner(args.quiet, "report · check (the searches and certificates)");
         let r = run_check(sc, &CheckSettings::default());
+        if let Some(s) = spin {
+            s.finish_and_clear();
+        }
         let v = serde_json::to_value(&r).map_err(anyhow::Error::from)?;
         page.check = Some(report_files::check_data(
             &v,
@@ -131,7 +136,7 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
 /// The report of a run from the texts of its `run.csv` and `summary.json`, for
 /// `armhand run --report`.
 pub fn run_report(csv: &str, summary: &str) -> Result<String, Failure> {
-    Ok(html(&report_files::run_page(csv, summary)?))
+    Ok(html(&report_files::run_page(csv, summary, None)?))
 }
 
 /// The page: the template with the style, the scripts and the data inlined.

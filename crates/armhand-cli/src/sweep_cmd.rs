@@ -105,9 +105,9 @@ pub struct SweepArgs {
 /// The format of a sweep's samples table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum TableFormat {
-    /// `samples.csv`.
+    /// CSV text (`.csv`).
     Csv,
-    /// `samples.parquet`.
+    /// Apache Parquet (`.parquet`), the same columns with exact f64 values.
     Parquet,
 }
 
@@ -611,9 +611,10 @@ fn run_locked(
         let ran = total - done;
         if ran > 0 && elapsed > 0.0 {
             crate::outln!(
-                "{ran} samples in {elapsed:.1} s · {:.0} samples/s on {threads} thread{}",
+                "{} in {elapsed:.1} s · {:.0} samples/s on {}",
+                crate::count(ran as u128, "sample"),
                 ran as f64 / elapsed,
-                if threads == 1 { "" } else { "s" }
+                crate::count(threads as u128, "thread")
             )?;
         }
     }
@@ -682,6 +683,24 @@ pub(crate) fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicat
 
 /// A progress bar that counts `unit` (`samples`, `candidates`) in whole units per second, on
 /// stderr when it is a terminal and `quiet` is off, else none.
+/// A spinner on standard error naming the work and the time spent (`⠋ tune · validation …
+/// · 00:00:03`), for long work without a count; only on a terminal and without `quiet`, as
+/// [`counting_bar`]. Ticks by itself; `finish_and_clear` when the work ends.
+pub(crate) fn spinner(quiet: bool, what: &str) -> Option<indicatif::ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar =
+        indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {msg} · {elapsed_precise}")
+            .expect("a valid template"),
+    );
+    bar.set_message(what.to_string());
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    Some(bar)
+}
+
 pub(crate) fn counting_bar(
     total: u64,
     done: u64,
@@ -929,6 +948,19 @@ fn shell_word(s: &str) -> String {
     }
 }
 
+/// The counts per outcome by the outcome's name, zeros left out (`completed 172 ·
+/// off-branch 28 · non-physical 55`): the terminal's `outcomes:` line and `sweep.png`'s title
+/// say the same words.
+pub fn outcome_counts(report: &SweepReport) -> String {
+    let counts: Vec<String> = report
+        .counts
+        .iter()
+        .filter(|(_, c)| *c > 0)
+        .map(|(k, c)| format!("{} {c}", k.name()))
+        .collect();
+    counts.join(" · ")
+}
+
 /// The command that reruns the worst sample as one `armhand run` with full output, with its
 /// paths under `out`. `summary.json` holds it with `out` empty (run from the sweep's own folder),
 /// so the file does not depend on where the sweep was written.
@@ -1039,6 +1071,7 @@ fn summary_json(
         },
         "worst": worst,
         "first_failure": extreme(&report.first_failure),
+        "worst_failure": extreme(&report.worst_failure),
         "largest_endpoint_error": extreme(&report.worst_endpoint),
         "largest_force_error_settled": extreme(&report.worst_force),
         "files": files,
@@ -1061,10 +1094,10 @@ fn table(
     let spec = sweep.base().spec();
     let _ = writeln!(
         s,
-        "armhand {} · sweep of scenario \"{}\" · {} samples ({}, seed {}) · hash {:016x}",
+        "armhand {} · sweep of scenario \"{}\" · {} ({}, seed {}) · hash {:016x}",
         summary::PROGRAM.version,
         spec.name,
-        sweep.len(),
+        crate::count(sweep.len() as u128, "sample"),
         sweep.method_name(),
         sweep.seed(),
         sweep.hash()
@@ -1072,19 +1105,13 @@ fn table(
     if !shard.is_whole() {
         let _ = writeln!(
             s,
-            "shard {shard}: samples {}..{} ({} samples)",
+            "shard {shard}: samples {}..{} ({})",
             range.start,
             range.end,
-            range.end - range.start
+            crate::count((range.end - range.start) as u128, "sample")
         );
     }
-    let counts: Vec<String> = report
-        .counts
-        .iter()
-        .filter(|(_, c)| *c > 0)
-        .map(|(k, c)| format!("{} {c}", k.name()))
-        .collect();
-    let _ = writeln!(s, "outcomes: {}", counts.join(" · "));
+    let _ = writeln!(s, "outcomes: {}", outcome_counts(report));
     let _ = writeln!(
         s,
         "\n  over completed samples        median          95 %          99 %           max"
@@ -1121,16 +1148,42 @@ fn table(
                 .zip(&w.values)
                 .map(|(n, v)| format!("{n} = {v}"))
                 .collect();
+            let t = w.t.map_or(String::new(), |t| {
+                format!(" at t = {} s", armhand::outcome::Seconds(t))
+            });
             let what = if w.kind.is_failure() {
-                format!("{} ({})", w.kind.name(), w.detail)
+                format!("{}{t} ({})", w.kind.name(), w.detail)
             } else {
-                "largest endpoint error".to_string()
+                let e = w
+                    .metrics
+                    .as_ref()
+                    .map_or(f64::NAN, |m| m.endpoint_error_max);
+                format!("completed, the largest endpoint error {e:.4e} m")
             };
-            let _ = writeln!(s, "\nworst: sample {} · {what}", w.index);
+            let _ = writeln!(
+                s,
+                "\nworst (the most severe failure, else the largest endpoint error; docs/sweep.md): sample {} · {what}",
+                w.index
+            );
             if !params.is_empty() {
                 let _ = writeln!(s, "  {}", params.join(", "));
             }
             let _ = writeln!(s, "  rerun: {}", rerun_command(out));
+            if let Some(c) = report
+                .worst_endpoint
+                .as_ref()
+                .filter(|_| w.kind.is_failure())
+            {
+                let e = c
+                    .metrics
+                    .as_ref()
+                    .map_or(f64::NAN, |m| m.endpoint_error_max);
+                let _ = writeln!(
+                    s,
+                    "  of the completed runs, the largest endpoint error: sample {} · {e:.4e} m",
+                    c.index
+                );
+            }
         }
         None => {
             let _ = writeln!(s, "\nno sample ran: every one was skipped");
@@ -1368,7 +1421,8 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
             let expected = s.range.end - s.range.start;
             if declared != expected {
                 return Err(bad(format!(
-                    "{}: holds {declared} rows, its shard {} (summary.json) has {expected}                      (samples {}..{}): the file is corrupt or from another shard",
+                    "{}: holds {declared} rows, its shard {} (summary.json) has {expected} \
+                     (samples {}..{}): the file is corrupt or from another shard",
                     path.display(),
                     s.shard,
                     s.range.start,

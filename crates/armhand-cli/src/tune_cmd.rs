@@ -35,7 +35,7 @@ pub struct TuneArgs {
     #[arg(long, default_value = "tune")]
     pub out: PathBuf,
     /// Worker threads; default: every available core.
-    #[arg(long, allow_negative_numbers = true, value_parser = crate::args::threads)]
+    #[arg(long, short = 'j', allow_negative_numbers = true, value_parser = crate::args::threads)]
     pub threads: Option<usize>,
     /// Continue the interrupted tune whose journal is in the output folder.
     #[arg(long)]
@@ -246,9 +246,20 @@ fn tune_locked(
         b.finish_and_clear();
     }
     let elapsed = started.elapsed().as_secs_f64();
+    let spin = crate::sweep_cmd::spinner(
+        args.quiet,
+        &format!(
+            "tune · validation on {} and the corners",
+            crate::count(problem.spec().validation_samples as u128, "sample")
+        ),
+    );
     let validation = problem
         .validate(&pool, &result.best().x)
-        .map_err(|e| Failure::Other(anyhow!("{e}")))?;
+        .map_err(|e| Failure::Other(anyhow!("{e}")));
+    if let Some(s) = spin {
+        s.finish_and_clear();
+    }
+    let validation = validation?;
 
     let mut set = OutputSet::default();
     let spec = problem.design_spec(&result.best().x);
@@ -271,11 +282,20 @@ fn tune_locked(
         let ran = result.evaluations.len() as u64 - result.replayed;
         let samples = problem.spec().samples;
         crate::outln!(
-            "{ran} evaluations × {samples} samples in {elapsed:.1} s · {:.2} evaluations/s · {:.0} samples/s on {threads} thread{}",
+            "{} × {} in {elapsed:.1} s · {:.2} evaluations/s · {:.0} samples/s on {}",
+            crate::count(ran as u128, "evaluation"),
+            crate::count(samples as u128, "sample"),
             ran as f64 / elapsed,
             (ran * samples) as f64 / elapsed,
-            if threads == 1 { "" } else { "s" }
+            crate::count(threads as u128, "thread")
         )?;
+    }
+    if result.status == armhand::tune::TuneStatus::Infeasible {
+        return Err(Failure::Fails(format!(
+            "infeasible: no candidate meets every constraint (outputs written to {}; exit {})",
+            out.display(),
+            crate::EXIT_FAILS
+        )));
     }
     Ok(())
 }
@@ -300,7 +320,7 @@ fn eval_json(p: &TuneProblem, e: &Evaluation) -> Value {
         .map(|(k, c)| (k.name().to_string(), json!(c)))
         .collect();
     json!({
-        "index": e.index,
+        "evaluation": e.index,
         "parameters": params,
         "objective": jnum(e.objective),
         "terms": p.spec().objective.iter().zip(&e.terms).map(|(t, v)| json!({"term": t.label(), "value": jnum(*v)})).collect::<Vec<_>>(),
@@ -310,8 +330,8 @@ fn eval_json(p: &TuneProblem, e: &Evaluation) -> Value {
             "name": c.name, "value": jnum(c.value), "bound": c.bound, "holds": c.holds, "violation": c.violation
         })).collect::<Vec<_>>(),
         "counts": counts,
-        "endpoint_error_q99": jnum(e.endpoint_error_q99),
-        "torque_peak_max": jnum(e.torque_peak_max),
+        "endpoint_error_q99_m": jnum(e.endpoint_error_q99),
+        "torque_peak_max_nm": jnum(e.torque_peak_max),
     })
 }
 
@@ -406,11 +426,14 @@ fn table(p: &TuneProblem, r: &TuneResult, v: &Validation, out: &Path) -> String 
     }
     let _ = writeln!(
         t,
-        "\n  validation: {} samples (seed {}), {} corners; in-sample: the {} tuning samples",
-        s.validation_samples,
+        "\n  validation: {} (seed {}), {}; in-sample: the {}",
+        crate::count(s.validation_samples as u128, "sample"),
         s.validation_seed,
-        v.tuned.corners.evaluation.counts.iter().sum::<u64>(),
-        s.samples
+        crate::count(
+            v.tuned.corners.evaluation.counts.iter().sum::<u64>() as u128,
+            "corner"
+        ),
+        crate::count(s.samples as u128, "tuning sample")
     );
     let _ = writeln!(
         t,

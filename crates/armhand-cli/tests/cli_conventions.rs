@@ -355,3 +355,504 @@ fn every_column_and_metric_field_written_is_in_the_vocabulary_table() {
         "a column named index"
     );
 }
+
+/// A failed condition has its own exit code, 4, distinct from an I/O failure (1) and bad
+/// input (2), and the same for every command that judges (`check`, `tune`); `--help`, the
+/// man pages and the README list the one table, and every failure says `error:` first.
+#[test]
+fn a_verdict_against_exits_4_apart_from_io_failure_on_every_judging_command() {
+    // `check` on the paper's scenario (cheap settings: the verdict is the same, the box's
+    // `physical` fails whatever the budget).
+    let quick = [
+        "check",
+        "--budget",
+        "0.1",
+        "--pairs",
+        "1",
+        "--region-samples",
+        "1",
+    ];
+    let o = armhand().args(quick).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "{e}");
+    assert!(
+        e.starts_with("error: ") && e.contains("conditions fail"),
+        "{e}"
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("verdict:"));
+    // The same command into a full standard output: an I/O failure, 1.
+    if let Ok(full) = fs::OpenOptions::new().write(true).open("/dev/full") {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_armhand"))
+            .args(quick)
+            .stdout(full)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.starts_with("error: "), "{e}");
+    }
+    // `tune` with a constraint no design meets: every output written, exit 4.
+    let d = tempfile::tempdir().unwrap();
+    let text = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/tune-paper.toml"
+    ))
+    .unwrap();
+    let mut s = String::new();
+    for line in text.lines() {
+        let l = match line.split('=').next().unwrap_or("").trim() {
+            "[tune]" => "[simulation]\nhorizon = 0.5\nsettle_time = 0.25\n\n[tune]".into(),
+            "solver" => "solver = \"nelder-mead\"".into(),
+            "evaluations" => "evaluations = 3".into(),
+            "samples" => "samples = 4".into(),
+            "validation_samples" => "validation_samples = 4".into(),
+            "torque_peak" => "torque_peak = 0.001".into(),
+            _ => line.to_string(),
+        };
+        s.push_str(&l);
+        s.push('\n');
+    }
+    fs::write(d.path().join("t.toml"), s).unwrap();
+    let o = armhand()
+        .current_dir(d.path())
+        .args(["tune", "t.toml", "--out", "o", "--quiet"])
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "{e}");
+    assert!(e.starts_with("error: infeasible"), "{e}");
+    assert!(d.path().join("o/tuned.toml").is_file());
+    let j: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.path().join("o/tune.json")).unwrap()).unwrap();
+    assert_eq!(j["status"], "infeasible");
+
+    // The table: in every command's --help, every man page, the README and robustness.md.
+    let readme =
+        fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    let robust = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/robustness.md"
+    ))
+    .unwrap();
+    let man = tempfile::tempdir().unwrap();
+    stdout(&["man", "--out", man.path().to_str().unwrap()]);
+    for code in 0..=4 {
+        assert!(
+            readme.contains(&format!("| `{code}` |")),
+            "README lacks exit {code}"
+        );
+        assert!(
+            robust.contains(&format!("| {code} |")),
+            "robustness.md lacks exit {code}"
+        );
+    }
+    for sub in SUBCOMMANDS {
+        let help = stdout(&[sub, "--help"]);
+        assert!(help.contains("Exit status:"), "{sub} --help");
+        for code in 0..=4 {
+            assert!(
+                help.contains(&format!("\n  {code}  ")),
+                "{sub} --help lacks {code}"
+            );
+        }
+        let page = fs::read_to_string(man.path().join(format!("armhand-{sub}.1"))).unwrap();
+        assert!(
+            page.contains(".SH \"EXIT STATUS\"\n.TP\n0\n"),
+            "armhand-{sub}.1"
+        );
+        assert!(
+            page.contains(".TP\n4\na verdict against"),
+            "armhand-{sub}.1"
+        );
+    }
+    assert!(stdout(&["--help"]).contains("  4  a verdict against"));
+}
+
+/// Conventions one command had and another lacked: `-j` on tune, `--quiet` on check and
+/// scenario, one `error:` prefix (exit 3 included), counts in the singular for one, the
+/// compare `--format` help naming its own file, and the README's sample run output being
+/// what `run` prints.
+#[test]
+fn j_quiet_error_prefix_plurals_and_the_readmes_sample_are_one_convention() {
+    let d = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| armhand().current_dir(d.path()).args(args).output().unwrap();
+    // -j on tune: parsed as --threads (0 is refused naming --threads, before any work).
+    fs::write(d.path().join("t.toml"), "[tune]\n").unwrap();
+    let o = run(&["tune", "t.toml", "-j", "0", "--out", "tj"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("--threads") && !e.contains("unexpected argument"),
+        "{e}"
+    );
+    // --quiet on check: nothing on stdout, the verdict in the exit code; on scenario: validates.
+    let o = run(&[
+        "check",
+        "-q",
+        "--budget",
+        "0.1",
+        "--pairs",
+        "1",
+        "--region-samples",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(4));
+    assert!(o.stdout.is_empty());
+    let o = run(&["scenario", "--quiet"]);
+    assert!(o.status.success() && o.stdout.is_empty() && o.stderr.is_empty());
+    fs::write(d.path().join("bad.toml"), "[hand]\nbeta = 1.0\n").unwrap();
+    let o = run(&["scenario", "-q", "bad.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).starts_with("error: bad.toml"));
+    // Exit 3 says `error:` as every failure does.
+    fs::write(
+        d.path().join("soe.toml"),
+        "[hand]\nbranch = \"sign-of-error\"\n",
+    )
+    .unwrap();
+    let o = run(&["run", "soe.toml", "--out", "soe", "-q"]);
+    assert_eq!(o.status.code(), Some(3));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.starts_with("error: the run did not complete: "), "{e}");
+    // Plurals: a one-sample sweep says "1 sample", check's well-posedness "1 solution".
+    let o = run(&["sweep", "--samples", "1", "-j", "1", "--out", "one"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("· 1 sample (") && !text.contains(" 1 samples"),
+        "{text}"
+    );
+    assert!(!text.contains(" 1 threads"), "{text}");
+    let o = run(&[
+        "check",
+        "--budget",
+        "0.1",
+        "--pairs",
+        "1",
+        "--region-samples",
+        "1",
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains(" 1 solution ") && !text.contains(" 1 solutions"),
+        "{text}"
+    );
+    // compare --format names compare's own table.
+    let help = stdout(&["compare", "--help"]);
+    assert!(help.contains("compare_samples.csv"), "{help}");
+    for line in help.lines().filter(|l| l.trim_start().starts_with("- csv")) {
+        assert!(!line.contains("`samples.csv`"), "{line}");
+    }
+    // The README's sample output is what `run` prints, the accuracy line included.
+    let readme =
+        fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    let start = readme
+        .find("```\narmhand 0.1.0 · scenario \"paper\"")
+        .unwrap()
+        + 4;
+    let sample = &readme[start..start + readme[start..].find("```").unwrap()];
+    let o = run(&["run"]);
+    assert!(o.status.success());
+    let printed = String::from_utf8(o.stdout).unwrap();
+    assert!(printed.contains("\naccuracy: "));
+    assert_eq!(sample, printed, "the README's sample run output is stale");
+}
+
+/// Every string literal of the sources reads as one line where it is one: a literal that
+/// breaks a line without `\` (its next line's indentation becomes part of the message), or a
+/// message with a run of spaces inside it, is a seam. Literals that start with white space or
+/// `\n` are table layout and keep their columns.
+#[test]
+fn no_string_literal_has_a_seam_from_wrapping() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let mut files = Vec::new();
+    for dir in ["armhand-cli/src", "armhand/src"] {
+        let mut stack = vec![std::path::Path::new(root).join(dir)];
+        while let Some(d) = stack.pop() {
+            for e in fs::read_dir(&d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p.extension().is_some_and(|x| x == "rs") {
+                    files.push(p);
+                }
+            }
+        }
+    }
+    assert!(files.len() > 40, "{} files", files.len());
+    let mut seams = Vec::new();
+    let mut literals = 0;
+    for f in &files {
+        let src = fs::read_to_string(f).unwrap();
+        for (line, lit) in string_literals(&src) {
+            literals += 1;
+            // `\` + newline + indentation is skipped by the compiler.
+            let mut flat = String::new();
+            let mut rest = lit.as_str();
+            while let Some(i) = rest.find("\\\n") {
+                flat.push_str(&rest[..i]);
+                rest = rest[i + 2..].trim_start();
+            }
+            flat.push_str(rest);
+            let raw_break = flat.contains("\n ") || flat.contains("\n\t");
+            let layout = flat.starts_with([' ', '\t']) || flat.starts_with("\\n");
+            let run = !layout && flat.trim_end().contains("   ");
+            if raw_break || run {
+                seams.push(format!("{}:{line}: {flat:?}", f.display()));
+            }
+        }
+    }
+    assert!(literals > 1000, "{literals} literals read");
+    assert!(seams.is_empty(), "seams:\n{}", seams.join("\n"));
+}
+
+/// The ordinary (not raw) string literals of Rust source with their line numbers, comments
+/// and character literals skipped.
+fn string_literals(src: &str) -> Vec<(usize, String)> {
+    let b = src.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'/' if b.get(i + 1) == Some(&b'/') => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if b.get(i + 1) == Some(&b'*') => {
+                i += 2;
+                while i + 1 < b.len() && !(b[i] == b'*' && b[i + 1] == b'/') {
+                    i += 1;
+                }
+                i += 2;
+            }
+            b'r' if (b.get(i + 1) == Some(&b'"') || b.get(i + 1) == Some(&b'#'))
+                && (i == 0 || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'_')) =>
+            {
+                let mut j = i + 1;
+                let mut hashes = 0;
+                while b.get(j) == Some(&b'#') {
+                    hashes += 1;
+                    j += 1;
+                }
+                if b.get(j) != Some(&b'"') {
+                    i += 1;
+                    continue;
+                }
+                let close = format!("\"{}", "#".repeat(hashes));
+                i = j + 1 + src[j + 1..].find(&close).unwrap() + close.len();
+            }
+            b'\'' => {
+                // A character literal ('x', '\n', '\'', '\u{..}') or a lifetime.
+                if b.get(i + 1) == Some(&b'\\') {
+                    i += 2;
+                    while i < b.len() && b[i] != b'\'' {
+                        i += 1;
+                    }
+                    i += 1;
+                } else {
+                    let c = src[i + 1..].chars().next().map_or(1, char::len_utf8);
+                    if b.get(i + 1 + c) == Some(&b'\'') {
+                        i += 2 + c;
+                    } else {
+                        i += 1;
+                    }
+                }
+            }
+            b'"' => {
+                let line = src[..i].matches('\n').count() + 1;
+                let mut j = i + 1;
+                while j < b.len() && b[j] != b'"' {
+                    j += if b[j] == b'\\' { 2 } else { 1 };
+                }
+                out.push((line, src[i + 1..j].to_string()));
+                i = j + 1;
+            }
+            _ => i += 1,
+        }
+    }
+    out
+}
+
+/// Every man page has EXIT STATUS and EXAMPLES; every example parses as written; no page
+/// refers to a page `man --out` does not write (`armhand-help(1)`).
+#[test]
+fn man_pages_have_exit_status_and_examples_that_parse_and_refer_to_written_pages() {
+    let dir = tempfile::tempdir().unwrap();
+    stdout(&["man", "--out", dir.path().to_str().unwrap()]);
+    let written: Vec<String> = fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    let mut pages = vec![("armhand".to_string(), stdout(&["man"]))];
+    for f in &written {
+        let name = f.strip_suffix(".1").unwrap().to_string();
+        pages.push((name, fs::read_to_string(dir.path().join(f)).unwrap()));
+    }
+    for (name, page) in &pages {
+        assert!(page.contains(".SH \"EXIT STATUS\""), "{name}");
+        assert!(page.contains(".SH EXAMPLES\n.TP\n\\fBarmhand"), "{name}");
+        // Every `armhand-x(1)` named is a page that was written.
+        for (i, _) in page.match_indices("armhand\\-") {
+            let rest = &page[i + "armhand\\-".len()..];
+            if let Some(end) = rest.find("(1)") {
+                let sub = &rest[..end];
+                if sub.bytes().all(|b| b.is_ascii_lowercase()) {
+                    let file = format!("armhand-{sub}.1");
+                    assert!(written.contains(&file), "{name} refers to {file}");
+                }
+            }
+        }
+        assert!(!page.contains("armhand\\-help"), "{name}");
+        let examples = armhand_cli::examples(name);
+        assert!(!examples.is_empty(), "{name} has no examples");
+        for (line, _) in examples {
+            let words: Vec<&str> = line
+                .split_whitespace()
+                .take_while(|w| *w != ">" && *w != "|")
+                .collect();
+            if name != "armhand" {
+                assert_eq!(words[1], &name["armhand-".len()..], "{line}");
+            }
+            if let Err(e) = armhand_cli::command().try_get_matches_from(&words) {
+                panic!("{name}: example `{line}` does not parse: {e}");
+            }
+        }
+    }
+    assert_eq!(pages.len(), SUBCOMMANDS.len() + 2);
+}
+
+/// Long work without a count shows a spinner with a name on a terminal (`check`, tune's
+/// validation, `report --check`), and nothing off one.
+#[test]
+fn long_silent_stages_show_a_named_spinner_on_a_terminal_only() {
+    let bin = assert_cmd::cargo::cargo_bin("armhand");
+    let d = tempfile::tempdir().unwrap();
+    let text = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/tune-paper.toml"
+    ))
+    .unwrap();
+    let mut s = String::new();
+    for line in text.lines() {
+        let l = match line.split('=').next().unwrap_or("").trim() {
+            "[tune]" => "[simulation]\nhorizon = 2.0\nsettle_time = 1.0\n\n[tune]".into(),
+            "solver" => "solver = \"nelder-mead\"".into(),
+            "evaluations" => "evaluations = 2".into(),
+            "samples" => "samples = 4".into(),
+            "validation_samples" => "validation_samples = 4".into(),
+            _ => line.to_string(),
+        };
+        s.push_str(&l);
+        s.push('\n');
+    }
+    fs::write(d.path().join("t.toml"), s).unwrap();
+    // Off a terminal: nothing on stderr but what a failure says.
+    let o = armhand()
+        .current_dir(d.path())
+        .args(["tune", "t.toml", "--out", "plain", "-q"])
+        .output()
+        .unwrap();
+    assert!(matches!(o.status.code(), Some(0 | 4)));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("validation on"));
+    let o = armhand()
+        .current_dir(d.path())
+        .args(["run", "--out", "r", "-q"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let on_terminal = |args: &str| {
+        let cmd = format!("{} {args} >/dev/null", bin.display());
+        std::process::Command::new("script")
+            .args(["-qec", &cmd, "/dev/null"])
+            .current_dir(d.path())
+            .output()
+            .ok()
+            .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+    };
+    let Some(drawn) = on_terminal("tune t.toml --out o") else {
+        eprintln!("no `script` (util-linux): terminal spinners not tested");
+        return;
+    };
+    assert!(
+        drawn.contains("tune · validation on 4 samples and the corners"),
+        "{drawn}"
+    );
+    let drawn = on_terminal("check --budget 0.5 --pairs 1 --region-samples 1").unwrap();
+    assert!(drawn.contains("check · "), "{drawn}");
+    let drawn = on_terminal("report r --check").unwrap();
+    assert!(drawn.contains("report · check"), "{drawn}");
+    assert!(d.path().join("r/report.html").is_file());
+    // Quiet: no spinner even on a terminal.
+    let drawn = on_terminal("report r --check -q").unwrap();
+    assert!(!drawn.contains("report · check"), "{drawn}");
+}
+
+/// tune.json's evaluation fields are in docs/columns.md, figures with their unit suffixes.
+#[test]
+fn tune_json_fields_are_in_the_vocabulary_table_with_units() {
+    let d = tempfile::tempdir().unwrap();
+    let text = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/tune-paper.toml"
+    ))
+    .unwrap();
+    let mut s = String::new();
+    for line in text.lines() {
+        let l = match line.split('=').next().unwrap_or("").trim() {
+            "[tune]" => "[simulation]\nhorizon = 0.5\nsettle_time = 0.25\n\n[tune]".into(),
+            "solver" => "solver = \"nelder-mead\"".into(),
+            "evaluations" => "evaluations = 2".into(),
+            "samples" => "samples = 4".into(),
+            "validation_samples" => "validation_samples = 4".into(),
+            _ => line.to_string(),
+        };
+        s.push_str(&l);
+        s.push('\n');
+    }
+    fs::write(d.path().join("t.toml"), s).unwrap();
+    let o = armhand()
+        .current_dir(d.path())
+        .args(["tune", "t.toml", "--out", "o", "-q"])
+        .output()
+        .unwrap();
+    assert!(matches!(o.status.code(), Some(0 | 4)));
+    let v: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.path().join("o/tune.json")).unwrap()).unwrap();
+    let names = documented_names();
+    let e = &v["best"];
+    let mut keys: Vec<&String> = e.as_object().unwrap().keys().collect();
+    keys.extend(e["terms"][0].as_object().unwrap().keys());
+    keys.extend(e["constraints"][0].as_object().unwrap().keys());
+    for k in keys {
+        assert!(
+            names.contains(k.as_str()),
+            "tune.json `{k}` not in docs/columns.md"
+        );
+        assert!(k != "index", "tune.json names its evaluation `index`");
+    }
+    assert!(e.get("endpoint_error_q99_m").is_some() && e.get("torque_peak_max_nm").is_some());
+}
+
+/// The Python package's `OUTCOMES` (the keys of `SweepResult.counts()`, zeros included) is the
+/// library's one table of outcome names, in its order.
+#[test]
+fn the_python_outcome_names_are_the_librarys() {
+    let py = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../armhand-py/python/armhand/__init__.py"
+    ))
+    .unwrap();
+    let start = py
+        .find("\nOUTCOMES = (\n")
+        .expect("OUTCOMES in __init__.py")
+        + 13;
+    let body = &py[start..start + py[start..].find("\n)").unwrap()];
+    let names: Vec<&str> = body
+        .lines()
+        .map(|l| l.trim().trim_end_matches(',').trim_matches('"'))
+        .filter(|l| !l.is_empty())
+        .collect();
+    let want: Vec<&str> = armhand::OutcomeKind::ALL.iter().map(|k| k.name()).collect();
+    assert_eq!(names, want);
+}

@@ -258,7 +258,7 @@ fn the_written_scenario_runs_and_passes_check() {
         .assert()
         .code(0);
     assert!(run_out.join("summary.json").is_file());
-    // ... and `check` accepts it: 0 (every condition holds) or 1 (a condition fails — the
+    // ... and `check` accepts it: 0 (every condition holds) or 4 (a condition fails — the
     // reference arm's ±50 % box does), never 2 (bad input).
     let check = armhand()
         .arg("check")
@@ -268,7 +268,7 @@ fn the_written_scenario_runs_and_passes_check() {
         .unwrap();
     let code = check.status.code().unwrap();
     assert!(
-        code == 0 || code == 1,
+        code == 0 || code == 4,
         "check exited {code}: {}",
         String::from_utf8_lossy(&check.stderr)
     );

@@ -41,7 +41,22 @@ fn bad_input(dir: &Path, args: &[&str]) -> String {
     let o = run(dir, args);
     let err = String::from_utf8_lossy(&o.stderr).to_string();
     assert_eq!(o.status.code(), Some(2), "armhand {args:?}: {err}");
+    assert_no_seam(&err);
     err
+}
+
+/// A message without a seam: no run of spaces inside a line (a wrapped string literal whose
+/// continuation kept its indentation reads "wait for it to                finish"); a
+/// TOML error's source excerpt is layout, not a seam.
+fn assert_no_seam(e: &str) {
+    for line in e.lines() {
+        // A TOML error's excerpt (`3 | kp = …`, `  |   ^^^`) keeps its columns.
+        let t = line.trim();
+        let excerpt = t.starts_with('|')
+            || t.split_once(" |")
+                .is_some_and(|(n, _)| n.bytes().all(|c| c.is_ascii_digit()));
+        assert!(excerpt || !t.contains("  "), "a run of spaces in: {line:?}");
+    }
 }
 
 /// The paper's scenario and uncertainty set on a short horizon, plus `extra` TOML.
@@ -373,7 +388,7 @@ fn a_sweep_whose_every_run_fails_still_writes_a_complete_summary() {
         dir.path(),
         &["sweep", "scenario.toml", "--samples", "20", "--out", "out"],
     );
-    assert!(String::from_utf8_lossy(&o.stdout).contains("worst: sample"));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("\nworst (the most severe failure"));
     let out = dir.path().join("out");
     let s = summary(&out);
     let c = &s["counts"];
@@ -503,4 +518,134 @@ fn the_shipped_sweep_example_runs() {
     assert_eq!(s["sweep"]["method"], "latin-hypercube");
     assert_eq!(s["sweep"]["parameters"].as_array().unwrap().len(), 8);
     assert_eq!(s["counts"]["total"], 6);
+}
+
+/// The worst sample follows docs/sweep.md's rule over samples.csv (the most severe kind, then
+/// the earliest failure, then the largest endpoint error, then the lowest index), and the
+/// terminal prints its numbers as `run` does (`-3.298791 kPa`, not `-3.2987912125134686e0`).
+#[test]
+fn the_worst_sample_is_the_stated_rules_and_reads_like_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = ok(
+        dir.path(),
+        &[
+            "sweep",
+            "--samples",
+            "60",
+            "--seed",
+            "0",
+            "-j",
+            "2",
+            "--out",
+            "out",
+        ],
+    );
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    let s = summary(&dir.path().join("out"));
+    let csv = fs::read_to_string(dir.path().join("out/samples.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (ks, kt, ke, kd) = (
+        col("outcome"),
+        col("outcome_t_s"),
+        col("endpoint_error_max_m"),
+        col("outcome_detail"),
+    );
+    let severity = |k: &str| match k {
+        "diverged" => 3,
+        "no-loop-solution" | "several-loop-solutions" | "loop-continuum" => 2,
+        "off-branch" => 1,
+        _ => 0,
+    };
+    let mut best: Option<(i32, f64, f64, i64, Vec<String>)> = None;
+    for l in lines {
+        let c: Vec<String> = l.split(',').map(str::to_string).collect();
+        let sev = severity(&c[ks]);
+        if sev == 0 {
+            continue;
+        }
+        let key = (
+            sev,
+            -c[kt].parse::<f64>().unwrap(),
+            c[ke].parse::<f64>().unwrap_or(f64::NEG_INFINITY),
+            -c[0].parse::<i64>().unwrap(),
+            c,
+        );
+        let better = match &best {
+            None => true,
+            Some(b) => (key.0, key.1, key.2, key.3)
+                .partial_cmp(&(b.0, b.1, b.2, b.3))
+                .unwrap()
+                .is_gt(),
+        };
+        if better {
+            best = Some(key);
+        }
+    }
+    let best = best.expect("the paper's set has failed samples");
+    assert_eq!(s["worst"]["sample"].as_i64(), Some(-best.3), "{text}");
+    assert_eq!(s["worst_failure"]["sample"], s["worst"]["sample"]);
+    let detail = &best.4[kd];
+    assert!(text.contains(detail.as_str()), "{detail} not in {text}");
+    // Numbers as run writes them: a pressure to 6 decimals, never Rust's `e0` form.
+    assert!(
+        !text.contains("e0 kPa") && !csv.contains("e0 kPa"),
+        "{text}"
+    );
+    if detail.contains("kPa") {
+        let p = detail
+            .split("pressure ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap();
+        assert_eq!(p.split('.').nth(1).map(str::len), Some(6), "{detail}");
+    }
+    assert!(
+        text.contains(" s ("),
+        "the worst line gives the time: {text}"
+    );
+    // One vocabulary: sweep.png/.svg's title counts the outcomes by the terminal's names
+    // ("off-branch 6", not "6 failed").
+    let outcomes = text
+        .lines()
+        .find_map(|l| l.strip_prefix("outcomes: "))
+        .unwrap();
+    let svg = fs::read_to_string(dir.path().join("out/sweep.svg")).unwrap();
+    assert!(svg.contains(&format!("— {outcomes}")), "{outcomes}");
+    assert!(!svg.contains(" failed · "));
+    // A failure is the worst, and the largest completed error is named beside it.
+    assert!(
+        text.contains("of the completed runs, the largest endpoint error: sample"),
+        "{text}"
+    );
+}
+
+/// docs/sweep.md sizes cluster jobs from the per-sample CPU time it measures, not from an
+/// older figure: the cluster section's bold figure is the measured one.
+#[test]
+fn the_cluster_section_sizes_jobs_from_the_measured_per_sample_time() {
+    let doc =
+        fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/sweep.md")).unwrap();
+    let figure = |text: &str| {
+        let end = text
+            .find(" ms of CPU per")
+            .expect("a per-sample CPU figure");
+        let start = text[..end].rfind("**").expect("in bold") + 2;
+        text[start..end].to_string()
+    };
+    let cluster = &doc[doc.find("Resources come from the submitter").unwrap()..];
+    let cluster = &cluster[..cluster.find("\n\n").unwrap()];
+    let measured = &doc[doc.find("It took 2 h 8 min").unwrap()..];
+    assert_eq!(figure(cluster), figure(measured), "{cluster}");
+    assert!(!cluster.contains("about 1 ms of CPU per sample"));
+    // The worked example is that figure's arithmetic: 15,625 samples a task on 2 CPUs.
+    let ms: f64 = figure(cluster).parse().unwrap();
+    let secs = 1_000_000.0 / 64.0 * ms * 1e-3 / 2.0;
+    assert!(
+        cluster.contains(&format!("≈ {secs:.0} s a task")),
+        "{secs}: {cluster}"
+    );
 }

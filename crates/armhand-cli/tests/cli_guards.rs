@@ -813,3 +813,48 @@ fn negative_option_values_name_the_option_and_the_bound() {
         assert!(!e.contains("unexpected argument"), "{e}");
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// 8. `check --certify-box` under a time budget.
+
+/// A budget too small for the certificate's SDPs stops them cleanly: the check ends with
+/// its verdict, the arm's condition estimated only (never certified), and what was cut
+/// listed under `not_done`.
+#[test]
+fn a_spent_budget_leaves_the_certificate_estimated_and_says_what_was_not_done() {
+    let t = tempfile::tempdir().unwrap();
+    let o = run(
+        t.path(),
+        &[
+            "check",
+            "--certify-box",
+            "--budget",
+            "0.5",
+            "--pairs",
+            "1",
+            "--region-samples",
+            "1",
+            "--json",
+        ],
+    );
+    // The paper's box fails conditions whatever the budget: a verdict against, not an error.
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let cut = v["not_done"].as_array().expect("not_done listed");
+    assert!(!cut.is_empty(), "{v}");
+    assert!(
+        cut.iter()
+            .all(|c| c.as_str().unwrap().contains("estimated")),
+        "{cut:?}"
+    );
+    let cert = &v["arm_certificate"];
+    assert_eq!(cert["verdict"], "estimated-only", "{cert}");
+    assert!(cert["upper_bound"].is_null(), "{cert}");
+    // Without a budget nothing is listed as not done.
+    let o = run(
+        t.path(),
+        &["check", "--pairs", "1", "--region-samples", "1", "--json"],
+    );
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v.get("not_done").is_none(), "{v}");
+}

@@ -27,6 +27,13 @@ create_exception!(
     "Input that cannot be used (a sweep's settings, identification data, a controller call)."
 );
 
+create_exception!(
+    _armhand,
+    OffBranchError,
+    PyRuntimeError,
+    "A controller's commanded pressure left the finger's operating branch: where `armhand run` ends with the outcome off-branch, `Controller.pressures` raises this (the observers not advanced)."
+);
+
 fn scenario_error(label: Option<&str>, e: impl std::fmt::Display) -> PyErr {
     match label {
         Some(l) => ScenarioError::new_err(format!("{l}: invalid scenario: {e}")),
@@ -731,7 +738,12 @@ struct PyController {
 }
 
 fn controller_err(e: armhand::controller::ControllerError) -> PyErr {
-    InputError::new_err(e.to_string())
+    match e {
+        armhand::controller::ControllerError::OffBranch { .. } => {
+            OffBranchError::new_err(e.to_string())
+        }
+        e => InputError::new_err(e.to_string()),
+    }
 }
 
 #[pymethods]
@@ -898,6 +910,7 @@ impl PyPlant {
 fn _armhand(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("InputError", m.py().get_type::<InputError>())?;
+    m.add("OffBranchError", m.py().get_type::<OffBranchError>())?;
     m.add("__version__", armhand::summary::PROGRAM.version)?;
     m.add_class::<PyScenario>()?;
     m.add_class::<PyController>()?;

@@ -172,17 +172,23 @@ def test_controller_errors():
         c.pressures(0.0, [0.1, 0.2, float("inf")])
 
 
-def test_delayed_force_measurement_diverges():
+def test_delayed_force_measurement_leaves_the_branch():
     """findings §3: with the force measured one sample late the loop is the iteration
-    y_k = (β y_{k−1} − r)/(β − 1) (up to the observer), growing by β/(β − 1) per step."""
+    y_k = (β y_{k−1} − r)/(β − 1) (up to the observer), growing by β/(β − 1) per step, so
+    the commanded pressure soon leaves the operating branch. The controller says so as
+    `armhand run` would (its outcome off-branch), instead of settling on the other branch."""
     s = Scenario.default()
     c, plant = Controller(s), Plant(s)
     a = plant.true_gains[0][0]
     y = [0.05] * 3
-    peak = 0.0
-    for k in range(60):
-        t = k * s.step
-        p = c.pressures(t, y)
-        y = [a * (pi + plant.pressure_disturbance(t)) for pi in p]
-        peak = max(peak, abs(y[0]))
-    assert peak > 1e3
+    with pytest.raises(armhand.OffBranchError, match="off-branch at t = ") as e:
+        for k in range(60):
+            t = k * s.step
+            p = c.pressures(t, y)
+            assert all(pi >= 0.0 for pi in p)
+            y = [a * (pi + plant.pressure_disturbance(t)) for pi in p]
+    assert isinstance(e.value, RuntimeError)
+    assert "positive operating branch" in str(e.value)
+    # Nothing advanced: the same call is refused again.
+    with pytest.raises(armhand.OffBranchError):
+        c.pressures(t + 0.5 * s.step, y)

@@ -69,6 +69,24 @@ pub enum ControllerError {
     /// The joint reference cannot be built at `t` (out of reach, singular).
     #[error(transparent)]
     Reference(#[from] ReferenceError),
+    /// A commanded pressure left the finger's operating branch: where `armhand run` ends
+    /// with the outcome `off-branch`, the controller refuses the sample (its observers not
+    /// advanced), so that a loop driving it stops there too.
+    #[error(
+        "off-branch at t = {t} s: finger {finger}'s pressure {pressure} kPa is off its {} \
+         operating branch (armhand run ends here with the outcome off-branch)",
+        branch.name()
+    )]
+    OffBranch {
+        /// time, s.
+        t: f64,
+        /// finger (1-based).
+        finger: usize,
+        /// the commanded pressure `u_p`, kPa.
+        pressure: f64,
+        /// the operating branch.
+        branch: crate::finger::Branch,
+    },
     /// The number of forces is not the number of fingers.
     #[error("got {got} forces for {fingers} fingers")]
     FingerCount {
@@ -257,6 +275,9 @@ pub struct HandLaw {
     pub b2_inverse: B2Inverse,
     /// `R`, the observer's model inverse.
     pub r: R,
+    /// The operating branch the scenario declares (`None`: the sign-of-error rule, which
+    /// follows either).
+    pub operating: Option<crate::finger::Branch>,
     estimate: f64,
 }
 
@@ -267,6 +288,7 @@ impl HandLaw {
             beta: c.lp.a2.beta,
             b2_inverse: c.lp.b2_inverse,
             r: c.observer.r,
+            operating: c.operating,
             estimate: 0.0,
         }
     }
@@ -364,7 +386,11 @@ impl<L: SampledArmLaw> Controller<L> {
     ///
     /// # Errors
     ///
-    /// A time not after the previous call's, a non-finite force, a wrong number of forces.
+    /// A time not after the previous call's, a non-finite force, a wrong number of forces;
+    /// a commanded pressure off the finger's declared operating branch
+    /// ([`ControllerError::OffBranch`], as `armhand run` ends `off-branch`; the controller
+    /// knows the pressure it commands, not the plant's disturbance `u_d` that `run` adds).
+    /// On an error no observer is advanced.
     pub fn pressures(
         &mut self,
         t: f64,
@@ -373,6 +399,19 @@ impl<L: SampledArmLaw> Controller<L> {
     ) -> Result<(), ControllerError> {
         self.check_hand(t, forces)?;
         let r = self.force_reference(t);
+        for (i, (law, &y)) in self.hand.iter().zip(forces).enumerate() {
+            let pressure = law.pressure(r, y);
+            if let Some(branch) = law.operating {
+                if !branch.contains(pressure) {
+                    return Err(ControllerError::OffBranch {
+                        t,
+                        finger: i + 1,
+                        pressure,
+                        branch,
+                    });
+                }
+            }
+        }
         for ((law, &y), p) in self.hand.iter_mut().zip(forces).zip(out.iter_mut()) {
             *p = law.step(r, y);
         }
@@ -447,6 +486,61 @@ mod tests {
                 assert!((p[i] - traj.pressure[i][k]).abs() < 1e-12, "k {k}");
             }
         }
+    }
+
+    /// The force fed one sample late (the plant's response to the previous pressure, the
+    /// obvious mistake) drives a finger's commanded pressure off its operating branch; the
+    /// controller refuses that sample, as `armhand run` ends `off-branch`, and leaves its
+    /// observers where they were.
+    #[test]
+    fn a_pressure_off_the_operating_branch_is_refused_not_settled_on() {
+        use crate::finger::{Branch, ForceModel};
+        use crate::operator::Operator;
+        let sc = Scenario::paper();
+        let mut c = Controller::new(&sc);
+        let plants: Vec<ForceModel> = sc.finger_channels().iter().map(|f| f.lp.plant).collect();
+        let mut late = vec![0.0; 3];
+        let mut p = vec![0.0; 3];
+        let mut refused = None;
+        for k in 0..sc.samples() {
+            let t = k as f64 * sc.step();
+            let ud = sc.spec().hand.disturbance.at(t);
+            match c.pressures(t, &late, &mut p) {
+                Ok(()) => {
+                    for i in 0..3 {
+                        assert!(c.hand[i].operating.unwrap().contains(p[i]), "k {k}");
+                        late[i] = plants[i].apply(&(p[i] + ud));
+                    }
+                }
+                Err(e) => {
+                    refused = Some((k, e));
+                    break;
+                }
+            }
+        }
+        let (k, e) = refused.expect("the late force leaves the branch");
+        let ControllerError::OffBranch {
+            t,
+            finger,
+            pressure,
+            branch,
+        } = e.clone()
+        else {
+            panic!("{e}");
+        };
+        assert_eq!(t, k as f64 * sc.step());
+        assert_eq!(branch, Branch::Positive);
+        assert!(pressure < 0.0 && (1..=3).contains(&finger), "{e}");
+        assert!(e.to_string().contains("off-branch"), "{e}");
+        // Refused: the observers did not move, so the same call is refused again.
+        let estimates: Vec<f64> = c.hand.iter().map(HandLaw::estimate).collect();
+        let t_next = t + 0.5 * sc.step();
+        assert!(matches!(
+            c.pressures(t_next, &late, &mut p),
+            Err(ControllerError::OffBranch { .. })
+        ));
+        let after: Vec<f64> = c.hand.iter().map(HandLaw::estimate).collect();
+        assert_eq!(estimates, after);
     }
 
     /// A plant outside the simulator: the true arm under the held torque and the

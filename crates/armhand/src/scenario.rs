@@ -903,7 +903,8 @@ impl ScenarioSpec {
                         "arm.disturbance.frequency",
                         f_arm,
                         format!(
-                            "must be ≤ {MAX_DISTURBANCE_PERIODS:e} periods / simulation.horizon                              = {bound:?} Hz: each period costs the integrator tens of steps"
+                            "must be ≤ {MAX_DISTURBANCE_PERIODS:e} periods / simulation.horizon = \
+                             {bound:?} Hz: each period costs the integrator tens of steps"
                         ),
                     ));
                 }

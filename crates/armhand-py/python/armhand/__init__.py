@@ -28,7 +28,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Union
 import numpy as np
 
 from . import _armhand
-from ._armhand import InputError, ScenarioError
+from ._armhand import InputError, OffBranchError, ScenarioError
 
 __version__ = _armhand.__version__
 
@@ -37,6 +37,7 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "InputError",
+    "OffBranchError",
     "run",
     "RunResult",
     "check",
@@ -536,7 +537,12 @@ class Controller:
 
     def pressures(self, t: float, forces: Iterable[float]) -> np.ndarray:
         """Commanded pressures (kPa, before the plant's pressure disturbance) for the finger
-        forces (N) measured at ``t`` (s); advances the observers."""
+        forces (N) measured at ``t`` (s); advances the observers.
+
+        Raises :class:`OffBranchError` (a ``RuntimeError``) when a commanded pressure is off
+        the finger's declared operating branch, where ``armhand run`` ends with the outcome
+        ``off-branch`` (the observers are then not advanced); :class:`InputError` for a time
+        not after the previous call's, a non-finite force or a wrong number of forces."""
         return np.array(self._native.pressures(float(t), [float(f) for f in forces]))
 
     def pressure_law(self, t: float) -> np.ndarray:

@@ -10,8 +10,8 @@ def test_every_public_name_is_documented_and_stubbed():
     stub = (pathlib.Path(armhand.__file__).parent / "__init__.pyi").read_text()
     for name in armhand.__all__:
         obj = getattr(armhand, name)
-        if name == "RUN_COLUMNS":
-            assert "RUN_COLUMNS" in stub
+        if isinstance(obj, (tuple, list)):  # the constants RUN_COLUMNS, OUTCOMES
+            assert f"{name}: Tuple[str, ...]" in stub, name
             continue
         assert inspect.getdoc(obj), name
         assert f"def {name}(" in stub or f"class {name}" in stub, name

@@ -95,3 +95,53 @@ def test_missing_file():
         Scenario.from_toml(armhand.__file__ + ".missing/x.toml") if False else Scenario.from_toml(
             __import__("pathlib").Path("/nonexistent/x.toml")
         )
+
+
+def test_a_scenario_is_a_python_object_like_others(tmp_path):
+    """Issue 26 item 9: a keyword constructor and from_dict, the mapping protocol over the
+    TOML paths, pickle and deepcopy, and a file named by a string that does not exist."""
+    import copy
+    import pickle
+
+    import armhand
+    from armhand import Scenario, ScenarioError
+
+    s = Scenario()
+    assert s == Scenario.default()
+    t = Scenario(arm__kp=300.0)
+    assert t["arm.kp"] == 300.0 and t == Scenario({"arm.kp": 300.0})
+    with pytest.raises(ScenarioError):
+        Scenario(arm__kp=-1.0)
+    # The mapping over the paths: every path reads, `in` agrees, len counts them.
+    paths = list(s)
+    assert len(s) == len(paths) > 20
+    assert "arm.kp" in paths and "arm.kp" in s
+    assert "arm.no_such_field" not in s and 3 not in s
+    for p in paths:
+        s[p]
+    # from_dict inverts to_dict; pickle and deepcopy give an equal, independent scenario.
+    assert Scenario.from_dict(t.to_dict()) == t
+    u = pickle.loads(pickle.dumps(t))
+    assert u == t
+    v = copy.deepcopy(t)
+    v["arm.kp"] = 310.0
+    assert t["arm.kp"] == 300.0 and v != t
+    # A string naming a file that does not exist is said so, not parsed as TOML.
+    missing = str(tmp_path / "typo.toml")
+    with pytest.raises(ScenarioError, match="cannot read scenario file .*typo.toml"):
+        Scenario.from_toml(missing)
+    with pytest.raises(ScenarioError, match="typo.toml"):
+        Scenario.from_toml("typo.toml")
+    with pytest.raises(ScenarioError, match="cannot read"):
+        Scenario.load(missing)
+    assert Scenario.loads('[arm]\nkp = 300.0\n') == t
+
+
+def test_controller_arguments_are_named():
+    from armhand import Controller, InputError
+
+    c = Controller()
+    with pytest.raises(InputError, match="`q`: two joint angles"):
+        c.torques(0.0, [0.0, 0.0, 0.0], [0.0, 0.0])
+    with pytest.raises(InputError, match="`dq`: two joint velocities"):
+        c.torques(0.0, [0.0, 0.0], 5.0)

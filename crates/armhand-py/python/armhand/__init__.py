@@ -75,21 +75,68 @@ RUN_COLUMNS = (
 class Scenario:
     """A validated scenario: every field of the scenario file, with its default.
 
+    ``Scenario()`` is the reference scenario; ``Scenario(arm__kp=300)`` or
+    ``Scenario({"arm.kp": 300})`` the same with fields set (as :meth:`replace`).
     Fields are read and set by their TOML paths: ``s["arm.kp"]``, ``s["arm.kp"] = 300``,
-    ``s["hand.fingers[0].model"]``. Setting validates at once and raises
-    :class:`ScenarioError` (a ``ValueError``) with the CLI's message, leaving the scenario
-    unchanged. :meth:`replace` returns a changed copy.
+    ``s["hand.fingers[0].model"]``; ``"arm.kp" in s``, ``len(s)`` and ``for path in s``
+    treat the scenario as a mapping from those paths to values (every field that has a
+    value). Setting validates at once and raises :class:`ScenarioError` (a ``ValueError``)
+    with the CLI's message, leaving the scenario unchanged. :meth:`replace` returns a changed
+    copy. A scenario pickles and copies (``pickle``, ``copy.deepcopy``, so multiprocessing
+    and joblib can ship one) by its TOML text.
     """
 
     __slots__ = ("_native",)
 
-    def __init__(self, _native: "_armhand.NativeScenario") -> None:
-        self._native = _native
+    def __init__(self, changes: Optional[Mapping[str, Any]] = None, /, **kw: Any) -> None:
+        native = _armhand.NativeScenario.default()
+        if changes or kw:
+            native = Scenario._wrap(native).replace(changes, **kw)._native
+        self._native = native
+
+    @classmethod
+    def _wrap(cls, native: "_armhand.NativeScenario") -> "Scenario":
+        s = object.__new__(cls)
+        s._native = native
+        return s
 
     @staticmethod
     def default() -> "Scenario":
         """The reference scenario ("paper"), the CLI's embedded default."""
-        return Scenario(_armhand.NativeScenario.default())
+        return Scenario._wrap(_armhand.NativeScenario.default())
+
+    @staticmethod
+    def from_dict(d: Mapping[str, Any]) -> "Scenario":
+        """A scenario from nested dicts and lists as :meth:`to_dict` gives them (a section or
+        field left out takes its default; ``None`` is a field without a value)."""
+
+        def strip(v: Any) -> Any:
+            if isinstance(v, Mapping):
+                return {k: strip(x) for k, x in v.items() if x is not None}
+            if isinstance(v, (list, tuple)):
+                return [strip(x) for x in v]
+            return v
+
+        if not isinstance(d, Mapping):
+            raise TypeError(f"from_dict takes a mapping, not {type(d).__name__}")
+        return Scenario._wrap(_armhand.NativeScenario.default().replace(strip(d)))
+
+    @staticmethod
+    def load(path: Union[str, "os.PathLike[str]"]) -> "Scenario":
+        """A scenario from the TOML file at ``path`` (as ``tomllib.load``; a missing file is a
+        :class:`ScenarioError` naming it)."""
+        path = os.fspath(path)
+        try:
+            with open(path, encoding="utf-8") as f:
+                text = f.read()
+        except OSError as e:
+            raise ScenarioError(f"cannot read scenario file {path}: {e.strerror or e}") from None
+        return Scenario._wrap(_armhand.NativeScenario.from_toml(text, path))
+
+    @staticmethod
+    def loads(text: str) -> "Scenario":
+        """A scenario from TOML text (as ``tomllib.loads``)."""
+        return Scenario._wrap(_armhand.NativeScenario.from_toml(text))
 
     @staticmethod
     def from_toml(text_or_path: Union[str, "os.PathLike[str]"]) -> "Scenario":
@@ -99,20 +146,22 @@ class Scenario:
         Raises :class:`ScenarioError` with the CLI's message (for a file, prefixed with its
         path, as ``armhand run FILE`` prints after ``error: ``).
         """
-        if isinstance(text_or_path, os.PathLike) or (
+        if isinstance(text_or_path, os.PathLike):
+            return Scenario.load(text_or_path)
+        if (
             isinstance(text_or_path, str)
             and "\n" not in text_or_path
             and "=" not in text_or_path
-            and os.path.isfile(text_or_path)
+            and (
+                os.path.isfile(text_or_path)
+                or text_or_path.endswith(".toml")
+                or os.sep in text_or_path
+            )
         ):
-            path = os.fspath(text_or_path)
-            try:
-                with open(path, encoding="utf-8") as f:
-                    text = f.read()
-            except OSError as e:
-                raise ScenarioError(f"cannot read scenario file {path}: {e}") from None
-            return Scenario(_armhand.NativeScenario.from_toml(text, path))
-        return Scenario(_armhand.NativeScenario.from_toml(text_or_path))
+            # One line, no `=`, and named like a file: a path (a missing one is said so,
+            # not parsed as TOML). Use load/loads to say which.
+            return Scenario.load(text_or_path)
+        return Scenario.loads(text_or_path)
 
     def to_toml(self) -> str:
         """The scenario as the commented TOML file ``armhand scenario`` prints."""
@@ -135,7 +184,7 @@ class Scenario:
         Keyword arguments use ``__`` for the dots: ``replace(arm__kp=300)``."""
         all_changes = dict(changes or {})
         all_changes.update({k.replace("__", "."): v for k, v in kw.items()})
-        return Scenario(self._native.replace(all_changes))
+        return Scenario._wrap(self._native.replace(all_changes))
 
     @property
     def samples(self) -> int:
@@ -147,11 +196,63 @@ class Scenario:
         """The step ``h`` (s)."""
         return self._native.step()
 
+    def _paths(self) -> List[str]:
+        def walk(prefix: str, v: Any):
+            if isinstance(v, dict):
+                for k, x in v.items():
+                    yield from walk(f"{prefix}.{k}" if prefix else k, x)
+            elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+                for i, x in enumerate(v):
+                    yield from walk(f"{prefix}[{i}]", x)
+            elif v is not None:
+                yield prefix
+
+        return list(walk("", self.to_dict()))
+
+    def __contains__(self, path: object) -> bool:
+        if not isinstance(path, str):
+            return False
+        try:
+            self._native.get(path)
+        except (KeyError, IndexError, ValueError):
+            return False
+        return True
+
+    def __iter__(self):
+        return iter(self._paths())
+
+    def __len__(self) -> int:
+        return len(self._paths())
+
+    def keys(self) -> List[str]:
+        """Every field's TOML path (those with a value), in the file's order."""
+        return self._paths()
+
+    def __reduce__(self):
+        return (Scenario.loads, (self.to_toml(),))
+
+    def __copy__(self) -> "Scenario":
+        return Scenario._wrap(self._native)
+
+    def __deepcopy__(self, memo: Any) -> "Scenario":
+        return Scenario.loads(self.to_toml())
+
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Scenario) and self._native == other._native
 
     def __repr__(self) -> str:
         return f"Scenario(name={self['name']!r}, samples={self.samples}, step={self.step})"
+
+
+def _pair(name: str, v: Any, what: str) -> tuple:
+    """Two floats, one per joint, or an :class:`InputError` naming the argument."""
+    try:
+        xs = [float(x) for x in v]
+    except TypeError:
+        raise InputError(f"`{name}`: two joint {what} expected, got {type(v).__name__}") from None
+    if len(xs) != 2:
+        raise InputError(f"`{name}`: two joint {what} expected, got {len(xs)}")
+    return xs[0], xs[1]
 
 
 class RunResult:
@@ -524,9 +625,9 @@ class Controller:
         it; without it the controller's own integral (class doc). Raises
         :class:`InputError` for a time not after the previous call's or a non-finite
         measurement."""
-        q1, q2 = q
-        d1, d2 = dq
-        i = None if integral is None else tuple(float(v) for v in integral)
+        q1, q2 = _pair("q", q, "angles (rad)")
+        d1, d2 = _pair("dq", dq, "velocities (rad/s)")
+        i = None if integral is None else _pair("integral", integral, "integrals (rad·s)")
         return np.array(self._native.torques(float(t), float(q1), float(q2), float(d1), float(d2), i))
 
     @property

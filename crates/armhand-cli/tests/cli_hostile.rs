@@ -8,6 +8,9 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::assert_no_seam;
+
 fn armhand(dir: &Path) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_armhand"));
     c.current_dir(dir);
@@ -20,20 +23,6 @@ fn run(dir: &Path, args: &[&str]) -> Output {
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// A message without a seam: no run of spaces inside a line (a wrapped string literal whose
-/// continuation kept its indentation reads "wait for it to                finish"); a
-/// TOML error's source excerpt is layout, not a seam.
-fn assert_no_seam(e: &str) {
-    for line in e.lines() {
-        // A TOML error's excerpt (`3 | kp = …`, `  |   ^^^`) keeps its columns.
-        let t = line.trim();
-        let excerpt = t.starts_with('|')
-            || t.split_once(" |")
-                .is_some_and(|(n, _)| n.bytes().all(|c| c.is_ascii_digit()));
-        assert!(excerpt || !t.contains("  "), "a run of spaces in: {line:?}");
-    }
 }
 
 /// Exit 2, no panic, no seam, every needle in the message, and `out` not created.

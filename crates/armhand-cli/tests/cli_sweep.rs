@@ -7,6 +7,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::assert_no_seam;
+
 const OUTPUTS: [&str; 5] = [
     "samples.csv",
     "summary.json",
@@ -43,20 +46,6 @@ fn bad_input(dir: &Path, args: &[&str]) -> String {
     assert_eq!(o.status.code(), Some(2), "armhand {args:?}: {err}");
     assert_no_seam(&err);
     err
-}
-
-/// A message without a seam: no run of spaces inside a line (a wrapped string literal whose
-/// continuation kept its indentation reads "wait for it to                finish"); a
-/// TOML error's source excerpt is layout, not a seam.
-fn assert_no_seam(e: &str) {
-    for line in e.lines() {
-        // A TOML error's excerpt (`3 | kp = …`, `  |   ^^^`) keeps its columns.
-        let t = line.trim();
-        let excerpt = t.starts_with('|')
-            || t.split_once(" |")
-                .is_some_and(|(n, _)| n.bytes().all(|c| c.is_ascii_digit()));
-        assert!(excerpt || !t.contains("  "), "a run of spaces in: {line:?}");
-    }
 }
 
 /// The paper's scenario and uncertainty set on a short horizon, plus `extra` TOML.

@@ -135,6 +135,15 @@ def test_a_scenario_is_a_python_object_like_others(tmp_path):
     with pytest.raises(ScenarioError, match="cannot read"):
         Scenario.load(missing)
     assert Scenario.loads('[arm]\nkp = 300.0\n') == t
+    # Only regular files of bounded size are read: a device or a folder is refused unread.
+    with pytest.raises(ScenarioError, match="not a regular file"):
+        Scenario.load("/dev/zero")
+    with pytest.raises(ScenarioError, match="not a regular file"):
+        Scenario.from_toml(tmp_path)
+    big = tmp_path / "big.toml"
+    big.write_text("# " + "x" * (1 << 20) + "\n")
+    with pytest.raises(ScenarioError, match="at most 1048576"):
+        Scenario.load(big)
 
 
 def test_controller_arguments_are_named():

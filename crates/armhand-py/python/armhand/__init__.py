@@ -125,12 +125,26 @@ class Scenario:
     def load(path: Union[str, "os.PathLike[str]"]) -> "Scenario":
         """A scenario from the TOML file at ``path`` (as ``tomllib.load``; a missing file is a
         :class:`ScenarioError` naming it)."""
+        import stat
+
         path = os.fspath(path)
+        limit = 1 << 20  # the CLI's bound on a scenario file (README's bounds table)
         try:
+            st = os.stat(path)
+            if not stat.S_ISREG(st.st_mode):
+                raise ScenarioError(
+                    f"scenario file {path}: not a regular file (a folder, FIFO or device is not read)"
+                )
+            if st.st_size > limit:
+                raise ScenarioError(f"scenario file {path}: {st.st_size} bytes; at most {limit} are accepted")
             with open(path, encoding="utf-8") as f:
-                text = f.read()
+                text = f.read(limit + 1)
         except OSError as e:
             raise ScenarioError(f"cannot read scenario file {path}: {e.strerror or e}") from None
+        except UnicodeDecodeError:
+            raise ScenarioError(f"scenario file {path}: not UTF-8 text") from None
+        if len(text) > limit:
+            raise ScenarioError(f"scenario file {path}: more than {limit} bytes; at most {limit} are accepted")
         return Scenario._wrap(_armhand.NativeScenario.from_toml(text, path))
 
     @staticmethod

@@ -14,6 +14,7 @@ use crate::error::{FieldError, Inequality, PhysicalityError};
 use crate::finger::FingerGains;
 use crate::hand::FingerChannel;
 use crate::kinematics::Links;
+use crate::lanes::Lanes;
 use crate::operator::Operator;
 use crate::path::{quintic, JointReference, ReferenceError, TanhPath, TanhReference};
 use crate::rcf::arm::{ArmFactorization, ArmRcf, A1, D1};
@@ -1052,6 +1053,20 @@ struct Piecewise {
     splits: Vec<(usize, f64, [[f64; 8]; 6])>,
 }
 
+/// `Σ c[k] σ^k`, channel by channel, by Horner's rule in any number of [`Lanes`] (lane `i`
+/// evaluates its own coefficients at its own `σ`): the one evaluation of
+/// [`Tables::interpolate`], on one sample and in a sweep's lanes.
+#[inline(always)]
+pub(crate) fn horner<T: Lanes>(c: &[[T; 8]; 6], sigma: T) -> [T; 8] {
+    let mut acc = c[5];
+    for ck in c[..5].iter().rev() {
+        for (a, &x) in acc.iter_mut().zip(ck) {
+            *a = *a * sigma + x;
+        }
+    }
+    acc
+}
+
 /// The monomial coefficients in `σ` of the Lagrange basis polynomials `ℓ_m` (`m = 0..5`) of
 /// the six nodes at `σ_m = m − o`.
 fn lagrange_basis(o: f64) -> [[f64; 6]; 6] {
@@ -1140,6 +1155,23 @@ impl Tables {
         if self.piecewise.coef.is_empty() {
             return self.interpolate_lagrange(t);
         }
+        let (c, sigma) = self.piece_at(t);
+        let acc = horner(c, sigma);
+        let r = Jet::new(
+            Vec2::new(acc[0], acc[1]),
+            Vec2::new(acc[2], acc[3]),
+            Vec2::new(acc[4], acc[5]),
+            Vec2::zeros(),
+        );
+        (r, Vec2::new(acc[6], acc[7]))
+    }
+
+    /// The polynomial [`Tables::interpolate`] evaluates at `t` and its argument `σ ∈ [0, 1)`
+    /// (past the last interval, beyond 1): the coefficients of `σ^k`, channel by channel
+    /// (`r1`, `ṙ1`, `r̈1`, `D1(r1)`, two joints each). Needs the piecewise form (six nodes or
+    /// more; [`Tables::interpolates`]).
+    #[inline]
+    pub(crate) fn piece_at(&self, t: f64) -> (&[[f64; 8]; 6], f64) {
         let u = (t * self.inv_half_step).max(0.0);
         let last = self.piecewise.coef.len() - 1;
         let j = (u as usize).min(last);
@@ -1150,19 +1182,7 @@ impl Tables {
                 c = cs;
             }
         }
-        let mut acc = c[5];
-        for ck in c[..5].iter().rev() {
-            for (a, &x) in acc.iter_mut().zip(ck) {
-                *a = *a * sigma + x;
-            }
-        }
-        let r = Jet::new(
-            Vec2::new(acc[0], acc[1]),
-            Vec2::new(acc[2], acc[3]),
-            Vec2::new(acc[4], acc[5]),
-            Vec2::zeros(),
-        );
-        (r, Vec2::new(acc[6], acc[7]))
+        (c, sigma)
     }
 
     /// The stencil interpolation [`Tables::interpolate`]'s polynomials are expanded from,

@@ -19,7 +19,8 @@
 
 use crate::arm::ArmParams;
 use crate::control::{ArmSignals, FingerLaw, RrcfArm};
-use crate::dopri5::{Dopri5, FailureReason, StepCounts};
+use crate::dopri5::{stages, Dopri5, Dopri5Failure, FailureReason, StepCounts, Try, Verdict};
+use crate::lanes::Lanes;
 use crate::finger::Branch;
 use crate::hand::{FingerChannel, FingerFailure};
 use crate::operator::Operator;
@@ -185,6 +186,47 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> OdeSystem<6> for ClosedArm<
         let ddq = self.truth.forward_dynamics(&q, &dq, &tau);
         let r = &r1.w;
         *dx = ArmState::new(dq[0], dq[1], ddq[0], ddq[1], r[0] - q[0], r[1] - q[1]);
+    }
+}
+
+impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
+    /// The right-hand side in [`Lanes`]: lane `i` is `arms[i]`'s [`OdeSystem::rhs`] at
+    /// `(t[i], x[i])`, to the bit. The reference, the law and the disturbance are each lane's
+    /// own scalar code (they read tables at the lane's own time); the dynamics, which all
+    /// lanes share in form, run in the lanes ([`crate::arm::forward_dynamics`], the scalar
+    /// rhs's own function).
+    #[inline(always)]
+    fn rhs_lanes<T: Lanes>(arms: &[&Self], t: T, x: &[T; 6]) -> [T; 6] {
+        let mut tau = [[0.0; 2]; 4];
+        let mut r = [[0.0; 2]; 4];
+        for (i, a) in arms.iter().enumerate().take(T::WIDTH) {
+            let xi = ArmState::from_fn(|c, _| x[c].lane(i));
+            let (r1, ff, unit) = a.inputs(t.lane(i));
+            let d = a.disturbance.from_unit(unit);
+            let u = match a.held {
+                Some(u) => u,
+                None => a.torque_with(r1, ff, &xi),
+            };
+            let ti = u + Vec2::new(d, d);
+            tau[i] = [ti[0], ti[1]];
+            r[i] = [r1.w[0], r1.w[1]];
+        }
+        let lanes = |f: &dyn Fn(usize) -> f64| T::from_fn(f);
+        let z = [0, 1, 2].map(|c| lanes(&|i| arms[i].truth.z[c]));
+        let ddq = crate::arm::forward_dynamics(
+            z,
+            x[1],
+            [x[2], x[3]],
+            [lanes(&|i| tau[i][0]), lanes(&|i| tau[i][1])],
+        );
+        [
+            x[2],
+            x[3],
+            ddq[0],
+            ddq[1],
+            lanes(&|i| r[i][0]) - x[0],
+            lanes(&|i| r[i][1]) - x[1],
+        ]
     }
 }
 
@@ -436,6 +478,28 @@ pub struct Simulator<'a, L = RrcfArm, F = FingerChannel> {
     stepper: Option<AnyStepper<6>>,
 }
 
+/// What one sample's integration spans: to `t1 = t_{k+1}`, with error-controlled steps
+/// that never cross `t_end` (the horizon or a digital law's next sample) nor a break of the
+/// reference.
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    t1: f64,
+    t_end: f64,
+}
+
+impl Span {
+    /// Where a step from `from` must stop.
+    #[inline]
+    fn t_stop(&self, tables: &Tables, method: IntegrationMethod, from: f64) -> f64 {
+        match method {
+            IntegrationMethod::Rk4 => self.t1,
+            IntegrationMethod::Dopri5 => tables
+                .next_break(from)
+                .map_or(self.t_end, |b| b.min(self.t_end)),
+        }
+    }
+}
+
 impl<'a> Simulator<'a> {
     /// The paper's design at `t = 0`: `θ(0) = r1(0)`, `θ̇(0) = 0`, `∫e = 0`, `d̂ = 0`.
     pub fn new(scenario: &'a Scenario) -> Self {
@@ -527,6 +591,20 @@ where
         if self.done.is_some() {
             return self.done.as_ref();
         }
+        let span = match self.prelude(rec) {
+            Ok(span) => span,
+            Err(o) => return self.finish(o, rec),
+        };
+        let (tables, method) = (self.scenario.tables(), self.scenario.spec().simulation.method);
+        let d = self.stepper.as_mut().expect("made by the prelude");
+        let x = d.advance_to(&self.arm, span.t1, |from| span.t_stop(tables, method, from));
+        self.postlude(span, x, rec)
+    }
+
+    /// Sample `k`'s work before the arm's integration: the hand loops, the torque (a digital
+    /// law samples and holds it), the recording; then the span to integrate (the stepper made
+    /// at the first sample). `Err` with the outcome that ends the run here.
+    fn prelude<R: Recorder + ?Sized>(&mut self, rec: &mut R) -> Result<Span, Outcome> {
         let k = self.k;
         let sc = self.scenario;
         let tables = sc.tables();
@@ -543,18 +621,14 @@ where
                 break;
             }
             let finger = i + 1;
-            let pt = match f.step(&(r2, ud)) {
-                Ok(pt) => pt,
-                Err(e) => {
-                    let o = Outcome::of_finger(t, finger, e);
-                    return self.finish(o, rec);
-                }
-            };
+            let pt = f
+                .step(&(r2, ud))
+                .map_err(|e| Outcome::of_finger(t, finger, e))?;
             let part = Part::Finger(finger);
             if let Some(o) = check(t, part, "force", pt.force, limits.max_force)
                 .or_else(|| check(t, part, "pressure", pt.pressure, limits.max_pressure))
             {
-                return self.finish(o, rec);
+                return Err(o);
             }
             self.samples[i] = FingerSample {
                 force: pt.force,
@@ -579,7 +653,7 @@ where
         };
         for (c, name) in [(0, "tau_1"), (1, "tau_2")] {
             if let Some(o) = check(t, Part::Arm, name, tau[c], f64::INFINITY) {
-                return self.finish(o, rec);
+                return Err(o);
             }
         }
         let q = Vec2::new(self.x[0], self.x[1]);
@@ -600,7 +674,7 @@ where
         });
 
         if k == sc.samples() - 1 {
-            return self.finish(Outcome::Completed { t }, rec);
+            return Err(Outcome::Completed { t });
         }
         let t1 = (k + 1) as f64 * h;
         let method = sc.spec().simulation.method;
@@ -611,24 +685,34 @@ where
             Some(m) => ((k / m + 1) * m).min(sc.steps()),
             None => sc.steps(),
         };
-        let t_end = k_stop as f64 * h;
-        let t_stop = |from: f64| match method {
-            IntegrationMethod::Rk4 => t1,
-            IntegrationMethod::Dopri5 => tables.next_break(from).map_or(t_end, |b| b.min(t_end)),
+        let span = Span {
+            t1,
+            t_end: k_stop as f64 * h,
         };
         let arm = &self.arm;
         let x = self.x;
-        let d = self.stepper.get_or_insert_with(|| match method {
+        self.stepper.get_or_insert_with(|| match method {
             IntegrationMethod::Rk4 => AnyStepper::Rk4(Rk4Stepper::new(h, t, x)),
             IntegrationMethod::Dopri5 => AnyStepper::Dopri5(Dopri5::new(
                 sc.spec().simulation.dopri5(),
                 arm,
                 t,
                 x,
-                t_stop(t) - t,
+                span.t_stop(tables, method, t) - t,
             )),
         });
-        match d.advance_to(arm, t1, t_stop) {
+        Ok(span)
+    }
+
+    /// Sample `k`'s work after the arm's integration to `t_{k+1}` (its result `x`): the
+    /// state's checks, and the sample counter moved on.
+    fn postlude<R: Recorder + ?Sized>(
+        &mut self,
+        span: Span,
+        x: Result<ArmState, Dopri5Failure>,
+        rec: &mut R,
+    ) -> Option<&Outcome> {
+        match x {
             Ok(x) => self.x = x,
             Err(e) => {
                 let o = Outcome::IntegratorFailure {
@@ -649,13 +733,14 @@ where
             "integral_error_1",
             "integral_error_2",
         ];
+        let limits = self.scenario.limits();
         for (c, name) in NAMES.iter().enumerate() {
             let limit = if c == 2 || c == 3 {
                 limits.max_joint_speed
             } else {
                 f64::INFINITY
             };
-            if let Some(o) = check(t1, Part::Arm, name, self.x[c], limit) {
+            if let Some(o) = check(span.t1, Part::Arm, name, self.x[c], limit) {
                 return self.finish(o, rec);
             }
         }
@@ -674,6 +759,177 @@ where
         loop {
             if self.step(rec).is_some() {
                 return self.done.take().expect("set by step");
+            }
+        }
+    }
+}
+
+/// One lane's simulator in [`run_in_lanes`], with its recorder, its caller's tag and where
+/// its current sample stands.
+struct Lane<'a, L, F, R, G> {
+    sim: Simulator<'a, L, F>,
+    rec: R,
+    tag: G,
+    span: Option<Span>,
+    pending: Option<Try>,
+}
+
+impl<'a, L, F, R, G> Lane<'a, L, F, R, G>
+where
+    L: Operator<Input = ArmSignals, Output = Vec2>,
+    F: FingerLaw,
+    R: Recorder,
+{
+    /// Runs the lane's simulator on its own (scalar code) until its error-controlled arm
+    /// needs a try of a step: `Ok(try)`, or `Err(outcome)` once the run has ended.
+    fn next_try(&mut self) -> Result<Try, Outcome> {
+        loop {
+            if let Some(o) = self.sim.done.take() {
+                return Err(o);
+            }
+            let span = match self.span {
+                Some(span) => span,
+                None => match self.sim.prelude(&mut self.rec) {
+                    Ok(span) => *self.span.insert(span),
+                    Err(o) => {
+                        self.sim.finish(o, &mut self.rec);
+                        continue;
+                    }
+                },
+            };
+            let sc = self.sim.scenario;
+            let Some(AnyStepper::Dopri5(d)) = self.sim.stepper.as_ref() else {
+                // Fixed steps: the scalar step, the lanes have nothing to share.
+                self.span = None;
+                let x = self
+                    .sim
+                    .stepper
+                    .as_mut()
+                    .expect("made by the prelude")
+                    .advance_to(&self.sim.arm, span.t1, |_| span.t1);
+                self.sim.postlude(span, x, &mut self.rec);
+                continue;
+            };
+            if d.t() < span.t1 {
+                let method = sc.spec().simulation.method;
+                return Ok(d.propose(span.t_stop(sc.tables(), method, d.t())));
+            }
+            // `Stepper::advance_to`'s end: the state at t1 by the last step's dense output.
+            let x = d.interpolate(span.t1);
+            self.span = None;
+            self.sim.postlude(span, Ok(x), &mut self.rec);
+        }
+    }
+
+    fn dopri5(&self) -> &Dopri5<6> {
+        match self.sim.stepper.as_ref() {
+            Some(AnyStepper::Dopri5(d)) => d,
+            _ => unreachable!("a lane with a try steps by dopri5"),
+        }
+    }
+
+    /// Accepts or rejects the pending try by its stages; a failure ends the run.
+    fn conclude(&mut self, p: &Try, st: &crate::dopri5::Stages<f64, 6>) {
+        let Some(AnyStepper::Dopri5(d)) = self.sim.stepper.as_mut() else {
+            unreachable!("a lane with a try steps by dopri5")
+        };
+        match d.conclude(p, st) {
+            Ok(Verdict::Accepted | Verdict::Rejected) => {}
+            Err(e) => {
+                let span = self.span.take().expect("a try belongs to a sample's span");
+                self.sim.postlude(span, Err(e), &mut self.rec);
+            }
+        }
+    }
+}
+
+/// Runs simulators side by side in the `T::WIDTH` lanes of [`Lanes`]: `next` hands out the
+/// runs (a simulator, its recorder and a tag of the caller's), each lane takes the next one
+/// as its run ends, and `done` receives every run's tag, outcome and recorder as it ends
+/// (in the order runs end, not the order they were handed out).
+///
+/// Each lane keeps its own step size, acceptance, hand loops, checks and outcome; only the
+/// six stages of a Dormand–Prince try are computed for all lanes at once
+/// ([`crate::dopri5::stages`] in lanes, the arm's right-hand side with the dynamics in
+/// lanes). Every lane operation is the scalar run's IEEE operation on that lane's own data,
+/// so a run's outcome and recording are the same, to the bit, as [`Simulator::run`]'s
+/// whatever its lane and lane-mates (docs/numerics.md; tested by `tests/lanes.rs`). A run
+/// stepping by RK4 goes on the scalar path inside its lane.
+pub fn run_in_lanes<'a, T, L, F, R, G>(
+    mut next: impl FnMut() -> Option<(Simulator<'a, L, F>, R, G)>,
+    mut done: impl FnMut(G, Outcome, R),
+) where
+    T: Lanes,
+    L: Operator<Input = ArmSignals, Output = Vec2>,
+    F: FingerLaw,
+    R: Recorder,
+{
+    let w = T::WIDTH;
+    let mut lanes: Vec<Option<Lane<'a, L, F, R, G>>> = (0..w).map(|_| None).collect();
+    let mut exhausted = false;
+    loop {
+        for slot in lanes.iter_mut() {
+            loop {
+                if slot.is_none() {
+                    if exhausted {
+                        break;
+                    }
+                    match next() {
+                        Some((sim, rec, tag)) => {
+                            *slot = Some(Lane {
+                                sim,
+                                rec,
+                                tag,
+                                span: None,
+                                pending: None,
+                            })
+                        }
+                        None => {
+                            exhausted = true;
+                            break;
+                        }
+                    }
+                }
+                let lane = slot.as_mut().expect("filled above");
+                if lane.pending.is_some() {
+                    break;
+                }
+                match lane.next_try() {
+                    Ok(p) => {
+                        lane.pending = Some(p);
+                        break;
+                    }
+                    Err(o) => {
+                        let lane = slot.take().expect("filled above");
+                        done(lane.tag, o, lane.rec);
+                    }
+                }
+            }
+        }
+        // The lanes with a try; an idle lane computes a copy of the first one's (unread).
+        let Some(first) = lanes.iter().position(|l| l.is_some()) else {
+            return;
+        };
+        let live = |i: usize| lanes[i].as_ref().or(lanes[first].as_ref()).expect("live");
+        let tries: Vec<Try> = (0..w)
+            .map(|i| live(i).pending.expect("every live lane has a try"))
+            .collect();
+        let x0: Vec<[f64; 6]> = (0..w).map(|i| live(i).dopri5().x_array()).collect();
+        let f0: Vec<[f64; 6]> = (0..w).map(|i| live(i).dopri5().f_array()).collect();
+        let arms: Vec<&ClosedArm<'a, L>> = (0..w).map(|i| &live(i).sim.arm).collect();
+        let st = stages(
+            &mut |t: T, x: &[T; 6]| ClosedArm::rhs_lanes(&arms, t, x),
+            T::from_fn(|i| tries[i].t),
+            &core::array::from_fn(|c| T::from_fn(|i| x0[i][c])),
+            &core::array::from_fn(|c| T::from_fn(|i| f0[i][c])),
+            T::from_fn(|i| tries[i].h),
+            T::from_fn(|i| tries[i].t_new),
+        );
+        drop(arms);
+        for (i, slot) in lanes.iter_mut().enumerate() {
+            if let Some(lane) = slot.as_mut() {
+                let p = lane.pending.take().expect("every live lane has a try");
+                lane.conclude(&p, &st.lane(i));
             }
         }
     }

@@ -24,7 +24,7 @@ pub mod stats;
 pub use stats::{quantile_nearest_rank, Aggregate, Quantiles, SweepReport};
 
 use crate::scenario::{Scenario, ScenarioError, ScenarioSpec};
-use crate::sim::{simulate, Metrics};
+use crate::sim::{run_in_lanes, simulate, Metrics, Outcome, Simulator};
 use crate::uncertainty::{Method, Uncertain};
 use sampling::{method_name, Sampler, SamplingError};
 use std::collections::BTreeMap;
@@ -101,6 +101,9 @@ pub struct SampleRow {
 /// Why a sweep cannot be built. Found before any sample runs.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SweepError {
+    /// A lane width outside [`crate::lanes::SUPPORTED_WIDTHS`].
+    #[error("lane width {0} is not supported: it must be one of 1, 2, 4")]
+    Lanes(usize),
     /// The sample count or the method's settings are wrong.
     #[error("{0}")]
     Sampling(#[from] SamplingError),
@@ -130,6 +133,7 @@ pub struct Sweep {
     params: Vec<Uncertain>,
     sampler: Sampler,
     hash: u64,
+    lanes: usize,
 }
 
 /// A sweep's identity: FNV-1a (64 bit) of a canonical text of the library version, the
@@ -196,7 +200,24 @@ impl Sweep {
             params,
             sampler,
             hash,
+            lanes: *crate::lanes::SUPPORTED_WIDTHS.last().expect("one width at least"),
         })
+    }
+
+    /// The same sweep run `lanes` samples side by side ([`crate::sim::run_in_lanes`]): one
+    /// of [`crate::lanes::SUPPORTED_WIDTHS`] (by default the widest). The rows are the same
+    /// to the bit whatever the width; only the time differs.
+    pub fn with_lanes(mut self, lanes: usize) -> Result<Sweep, SweepError> {
+        if !crate::lanes::SUPPORTED_WIDTHS.contains(&lanes) {
+            return Err(SweepError::Lanes(lanes));
+        }
+        self.lanes = lanes;
+        Ok(self)
+    }
+
+    /// How many samples run side by side.
+    pub fn lanes(&self) -> usize {
+        self.lanes
     }
 
     /// The base scenario.
@@ -283,42 +304,110 @@ impl Sweep {
         index: u64,
         adjust: impl Fn(&mut ScenarioSpec),
     ) -> (SampleRow, Option<Metrics>) {
+        match self.prepare(index, adjust) {
+            Err(row) => (row, None),
+            Ok((values, sc)) => {
+                let mut m = Metrics::for_scenario(&sc);
+                let outcome = simulate(&sc, &mut m);
+                Self::row(index, values, &outcome, m, &sc)
+            }
+        }
+    }
+
+    /// Sample `index`'s values and scenario (adjusted by `adjust`), or its row if it is
+    /// skipped (non-physical or invalid).
+    fn prepare(
+        &self,
+        index: u64,
+        adjust: impl Fn(&mut ScenarioSpec),
+    ) -> Result<(Vec<f64>, Scenario), SampleRow> {
         let values = self.point(index);
         let mut spec = self.base.spec().clone();
         for (u, &v) in self.params.iter().zip(&values) {
             u.id.set(&mut spec, v);
         }
         adjust(&mut spec);
-        let skipped = |kind, detail: String| {
-            let row = SampleRow {
-                index,
-                values: values.clone(),
-                kind,
-                t: None,
-                detail: clean(&detail),
-                metrics: None,
-            };
-            (row, None)
+        let skipped = |kind, detail: String| SampleRow {
+            index,
+            values: values.clone(),
+            kind,
+            t: None,
+            detail: clean(&detail),
+            metrics: None,
         };
-        let sc = match self.base.with_spec(spec) {
-            Ok(sc) => sc,
+        match self.base.with_spec(spec) {
+            Ok(sc) => Ok((values, sc)),
             Err(ScenarioError::NonPhysical(e)) => {
-                return skipped(OutcomeKind::NonPhysical, e.violation())
+                Err(skipped(OutcomeKind::NonPhysical, e.violation()))
             }
-            Err(e) => return skipped(OutcomeKind::Invalid, e.to_string()),
-        };
-        let mut m = Metrics::for_scenario(&sc);
-        let outcome = simulate(&sc, &mut m);
+            Err(e) => Err(skipped(OutcomeKind::Invalid, e.to_string())),
+        }
+    }
+
+    /// The row of a sample that ran.
+    fn row(
+        index: u64,
+        values: Vec<f64>,
+        outcome: &Outcome,
+        m: Metrics,
+        sc: &Scenario,
+    ) -> (SampleRow, Option<Metrics>) {
         let metrics = SampleMetrics::from_metrics(&m, sc.step());
         let row = SampleRow {
             index,
-            kind: OutcomeKind::of(&outcome),
+            kind: OutcomeKind::of(outcome),
             t: Some(outcome.t()),
             detail: clean(&outcome.detail()),
             metrics,
             values,
         };
         (row, Some(m))
+    }
+
+    /// Runs the samples of `range` in [`Sweep::lanes`] lanes and returns their rows and
+    /// metrics in index order: the same, to the bit, as [`Sweep::run_sample_metrics`] of
+    /// each index, whatever the lane width and the range.
+    ///
+    /// # Panics
+    ///
+    /// If `range` reaches past [`Sweep::len`].
+    pub fn run_block(&self, range: Range<u64>) -> Vec<(SampleRow, Option<Metrics>)> {
+        assert!(range.end <= self.len(), "range past the sweep's samples");
+        match self.lanes {
+            1 => self.run_block_in::<f64>(range),
+            2 => self.run_block_in::<wide::f64x2>(range),
+            _ => self.run_block_in::<wide::f64x4>(range),
+        }
+    }
+
+    fn run_block_in<T: crate::lanes::Lanes>(
+        &self,
+        range: Range<u64>,
+    ) -> Vec<(SampleRow, Option<Metrics>)> {
+        let start = range.start;
+        let mut out: Vec<Option<(SampleRow, Option<Metrics>)>> =
+            range.clone().map(|_| None).collect();
+        let mut runs = Vec::new();
+        for i in range {
+            match self.prepare(i, |_| {}) {
+                Ok((values, sc)) => runs.push((i, values, sc)),
+                Err(row) => out[(i - start) as usize] = Some((row, None)),
+            }
+        }
+        let mut queue = runs.iter();
+        run_in_lanes::<T, _, _, _, _>(
+            || {
+                queue.next().map(|(i, values, sc)| {
+                    (Simulator::new(sc), Metrics::for_scenario(sc), (*i, values, sc))
+                })
+            },
+            |(i, values, sc), outcome, m| {
+                out[(i - start) as usize] = Some(Self::row(i, values.clone(), &outcome, m, sc));
+            },
+        );
+        out.into_iter()
+            .map(|r| r.expect("every sample of the block ran or was skipped"))
+            .collect()
     }
 
     /// Runs the samples of `range` on `pool` (each of its threads takes the next sample as it
@@ -336,7 +425,43 @@ impl Sweep {
         range: Range<u64>,
         sink: impl FnMut(SampleRow) -> Result<(), E>,
     ) -> Result<(), E> {
-        self.run_ordered_with(pool, range, |i| self.run_sample(i), sink)
+        let threads = pool.current_num_threads();
+        let (blocks, job) = self.block_jobs(range);
+        pool.in_place_scope(|s| self.ordered_in(s, threads, blocks, &job, Self::unblock(sink)))
+    }
+
+    /// How many samples a task runs, in [`Sweep::lanes`] lanes: enough that a lane whose
+    /// run ends early is refilled many times before the block drains.
+    fn block_len(&self) -> u64 {
+        16 * self.lanes as u64
+    }
+
+    /// `range` cut into blocks of [`Sweep::block_len`] (their indices, from 0) and the job
+    /// that runs block `b` ([`Sweep::run_block`]).
+    fn block_jobs(
+        &self,
+        range: Range<u64>,
+    ) -> (Range<u64>, impl Fn(u64) -> Vec<(SampleRow, Option<Metrics>)> + Sync + '_) {
+        assert!(range.end <= self.len(), "range past the sweep's samples");
+        let b = self.block_len();
+        let (start, end) = (range.start, range.end.max(range.start));
+        let job = move |k: u64| {
+            let lo = start + k * b;
+            self.run_block(lo..(lo + b).min(end))
+        };
+        (0..(end - start).div_ceil(b), job)
+    }
+
+    /// A row sink as a sink of blocks.
+    fn unblock<E>(
+        mut sink: impl FnMut(SampleRow) -> Result<(), E>,
+    ) -> impl FnMut(Vec<(SampleRow, Option<Metrics>)>) -> Result<(), E> {
+        move |rows| {
+            for (row, _) in rows {
+                sink(row)?;
+            }
+            Ok(())
+        }
     }
 
     /// The per-sample runner behind [`Sweep::run_ordered`], for any job on a sample:
@@ -354,6 +479,7 @@ impl Sweep {
         job: impl Fn(u64) -> T + Sync,
         sink: impl FnMut(T) -> Result<(), E>,
     ) -> Result<(), E> {
+        assert!(range.end <= self.len(), "range past the sweep's samples");
         let threads = pool.current_num_threads();
         pool.in_place_scope(|s| self.ordered_in(s, threads, range, &job, sink))
     }
@@ -392,12 +518,12 @@ impl Sweep {
         sink: impl FnMut(SampleRow) -> Result<(), E>,
     ) -> Result<(), E> {
         let threads = rayon::current_num_threads();
-        let job = |i| self.run_sample(i);
-        rayon::in_place_scope(|s| self.ordered_in(s, threads, range, &job, sink))
+        let (blocks, job) = self.block_jobs(range);
+        rayon::in_place_scope(|s| self.ordered_in(s, threads, blocks, &job, Self::unblock(sink)))
     }
 
-    /// The ordered run on scope `s` of a pool of `threads` threads: one task per sample, at
-    /// most `4 × threads` of them started and not yet handed to `sink`, so memory stays
+    /// The ordered run on scope `s` of a pool of `threads` threads: one task per job index of
+    /// `range` (a sample, or a block of them), at most `4 × threads` of them started and not yet handed to `sink`, so memory stays
     /// bounded however far the fastest sample runs ahead of the slowest.
     fn ordered_in<'s, T: Send + 's, E>(
         &'s self,
@@ -407,7 +533,6 @@ impl Sweep {
         job: &'s (impl Fn(u64) -> T + Sync),
         mut sink: impl FnMut(T) -> Result<(), E>,
     ) -> Result<(), E> {
-        assert!(range.end <= self.len(), "range past the sweep's samples");
         let window = 4 * threads.max(1) as u64;
         // A sample's row, or the panic it raised (re-raised here, on the calling thread).
         type Sent<T> = (u64, std::thread::Result<T>);

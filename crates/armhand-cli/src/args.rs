@@ -63,6 +63,18 @@ pub fn threads(s: &str) -> Result<usize, String> {
     }
 }
 
+/// A lane width of `sweep --lanes`: one of [`armhand::lanes::SUPPORTED_WIDTHS`].
+pub fn lanes(s: &str) -> Result<usize, String> {
+    let t = s.trim();
+    match t.parse::<usize>() {
+        Ok(v) if armhand::lanes::SUPPORTED_WIDTHS.contains(&v) => Ok(v),
+        _ => Err(format!(
+            "--lanes {t}: must be one of {:?} (samples run side by side)",
+            armhand::lanes::SUPPORTED_WIDTHS
+        )),
+    }
+}
+
 /// A finite real number (its range is the setting's own check, which names the bound).
 pub fn real(s: &str) -> Result<f64, String> {
     match s.trim().parse::<f64>() {

@@ -83,6 +83,10 @@ pub struct SweepArgs {
     /// Worker threads; default: every available core.
     #[arg(long, short = 'j', allow_negative_numbers = true, value_parser = crate::args::threads)]
     pub threads: Option<usize>,
+    /// Samples run side by side in SIMD lanes: 1, 2 or 4. The rows are the same to the bit
+    /// whatever the width (docs/numerics.md); only the time differs.
+    #[arg(long, default_value_t = 4, allow_negative_numbers = true, value_parser = crate::args::lanes)]
+    pub lanes: usize,
     /// Continue the interrupted sweep whose journal is in the output folder.
     #[arg(long)]
     pub resume: bool,
@@ -450,7 +454,9 @@ fn scan_journal(
 
 /// Runs `armhand sweep`.
 pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
-    let sweep = configured(args)?;
+    let sweep = configured(args)?
+        .with_lanes(args.lanes)
+        .map_err(|e| bad(format!("--lanes: {e}")))?;
     let shard = match &args.shard {
         None => Shard::WHOLE,
         Some(s) => Shard::parse(s).map_err(|e| bad(format!("--shard: {e}")))?,

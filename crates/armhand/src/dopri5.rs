@@ -322,17 +322,29 @@ impl<const N: usize> Dopri5<N> {
     /// on rejection it shrinks the step; past `max_rejections` in a row, or below
     /// `min_step`, it gives up.
     pub fn conclude(&mut self, p: &Try, s: &Stages<f64, N>) -> Result<Verdict, Dopri5Failure> {
+        self.conclude_lane(p, s, 0)
+    }
+
+    /// [`Dopri5::conclude`] with the stages of lane `lane` of `s` (read in place, not
+    /// copied out first).
+    #[inline]
+    pub fn conclude_lane<T: Lanes>(
+        &mut self,
+        p: &Try,
+        s: &Stages<T, N>,
+        lane: usize,
+    ) -> Result<Verdict, Dopri5Failure> {
         let st = self.settings;
         let expo1 = 0.2 - 0.04 * 0.75;
         let (t, h) = (p.t, p.h);
         self.counts.rhs_evaluations += 6;
         let x = self.x;
-        let x_new = SVector::<f64, N>::from(s.x_new);
+        let x_new = SVector::<f64, N>::from_fn(|i, _| s.x_new[i].lane(lane));
         let mut err = {
             let mut sum = 0.0;
             for i in 0..N {
                 let sk = st.atol + st.rtol * x[i].abs().max(x_new[i].abs());
-                sum += (s.e[i] / sk).powi(2);
+                sum += (s.e[i].lane(lane) / sk).powi(2);
             }
             (sum / N as f64).sqrt()
         };
@@ -352,7 +364,7 @@ impl<const N: usize> Dopri5<N> {
             self.ln_fac_old = ln_err.max(1e-4f64.ln());
             self.last_rejected = false;
             self.rejections = 0;
-            let k = |j: usize| SVector::<f64, N>::from(s.k[j]);
+            let k = |j: usize| SVector::<f64, N>::from_fn(|i, _| s.k[j][i].lane(lane));
             let (k1, k3, k4, k5, k6, k7) = (k(0), k(2), k(3), k(4), k(5), k(6));
             // Dense output (Hairer's dopri5 `contd5`).
             let dx = x_new - x;

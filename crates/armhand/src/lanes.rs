@@ -149,10 +149,19 @@ pub fn sin_cos<T: Lanes>(x: T) -> (T, T) {
                 _ => (-ci, si),
             }
         } else {
-            xi.sin_cos()
+            library_sin_cos(xi)
         };
     }
     (T::from_fn(|i| sin[i]), T::from_fn(|i| cos[i]))
+}
+
+/// The C library's `sin` and `cos`, out of line: LLVM treats its `sin`/`cos` intrinsics as
+/// free of side effects and, inlined, computed them for every lane before choosing (the
+/// branch turned into a select), which cost more than the polynomials themselves.
+#[cold]
+#[inline(never)]
+fn library_sin_cos(x: f64) -> (f64, f64) {
+    x.sin_cos()
 }
 
 #[cfg(test)]

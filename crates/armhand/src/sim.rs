@@ -114,7 +114,7 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
     /// `r1(t)`, `D1(r1)(t)` and the disturbance's unit sine at `t`, as
     /// [`ClosedArm::reference`] says. A reference that cannot be computed (the path out of
     /// reach between two table points) is NaN, which the integrator reports.
-    #[inline]
+    #[inline(always)]
     fn inputs(&self, t: f64) -> (Jet, Vec2, f64) {
         match &self.reference {
             ReferenceEvaluation::Interpolated => {
@@ -829,11 +829,11 @@ where
     }
 
     /// Accepts or rejects the pending try by its stages; a failure ends the run.
-    fn conclude(&mut self, p: &Try, st: &crate::dopri5::Stages<f64, 6>) {
+    fn conclude<T: Lanes>(&mut self, p: &Try, st: &crate::dopri5::Stages<T, 6>, lane: usize) {
         let Some(AnyStepper::Dopri5(d)) = self.sim.stepper.as_mut() else {
             unreachable!("a lane with a try steps by dopri5")
         };
-        match d.conclude(p, st) {
+        match d.conclude_lane(p, st, lane) {
             Ok(Verdict::Accepted | Verdict::Rejected) => {}
             Err(e) => {
                 let span = self.span.take().expect("a try belongs to a sample's span");
@@ -865,6 +865,7 @@ pub fn run_in_lanes<'a, T, L, F, R, G>(
     R: Recorder,
 {
     let w = T::WIDTH;
+    assert!(w <= 4, "at most four lanes");
     let mut lanes: Vec<Option<Lane<'a, L, F, R, G>>> = (0..w).map(|_| None).collect();
     let mut exhausted = false;
     loop {
@@ -911,12 +912,15 @@ pub fn run_in_lanes<'a, T, L, F, R, G>(
             return;
         };
         let live = |i: usize| lanes[i].as_ref().or(lanes[first].as_ref()).expect("live");
-        let tries: Vec<Try> = (0..w)
-            .map(|i| live(i).pending.expect("every live lane has a try"))
-            .collect();
-        let x0: Vec<[f64; 6]> = (0..w).map(|i| live(i).dopri5().x_array()).collect();
-        let f0: Vec<[f64; 6]> = (0..w).map(|i| live(i).dopri5().f_array()).collect();
-        let arms: Vec<&ClosedArm<'a, L>> = (0..w).map(|i| &live(i).sim.arm).collect();
+        // At most four lanes: fixed arrays, nothing allocated per try.
+        let tries: [Try; 4] = core::array::from_fn(|i| {
+            live(i.min(w - 1))
+                .pending
+                .expect("every live lane has a try")
+        });
+        let x0: [[f64; 6]; 4] = core::array::from_fn(|i| live(i.min(w - 1)).dopri5().x_array());
+        let f0: [[f64; 6]; 4] = core::array::from_fn(|i| live(i.min(w - 1)).dopri5().f_array());
+        let arms: [&ClosedArm<'a, L>; 4] = core::array::from_fn(|i| &live(i.min(w - 1)).sim.arm);
         let st = stages(
             &mut |t: T, x: &[T; 6]| ClosedArm::rhs_lanes(&arms, t, x),
             T::from_fn(|i| tries[i].t),
@@ -925,11 +929,10 @@ pub fn run_in_lanes<'a, T, L, F, R, G>(
             T::from_fn(|i| tries[i].h),
             T::from_fn(|i| tries[i].t_new),
         );
-        drop(arms);
         for (i, slot) in lanes.iter_mut().enumerate() {
             if let Some(lane) = slot.as_mut() {
                 let p = lane.pending.take().expect("every live lane has a try");
-                lane.conclude(&p, &st.lane(i));
+                lane.conclude(&p, &st, i);
             }
         }
     }

@@ -85,7 +85,7 @@ pub struct SweepArgs {
     pub threads: Option<usize>,
     /// Samples run side by side in SIMD lanes: 1, 2 or 4. The rows are the same to the bit
     /// whatever the width (docs/numerics.md); only the time differs.
-    #[arg(long, default_value_t = 4, allow_negative_numbers = true, value_parser = crate::args::lanes)]
+    #[arg(long, default_value_t = armhand::lanes::DEFAULT_WIDTH, allow_negative_numbers = true, value_parser = crate::args::lanes)]
     pub lanes: usize,
     /// Continue the interrupted sweep whose journal is in the output folder.
     #[arg(long)]

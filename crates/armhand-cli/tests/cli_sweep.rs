@@ -169,6 +169,71 @@ fn a_sweep_gives_the_same_bytes_on_one_and_two_threads() {
     assert_eq!(s["worst"]["command"], "armhand run worst.toml --out worst");
 }
 
+/// 256 samples of the paper's set over its whole horizon in 1, 2 and 4 SIMD lanes, on one
+/// and two threads: the same samples.csv byte for byte (the lanes compute each sample's
+/// scalar run to the bit), and the worst sample's `worst.toml` reruns to its row's figures.
+#[test]
+fn samples_in_any_lane_width_and_thread_count_give_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut first: Option<Vec<u8>> = None;
+    for (lanes, threads) in [("1", "1"), ("2", "2"), ("4", "1"), ("4", "2")] {
+        let out = format!("out-{lanes}-{threads}");
+        ok(
+            d,
+            &[
+                "sweep",
+                "--samples",
+                "256",
+                "--seed",
+                "3",
+                "--lanes",
+                lanes,
+                "--threads",
+                threads,
+                "--out",
+                &out,
+            ],
+        );
+        let bytes = fs::read(d.join(&out).join("samples.csv")).unwrap();
+        match &first {
+            None => first = Some(bytes),
+            Some(f) => assert!(
+                *f == bytes,
+                "--lanes {lanes} --threads {threads}: samples.csv differs"
+            ),
+        }
+    }
+    // The worst sample rerun by itself (`armhand run worst.toml`, exit 3 if it failed):
+    // its figures are the sweep's, to the last bit.
+    let out = d.join("out-4-2");
+    let worst = summary(&out)["worst"].clone();
+    let o = run(&out, &["run", "worst.toml", "--out", "worst"]);
+    assert!(matches!(o.status.code(), Some(0 | 3)), "{o:?}");
+    let rerun = summary(&out.join("worst"));
+    assert_eq!(rerun["outcome"]["kind"], worst["outcome"]["kind"]);
+    assert_eq!(rerun["outcome"]["t_s"], worst["outcome"]["t_s"]);
+    for key in [
+        "endpoint_error_max_m",
+        "endpoint_error_rms_m",
+        "endpoint_error_final_m",
+        "force_error_max_n",
+        "force_error_max_settled_n",
+        "torque_peak_nm",
+    ] {
+        assert_eq!(rerun["metrics"][key], worst["metrics"][key], "{key}");
+    }
+    let err = bad_input(
+        d,
+        &["sweep", "--samples", "4", "--lanes", "3", "--out", "x"],
+    );
+    assert!(
+        err.contains("--lanes 3") && err.contains("1, 2, 4"),
+        "{err}"
+    );
+    assert!(!d.join("x").exists());
+}
+
 #[test]
 fn shards_run_as_separate_processes_merge_into_the_unsharded_sweep() {
     let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());

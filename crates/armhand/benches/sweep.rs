@@ -8,7 +8,10 @@
 //! * `sweep/threads-1`, `sweep/threads-2` — the first 128 samples (the same every iteration: 73
 //!   run to the horizon, 33 are skipped as non-physical, 22 stop early) through
 //!   [`Sweep::run_ordered`] on a pool of 1 and 2 threads, rows handed over in order (criterion
-//!   reports samples/s).
+//!   reports samples/s);
+//! * `sweep/lanes-1`, `lanes-2`, `lanes-4` — the same 128 samples on one thread with 1, 2
+//!   and 4 samples side by side in SIMD lanes ([`Sweep::with_lanes`]; the rows are the same
+//!   to the bit).
 
 use armhand::scenario::Scenario;
 use armhand::sweep::{OutcomeKind, Sweep};
@@ -66,6 +69,25 @@ fn benches(c: &mut Criterion) {
             .build()
             .expect("a thread pool");
         g.bench_function(format!("threads-{threads}"), |b| {
+            b.iter(|| {
+                let mut n = 0u64;
+                sweep
+                    .run_ordered(&pool, 0..BATCH, |row| {
+                        n += black_box(row.index) & 1;
+                        Ok::<(), ()>(())
+                    })
+                    .unwrap();
+                n
+            })
+        });
+    }
+    for lanes in armhand::lanes::SUPPORTED_WIDTHS {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("a thread pool");
+        let sweep = sweep.clone().with_lanes(lanes).expect("a supported width");
+        g.bench_function(format!("lanes-{lanes}"), |b| {
             b.iter(|| {
                 let mut n = 0u64;
                 sweep

@@ -86,6 +86,13 @@ impl_wide!(f64x4, 4);
 /// The lane widths a sweep may run with.
 pub const SUPPORTED_WIDTHS: [usize; 3] = [1, 2, 4];
 
+/// The width a sweep runs with unless told otherwise: the fastest measured on the paper's
+/// set (docs/numerics.md, "Samples in SIMD lanes": on a 2-core x86-64 machine, with SSE2 or
+/// AVX2, four lanes took longer than one — what the lanes share, the arm's dynamics, is a
+/// small part of a right-hand side whose reference and law each lane computes at its own
+/// time).
+pub const DEFAULT_WIDTH: usize = 1;
+
 /// Past this magnitude (rad) [`sin_cos`] hands a lane to the C library's `sin` and `cos`:
 /// below it the two-constant reduction by π/2 loses nothing (the quotient has at most 20 bits,
 /// so `n · PIO2_1` is exact), and an arm angle past it has diverged long before.

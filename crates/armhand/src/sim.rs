@@ -20,9 +20,9 @@
 use crate::arm::ArmParams;
 use crate::control::{ArmSignals, FingerLaw, RrcfArm};
 use crate::dopri5::{stages, Dopri5, Dopri5Failure, FailureReason, StepCounts, Try, Verdict};
-use crate::lanes::Lanes;
 use crate::finger::Branch;
 use crate::hand::{FingerChannel, FingerFailure};
+use crate::lanes::Lanes;
 use crate::operator::Operator;
 use crate::outcome::OutcomeKind;
 use crate::path::JointReference;
@@ -595,7 +595,10 @@ where
             Ok(span) => span,
             Err(o) => return self.finish(o, rec),
         };
-        let (tables, method) = (self.scenario.tables(), self.scenario.spec().simulation.method);
+        let (tables, method) = (
+            self.scenario.tables(),
+            self.scenario.spec().simulation.method,
+        );
         let d = self.stepper.as_mut().expect("made by the prelude");
         let x = d.advance_to(&self.arm, span.t1, |from| span.t_stop(tables, method, from));
         self.postlude(span, x, rec)

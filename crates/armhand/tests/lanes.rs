@@ -18,7 +18,9 @@ fn bits(r: &(SampleRow, Option<Metrics>)) -> String {
 }
 
 fn scalar(sw: &Sweep) -> Vec<String> {
-    (0..sw.len()).map(|i| bits(&sw.run_sample_metrics(i))).collect()
+    (0..sw.len())
+        .map(|i| bits(&sw.run_sample_metrics(i)))
+        .collect()
 }
 
 fn in_lanes(sw: &Sweep, lanes: usize, cuts: &[u64]) -> Vec<String> {
@@ -51,7 +53,10 @@ fn the_paper_s_set_in_lanes_is_the_scalar_run_to_the_bit() {
         .map(|i| sw.run_sample(i).kind.name())
         .collect();
     assert!(kinds.contains(OutcomeKind::Completed.name()), "{kinds:?}");
-    assert!(kinds.len() >= 2, "only {kinds:?}: lanes must also end early");
+    assert!(
+        kinds.len() >= 2,
+        "only {kinds:?}: lanes must also end early"
+    );
     for (lanes, cuts) in [
         (1, &[][..]),
         (2, &[1, 100][..]),
@@ -123,5 +128,5 @@ fn an_unsupported_lane_width_is_refused() {
     for w in [0, 3, 8] {
         assert_eq!(sw.clone().with_lanes(w).unwrap_err(), SweepError::Lanes(w));
     }
-    assert_eq!(sw.lanes(), 4);
+    assert_eq!(sw.lanes(), armhand::lanes::DEFAULT_WIDTH);
 }

@@ -200,12 +200,12 @@ impl Sweep {
             params,
             sampler,
             hash,
-            lanes: *crate::lanes::SUPPORTED_WIDTHS.last().expect("one width at least"),
+            lanes: crate::lanes::DEFAULT_WIDTH,
         })
     }
 
     /// The same sweep run `lanes` samples side by side ([`crate::sim::run_in_lanes`]): one
-    /// of [`crate::lanes::SUPPORTED_WIDTHS`] (by default the widest). The rows are the same
+    /// of [`crate::lanes::SUPPORTED_WIDTHS`] (by default [`crate::lanes::DEFAULT_WIDTH`]). The rows are the same
     /// to the bit whatever the width; only the time differs.
     pub fn with_lanes(mut self, lanes: usize) -> Result<Sweep, SweepError> {
         if !crate::lanes::SUPPORTED_WIDTHS.contains(&lanes) {
@@ -398,7 +398,11 @@ impl Sweep {
         run_in_lanes::<T, _, _, _, _>(
             || {
                 queue.next().map(|(i, values, sc)| {
-                    (Simulator::new(sc), Metrics::for_scenario(sc), (*i, values, sc))
+                    (
+                        Simulator::new(sc),
+                        Metrics::for_scenario(sc),
+                        (*i, values, sc),
+                    )
                 })
             },
             |(i, values, sc), outcome, m| {
@@ -436,12 +440,24 @@ impl Sweep {
         16 * self.lanes as u64
     }
 
+    /// `range` cut into the blocks a task runs in lanes ([`Sweep::run_block`]), in order.
+    pub fn blocks(&self, range: Range<u64>) -> impl Iterator<Item = Range<u64>> + '_ {
+        let b = self.block_len();
+        let end = range.end;
+        range
+            .step_by(b as usize)
+            .map(move |lo| lo..(lo + b).min(end))
+    }
+
     /// `range` cut into blocks of [`Sweep::block_len`] (their indices, from 0) and the job
     /// that runs block `b` ([`Sweep::run_block`]).
     fn block_jobs(
         &self,
         range: Range<u64>,
-    ) -> (Range<u64>, impl Fn(u64) -> Vec<(SampleRow, Option<Metrics>)> + Sync + '_) {
+    ) -> (
+        Range<u64>,
+        impl Fn(u64) -> Vec<(SampleRow, Option<Metrics>)> + Sync + '_,
+    ) {
         assert!(range.end <= self.len(), "range past the sweep's samples");
         let b = self.block_len();
         let (start, end) = (range.start, range.end.max(range.start));

@@ -1,5 +1,5 @@
 //! The problem: a design point `x` in the box, evaluated on a fixed set of uncertainty
-//! samples through the sweep's per-sample runner ([`Sweep::run_sample_metrics`]).
+//! samples through the sweep's runner in lanes ([`Sweep::run_block`]).
 
 use super::spec::{Metric, RequiredCondition, Statistic, TuneSpec};
 use crate::check::{self, CheckSettings};
@@ -295,17 +295,22 @@ impl TuneProblem {
     /// Runs every sample of every sweep on `pool` and summarises each sweep.
     pub fn run_sets(&self, pool: &rayon::ThreadPool, sweeps: &[Sweep]) -> Vec<SetRun> {
         let lens: Vec<u64> = sweeps.iter().map(|s| s.len()).collect();
-        let tasks: Vec<(usize, u64)> = lens
+        // One task per block of samples, run in the sweep's lanes (the rows are each
+        // sample's own run to the bit, whatever the lanes: `Sweep::run_block`).
+        let tasks: Vec<(usize, std::ops::Range<u64>)> = sweeps
             .iter()
             .enumerate()
-            .flat_map(|(c, &n)| (0..n).map(move |i| (c, i)))
+            .flat_map(|(c, s)| s.blocks(0..s.len()).map(move |r| (c, r)))
             .collect();
         let (rows, checks): (Vec<_>, Vec<_>) = pool.install(|| {
             rayon::join(
                 || {
                     tasks
                         .par_iter()
-                        .map(|&(c, i)| sweeps[c].run_sample_metrics(i))
+                        .map(|(c, r)| sweeps[*c].run_block(r.clone()))
+                        .collect::<Vec<_>>()
+                        .into_iter()
+                        .flatten()
                         .collect::<Vec<_>>()
                 },
                 || {

@@ -126,6 +126,9 @@ pub enum SweepError {
     },
 }
 
+/// The rows and metrics of a block of samples, in index order ([`Sweep::run_block`]).
+pub type Block = Vec<(SampleRow, Option<Metrics>)>;
+
 /// A scenario swept across its uncertainty set; see the module docs.
 #[derive(Debug, Clone)]
 pub struct Sweep {
@@ -305,7 +308,7 @@ impl Sweep {
         adjust: impl Fn(&mut ScenarioSpec),
     ) -> (SampleRow, Option<Metrics>) {
         match self.prepare(index, adjust) {
-            Err(row) => (row, None),
+            Err(row) => (*row, None),
             Ok((values, sc)) => {
                 let mut m = Metrics::for_scenario(&sc);
                 let outcome = simulate(&sc, &mut m);
@@ -320,20 +323,22 @@ impl Sweep {
         &self,
         index: u64,
         adjust: impl Fn(&mut ScenarioSpec),
-    ) -> Result<(Vec<f64>, Scenario), SampleRow> {
+    ) -> Result<(Vec<f64>, Scenario), Box<SampleRow>> {
         let values = self.point(index);
         let mut spec = self.base.spec().clone();
         for (u, &v) in self.params.iter().zip(&values) {
             u.id.set(&mut spec, v);
         }
         adjust(&mut spec);
-        let skipped = |kind, detail: String| SampleRow {
-            index,
-            values: values.clone(),
-            kind,
-            t: None,
-            detail: clean(&detail),
-            metrics: None,
+        let skipped = |kind, detail: String| {
+            Box::new(SampleRow {
+                index,
+                values: values.clone(),
+                kind,
+                t: None,
+                detail: clean(&detail),
+                metrics: None,
+            })
         };
         match self.base.with_spec(spec) {
             Ok(sc) => Ok((values, sc)),
@@ -391,7 +396,7 @@ impl Sweep {
         for i in range {
             match self.prepare(i, |_| {}) {
                 Ok((values, sc)) => runs.push((i, values, sc)),
-                Err(row) => out[(i - start) as usize] = Some((row, None)),
+                Err(row) => out[(i - start) as usize] = Some((*row, None)),
             }
         }
         let mut queue = runs.iter();
@@ -451,13 +456,7 @@ impl Sweep {
 
     /// `range` cut into blocks of [`Sweep::block_len`] (their indices, from 0) and the job
     /// that runs block `b` ([`Sweep::run_block`]).
-    fn block_jobs(
-        &self,
-        range: Range<u64>,
-    ) -> (
-        Range<u64>,
-        impl Fn(u64) -> Vec<(SampleRow, Option<Metrics>)> + Sync + '_,
-    ) {
+    fn block_jobs(&self, range: Range<u64>) -> (Range<u64>, impl Fn(u64) -> Block + Sync + '_) {
         assert!(range.end <= self.len(), "range past the sweep's samples");
         let b = self.block_len();
         let (start, end) = (range.start, range.end.max(range.start));
@@ -471,7 +470,7 @@ impl Sweep {
     /// A row sink as a sink of blocks.
     fn unblock<E>(
         mut sink: impl FnMut(SampleRow) -> Result<(), E>,
-    ) -> impl FnMut(Vec<(SampleRow, Option<Metrics>)>) -> Result<(), E> {
+    ) -> impl FnMut(Block) -> Result<(), E> {
         move |rows| {
             for (row, _) in rows {
                 sink(row)?;

@@ -11,6 +11,8 @@ def test_every_public_name_is_documented_and_stubbed():
     for name in armhand.__all__:
         obj = getattr(armhand, name)
         if isinstance(obj, (tuple, list)):  # the constants RUN_COLUMNS, OUTCOMES
+            # immutable, as the stub says: a caller cannot change them for everyone
+            assert isinstance(obj, tuple), name
             assert f"{name}: Tuple[str, ...]" in stub, name
             continue
         assert inspect.getdoc(obj), name

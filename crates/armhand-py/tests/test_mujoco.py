@@ -1,9 +1,10 @@
 """The arm as a MuJoCo model (a plant nobody here wrote), stepped by MuJoCo's Python
 bindings and closed through armhand.Controller.
 
-The physical parameters are those of tools/references/README.md, which realise the true
-arm's Z̃ = 1.5 Z exactly: l1, l2 from the scenario, centres of mass at mid-link, m1 = 1.5 kg,
-m2 = Z̃2 / (l1 lg2), I2 = Z̃3 − m2 lg2², I1 = Z̃1 − Z̃3 − m2 l1² − m1 lg1². MuJoCo integrates
+The model is the package's own, `Plant.to_mjcf()` (test_plant_mjcf.py checks its XML
+without MuJoCo): the physical parameters of tools/references/README.md, which realise the
+true arm's Z̃ = 1.5 Z exactly: l1, l2 from the scenario, centres of mass at mid-link,
+m1 = 1.5 kg, m2 = Z̃2 / (l1 lg2), I2 = Z̃3 − m2 lg2², I1 = Z̃1 − Z̃3 − m2 l1² − m1 lg1². MuJoCo integrates
 with its RK4 at the scenario's step; the torque from Controller is held over each step and
 the disturbance torque is applied at every RK4 stage through MuJoCo's control callback.
 The endpoint is MuJoCo's own (a site at the tip of link 2), not our kinematics.
@@ -26,33 +27,9 @@ from armhand import Controller, Plant, Scenario
 mujoco = pytest.importorskip("mujoco", reason="the mujoco wheel is not installed for this Python/platform")
 
 
-def mjcf(s, timestep):
-    plant = Plant(s)
-    z1, z2, z3 = plant.true_z
-    l1, l2 = s["arm.l1"], s["arm.l2"]
-    lg1, lg2 = l1 / 2, l2 / 2
-    m1 = 1.0 * (1 + s["arm.delta"][0])  # the model arm's m1 = 1 kg, scaled with Z
-    m2 = z2 / (l1 * lg2)
-    i2 = z3 - m2 * lg2**2
-    i1 = z1 - z3 - m2 * l1**2 - m1 * lg1**2
-    assert min(m1, m2, i1, i2) > 0
-
-    def inertial(lg, m, i):
-        return f'<inertial pos="{lg!r} 0 0" mass="{m!r}" diaginertia="{i / 2!r} {i / 2!r} {i!r}"/>'
-
-    joint = 'type="hinge" axis="0 0 1" damping="0" armature="0" frictionloss="0" stiffness="0"'
-    return (
-        '<mujoco model="armhand arm, true parameters"><compiler angle="radian"/>'
-        f'<option gravity="0 0 0" integrator="RK4" timestep="{timestep!r}"/>'
-        f'<worldbody><body name="link1"><joint name="j1" {joint}/>{inertial(lg1, m1, i1)}'
-        f'<body name="link2" pos="{l1!r} 0 0"><joint name="j2" {joint}/>{inertial(lg2, m2, i2)}'
-        f'<site name="tip" pos="{l2!r} 0 0"/></body></body></worldbody></mujoco>'
-    )
-
-
 def mujoco_loop(s, stage_disturbance=True):
     h = s.step
-    model = mujoco.MjModel.from_xml_string(mjcf(s, h))
+    model = mujoco.MjModel.from_xml_string(Plant(s).to_mjcf(h))
     data = mujoco.MjData(model)
     plant, ctl = Plant(s), Controller(s)
     data.qpos[:] = plant.initial_angles()
@@ -94,7 +71,7 @@ def runs():
 
 def test_model_realises_the_true_z(runs):
     s = runs[0]
-    model = mujoco.MjModel.from_xml_string(mjcf(s, s.step))
+    model = mujoco.MjModel.from_xml_string(Plant(s).to_mjcf())
     data = mujoco.MjData(model)
     plant = Plant(s)
     rng = np.random.default_rng(0)

@@ -67,7 +67,7 @@ OUTCOMES = (
 )
 
 #: The columns of ``run.csv`` (for three fingers), the keys of :attr:`RunResult.trajectory`.
-RUN_COLUMNS = (
+RUN_COLUMNS = tuple(
     "t q1 q2 q1_ref q2_ref x y x_ref y_ref e_xy tau1 tau2 F1 F2 F3 F_ref p1 p2 p3".split()
 )
 
@@ -620,10 +620,20 @@ class Controller:
     must increase from call to call.
     """
 
-    __slots__ = ("_native",)
+    __slots__ = ("_native", "_scenario")
 
     def __init__(self, scenario: Optional[Scenario] = None) -> None:
-        self._native = _armhand.NativeController((scenario or Scenario.default())._native)
+        self._scenario = scenario or Scenario.default()
+        self._native = _armhand.NativeController(self._scenario._native)
+
+    def to_iosys(self, *, name: str = "rrcf") -> Any:
+        """The scenario's continuous arm law as a python-control ``NonlinearIOSystem``
+        (inputs ``q1 q2 dq1 dq2``, states ``I1 I2``, outputs ``tau1 tau2``), for
+        ``control.interconnect`` / ``input_output_response``: :func:`armhand.iosys.arm_law`
+        (needs python-control; a fresh law, independent of this object's state)."""
+        from . import iosys
+
+        return iosys.arm_law(self._scenario, name=name)
 
     def torques(
         self,
@@ -694,10 +704,70 @@ class Plant:
     the arm ``θ̈ = M̃⁻¹(τ − H̃)``, the disturbance torque, the fingers' force model and the
     pressure disturbance."""
 
-    __slots__ = ("_native",)
+    __slots__ = ("_native", "_scenario")
 
     def __init__(self, scenario: Optional[Scenario] = None) -> None:
-        self._native = _armhand.NativePlant((scenario or Scenario.default())._native)
+        self._scenario = scenario or Scenario.default()
+        self._native = _armhand.NativePlant(self._scenario._native)
+
+    def to_iosys(self, *, disturbance: bool = True, name: str = "arm") -> Any:
+        """The true arm as a python-control ``NonlinearIOSystem`` (inputs ``tau1 tau2``,
+        states ``q1 q2 dq1 dq2``, outputs ``q1 q2 dq1 dq2 x y``; the disturbance torque
+        added inside unless ``disturbance=False``): :func:`armhand.iosys.arm_plant`."""
+        from . import iosys
+
+        return iosys.arm_plant(self._scenario, disturbance=disturbance, name=name)
+
+    def to_mjcf(self, timestep: Optional[float] = None, integrator: str = "RK4", *, m1: Optional[float] = None) -> str:
+        """The true arm as a MuJoCo model: the MJCF text for ``mujoco.MjModel.from_xml_string``.
+
+        A planar serial chain in the horizontal plane (no gravity), hinge joints ``j1``,
+        ``j2`` about z (``θ2`` relative to link 1, the paper's convention), no damping,
+        friction, armature or actuators (apply the torque through ``data.qfrc_applied``), a
+        site ``tip`` at the endpoint. The physical parameters realise the true arm's
+        ``Z̃ = (1 + δ) Z`` exactly (tools/references/README.md): ``l1``, ``l2`` from the
+        scenario, centres of mass at mid-link, ``m1 = (1 + δ1)`` kg (1 kg for the model
+        arm; ``m1=`` sets another), ``m2 = Z̃2/(l1 lg2)``, ``I2 = Z̃3 − m2 lg2²``, ``I1 = Z̃1 − Z̃3 − m2 l1² − m1 lg1²``
+        (``diaginertia`` ``I/2 I/2 I``: only the z component enters the planar dynamics).
+
+        ``timestep``: MuJoCo's step (s), the scenario's ``simulation.step`` by default;
+        ``integrator``: MuJoCo's (``RK4``, ``Euler``, ``implicit``, ``implicitfast``).
+        Raises :class:`InputError` when a mass or inertia would not be positive (a ``Z̃``
+        no such chain realises), or for a step that is not a positive number.
+        """
+        s = self._scenario
+        h = s.step if timestep is None else float(timestep)
+        if not (h > 0.0 and np.isfinite(h)):
+            raise InputError(f"`timestep` = {h}: must be a positive number of seconds")
+        if integrator not in ("RK4", "Euler", "implicit", "implicitfast"):
+            raise InputError(f"`integrator` = {integrator!r}: must be RK4, Euler, implicit or implicitfast")
+        z1, z2, z3 = self.true_z
+        l1, l2 = float(s["arm.l1"]), float(s["arm.l2"])
+        lg1, lg2 = l1 / 2, l2 / 2
+        if m1 is None:
+            m1 = 1.0 * (1 + float(s["arm.delta"][0]))  # the model arm's m1 = 1 kg, scaled with Z
+        m1 = float(m1)
+        m2 = z2 / (l1 * lg2)
+        i2 = z3 - m2 * lg2**2
+        i1 = z1 - z3 - m2 * l1**2 - m1 * lg1**2
+        for name, v in (("m1", m1), ("m2", m2), ("I1", i1), ("I2", i2)):
+            if not v > 0.0:
+                raise InputError(
+                    f"the true arm Z̃ = ({z1!r}, {z2!r}, {z3!r}) has no chain with centres at mid-link "
+                    f"and m1 = {m1!r} kg: {name} = {v!r} must be positive (a smaller m1= raises I1)"
+                )
+
+        def inertial(lg: float, m: float, i: float) -> str:
+            return f'<inertial pos="{lg!r} 0 0" mass="{m!r}" diaginertia="{i / 2!r} {i / 2!r} {i!r}"/>'
+
+        joint = 'type="hinge" axis="0 0 1" damping="0" armature="0" frictionloss="0" stiffness="0"'
+        return (
+            '<mujoco model="armhand arm, true parameters"><compiler angle="radian"/>'
+            f'<option gravity="0 0 0" integrator="{integrator}" timestep="{h!r}"/>'
+            f'<worldbody><body name="link1"><joint name="j1" {joint}/>{inertial(lg1, m1, i1)}'
+            f'<body name="link2" pos="{l1!r} 0 0"><joint name="j2" {joint}/>{inertial(lg2, m2, i2)}'
+            f'<site name="tip" pos="{l2!r} 0 0"/></body></body></worldbody></mujoco>'
+        )
 
     def arm_acceleration(self, q, dq, tau) -> np.ndarray:
         """``θ̈`` (rad/s²) of the true arm at ``(θ, θ̇)`` under the total torque ``τ`` (N·m)."""

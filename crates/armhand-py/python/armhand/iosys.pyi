@@ -1,0 +1,13 @@
+"""Type stubs of armhand.iosys (python-control systems of the arm loop)."""
+
+from typing import Any, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+from . import Scenario
+
+def arm_law(scenario: Optional[Scenario] = None, *, name: str = "rrcf") -> Any: ...
+def arm_plant(scenario: Optional[Scenario] = None, *, disturbance: bool = True, name: str = "arm") -> Any: ...
+def arm_loop(scenario: Optional[Scenario] = None, *, disturbance: bool = True) -> Any: ...
+def initial_state(scenario: Optional[Scenario] = None) -> npt.NDArray[np.float64]: ...

@@ -61,7 +61,14 @@ def test_dataframes():
 def test_check_matches_the_cli(cli):
     p = cli("check", "--json")
     assert p.returncode == 4  # the paper's scenario has conditions that fail
-    assert armhand.check(Scenario.default()) == json.loads(p.stdout)
+    r = armhand.check(Scenario.default())
+    assert r == json.loads(p.stdout)
+    # the keys the docstring names are the dict's (it once promised `verdict`, `fingers`)
+    doc = armhand.check.__doc__
+    for key in ("program", "scenario", "settings", "all_hold", "loops", "arm_certificate"):
+        assert f"``{key}``" in doc and key in r, key
+    assert "``verdict``" not in doc and "``fingers``" not in doc
+    assert {"name", "conditions"} <= set(r["loops"][0])
 
 
 def test_check_errors():

@@ -325,8 +325,9 @@ def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pa
     """The paper's conditions computed from the scenario's operators: the dict
     ``armhand check --json`` prints (``program``, ``scenario``, ``settings``, ``all_hold`` — whether every
     counted condition holds —, ``loops`` — the arm's and each finger's conditions, each with
-    its figure, bound and verdict —, ``not_done``; ``arm_certificate``: the arm's condition (4) with its
-    lower bound, certified upper bound and what it covers). ``seed``, ``pairs``,
+    its figure, bound and verdict —, ``arm_certificate``: the arm's condition (4) with its
+    lower bound, certified upper bound and what it covers; the CLI's ``not_done`` is there only
+    under ``--budget``, which this function does not take). ``seed``, ``pairs``,
     ``certify_box`` and ``region_samples`` as the CLI's options. Releases the GIL (it takes about 9 s on 2 cores,
     most of it the arm's certificate; minutes with ``certify_box``)."""
     s = scenario or Scenario.default()

@@ -27,9 +27,10 @@
 The digital law (``simulation.arm_period`` set) is a sampled system: python-control
 interconnects systems of one time base only, so these functions refuse such a scenario.
 The hand is not here: its loop is algebraic (the force is caused by the very pressure it
-commands), and python-control resolves an algebraic loop by fixed-point iteration, which is
-the iteration of findings §3 that diverges for β in (2, 3); close it with
-:meth:`armhand.Controller.pressure_law` instead.
+commands), and python-control does not solve algebraic loops (``interconnect``'s systems pass
+their outputs round n + 1 times and raise "algebraic loop detected" if they have not settled);
+a fixed-point iteration would be that of findings §3, which diverges for β in (2, 3). Close
+it exactly with :meth:`armhand.Controller.pressure_law` instead.
 """
 
 from __future__ import annotations

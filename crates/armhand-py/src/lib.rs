@@ -412,7 +412,7 @@ fn tick(done: u64, total: u64, progress: &Option<PyObject>) -> PyResult<()> {
 
 /// Runs a sweep: samples.csv's columns (`None` cells as NaN / empty strings).
 #[pyfunction]
-#[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None))]
+#[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None, lanes=None))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
@@ -423,8 +423,14 @@ fn sweep<'py>(
     levels: Option<usize>,
     threads: Option<usize>,
     progress: Option<PyObject>,
+    lanes: Option<usize>,
 ) -> PyResult<(Bound<'py, PyDict>, Vec<String>)> {
-    let sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
+    let mut sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
+    if let Some(l) = lanes {
+        sweep = sweep
+            .with_lanes(l)
+            .map_err(|e| InputError::new_err(format!("`lanes` = {l}: {e}")))?;
+    }
     let pool = thread_pool(threads)?;
     let n = sweep.len();
     let names = sweep.parameter_names();

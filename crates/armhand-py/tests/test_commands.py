@@ -81,8 +81,8 @@ def test_check_errors():
 def test_sweep_matches_the_cli_at_every_thread_count(cli, tmp_path):
     cli("sweep", "--samples", "40", "--seed", "3", "--out", "sw", "--quiet", check=0)
     csv = read_csv(tmp_path / "sw" / "samples.csv")
-    for threads in (1, 2):
-        t = armhand.sweep(Scenario.default(), samples=40, seed=3, threads=threads)
+    for threads, lanes in ((1, None), (2, None), (1, 4), (2, 2)):
+        t = armhand.sweep(Scenario.default(), samples=40, seed=3, threads=threads, lanes=lanes)
         assert t.columns == list(csv)
         for c in csv:
             if c in ("outcome", "outcome_detail"):
@@ -107,6 +107,8 @@ def test_sweep_method_and_errors(cli, tmp_path):
         armhand.sweep(method="corners", samples=3)
     with pytest.raises(InputError, match="threads"):
         armhand.sweep(samples=2, threads=0)
+    with pytest.raises(InputError, match="`lanes` = 3"):
+        armhand.sweep(samples=2, lanes=3)
     with pytest.raises(armhand.ScenarioError, match="uncertainty.method"):
         armhand.sweep(samples=2, method="no-such-method")
 

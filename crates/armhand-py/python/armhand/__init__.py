@@ -396,6 +396,7 @@ def sweep(
     levels: Optional[int] = None,
     threads: Optional[int] = None,
     progress: Union[bool, Callable[[int, int], None]] = False,
+    lanes: Optional[int] = None,
 ) -> SweepResult:
     """Run the scenario across its declared uncertainty set, as ``armhand sweep`` does, and
     return the samples table (the same rows and numbers as samples.csv for the same seed,
@@ -410,13 +411,15 @@ def sweep(
         levels: values per parameter of a grid.
         threads: worker threads (default: every core).
         progress: ``True`` for a bar on stderr, or a callable ``(done, total)``.
+        lanes: samples side by side in SIMD lanes, 1, 2 or 4 (``armhand sweep --lanes``;
+            the rows are the same to the bit whatever the width).
 
     The GIL is released while samples run; Ctrl-C stops the workers (they are joined before
     ``KeyboardInterrupt`` is raised).
     """
     s = scenario or Scenario.default()
     cb = _bar if progress is True else (progress or None)
-    table, columns = _armhand.sweep(s._native, samples, seed, method, levels, threads, cb)
+    table, columns = _armhand.sweep(s._native, samples, seed, method, levels, threads, cb, lanes)
     return SweepResult(table, columns)
 
 

@@ -76,6 +76,7 @@ def sweep(
     levels: Optional[int] = None,
     threads: Optional[int] = None,
     progress: Union[bool, Callable[[int, int], None]] = False,
+    lanes: Optional[int] = None,
 ) -> SweepResult: ...
 def identify(table: Any, *, confidence: float = 0.95, delta_quantile: float = 0.95) -> List[Dict[str, Any]]: ...
 def synth(

@@ -172,29 +172,20 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
 }
 
 impl<L: Operator<Input = ArmSignals, Output = Vec2>> OdeSystem<6> for ClosedArm<'_, L> {
+    /// [`ClosedArm::rhs_lanes`] on one lane: the one right-hand side of the closed arm.
     #[inline]
     fn rhs(&self, t: f64, x: &ArmState, dx: &mut ArmState) {
-        let (r1, ff, unit) = self.inputs(t);
-        let d = self.disturbance.from_unit(unit);
-        let u = match self.held {
-            Some(u) => u,
-            None => self.torque_with(r1, ff, x),
-        };
-        let tau = u + Vec2::new(d, d);
-        let q = Vec2::new(x[0], x[1]);
-        let dq = Vec2::new(x[2], x[3]);
-        let ddq = self.truth.forward_dynamics(&q, &dq, &tau);
-        let r = &r1.w;
-        *dx = ArmState::new(dq[0], dq[1], ddq[0], ddq[1], r[0] - q[0], r[1] - q[1]);
+        *dx = ArmState::from(Self::rhs_lanes::<f64>(&[self], t, &(*x).into()));
     }
 }
 
 impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
-    /// The right-hand side in [`Lanes`]: lane `i` is `arms[i]`'s [`OdeSystem::rhs`] at
-    /// `(t[i], x[i])`, to the bit. The reference, the law and the disturbance are each lane's
-    /// own scalar code (they read tables at the lane's own time); the dynamics, which all
-    /// lanes share in form, run in the lanes ([`crate::arm::forward_dynamics`], the scalar
-    /// rhs's own function).
+    /// The closed arm's right-hand side `ẋ = (θ̇, θ̈, r1 − θ)` in [`Lanes`]: lane `i` at
+    /// `(t[i], x[i])` of `arms[i]` (the scalar [`OdeSystem::rhs`] is the one-lane case). The
+    /// reference, the law and the disturbance are each lane's own scalar code (they read
+    /// tables at the lane's own time); the dynamics, which all lanes share in form, run in
+    /// the lanes ([`crate::arm::forward_dynamics`]). Every lane operation is the one-lane
+    /// operation on that lane's data, so lane `i` is the scalar result to the bit.
     #[inline(always)]
     fn rhs_lanes<T: Lanes>(arms: &[&Self], t: T, x: &[T; 6]) -> [T; 6] {
         let mut tau = [[0.0; 2]; 4];

@@ -1,7 +1,7 @@
 //! `samples.parquet`: a sweep's samples table in Parquet, with the columns of
 //! `samples.csv` (same names, same order) and the exact f64 values. An empty CSV cell is a
-//! null; `sample` is an unsigned 64-bit integer; `outcome` and `outcome_detail` are UTF-8
-//! strings. Rows are written in row groups of [`ROW_GROUP`] so that memory stays bounded.
+//! null; `sample` is a signed 64-bit integer ([`SAMPLE_TYPE`]); `outcome` and
+//! `outcome_detail` are UTF-8 strings. Rows are written in row groups of [`ROW_GROUP`] so that memory stays bounded.
 //!
 //! Written with the `parquet` crate's low-level column writers (no Arrow: the dependency
 //! stays small), read back with its record reader.
@@ -23,14 +23,23 @@ use std::sync::Arc;
 /// Rows per row group.
 pub const ROW_GROUP: usize = 65_536;
 
+/// The physical type of the `sample` column: a plain (signed) INT64, no unsigned annotation.
+/// CSV readers (polars, pandas, Arrow's) infer a column of whole numbers as Int64, so the same
+/// table read from `samples.csv` or `samples.parquet` has one type, and a join or a concat of
+/// the two needs no cast. Sample numbers are below `armhand::sampling::MAX_SAMPLES` (10⁹), far
+/// inside `i64`. (Files of earlier versions annotated it UINT_64; they still read.)
+pub const SAMPLE_TYPE: Physical = Physical::INT64;
+
+fn sample_column(name: &str) -> parquet::schema::types::PrimitiveTypeBuilder<'_> {
+    Type::primitive_type_builder(name, SAMPLE_TYPE).with_repetition(Repetition::REQUIRED)
+}
+
 fn schema(columns: &[String], dims: usize) -> anyhow::Result<TypePtr> {
     let mut fields = Vec::with_capacity(columns.len());
     for (c, name) in columns.iter().enumerate() {
         let o = 1 + dims;
         let t = if c == 0 {
-            Type::primitive_type_builder(name, Physical::INT64)
-                .with_converted_type(ConvertedType::UINT_64)
-                .with_repetition(Repetition::REQUIRED)
+            sample_column(name)
         } else if c == o || c == o + 2 {
             Type::primitive_type_builder(name, Physical::BYTE_ARRAY)
                 .with_converted_type(ConvertedType::UTF8)
@@ -432,7 +441,7 @@ pub fn from_csv(text: &str) -> anyhow::Result<Vec<u8>> {
     let kinds: Vec<Kind> = (0..header.len())
         .map(|c| {
             let cells = || rows.iter().map(|r| r[c]);
-            if header[c] == "index" && cells().all(|s| s.parse::<u64>().is_ok()) {
+            if header[c] == "sample" && cells().all(|s| s.parse::<i64>().is_ok_and(|v| v >= 0)) {
                 Kind::Index
             } else if cells().all(|s| s.is_empty() || s.parse::<f64>().is_ok()) {
                 Kind::Number
@@ -446,9 +455,7 @@ pub fn from_csv(text: &str) -> anyhow::Result<Vec<u8>> {
         .zip(&kinds)
         .map(|(name, k)| {
             let t = match k {
-                Kind::Index => Type::primitive_type_builder(name, Physical::INT64)
-                    .with_converted_type(ConvertedType::UINT_64)
-                    .with_repetition(Repetition::REQUIRED),
+                Kind::Index => sample_column(name),
                 Kind::Number => Type::primitive_type_builder(name, Physical::DOUBLE)
                     .with_repetition(Repetition::OPTIONAL),
                 Kind::Text => Type::primitive_type_builder(name, Physical::BYTE_ARRAY)
@@ -475,9 +482,7 @@ pub fn from_csv(text: &str) -> anyhow::Result<Vec<u8>> {
             let cells = chunk.iter().map(|r| r[c]);
             match kinds[c] {
                 Kind::Index => {
-                    let v: Vec<i64> = cells
-                        .map(|s| s.parse::<u64>().map(|u| u as i64))
-                        .collect::<Result<_, _>>()?;
+                    let v: Vec<i64> = cells.map(|s| s.parse::<i64>()).collect::<Result<_, _>>()?;
                     col.typed::<Int64Type>().write_batch(&v, None, None)?;
                 }
                 Kind::Number => {

@@ -190,7 +190,7 @@ pub fn header(sweep: &Sweep) -> String {
     );
     let fingers = sweep.base().spec().hand.fingers.len();
     cols.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled_n")));
-    cols.extend(["torque_peak_1_nm", "torque_peak_2_nm"].map(String::from));
+    cols.extend(["joint1_torque_peak_nm", "joint2_torque_peak_nm"].map(String::from));
     cols.join(",")
 }
 
@@ -384,7 +384,19 @@ pub(crate) fn sweep_of(
         base.with_spec(spec)
             .map_err(|e| bad(format!("{label}: invalid scenario: {e}")))?
     };
-    Sweep::new(base, samples, seed).map_err(|e| bad(format!("{label}: {e}")))
+    Sweep::new(base, samples, seed).map_err(|e| bad(format!("{label}: {e}{}", samples_hint(&e))))
+}
+
+/// The command line's words for a sample count the library refused (the library's message
+/// names no flag): which option gives the count.
+pub fn samples_hint(e: &armhand::sweep::SweepError) -> &'static str {
+    use armhand::sampling::SamplingError as S;
+    match e {
+        armhand::sweep::SweepError::Sampling(S::NoSamples { .. }) => " (--samples N)",
+        armhand::sweep::SweepError::Sampling(S::CountMismatch { .. }) => " (leave --samples out)",
+        armhand::sweep::SweepError::Sampling(S::TooManySamples { .. }) => " (--samples)",
+        _ => "",
+    }
 }
 
 fn journal_title(sweep: &Sweep, shard: Shard, range: &Range<u64>) -> String {

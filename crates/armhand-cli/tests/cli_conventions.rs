@@ -243,12 +243,26 @@ fn documented_names() -> std::collections::BTreeSet<String> {
     names
 }
 
-/// A written name as the table lists it: finger K's columns as finger 1's.
+/// A written name as the table lists it: finger K's columns as finger 1's, joint K's as
+/// joint 1's.
 fn as_documented(name: &str) -> String {
-    match name.strip_prefix("finger").and_then(|r| r.split_once('_')) {
-        Some((k, rest)) if k.parse::<u32>().is_ok() => format!("finger1_{rest}"),
-        _ => name.to_string(),
+    for part in ["finger", "joint"] {
+        if let Some((k, rest)) = name.strip_prefix(part).and_then(|r| r.split_once('_')) {
+            if k.parse::<u32>().is_ok() {
+                return format!("{part}1_{rest}");
+            }
+        }
     }
+    name.to_string()
+}
+
+/// A name that puts a part's number after the quantity (`torque_peak_1_nm`), where the
+/// vocabulary puts the part and its number first (`joint1_torque_peak_nm`,
+/// `finger1_force_error_max_settled_n`).
+fn numbered_after_the_quantity(name: &str) -> bool {
+    name.split('_')
+        .skip(1)
+        .any(|w| !w.is_empty() && w.chars().all(|c| c.is_ascii_digit()))
 }
 
 #[test]
@@ -354,6 +368,18 @@ fn every_column_and_metric_field_written_is_in_the_vocabulary_table() {
         written.iter().all(|(_, n)| n != "index"),
         "a column named index"
     );
+    // One place for a part's number: first, with the part (`joint1_…`, `finger1_…`).
+    let misplaced: Vec<&(String, String)> = written
+        .iter()
+        .filter(|(_, n)| numbered_after_the_quantity(n))
+        .collect();
+    assert!(
+        misplaced.is_empty(),
+        "numbered after the quantity: {misplaced:?}"
+    );
+    assert!(!numbered_after_the_quantity("joint1_torque_peak_nm"));
+    assert!(numbered_after_the_quantity("torque_peak_1_nm"));
+    assert!(written.iter().any(|(_, n)| n == "joint2_torque_peak_nm"));
 }
 
 /// A failed condition has its own exit code, 4, distinct from an I/O failure (1) and bad
@@ -406,7 +432,7 @@ fn a_verdict_against_exits_4_apart_from_io_failure_on_every_judging_command() {
             "evaluations" => "evaluations = 3".into(),
             "samples" => "samples = 4".into(),
             "validation_samples" => "validation_samples = 4".into(),
-            "torque_peak" => "torque_peak = 0.001".into(),
+            "torque_peak_nm" => "torque_peak_nm = 0.001".into(),
             _ => line.to_string(),
         };
         s.push_str(&l);
@@ -832,6 +858,83 @@ fn tune_json_fields_are_in_the_vocabulary_table_with_units() {
         assert!(k != "index", "tune.json names its evaluation `index`");
     }
     assert!(e.get("endpoint_error_q99_m").is_some() && e.get("torque_peak_max_nm").is_some());
+    // The objective's metrics and the constraints' bounds are the vocabulary's names, with
+    // their units: `q0.99 endpoint_error_max_m`, `torque_peak_nm`, `pressure_peak_kpa`.
+    for t in e["terms"].as_array().unwrap() {
+        let term = t["term"].as_str().unwrap();
+        let metric = term.rsplit(' ').next().unwrap();
+        assert!(
+            names.contains(metric),
+            "tune.json term {term:?} not in docs/columns.md"
+        );
+        assert!(
+            ["_m", "_n", "_nm", "_kpa"]
+                .iter()
+                .any(|u| metric.ends_with(u)),
+            "tune.json term {term:?} without a unit"
+        );
+    }
+    let constraints: Vec<&str> = e["constraints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    for c in &constraints {
+        // `robust-stability finger 1`, … are check's conditions, by their names there.
+        if !c.contains(' ') {
+            assert!(
+                names.contains(*c),
+                "tune.json constraint {c:?} not in docs/columns.md"
+            );
+        }
+    }
+    assert!(constraints.contains(&"torque_peak_nm") && constraints.contains(&"pressure_peak_kpa"));
+    assert!(text.contains("metric = \"endpoint_error_max_m\""));
+}
+
+/// `[tune]` scenario files of earlier versions, with the metric and bound names without
+/// units, still read: the same tune.json as with the unit-suffixed names.
+#[test]
+fn tune_reads_the_metric_names_without_units_too() {
+    let d = tempfile::tempdir().unwrap();
+    let body = |metric: &str, torque: &str| {
+        format!(
+            "[simulation]\nhorizon = 0.5\nsettle_time = 0.25\n\n[tune]\nsolver = \"nelder-mead\"\n\
+             evaluations = 1\nsamples = 2\nvalidation_samples = 2\n\n[[tune.parameters]]\n\
+             name = \"arm.kp\"\nbounds = [100.0, 1600.0]\n\n[[tune.objective]]\nmetric = \"{metric}\"\n\
+             statistic = \"max\"\n\n[tune.constraints]\ncompleted = 0.0\n{torque} = 100.0\n"
+        )
+    };
+    fs::write(
+        d.path().join("new.toml"),
+        body("endpoint_error_max_m", "torque_peak_nm"),
+    )
+    .unwrap();
+    fs::write(
+        d.path().join("old.toml"),
+        body("endpoint_error_max", "torque_peak"),
+    )
+    .unwrap();
+    let mut json = Vec::new();
+    for f in ["new", "old"] {
+        let o = armhand()
+            .current_dir(d.path())
+            .args(["tune", &format!("{f}.toml"), "--out", f, "-q", "-j", "1"])
+            .output()
+            .unwrap();
+        assert!(
+            matches!(o.status.code(), Some(0 | 4)),
+            "{f}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value =
+            serde_json::from_str(&fs::read_to_string(d.path().join(f).join("tune.json")).unwrap())
+                .unwrap();
+        json.push(v["best"].clone());
+    }
+    assert_eq!(json[0], json[1]);
+    assert_eq!(json[0]["terms"][0]["term"], "max endpoint_error_max_m");
 }
 
 /// The Python package's `OUTCOMES` (the keys of `SweepResult.counts()`, zeros included) is the

@@ -19,6 +19,25 @@ fn ok(dir: &Path, args: &[&str]) {
     );
 }
 
+/// The `sample` column is a plain INT64 (Int64 to Arrow, polars and pandas, the type their
+/// CSV readers infer for the CSV's column), not UINT_64 and not a double.
+fn assert_sample_is_int64(path: &Path) {
+    use parquet::basic::{ConvertedType, Type as Physical};
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let reader = SerializedFileReader::new(fs::File::open(path).unwrap()).unwrap();
+    let schema = reader.metadata().file_metadata().schema_descr_ptr();
+    let c = schema.column(0);
+    assert_eq!(c.name(), "sample", "{}", path.display());
+    assert_eq!(c.physical_type(), Physical::INT64, "{}", path.display());
+    assert_eq!(
+        c.converted_type(),
+        ConvertedType::NONE,
+        "{}",
+        path.display()
+    );
+    assert!(c.logical_type().is_none(), "{}", path.display());
+}
+
 /// The rows of a Parquet table, written back as samples.csv lines.
 fn parquet_as_csv(path: &Path, header: &str, dims: usize, fingers: usize) -> String {
     let columns: Vec<String> = header.split(',').map(String::from).collect();
@@ -59,6 +78,7 @@ fn parquet_holds_the_csv_values_and_merges_both_ways() {
         .concat(),
     );
     assert!(!d.join("pq/samples.csv").exists());
+    assert_sample_is_int64(&d.join("pq/samples.parquet"));
     let csv = fs::read_to_string(d.join("csv/samples.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     let dims = header.split(',').count() - 1 - 3 - 5 - 3 - 2;
@@ -172,6 +192,7 @@ fn compare_sweep_writes_its_table_as_parquet_with_the_csv_values() {
         &[&args[..], &["--out", "p", "--format", "parquet"]].concat(),
     );
     assert!(!d.join("p/compare_samples.csv").exists());
+    assert_sample_is_int64(&d.join("p/compare_samples.parquet"));
     let csv = fs::read_to_string(d.join("c/compare_samples.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
@@ -194,7 +215,7 @@ fn compare_sweep_writes_its_table_as_parquet_with_the_csv_values() {
             match f {
                 Field::Null => assert_eq!(cell, ""),
                 Field::Double(v) => assert_eq!(v.to_bits(), cell.parse::<f64>().unwrap().to_bits()),
-                Field::ULong(v) => assert_eq!(v.to_string(), cell),
+                Field::Long(v) => assert_eq!(v.to_string(), cell),
                 Field::Str(s) => assert_eq!(s, cell),
                 other => panic!("unexpected {other:?}"),
             }

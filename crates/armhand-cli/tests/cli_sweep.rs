@@ -450,8 +450,11 @@ fn bad_settings_are_clear_errors_and_write_nothing() {
         "[uncertainty]\nparameters = [{ name = \"arm.kp\", interval = [-10.0, 10.0] }]\n",
     );
     let cases: [(&[&str], &str); 11] = [
-        (&["--samples", "0"], "number of samples ≥ 1"),
-        (&[], "number of samples ≥ 1 (--samples N); got none"),
+        (
+            &["--samples", "0"],
+            "needs a sample count ≥ 1; got 0 (--samples N)",
+        ),
+        (&[], "needs a sample count ≥ 1; got none (--samples N)"),
         (
             &["empty.toml", "--samples", "5"],
             "`uncertainty.parameters[0].interval` = [0.3, 0.3]: needs finite lo < hi",
@@ -627,8 +630,17 @@ fn the_cluster_section_sizes_jobs_from_the_measured_per_sample_time() {
     };
     let cluster = &doc[doc.find("Resources come from the submitter").unwrap()..];
     let cluster = &cluster[..cluster.find("\n\n").unwrap()];
-    let measured = &doc[doc.find("It took 2 h 8 min").unwrap()..];
+    // The figure is the Speed table's measurement with today's default integrator, and the
+    // section says how it was measured.
+    let measured = &doc[doc
+        .find("| 400 samples of the paper's set, 1 thread")
+        .unwrap()..];
+    let measured = &measured[..measured.find('\n').unwrap()];
     assert_eq!(figure(cluster), figure(measured), "{cluster}");
+    assert!(
+        cluster.contains("--samples 400 --seed 7 --threads 1"),
+        "{cluster}"
+    );
     assert!(!cluster.contains("about 1 ms of CPU per sample"));
     // The worked example is that figure's arithmetic: 15,625 samples a task on 2 CPUs.
     let ms: f64 = figure(cluster).parse().unwrap();

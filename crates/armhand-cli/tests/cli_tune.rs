@@ -263,8 +263,8 @@ fn the_scenario_command_keeps_the_tune_section() {
         "\n[tune]\n",
         "evaluations = 400\n",
         "[[tune.parameters]]\nname = \"hand.beta\"\nbounds = [2.05, 2.95]\n",
-        "[[tune.objective]]\nmetric = \"force_error_max_settled\"\nstatistic = \"quantile\"\nq = 0.99\nweight = 3333.0\n",
-        "[tune.constraints]\ncompleted = 0.8\ntorque_peak = 10.0\npressure_peak = 50.0\nconditions = [\"robust-stability\"]\n",
+        "[[tune.objective]]\nmetric = \"force_error_max_settled_n\"\nstatistic = \"quantile\"\nq = 0.99\nweight = 3333.0\n",
+        "[tune.constraints]\ncompleted = 0.8\ntorque_peak_nm = 10.0\npressure_peak_kpa = 50.0\nconditions = [\"robust-stability\"]\n",
     ] {
         assert!(printed.contains(part), "{part}\nnot in\n{printed}");
     }

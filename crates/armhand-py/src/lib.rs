@@ -381,7 +381,19 @@ fn build_sweep(
     if !changes.is_empty() {
         base = base.replace(&changes)?;
     }
-    Sweep::new(base.inner, samples, seed).map_err(|e| InputError::new_err(e.to_string()))
+    Sweep::new(base.inner, samples, seed).map_err(|e| {
+        // The library's message names no option: Python's words for the count.
+        use armhand::sampling::SamplingError as S;
+        let hint = match &e {
+            armhand::sweep::SweepError::Sampling(S::NoSamples { .. }) => " (samples=N)",
+            armhand::sweep::SweepError::Sampling(S::CountMismatch { .. }) => {
+                " (leave samples=None)"
+            }
+            armhand::sweep::SweepError::Sampling(S::TooManySamples { .. }) => " (samples=)",
+            _ => "",
+        };
+        InputError::new_err(format!("{e}{hint}"))
+    })
 }
 
 /// A pool of `threads` workers (default: every core).
@@ -479,8 +491,8 @@ fn sweep<'py>(
     ];
     numeric.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled_n")));
     numeric.extend([
-        "torque_peak_1_nm".to_string(),
-        "torque_peak_2_nm".to_string(),
+        "joint1_torque_peak_nm".to_string(),
+        "joint2_torque_peak_nm".to_string(),
     ]);
     for (name, c) in numeric.iter().zip(num) {
         d.set_item(name, c.into_pyarray(py))?;

@@ -1432,7 +1432,7 @@ pub fn synthesize(truth: &[FingerGains], spec: &SynthSpec) -> Result<Vec<Reading
             field: "drift",
             value: format!("{:e}", spec.drift),
             bound: format!(
-                "with --noise {:e} and --hysteresis {:e} it gives a force of {:e} N (finger {}, \
+                "with noise {:e} N and hysteresis {:e} N it gives a force of {:e} N (finger {}, \
                  sweep {}, {} kPa); forces must stay within ±{MAX_READING_MAGNITUDE:e} N",
                 spec.noise,
                 spec.hysteresis.unwrap_or(0.0),

@@ -63,8 +63,8 @@ pub fn reported_figures(m: &Metrics) -> Vec<(String, f64)> {
         ("endpoint_error_max_t_s".into(), m.endpoint_error_max_t),
         ("endpoint_error_rms_m".into(), m.endpoint_error_rms),
         ("endpoint_error_final_m".into(), m.endpoint_error_final),
-        ("torque_peak_1_nm".into(), m.torque_peak[0]),
-        ("torque_peak_2_nm".into(), m.torque_peak[1]),
+        ("joint1_torque_peak_nm".into(), m.torque_peak[0]),
+        ("joint2_torque_peak_nm".into(), m.torque_peak[1]),
         ("force_error_max_n".into(), m.force_error_max),
         (
             "force_error_max_settled_n".into(),

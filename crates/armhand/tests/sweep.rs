@@ -195,6 +195,26 @@ fn a_sweep_whose_every_run_fails_still_has_a_full_report() {
     assert!(worst.detail.contains("theta_dot"), "{}", worst.detail);
 }
 
+/// The library's sample-count errors name no command-line flag (`--samples`): the CLI and
+/// the Python package add their own words for the option.
+#[test]
+fn sample_count_errors_name_no_flag() {
+    let mut spec = ScenarioSpec::default();
+    spec.uncertainty.method = Method::Corners;
+    let corners = Scenario::resolve(spec).unwrap();
+    let errors = [
+        Sweep::new(Scenario::paper(), Some(0), 0).unwrap_err(),
+        Sweep::new(Scenario::paper(), None, 0).unwrap_err(),
+        Sweep::new(Scenario::paper(), Some(u64::MAX), 0).unwrap_err(),
+        Sweep::new(corners, Some(100), 0).unwrap_err(),
+    ];
+    for e in errors {
+        let text = e.to_string();
+        assert!(!text.contains("--"), "{text}");
+        assert!(text.contains("sample"), "{text}");
+    }
+}
+
 #[test]
 fn bad_settings_are_errors_naming_the_setting() {
     let base = || Scenario::paper();

@@ -292,7 +292,7 @@ fn constraints_no_candidate_meets_give_infeasible_with_the_least_violated() {
         .best()
         .constraints
         .iter()
-        .find(|c| c.name == "pressure_peak")
+        .find(|c| c.name == "pressure_peak_kpa")
         .unwrap();
     assert!(!c.holds && c.violation > 0.0);
 }
@@ -397,7 +397,10 @@ fn validation_reports_the_three_sets() {
     assert_eq!(v.tuned.corners.evaluation.counts.iter().sum::<u64>(), 512);
     // The in-sample re-evaluation is the tune's own evaluation of the same point.
     assert_eq!(v.tuned.in_sample.evaluation.objective, r.best().objective);
-    assert!(v.rows.iter().any(|r| r.label == "q0.9 endpoint_error_max"));
+    assert!(v
+        .rows
+        .iter()
+        .any(|r| r.label == "q0.9 endpoint_error_max_m"));
 }
 
 fn field_of(spec: ScenarioSpec) -> String {
@@ -457,7 +460,7 @@ fn bad_tune_declarations_name_the_field() {
     );
     assert_eq!(
         with(&|t| t.constraints.torque_peak = Some(-1.0)),
-        "tune.constraints.torque_peak"
+        "tune.constraints.torque_peak_nm"
     );
     assert_eq!(
         with(&|t| t.validation_seed = t.seed),

@@ -1198,7 +1198,7 @@ fn robust_stability(
                     "; the hull holds {:.1} % of the box's physical part (10³ grid)",
                     100.0 * f
                 ),
-                None => "; `--certify-box` certifies the box's physical hull".to_string(),
+                None => "; certifying the box (`certify_box`) covers the box's physical hull".to_string(),
             }
         )),
     );

@@ -50,7 +50,7 @@ pub const MAX_LEVELS: usize = 10_000;
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum SamplingError {
     /// A random method was asked for no sample count, or for zero samples.
-    #[error("the {method} method needs a number of samples ≥ 1 (--samples N); got {given}")]
+    #[error("the {method} method needs a sample count ≥ 1; got {given}")]
     NoSamples {
         /// The method's name.
         method: &'static str,
@@ -59,7 +59,7 @@ pub enum SamplingError {
     },
     /// A method that determines its own count was given another.
     #[error(
-        "the {method} method gives exactly {count} samples for this set; --samples {given} differs (leave --samples out)"
+        "the {method} method gives exactly {count} samples for this set; a count of {given} differs (give none)"
     )]
     CountMismatch {
         /// The method's name.
@@ -70,7 +70,7 @@ pub enum SamplingError {
         given: u64,
     },
     /// More samples were asked for than [`MAX_SAMPLES`].
-    #[error("--samples {given}: at most {MAX_SAMPLES} samples are accepted")]
+    #[error("{given} samples asked for: at most {MAX_SAMPLES} are accepted")]
     TooManySamples {
         /// The count given.
         given: u64,

@@ -44,7 +44,7 @@ pub enum TuneError {
 /// One constraint's value for one candidate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ConstraintValue {
-    /// `completed`, `torque_peak`, `pressure_peak`, `robust-stability finger 1`,
+    /// `completed`, `torque_peak_nm`, `pressure_peak_kpa`, `robust-stability finger 1`,
     /// `branch finger 1`, `physical`.
     pub name: String,
     /// The figure (`None` when it cannot be computed, e.g. no completed sample).
@@ -426,9 +426,9 @@ impl TuneProblem {
             violation: (c.completed - frac).max(0.0),
         });
         for (name, bound, m, unit) in [
-            ("torque_peak", c.torque_peak, Metric::TorquePeak, "N·m"),
+            ("torque_peak_nm", c.torque_peak, Metric::TorquePeak, "N·m"),
             (
-                "pressure_peak",
+                "pressure_peak_kpa",
                 c.pressure_peak,
                 Metric::PressurePeak,
                 "kPa",

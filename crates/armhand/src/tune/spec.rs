@@ -26,24 +26,36 @@ impl SolverKind {
     }
 }
 
-/// A per-sample figure the objective and the constraints are built from (the columns of
-/// `samples.csv` of the same name, plus `torque_peak` and `pressure_peak`).
+/// A per-sample figure the objective and the constraints are built from: the columns of
+/// `samples.csv` of the same name (`endpoint_error_max_m`, …), plus `torque_peak_nm` (the
+/// larger joint's) and `pressure_peak_kpa` (compare.csv's). Named with the unit suffix of
+/// docs/columns.md; a scenario file may also write the names without it
+/// (`endpoint_error_max`), which earlier versions read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
 pub enum Metric {
     /// `max ‖p − p_d‖`, m.
+    #[serde(rename = "endpoint_error_max_m", alias = "endpoint_error_max")]
     EndpointErrorMax,
     /// RMS of `‖p − p_d‖`, m.
+    #[serde(rename = "endpoint_error_rms_m", alias = "endpoint_error_rms")]
     EndpointErrorRms,
     /// `‖p − p_d‖` at the horizon, m.
+    #[serde(rename = "endpoint_error_final_m", alias = "endpoint_error_final")]
     EndpointErrorFinal,
     /// `max |F_i − r2|` over the fingers and all samples, N.
+    #[serde(rename = "force_error_max_n", alias = "force_error_max")]
     ForceErrorMax,
     /// `max |F_i − r2|` over the fingers for `t ≥ settle_time`, N.
+    #[serde(
+        rename = "force_error_max_settled_n",
+        alias = "force_error_max_settled"
+    )]
     ForceErrorMaxSettled,
     /// `max_k |τ_j(t_k)|`, the larger joint, N·m.
+    #[serde(rename = "torque_peak_nm", alias = "torque_peak")]
     TorquePeak,
     /// `max_k |p_i(t_k)|` of the commanded pressure, the largest finger, kPa.
+    #[serde(rename = "pressure_peak_kpa", alias = "pressure_peak")]
     PressurePeak,
 }
 
@@ -62,13 +74,13 @@ impl Metric {
     /// The name as a scenario file writes it.
     pub fn name(self) -> &'static str {
         match self {
-            Metric::EndpointErrorMax => "endpoint_error_max",
-            Metric::EndpointErrorRms => "endpoint_error_rms",
-            Metric::EndpointErrorFinal => "endpoint_error_final",
-            Metric::ForceErrorMax => "force_error_max",
-            Metric::ForceErrorMaxSettled => "force_error_max_settled",
-            Metric::TorquePeak => "torque_peak",
-            Metric::PressurePeak => "pressure_peak",
+            Metric::EndpointErrorMax => "endpoint_error_max_m",
+            Metric::EndpointErrorRms => "endpoint_error_rms_m",
+            Metric::EndpointErrorFinal => "endpoint_error_final_m",
+            Metric::ForceErrorMax => "force_error_max_n",
+            Metric::ForceErrorMaxSettled => "force_error_max_settled_n",
+            Metric::TorquePeak => "torque_peak_nm",
+            Metric::PressurePeak => "pressure_peak_kpa",
         }
     }
 
@@ -171,7 +183,7 @@ impl ObjectiveTerm {
         }
     }
 
-    /// `q0.99 endpoint_error_max`.
+    /// `q0.99 endpoint_error_max_m`.
     pub fn label(&self) -> String {
         format!("{} {}", self.stat().label(), self.metric.name())
     }
@@ -207,11 +219,21 @@ pub struct ConstraintSpec {
     /// Smallest fraction of the run samples (skipped ones not counted) that must complete,
     /// in [0, 1].
     pub completed: f64,
-    /// Largest peak joint torque over the completed samples, N·m.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Largest peak joint torque over the completed samples, N·m (`torque_peak_nm`; also
+    /// read as `torque_peak`).
+    #[serde(
+        rename = "torque_peak_nm",
+        alias = "torque_peak",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub torque_peak: Option<f64>,
-    /// Largest peak commanded pressure over the completed samples, kPa.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// Largest peak commanded pressure over the completed samples, kPa
+    /// (`pressure_peak_kpa`; also read as `pressure_peak`).
+    #[serde(
+        rename = "pressure_peak_kpa",
+        alias = "pressure_peak",
+        skip_serializing_if = "Option::is_none"
+    )]
     pub pressure_peak: Option<f64>,
     /// `check` conditions that must hold: `robust-stability`, `branch`, `physical`.
     pub conditions: Vec<RequiredCondition>,
@@ -523,8 +545,8 @@ impl TuneSpec {
             ));
         }
         for (name, v) in [
-            ("torque_peak", c.torque_peak),
-            ("pressure_peak", c.pressure_peak),
+            ("torque_peak_nm", c.torque_peak),
+            ("pressure_peak_kpa", c.pressure_peak),
         ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {

@@ -49,7 +49,7 @@ pub enum RowKind {
 /// One row: a figure of the scenario's design and the tuned one on the sets.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
-    /// `q0.99 endpoint_error_max`, `completed`, `objective`.
+    /// `q0.99 endpoint_error_max_m`, `completed`, `objective`.
     pub label: String,
     /// The unit (`""` for fractions and the objective).
     pub unit: &'static str,

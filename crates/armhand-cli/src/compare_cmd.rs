@@ -83,7 +83,7 @@ pub const OUTPUTS: [&str; 4] = ["compare.csv", "compare.json", "compare.png", "c
 
 /// The columns of `compare.csv`.
 pub const CSV_HEADER: &str = "controller,loop,outcome,outcome_t_s,endpoint_error_max_m,\
-endpoint_error_rms_m,torque_peak_1_nm,torque_peak_2_nm,force_error_max_n,\
+endpoint_error_rms_m,joint1_torque_peak_nm,joint2_torque_peak_nm,force_error_max_n,\
 force_error_max_settled_n,force_error_rms_n,pressure_peak_kpa";
 
 /// The files of a comparison over a sweep, in the order they are listed.
@@ -114,6 +114,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
                     label: r.controller.label().to_string(),
                     x: c.t.clone(),
                     y: c.of_loop(part).to_vec(),
+                    colour: plot_compare::colour_of(r.controller),
                 }
             })
             .collect()
@@ -746,6 +747,7 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
                 label: r.controller.label().to_string(),
                 x: r.maxima.clone(),
                 y: Vec::new(),
+                colour: plot_compare::colour_of(r.controller),
             })
             .collect()
     };

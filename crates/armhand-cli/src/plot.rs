@@ -12,7 +12,8 @@ use anyhow::{anyhow, Result};
 use armhand::scenario::{Scenario, MAX_FINGERS};
 use armhand::sim::Trajectory;
 use plotters::chart::MeshStyle;
-use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::combinators::{IntoLogRange, LogCoord};
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, ValueFormatter};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -60,8 +61,10 @@ pub fn fig5(traj: &Trajectory, sc: &Scenario) -> Result<Figure> {
     render(&Fig5::new(traj, n, title)?)
 }
 
-/// Fig. 6, the hand: one panel per finger with its force `F_i` and the reference `F_ref`
-/// (left axis) and its commanded pressure `p_i` (right axis), against time.
+/// Fig. 6, the hand: one panel per finger with its force `F_i` and the force reference `r₂`
+/// (`F_ref` in run.csv; left axis) and its commanded pressure `p_i` (right axis), against
+/// time; and a last panel with each finger's force error `|F_i − r₂|` against time, on a
+/// logarithmic axis.
 ///
 /// A trajectory with fewer than two samples, or without fingers, gives a figure that says
 /// so.
@@ -82,7 +85,7 @@ pub fn fig6(traj: &Trajectory, sc: &Scenario) -> Result<Figure> {
         .min()
         .unwrap_or(0);
     let title = format!(
-        "Fig. 6  Hand: grasp force and pressure per finger — scenario “{}”{}",
+        "Fig. 6  Hand: grasp force, pressure and force error per finger — scenario “{}”{}",
         sc.spec().name,
         stopped_note(traj, n, sc)
     );
@@ -135,7 +138,7 @@ pub(crate) fn ensure_font() -> Result<()> {
 }
 
 const FIG5_SIZE: (u32, u32) = (1500, 1000);
-const FIG6_SIZE: (u32, u32) = (1500, 1000);
+const FIG6_SIZE: (u32, u32) = (1500, 1250);
 /// Height of one finger's panel when there are too many fingers for [`FIG6_SIZE`].
 const FIG6_MIN_PANEL_H: u32 = 300;
 
@@ -297,6 +300,56 @@ impl Draw for Message {
 // ---------------------------------------------------------------------------------------
 // Panels.
 
+/// Height of a legend row ([`legend_row`]), px.
+pub(crate) const LEGEND_ROW_H: u32 = 30;
+
+/// A legend as one row of entries (a short line in the entry's colour, then its label),
+/// centred at `centre_x` in `area`: above a plot, it never covers the data.
+pub(crate) fn legend_row<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, RGBColor)],
+    centre_x: i32,
+) -> DrawResult<DB> {
+    const LINE: i32 = 28;
+    const GAP: i32 = 8;
+    const SPACE: i32 = 28;
+    let f = font(LEGEND_PX);
+    let widths: Vec<i32> = entries
+        .iter()
+        .map(|(l, _)| f.box_size(l).map_or(0, |(w, _)| w as i32))
+        .collect();
+    let total: i32 = widths.iter().map(|w| LINE + GAP + w).sum::<i32>()
+        + SPACE * (widths.len() as i32 - 1).max(0);
+    let (_, h) = area.dim_in_pixel();
+    let y = h as i32 / 2;
+    let mut x = centre_x - total / 2;
+    let style = TextStyle::from(f.clone()).pos(Pos::new(HPos::Left, VPos::Center));
+    for ((label, color), width) in entries.iter().zip(widths) {
+        area.draw(&PathElement::new(
+            vec![(x, y), (x + LINE, y)],
+            color.stroke_width(3),
+        ))?;
+        area.draw_text(label, &style, (x + LINE + GAP, y))?;
+        x += LINE + GAP + width + SPACE;
+    }
+    Ok(())
+}
+
+/// `v` as `m×10ᵉ` with `digits` decimals of the mantissa (`7.190×10⁻⁴`), the tick labels'
+/// notation; plain for 0 and for values in [10⁻², 10⁵).
+pub(crate) fn sci(v: f64, digits: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let e = (v.abs().log10() + 1e-12).floor() as i32;
+    if (-2..5).contains(&e) {
+        let d = (digits as i32 - e).clamp(0, 12) as usize;
+        return format!("{v:.d$}").replace('-', "−");
+    }
+    let m = v / 10f64.powi(e);
+    format!("{m:.digits$}×10{}", superscript(e)).replace('-', "−")
+}
+
 /// One curve: its points, style and legend entry.
 struct Series {
     label: String,
@@ -315,10 +368,8 @@ impl Series {
 struct Axis {
     range: (f64, f64),
     desc: &'static str,
-    ticks: TickFormat,
+    ticks: Ticks,
     labels: usize,
-    /// The part of the range that is labelled, if not all of it.
-    shown: Option<(f64, f64)>,
 }
 
 impl Axis {
@@ -326,9 +377,8 @@ impl Axis {
         Axis {
             range,
             desc,
-            ticks: TickFormat::new(range, labels),
+            ticks: Ticks::linear(range, labels),
             labels,
-            shown: None,
         }
     }
 
@@ -337,13 +387,14 @@ impl Axis {
     fn horizontal(range: (f64, f64), desc: &'static str, labels: usize, length: u32) -> Axis {
         let tick_font = font(TICK_PX);
         let fits = |axis: &Axis| {
-            let ticks = key_points(axis.range, axis.labels);
-            let widest = ticks
+            let widest = axis
+                .ticks
+                .labels
                 .iter()
-                .map(|v| tick_font.box_size(&axis.label(*v)).map_or(0, |(w, _)| w))
+                .map(|l| tick_font.box_size(l).map_or(0, |(w, _)| w))
                 .max()
                 .unwrap_or(0);
-            ticks.len() as f64 * f64::from(widest + 24) <= f64::from(length)
+            axis.ticks.values.len() as f64 * f64::from(widest + 24) <= f64::from(length)
         };
         let mut axis = Axis::new(range, desc, labels);
         while axis.labels > 2 && !fits(&axis) {
@@ -361,33 +412,40 @@ impl Axis {
         let start = lo - band.0 * total;
         let range = (start, start + total);
         let margin = 0.04 * total;
+        let shown = (lo - margin, hi + margin);
+        // The ticks (marks, grid lines, labels) only in the band, as many there as the
+        // whole height would have had.
+        let in_band = (labels as f64 * (band.1 - band.0)).round().max(3.0) as usize;
+        let ticks = Ticks::linear(shown, in_band).within(shown.0, shown.1);
         Axis {
-            shown: Some((lo - margin, hi + margin)),
+            ticks,
             ..Axis::new(range, desc, labels)
         }
     }
 
-    /// The label of tick `v`: empty outside the labelled part.
+    /// The label of tick `v`.
     fn label(&self, v: f64) -> String {
-        match self.shown {
-            Some((lo, hi)) if v < lo || v > hi => String::new(),
-            _ => self.ticks.format(v),
-        }
+        self.ticks.label(v)
     }
 
-    /// The ticks that get a label.
+    /// The ticks (each has a label).
     fn labelled_ticks(&self) -> impl Iterator<Item = f64> + '_ {
-        key_points(self.range, self.labels)
-            .into_iter()
-            .filter(|&v| !self.label(v).is_empty())
+        self.ticks.values.iter().copied()
+    }
+
+    /// The axis's coordinate for plotters: its range with exactly its ticks.
+    fn coord(&self) -> Ticked<RangedCoordf64> {
+        self.ticks.coord(self.range)
     }
 
     /// The width of a vertical axis's label area: ticks, their labels and the description.
     fn label_area_width(&self) -> u32 {
         let tick_font = font(TICK_PX);
-        let widest = key_points(self.range, self.labels)
+        let widest = self
+            .ticks
+            .labels
             .iter()
-            .map(|v| tick_font.box_size(&self.label(*v)).map_or(0, |(w, _)| w))
+            .map(|l| tick_font.box_size(l).map_or(0, |(w, _)| w))
             .max()
             .unwrap_or(0);
         // tick marks and gap (plotters: twice the tick size), labels, gap, description.
@@ -456,8 +514,7 @@ impl Panel {
             builder.margin_right(MARGIN + self.right);
         }
         let (x0, x1) = self.x.range;
-        let (y0, y1) = self.y.range;
-        let chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;
+        let chart = builder.build_cartesian_2d(self.x.coord(), self.y.coord())?;
         let legend_font = font(LEGEND_PX);
         let Some(sec) = &self.secondary else {
             let mut chart = chart;
@@ -468,8 +525,7 @@ impl Panel {
         };
 
         // The secondary coordinates take over the right label area: set them up first.
-        let (s0, s1) = sec.y.range;
-        let mut chart = chart.set_secondary_coord(x0..x1, s0..s1);
+        let mut chart = chart.set_secondary_coord(self.x.coord(), sec.y.coord());
         let s_fmt = |v: &f64| sec.y.label(*v);
         let desc_style = TextStyle::from(font(DESC_PX)).color(&sec.color);
         let tick_style = TextStyle::from(font(TICK_PX)).color(&sec.color);
@@ -504,7 +560,11 @@ impl Panel {
     /// The mesh and the curves of the primary axes.
     fn draw_primary<'a, DB: DrawingBackend + 'a>(
         &self,
-        chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        chart: &mut ChartContext<
+            'a,
+            DB,
+            Cartesian2d<Ticked<RangedCoordf64>, Ticked<RangedCoordf64>>,
+        >,
     ) -> DrawResult<DB> {
         let x_fmt = |v: &f64| self.x.label(*v);
         let y_fmt = |v: &f64| self.y.label(*v);
@@ -516,17 +576,7 @@ impl Panel {
             .x_desc(self.x.desc)
             .y_desc(self.y.desc)
             .axis_style(BLACK);
-        if self.y.shown.is_some() {
-            // A banded axis: its grid lines only where it has labels.
-            mesh.disable_y_mesh();
-        }
         mesh.draw()?;
-        if self.y.shown.is_some() {
-            let (x0, x1) = self.x.range;
-            for v in self.y.labelled_ticks() {
-                chart.draw_series(LineSeries::new([(x0, v), (x1, v)], GRID))?;
-            }
-        }
         for s in &self.series {
             let style = s.style();
             chart
@@ -538,8 +588,8 @@ impl Panel {
     }
 }
 
-fn draw_legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+fn draw_legend<'a, DB: DrawingBackend + 'a, X: Ranged, Y: Ranged>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
     pos: SeriesLabelPosition,
     label_font: FontDesc<'_>,
 ) -> DrawResult<DB> {
@@ -764,13 +814,137 @@ struct Fig6 {
     title: String,
     size: (u32, u32),
     panels: Vec<Panel>,
+    error: ErrorPanel,
+}
+
+/// The colours of the fingers' force errors: none is the reference's orange or the
+/// pressure's green.
+const FINGER_COLOURS: [RGBColor; 8] = [
+    BLUE,
+    RED,
+    PURPLE,
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// Decades the force-error axis spans at most below its top.
+const ERROR_DECADES: i32 = 8;
+
+/// Fig. 6's force-error panel: a linear time axis and a logarithmic error axis.
+struct ErrorPanel {
+    caption: String,
+    x: Axis,
+    /// The error axis's range, N, and its ticks.
+    y: (f64, f64),
+    y_ticks: Ticks,
+    series: Vec<Series>,
+    left: u32,
+}
+
+impl ErrorPanel {
+    const DESC: &'static str = "|Fᵢ − r₂| (N, log)";
+
+    fn new(t: &[f64], errors: Vec<(String, Vec<f64>)>, t_range: (f64, f64), width: u32) -> Self {
+        let positive = || {
+            errors
+                .iter()
+                .flat_map(|(_, e)| e.iter().copied())
+                .filter(|v| v.is_finite() && *v > 0.0)
+        };
+        let (lo, hi) = positive().fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+        let (k_lo, k_hi) = if hi > 0.0 {
+            let top = (hi.log10() + 0.05).ceil() as i32;
+            (
+                ((lo.log10() - 0.05).floor() as i32).max(top - ERROR_DECADES),
+                top,
+            )
+        } else {
+            (-6, 0)
+        };
+        let k_lo = k_lo.min(k_hi - 1);
+        let y = (10f64.powi(k_lo), 10f64.powi(k_hi));
+        let y_ticks = Ticks::log(y, Y_LABELS);
+        let tick_font = font(TICK_PX);
+        let widest = y_ticks
+            .labels
+            .iter()
+            .map(|l| tick_font.box_size(l).map_or(0, |(w, _)| w))
+            .max()
+            .unwrap_or(0);
+        let left = 10 + widest + 14 + DESC_PX as u32 + 6;
+        let (pw, _) = plot_size((width, FIG6_MIN_PANEL_H), left, RIGHT_PAD);
+        let floored = positive().any(|v| v < y.0) || errors.iter().any(|(_, e)| e.contains(&0.0));
+        let series = errors
+            .into_iter()
+            .enumerate()
+            .map(|(i, (label, e))| {
+                let e: Vec<f64> = e.iter().map(|v| v.clamp(y.0, y.1)).collect();
+                Series {
+                    label,
+                    color: FINGER_COLOURS[i % FINGER_COLOURS.len()],
+                    width: 1,
+                    points: decimate(t, &e, pw as usize),
+                }
+            })
+            .collect();
+        let mut caption = "force error of each finger".to_string();
+        if floored {
+            caption.push_str(&format!(
+                " (values below {}, and exact zeros, on the bottom edge)",
+                y_ticks.label(y.0).replace(' ', "")
+            ));
+        }
+        ErrorPanel {
+            caption,
+            x: Axis::horizontal(t_range, "t (s)", X_LABELS, pw),
+            y,
+            y_ticks,
+            series,
+            left,
+        }
+    }
+
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        let (w, _) = area.dim_in_pixel();
+        let body = caption_strip(area, &self.caption, w as i32 / 2)?;
+        let (legend, body) = body.split_vertically(LEGEND_ROW_H);
+        let entries: Vec<(String, RGBColor)> = self
+            .series
+            .iter()
+            .map(|s| (s.label.clone(), s.color))
+            .collect();
+        legend_row(&legend, &entries, w as i32 / 2)?;
+        let mut chart = ChartBuilder::on(&body)
+            .margin(MARGIN)
+            .margin_right(MARGIN + RIGHT_PAD)
+            .x_label_area_size(X_LABEL_H)
+            .y_label_area_size(self.left)
+            .build_cartesian_2d(self.x.coord(), Ticks::log_coord(self.y, &self.y_ticks))?;
+        let x_fmt = |v: &f64| self.x.label(*v);
+        let y_fmt = |v: &f64| self.y_ticks.label(*v);
+        styled_mesh(&mut chart)
+            .x_label_formatter(&x_fmt)
+            .y_label_formatter(&y_fmt)
+            .x_desc(self.x.desc)
+            .y_desc(Self::DESC)
+            .axis_style(BLACK)
+            .draw()?;
+        for s in &self.series {
+            chart.draw_series(LineSeries::new(s.points.iter().copied(), s.style()))?;
+        }
+        Ok(())
+    }
 }
 
 impl Fig6 {
     fn new(traj: &Trajectory, n: usize, names: &[String], title: String) -> Result<Fig6> {
         let t = &traj.t[..n];
         let t_range = time_range(t)?;
-        let count = names.len() as u32;
+        // The fingers' panels and the force error's.
+        let count = names.len() as u32 + 1;
         let size = (
             FIG6_SIZE.0,
             FIG6_SIZE.1.max(TITLE_H + count * FIG6_MIN_PANEL_H),
@@ -803,7 +977,7 @@ impl Fig6 {
                 y,
                 series: vec![
                     Series {
-                        label: "reference F_ref".to_string(),
+                        label: "reference r₂".to_string(),
                         color: REFERENCE,
                         width: 7,
                         points: thin_xy(
@@ -833,10 +1007,25 @@ impl Fig6 {
                 right,
             });
         }
+        let errors = names
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                let e = traj.force[i][..n]
+                    .iter()
+                    .zip(f_ref)
+                    .map(|(f, r)| (f - r).abs())
+                    .collect();
+                (format!("{name} |F{} − r₂|", subscript(i + 1)), e)
+            })
+            .collect();
+        let mut error = ErrorPanel::new(t, errors, t_range, size.0);
+        error.caption = format!("({}) {}", panel_letter(names.len()), error.caption);
         Ok(Fig6 {
             title,
             size,
             panels,
+            error,
         })
     }
 }
@@ -847,13 +1036,13 @@ impl Draw for Fig6 {
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let mut rest = title_strip(root, &self.title)?;
-        let panel_h = (self.size.1 - TITLE_H) / self.panels.len().max(1) as u32;
+        let panel_h = (self.size.1 - TITLE_H) / (self.panels.len() + 1) as u32;
         for p in &self.panels {
             let (area, below) = rest.split_vertically(panel_h);
             p.draw(&area)?;
             rest = below;
         }
-        Ok(())
+        self.error.draw(&rest)
     }
 }
 
@@ -923,6 +1112,190 @@ fn key_points((lo, hi): (f64, f64), labels: usize) -> Vec<f64> {
     RangedCoordf64::from(lo..hi).key_points(labels)
 }
 
+/// An `f64` axis, linear or logarithmic, whose tick marks, grid lines and labels are exactly
+/// the given ticks: plotters' own key points are replaced, so no tick mark goes unlabelled
+/// and no label is computed for a tick the formatter was not made for.
+#[derive(Debug, Clone)]
+pub(crate) struct Ticked<R> {
+    inner: R,
+    ticks: Vec<f64>,
+}
+
+impl<R: Ranged<ValueType = f64>> Ranged for Ticked<R> {
+    type ValueType = f64;
+    type FormatOption = DefaultFormatting;
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+    fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        // Bold points are the ticks; the light (fine grid) points are none.
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+    fn axis_pixel_range(&self, limit: (i32, i32)) -> std::ops::Range<i32> {
+        self.inner.axis_pixel_range(limit)
+    }
+}
+
+/// An axis's ticks and their labels, made once from the range as drawn: every tick has a
+/// label, the labels of one axis share one format and are distinct.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Ticks {
+    pub(crate) values: Vec<f64>,
+    pub(crate) labels: Vec<String>,
+}
+
+impl Ticks {
+    /// At most `max` ticks of a linear axis on `range` (plotters' round steps), labelled by
+    /// one [`TickFormat`].
+    pub(crate) fn linear(range: (f64, f64), max: usize) -> Ticks {
+        let values = key_points(range, max);
+        let mut f = TickFormat::for_ticks(&values, range);
+        loop {
+            let labels: Vec<String> = values.iter().map(|v| f.format(*v)).collect();
+            let mut sorted = labels.clone();
+            sorted.sort();
+            sorted.dedup();
+            // A step of 2.5 × 10ᵏ needs a decimal more than its exponent says.
+            if sorted.len() == labels.len() || f.decimals >= 9 {
+                return Ticks { values, labels };
+            }
+            f.decimals += 1;
+        }
+    }
+
+    /// The ticks of a count (evaluations, runs): whole numbers only, at most `max`.
+    pub(crate) fn integers((lo, hi): (f64, f64), max: usize) -> Ticks {
+        let span = (hi - lo).max(1.0);
+        let mut step = 1.0f64;
+        'search: for e in 0..18 {
+            for m in [1.0, 2.0, 5.0] {
+                step = m * 10f64.powi(e);
+                if span / step <= max.max(2) as f64 - 1.0 {
+                    break 'search;
+                }
+            }
+        }
+        let first = (lo / step).ceil() * step;
+        let values: Vec<f64> = (0..)
+            .map(|k| first + f64::from(k) * step)
+            .take_while(|v| *v <= hi)
+            .take(max.max(2))
+            .collect();
+        let labels = values.iter().map(|v| format!("{v:.0}")).collect();
+        Ticks { values, labels }
+    }
+
+    /// The ticks of a logarithmic axis on `(lo, hi)`, `0 < lo < hi`: the powers of ten if at
+    /// least three fall in the range (every second, third, … decade if more than `max`),
+    /// else 1, 2, 5 × 10ᵏ, else 1, 2, …, 9 × 10ᵏ, else (a range narrower than a factor of
+    /// about two) linear ticks. Labelled `10ᵏ` / `m×10ᵏ`, or as plain decimals when every
+    /// tick lies in [10⁻³, 10⁴).
+    pub(crate) fn log((lo, hi): (f64, f64), max: usize) -> Ticks {
+        let (k0, k1) = (
+            (lo.log10() - 1e-9).floor() as i32,
+            (hi.log10() + 1e-9).ceil() as i32,
+        );
+        let inside = |v: f64| v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9);
+        let with = |mantissas: &[f64]| -> Vec<f64> {
+            (k0..=k1)
+                .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
+                .filter(|v| inside(*v))
+                .collect()
+        };
+        let mut values = with(&[1.0]);
+        if values.len() > max.max(3) {
+            let stride = values.len().div_ceil(max.max(3));
+            values = values.into_iter().step_by(stride).collect();
+        }
+        if values.len() < 3 {
+            values = with(&[1.0, 2.0, 5.0]);
+        }
+        if values.len() < 3 {
+            values = with(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+        }
+        if values.len() < 2 || values.len() > max.max(3) {
+            return Ticks::linear((lo, hi), max.min(6));
+        }
+        let plain = values.iter().all(|v| (1e-3..1e4).contains(v));
+        let labels = values
+            .iter()
+            .map(|&v| {
+                if plain {
+                    // Shortest decimal of the value at 6 significant digits.
+                    let k = (v.log10() + 1e-9).floor() as i32;
+                    let d = (5 - k).clamp(0, 9) as usize;
+                    let s = format!("{v:.d$}");
+                    let s = if s.contains('.') {
+                        s.trim_end_matches('0').trim_end_matches('.').to_string()
+                    } else {
+                        s
+                    };
+                    s
+                } else {
+                    let k = (v.log10() + 1e-9).floor() as i32;
+                    let m = v / 10f64.powi(k);
+                    if (m - 1.0).abs() < 1e-6 {
+                        format!("10{}", superscript(k))
+                    } else {
+                        format!("{}×10{}", (m * 1e6).round() / 1e6, superscript(k))
+                    }
+                }
+            })
+            .collect();
+        Ticks { values, labels }
+    }
+
+    /// No ticks: an axis whose range holds no data.
+    pub(crate) fn none() -> Ticks {
+        Ticks {
+            values: Vec::new(),
+            labels: Vec::new(),
+        }
+    }
+
+    /// The ticks inside `[lo, hi]` only.
+    pub(crate) fn within(self, lo: f64, hi: f64) -> Ticks {
+        let (values, labels) = self
+            .values
+            .into_iter()
+            .zip(self.labels)
+            .filter(|(v, _)| *v >= lo && *v <= hi)
+            .unzip();
+        Ticks { values, labels }
+    }
+
+    /// The label of the tick at `v` (empty for a value that is not a tick).
+    pub(crate) fn label(&self, v: f64) -> String {
+        self.values
+            .iter()
+            .position(|t| (t - v).abs() <= 1e-9 * t.abs().max(v.abs()).max(f64::MIN_POSITIVE))
+            .map_or(String::new(), |i| self.labels[i].clone())
+    }
+
+    /// A linear coordinate on `range` with these ticks.
+    pub(crate) fn coord(&self, (lo, hi): (f64, f64)) -> Ticked<RangedCoordf64> {
+        Ticked {
+            inner: RangedCoordf64::from(lo..hi),
+            ticks: self.values.clone(),
+        }
+    }
+
+    /// A logarithmic coordinate on `range` with these ticks.
+    pub(crate) fn log_coord((lo, hi): (f64, f64), ticks: &Ticks) -> Ticked<LogCoord<f64>> {
+        Ticked {
+            inner: (lo..hi).log_scale().into(),
+            ticks: ticks.values.clone(),
+        }
+    }
+}
+
 /// A consistent format for an axis's tick labels: fixed decimals from the tick step, or a
 /// mantissa × 10ᵉ with a common exponent for small or large values.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -933,9 +1306,14 @@ pub(crate) struct TickFormat {
 }
 
 impl TickFormat {
+    #[cfg(test)]
     pub(crate) fn new(range: (f64, f64), labels: usize) -> TickFormat {
-        let ticks = key_points(range, labels);
-        let step = match ticks.as_slice() {
+        TickFormat::for_ticks(&key_points(range, labels), range)
+    }
+
+    /// The format of the given ticks of an axis on `range`.
+    pub(crate) fn for_ticks(ticks: &[f64], range: (f64, f64)) -> TickFormat {
+        let step = match ticks {
             [a, b, ..] => (b - a).abs(),
             _ => (range.1 - range.0).abs(),
         };
@@ -1162,7 +1540,7 @@ mod tests {
             "(a) thumb",
             "(b) index",
             "(c) middle",
-            "reference F_ref",
+            "reference r₂",
             "force F₁",
             "pressure p₃ (right axis)",
         ] {
@@ -1311,6 +1689,145 @@ mod tests {
             unique.dedup();
             assert_eq!(unique, labels, "{range:?}");
         }
+    }
+
+    /// The value a tick label reads as (`−1.5`, `2×10⁻⁴`, `10⁻³`).
+    fn read_label(l: &str) -> f64 {
+        let sup = |e: &str| -> i32 {
+            e.chars()
+                .map(|c| match c {
+                    '⁻' => '-',
+                    c => {
+                        let d = "⁰¹²³⁴⁵⁶⁷⁸⁹".chars().position(|d| d == c).unwrap();
+                        char::from_digit(d as u32, 10).unwrap()
+                    }
+                })
+                .collect::<String>()
+                .parse()
+                .unwrap()
+        };
+        let l = l.replace('−', "-");
+        match l.split_once("×10") {
+            Some((m, e)) => m.parse::<f64>().unwrap() * 10f64.powi(sup(e)),
+            None if l.starts_with("10") && l.chars().nth(2).is_some_and(|c| !c.is_ascii()) => {
+                10f64.powi(sup(&l[2..]))
+            }
+            None => l.parse().unwrap(),
+        }
+    }
+
+    /// Every tick has a label, the labels are distinct, and each reads back as its tick
+    /// (to `tol` of the step).
+    fn assert_readable(t: &Ticks, what: &str) {
+        assert_eq!(t.values.len(), t.labels.len(), "{what}");
+        assert!(t.values.len() >= 2, "{what}: {t:?}");
+        let mut unique = t.labels.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(
+            unique.len(),
+            t.labels.len(),
+            "{what}: duplicated labels {:?}",
+            t.labels
+        );
+        let step = (t.values[1] - t.values[0]).abs();
+        for (v, l) in t.values.iter().zip(&t.labels) {
+            let read = read_label(l);
+            assert!(
+                (read - v).abs() <= 0.01 * step.min(v.abs().max(step)),
+                "{what}: {l} for {v}"
+            );
+        }
+    }
+
+    #[test]
+    fn every_axis_kind_labels_each_tick_distinctly() {
+        // The sweep's scatter panels: the error axis from 0 to the largest error, for many
+        // largest errors; the old formatter, made for 5 labels on [0, top] and applied to
+        // the 7 ticks of the whole axis (strips included), repeated labels for some.
+        let mut old_repeats = 0;
+        for k in 1..3000 {
+            let top = f64::from(k) * 1.3e-7 * 1.04;
+            let t = Ticks::linear((0.0, top), 5).within(0.0, top);
+            assert_readable(&t, &format!("scatter top {top:e}"));
+            let old = TickFormat::new((0.0, top), 5);
+            let drawn: Vec<String> = key_points((-0.13 * top, 1.16 * top), 7)
+                .iter()
+                .filter(|v| (-1e-12 * top..=top).contains(*v))
+                .map(|v| old.format(*v))
+                .collect();
+            if drawn.windows(2).any(|w| w[0] == w[1]) {
+                old_repeats += 1;
+            }
+        }
+        assert!(old_repeats > 0, "the old scatter labels never repeat here");
+        for range in [
+            (-2.9, 2.5),
+            (0.0, 0.6),
+            (0.0, 12.0),
+            (0.0, 9.2e-4),
+            (-1.1e-6, 0.1e-6),
+            (1e5, 3e6),
+            (100.0, 1600.0),
+            (2.05, 2.95),
+            (0.0, 8000.0),
+            (0.0, 0.25),
+            (0.0, 2.5e-4),
+        ] {
+            for max in [4, 5, 6, 8, 13] {
+                assert_readable(&Ticks::linear(range, max), &format!("{range:?}/{max}"));
+            }
+        }
+        for range in [
+            (1e-9, 1e-1),
+            (1e-18, 1e-1),
+            (0.2 / 1.25, 0.7 * 1.25),
+            (0.58 / 1.25, 0.98 * 1.25),
+            (1.8e-4 / 1.25, 5.5e-4 * 1.25),
+            (1e-3, 1.0),
+            (3.0, 4.0),
+        ] {
+            let t = Ticks::log(range, 8);
+            assert_readable(&t, &format!("log {range:?}"));
+            assert!(t
+                .values
+                .iter()
+                .all(|v| *v >= range.0 * 0.999 && *v <= range.1 * 1.001));
+            assert!(t.values.len() <= 8, "{t:?}");
+        }
+        for n in [1.0, 8.0, 40.0, 400.0, 4000.0] {
+            let t = Ticks::integers((0.0, n), 13);
+            assert!(t.labels.iter().all(|l| !l.contains('.')), "{t:?}");
+            if n > 1.0 {
+                assert_readable(&t, &format!("0..{n}"));
+            }
+        }
+        // A banded axis has marks only where it has labels.
+        let a = Axis::banded((0.05, 0.4), FORCE_BAND, "force (N)", 30);
+        assert_readable(&a.ticks, "banded");
+        assert!(a.ticks.values.iter().all(|v| (0.0..=0.45).contains(v)));
+    }
+
+    #[test]
+    fn fig6_labels_every_tick_and_has_the_force_error() {
+        let (sc, traj) = paper_run();
+        let fig = fig6(traj, sc).unwrap();
+        assert!(fig.svg.contains("(d) force error of each finger"));
+        assert!(fig.svg.contains("thumb |F₁ − r₂|"));
+        assert!(!fig.svg.contains("F_ref"));
+        // Every tick mark of a panel's axes has its label: the figure's number of tick
+        // labels equals what the panels' tick lists hold.
+        let sub: Fig6 = {
+            let n = traj.t.len();
+            let names = ["thumb", "index", "middle"].map(String::from);
+            Fig6::new(traj, n, &names, String::new()).unwrap()
+        };
+        for p in &sub.panels {
+            assert!(p.y.ticks.labels.iter().all(|l| !l.is_empty()));
+            let sec = p.secondary.as_ref().unwrap();
+            assert!(sec.y.ticks.values.len() >= 3, "{:?}", sec.y.ticks);
+        }
+        assert!(sub.error.y_ticks.values.len() >= 3);
     }
 
     #[test]

@@ -2,30 +2,34 @@
 //!
 //! * a single comparison: (a) the endpoint error `‖p − p_d‖` against time, one curve per
 //!   arm controller; (b) the force error `max_i |F_i − r2|` over the fingers against time,
-//!   one curve per hand controller; both on logarithmic axes spanning
-//!   [`DECADES`] decades below the largest value (smaller values, and the exact zeros of
-//!   the first sample, are drawn on the floor);
+//!   one curve per hand controller; both on logarithmic axes from a decade at or below the
+//!   smallest positive value to one at or above the largest (at most [`MAX_DECADES`]
+//!   decades: below that a value is rounding noise of the largest; exact zeros, and such
+//!   noise, are drawn on the floor, and the caption says so);
 //! * a comparison over a sweep: the empirical distribution of each controller's figure
 //!   over the completed samples, (a) the endpoint error max per arm controller, (b) the
 //!   settled force error max per hand controller, on a logarithmic error axis.
 //!
-//! The legend sits in a column right of each plot, so it never covers a curve. Time series
+//! Each controller (and each case of one) has one colour in every panel and figure
+//! ([`colour_of`]): the paper's design is blue, and no colour means two things. The legend
+//! sits in a column right of each plot, so it never covers a curve. Time series
 //! are decimated per pixel column (first, smallest, largest, last sample), so the files do
 //! not grow with the number of samples.
 
 use crate::plot::{
-    caption_strip, decimate, ensure_font, font, render, superscript, title_strip, Draw, DrawResult,
-    Figure, BLUE, GREEN, LEGEND_PX, MARGIN, PURPLE, RED, X_LABEL_H,
+    caption_strip, decimate, ensure_font, font, render, sci, title_strip, Draw, DrawResult, Figure,
+    Ticks, BLUE, GREEN, LEGEND_PX, MARGIN, PURPLE, RED, X_LABEL_H,
 };
-use anyhow::{anyhow, Result};
-use plotters::coord::combinators::IntoLogRange;
+use anyhow::Result;
+use armhand::baseline::Controller;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-/// How many decades a logarithmic axis spans below its top.
-pub const DECADES: i32 = 5;
+/// How many decades a logarithmic axis spans at most below its top: a value further below
+/// is rounding noise of the largest (a double's relative precision is 2.2 × 10⁻¹⁶).
+pub const MAX_DECADES: i32 = 18;
 
 const SIZE: (u32, u32) = (1500, 1000);
 /// Width of the legend column right of each plot, px.
@@ -34,8 +38,19 @@ const LEGEND_W: u32 = 380;
 const LEFT_W: u32 = 110;
 /// Pixel columns a time series is decimated to.
 const COLUMNS: usize = 1000;
-/// The colours of the curves of a panel, in order.
-const COLOURS: [RGBColor; 4] = [BLUE, RED, GREEN, PURPLE];
+/// The colour of a controller's curves, the same in every panel and figure: the paper's
+/// design (arm and hand) blue, each baseline and each case its own.
+pub fn colour_of(c: Controller) -> RGBColor {
+    match c {
+        Controller::RrcfArm | Controller::RrcfHand => BLUE,
+        Controller::Pd => RED,
+        Controller::Pid => GREEN,
+        Controller::ComputedTorque => PURPLE,
+        Controller::RrcfHandUndisturbed => RGBColor(23, 190, 207),
+        Controller::Pi => RGBColor(255, 127, 14),
+        Controller::PiUndisturbed => RGBColor(140, 86, 75),
+    }
+}
 
 /// One curve of a panel: its legend entry and its points `(x, y)`.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,6 +61,8 @@ pub struct Curve {
     pub x: Vec<f64>,
     /// The ordinates (the error, or the fraction of samples).
     pub y: Vec<f64>,
+    /// The curve's colour ([`colour_of`] its controller).
+    pub colour: RGBColor,
 }
 
 /// The overlay of a single comparison: `arm` are the endpoint errors (m) of the arm
@@ -53,30 +70,40 @@ pub struct Curve {
 ///
 /// # Errors
 ///
-/// If a panel has more curves than colours, or drawing or encoding fails.
+/// If drawing or encoding fails.
 pub fn time_figure(title: &str, arm: &[Curve], hand: &[Curve]) -> Result<Figure> {
     ensure_font()?;
     let panel = |caption: &str, y_desc: &'static str, curves: &[Curve]| -> Result<Panel> {
-        check_colours(curves)?;
         let t_end = curves
             .iter()
             .filter_map(|c| c.x.last().copied())
             .fold(0.0f64, f64::max);
         let series = curves
             .iter()
-            .zip(COLOURS)
-            .map(|(c, colour)| Series {
+            .map(|c| Series {
                 label: c.label.clone(),
-                colour,
+                colour: c.colour,
                 points: decimate(&c.x, &c.y, COLUMNS),
             })
             .collect::<Vec<_>>();
-        let top = decade_above(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+        let ys = || series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+        let top = decade_above(ys());
+        // The floor from every sample but the first: at t = 0 an error is 0 (or rounding
+        // noise) by the initial condition, and would stretch the axis by many decades.
+        let later = series
+            .iter()
+            .flat_map(|s| s.points.iter().filter(|p| p.0 > 0.0).map(|p| p.1));
+        let low = decade_below(later).clamp(top - MAX_DECADES, top - 1);
+        let floor = 10f64.powi(low);
+        let mut caption = caption.to_string();
+        if ys().any(|v| v.is_finite() && v < floor) {
+            caption.push_str(&format!("; below {}: on the bottom edge", sci(floor, 0)));
+        }
         Ok(Panel {
-            caption: caption.to_string(),
+            caption,
             x: Scale::Linear(0.0, if t_end > 0.0 { t_end } else { 1.0 }),
             x_desc: "t (s)",
-            y: Scale::Log(top - DECADES, top),
+            y: Scale::Log(low, top),
             y_desc,
             series,
         })
@@ -90,7 +117,7 @@ pub fn time_figure(title: &str, arm: &[Curve], hand: &[Curve]) -> Result<Figure>
         )?,
         bottom: panel(
             "(b) hand: force error, largest over the fingers (the arm at rest)",
-            "max |F_i − r2| (N)",
+            "max |Fᵢ − r₂| (N)",
             hand,
         )?,
     };
@@ -104,23 +131,21 @@ pub fn time_figure(title: &str, arm: &[Curve], hand: &[Curve]) -> Result<Figure>
 ///
 /// # Errors
 ///
-/// If a panel has more curves than colours, or drawing or encoding fails.
+/// If drawing or encoding fails.
 pub fn distribution_figure(title: &str, arm: &[Curve], hand: &[Curve]) -> Result<Figure> {
     ensure_font()?;
     let panel = |caption: &str, x_desc: &'static str, curves: &[Curve]| -> Result<Panel> {
-        check_colours(curves)?;
         let series: Vec<Series> = curves
             .iter()
-            .zip(COLOURS)
-            .map(|(c, colour)| Series {
+            .map(|c| Series {
                 label: c.label.clone(),
-                colour,
+                colour: c.colour,
                 points: ecdf(&c.x),
             })
             .collect();
         let top = decade_above(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
         let low = decade_below(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
-        let low = low.clamp(top - 2 * DECADES, top - 1);
+        let low = low.clamp(top - MAX_DECADES, top - 1);
         Ok(Panel {
             caption: caption.to_string(),
             x: Scale::Log(low, top),
@@ -139,22 +164,11 @@ pub fn distribution_figure(title: &str, arm: &[Curve], hand: &[Curve]) -> Result
         )?,
         bottom: panel(
             "(b) hand: largest settled force error of each sample's run",
-            "max |F_i − r2|, t ≥ settle time (N)",
+            "max |Fᵢ − r₂|, t ≥ settle time (N)",
             hand,
         )?,
     };
     render(&fig)
-}
-
-fn check_colours(curves: &[Curve]) -> Result<()> {
-    if curves.len() > COLOURS.len() {
-        return Err(anyhow!(
-            "{} curves in one panel; at most {} can be told apart",
-            curves.len(),
-            COLOURS.len()
-        ));
-    }
-    Ok(())
 }
 
 /// The empirical distribution function of the finite values: the steps `(v_(k), k/n)`.
@@ -184,7 +198,7 @@ fn decade_above(values: impl Iterator<Item = f64>) -> i32 {
 }
 
 /// The exponent of the largest power of ten at or below every positive finite value
-/// (−[`DECADES`] if there is none).
+/// (−5 if there is none).
 fn decade_below(values: impl Iterator<Item = f64>) -> i32 {
     let min = values
         .filter(|v| v.is_finite() && *v > 0.0)
@@ -192,7 +206,7 @@ fn decade_below(values: impl Iterator<Item = f64>) -> i32 {
     if min.is_finite() {
         (min.log10() + 1e-9).floor() as i32
     } else {
-        -DECADES
+        -5
     }
 }
 
@@ -224,19 +238,11 @@ impl Scale {
         let (lo, hi) = self.bounds();
         v.clamp(lo, hi)
     }
-    fn labels(self) -> usize {
+    /// The axis's ticks and labels: 13 at most on a linear axis, 10 on a logarithmic one.
+    fn ticks(self) -> Ticks {
         match self {
-            Scale::Linear(..) => 13,
-            Scale::Log(lo, hi) => (hi - lo + 1) as usize,
-        }
-    }
-    fn label(self, v: f64) -> String {
-        match self {
-            Scale::Log(..) => format!("10{}", superscript(v.log10().round() as i32)),
-            Scale::Linear(lo, hi) => {
-                let d = if hi - lo <= 2.0 { 1 } else { 0 };
-                format!("{v:.d$}")
-            }
+            Scale::Linear(lo, hi) => Ticks::linear((lo, hi), 13),
+            Scale::Log(..) => Ticks::log(self.bounds(), 10),
         }
     }
 }
@@ -261,31 +267,32 @@ impl Panel {
         let (w, _) = area.dim_in_pixel();
         let body = caption_strip(area, &self.caption, (w - LEGEND_W) as i32 / 2)?;
         let (plot, legend) = body.split_horizontally(w - LEGEND_W);
+        let (xt, yt) = (self.x.ticks(), self.y.ticks());
+        let (xb, yb) = (self.x.chart_bounds(), self.y.chart_bounds());
         match (self.x, self.y) {
-            (Scale::Linear(x0, x1), Scale::Log(..)) => {
-                let (y0, y1) = self.y.chart_bounds();
+            (Scale::Linear(..), Scale::Log(..)) => {
                 let chart = self
                     .builder(&plot)
-                    .build_cartesian_2d(x0..x1, (y0..y1).log_scale())?;
-                self.draw_chart(chart)?;
+                    .build_cartesian_2d(xt.coord(xb), Ticks::log_coord(yb, &yt))?;
+                self.draw_chart(chart, &xt, &yt)?;
             }
-            (Scale::Log(..), Scale::Linear(y0, y1)) => {
-                let (x0, x1) = self.x.chart_bounds();
+            (Scale::Log(..), Scale::Linear(..)) => {
                 let chart = self
                     .builder(&plot)
-                    .build_cartesian_2d((x0..x1).log_scale(), y0..y1)?;
-                self.draw_chart(chart)?;
+                    .build_cartesian_2d(Ticks::log_coord(xb, &xt), yt.coord(yb))?;
+                self.draw_chart(chart, &xt, &yt)?;
             }
-            (Scale::Linear(x0, x1), Scale::Linear(y0, y1)) => {
-                let chart = self.builder(&plot).build_cartesian_2d(x0..x1, y0..y1)?;
-                self.draw_chart(chart)?;
+            (Scale::Linear(..), Scale::Linear(..)) => {
+                let chart = self
+                    .builder(&plot)
+                    .build_cartesian_2d(xt.coord(xb), yt.coord(yb))?;
+                self.draw_chart(chart, &xt, &yt)?;
             }
             (Scale::Log(..), Scale::Log(..)) => {
-                let ((x0, x1), (y0, y1)) = (self.x.chart_bounds(), self.y.chart_bounds());
                 let chart = self
                     .builder(&plot)
-                    .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
-                self.draw_chart(chart)?;
+                    .build_cartesian_2d(Ticks::log_coord(xb, &xt), Ticks::log_coord(yb, &yt))?;
+                self.draw_chart(chart, &xt, &yt)?;
             }
         }
         self.draw_legend(&legend)
@@ -306,17 +313,17 @@ impl Panel {
     fn draw_chart<'a, DB, X, Y>(
         &self,
         mut chart: ChartContext<'a, DB, Cartesian2d<X, Y>>,
+        xt: &Ticks,
+        yt: &Ticks,
     ) -> DrawResult<DB>
     where
         DB: DrawingBackend + 'a,
         X: Ranged<ValueType = f64> + ValueFormatter<f64>,
         Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
     {
-        let x_fmt = |v: &f64| self.x.label(*v);
-        let y_fmt = |v: &f64| self.y.label(*v);
+        let x_fmt = |v: &f64| xt.label(*v);
+        let y_fmt = |v: &f64| yt.label(*v);
         crate::plot::styled_mesh(&mut chart)
-            .x_labels(self.x.labels())
-            .y_labels(self.y.labels())
             .x_label_formatter(&x_fmt)
             .y_label_formatter(&y_fmt)
             .x_desc(self.x_desc)
@@ -382,7 +389,7 @@ mod tests {
         assert_eq!(decade_above([1e-3].into_iter()), -3);
         assert_eq!(decade_above([f64::NAN].into_iter()), 0);
         assert_eq!(decade_below([3.5e-3, 2e-7].into_iter()), -7);
-        assert_eq!(Scale::Log(-7, -2).label(1e-4), "10⁻⁴");
+        assert_eq!(Scale::Log(-7, -2).ticks().label(1e-4), "10⁻⁴");
     }
 
     #[test]
@@ -407,6 +414,7 @@ mod tests {
             label: label.into(),
             x,
             y,
+            colour: BLUE,
         };
         let t: Vec<f64> = (0..=100).map(|k| k as f64 * 0.01).collect();
         let e: Vec<f64> = t.iter().map(|t| 1e-3 * t * t).collect();
@@ -419,7 +427,5 @@ mod tests {
         assert!(f.png.starts_with(b"\x89PNG") && f.svg.contains("<svg"));
         let d = distribution_figure("test", &[curve("a", e, vec![])], &[]).unwrap();
         assert!(d.png.starts_with(b"\x89PNG"));
-        let five: Vec<Curve> = (0..5).map(|_| curve("c", vec![], vec![])).collect();
-        assert!(time_figure("test", &five, &[]).is_err());
     }
 }

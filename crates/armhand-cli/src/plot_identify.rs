@@ -8,8 +8,7 @@
 
 use crate::plot::{
     caption_strip, ensure_font, font, padded, render, styled_mesh, title_strip, Draw, DrawResult,
-    Figure, TickFormat, BLUE, CAPTION_H, DESC_PX, LEGEND_PX, MARGIN, RED, TICK_PX, TITLE_H,
-    X_LABEL_H,
+    Figure, Ticks, BLUE, CAPTION_H, DESC_PX, LEGEND_PX, MARGIN, RED, TICK_PX, TITLE_H, X_LABEL_H,
 };
 use anyhow::{anyhow, Result};
 use armhand::finger::Branch;
@@ -117,7 +116,7 @@ struct Line {
 struct Axis {
     range: (f64, f64),
     desc: &'static str,
-    ticks: TickFormat,
+    ticks: Ticks,
 }
 
 impl Axis {
@@ -125,17 +124,17 @@ impl Axis {
         Axis {
             range,
             desc,
-            ticks: TickFormat::new(range, LABELS),
+            ticks: Ticks::linear(range, LABELS),
         }
     }
     /// The width of a vertical axis's label area, px.
     fn label_area_width(&self) -> u32 {
         let f = font(TICK_PX);
-        let (lo, hi) = self.range;
-        let widest = plotters::coord::types::RangedCoordf64::from(lo..hi)
-            .key_points(LABELS)
+        let widest = self
+            .ticks
+            .labels
             .iter()
-            .map(|v| f.box_size(&self.ticks.format(*v)).map_or(0, |(w, _)| w))
+            .map(|l| f.box_size(l).map_or(0, |(w, _)| w))
             .max()
             .unwrap_or(0);
         10 + widest + 14 + DESC_PX as u32 + 6
@@ -162,14 +161,12 @@ impl Panel {
             .x_label_area_size(X_LABEL_H)
             .y_label_area_size(self.y.label_area_width())
             .build_cartesian_2d(
-                self.x.range.0..self.x.range.1,
-                self.y.range.0..self.y.range.1,
+                self.x.ticks.coord(self.x.range),
+                self.y.ticks.coord(self.y.range),
             )?;
-        let x_fmt = |v: &f64| self.x.ticks.format(*v);
-        let y_fmt = |v: &f64| self.y.ticks.format(*v);
+        let x_fmt = |v: &f64| self.x.ticks.label(*v);
+        let y_fmt = |v: &f64| self.y.ticks.label(*v);
         styled_mesh(&mut chart)
-            .x_labels(LABELS)
-            .y_labels(LABELS)
             .x_label_formatter(&x_fmt)
             .y_label_formatter(&y_fmt)
             .x_desc(self.x.desc)

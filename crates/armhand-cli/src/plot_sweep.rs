@@ -16,9 +16,9 @@
 //! of the rows alone.
 
 use crate::plot::{
-    bold, caption_strip, ensure_font, font, padded, render, styled_mesh, Draw, DrawResult, Figure,
-    TickFormat, BLUE, CAPTION_PX, DESC_PX, GREEN, LEGEND_PX, MARGIN, PURPLE, RED, TITLE_H,
-    X_LABEL_H,
+    bold, caption_strip, ensure_font, font, legend_row, padded, render, sci, styled_mesh, Draw,
+    DrawResult, Figure, Ticks, BLUE, CAPTION_PX, DESC_PX, GREEN, LEGEND_PX, LEGEND_ROW_H, MARGIN,
+    PURPLE, RED, TITLE_H, X_LABEL_H,
 };
 use anyhow::Result;
 use armhand::sweep::{OutcomeKind, SampleRow, Shard, Sweep, SweepReport};
@@ -28,7 +28,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 const WIDTH: u32 = 1500;
-const HIST_H: u32 = 420;
+const HIST_H: u32 = 450;
 const LEGEND_H: u32 = 40;
 const PANEL_H: u32 = 340;
 const COLUMNS: usize = 3;
@@ -207,9 +207,13 @@ impl SweepPlot {
         let marks = |q: Option<armhand::sweep::Quantiles>, unit: &str| {
             q.map_or(Vec::new(), |q| {
                 vec![
-                    (q.median, format!("median {:.3e} {unit}", q.median), GREEN),
-                    (q.p95, format!("95 % {:.3e} {unit}", q.p95), PURPLE),
-                    (q.p99, format!("99 % {:.3e} {unit}", q.p99), RED),
+                    (
+                        q.median,
+                        format!("median {} {unit}", sci(q.median, 3)),
+                        GREEN,
+                    ),
+                    (q.p95, format!("95 % {} {unit}", sci(q.p95, 3)), PURPLE),
+                    (q.p99, format!("99 % {} {unit}", sci(q.p99, 3)), RED),
                 ]
             })
         };
@@ -248,7 +252,7 @@ impl SweepPlot {
                 let metric = Metric::of(u.id);
                 Scatter {
                     caption: format!("({}) {}", letter(j + 2), u.id.name()),
-                    x_desc: u.id.name(),
+                    x_desc: u.id.name_with_unit(),
                     y_desc: metric.desc(&finger_names),
                     metric,
                     x: padded(u.dist.bounds(), 0.03),
@@ -328,26 +332,36 @@ impl Histogram {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let caption = if self.above > 0 {
             format!(
-                "{} · {} above {:.2e} (max {:.2e})",
-                self.caption, self.above, self.top, self.max
+                "{} · {} above {} (max {})",
+                self.caption,
+                self.above,
+                sci(self.top, 2),
+                sci(self.max, 2)
             )
         } else {
             self.caption.clone()
         };
         let body = centred_caption(area, &caption)?;
+        // The quantiles' legend in a row of its own above the plot: it never covers a bar.
+        let (legend, body) = body.split_vertically(LEGEND_ROW_H);
+        let entries: Vec<(String, RGBColor)> =
+            self.marks.iter().map(|(_, l, c)| (l.clone(), *c)).collect();
+        let (w, _) = legend.dim_in_pixel();
+        legend_row(&legend, &entries, (w + Y_AREA) as i32 / 2)?;
         let most = self.bins.iter().copied().max().unwrap_or(0).max(1) as f64;
         let x = (0.0, self.top * 1.02);
         let y = (0.0, most * 1.1);
-        let xt = TickFormat::new(x, 6);
-        let yt = TickFormat::new(y, 6);
+        let xt = Ticks::linear(x, 6);
+        // Counts: whole numbers.
+        let yt = Ticks::integers(y, 6);
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
             .margin_right(MARGIN + 30)
             .x_label_area_size(X_LABEL_H)
             .y_label_area_size(Y_AREA)
-            .build_cartesian_2d(x.0..x.1, y.0..y.1)?;
-        let xf = |v: &f64| xt.format(*v);
-        let yf = |v: &f64| yt.format(*v);
+            .build_cartesian_2d(xt.coord(x), yt.coord(y))?;
+        let xf = |v: &f64| xt.label(*v);
+        let yf = |v: &f64| yt.label(*v);
         styled_mesh(&mut chart)
             .x_labels(6)
             .y_labels(6)
@@ -375,49 +389,50 @@ impl Histogram {
             ))?;
             return Ok(());
         }
-        for (v, label, color) in &self.marks {
-            let style = color.stroke_width(2);
-            chart
-                .draw_series(LineSeries::new([(*v, 0.0), (*v, y.1)], style))?
-                .label(label.as_str())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 28, y)], style));
+        for (v, _, color) in &self.marks {
+            chart.draw_series(LineSeries::new(
+                [(*v, 0.0), (*v, y.1)],
+                color.stroke_width(2),
+            ))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .margin(12)
-            .legend_area_size(36)
-            .label_font(font(LEGEND_PX))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(120, 120, 120))
-            .draw()
+        Ok(())
     }
 }
 
 impl Scatter {
+    /// The error axis's range as drawn: the data from 0 to the top, a strip below for the
+    /// skipped samples and one above for the failed runs.
+    fn y_range(&self) -> (f64, f64) {
+        let top = self.y_top * 1.04;
+        (-0.13 * top, 1.16 * top)
+    }
+
+    /// The ticks of the parameter axis and of the error axis (those in the data's part
+    /// only, from 0 to the top: the strips are not error values).
+    fn ticks(&self) -> (Ticks, Ticks) {
+        let top = self.y_top * 1.04;
+        (
+            Ticks::linear(self.x, 5),
+            Ticks::linear((0.0, top), 5).within(0.0, top),
+        )
+    }
+
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         let body = centred_caption(area, &self.caption)?;
         let top = self.y_top * 1.04;
         // Strips for skipped samples (below 0) and failed runs (above the data).
         let skip_y = -0.07 * top;
         let fail_y = 1.1 * top;
-        let y = (-0.13 * top, 1.16 * top);
-        let xt = TickFormat::new(self.x, 5);
-        let yt = TickFormat::new((0.0, top), 5);
+        let y = self.y_range();
+        let (xt, yt) = self.ticks();
         let mut chart = ChartBuilder::on(&body)
             .margin(MARGIN)
             .margin_right(MARGIN + 24)
             .x_label_area_size(X_LABEL_H)
             .y_label_area_size(Y_AREA)
-            .build_cartesian_2d(self.x.0..self.x.1, y.0..y.1)?;
-        let xf = |v: &f64| xt.format(*v);
-        let yf = |v: &f64| {
-            if (-1e-12 * top..=top).contains(v) {
-                yt.format(*v)
-            } else {
-                String::new()
-            }
-        };
+            .build_cartesian_2d(xt.coord(self.x), yt.coord(y))?;
+        let xf = |v: &f64| xt.label(*v);
+        let yf = |v: &f64| yt.label(*v);
         styled_mesh(&mut chart)
             .x_labels(5)
             .y_labels(7)

@@ -103,6 +103,30 @@ impl ParamId {
             ParamId::ArmPeriod => "simulation.arm_period".into(),
         }
     }
+
+    /// The field's unit, as figures and tables print it (`""` for a dimensionless field:
+    /// the arm's `δ_i` and `β`).
+    pub fn unit(&self) -> &'static str {
+        match self {
+            ParamId::ArmDelta(_) | ParamId::HandBeta => "",
+            ParamId::FingerDelta { .. } => "N/kPa",
+            ParamId::ArmDisturbanceBias | ParamId::ArmDisturbanceAmplitude => "N·m",
+            ParamId::HandDisturbanceBias | ParamId::HandDisturbanceAmplitude => "kPa",
+            ParamId::ArmKp => "N·m/rad",
+            ParamId::ArmKd => "N·m·s/rad",
+            ParamId::ArmKi => "N·m/(rad·s)",
+            ParamId::ArmPeriod => "s",
+        }
+    }
+
+    /// The field's name with its unit in parentheses (`arm.kp (N·m/rad)`), or marked
+    /// dimensionless (`arm.delta[0] (dimensionless)`): an axis description.
+    pub fn name_with_unit(&self) -> String {
+        match self.unit() {
+            "" => format!("{} (dimensionless)", self.name()),
+            u => format!("{} ({u})", self.name()),
+        }
+    }
 }
 
 /// A normal distribution truncated to `[min, max]`.

@@ -309,6 +309,7 @@
     pMax = Math.max(pMax, Math.abs(C['p' + f][k]));
   }
   fMax = fMax * 1.1 || 1; pMax = pMax * 1.1 || 1;
+  $('gauge-scale').textContent = '· bars from 0 to ' + fix(fMax, 3) + ' N and ' + fix(pMax, 2) + ' kPa';
   const gauges = [];
   for (const f of fingerIdx) {
     const force = el('div', { class: 'bar force' });
@@ -592,6 +593,15 @@
   }
   let pending = null;
   window.addEventListener('resize', () => { clearTimeout(pending); pending = setTimeout(resize, 100); });
+  // The page's width also changes without a window resize (the vertical scrollbar appears
+  // once the content is taller than the window): follow the main column's own width.
+  if (window.ResizeObserver) {
+    let lastW = 0;
+    new ResizeObserver((entries) => {
+      const w = Math.round(entries[0].contentRect.width);
+      if (w !== lastW) { lastW = w; clearTimeout(pending); pending = setTimeout(resize, 100); }
+    }).observe(document.querySelector('main'));
+  }
 
   layoutCanvas();
   setIndex(0);

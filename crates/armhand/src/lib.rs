@@ -127,6 +127,7 @@ pub mod dopri5;
 pub mod error;
 pub mod finger;
 pub mod hand;
+pub mod hysteresis;
 pub mod identify;
 pub mod kinematics;
 pub mod lanes;

@@ -52,7 +52,7 @@ pub trait CausalOperator {
     /// The output sample type.
     type Output;
     /// The internal state of the operator (what it remembers of the past).
-    type State: Copy;
+    type State: Clone;
     /// Feeds the sample `x_k` and returns the output `y_k`.
     fn step(&mut self, x: &Self::Input) -> Self::Output;
     /// The current state.

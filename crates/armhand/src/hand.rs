@@ -11,8 +11,28 @@
 //! enumerating the branch combinations, solving the linear equation on each, and keeping
 //! the solutions that lie on their own branches. No solution, several, a degenerate
 //! (singular) piece, or a pressure off the operating branch is reported, never guessed.
+//!
+//! # A hysteretic true finger
+//!
+//! With hysteresis ([`crate::hysteresis`]) the true finger is `y = ã_b(v) v + H[v]`,
+//! `H = Σ w_i F_{r_i}` a Prandtl–Ishlinskii operator of the actuator pressure `v`. At a
+//! sample, given the plays' previous outputs `z_i`, `H` is a continuous piecewise-affine
+//! function of the current `v` alone: constant on the band `[z_1 − r_1, z_1 + r_1]` where no
+//! play moves, and on `[z_j + r_j, z_{j+1} + r_{j+1}]` the plays `1 … j` follow `v − r_i`
+//! (below the band, `v + r_i`). The breakpoints are in threshold order (the memory is
+//! 1-Lipschitz in the threshold, see [`crate::hysteresis`]), so no sorting is needed. On
+//! each piece `H(v) = S v + h` and the loop is again one linear equation,
+//! `y (1 + (ã + S) c β) = (ã + S)(c r − d̂ + u_d) + h`: the loop is solved exactly piece by
+//! piece ([`FingerLoop::solve_hysteretic`]), keeping the solutions that lie on their own
+//! pieces. When every piece's slope `1 + (ã + S) c β` has one strict sign, the residual
+//! `v + c β y(v) − (c r − d̂ + u_d)` is strictly monotone and the unique root's piece is
+//! found by walking from the band outward, the residual evaluated at the breakpoints (a
+//! few pieces per sample, as the pressure moves little between samples); otherwise every
+//! piece is tried and the solutions are counted, as for the branches. With zero weights
+//! the arithmetic is the memoryless loop's, bit for bit.
 
 use crate::finger::{Branch, FingerGains, ForceModel};
+use crate::hysteresis::{PrandtlIshlinskii, Segment};
 use crate::observer::{DisturbanceObserver, R};
 use crate::operator::{CausalOperator, Operator};
 use crate::rcf::hand::{B2Inverse, BranchRule, A2};
@@ -46,6 +66,36 @@ pub enum LoopSolutions {
     },
     /// A piece on which the loop equation is singular and consistent: a continuum.
     Continuum,
+}
+
+/// The solutions found so far, piece by piece.
+#[derive(Debug, Default)]
+struct Roots {
+    count: usize,
+    forces: [f64; 4],
+    first: Option<LoopPoint>,
+    /// The band's solution, while the pieces next to it are tried.
+    central: Option<f64>,
+}
+
+impl Roots {
+    fn push(&mut self, pt: LoopPoint) {
+        if self.count < 4 {
+            self.forces[self.count] = pt.force;
+        }
+        self.count += 1;
+        self.first.get_or_insert(pt);
+    }
+    fn solutions(&self) -> LoopSolutions {
+        match (self.count, self.first) {
+            (1, Some(pt)) => LoopSolutions::Unique(pt),
+            (0, _) => LoopSolutions::None,
+            _ => LoopSolutions::Several {
+                count: self.count,
+                forces: self.forces,
+            },
+        }
+    }
 }
 
 /// The algebraic loop of one finger: controllers, true plant and branch rule.
@@ -113,6 +163,219 @@ impl FingerLoop {
     /// loop is not well posed, which is why the loop is declared on one branch.
     pub fn solve_full(&self, r: f64, dhat: f64, ud: f64) -> LoopSolutions {
         self.solve_pieces(r, dhat, ud, &[Branch::Positive, Branch::Negative], true)
+    }
+
+    /// Solves the loop as [`FingerLoop::solve`] does, with the true finger's hysteresis
+    /// `H` (the plays' outputs at the previous sample in `h`; `h`'s linear weight is ignored,
+    /// the true gains are the plant's): `y = ã_b(v) v + H[v]`. See the module documentation
+    /// for how the loop stays exactly solvable.
+    pub fn solve_hysteretic(
+        &self,
+        r: f64,
+        dhat: f64,
+        ud: f64,
+        h: &PrandtlIshlinskii,
+    ) -> LoopSolutions {
+        match self.b2_inverse.rule.operating() {
+            Some(b) => {
+                let c = self.b2_inverse.gain_on(b);
+                let g = self.plant.gains.on(b);
+                if let Some(pt) = self.walk(r, dhat, ud, c, g, h) {
+                    return LoopSolutions::Unique(pt);
+                }
+                let mut acc = Roots::default();
+                if self.every_piece(r, dhat, ud, c, g, h, None, None, &mut acc) {
+                    return LoopSolutions::Continuum;
+                }
+                acc.solutions()
+            }
+            None => self.solve_full_hysteretic(r, dhat, ud, h),
+        }
+    }
+
+    /// Every consistent solution with the true plant's both branches and hysteresis (and
+    /// both pieces of `B2⁻¹` under the `sgn(e)` rule): the hysteretic
+    /// [`FingerLoop::solve_full`].
+    pub fn solve_full_hysteretic(
+        &self,
+        r: f64,
+        dhat: f64,
+        ud: f64,
+        h: &PrandtlIshlinskii,
+    ) -> LoopSolutions {
+        let ctrl: &[Option<Branch>] = match self.b2_inverse.rule {
+            BranchRule::SignOfError => &[Some(Branch::Positive), Some(Branch::Negative)],
+            _ => &[None],
+        };
+        let mut acc = Roots::default();
+        for &q in ctrl {
+            let c = match q {
+                Some(Branch::Positive) => self.b2_inverse.gain_for(1.0),
+                Some(Branch::Negative) => self.b2_inverse.gain_for(-1.0),
+                None => self.b2_inverse.gain_for(0.0),
+            };
+            for p in [Branch::Positive, Branch::Negative] {
+                let g = self.plant.gains.on(p);
+                if self.every_piece(r, dhat, ud, c, g, h, q, Some(p), &mut acc) {
+                    return LoopSolutions::Continuum;
+                }
+            }
+        }
+        acc.solutions()
+    }
+
+    /// The loop on one affine piece `H(v) = S v + h` of the hysteresis, with controller
+    /// gain `c` and true gain `g`: its solution, or `Err(consistent)` for a singular piece.
+    /// With `S = 0` and `h = 0` this is [`FingerLoop::solve_branch`]'s arithmetic.
+    #[inline]
+    fn on_piece(
+        &self,
+        r: f64,
+        dhat: f64,
+        ud: f64,
+        c: f64,
+        g: f64,
+        s: &Segment,
+    ) -> Result<LoopPoint, bool> {
+        let beta = self.a2.beta;
+        let gs = g + s.slope;
+        let gcb = gs * c * beta;
+        let den = 1.0 + gcb;
+        let mut num = gs * (c * r - dhat + ud);
+        if s.offset != 0.0 {
+            num += s.offset;
+        }
+        if den.abs() <= 1e-12 * (1.0 + gcb.abs()) {
+            let scale = gs.abs() * ((c * r).abs() + dhat.abs() + ud.abs()) + s.offset.abs();
+            return Err(num.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE));
+        }
+        let y = num / den;
+        let e = r - beta * y;
+        let up = c * e - dhat;
+        Ok(LoopPoint {
+            force: y,
+            error: e,
+            pressure: up,
+            actuator_pressure: up + ud,
+        })
+    }
+
+    /// The strictly monotone case: the unique root's piece found by walking outward from
+    /// the band where no play moves, the residual `F(v) = v + c β y(v) − (c r − d̂ + u_d)`
+    /// evaluated at the breakpoints. `None` when some piece's slope `1 + (g + S) c β` is
+    /// singular or of the other sign (then every piece is tried).
+    #[inline]
+    fn walk(
+        &self,
+        r: f64,
+        dhat: f64,
+        ud: f64,
+        c: f64,
+        g: f64,
+        h: &PrandtlIshlinskii,
+    ) -> Option<LoopPoint> {
+        let cb = c * self.a2.beta;
+        let slope = |s: f64| {
+            let gcb = (g + s) * c * self.a2.beta;
+            let den = 1.0 + gcb;
+            if den.abs() <= 1e-12 * (1.0 + gcb.abs()) {
+                0.0
+            } else {
+                den.signum()
+            }
+        };
+        let sigma = slope(0.0);
+        if sigma == 0.0 {
+            return None;
+        }
+        // The pieces' slopes S are the partial sums of the weights, on either side.
+        let mut sum = 0.0;
+        for &w in h.weights() {
+            sum += w;
+            if slope(sum) != sigma {
+                return None;
+            }
+        }
+        let k = c * r - dhat + ud;
+        let f = |s: &Segment, v: f64| sigma * (v + cb * ((g + s.slope) * v + s.offset) - k);
+        let central = h.central();
+        let piece = if central.hi.is_finite() && f(&central, central.hi) < 0.0 {
+            let mut pick = central;
+            for s in h.ascending().skip(1) {
+                pick = s;
+                if !s.hi.is_finite() || f(&s, s.hi) >= 0.0 {
+                    break;
+                }
+            }
+            pick
+        } else if central.lo.is_finite() && f(&central, central.lo) > 0.0 {
+            let mut pick = central;
+            for s in h.descending().skip(1) {
+                pick = s;
+                if !s.lo.is_finite() || f(&s, s.lo) <= 0.0 {
+                    break;
+                }
+            }
+            pick
+        } else {
+            central
+        };
+        self.on_piece(r, dhat, ud, c, g, &piece).ok()
+    }
+
+    /// Tries every piece of the hysteresis (the band, then outward above it, then below),
+    /// keeping the solutions on their own piece, on the plant branch `p` and the
+    /// controller piece `q` when given. Returns `true` for a consistent singular piece (a
+    /// continuum).
+    #[allow(clippy::too_many_arguments)]
+    fn every_piece(
+        &self,
+        r: f64,
+        dhat: f64,
+        ud: f64,
+        c: f64,
+        g: f64,
+        h: &PrandtlIshlinskii,
+        q: Option<Branch>,
+        p: Option<Branch>,
+        acc: &mut Roots,
+    ) -> bool {
+        for up in [true, false] {
+            let pieces = if up { h.ascending() } else { h.descending() };
+            // The band is tried once; a root on a breakpoint is found on both its pieces
+            // and counted once.
+            let mut prev: Option<f64> = acc.central;
+            for (j, s) in pieces.enumerate() {
+                if j == 0 && !up {
+                    continue;
+                }
+                match self.on_piece(r, dhat, ud, c, g, &s) {
+                    Err(true) if s.hi > s.lo => return true,
+                    Err(_) => prev = None,
+                    Ok(pt) => {
+                        let v = pt.actuator_pressure;
+                        let tol = 1e-12 * (1.0 + v.abs() + s.lo.abs().min(s.hi.abs()));
+                        let on_piece = v >= s.lo - tol && v <= s.hi + tol;
+                        let consistent = on_piece
+                            && p.is_none_or(|b| b.contains(v))
+                            && q.is_none_or(|b| b.contains(pt.error));
+                        if !consistent {
+                            prev = None;
+                            continue;
+                        }
+                        if prev.is_none_or(|u| (u - v).abs() > tol) {
+                            acc.push(pt);
+                        }
+                        prev = Some(v);
+                        if j == 0 {
+                            acc.central = Some(v);
+                        }
+                    }
+                }
+            }
+        }
+        acc.central = None;
+        false
     }
 
     fn solve_pieces(
@@ -201,8 +464,9 @@ pub enum FingerFailure {
     },
 }
 
-/// One finger in closed loop: the algebraic loop and the observer's memory.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// One finger in closed loop: the algebraic loop and the observer's memory (and, for a
+/// hysteretic true finger, the plant's).
+#[derive(Debug, Clone, PartialEq)]
 pub struct FingerChannel {
     /// The loop.
     pub lp: FingerLoop,
@@ -210,6 +474,10 @@ pub struct FingerChannel {
     pub observer: DisturbanceObserver,
     /// The operating branch, if declared.
     pub operating: Option<Branch>,
+    /// The true finger's hysteresis `H` (its linear weight unused: the true gains are
+    /// `lp.plant`'s), if it has one: `y = ã_b(v) v + H[v]`. The controller's model stays
+    /// eq. (5).
+    pub hysteresis: Option<PrandtlIshlinskii>,
 }
 
 impl FingerChannel {
@@ -227,13 +495,26 @@ impl FingerChannel {
                 branch: operating,
             }),
             operating,
+            hysteresis: None,
         }
+    }
+
+    /// The same finger with a hysteretic true plant `y = ã_b(v) v + H[v]` (`h`'s linear
+    /// weight is not used).
+    pub fn with_hysteresis(mut self, h: PrandtlIshlinskii) -> Self {
+        self.hysteresis = Some(h);
+        self
     }
 
     /// Advances one sample: solves the loop with the current estimate, then updates it.
     #[inline]
     pub fn step(&mut self, r: f64, ud: f64) -> Result<LoopPoint, FingerFailure> {
-        let pt = match self.lp.solve(r, self.observer.estimate(), ud) {
+        let dhat = self.observer.estimate();
+        let solutions = match &self.hysteresis {
+            None => self.lp.solve(r, dhat, ud),
+            Some(h) => self.lp.solve_hysteretic(r, dhat, ud, h),
+        };
+        let pt = match solutions {
             LoopSolutions::Unique(pt) => pt,
             LoopSolutions::None => return Err(FingerFailure::NoSolution),
             LoopSolutions::Several { count, forces } => {
@@ -250,15 +531,22 @@ impl FingerChannel {
             }
         }
         self.observer.step(&(pt.force, pt.pressure));
+        if let Some(h) = &mut self.hysteresis {
+            h.advance(pt.actuator_pressure);
+        }
         Ok(pt)
     }
 
-    /// Returns the observer to `d̂ = 0`.
+    /// Returns the observer to `d̂ = 0` (and a hysteretic plant to its initial state).
     pub fn reset(&mut self) {
         self.observer.reset();
+        if let Some(h) = &mut self.hysteresis {
+            h.reset();
+        }
     }
 
-    /// The observer's current estimate `d̂_k` (kPa): all the channel remembers.
+    /// The observer's current estimate `d̂_k` (kPa): all the controller remembers (a
+    /// hysteretic true plant's memory is [`PrandtlIshlinskii::plays`] of `hysteresis`).
     pub fn state(&self) -> f64 {
         self.observer.estimate()
     }
@@ -302,6 +590,146 @@ mod tests {
         let g = at / ((1.0 - b) * a);
         let y = (g * 0.05 + at * 0.02) / (1.0 + b * g);
         assert!((pt.force - y).abs() < 1e-15);
+    }
+
+    /// Sixteen plays on thresholds 0.5 … 8 kPa with weights of about a fifth of the gain.
+    fn plays(scale: f64) -> PrandtlIshlinskii {
+        let r: Vec<f64> = (1..=16).map(|i| 0.5 * i as f64).collect();
+        let w: Vec<f64> = (1..=16)
+            .map(|i| scale * 0.001 * (1.0 + (i % 3) as f64))
+            .collect();
+        PrandtlIshlinskii::new(0.0, &r, &w, None).unwrap()
+    }
+
+    /// A reference and a disturbance that move the pressure up and down across many plays.
+    fn drive(k: usize) -> (f64, f64) {
+        let t = k as f64 * 0.01;
+        (
+            0.05 + 0.35 * (0.5 - 0.5 * (0.9 * t).cos()),
+            0.02 + 0.5 * (3.1 * t).sin(),
+        )
+    }
+
+    #[test]
+    fn zero_weights_are_the_memoryless_finger_bit_for_bit() {
+        for rule in [BranchRule::Positive, BranchRule::Negative] {
+            // (On the negative branch the paper's Δ = 0.02 makes this drive's observer loop
+            // diverge; a smaller Δ keeps it finite.)
+            let plain = match rule {
+                BranchRule::Negative => {
+                    let model = finger(rule).lp.b2_inverse.model;
+                    let truth = model.perturbed(&FingerGains {
+                        positive: 0.0,
+                        negative: 0.005,
+                    });
+                    FingerChannel::new(model, truth, 2.5, rule)
+                }
+                _ => finger(rule),
+            };
+            let mut a = plain.clone();
+            let mut b = plain.clone().with_hysteresis(plays(0.0));
+            let mut solved = 0;
+            for k in 0..2000 {
+                let (r, ud) = drive(k);
+                let (pa, pb) = (a.step(r, ud), b.step(r, ud));
+                match (pa, pb) {
+                    (Ok(pa), Ok(pb)) => {
+                        solved += 1;
+                        for (x, y) in [
+                            (pa.force, pb.force),
+                            (pa.error, pb.error),
+                            (pa.pressure, pb.pressure),
+                            (pa.actuator_pressure, pb.actuator_pressure),
+                        ] {
+                            assert_eq!(x.to_bits(), y.to_bits(), "k = {k}");
+                        }
+                    }
+                    (x, y) => assert_eq!(x, y, "{rule:?}, k = {k}"),
+                }
+                assert!(a.state().is_finite(), "{rule:?}, k = {k}");
+                assert_eq!(a.state().to_bits(), b.state().to_bits());
+            }
+            assert!(solved > 1000, "{rule:?}: {solved}");
+        }
+    }
+
+    #[test]
+    fn the_hysteretic_loop_is_solved_exactly_and_the_walk_agrees_with_every_piece() {
+        let mut ch = finger(BranchRule::Positive).with_hysteresis(plays(1.0));
+        let mut widths = 0.0f64;
+        for k in 0..3000 {
+            let (r, ud) = drive(k);
+            let h = ch.hysteresis.clone().unwrap();
+            let dhat = ch.state();
+            // Every piece tried gives the walk's one solution.
+            let mut acc = Roots::default();
+            let (c, g) = (
+                ch.lp.b2_inverse.gain_on(Branch::Positive),
+                ch.lp.plant.gains.positive,
+            );
+            assert!(!ch
+                .lp
+                .every_piece(r, dhat, ud, c, g, &h, None, None, &mut acc));
+            let LoopSolutions::Unique(all) = acc.solutions() else {
+                panic!("k = {k}: {:?}", acc.solutions());
+            };
+            let pt = ch.step(r, ud).unwrap();
+            assert!((pt.force - all.force).abs() < 1e-12 * (1.0 + pt.force.abs()));
+            // The loop's equations hold with the plant's hysteretic output.
+            let v = pt.actuator_pressure;
+            let y = g * v + h.trial(v);
+            assert!((pt.force - y).abs() < 1e-12, "k = {k}: {} vs {y}", pt.force);
+            assert!((pt.error - (r - 2.5 * pt.force)).abs() < 1e-15);
+            widths = widths.max((y - g * v).abs());
+        }
+        // The hysteresis did something.
+        assert!(widths > 0.01, "{widths}");
+    }
+
+    #[test]
+    fn a_non_monotone_hysteretic_loop_is_counted_not_guessed() {
+        // Weights that turn the loop's slope 1 + (ã + S) c β over on the outer pieces:
+        // c β = β / ((1 − β) a) ≈ −29 N⁻¹ kPa makes it 1 − 29 ã < 0 on the band, and a
+        // negative S past −0.4 a turns it positive outside.
+        let model = FingerGains {
+            positive: 0.057468,
+            negative: -0.034316,
+        };
+        let ch = FingerChannel::new(model, model, 2.5, BranchRule::Positive);
+        let w = [0.0, -0.05];
+        let h = PrandtlIshlinskii::new(0.0, &[0.1, 0.2], &w, None).unwrap();
+        // The walk refuses it; every piece is tried.
+        let c = ch.lp.b2_inverse.gain_on(Branch::Positive);
+        let g = model.positive;
+        assert!(ch.lp.walk(0.3, 0.0, 0.0, c, g, &h).is_none());
+        // The count is the residual's sign changes on a fine grid, over a family of
+        // references (between none and several solutions).
+        let cb = c * 2.5;
+        let mut seen = [false; 3];
+        for i in 0..40 {
+            let r = -0.2 + 0.02 * i as f64;
+            let k = c * r;
+            let grid = (0..=400_000).map(|j| -20.0 + 1e-4 * j as f64);
+            let f = |v: f64| v + cb * (g * v + h.trial(v)) - k;
+            let mut changes = 0;
+            let mut last = f(-20.0);
+            for v in grid.skip(1) {
+                let x = f(v);
+                if (x > 0.0) != (last > 0.0) {
+                    changes += 1;
+                }
+                last = x;
+            }
+            let count = match ch.lp.solve_hysteretic(r, 0.0, 0.0, &h) {
+                LoopSolutions::Unique(_) => 1,
+                LoopSolutions::None => 0,
+                LoopSolutions::Several { count, .. } => count,
+                LoopSolutions::Continuum => panic!("r = {r}: a continuum"),
+            };
+            assert_eq!(count, changes, "r = {r}");
+            seen[count.min(2)] = true;
+        }
+        assert!(seen[1] && seen[2], "{seen:?}");
     }
 
     #[test]

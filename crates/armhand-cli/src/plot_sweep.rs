@@ -59,7 +59,9 @@ impl Metric {
             | ParamId::ArmKd
             | ParamId::ArmKi
             | ParamId::ArmPeriod => Metric::Endpoint,
-            ParamId::FingerDelta { finger, .. } => Metric::Finger(finger),
+            ParamId::FingerDelta { finger, .. } | ParamId::FingerHysteresisScale { finger } => {
+                Metric::Finger(finger)
+            }
             ParamId::HandDisturbanceBias
             | ParamId::HandDisturbanceAmplitude
             | ParamId::HandBeta => Metric::ForceSettled,

@@ -279,6 +279,35 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
             arr(&f.delta),
             "true gains a + Δ, N/kPa; signs must stay",
         );
+        if let Some(hy) = &f.hysteresis {
+            w.out.push_str(
+                "# The true finger's hysteresis (the controller's model stays eq. 5): force =\n\
+                 # a v + width_scale Σ weights[i] F_i[v], F_i the play (backlash) of half-width\n\
+                 # thresholds[i] (docs/hysteresis.md).\n[hand.fingers.hysteresis]\n",
+            );
+            w.field(
+                "thresholds",
+                arr(&hy.thresholds),
+                "kPa, ≥ 0, strictly ascending, at most 256",
+            );
+            w.field(
+                "weights",
+                arr(&hy.weights),
+                "N/kPa, one per threshold; the force must stay monotone",
+            );
+            if let Some(z) = &hy.initial {
+                w.field(
+                    "initial",
+                    arr(z),
+                    "the plays' outputs at t = 0, kPa, |initial[i]| ≤ thresholds[i]",
+                );
+            }
+            w.field(
+                "width_scale",
+                num(hy.width_scale),
+                "scales the weights (the loop's width in force), ≥ 0",
+            );
+        }
     }
 
     let l = &s.limits;
@@ -294,6 +323,7 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
          # replaces the field's value (arm.delta[i] is the true δ_i itself). Per parameter, one of\n\
          # interval = [lo, hi] (uniform), normal = { mean, std, min, max }, values = [...].\n\
          # Names: arm.delta[i], hand.fingers[i].delta[b] (b = 0 positive, 1 negative branch),\n\
+         # hand.fingers[i].hysteresis.width_scale,\n\
          # arm.disturbance.bias/amplitude, hand.disturbance.bias/amplitude, arm.kp/kd/ki, hand.beta.\n\
          [uncertainty]\n",
     );
@@ -410,6 +440,12 @@ mod tests {
         s.hand.reference.fall_time = 0.7;
         s.hand.fingers.truncate(2);
         s.hand.fingers[1].delta = [0.01, -0.001];
+        s.hand.fingers[0].hysteresis = Some(armhand::scenario::HysteresisSpec {
+            thresholds: vec![0.0, 0.5, 1.25],
+            weights: vec![0.01, -0.002, 0.003],
+            initial: Some(vec![0.0, 0.25, -0.5]),
+            width_scale: 0.75,
+        });
         s.limits.max_joint_speed = 50.0;
         s.limits.max_force = 10.0;
         s.limits.max_pressure = 500.0;

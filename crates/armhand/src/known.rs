@@ -47,3 +47,21 @@ impl ExpSin {
         t.sin().exp()
     }
 }
+
+/// The paper's scenario with a hysteretic true finger: `plays` plays per finger on the
+/// thresholds `0.25 k` kPa (`k = 1 … plays`), each weighing `0.3 a_1 / plays` (the rising
+/// and falling branches about 30 % of the positive-branch gain apart over the run's few
+/// kPa), from the virgin state.
+pub fn hysteretic_paper(plays: usize) -> crate::scenario::ScenarioSpec {
+    let mut spec = crate::scenario::ScenarioSpec::default();
+    for f in &mut spec.hand.fingers {
+        let w = 0.3 * f.gains[0] / plays.max(1) as f64;
+        f.hysteresis = Some(crate::scenario::HysteresisSpec {
+            thresholds: (1..=plays).map(|k| 0.25 * k as f64).collect(),
+            weights: vec![w; plays],
+            initial: None,
+            width_scale: 1.0,
+        });
+    }
+    spec
+}

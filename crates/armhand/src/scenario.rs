@@ -13,6 +13,7 @@ use crate::arm::ArmParams;
 use crate::error::{FieldError, Inequality, PhysicalityError};
 use crate::finger::FingerGains;
 use crate::hand::FingerChannel;
+use crate::hysteresis::PrandtlIshlinskii;
 use crate::kinematics::Links;
 use crate::operator::Operator;
 use crate::path::{quintic, JointReference, ReferenceError, TanhPath, TanhReference};
@@ -268,6 +269,52 @@ pub struct FingerSpec {
     /// Deviation `[Δ_1, Δ_2]` of the true gains, `ã = a + Δ`, N/kPa.
     #[serde(deserialize_with = "exact::array")]
     pub delta: [f64; 2],
+    /// The true finger's hysteresis (`[hand.fingers.hysteresis]`): absent, the true finger
+    /// is eq. (5)'s; the controller's model is eq. (5)'s either way.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hysteresis: Option<HysteresisSpec>,
+}
+
+/// A finger's hysteresis, true plant only: `y = ã_b(v) v + ς Σ_i w_i F_{r_i}[v]`, a
+/// Prandtl–Ishlinskii operator of the actuator pressure `v` added to eq. (5)
+/// ([`crate::hysteresis`]). Zero weights (or `width_scale = 0`) give eq. (5) exactly.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HysteresisSpec {
+    /// The plays' thresholds `r_i`, kPa: finite, `≥ 0`, strictly ascending; at most
+    /// [`crate::hysteresis::MAX_PLAYS`].
+    pub thresholds: Vec<f64>,
+    /// The plays' weights `w_i`, N/kPa, one per threshold; negative ones are allowed while
+    /// the force stays monotone in the pressure on the operating branch.
+    pub weights: Vec<f64>,
+    /// The plays' outputs at `t = 0`, kPa (absent: the virgin state `0`): within each play's
+    /// band around the resting pressure 0, `|z_i| ≤ r_i`, and `|z_i − z_{i−1}| ≤ r_i −
+    /// r_{i−1}` (a state some pressure history reaches).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<Vec<f64>>,
+    /// `ς`, dimensionless, `≥ 0`: scales the weights, so the loop's width in force (the gap
+    /// between the rising and falling branches at a pressure) scales with it; `0` removes
+    /// the hysteresis. Uncertain as `hand.fingers[i].hysteresis.width_scale`.
+    #[serde(default = "one")]
+    pub width_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl HysteresisSpec {
+    /// The operator `ς Σ w_i F_{r_i}` (linear weight 0), or the field error (its field
+    /// relative to the section, e.g. `thresholds[2]`).
+    pub fn operator(&self) -> Result<PrandtlIshlinskii, FieldError> {
+        let pi = PrandtlIshlinskii::new(
+            0.0,
+            &self.thresholds,
+            &self.weights,
+            self.initial.as_deref(),
+        )?;
+        Ok(pi.scaled(self.width_scale))
+    }
 }
 
 impl FingerSpec {
@@ -284,6 +331,10 @@ impl FingerSpec {
             positive: self.gains[0] + self.delta[0],
             negative: self.gains[1] + self.delta[1],
         }
+    }
+    /// The true finger's hysteresis operator, if it has a valid one.
+    pub fn hysteresis_operator(&self) -> Option<PrandtlIshlinskii> {
+        self.hysteresis.as_ref()?.operator().ok()
     }
 }
 
@@ -352,6 +403,7 @@ impl Default for HandSpec {
             name: name.to_string(),
             gains: [a1, a2],
             delta: [0.02, 0.02],
+            hysteresis: None,
         };
         HandSpec {
             beta: 2.5,
@@ -566,6 +618,46 @@ fn check_physical(field: &str, value: [f64; 3], p: ArmParams) -> Result<(), Scen
     }
 }
 
+/// A finger's `[hand.fingers.hysteresis]`: the operator's own bounds
+/// ([`PrandtlIshlinskii::new`]), `width_scale`, and a force monotone in the pressure on the
+/// operating branch (the design's assumption: the loading slope `ã_b + ς Σ_{j ≤ i} w_j` keeps
+/// the sign of `ã_b`); without a declared branch (the sign-of-error rule) only the bounds.
+fn check_hysteresis(
+    i: usize,
+    hs: &HysteresisSpec,
+    truth: FingerGains,
+    rule: BranchRule,
+) -> Result<(), ScenarioError> {
+    let at = format!("hand.fingers[{i}].hysteresis");
+    non_negative(&format!("{at}.width_scale"), hs.width_scale)?;
+    let pi = hs.operator().map_err(|e| FieldError {
+        field: format!("{at}.{}", e.field),
+        ..e
+    })?;
+    if let Some(b) = rule.operating() {
+        let a = truth.on(b);
+        for (j, s) in pi.loading_slopes().enumerate().skip(1) {
+            let slope = a + s;
+            if !(slope.is_finite() && slope * a.signum() > 0.0) {
+                return Err(invalid(
+                    format!("{at}.weights[{}]", j - 1),
+                    hs.weights[j - 1],
+                    format!(
+                        "the true loading slope ã_b + ς Σ_(j ≤ {}) w_j = {slope:?} N/kPa (ã_b = \
+                         {a:?}, ς = width_scale = {:?}) must be {} 0 on the operating ({}) \
+                         branch: the force must stay monotone in the pressure there",
+                        j - 1,
+                        hs.width_scale,
+                        if a > 0.0 { ">" } else { "<" },
+                        b.name()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 impl ScenarioSpec {
     /// Checks every field against its bounds (the first violation is returned): each field
     /// alone, the work the `[simulation]` section and the disturbances imply, every value
@@ -609,6 +701,15 @@ impl ScenarioSpec {
             tune: None,
         };
         for (k, u) in params.iter().enumerate() {
+            if let ParamId::FingerHysteresisScale { finger } = u.id {
+                if self.hand.fingers[finger].hysteresis.is_none() {
+                    return Err(invalid(
+                        format!("uncertainty.parameters[{k}].name"),
+                        u.id.name(),
+                        format!("hand.fingers[{finger}] has no [hand.fingers.hysteresis] section"),
+                    ));
+                }
+            }
             let (kind, value): (&str, String) = match &u.dist {
                 Distribution::Interval(lo, hi) => ("interval", format!("{:?}", [*lo, *hi])),
                 Distribution::Normal(n) => ("normal", format!("{n:?}")),
@@ -883,6 +984,9 @@ impl ScenarioSpec {
                     ),
                 ));
             }
+            if let Some(hs) = &f.hysteresis {
+                check_hysteresis(i, hs, t, hd.branch)?;
+            }
         }
         let l = &self.limits;
         positive("limits.max_joint_speed", l.max_joint_speed)?;
@@ -950,6 +1054,14 @@ impl ParamId {
         Some(match *self {
             ParamId::ArmDelta(i) => spec.arm.delta[i],
             ParamId::FingerDelta { finger, branch } => spec.hand.fingers.get(finger)?.delta[branch],
+            ParamId::FingerHysteresisScale { finger } => {
+                spec.hand
+                    .fingers
+                    .get(finger)?
+                    .hysteresis
+                    .as_ref()?
+                    .width_scale
+            }
             ParamId::ArmDisturbanceBias => spec.arm.disturbance.bias,
             ParamId::ArmDisturbanceAmplitude => spec.arm.disturbance.amplitude,
             ParamId::HandDisturbanceBias => spec.hand.disturbance.bias,
@@ -970,6 +1082,16 @@ impl ParamId {
             ParamId::FingerDelta { finger, branch } => {
                 if let Some(f) = spec.hand.fingers.get_mut(finger) {
                     f.delta[branch] = v;
+                }
+            }
+            ParamId::FingerHysteresisScale { finger } => {
+                if let Some(h) = spec
+                    .hand
+                    .fingers
+                    .get_mut(finger)
+                    .and_then(|f| f.hysteresis.as_mut())
+                {
+                    h.width_scale = v;
                 }
             }
             ParamId::ArmDisturbanceBias => spec.arm.disturbance.bias = v,
@@ -1644,7 +1766,13 @@ impl Scenario {
         let h = &self.spec.hand;
         h.fingers
             .iter()
-            .map(|f| FingerChannel::new(f.model(), f.truth(), h.beta, h.branch))
+            .map(|f| {
+                let ch = FingerChannel::new(f.model(), f.truth(), h.beta, h.branch);
+                match f.hysteresis_operator() {
+                    Some(pi) => ch.with_hysteresis(pi),
+                    None => ch,
+                }
+            })
             .collect()
     }
     /// The reference functions, for evaluating `r1` and `D1(r1)` at any time.

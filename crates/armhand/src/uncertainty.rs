@@ -22,6 +22,12 @@ pub enum ParamId {
         /// branch index: 0 positive, 1 negative.
         branch: usize,
     },
+    /// `hand.fingers[i].hysteresis.width_scale`: the scale `ς` of finger `i`'s hysteresis
+    /// weights, dimensionless (the finger must declare `[hand.fingers.hysteresis]`).
+    FingerHysteresisScale {
+        /// finger index (0-based).
+        finger: usize,
+    },
     /// `arm.disturbance.bias`, N·m.
     ArmDisturbanceBias,
     /// `arm.disturbance.amplitude`, N·m.
@@ -45,6 +51,7 @@ pub enum ParamId {
 
 /// The names that can be declared uncertain (with `i`, `b` indices).
 pub const PARAMETER_NAMES: &str = "arm.delta[i] (i = 0, 1, 2), hand.fingers[i].delta[b] (b = 0 positive, 1 negative), \
+hand.fingers[i].hysteresis.width_scale, \
 arm.disturbance.bias, arm.disturbance.amplitude, hand.disturbance.bias, hand.disturbance.amplitude, \
 arm.kp, arm.kd, arm.ki, hand.beta, simulation.arm_period";
 
@@ -76,6 +83,9 @@ impl ParamId {
                     return None;
                 }
                 let (finger, rest) = index_of(name, "hand.fingers[")?;
+                if rest == ".hysteresis.width_scale" {
+                    return Some(ParamId::FingerHysteresisScale { finger });
+                }
                 let (branch, rest) = index_of(&rest, ".delta[")?;
                 if !rest.is_empty() || branch > 1 {
                     return None;
@@ -91,6 +101,9 @@ impl ParamId {
             ParamId::ArmDelta(i) => format!("arm.delta[{i}]"),
             ParamId::FingerDelta { finger, branch } => {
                 format!("hand.fingers[{finger}].delta[{branch}]")
+            }
+            ParamId::FingerHysteresisScale { finger } => {
+                format!("hand.fingers[{finger}].hysteresis.width_scale")
             }
             ParamId::ArmDisturbanceBias => "arm.disturbance.bias".into(),
             ParamId::ArmDisturbanceAmplitude => "arm.disturbance.amplitude".into(),
@@ -326,7 +339,9 @@ impl UncertaintySpec {
                     format!("unknown parameter; the names are {PARAMETER_NAMES}"),
                 )
             })?;
-            if let ParamId::FingerDelta { finger, .. } = id {
+            if let ParamId::FingerDelta { finger, .. } | ParamId::FingerHysteresisScale { finger } =
+                id
+            {
                 if finger >= fingers {
                     return Err(err(
                         format!("{at}.name"),

@@ -1,0 +1,179 @@
+//! A hysteretic true finger in the closed loop (issue 29 items 1–2): zero weights are the
+//! paper's run bit for bit, the hysteresis changes the force tracking, the scenario's bounds
+//! on `[hand.fingers.hysteresis]` are field errors, and the width scale is an uncertain
+//! parameter.
+
+use armhand::known::hysteretic_paper;
+use armhand::scenario::{HysteresisSpec, Scenario, ScenarioError, ScenarioSpec};
+use armhand::sim::{simulate, Metrics, Outcome, Trajectory};
+use armhand::uncertainty::{ParamId, UncertainParameter};
+
+fn run(spec: ScenarioSpec) -> (Outcome, Metrics, Trajectory) {
+    let sc = Scenario::resolve(spec).unwrap();
+    let mut rec = (Metrics::for_scenario(&sc), Trajectory::for_scenario(&sc));
+    let o = simulate(&sc, &mut rec);
+    (o, rec.0, rec.1)
+}
+
+fn field_error(spec: ScenarioSpec) -> armhand::FieldError {
+    match Scenario::resolve(spec) {
+        Err(ScenarioError::Invalid(e)) => e,
+        other => panic!("expected a field error, got {:?}", other.map(|_| ())),
+    }
+}
+
+#[test]
+fn zero_weights_are_the_papers_run_bit_for_bit() {
+    let (o0, m0, t0) = run(ScenarioSpec::default());
+    let mut spec = hysteretic_paper(16);
+    for f in &mut spec.hand.fingers {
+        let h = f.hysteresis.as_mut().unwrap();
+        h.weights.iter_mut().for_each(|w| *w = 0.0);
+    }
+    let (o1, m1, t1) = run(spec.clone());
+    assert_eq!(o0, o1);
+    for i in 0..3 {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&t0.force[i]), bits(&t1.force[i]), "finger {i}");
+        assert_eq!(bits(&t0.pressure[i]), bits(&t1.pressure[i]), "finger {i}");
+    }
+    assert_eq!(m0.force_error_max.to_bits(), m1.force_error_max.to_bits());
+    // So is a width scale of 0 on non-zero weights.
+    let mut spec = hysteretic_paper(16);
+    for f in &mut spec.hand.fingers {
+        f.hysteresis.as_mut().unwrap().width_scale = 0.0;
+    }
+    let (_, m2, t2) = run(spec);
+    assert_eq!(t0.force, t2.force);
+    assert_eq!(m0.force_error_rms(), m2.force_error_rms());
+}
+
+#[test]
+fn hysteresis_changes_the_force_tracking_and_the_run_completes() {
+    let (o0, m0, t0) = run(ScenarioSpec::default());
+    let (o1, m1, t1) = run(hysteretic_paper(16));
+    assert!(matches!(o0, Outcome::Completed { .. }), "{o0}");
+    assert!(matches!(o1, Outcome::Completed { .. }), "{o1}");
+    // Another force history …
+    let diff = t0.force[0]
+        .iter()
+        .zip(&t1.force[0])
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(diff > 1e-4, "largest force difference {diff:e} N");
+    // … and the observer still rejects the plant's deviation: the settled error stays of
+    // the memoryless run's order (the hysteresis is a bounded, Lipschitz perturbation).
+    let (e0, e1) = (m0.force_error_max_settled, m1.force_error_max_settled);
+    assert!(e1 != e0 && e1 < 0.1, "settled force error {e0} → {e1} N");
+    // The arm does not see the hand.
+    assert_eq!(t0.e_xy, t1.e_xy);
+}
+
+#[test]
+fn hysteresis_bounds_are_field_errors() {
+    let base = || {
+        let mut s = ScenarioSpec::default();
+        s.hand.fingers[1].hysteresis = Some(HysteresisSpec {
+            thresholds: vec![0.5, 1.0],
+            weights: vec![0.01, 0.01],
+            initial: None,
+            width_scale: 1.0,
+        });
+        s
+    };
+    assert!(Scenario::resolve(base()).is_ok());
+    let edit = |f: &dyn Fn(&mut HysteresisSpec)| {
+        let mut s = base();
+        f(s.hand.fingers[1].hysteresis.as_mut().unwrap());
+        field_error(s)
+    };
+    let e = edit(&|h| {
+        h.thresholds = (0..257).map(|k| k as f64).collect();
+        h.weights = vec![0.0; 257];
+    });
+    assert_eq!(e.field, "hand.fingers[1].hysteresis.thresholds");
+    assert_eq!(e.value, "\"a list of 257 thresholds\"");
+    assert!(e.bound.contains("256"), "{e}");
+    let e = edit(&|h| h.thresholds[0] = -0.5);
+    assert_eq!(
+        (e.field.as_str(), e.value.as_str()),
+        ("hand.fingers[1].hysteresis.thresholds[0]", "-0.5")
+    );
+    let e = edit(&|h| h.thresholds[1] = f64::NAN);
+    assert_eq!(e.field, "hand.fingers[1].hysteresis.thresholds[1]");
+    let e = edit(&|h| h.thresholds = vec![1.0, 0.5]);
+    assert!(e.bound.contains("ascending"), "{e}");
+    let e = edit(&|h| h.weights = vec![0.01]);
+    assert_eq!(e.field, "hand.fingers[1].hysteresis.weights");
+    // A weight that makes the force fall with the pressure on the operating branch:
+    // ã_1 = 0.093618, and 0.01 − 0.2 < −0.093618.
+    let e = edit(&|h| h.weights[1] = -0.2);
+    assert_eq!(
+        (e.field.as_str(), e.value.as_str()),
+        ("hand.fingers[1].hysteresis.weights[1]", "-0.2")
+    );
+    assert!(
+        e.bound.contains("monotone") && e.bound.contains("> 0"),
+        "{e}"
+    );
+    // A state outside the play's band, or one no history reaches.
+    let e = edit(&|h| h.initial = Some(vec![0.6, 0.0]));
+    assert_eq!(e.field, "hand.fingers[1].hysteresis.initial[0]");
+    assert!(e.bound.contains("band"), "{e}");
+    let e = edit(&|h| h.initial = Some(vec![0.5, -0.5]));
+    assert_eq!(e.field, "hand.fingers[1].hysteresis.initial[1]");
+    let e = edit(&|h| h.width_scale = -1.0);
+    assert_eq!(e.field, "hand.fingers[1].hysteresis.width_scale");
+    let e = edit(&|h| h.width_scale = f64::INFINITY);
+    assert_eq!(e.field, "hand.fingers[1].hysteresis.width_scale");
+    // On the negative branch the force must keep falling with the pressure: positive
+    // weights past |ã_2| = 0.023959 break it.
+    let mut s = base();
+    s.hand.branch = armhand::rcf::hand::BranchRule::Negative;
+    assert!(Scenario::resolve(s.clone()).is_ok());
+    s.hand.fingers[1].hysteresis.as_mut().unwrap().weights = vec![0.01, 0.02];
+    let e = field_error(s);
+    assert!(e.bound.contains("< 0"), "{e}");
+}
+
+#[test]
+fn the_width_scale_is_an_uncertain_parameter() {
+    let id = ParamId::parse("hand.fingers[2].hysteresis.width_scale").unwrap();
+    assert_eq!(id, ParamId::FingerHysteresisScale { finger: 2 });
+    assert_eq!(id.name(), "hand.fingers[2].hysteresis.width_scale");
+    let mut spec = hysteretic_paper(4);
+    assert_eq!(id.get(&spec), Some(1.0));
+    id.set(&mut spec, 1.5);
+    assert_eq!(id.get(&spec), Some(1.5));
+    let declare = |spec: &mut ScenarioSpec, name: &str, lo: f64, hi: f64| {
+        spec.uncertainty.parameters = vec![UncertainParameter::interval(name, lo, hi)];
+        spec.uncertainty.follows_hand = false;
+    };
+    let mut s = hysteretic_paper(4);
+    declare(&mut s, "hand.fingers[2].hysteresis.width_scale", 0.0, 2.0);
+    let sc = Scenario::resolve(s.clone()).unwrap();
+    // A sample's scenario carries the sampled scale into the true finger.
+    let mut at = s.clone();
+    id.set(&mut at, 2.0);
+    let pi = at.hand.fingers[2].hysteresis_operator().unwrap();
+    let w0 = s.hand.fingers[2].hysteresis.as_ref().unwrap().weights[0];
+    assert!((pi.weights()[0] - 2.0 * w0).abs() < 1e-15);
+    drop(sc);
+    // A finger without the section, a finger the hand lacks, a scale the monotonicity
+    // bound rejects: field errors naming the declaration.
+    let mut s = ScenarioSpec::default();
+    declare(&mut s, "hand.fingers[0].hysteresis.width_scale", 0.0, 2.0);
+    let e = field_error(s);
+    assert_eq!(e.field, "uncertainty.parameters[0].name");
+    assert!(e.bound.contains("no [hand.fingers.hysteresis]"), "{e}");
+    let mut s = hysteretic_paper(4);
+    declare(&mut s, "hand.fingers[5].hysteresis.width_scale", 0.0, 2.0);
+    assert_eq!(field_error(s).field, "uncertainty.parameters[0].name");
+    let mut s = hysteretic_paper(4);
+    s.hand.fingers[0].hysteresis.as_mut().unwrap().weights[3] = -0.03;
+    assert!(Scenario::resolve(s.clone()).is_ok());
+    declare(&mut s, "hand.fingers[0].hysteresis.width_scale", 0.0, 10.0);
+    let e = field_error(s);
+    assert_eq!(e.field, "uncertainty.parameters[0].interval");
+    assert!(e.bound.contains("monotone"), "{e}");
+}

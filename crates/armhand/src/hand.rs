@@ -176,20 +176,66 @@ impl FingerLoop {
         ud: f64,
         h: &PrandtlIshlinskii,
     ) -> LoopSolutions {
+        let sigma = self.walk_sign(h);
+        self.solve_hysteretic_with(r, dhat, ud, h, sigma).0
+    }
+
+    /// The sign of the residual's slope on every piece of `h` on the declared branch when
+    /// it is one strict sign (the walk applies), else `0`.
+    fn walk_sign(&self, h: &PrandtlIshlinskii) -> f64 {
+        let Some(b) = self.b2_inverse.rule.operating() else {
+            return 0.0;
+        };
+        let c = self.b2_inverse.gain_on(b);
+        let g = self.plant.gains.on(b);
+        let slope = |s: f64| {
+            let gcb = (g + s) * c * self.a2.beta;
+            let den = 1.0 + gcb;
+            if den.abs() <= 1e-12 * (1.0 + gcb.abs()) {
+                0.0
+            } else {
+                den.signum()
+            }
+        };
+        let sigma = slope(0.0);
+        // The pieces' slopes S are the partial sums of the weights, on either side.
+        let mut sum = 0.0;
+        for &w in h.weights() {
+            sum += w;
+            if slope(sum) != sigma {
+                return 0.0;
+            }
+        }
+        sigma
+    }
+
+    /// [`FingerLoop::solve_hysteretic`] with the walk's sign given, and the piece of the
+    /// unique solution when the walk found it.
+    #[inline]
+    fn solve_hysteretic_with(
+        &self,
+        r: f64,
+        dhat: f64,
+        ud: f64,
+        h: &PrandtlIshlinskii,
+        sigma: f64,
+    ) -> (LoopSolutions, Option<Segment>) {
         match self.b2_inverse.rule.operating() {
             Some(b) => {
                 let c = self.b2_inverse.gain_on(b);
                 let g = self.plant.gains.on(b);
-                if let Some(pt) = self.walk(r, dhat, ud, c, g, h) {
-                    return LoopSolutions::Unique(pt);
+                if sigma != 0.0 {
+                    if let Some((pt, piece)) = self.walk(r, dhat, ud, c, g, h, sigma) {
+                        return (LoopSolutions::Unique(pt), Some(piece));
+                    }
                 }
                 let mut acc = Roots::default();
                 if self.every_piece(r, dhat, ud, c, g, h, None, None, &mut acc) {
-                    return LoopSolutions::Continuum;
+                    return (LoopSolutions::Continuum, None);
                 }
-                acc.solutions()
+                (acc.solutions(), None)
             }
-            None => self.solve_full_hysteretic(r, dhat, ud, h),
+            None => (self.solve_full_hysteretic(r, dhat, ud, h), None),
         }
     }
 
@@ -260,11 +306,12 @@ impl FingerLoop {
         })
     }
 
-    /// The strictly monotone case: the unique root's piece found by walking outward from
-    /// the band where no play moves, the residual `F(v) = v + c β y(v) − (c r − d̂ + u_d)`
-    /// evaluated at the breakpoints. `None` when some piece's slope `1 + (g + S) c β` is
-    /// singular or of the other sign (then every piece is tried).
+    /// The strictly monotone case (`sigma`, the residual's slope sign, from
+    /// [`FingerLoop::walk_sign`]): the unique root's piece found by walking outward from the
+    /// band where no play moves, the residual `F(v) = v + c β y(v) − (c r − d̂ + u_d)`
+    /// evaluated at the breakpoints; the solution and its piece.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn walk(
         &self,
         r: f64,
@@ -273,29 +320,9 @@ impl FingerLoop {
         c: f64,
         g: f64,
         h: &PrandtlIshlinskii,
-    ) -> Option<LoopPoint> {
+        sigma: f64,
+    ) -> Option<(LoopPoint, Segment)> {
         let cb = c * self.a2.beta;
-        let slope = |s: f64| {
-            let gcb = (g + s) * c * self.a2.beta;
-            let den = 1.0 + gcb;
-            if den.abs() <= 1e-12 * (1.0 + gcb.abs()) {
-                0.0
-            } else {
-                den.signum()
-            }
-        };
-        let sigma = slope(0.0);
-        if sigma == 0.0 {
-            return None;
-        }
-        // The pieces' slopes S are the partial sums of the weights, on either side.
-        let mut sum = 0.0;
-        for &w in h.weights() {
-            sum += w;
-            if slope(sum) != sigma {
-                return None;
-            }
-        }
         let k = c * r - dhat + ud;
         let f = |s: &Segment, v: f64| sigma * (v + cb * ((g + s.slope) * v + s.offset) - k);
         let central = h.central();
@@ -320,7 +347,8 @@ impl FingerLoop {
         } else {
             central
         };
-        self.on_piece(r, dhat, ud, c, g, &piece).ok()
+        let pt = self.on_piece(r, dhat, ud, c, g, &piece).ok()?;
+        Some((pt, piece))
     }
 
     /// Tries every piece of the hysteresis (the band, then outward above it, then below),
@@ -477,7 +505,9 @@ pub struct FingerChannel {
     /// The true finger's hysteresis `H` (its linear weight unused: the true gains are
     /// `lp.plant`'s), if it has one: `y = ã_b(v) v + H[v]`. The controller's model stays
     /// eq. (5).
-    pub hysteresis: Option<PrandtlIshlinskii>,
+    hysteresis: Option<PrandtlIshlinskii>,
+    /// [`FingerLoop::walk_sign`] of `hysteresis`, computed once.
+    walk_sign: f64,
 }
 
 impl FingerChannel {
@@ -496,23 +526,33 @@ impl FingerChannel {
             }),
             operating,
             hysteresis: None,
+            walk_sign: 0.0,
         }
     }
 
     /// The same finger with a hysteretic true plant `y = ã_b(v) v + H[v]` (`h`'s linear
     /// weight is not used).
     pub fn with_hysteresis(mut self, h: PrandtlIshlinskii) -> Self {
+        self.walk_sign = self.lp.walk_sign(&h);
         self.hysteresis = Some(h);
         self
+    }
+
+    /// The true finger's hysteresis `H`, if it has one (its plays' outputs are the plant's
+    /// memory).
+    pub fn hysteresis(&self) -> Option<&PrandtlIshlinskii> {
+        self.hysteresis.as_ref()
     }
 
     /// Advances one sample: solves the loop with the current estimate, then updates it.
     #[inline]
     pub fn step(&mut self, r: f64, ud: f64) -> Result<LoopPoint, FingerFailure> {
         let dhat = self.observer.estimate();
-        let solutions = match &self.hysteresis {
-            None => self.lp.solve(r, dhat, ud),
-            Some(h) => self.lp.solve_hysteretic(r, dhat, ud, h),
+        let (solutions, piece) = match &self.hysteresis {
+            None => (self.lp.solve(r, dhat, ud), None),
+            Some(h) => self
+                .lp
+                .solve_hysteretic_with(r, dhat, ud, h, self.walk_sign),
         };
         let pt = match solutions {
             LoopSolutions::Unique(pt) => pt,
@@ -532,7 +572,13 @@ impl FingerChannel {
         }
         self.observer.step(&(pt.force, pt.pressure));
         if let Some(h) = &mut self.hysteresis {
-            h.advance(pt.actuator_pressure);
+            // The walk's piece says which plays move; otherwise all are stepped.
+            match piece {
+                Some(s) => h.advance_on(pt.actuator_pressure, &s),
+                None => {
+                    h.advance(pt.actuator_pressure);
+                }
+            }
         }
         Ok(pt)
     }
@@ -656,10 +702,13 @@ mod tests {
     #[test]
     fn the_hysteretic_loop_is_solved_exactly_and_the_walk_agrees_with_every_piece() {
         let mut ch = finger(BranchRule::Positive).with_hysteresis(plays(1.0));
+        assert_eq!(ch.walk_sign, -1.0);
+        // Every play stepped at every sample, beside the channel's moves of the dragged ones.
+        let mut every = plays(1.0);
         let mut widths = 0.0f64;
         for k in 0..3000 {
             let (r, ud) = drive(k);
-            let h = ch.hysteresis.clone().unwrap();
+            let h = ch.hysteresis().unwrap().clone();
             let dhat = ch.state();
             // Every piece tried gives the walk's one solution.
             let mut acc = Roots::default();
@@ -681,6 +730,12 @@ mod tests {
             assert!((pt.force - y).abs() < 1e-12, "k = {k}: {} vs {y}", pt.force);
             assert!((pt.error - (r - 2.5 * pt.force)).abs() < 1e-15);
             widths = widths.max((y - g * v).abs());
+            every.advance(v);
+            let own = ch.hysteresis().unwrap();
+            for (a, b) in every.plays().iter().zip(own.plays()) {
+                assert!((a - b).abs() < 1e-12, "k = {k}");
+            }
+            assert!((every.held() - own.held()).abs() < 1e-12, "k = {k}");
         }
         // The hysteresis did something.
         assert!(widths > 0.01, "{widths}");
@@ -701,7 +756,7 @@ mod tests {
         // The walk refuses it; every piece is tried.
         let c = ch.lp.b2_inverse.gain_on(Branch::Positive);
         let g = model.positive;
-        assert!(ch.lp.walk(0.3, 0.0, 0.0, c, g, &h).is_none());
+        assert_eq!(ch.lp.walk_sign(&h), 0.0);
         // The count is the residual's sign changes on a fine grid, over a family of
         // references (between none and several solutions).
         let cb = c * 2.5;

@@ -118,6 +118,10 @@ pub struct Segment {
     pub slope: f64,
     /// The output at `v = 0` of the piece's affine function.
     pub offset: f64,
+    /// How many plays (the first, in threshold order) the input drags on this piece.
+    pub dragged: usize,
+    /// Whether they are dragged up (`z_i = v − r_i`) or down (`z_i = v + r_i`).
+    pub rising: bool,
 }
 
 /// The (generalized) Prandtl–Ishlinskii operator `Γ[v] = w_0 v + Σ w_i F_{r_i}[v]`.
@@ -128,9 +132,51 @@ pub struct PrandtlIshlinskii {
     w: Vec<f64>,
     z: Vec<f64>,
     z0: Vec<f64>,
+    /// `Σ w_i z_i`, kept with the plays.
+    held: f64,
+    /// `Σ_{i ≤ j} w_i` for `j = 0 … n`.
+    wsum: Vec<f64>,
+    /// The plays `1 … attached` were dragged (up if `rising`) to the input `last` when they
+    /// last moved: their band edges coincide there, and the pieces between them have no
+    /// length ([`Pieces`] steps over them at once).
+    attached: usize,
+    rising: bool,
+    last: f64,
+}
+
+/// `Σ w_i z_i`.
+fn weighted(w: &[f64], z: &[f64]) -> f64 {
+    let mut h = 0.0;
+    for (w, z) in w.iter().zip(z) {
+        h += w * z;
+    }
+    h
 }
 
 impl PrandtlIshlinskii {
+    /// The operator from its parts, at the state `z0`, nothing attached.
+    fn from_parts(gain: f64, r: Vec<f64>, w: Vec<f64>, z0: Vec<f64>) -> PrandtlIshlinskii {
+        let mut wsum = Vec::with_capacity(w.len() + 1);
+        let mut acc = 0.0;
+        wsum.push(acc);
+        for &wi in &w {
+            acc += wi;
+            wsum.push(acc);
+        }
+        PrandtlIshlinskii {
+            gain,
+            held: weighted(&w, &z0),
+            wsum,
+            r,
+            w,
+            z: z0.clone(),
+            z0,
+            attached: 0,
+            rising: true,
+            last: 0.0,
+        }
+    }
+
     /// The operator with linear weight `gain` (`w_0`, the weight of the threshold-0 play),
     /// thresholds `r` (strictly ascending, finite, `r_1 ≥ 0`), weights `w` (finite) and the
     /// plays' initial states `z0` (`None`: the virgin state `0`). At most [`MAX_PLAYS`] plays;
@@ -230,13 +276,12 @@ impl PrandtlIshlinskii {
                 z.to_vec()
             }
         };
-        Ok(PrandtlIshlinskii {
+        Ok(PrandtlIshlinskii::from_parts(
             gain,
-            r: r.to_vec(),
-            w: w.to_vec(),
-            z: z0.clone(),
+            r.to_vec(),
+            w.to_vec(),
             z0,
-        })
+        ))
     }
 
     /// Number of plays `n`.
@@ -295,12 +340,8 @@ impl PrandtlIshlinskii {
     }
 
     /// `Σ w_i z_i`, the output's part held by the plays while the input stays in every band.
-    fn held(&self) -> f64 {
-        let mut h = 0.0;
-        for i in 0..self.r.len() {
-            h += self.w[i] * self.z[i];
-        }
-        h
+    pub fn held(&self) -> f64 {
+        self.held
     }
 
     /// The band where no play moves: `[z_1 − r_1, z_1 + r_1]` (the whole line without plays),
@@ -316,7 +357,9 @@ impl PrandtlIshlinskii {
             lo,
             hi,
             slope: self.gain,
-            offset: self.held(),
+            offset: self.held,
+            dragged: 0,
+            rising: true,
         }
     }
 
@@ -386,37 +429,60 @@ impl PrandtlIshlinskii {
         }
         // Its resting input is Γ's output at the resting input 0, `Σ w_i z_i(0)`, about which
         // these states lie in their bands.
-        let inv = PrandtlIshlinskii {
-            gain: 1.0 / w0,
-            r: ri,
-            w: wi,
-            z: zi.clone(),
-            z0: zi,
-        };
-        Ok(inv)
+        Ok(PrandtlIshlinskii::from_parts(1.0 / w0, ri, wi, zi))
     }
 
     /// Takes the next input `v` and returns the output (the same as
     /// [`CausalOperator::step`]).
     #[inline]
     pub fn advance(&mut self, v: f64) -> f64 {
-        let mut y = self.gain * v;
+        let mut h = 0.0;
         for i in 0..self.r.len() {
             let r = self.r[i];
             let z = (v - r).max((v + r).min(self.z[i]));
             self.z[i] = z;
-            y += self.w[i] * z;
+            h += self.w[i] * z;
         }
-        y
+        self.held = h;
+        self.attached = 0;
+        self.gain * v + h
+    }
+
+    /// Takes the next input `v`, known to lie on the piece `s` of
+    /// [`PrandtlIshlinskii::ascending`] or [`PrandtlIshlinskii::descending`] at the current
+    /// state: only the `s.dragged` plays it drags move (the others' bands hold `v`, by the
+    /// order of the band edges), and the held sum is the piece's value at `v`, so this costs
+    /// `O(s.dragged)` plain writes, not `O(n)` (round-off of order `ε |Σ w z|` a step).
+    #[inline]
+    pub fn advance_on(&mut self, v: f64, s: &Segment) {
+        let d = s.dragged.min(self.r.len());
+        if d == 0 {
+            return;
+        }
+        let (r, z) = (&self.r[..d], &mut self.z[..d]);
+        if s.rising {
+            for (z, r) in z.iter_mut().zip(r) {
+                *z = (v - r).max(*z);
+            }
+        } else {
+            for (z, r) in z.iter_mut().zip(r) {
+                *z = (v + r).min(*z);
+            }
+        }
+        self.held = (s.slope - self.gain) * v + s.offset;
+        self.attached = d;
+        self.rising = s.rising;
+        self.last = v;
     }
 
     /// The same operator with every weight (not `w_0`) multiplied by `s` (the loop's width
     /// in the output's direction scales with it; `s = 0` leaves `w_0 v`).
-    pub fn scaled(mut self, s: f64) -> PrandtlIshlinskii {
-        for w in &mut self.w {
-            *w *= s;
-        }
-        self
+    pub fn scaled(self, s: f64) -> PrandtlIshlinskii {
+        let w = self.w.iter().map(|w| w * s).collect();
+        let mut out = PrandtlIshlinskii::from_parts(self.gain, self.r, w, self.z0);
+        out.z = self.z;
+        out.held = weighted(&out.w, &out.z);
+        out
     }
 }
 
@@ -441,6 +507,32 @@ impl Iterator for Pieces<'_> {
             return None;
         }
         let out = self.current;
+        if self.j == 0 && pi.attached > 0 && pi.rising == self.up {
+            // The attached plays' edges coincide at `last`: straight to the piece past them.
+            let m = pi.attached.min(n);
+            self.j = m;
+            let c = &mut self.current;
+            c.slope = pi.gain + pi.wsum[m];
+            c.offset = pi.held - pi.last * pi.wsum[m];
+            c.dragged = m;
+            c.rising = self.up;
+            if self.up {
+                c.lo = pi.last;
+                c.hi = if m < n {
+                    pi.z[m] + pi.r[m]
+                } else {
+                    f64::INFINITY
+                };
+            } else {
+                c.hi = pi.last;
+                c.lo = if m < n {
+                    pi.z[m] - pi.r[m]
+                } else {
+                    f64::NEG_INFINITY
+                };
+            }
+            return Some(out);
+        }
         self.j += 1;
         let j = self.j;
         if j <= n {
@@ -448,6 +540,8 @@ impl Iterator for Pieces<'_> {
             let (r, z, w) = (pi.r[j - 1], pi.z[j - 1], pi.w[j - 1]);
             let c = &mut self.current;
             c.slope += w;
+            c.dragged = j;
+            c.rising = self.up;
             if self.up {
                 c.offset -= w * (z + r);
                 c.lo = c.hi;
@@ -484,6 +578,8 @@ impl CausalOperator for PrandtlIshlinskii {
     }
     fn reset(&mut self) {
         self.z.clone_from(&self.z0);
+        self.held = weighted(&self.w, &self.z0);
+        self.attached = 0;
     }
 }
 
@@ -698,10 +794,42 @@ mod tests {
                         if x.is_finite() {
                             let y = s.slope * x + s.offset;
                             assert!((y - g.trial(x)).abs() < 1e-12, "{s:?} at {x}");
+                            // Moving only the dragged plays is stepping them all.
+                            let (mut all, mut some) = (g.clone(), g.clone());
+                            all.advance(x);
+                            some.advance_on(x, &s);
+                            for (a, b) in all.plays().iter().zip(some.plays()) {
+                                assert!((a - b).abs() < 1e-12, "{s:?} at {x}");
+                            }
+                            assert!((all.held() - some.held()).abs() < 1e-12);
                         }
                     }
                 }
                 assert_eq!(count, g.len() + 1);
+            }
+        }
+        // Stepped piece by piece (only the dragged plays moved, attached plays stepped over),
+        // the pieces stay the trial output and the memory the fully stepped one.
+        let mut full = g.clone();
+        for v in triangle(-2.5, 2.0, 23, 7) {
+            let piece = g
+                .ascending()
+                .chain(g.descending())
+                .find(|s| s.lo <= v && v <= s.hi)
+                .unwrap();
+            assert!((piece.slope * v + piece.offset - g.trial(v)).abs() < 1e-12);
+            g.advance_on(v, &piece);
+            full.advance(v);
+            for (a, b) in g.plays().iter().zip(full.plays()) {
+                assert!((a - b).abs() < 1e-12, "at {v}");
+            }
+            assert!((g.held() - full.held()).abs() < 1e-12);
+            for s in g.ascending().chain(g.descending()) {
+                for x in [s.lo, s.hi, 0.5 * (s.lo + s.hi)] {
+                    if x.is_finite() {
+                        assert!((s.slope * x + s.offset - g.trial(x)).abs() < 1e-12);
+                    }
+                }
             }
         }
     }

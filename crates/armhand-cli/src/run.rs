@@ -215,10 +215,57 @@ fn write_run(
 
     if !args.quiet {
         crate::out!("{table}")?;
+        if let Some(text) = hysteresis_effect(sc, &metrics) {
+            crate::out!("{text}")?;
+        }
     }
     if outcome.is_completed() {
         Ok(())
     } else {
         Err(Failure::Outcome(outcome.to_string()))
     }
+}
+
+/// With hysteretic true fingers, the force tracking beside the same run without their
+/// hysteresis (the paper's memoryless eq. 5), per finger: the effect the hysteresis has.
+fn hysteresis_effect(sc: &armhand::scenario::Scenario, with: &Metrics) -> Option<String> {
+    use std::fmt::Write as _;
+    let fingers = &sc.spec().hand.fingers;
+    if fingers.iter().all(|f| f.hysteresis.is_none()) {
+        return None;
+    }
+    let mut spec = sc.spec().clone();
+    for f in &mut spec.hand.fingers {
+        f.hysteresis = None;
+    }
+    let plain = sc.with_spec(spec).ok()?;
+    let mut without = Metrics::for_scenario(&plain);
+    let o = simulate(&plain, &mut without);
+    let mut t = format!(
+        "\n  hysteresis (true fingers only; the controller's model is eq. 5): |F − r2| max, \
+         t ≥ {} s\n  {:<10} {:>6} {:>12} {:>16} {:>20}\n",
+        with.settle_time, "finger", "plays", "width scale", "with", "without hysteresis"
+    );
+    for (i, f) in fingers.iter().enumerate() {
+        let (plays, scale) = f
+            .hysteresis
+            .as_ref()
+            .map_or((0, 0.0), |h| (h.thresholds.len(), h.width_scale));
+        let a = with.fingers.get(i).map(|m| m.force_error_max_settled);
+        let b = without.fingers.get(i).map(|m| m.force_error_max_settled);
+        let cell = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.4e} N"));
+        let _ = writeln!(
+            t,
+            "  {:<10} {:>6} {:>12} {:>16} {:>20}",
+            f.name,
+            plays,
+            scale,
+            cell(a),
+            cell(b)
+        );
+    }
+    if !o.is_completed() {
+        let _ = writeln!(t, "  (without hysteresis the run ends: {o})");
+    }
+    Some(t)
 }

@@ -428,3 +428,135 @@ fn run_reports_its_accuracy_and_verify_estimates_the_error() {
         assert!((0.0..bound).contains(&x), "{k} = {x:e}");
     }
 }
+
+const HYSTERETIC: &str = "[[hand.fingers]]\nname = \"thumb\"\ngains = [0.057468, -0.034316]\n\
+delta = [0.02, 0.02]\n\n[hand.fingers.hysteresis]\nthresholds = [0.25, 0.5, 0.75, 1.0]\n\
+weights = [0.004, 0.004, 0.004, 0.004]\n";
+
+/// A hysteretic true finger runs, and `run` sets its force tracking beside the same run
+/// without the hysteresis; `armhand scenario`'s commented file keeps the section.
+#[test]
+fn a_hysteretic_finger_runs_and_run_shows_the_effect() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = scenario_file(dir.path(), HYSTERETIC);
+    let out = dir.path().join("out");
+    let a = armhand()
+        .args(["run"])
+        .arg(&f)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    assert!(stdout.contains("completed"), "{stdout}");
+    let line = stdout
+        .lines()
+        .skip_while(|l| !l.contains("hysteresis (true fingers only"))
+        .find(|l| l.trim_start().starts_with("thumb"))
+        .unwrap_or_else(|| panic!("no hysteresis table: {stdout}"));
+    let cells: Vec<&str> = line.split_whitespace().collect();
+    // thumb, plays, scale, with (value, N), without (value, N)
+    assert_eq!(&cells[..3], ["thumb", "4", "1"], "{line}");
+    let with: f64 = cells[3].parse().unwrap();
+    let without: f64 = cells[5].parse().unwrap();
+    assert!(with != without && with > 0.0 && without > 0.0, "{line}");
+    // The default scenario prints no such table.
+    let plain = armhand()
+        .args(["run", "--out"])
+        .arg(dir.path().join("plain"))
+        .assert()
+        .success();
+    let stdout = String::from_utf8(plain.get_output().stdout.clone()).unwrap();
+    assert!(!stdout.contains("hysteresis"), "{stdout}");
+}
+
+#[test]
+fn a_bad_hysteresis_field_is_exit_2_naming_field_value_and_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    for (from, to, field, bound) in [
+        (
+            "thresholds = [0.25, 0.5,",
+            "thresholds = [0.25, -0.5,",
+            "hand.fingers[0].hysteresis.thresholds[1]` = -0.5",
+            "≥ 0",
+        ),
+        (
+            "weights = [0.004, 0.004,",
+            "weights = [0.004, -0.5,",
+            "hand.fingers[0].hysteresis.weights[1]` = -0.5",
+            "monotone",
+        ),
+        (
+            "weights = [0.004, 0.004, 0.004, 0.004]\n",
+            "weights = [0.004, 0.004, 0.004, 0.004]\ninitial = [0.3, 0.0, 0.0, 0.0]\n",
+            "hand.fingers[0].hysteresis.initial[0]` = 0.3",
+            "band",
+        ),
+        (
+            "weights = [0.004, 0.004, 0.004, 0.004]\n",
+            "weights = [0.004, 0.004, 0.004, 0.004]\nwidth_scale = -1.0\n",
+            "hand.fingers[0].hysteresis.width_scale` = -1.0",
+            "≥ 0",
+        ),
+    ] {
+        let text = HYSTERETIC.replace(from, to);
+        assert_ne!(text, HYSTERETIC);
+        let f = scenario_file(dir.path(), &text);
+        let a = armhand()
+            .arg("run")
+            .arg(&f)
+            .arg("--out")
+            .arg(dir.path().join("o"))
+            .assert()
+            .code(2);
+        let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+        assert!(
+            stderr.contains(field) && stderr.contains(bound),
+            "{field}: {stderr}"
+        );
+        assert!(!dir.path().join("o").exists());
+    }
+    // More than 256 plays.
+    let many: Vec<String> = (1..=257).map(|k| format!("{}.0", k)).collect();
+    let zeros = vec!["0.0"; 257].join(", ");
+    let text = format!(
+        "[[hand.fingers]]\nname = \"f\"\ngains = [0.05, -0.03]\ndelta = [0.0, 0.0]\n\
+         [hand.fingers.hysteresis]\nthresholds = [{}]\nweights = [{zeros}]\n",
+        many.join(", ")
+    );
+    let f = scenario_file(dir.path(), &text);
+    let a = armhand().arg("check").arg(&f).assert().code(2);
+    let stderr = String::from_utf8(a.get_output().stderr.clone()).unwrap();
+    assert!(
+        stderr.contains("hand.fingers[0].hysteresis.thresholds")
+            && stderr.contains("257")
+            && stderr.contains("at most 256"),
+        "{stderr}"
+    );
+}
+
+/// `sweep` varies the hysteresis width scale as an uncertain parameter.
+#[test]
+fn sweep_varies_the_hysteresis_width_scale() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "{HYSTERETIC}\n[uncertainty]\nmethod = \"grid\"\nlevels = 2\n[[uncertainty.parameters]]\n\
+         name = \"hand.fingers[0].hysteresis.width_scale\"\ninterval = [0.0, 2.0]\n"
+    );
+    let f = scenario_file(dir.path(), &text);
+    let out = dir.path().join("sw");
+    armhand()
+        .arg("sweep")
+        .arg(&f)
+        .args(["--threads", "1", "-q", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let csv = fs::read_to_string(out.join("samples.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.contains("hand.fingers[0].hysteresis.width_scale"),
+        "{header}"
+    );
+    assert_eq!(csv.lines().count(), 3, "{csv}");
+}

@@ -26,6 +26,7 @@ use crate::arm::ArmParams;
 use crate::control::{ArmSignals, RrcfArm};
 use crate::finger::{Branch, FingerGains, ForceModel};
 use crate::hand::{FingerChannel, FingerFailure, LoopPoint};
+use crate::hysteresis::PrandtlIshlinskii;
 use crate::operator::{CausalOperator, Compose, Operator, OperatorExt};
 use crate::rcf::arm::{A1, D1};
 use crate::scenario::Scenario;
@@ -264,12 +265,15 @@ impl PiTuning {
 /// a step never fails. The law assumes no branch; a pressure that crosses zero meets the
 /// other branch's gain, whose sign reverses the loop, and the run's limits catch what
 /// follows.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PiFinger {
     /// The gains and the sample period.
     pub tuning: PiTuning,
     /// The true plant (gains `a + Δ`, N/kPa).
     pub plant: ForceModel,
+    /// The true plant's hysteresis `H` (`y = P̃2(v) + H[v]`), if it has one
+    /// ([`crate::hysteresis`]; its linear weight is not used).
+    pub hysteresis: Option<PrandtlIshlinskii>,
     integral: f64,
     last_error: f64,
 }
@@ -281,9 +285,17 @@ impl PiFinger {
         PiFinger {
             tuning,
             plant: ForceModel { gains: truth },
+            hysteresis: None,
             integral: 0.0,
             last_error: 0.0,
         }
+    }
+
+    /// The same loop around a hysteretic true plant `y = P̃2(v) + H[v]`, as the scenario's
+    /// `[hand.fingers.hysteresis]` declares it.
+    pub fn with_hysteresis(mut self, h: PrandtlIshlinskii) -> PiFinger {
+        self.hysteresis = Some(h);
+        self
     }
 
     /// The integral `I_k = h Σ_{j<k} e_j` of the errors so far (N·s).
@@ -310,7 +322,14 @@ impl CausalOperator for PiFinger {
         self.integral += h * self.last_error;
         let u = kp * self.last_error + ki * self.integral;
         let v = u + ud;
-        let y = self.plant.apply(&v);
+        let mut y = self.plant.apply(&v);
+        if let Some(h) = &mut self.hysteresis {
+            let part = h.advance(v);
+            // Zero weights leave eq. (5)'s value untouched, bit for bit.
+            if part != 0.0 {
+                y += part;
+            }
+        }
         let e = r - y;
         self.last_error = e;
         Ok(LoopPoint {
@@ -328,6 +347,9 @@ impl CausalOperator for PiFinger {
     fn reset(&mut self) {
         self.integral = 0.0;
         self.last_error = 0.0;
+        if let Some(h) = &mut self.hysteresis {
+            h.reset();
+        }
     }
 }
 
@@ -342,7 +364,8 @@ pub fn tuning_branch(sc: &Scenario) -> Branch {
 }
 
 /// One [`PiFinger`] per finger of the scenario, each λ-tuned ([`PiTuning::lambda`]) on its
-/// model gain on [`tuning_branch`] with `λ = PI_LAMBDA_STEPS · h`, around its true plant.
+/// model gain on [`tuning_branch`] with `λ = PI_LAMBDA_STEPS · h`, around its true plant (with
+/// its hysteresis, if declared: `compare`'s rows share the true fingers).
 pub fn pi_fingers(sc: &Scenario) -> Vec<PiFinger> {
     let h = sc.step();
     let b = tuning_branch(sc);
@@ -352,7 +375,11 @@ pub fn pi_fingers(sc: &Scenario) -> Vec<PiFinger> {
         .iter()
         .map(|f| {
             let tuning = PiTuning::lambda(f.model().on(b), h, PI_LAMBDA_STEPS * h);
-            PiFinger::new(tuning, f.truth())
+            let law = PiFinger::new(tuning, f.truth());
+            match f.hysteresis_operator() {
+                Some(pi) => law.with_hysteresis(pi),
+                None => law,
+            }
         })
         .collect()
 }

@@ -177,3 +177,31 @@ fn the_width_scale_is_an_uncertain_parameter() {
     assert_eq!(e.field, "uncertainty.parameters[0].interval");
     assert!(e.bound.contains("monotone"), "{e}");
 }
+
+/// `compare`'s PI baseline runs around the same hysteretic true finger (zero weights: eq. 5
+/// bit for bit).
+#[test]
+fn the_pi_baseline_sees_the_same_true_finger() {
+    use armhand::baseline::pi_fingers;
+    use armhand::operator::CausalOperator;
+    let forces = |spec: ScenarioSpec| -> Vec<u64> {
+        let sc = Scenario::resolve(spec).unwrap();
+        let mut laws = pi_fingers(&sc);
+        let t = sc.tables();
+        let mut out = Vec::new();
+        for (&r, &unit) in t.r2.iter().zip(&t.u2d_unit).take(sc.samples()) {
+            let ud = sc.spec().hand.disturbance.from_unit(unit);
+            for law in &mut laws {
+                out.push(law.step(&(r, ud)).unwrap().force.to_bits());
+            }
+        }
+        out
+    };
+    let plain = forces(ScenarioSpec::default());
+    assert_ne!(plain, forces(hysteretic_paper(16)));
+    let mut zero = hysteretic_paper(16);
+    for f in &mut zero.hand.fingers {
+        f.hysteresis.as_mut().unwrap().width_scale = 0.0;
+    }
+    assert_eq!(plain, forces(zero));
+}

@@ -268,6 +268,7 @@ fn the_readme_bounds_table_lists_every_bound() {
         "--budget",
         "samples.parquet",
         "line",
+        "hysteresis.thresholds",
     ] {
         assert!(
             table.contains(bound),

@@ -114,6 +114,9 @@ fn toml_of_py(v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
     )))
 }
 
+/// Optional fields a scenario's TOML tree leaves out when absent, which `replace` may add.
+const OPTIONAL_SECTIONS: &[&str] = &["hysteresis", "initial"];
+
 /// The parts of a TOML path: `hand.fingers[0].name` or `hand.fingers.0.name`.
 fn path_parts(path: &str) -> Vec<String> {
     path.replace('[', ".")
@@ -200,7 +203,18 @@ impl PyScenario {
         for (k, x) in changes.iter() {
             let path: String = k.extract()?;
             let parts = path_parts(&path);
-            *walk(&mut v, &parts, &path)? = toml_of_py(&x)?;
+            let value = toml_of_py(&x)?;
+            // An optional section a finger leaves out (`hysteresis`, its `initial`) may be
+            // added; any other missing name stays a KeyError.
+            if let Some((last, parent)) = parts.split_last() {
+                if OPTIONAL_SECTIONS.contains(&last.as_str()) {
+                    if let toml::Value::Table(t) = walk(&mut v, parent, &path)? {
+                        t.insert(last.clone(), value);
+                        continue;
+                    }
+                }
+            }
+            *walk(&mut v, &parts, &path)? = value;
         }
         let spec: ScenarioSpec = v.try_into().map_err(|e: toml::de::Error| {
             ScenarioError::new_err(e.to_string().trim_end().to_string())

@@ -154,3 +154,16 @@ def test_controller_arguments_are_named():
         c.torques(0.0, [0.0, 0.0, 0.0], [0.0, 0.0])
     with pytest.raises(InputError, match="`dq`: two joint velocities"):
         c.torques(0.0, [0.0, 0.0], 5.0)
+
+
+def test_a_finger_gets_a_hysteresis_section():
+    s = Scenario.default()
+    t = s.replace({"hand.fingers[0].hysteresis": {"thresholds": [0.5, 1.0], "weights": [0.01, 0.01]}})
+    assert t["hand.fingers[0].hysteresis.thresholds"] == [0.5, 1.0]
+    assert t["hand.fingers[0].hysteresis.width_scale"] == 1.0
+    u = t.replace(**{"hand__fingers__0__hysteresis__width_scale": 0.5})
+    assert u["hand.fingers[0].hysteresis.width_scale"] == 0.5
+    with pytest.raises(ScenarioError, match="hysteresis.thresholds\\[0\\]"):
+        s.replace({"hand.fingers[0].hysteresis": {"thresholds": [-0.5], "weights": [0.01]}})
+    with pytest.raises(KeyError):
+        s["hand.fingers[0].hysteresis"]

@@ -16,7 +16,7 @@ use std::io::{BufWriter, Write};
 pub const MAX_PLOT_SAMPLES: usize = 100_001;
 
 /// The files `run` writes (`report.html` with `--report`; an old one is removed without).
-pub const OUTPUTS: [&str; 7] = [
+pub const OUTPUTS: [&str; 9] = [
     "run.csv",
     "report.html",
     "summary.json",
@@ -24,6 +24,8 @@ pub const OUTPUTS: [&str; 7] = [
     "fig5.svg",
     "fig6.png",
     "fig6.svg",
+    "hysteresis.png",
+    "hysteresis.svg",
 ];
 
 /// Writes `run.csv` rows as the samples come: every `every`-th sample, and the last.
@@ -186,6 +188,15 @@ fn write_run(
     ] {
         stage.write(name, bytes)?;
         names.push(name);
+    }
+    if let Some(fh) = crate::plot_hysteresis::hysteresis_figure(&traj, sc)? {
+        for (name, bytes) in [
+            ("hysteresis.png", fh.png.as_slice()),
+            ("hysteresis.svg", fh.svg.as_bytes()),
+        ] {
+            stage.write(name, bytes)?;
+            names.push(name);
+        }
     }
     names.push("summary.json");
     if args.report {

@@ -460,7 +460,15 @@ fn a_hysteretic_finger_runs_and_run_shows_the_effect() {
     let with: f64 = cells[3].parse().unwrap();
     let without: f64 = cells[5].parse().unwrap();
     assert!(with != without && with > 0.0 && without > 0.0, "{line}");
-    // The default scenario prints no such table.
+    // The force–pressure loop as a figure, listed in summary.json.
+    for f in ["hysteresis.png", "hysteresis.svg"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let svg = fs::read_to_string(out.join("hysteresis.svg")).unwrap();
+    assert!(svg.contains("thumb: with hysteresis"), "legend missing");
+    let files = summary(&out)["files"].to_string();
+    assert!(files.contains("hysteresis.png"), "{files}");
+    // The default scenario prints no such table and draws no such figure.
     let plain = armhand()
         .args(["run", "--out"])
         .arg(dir.path().join("plain"))
@@ -468,6 +476,7 @@ fn a_hysteretic_finger_runs_and_run_shows_the_effect() {
         .success();
     let stdout = String::from_utf8(plain.get_output().stdout.clone()).unwrap();
     assert!(!stdout.contains("hysteresis"), "{stdout}");
+    assert!(!dir.path().join("plain/hysteresis.png").exists());
 }
 
 #[test]

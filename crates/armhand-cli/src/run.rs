@@ -16,7 +16,7 @@ use std::io::{BufWriter, Write};
 pub const MAX_PLOT_SAMPLES: usize = 100_001;
 
 /// The files `run` writes (`report.html` with `--report`; an old one is removed without).
-pub const OUTPUTS: [&str; 7] = [
+pub const OUTPUTS: [&str; 9] = [
     "run.csv",
     "report.html",
     "summary.json",
@@ -24,6 +24,8 @@ pub const OUTPUTS: [&str; 7] = [
     "fig5.svg",
     "fig6.png",
     "fig6.svg",
+    "hysteresis.png",
+    "hysteresis.svg",
 ];
 
 /// Writes `run.csv` rows as the samples come: every `every`-th sample, and the last.
@@ -187,6 +189,15 @@ fn write_run(
         stage.write(name, bytes)?;
         names.push(name);
     }
+    if let Some(fh) = crate::plot_hysteresis::hysteresis_figure(&traj, sc)? {
+        for (name, bytes) in [
+            ("hysteresis.png", fh.png.as_slice()),
+            ("hysteresis.svg", fh.svg.as_bytes()),
+        ] {
+            stage.write(name, bytes)?;
+            names.push(name);
+        }
+    }
     names.push("summary.json");
     if args.report {
         names.push(report::FILE);
@@ -215,10 +226,57 @@ fn write_run(
 
     if !args.quiet {
         crate::out!("{table}")?;
+        if let Some(text) = hysteresis_effect(sc, &metrics) {
+            crate::out!("{text}")?;
+        }
     }
     if outcome.is_completed() {
         Ok(())
     } else {
         Err(Failure::Outcome(outcome.to_string()))
     }
+}
+
+/// With hysteretic true fingers, the force tracking beside the same run without their
+/// hysteresis (the paper's memoryless eq. 5), per finger: the effect the hysteresis has.
+fn hysteresis_effect(sc: &armhand::scenario::Scenario, with: &Metrics) -> Option<String> {
+    use std::fmt::Write as _;
+    let fingers = &sc.spec().hand.fingers;
+    if fingers.iter().all(|f| f.hysteresis.is_none()) {
+        return None;
+    }
+    let mut spec = sc.spec().clone();
+    for f in &mut spec.hand.fingers {
+        f.hysteresis = None;
+    }
+    let plain = sc.with_spec(spec).ok()?;
+    let mut without = Metrics::for_scenario(&plain);
+    let o = simulate(&plain, &mut without);
+    let mut t = format!(
+        "\n  hysteresis (true fingers only; the controller's model is eq. 5): |F − r2| max, \
+         t ≥ {} s\n  {:<10} {:>6} {:>12} {:>16} {:>20}\n",
+        with.settle_time, "finger", "plays", "width scale", "with", "without hysteresis"
+    );
+    for (i, f) in fingers.iter().enumerate() {
+        let (plays, scale) = f
+            .hysteresis
+            .as_ref()
+            .map_or((0, 0.0), |h| (h.thresholds.len(), h.width_scale));
+        let a = with.fingers.get(i).map(|m| m.force_error_max_settled);
+        let b = without.fingers.get(i).map(|m| m.force_error_max_settled);
+        let cell = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.4e} N"));
+        let _ = writeln!(
+            t,
+            "  {:<10} {:>6} {:>12} {:>16} {:>20}",
+            f.name,
+            plays,
+            scale,
+            cell(a),
+            cell(b)
+        );
+    }
+    if !o.is_completed() {
+        let _ = writeln!(t, "  (without hysteresis the run ends: {o})");
+    }
+    Some(t)
 }

@@ -121,7 +121,7 @@ impl ParamId {
     /// the arm's `δ_i` and `β`).
     pub fn unit(&self) -> &'static str {
         match self {
-            ParamId::ArmDelta(_) | ParamId::HandBeta => "",
+            ParamId::ArmDelta(_) | ParamId::HandBeta | ParamId::FingerHysteresisScale { .. } => "",
             ParamId::FingerDelta { .. } => "N/kPa",
             ParamId::ArmDisturbanceBias | ParamId::ArmDisturbanceAmplitude => "N·m",
             ParamId::HandDisturbanceBias | ParamId::HandDisturbanceAmplitude => "kPa",

@@ -202,21 +202,24 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
             tau[i] = [ti[0], ti[1]];
             r[i] = [r1.w[0], r1.w[1]];
         }
-        let lanes = |f: &dyn Fn(usize) -> f64| T::from_fn(f);
-        let z = [0, 1, 2].map(|c| lanes(&|i| arms[i].truth.z[c]));
+        let z = [
+            T::from_fn(|i| arms[i].truth.z[0]),
+            T::from_fn(|i| arms[i].truth.z[1]),
+            T::from_fn(|i| arms[i].truth.z[2]),
+        ];
         let ddq = crate::arm::forward_dynamics(
             z,
             x[1],
             [x[2], x[3]],
-            [lanes(&|i| tau[i][0]), lanes(&|i| tau[i][1])],
+            [T::from_fn(|i| tau[i][0]), T::from_fn(|i| tau[i][1])],
         );
         [
             x[2],
             x[3],
             ddq[0],
             ddq[1],
-            lanes(&|i| r[i][0]) - x[0],
-            lanes(&|i| r[i][1]) - x[1],
+            T::from_fn(|i| r[i][0]) - x[0],
+            T::from_fn(|i| r[i][1]) - x[1],
         ]
     }
 }

@@ -204,7 +204,7 @@ impl SweepPlot {
             crate::count(report.total as u128, "sample"),
             sweep.method_name(),
             sweep.seed(),
-            crate::sweep_cmd::outcome_counts(report),
+            report.outcome_counts(),
         );
         let marks = |q: Option<armhand::sweep::Quantiles>, unit: &str| {
             q.map_or(Vec::new(), |q| {

@@ -966,19 +966,6 @@ fn shell_word(s: &str) -> String {
     }
 }
 
-/// The counts per outcome by the outcome's name, zeros left out (`completed 172 ·
-/// off-branch 28 · non-physical 55`): the terminal's `outcomes:` line and `sweep.png`'s title
-/// say the same words.
-pub fn outcome_counts(report: &SweepReport) -> String {
-    let counts: Vec<String> = report
-        .counts
-        .iter()
-        .filter(|(_, c)| *c > 0)
-        .map(|(k, c)| format!("{} {c}", k.name()))
-        .collect();
-    counts.join(" · ")
-}
-
 /// The command that reruns the worst sample as one `armhand run` with full output, with its
 /// paths under `out`. `summary.json` holds it with `out` empty (run from the sweep's own folder),
 /// so the file does not depend on where the sweep was written.
@@ -1129,7 +1116,7 @@ fn table(
             crate::count((range.end - range.start) as u128, "sample")
         );
     }
-    let _ = writeln!(s, "outcomes: {}", outcome_counts(report));
+    let _ = writeln!(s, "outcomes: {}", report.outcome_counts());
     let _ = writeln!(
         s,
         "\n  over completed samples        median          95 %          99 %           max"

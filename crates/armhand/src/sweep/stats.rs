@@ -88,6 +88,19 @@ pub struct SweepReport {
 }
 
 impl SweepReport {
+    /// The counts per outcome by the outcome's name, zeros left out (`completed 172 ·
+    /// off-branch 28 · non-physical 55`): what a front end prints as the sweep's outcomes,
+    /// in one wording for the terminal and the figure's title.
+    pub fn outcome_counts(&self) -> String {
+        let counts: Vec<String> = self
+            .counts
+            .iter()
+            .filter(|(_, c)| *c > 0)
+            .map(|(k, c)| format!("{} {c}", k.name()))
+            .collect();
+        counts.join(" · ")
+    }
+
     /// The sample to look at first: a failed run outranks every completed one, so it is the
     /// most severe failure ([`worse_failure`]) if any run failed, else the completed sample
     /// with the largest endpoint error (lowest index on ties); `None` if every sample was

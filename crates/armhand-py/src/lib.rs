@@ -860,6 +860,109 @@ impl PyController {
 }
 
 /// The scenario's true plant, for a loop driven from Python.
+/// The generalized Prandtl–Ishlinskii operator `Γ[v] = gain·v + Σ w_i F_{r_i}[v]`
+/// (`armhand::hysteresis`, docs/hysteresis.md), stepped one input at a time: the hysteresis
+/// a hysteretic finger adds to eq. (5).
+#[pyclass(module = "armhand", name = "PrandtlIshlinskii")]
+struct PyPrandtlIshlinskii {
+    inner: armhand::hysteresis::PrandtlIshlinskii,
+}
+
+#[pymethods]
+impl PyPrandtlIshlinskii {
+    /// `gain` (the linear weight), `thresholds` (strictly ascending, ≥ 0), `weights` (one per
+    /// threshold), `initial` (the plays' states; default the virgin state 0). At most 256
+    /// plays; a bad value raises InputError naming the field, the value and the bound.
+    #[new]
+    #[pyo3(signature = (gain, thresholds, weights, initial=None))]
+    fn new(
+        gain: f64,
+        thresholds: Vec<f64>,
+        weights: Vec<f64>,
+        initial: Option<Vec<f64>>,
+    ) -> PyResult<Self> {
+        armhand::hysteresis::PrandtlIshlinskii::new(gain, &thresholds, &weights, initial.as_deref())
+            .map(|inner| PyPrandtlIshlinskii { inner })
+            .map_err(|e| InputError::new_err(e.to_string()))
+    }
+
+    /// The output for the next input `v`.
+    fn step(&mut self, v: f64) -> f64 {
+        self.inner.advance(v)
+    }
+
+    /// The outputs for the inputs in order (a 1-D array), stepping the operator.
+    fn run<'py>(
+        &mut self,
+        py: Python<'py>,
+        inputs: PyReadonlyArray1<'py, f64>,
+    ) -> Bound<'py, PyArray1<f64>> {
+        let out: Vec<f64> = inputs
+            .as_array()
+            .iter()
+            .map(|&v| self.inner.advance(v))
+            .collect();
+        out.into_pyarray(py)
+    }
+
+    /// Back to the initial state.
+    fn reset(&mut self) {
+        armhand::operator::CausalOperator::reset(&mut self.inner);
+    }
+
+    /// The exact inverse (a Prandtl–Ishlinskii operator of its own), from the current state;
+    /// InputError unless `gain` > 0 and every loading slope is positive.
+    fn inverse(&self) -> PyResult<Self> {
+        self.inner
+            .inverse()
+            .map(|inner| PyPrandtlIshlinskii { inner })
+            .map_err(|e| InputError::new_err(e.to_string()))
+    }
+
+    /// The Lipschitz constant `|gain| + Σ |w_i|`.
+    #[getter]
+    fn lipschitz(&self) -> f64 {
+        self.inner.lipschitz()
+    }
+
+    /// The linear weight.
+    #[getter]
+    fn gain(&self) -> f64 {
+        self.inner.gain()
+    }
+
+    /// The thresholds `r_i`.
+    #[getter]
+    fn thresholds(&self) -> Vec<f64> {
+        self.inner.thresholds().to_vec()
+    }
+
+    /// The weights `w_i`.
+    #[getter]
+    fn weights(&self) -> Vec<f64> {
+        self.inner.weights().to_vec()
+    }
+
+    /// The plays' current outputs `z_i`.
+    #[getter]
+    fn plays(&self) -> Vec<f64> {
+        self.inner.plays().to_vec()
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "PrandtlIshlinskii(gain={:?}, thresholds={:?}, weights={:?})",
+            self.inner.gain(),
+            self.inner.thresholds(),
+            self.inner.weights()
+        )
+    }
+}
+
 #[pyclass(module = "armhand._armhand", name = "NativePlant", frozen)]
 struct PyPlant {
     sc: Scenario,
@@ -947,6 +1050,7 @@ fn _armhand(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
     m.add_class::<PyController>()?;
     m.add_class::<PyPlant>()?;
+    m.add_class::<PyPrandtlIshlinskii>()?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_seconds, m)?)?;

@@ -167,3 +167,25 @@ def test_a_finger_gets_a_hysteresis_section():
         s.replace({"hand.fingers[0].hysteresis": {"thresholds": [-0.5], "weights": [0.01]}})
     with pytest.raises(KeyError):
         s["hand.fingers[0].hysteresis"]
+
+
+def test_the_prandtl_ishlinskii_operator_from_python():
+    import numpy as np
+
+    # One play of threshold 1 and weight 1 (no linear part) is a backlash of width 2.
+    p = armhand.PrandtlIshlinskii(0.0, [1.0], [1.0])
+    assert [p.step(v) for v in (0.5, 2.0, 1.5, 0.0, -1.0)] == [0.0, 1.0, 1.0, 1.0, 0.0]
+    assert p.plays == [0.0] and len(p) == 1
+    p.reset()
+    assert p.plays == [0.0]
+    # The inverse composes to the identity; the Lipschitz constant is |gain| + Σ|w|.
+    g = armhand.PrandtlIshlinskii(0.6, [0.5, 1.0, 2.0], [0.2, 0.1, 0.05])
+    assert g.lipschitz == pytest.approx(0.95)
+    inv = g.inverse()
+    v = 3.0 * np.sin(np.linspace(0.0, 12.0, 400)) * np.linspace(1.0, 0.3, 400)
+    back = inv.run(g.run(v))
+    assert np.max(np.abs(back - v)) < 1e-12
+    with pytest.raises(armhand.InputError, match="thresholds"):
+        armhand.PrandtlIshlinskii(1.0, [1.0, 0.5], [0.1, 0.1])
+    with pytest.raises(armhand.InputError, match="initial"):
+        armhand.PrandtlIshlinskii(1.0, [1.0], [0.1], [3.0])

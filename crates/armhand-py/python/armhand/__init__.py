@@ -28,7 +28,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Union
 import numpy as np
 
 from . import _armhand
-from ._armhand import InputError, OffBranchError, ScenarioError
+from ._armhand import InputError, OffBranchError, PrandtlIshlinskii, ScenarioError
 
 __version__ = _armhand.__version__
 
@@ -49,6 +49,7 @@ __all__ = [
     "CompareResult",
     "Controller",
     "Plant",
+    "PrandtlIshlinskii",
     "RUN_COLUMNS",
 ]
 

@@ -44,6 +44,18 @@ fn steps_per_sample(sweep: &Sweep, n: u64) {
     );
 }
 
+/// The first `BATCH` samples through [`Sweep::run_ordered`] on `pool`, rows in order.
+fn ordered_batch(sweep: &Sweep, pool: &rayon::ThreadPool) -> u64 {
+    let mut n = 0u64;
+    sweep
+        .run_ordered(pool, 0..BATCH, |row| {
+            n += black_box(row.index) & 1;
+            Ok::<(), ()>(())
+        })
+        .unwrap();
+    n
+}
+
 fn benches(c: &mut Criterion) {
     let sweep = Sweep::new(Scenario::paper(), Some(1_000_000), 0).expect("the paper's sweep");
     steps_per_sample(&sweep, 400);
@@ -69,16 +81,7 @@ fn benches(c: &mut Criterion) {
             .build()
             .expect("a thread pool");
         g.bench_function(format!("threads-{threads}"), |b| {
-            b.iter(|| {
-                let mut n = 0u64;
-                sweep
-                    .run_ordered(&pool, 0..BATCH, |row| {
-                        n += black_box(row.index) & 1;
-                        Ok::<(), ()>(())
-                    })
-                    .unwrap();
-                n
-            })
+            b.iter(|| ordered_batch(&sweep, &pool))
         });
     }
     for lanes in armhand::lanes::SUPPORTED_WIDTHS {
@@ -88,16 +91,7 @@ fn benches(c: &mut Criterion) {
             .expect("a thread pool");
         let sweep = sweep.clone().with_lanes(lanes).expect("a supported width");
         g.bench_function(format!("lanes-{lanes}"), |b| {
-            b.iter(|| {
-                let mut n = 0u64;
-                sweep
-                    .run_ordered(&pool, 0..BATCH, |row| {
-                        n += black_box(row.index) & 1;
-                        Ok::<(), ()>(())
-                    })
-                    .unwrap();
-                n
-            })
+            b.iter(|| ordered_batch(&sweep, &pool))
         });
     }
     g.finish();

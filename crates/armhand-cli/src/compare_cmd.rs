@@ -69,6 +69,10 @@ pub struct CompareArgs {
     /// With --sweep: worker threads; default: every available core.
     #[arg(long, short = 'j', requires = "sweep", allow_negative_numbers = true, value_parser = crate::args::threads)]
     pub threads: Option<usize>,
+    /// With --sweep: samples run side by side in SIMD lanes, 1, 2 or 4, as `armhand sweep
+    /// --lanes`. The rows are the same to the bit whatever the width; only the time differs.
+    #[arg(long, requires = "sweep", default_value_t = armhand::lanes::DEFAULT_WIDTH, allow_negative_numbers = true, value_parser = crate::args::lanes)]
+    pub lanes: usize,
     /// With --sweep: format of the per-sample table, `compare_samples.csv` or
     /// `compare_samples.parquet` (the same columns, exact f64 values).
     #[arg(long, value_enum, requires = "sweep", default_value_t = TableFormat::Csv)]
@@ -447,7 +451,9 @@ fn configured(args: &CompareArgs, base: Scenario) -> Result<Sweep, Failure> {
         args.levels,
         args.samples,
         args.seed.unwrap_or(0),
-    )
+    )?
+    .with_lanes(args.lanes)
+    .map_err(|e| Failure::BadInput(format!("--lanes: {e}")))
 }
 
 /// What a loop's two summary figures are, and their unit.

@@ -229,7 +229,7 @@ fn compare_over_a_sweep_runs_the_samples_of_armhand_sweep() {
     let stdout = String::from_utf8(run.get_output().stdout.clone()).unwrap();
     armhand()
         .args(["compare", "--sweep", "--samples", "8", "--seed", "3"])
-        .args(["--threads", "2", "--quiet", "--out"])
+        .args(["--threads", "2", "--lanes", "4", "--quiet", "--out"])
         .arg(&two)
         .assert()
         .success()
@@ -244,7 +244,7 @@ fn compare_over_a_sweep_runs_the_samples_of_armhand_sweep() {
     for f in outputs {
         assert!(
             fs::read(one.join(f)).unwrap() == fs::read(two.join(f)).unwrap(),
-            "{f} depends on the thread count"
+            "{f} depends on the thread count or the lane width"
         );
     }
 

@@ -724,7 +724,7 @@ fn compare<'py>(
 /// `armhand compare --sweep` (the GIL released, Ctrl-C stops the workers): the texts of
 /// compare.csv, compare_samples.csv and compare.json it writes.
 #[pyfunction]
-#[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None))]
+#[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None, lanes=None))]
 #[allow(clippy::too_many_arguments)]
 fn compare_sweep(
     py: Python<'_>,
@@ -735,10 +735,16 @@ fn compare_sweep(
     levels: Option<usize>,
     threads: Option<usize>,
     progress: Option<PyObject>,
+    lanes: Option<usize>,
 ) -> PyResult<(String, String, String)> {
     use armhand::compare::{self as lib, MAX_COMPARE_SAMPLES};
     use armhand_cli::compare_cmd;
-    let sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
+    let mut sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
+    if let Some(l) = lanes {
+        sweep = sweep
+            .with_lanes(l)
+            .map_err(|e| InputError::new_err(format!("`lanes` = {l}: {e}")))?;
+    }
     if sweep.len() > MAX_COMPARE_SAMPLES {
         return Err(InputError::new_err(format!(
             "compare --sweep: {} samples; at most {MAX_COMPARE_SAMPLES} are accepted",

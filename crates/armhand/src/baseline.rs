@@ -549,6 +549,91 @@ impl Controller {
             }
         }
     }
+
+    /// The scenario the row's loop runs on, when it is not `sc` itself: a hand row's arm at
+    /// rest (without the pressure disturbance for an undisturbed row); `None` for an arm row,
+    /// which runs on `sc`. What [`Controller::run`] builds for itself, for callers that keep
+    /// it alive over several runs ([`Controller::run_in_lanes`]).
+    pub fn loop_scenario(self, sc: &Scenario) -> Option<Scenario> {
+        (self.part() == Loop::Hand).then(|| {
+            let rest = arm_at_rest(sc);
+            if self.undisturbed() {
+                without_pressure_disturbance(&rest)
+            } else {
+                rest
+            }
+        })
+    }
+
+    /// Runs the row on every scenario `runs` yields, `T::WIDTH` of them side by side in SIMD
+    /// lanes ([`crate::sim::run_in_lanes`]), and hands each run's tag, outcome and recorder to
+    /// `done` as its run ends. Each scenario is the one the row's loop runs on
+    /// ([`Controller::loop_scenario`], or the sample's own for an arm row); each run is, to
+    /// the bit, [`Controller::run`] of its sample, whatever the width and the lane-mates.
+    pub fn run_in_lanes<'a, T, R, G>(
+        self,
+        mut runs: impl Iterator<Item = (&'a Scenario, R, G)>,
+        done: impl FnMut(G, Outcome, R),
+    ) where
+        T: crate::lanes::Lanes,
+        R: Recorder,
+    {
+        use crate::sim::run_in_lanes;
+        let rrcf = |sc: &Scenario| RrcfArm {
+            a1: sc.arm_rcf().a1,
+        };
+        let no_hand = Vec::<FingerChannel>::new;
+        match self {
+            Controller::RrcfArm => run_in_lanes::<T, _, _, _, _>(
+                || {
+                    let (sc, r, g) = runs.next()?;
+                    Some((Simulator::with_laws(sc, rrcf(sc), no_hand()), r, g))
+                },
+                done,
+            ),
+            Controller::Pd => run_in_lanes::<T, _, _, _, _>(
+                || {
+                    let (sc, r, g) = runs.next()?;
+                    Some((Simulator::with_laws(sc, pd(sc), no_hand()), r, g))
+                },
+                done,
+            ),
+            Controller::Pid => run_in_lanes::<T, _, _, _, _>(
+                || {
+                    let (sc, r, g) = runs.next()?;
+                    Some((Simulator::with_laws(sc, pid(sc), no_hand()), r, g))
+                },
+                done,
+            ),
+            Controller::ComputedTorque => run_in_lanes::<T, _, _, _, _>(
+                || {
+                    let (sc, r, g) = runs.next()?;
+                    Some((
+                        Simulator::with_laws(sc, computed_torque(sc), no_hand()),
+                        r,
+                        g,
+                    ))
+                },
+                done,
+            ),
+            Controller::RrcfHand | Controller::RrcfHandUndisturbed => {
+                run_in_lanes::<T, _, _, _, _>(
+                    || {
+                        let (sc, r, g) = runs.next()?;
+                        Some((Simulator::new(sc), r, g))
+                    },
+                    done,
+                )
+            }
+            Controller::Pi | Controller::PiUndisturbed => run_in_lanes::<T, _, _, _, _>(
+                || {
+                    let (sc, r, g) = runs.next()?;
+                    Some((Simulator::with_laws(sc, rrcf(sc), pi_fingers(sc)), r, g))
+                },
+                done,
+            ),
+        }
+    }
 }
 
 #[cfg(test)]

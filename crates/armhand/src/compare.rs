@@ -6,10 +6,11 @@
 //! loop's rows. A row's figures ([`Figures`]) are its own loop's, from the run's [`Metrics`]
 //! (the force error's RMS and the peak pressure included); the other loop's are `None`.
 //!
-//! Over a sweep, [`run_sample`] runs every row on one sample of a [`Sweep`] (a sample whose
-//! scenario is rejected is skipped with [`OutcomeKind::of_rejected`], as the sweep does),
-//! [`run_sweep`] runs the samples on a rayon pool through the sweep's own per-sample runner
-//! ([`Sweep::run_ordered_with`]) and returns them in index order, and [`summarise`] folds
+//! Over a sweep, [`run_block`] runs every row on a block of samples of a [`Sweep`], each row's
+//! samples side by side in the sweep's SIMD lanes (a sample whose scenario is rejected is
+//! skipped with [`OutcomeKind::of_rejected`], as the sweep does), [`run_sweep`] runs the
+//! blocks on a rayon pool through the sweep's own ordered runner
+//! ([`Sweep::run_ordered_blocks`]) and returns the samples in index order, and [`summarise`] folds
 //! them into one [`SweepRow`] per controller: outcome counts and the nearest-rank
 //! [`Quantiles`] of the loop's two headline figures over the completed samples.
 //!
@@ -22,6 +23,7 @@ use crate::sim::{Metrics, Outcome, Recorder, Sample};
 use crate::sweep::{OutcomeKind, Quantiles, Sweep};
 use serde::Serialize;
 use std::collections::BTreeMap;
+use std::ops::Range;
 
 /// Most samples a comparison over a sweep accepts: it keeps every sample's figures.
 pub const MAX_COMPARE_SAMPLES: u64 = 1_000_000;
@@ -188,47 +190,100 @@ impl SweepSample {
 
 /// Runs every row on sample `index` of `sweep` (metrics only, no curves).
 pub fn run_sample(sweep: &Sweep, index: u64) -> SweepSample {
-    let values = sweep.point(index);
-    match sweep.base().with_spec(sweep.spec_at(index)) {
-        Ok(sc) => SweepSample {
-            index,
-            values,
-            skipped: None,
-            rows: Controller::ALL
-                .iter()
-                .map(|&c| {
-                    let r = Row::run(c, &sc, false);
-                    SampleResult {
-                        kind: OutcomeKind::of(&r.outcome),
-                        t_end: r.outcome.t(),
-                        figures: r.figures,
-                    }
-                })
-                .collect(),
-        },
-        Err(e) => SweepSample {
-            index,
-            values,
-            skipped: Some(OutcomeKind::of_rejected(&e)),
-            rows: Vec::new(),
-        },
+    run_block(sweep, index..index + 1)
+        .pop()
+        .expect("a block of one sample gives one sample")
+}
+
+/// Runs every row on the samples of `range` (metrics only, no curves) and returns them in
+/// index order: each row runs its samples [`Sweep::lanes`] at a time side by side in SIMD
+/// lanes ([`Controller::run_in_lanes`]), and each sample's results are, to the bit, those of
+/// [`Row::run`] on its scenario, whatever the lane width and the block.
+///
+/// # Panics
+///
+/// If `range` reaches past [`Sweep::len`].
+pub fn run_block(sweep: &Sweep, range: Range<u64>) -> Vec<SweepSample> {
+    match sweep.lanes() {
+        1 => run_block_in::<f64>(sweep, range),
+        2 => run_block_in::<wide::f64x2>(sweep, range),
+        _ => run_block_in::<wide::f64x4>(sweep, range),
     }
 }
 
-/// Runs every sample of `sweep` on `pool` ([`Sweep::run_ordered_with`] with
-/// [`run_sample`]) and returns them in index order, whatever the thread count; `each` sees
-/// every sample in that order as it arrives (a progress bar, a check for an interrupt) and
-/// stops the run with its error.
+fn run_block_in<T: crate::lanes::Lanes>(sweep: &Sweep, range: Range<u64>) -> Vec<SweepSample> {
+    assert!(range.end <= sweep.len(), "range past the sweep's samples");
+    let mut samples = Vec::with_capacity(range.clone().count());
+    let mut scenarios = Vec::new();
+    for index in range {
+        let values = sweep.point(index);
+        match sweep.base().with_spec(sweep.spec_at(index)) {
+            Ok(sc) => {
+                scenarios.push((samples.len(), sc));
+                samples.push(SweepSample {
+                    index,
+                    values,
+                    skipped: None,
+                    rows: Vec::with_capacity(Controller::ALL.len()),
+                });
+            }
+            Err(e) => samples.push(SweepSample {
+                index,
+                values,
+                skipped: Some(OutcomeKind::of_rejected(&e)),
+                rows: Vec::new(),
+            }),
+        }
+    }
+    for &c in Controller::ALL.iter() {
+        // The scenario each run's loop is on: a hand row's arm at rest, built once per sample
+        // and kept alive while the lanes borrow it.
+        let loops: Vec<Option<Scenario>> = scenarios
+            .iter()
+            .map(|(_, sc)| c.loop_scenario(sc))
+            .collect();
+        let mut results: Vec<Option<SampleResult>> = vec![None; scenarios.len()];
+        c.run_in_lanes::<T, _, _>(
+            scenarios
+                .iter()
+                .zip(&loops)
+                .enumerate()
+                .map(|(k, ((_, sc), l))| {
+                    // The metrics are set up from the sample's scenario, as [`Row::run`] does.
+                    let on = l.as_ref().unwrap_or(sc);
+                    (on, Metrics::for_scenario(sc), (k, sc.step()))
+                }),
+            |(k, h), outcome, m| {
+                results[k] = Some(SampleResult {
+                    kind: OutcomeKind::of(&outcome),
+                    t_end: outcome.t(),
+                    figures: Figures::of(c, &m, h),
+                })
+            },
+        );
+        for ((at, _), r) in scenarios.iter().zip(results) {
+            samples[*at]
+                .rows
+                .push(r.expect("every run of the block ended"));
+        }
+    }
+    samples
+}
+
+/// Runs every sample of `sweep` on `pool` ([`Sweep::run_ordered_blocks`] with
+/// [`run_block`]) and returns them in index order, whatever the thread count and the lane
+/// width; `each` sees every sample in that order as it arrives (a progress bar, a check for
+/// an interrupt) and stops the run with its error.
 pub fn run_sweep<E>(
     sweep: &Sweep,
     pool: &rayon::ThreadPool,
     mut each: impl FnMut(&SweepSample) -> Result<(), E>,
 ) -> Result<Vec<SweepSample>, E> {
     let mut out = Vec::with_capacity(usize::try_from(sweep.len()).unwrap_or(0));
-    sweep.run_ordered_with(
+    sweep.run_ordered_blocks(
         pool,
         0..sweep.len(),
-        |i| run_sample(sweep, i),
+        |r| run_block(sweep, r),
         |s| {
             each(&s)?;
             out.push(s);

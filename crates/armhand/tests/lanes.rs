@@ -2,6 +2,8 @@
 //! lane-mates, how the samples are cut into blocks or the number of threads — they are the
 //! scalar run's, to the bit (docs/numerics.md).
 
+use armhand::baseline::Controller;
+use armhand::compare::{self, Row};
 use armhand::scenario::{IntegrationMethod, Scenario, ScenarioSpec};
 use armhand::sim::Metrics;
 use armhand::sweep::{OutcomeKind, SampleRow, Sweep, SweepError};
@@ -118,6 +120,61 @@ fn held_torques_and_fixed_steps_in_lanes_are_the_scalar_run() {
         let got = in_lanes(&sw, 4, &[5]);
         if let Some((i, a, b)) = first_difference(&want, &got) {
             panic!("variant {variant}: sample {i}\n scalar {a}\n lanes  {b}");
+        }
+    }
+}
+
+/// A comparison over a sweep in lanes: every controller's run of every sample (arm rows,
+/// hand rows on the arm at rest, with and without the pressure disturbance) is
+/// [`Row::run`] of that sample's scenario, to the bit, whatever the width and the blocks.
+#[test]
+fn every_controller_in_lanes_is_its_scalar_run() {
+    let sw = sweep(ScenarioSpec::default(), 40, 13);
+    let want: Vec<String> = (0..sw.len())
+        .map(|i| match sw.base().with_spec(sw.spec_at(i)) {
+            Ok(sc) => format!(
+                "{:?}",
+                Controller::ALL
+                    .iter()
+                    .map(|&c| {
+                        let r = Row::run(c, &sc, false);
+                        (OutcomeKind::of(&r.outcome), r.outcome.t(), r.figures)
+                    })
+                    .collect::<Vec<_>>()
+            ),
+            Err(e) => format!("skipped {:?}", OutcomeKind::of_rejected(&e)),
+        })
+        .collect();
+    assert!(
+        want.iter().any(|w| w.starts_with("skipped")),
+        "no skipped sample"
+    );
+    for (lanes, cuts) in [
+        (1, &[][..]),
+        (2, &[9][..]),
+        (4, &[][..]),
+        (4, &[1, 2, 23][..]),
+    ] {
+        let sw = sw.clone().with_lanes(lanes).unwrap();
+        let mut edges = vec![0];
+        edges.extend_from_slice(cuts);
+        edges.push(sw.len());
+        let got: Vec<String> = edges
+            .windows(2)
+            .flat_map(|w| compare::run_block(&sw, w[0]..w[1]))
+            .map(|s| match s.skipped {
+                Some(k) => format!("skipped {k:?}"),
+                None => format!(
+                    "{:?}",
+                    s.rows
+                        .iter()
+                        .map(|r| (r.kind, r.t_end, r.figures))
+                        .collect::<Vec<_>>()
+                ),
+            })
+            .collect();
+        if let Some((i, a, b)) = first_difference(&want, &got) {
+            panic!("lanes {lanes}, cuts {cuts:?}: sample {i}\n scalar {a}\n lanes  {b}");
         }
     }
 }

@@ -555,6 +555,7 @@ def compare(
     levels: Optional[int] = None,
     threads: Optional[int] = None,
     progress: Union[bool, Callable[[int, int], None]] = False,
+    lanes: Optional[int] = None,
 ) -> CompareResult:
     """The RRCF design and the classical baselines run on the scenario, as
     ``armhand compare`` does; returns what it writes (:class:`CompareResult`: compare.csv
@@ -569,20 +570,22 @@ def compare(
     of the uncertainty set (the samples of :func:`sweep` with the same ``samples``,
     ``seed``, ``method``, ``levels``), with outcome counts and nearest-rank quantiles over
     the completed samples per controller (compare.csv) and one row per sample and
-    controller (compare_samples.csv, :attr:`CompareResult.samples`). ``threads`` and
-    ``progress`` as for :func:`sweep`; Ctrl-C stops the workers (``KeyboardInterrupt``).
+    controller (compare_samples.csv, :attr:`CompareResult.samples`). ``threads``,
+    ``progress`` and ``lanes`` as for :func:`sweep`; Ctrl-C stops the workers (``KeyboardInterrupt``).
     The GIL is released while the runs go.
     """
     s = scenario or Scenario.default()
     if not sweep:
-        if (samples, method, levels, threads) != (None, None, None, None) or seed != 0 or progress:
-            raise InputError("samples, seed, method, levels, threads and progress need sweep=True")
+        if (samples, method, levels, threads, lanes) != (None,) * 5 or seed != 0 or progress:
+            raise InputError(
+                "samples, seed, method, levels, threads, lanes and progress need sweep=True"
+            )
         csv, json_text, curves = _armhand.compare(s._native)
         names = [r["controller"] for r in _json.loads(json_text)["rows"]]
         return CompareResult(csv, json_text, curves=dict(zip(names, curves)))
     cb = _bar if progress is True else (progress or None)
     csv, samples_csv, json_text = _armhand.compare_sweep(
-        s._native, samples, seed, method, levels, threads, cb
+        s._native, samples, seed, method, levels, threads, cb, lanes
     )
     return CompareResult(csv, json_text, samples_csv=samples_csv)
 

@@ -110,6 +110,7 @@ def compare(
     levels: Optional[int] = None,
     threads: Optional[int] = None,
     progress: Union[bool, Callable[[int, int], None]] = False,
+    lanes: Optional[int] = None,
 ) -> CompareResult: ...
 
 class Controller:

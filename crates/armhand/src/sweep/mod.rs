@@ -499,6 +499,38 @@ impl Sweep {
         pool.in_place_scope(|s| self.ordered_in(s, threads, range, &job, sink))
     }
 
+    /// [`Sweep::run_ordered_with`] for a job on a block of samples: `range` is cut into
+    /// [`Sweep::blocks`], `job(block)` runs one block (its samples side by side in
+    /// [`Sweep::lanes`] lanes, for instance every row of a comparison,
+    /// [`crate::compare::run_block`]) and returns one result per sample in index order, and
+    /// `sink` receives them strictly in increasing index order, on the calling thread.
+    ///
+    /// # Panics
+    ///
+    /// If `range` reaches past [`Sweep::len`].
+    pub fn run_ordered_blocks<T: Send, E>(
+        &self,
+        pool: &rayon::ThreadPool,
+        range: Range<u64>,
+        job: impl Fn(Range<u64>) -> Vec<T> + Sync,
+        mut sink: impl FnMut(T) -> Result<(), E>,
+    ) -> Result<(), E> {
+        assert!(range.end <= self.len(), "range past the sweep's samples");
+        let threads = pool.current_num_threads();
+        let b = self.block_len();
+        let (start, end) = (range.start, range.end.max(range.start));
+        let block = |k: u64| {
+            let lo = start + k * b;
+            job(lo..(lo + b).min(end))
+        };
+        let blocks = 0..(end - start).div_ceil(b);
+        pool.in_place_scope(|s| {
+            self.ordered_in(s, threads, blocks, &block, |rows: Vec<T>| {
+                rows.into_iter().try_for_each(&mut sink)
+            })
+        })
+    }
+
     /// [`Sweep::run_ordered`] on the rayon pool the caller runs in: the pool whose
     /// `install` the call is inside, otherwise rayon's global pool (which rayon builds on
     /// first use, unless the embedder built it with `ThreadPoolBuilder::build_global`). The

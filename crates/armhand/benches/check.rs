@@ -3,8 +3,12 @@
 //! cores), on a pool of 2 threads. The id names the dense linear algebra under Clarabel's SDP
 //! cone: `check/default/armhand-lapack` (the default build) or `check/default/openblas`
 //! (`--features openblas`); run both to compare them.
+//!
+//! `check/region-sweep/lanes-N`: the region sweep's runs of 64 physical true arms of the
+//! paper's δ box ([`armhand::check::region::extents`]) on one thread, `N` arms side by side
+//! in SIMD lanes (the envelopes are the same to the bit at every width).
 
-use armhand::check::{check, CheckSettings};
+use armhand::check::{check, region, CheckSettings};
 use armhand::scenario::{Scenario, ScenarioSpec};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use std::time::Duration;
@@ -25,6 +29,41 @@ fn bench(c: &mut Criterion) {
     g.bench_function(format!("default/{backend}"), |b| {
         b.iter(|| pool.install(|| black_box(check(&sc, &CheckSettings::default()))))
     });
+    g.finish();
+
+    let model = sc.arm_model();
+    let f = sc.arm_factorization();
+    let nm = region::Nominal::of(&sc, &model, &f.inner);
+    let region_spec = sc.spec().arm.region;
+    let truths: Vec<_> = (0..512)
+        .map(|k| {
+            let d = [k % 8, (k / 8) % 8, k / 64].map(|i| -0.5 + f64::from(i) / 7.0);
+            model.perturbed(d)
+        })
+        .filter(|t| t.physicality().holds())
+        .take(64)
+        .collect();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a pool of 1 thread");
+    let mut g = c.benchmark_group("check/region-sweep");
+    g.sample_size(10).measurement_time(Duration::from_secs(20));
+    for lanes in [1, 2, 4] {
+        g.bench_function(format!("lanes-{lanes}"), |b| {
+            b.iter(|| {
+                one.install(|| {
+                    black_box(region::extents(
+                        &nm,
+                        sc.tables(),
+                        &truths,
+                        &region_spec,
+                        lanes,
+                    ))
+                })
+            })
+        });
+    }
     g.finish();
 }
 

@@ -481,16 +481,16 @@ fn region_sweep(sc: &Scenario, s: &CheckSettings) -> SweepRuns {
     let f = sc.arm_factorization();
     let model = sc.arm_model();
     let nominal = region::Nominal::of(sc, &model, &f.inner);
-    deltas
-        .par_iter()
-        .map(|d| {
-            (
-                *d,
-                region::extent(&nominal, sc.tables(), &z.perturbed(*d), &region),
-            )
-        })
-        .collect()
+    let truths: Vec<ArmParams> = deltas.iter().map(|d| z.perturbed(*d)).collect();
+    let runs = region::extents(&nominal, sc.tables(), &truths, &region, REGION_LANES);
+    deltas.into_iter().zip(runs).collect()
 }
+
+/// True arms the region sweep runs side by side in SIMD lanes ([`region::extents`]; the
+/// envelopes are the same to the bit at any width). Two: `cargo bench -p armhand --bench
+/// check -- region-sweep` (64 arms, one thread) measured 743 ms at one lane, 617 ms at two
+/// and 1111 ms at four (`f64x4` is two SSE2 halves in the default build).
+const REGION_LANES: usize = 2;
 
 /// Appends to `out` up to `n` physical points drawn uniformly from the δ box `b` (a fixed
 /// coordinate where the box is flat), in at most `tries` draws of `g`.

@@ -361,18 +361,179 @@ pub fn extent(
     };
     inner_loop_run(nm, truth, sub, inputs, |t, y, r, u| {
         let dy = inner_rhs(nm, truth, t, r, u, y);
-        for v in [y[1], r.w[1]] {
-            x.theta2 = [x.theta2[0].min(v), x.theta2[1].max(v)];
-        }
-        x.omega = [y[2], y[3], r.dw[0], r.dw[1]]
-            .iter()
-            .fold(x.omega, |a, v| a.max(v.abs()));
-        x.alpha = [dy[2], dy[3], r.ddw[0], r.ddw[1]]
-            .iter()
-            .fold(x.alpha, |a, v| a.max(v.abs()));
+        widen(&mut x, y[1], [y[2], y[3]], [dy[2], dy[3]], r);
     })
     .map_err(|(t, w)| ExtentError::Stopped(t, w))?;
     Ok(x)
+}
+
+/// `x` widened by one node of a run: the elbow angle `θ2` (rad), the rates (rad/s) and
+/// accelerations (rad/s²) of the true arm, and the model's, `r`.
+fn widen(x: &mut Envelope, theta2: f64, omega: [f64; 2], alpha: [f64; 2], r: &Jet) {
+    for v in [theta2, r.w[1]] {
+        x.theta2 = [x.theta2[0].min(v), x.theta2[1].max(v)];
+    }
+    x.omega = [omega[0], omega[1], r.dw[0], r.dw[1]]
+        .iter()
+        .fold(x.omega, |a, v| a.max(v.abs()));
+    x.alpha = [alpha[0], alpha[1], r.ddw[0], r.ddw[1]]
+        .iter()
+        .fold(x.alpha, |a, v| a.max(v.abs()));
+}
+
+/// [`extent`] of each of `truths`, in their order, `lanes` true arms side by side in SIMD
+/// lanes (one of [`crate::lanes::SUPPORTED_WIDTHS`]) and the groups of lanes on rayon's
+/// pool: arms whose runs take the same number of RK4 sub-steps share one time grid, so the
+/// reference, its feedforward and the disturbance are evaluated once per stage for all of
+/// them. Each result is, to the bit, [`extent`] of that arm alone, whatever the width, the
+/// lane-mates and the thread count (`tests`: 96 arms of the paper's box).
+pub fn extents(
+    nm: &Nominal<'_>,
+    tables: &Tables,
+    truths: &[ArmParams],
+    region: &RegionSpec,
+    lanes: usize,
+) -> Vec<Result<Envelope, ExtentError>> {
+    let mut out: Vec<Option<Result<Envelope, ExtentError>>> = vec![None; truths.len()];
+    // Arms by their sub-step count, in their order.
+    let mut groups: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+    for (i, truth) in truths.iter().enumerate() {
+        let fast = fastest_mode(truth, nm.inner, region);
+        let need = (nm.step * fast).ceil();
+        if need > MAX_SUBSTEPS as f64 {
+            out[i] = Some(Err(ExtentError::Unresolved(
+                nm.step * fast / MAX_SUBSTEPS as f64,
+            )));
+        } else {
+            groups.entry((need as usize).max(1)).or_default().push(i);
+        }
+    }
+    let interpolated = |t: f64| Some(tables.interpolate(t));
+    let exact = exact_inputs(nm);
+    let inputs: &(dyn Fn(f64) -> Option<(Jet, Vec2)> + Sync) = if tables.interpolates() {
+        &interpolated
+    } else {
+        &exact
+    };
+    let width = lanes.clamp(1, 4);
+    let chunks: Vec<(usize, &[usize])> = groups
+        .iter()
+        .flat_map(|(&sub, idx)| idx.chunks(width).map(move |c| (sub, c)))
+        .collect();
+    let done: Vec<(usize, Result<Envelope, ExtentError>)> = chunks
+        .par_iter()
+        .flat_map_iter(|&(sub, idx)| {
+            let arms: Vec<&ArmParams> = idx.iter().map(|&i| &truths[i]).collect();
+            let got = match width {
+                1 => extent_in_lanes::<f64>(nm, inputs, &arms, sub),
+                2 => extent_in_lanes::<wide::f64x2>(nm, inputs, &arms, sub),
+                _ => extent_in_lanes::<wide::f64x4>(nm, inputs, &arms, sub),
+            };
+            idx.iter().copied().zip(got).collect::<Vec<_>>()
+        })
+        .collect();
+    for (i, r) in done {
+        out[i] = Some(r);
+    }
+    out.into_iter()
+        .map(|r| r.expect("every arm ran or was unresolved"))
+        .collect()
+}
+
+/// [`inner_loop_run`] and [`inner_rhs`] for up to `T::WIDTH` true arms on one time grid
+/// (`sub` RK4 steps per scenario step), each lane's arithmetic that of the scalar run
+/// (`crate::lanes`: lane by lane the same IEEE operations in the same order), its envelope
+/// widened as [`extent`] does. A lane whose run stops is left to run on (its values are
+/// not read); the inputs, a function of time alone, stop every lane at once.
+fn extent_in_lanes<T: crate::lanes::Lanes>(
+    nm: &Nominal<'_>,
+    inputs: &(dyn Fn(f64) -> Option<(Jet, Vec2)> + Sync),
+    truths: &[&ArmParams],
+    sub: usize,
+) -> Vec<Result<Envelope, ExtentError>> {
+    let arms = truths.len();
+    assert!((1..=T::WIDTH).contains(&arms), "one arm per lane");
+    // Spare lanes repeat the last arm.
+    let z = [0, 1, 2].map(|j| T::from_fn(|i| truths[i.min(arms - 1)].z[j]));
+    let inner = nm.inner;
+    let s = T::splat;
+    let rhs = |t: f64, inp: Option<&(Jet, Vec2)>, y: &[T; 6]| -> [T; 6] {
+        let Some((r, u)) = inp else {
+            return [s(0.0); 6];
+        };
+        let e = [y[0] - s(r.w[0]), y[1] - s(r.w[1])];
+        let de = [y[2] - s(r.dw[0]), y[3] - s(r.dw[1])];
+        let d = nm.disturbance_at(t);
+        let tau = [0, 1].map(|j| {
+            let ain = s(inner.kp[j]) * e[j] + s(inner.kd[j]) * de[j] + s(inner.ki[j]) * y[4 + j];
+            s(u[j] + d) - ain
+        });
+        let a = crate::arm::forward_dynamics(z, y[1], [y[2], y[3]], tau);
+        [y[2], y[3], a[0], a[1], e[0], e[1]]
+    };
+    let axpy =
+        |y: &[T; 6], k: &[T; 6], h: f64| -> [T; 6] { core::array::from_fn(|c| y[c] + k[c] * s(h)) };
+    let h = nm.step / sub as f64;
+    let n = (nm.horizon / nm.step).round() as usize * sub;
+    let cannot = |t: f64| ExtentError::Stopped(t, "the reference cannot be evaluated".into());
+    let Some((r0, _)) = inputs(0.0) else {
+        return vec![Err(cannot(0.0)); arms];
+    };
+    let mut y = [r0.w[0], r0.w[1], r0.dw[0], r0.dw[1], 0.0, 0.0].map(s);
+    let mut out: Vec<Option<Result<Envelope, ExtentError>>> = vec![None; arms];
+    let mut env = vec![Envelope::empty(); arms];
+    let mut bad = None::<f64>;
+    for k in 0..=n {
+        let t = k as f64 * h;
+        let inp = inputs(t);
+        for (i, o) in out.iter_mut().enumerate() {
+            if o.is_some() {
+                continue;
+            }
+            if !y.iter().all(|v| v.lane(i).is_finite()) {
+                *o = Some(Err(ExtentError::Stopped(
+                    t,
+                    "the nominal run diverged".into(),
+                )));
+            } else if let Some(tb) = bad {
+                *o = Some(Err(cannot(tb)));
+            } else if inp.is_none() {
+                *o = Some(Err(cannot(t)));
+            }
+        }
+        let Some(now) = inp.as_ref().filter(|_| out.iter().any(Option::is_none)) else {
+            break;
+        };
+        let k1 = rhs(t, Some(now), &y);
+        for (i, x) in env.iter_mut().enumerate() {
+            if out[i].is_none() {
+                let l = |v: T| v.lane(i);
+                widen(x, l(y[1]), [l(y[2]), l(y[3])], [l(k1[2]), l(k1[3])], &now.0);
+            }
+        }
+        if k < n {
+            // `Rk4::step` from `t` by `h`, the inputs of the two later stage times shared.
+            let half = 0.5 * h;
+            let mid = inputs(t + half);
+            if mid.is_none() {
+                bad = Some(t + half);
+            }
+            let k2 = rhs(t + half, mid.as_ref(), &axpy(&y, &k1, half));
+            let k3 = rhs(t + half, mid.as_ref(), &axpy(&y, &k2, half));
+            let end = inputs(t + h);
+            if end.is_none() {
+                bad = Some(t + h);
+            }
+            let k4 = rhs(t + h, end.as_ref(), &axpy(&y, &k3, h));
+            y = core::array::from_fn(|c| {
+                y[c] + (k1[c] + (k2[c] + k3[c]) * s(2.0) + k4[c]) * s(h / 6.0)
+            });
+        }
+    }
+    out.into_iter()
+        .zip(env)
+        .map(|(o, x)| o.unwrap_or(Ok(x)))
+        .collect()
 }
 
 /// The settings of the nominal run the bound is built around.
@@ -1185,6 +1346,60 @@ fn second_order(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The region sweep's runs in lanes are [`extent`]'s, to the bit: 96 arms of the paper's
+    /// δ box (several sub-step counts, so several time grids; arms near singular ones among
+    /// them), at every width, on the interpolated inputs and on the exact ones.
+    #[test]
+    fn extents_in_lanes_are_each_arm_s_run_alone() {
+        let sc = crate::scenario::Scenario::paper();
+        let model = sc.arm_model();
+        let f = sc.arm_factorization();
+        let nm = Nominal::of(&sc, &model, &f.inner);
+        let region = sc.spec().arm.region;
+        let mut truths = Vec::new();
+        for a in 0..6 {
+            for b in 0..6 {
+                for c in 0..6 {
+                    let d = [a, b, c].map(|k| -0.5 + 0.2 * f64::from(k));
+                    let t = model.perturbed(d);
+                    if t.physicality().holds() && truths.len() < 96 {
+                        truths.push(t);
+                    }
+                }
+            }
+        }
+        let subs: std::collections::BTreeSet<_> = truths
+            .iter()
+            .map(|t| (nm.step * fastest_mode(t, nm.inner, &region)).ceil() as i64)
+            .collect();
+        assert!(subs.len() >= 3, "one time grid only: {subs:?}");
+        let want: Vec<String> = truths
+            .iter()
+            .map(|t| format!("{:?}", extent(&nm, sc.tables(), t, &region)))
+            .collect();
+        for lanes in [1, 2, 4] {
+            let got = extents(&nm, sc.tables(), &truths, &region, lanes);
+            assert_eq!(got.len(), want.len());
+            for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(&format!("{g:?}"), w, "lanes {lanes}, arm {i}");
+            }
+        }
+        // Without tables (a horizon too short to interpolate): the exact inputs.
+        let mut spec = sc.spec().clone();
+        spec.simulation.horizon = spec.simulation.step;
+        spec.simulation.settle_time = spec.simulation.horizon;
+        let short = crate::scenario::Scenario::resolve(spec).unwrap();
+        assert!(!short.tables().interpolates());
+        let nm = Nominal::of(&short, &model, &f.inner);
+        let got = extents(&nm, short.tables(), &truths[..9], &region, 4);
+        for (t, g) in truths.iter().zip(&got) {
+            assert_eq!(
+                format!("{g:?}"),
+                format!("{:?}", extent(&nm, short.tables(), t, &region))
+            );
+        }
+    }
 
     fn edges(v: &[ArmParams]) -> nalgebra::Matrix3<f64> {
         nalgebra::Matrix3::from_fn(|i, j| v[j + 1].z[i] - v[0].z[i])

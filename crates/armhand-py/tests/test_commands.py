@@ -189,10 +189,16 @@ def test_compare_sweep_is_what_the_cli_writes(cli, tmp_path):
     for c in ("endpoint_error_max_m", "force_error_rms_n", "pressure_peak_kpa"):
         assert same(r.samples[c], floats(f[c])), c
     assert r.curves is None and r.json["sweep"]["samples"] == 12
-    # whatever the thread count
+    # whatever the thread count and the lane width
     assert armhand.compare(sweep=True, samples=12, seed=4, threads=2).samples_csv == r.samples_csv
+    four = armhand.compare(sweep=True, samples=12, seed=4, threads=2, lanes=4)
+    assert four.samples_csv == r.samples_csv and four.csv == r.csv
     with pytest.raises(InputError, match="need sweep=True"):
         armhand.compare(samples=3)
+    with pytest.raises(InputError, match="need sweep=True"):
+        armhand.compare(lanes=2)
+    with pytest.raises(InputError, match="lanes"):
+        armhand.compare(sweep=True, samples=3, lanes=3)
     with pytest.raises(InputError, match="threads"):
         armhand.compare(sweep=True, samples=3, threads=0)
 

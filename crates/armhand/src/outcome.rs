@@ -1,9 +1,164 @@
-//! What became of a run or a sweep's sample: the one table of outcome names
-//! ([`OutcomeKind::name`], which [`Outcome::kind`], the sweep's files and counts and
-//! summary.json's `kind` all use) and the two renderings of an [`Outcome`]: the sentence for a
-//! person (`Display`) and the one-line detail of a sweep's samples ([`Outcome::detail`]).
+//! What became of a run or a sweep's sample: why a run ended ([`Outcome`], and the [`Part`] a
+//! numerical failure was in; re-exported by `sim`, which produces them), the one table of
+//! outcome names ([`OutcomeKind::name`], which [`Outcome::kind`], the sweep's files and counts
+//! and summary.json's `kind` all use) and the two renderings of an [`Outcome`]: the sentence
+//! for a person (`Display`) and the one-line detail of a sweep's samples ([`Outcome::detail`]).
 
-use crate::sim::Outcome;
+use crate::dopri5::FailureReason;
+use crate::finger::Branch;
+use crate::hand::FingerFailure;
+use serde::Serialize;
+
+/// Which part of the system a numerical failure happened in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Part {
+    /// The arm (inner loop).
+    Arm,
+    /// Finger `i` (1-based) of the hand (outer loop).
+    Finger(usize),
+}
+
+impl core::fmt::Display for Part {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Part::Arm => write!(f, "arm"),
+            Part::Finger(i) => write!(f, "finger {i}"),
+        }
+    }
+}
+
+/// Why a run ended. Only `Completed` is a success; the others are results too, never panics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Outcome {
+    /// The horizon was reached.
+    Completed {
+        /// the last sample's time, s.
+        #[serde(rename = "t_s")]
+        t: f64,
+    },
+    /// A state or signal became non-finite or ran past its limit.
+    Diverged {
+        /// time of the first bad sample, s.
+        #[serde(rename = "t_s")]
+        t: f64,
+        /// where.
+        part: Part,
+        /// which quantity (for instance `"theta_dot_2"`).
+        quantity: &'static str,
+        /// its value, if finite (absent for NaN or infinity).
+        value: Option<f64>,
+        /// the limit it crossed (absent when the value is non-finite).
+        limit: Option<f64>,
+    },
+    /// A finger's algebraic loop has no solution.
+    NoLoopSolution {
+        /// time, s.
+        #[serde(rename = "t_s")]
+        t: f64,
+        /// finger (1-based).
+        finger: usize,
+    },
+    /// A finger's algebraic loop has several solutions.
+    SeveralLoopSolutions {
+        /// time, s.
+        #[serde(rename = "t_s")]
+        t: f64,
+        /// finger (1-based).
+        finger: usize,
+        /// the forces of the solutions, N.
+        #[serde(rename = "forces_n")]
+        forces: Vec<f64>,
+    },
+    /// A finger's algebraic loop is singular with a continuum of solutions.
+    LoopContinuum {
+        /// time, s.
+        #[serde(rename = "t_s")]
+        t: f64,
+        /// finger (1-based).
+        finger: usize,
+    },
+    /// A finger's actuator pressure left the operating branch.
+    OffBranch {
+        /// time, s.
+        #[serde(rename = "t_s")]
+        t: f64,
+        /// finger (1-based).
+        finger: usize,
+        /// the actuator pressure `v = u_p + u_d`, kPa.
+        #[serde(rename = "pressure_kpa")]
+        pressure: f64,
+        /// the operating branch.
+        branch: Branch,
+    },
+    /// The integrator could not meet its tolerance: a failure of the numerics, not of the
+    /// modelled system (no verdict on the controller).
+    IntegratorFailure {
+        /// the last time the integration reached, s.
+        t: f64,
+        /// the step last tried, s.
+        step: f64,
+        /// its error estimate, in units of the tolerance (absent if not finite).
+        error: Option<f64>,
+        /// why it stopped.
+        reason: FailureReason,
+    },
+}
+
+impl Outcome {
+    /// The outcome of finger `finger` (1-based) failing at time `t` (s).
+    pub fn of_finger(t: f64, finger: usize, e: FingerFailure) -> Outcome {
+        match e {
+            FingerFailure::NoSolution => Outcome::NoLoopSolution { t, finger },
+            FingerFailure::SeveralSolutions { count, forces } => Outcome::SeveralLoopSolutions {
+                t,
+                finger,
+                forces: forces[..count.min(4)].to_vec(),
+            },
+            FingerFailure::Continuum => Outcome::LoopContinuum { t, finger },
+            // A pressure that overflowed is not a branch verdict: the loop's numbers ran out.
+            FingerFailure::OffBranch { pressure, .. } if !pressure.is_finite() => {
+                Outcome::Diverged {
+                    t,
+                    part: Part::Finger(finger),
+                    quantity: "pressure",
+                    value: None,
+                    limit: None,
+                }
+            }
+            FingerFailure::OffBranch { pressure, branch } => Outcome::OffBranch {
+                t,
+                finger,
+                pressure,
+                branch,
+            },
+        }
+    }
+
+    /// Whether the run reached its horizon.
+    pub fn is_completed(&self) -> bool {
+        matches!(self, Outcome::Completed { .. })
+    }
+    /// The time the run ended at, s: the last sample's for a completed run, the failing
+    /// sample's otherwise.
+    pub fn t(&self) -> f64 {
+        match self {
+            Outcome::Completed { t }
+            | Outcome::Diverged { t, .. }
+            | Outcome::NoLoopSolution { t, .. }
+            | Outcome::SeveralLoopSolutions { t, .. }
+            | Outcome::LoopContinuum { t, .. }
+            | Outcome::OffBranch { t, .. }
+            | Outcome::IntegratorFailure { t, .. } => *t,
+        }
+    }
+    /// A short machine name: `completed`, `diverged`, `no-loop-solution`, … (the table of
+    /// [`OutcomeKind::name`]).
+    pub fn kind(&self) -> &'static str {
+        OutcomeKind::of(self).name()
+    }
+}
 
 /// What became of one sample. The first seven are [`Outcome::kind`]s of a run; the last two
 /// are samples that were not run. `IntegratorFailure` is a run without a verdict: the

@@ -1532,7 +1532,7 @@ impl Scenario {
     /// Like [`Scenario::resolve`], with the joint reference `reference` instead of the
     /// spec's tanh path (`[path]` is then not used; the initial state is still at rest at
     /// `r1(0)` unless the simulator is started elsewhere,
-    /// [`crate::sim::Simulator::starting_from`]). The reference is tabulated here; a value
+    /// `Simulator::starting_from`). The reference is tabulated here; a value
     /// it cannot give, or that is not finite, is an error naming the time.
     pub fn resolve_with_reference(
         spec: ScenarioSpec,
@@ -1796,8 +1796,8 @@ impl Scenario {
             .collect()
     }
     /// The reference functions, for evaluating `r1` and `D1(r1)` at any time.
-    pub fn exact_reference(&self) -> crate::sim::ExactReference<'_> {
-        crate::sim::ExactReference {
+    pub fn exact_reference(&self) -> ExactReference<'_> {
+        ExactReference {
             reference: &*self.reference,
             d1: self.arm_rcf().d1,
         }
@@ -1807,8 +1807,8 @@ impl Scenario {
     /// the functions ([`Tables::interpolation_error`]) is at most
     /// [`INTERPOLATION_TOLERANCE`] `× atol` in every channel, the functions themselves
     /// otherwise.
-    pub fn reference_evaluation(&self) -> crate::sim::ReferenceEvaluation<'_> {
-        use crate::sim::ReferenceEvaluation as R;
+    pub fn reference_evaluation(&self) -> ReferenceEvaluation<'_> {
+        use ReferenceEvaluation as R;
         let sim = &self.spec.simulation;
         match sim.method {
             IntegrationMethod::Rk4 => R::Table,
@@ -1844,4 +1844,47 @@ fn tables_key(s: &ScenarioSpec) -> impl PartialEq + '_ {
 /// The path a scenario runs (the `[path]` section is the path).
 fn path_of(p: &PathSpec) -> TanhPath {
     *p
+}
+
+/// The reference functions themselves, for an integrator whose stage times are not on the
+/// tables' half-step grid.
+#[derive(Debug, Clone, Copy)]
+pub struct ExactReference<'a> {
+    /// The joint reference `r1` (by default the tanh path through the inverse kinematics).
+    pub reference: &'a dyn JointReference,
+    /// The model's inverse dynamics, for the feedforward.
+    pub d1: D1,
+}
+
+impl PartialEq for ExactReference<'_> {
+    /// The same model and the very same reference.
+    fn eq(&self, other: &Self) -> bool {
+        self.d1 == other.d1 && core::ptr::addr_eq(self.reference, other.reference)
+    }
+}
+
+/// How the inner loop reads `r1`, `D1(r1)` and the disturbance at a time `t`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReferenceEvaluation<'a> {
+    /// The nearest entry of the half-step tables: exact for RK4, whose stages are on
+    /// that grid.
+    Table,
+    /// [`Tables::interpolate`] for `r1` and `D1(r1)` (degree 5 on the half-step tables,
+    /// its distance from the functions measured at resolve time), the disturbance's sine
+    /// by [`Tables::tau_d_unit_at`]: what the error-controlled integrator reads at its stage times.
+    Interpolated,
+    /// The reference functions themselves at every stage (inverse kinematics, Jacobians
+    /// and `D1` each time): the check on [`ReferenceEvaluation::Interpolated`].
+    Exact(ExactReference<'a>),
+}
+
+impl ReferenceEvaluation<'_> {
+    /// `"table"`, `"interpolated"` or `"exact"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ReferenceEvaluation::Table => "table",
+            ReferenceEvaluation::Interpolated => "interpolated",
+            ReferenceEvaluation::Exact(_) => "exact",
+        }
+    }
 }

@@ -19,15 +19,13 @@
 
 use crate::arm::ArmParams;
 use crate::control::{ArmSignals, FingerLaw, RrcfArm};
-use crate::dopri5::{stages, Dopri5, Dopri5Failure, FailureReason, StepCounts, Try, Verdict};
-use crate::finger::Branch;
-use crate::hand::{FingerChannel, FingerFailure};
+use crate::dopri5::{stages, Dopri5, Dopri5Failure, StepCounts, Try, Verdict};
+use crate::hand::FingerChannel;
 use crate::lanes::Lanes;
 use crate::operator::Operator;
-use crate::outcome::OutcomeKind;
-use crate::path::JointReference;
-use crate::rcf::arm::D1;
+pub use crate::outcome::{Outcome, OutcomeKind, Part};
 use crate::rk4::OdeSystem;
+pub use crate::scenario::{ExactReference, ReferenceEvaluation};
 use crate::scenario::{IntegrationMethod, Scenario, Tables};
 use crate::signal::{Jet, Vec2};
 use crate::stepper::{AnyStepper, Rk4Stepper, Stepper};
@@ -36,49 +34,6 @@ use serde::Serialize;
 
 /// The arm's state `x = (θ1, θ2, θ̇1, θ̇2, ∫(θd1 − θ1), ∫(θd2 − θ2))`.
 pub type ArmState = SVector<f64, 6>;
-
-/// The reference functions themselves, for an integrator whose stage times are not on the
-/// tables' half-step grid.
-#[derive(Debug, Clone, Copy)]
-pub struct ExactReference<'a> {
-    /// The joint reference `r1` (by default the tanh path through the inverse kinematics).
-    pub reference: &'a dyn JointReference,
-    /// The model's inverse dynamics, for the feedforward.
-    pub d1: D1,
-}
-
-impl PartialEq for ExactReference<'_> {
-    /// The same model and the very same reference.
-    fn eq(&self, other: &Self) -> bool {
-        self.d1 == other.d1 && core::ptr::addr_eq(self.reference, other.reference)
-    }
-}
-
-/// How the inner loop reads `r1`, `D1(r1)` and the disturbance at a time `t`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ReferenceEvaluation<'a> {
-    /// The nearest entry of the half-step tables: exact for RK4, whose stages are on
-    /// that grid.
-    Table,
-    /// [`Tables::interpolate`] for `r1` and `D1(r1)` (degree 5 on the half-step tables,
-    /// its distance from the functions measured at resolve time), the disturbance's sine
-    /// by [`Tables::tau_d_unit_at`]: what the error-controlled integrator reads at its stage times.
-    Interpolated,
-    /// The reference functions themselves at every stage (inverse kinematics, Jacobians
-    /// and `D1` each time): the check on [`ReferenceEvaluation::Interpolated`].
-    Exact(ExactReference<'a>),
-}
-
-impl ReferenceEvaluation<'_> {
-    /// `"table"`, `"interpolated"` or `"exact"`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ReferenceEvaluation::Table => "table",
-            ReferenceEvaluation::Interpolated => "interpolated",
-            ReferenceEvaluation::Exact(_) => "exact",
-        }
-    }
-}
 
 /// The inner loop as an ODE, reading the reference, the feedforward `D1(r1)` and the
 /// disturbance as `reference` says; with the control law `L`, continuous or held.
@@ -221,157 +176,6 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
             T::from_fn(|i| r[i][0]) - x[0],
             T::from_fn(|i| r[i][1]) - x[1],
         ]
-    }
-}
-
-/// Which part of the system a numerical failure happened in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Part {
-    /// The arm (inner loop).
-    Arm,
-    /// Finger `i` (1-based) of the hand (outer loop).
-    Finger(usize),
-}
-
-impl core::fmt::Display for Part {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Part::Arm => write!(f, "arm"),
-            Part::Finger(i) => write!(f, "finger {i}"),
-        }
-    }
-}
-
-/// Why a run ended. Only `Completed` is a success; the others are results too, never panics.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
-pub enum Outcome {
-    /// The horizon was reached.
-    Completed {
-        /// the last sample's time, s.
-        #[serde(rename = "t_s")]
-        t: f64,
-    },
-    /// A state or signal became non-finite or ran past its limit.
-    Diverged {
-        /// time of the first bad sample, s.
-        #[serde(rename = "t_s")]
-        t: f64,
-        /// where.
-        part: Part,
-        /// which quantity (for instance `"theta_dot_2"`).
-        quantity: &'static str,
-        /// its value, if finite (absent for NaN or infinity).
-        value: Option<f64>,
-        /// the limit it crossed (absent when the value is non-finite).
-        limit: Option<f64>,
-    },
-    /// A finger's algebraic loop has no solution.
-    NoLoopSolution {
-        /// time, s.
-        #[serde(rename = "t_s")]
-        t: f64,
-        /// finger (1-based).
-        finger: usize,
-    },
-    /// A finger's algebraic loop has several solutions.
-    SeveralLoopSolutions {
-        /// time, s.
-        #[serde(rename = "t_s")]
-        t: f64,
-        /// finger (1-based).
-        finger: usize,
-        /// the forces of the solutions, N.
-        #[serde(rename = "forces_n")]
-        forces: Vec<f64>,
-    },
-    /// A finger's algebraic loop is singular with a continuum of solutions.
-    LoopContinuum {
-        /// time, s.
-        #[serde(rename = "t_s")]
-        t: f64,
-        /// finger (1-based).
-        finger: usize,
-    },
-    /// A finger's actuator pressure left the operating branch.
-    OffBranch {
-        /// time, s.
-        #[serde(rename = "t_s")]
-        t: f64,
-        /// finger (1-based).
-        finger: usize,
-        /// the actuator pressure `v = u_p + u_d`, kPa.
-        #[serde(rename = "pressure_kpa")]
-        pressure: f64,
-        /// the operating branch.
-        branch: Branch,
-    },
-    /// The integrator could not meet its tolerance: a failure of the numerics, not of the
-    /// modelled system (no verdict on the controller).
-    IntegratorFailure {
-        /// the last time the integration reached, s.
-        t: f64,
-        /// the step last tried, s.
-        step: f64,
-        /// its error estimate, in units of the tolerance (absent if not finite).
-        error: Option<f64>,
-        /// why it stopped.
-        reason: FailureReason,
-    },
-}
-
-impl Outcome {
-    /// The outcome of finger `finger` (1-based) failing at time `t` (s).
-    pub fn of_finger(t: f64, finger: usize, e: FingerFailure) -> Outcome {
-        match e {
-            FingerFailure::NoSolution => Outcome::NoLoopSolution { t, finger },
-            FingerFailure::SeveralSolutions { count, forces } => Outcome::SeveralLoopSolutions {
-                t,
-                finger,
-                forces: forces[..count.min(4)].to_vec(),
-            },
-            FingerFailure::Continuum => Outcome::LoopContinuum { t, finger },
-            // A pressure that overflowed is not a branch verdict: the loop's numbers ran out.
-            FingerFailure::OffBranch { pressure, .. } if !pressure.is_finite() => {
-                Outcome::Diverged {
-                    t,
-                    part: Part::Finger(finger),
-                    quantity: "pressure",
-                    value: None,
-                    limit: None,
-                }
-            }
-            FingerFailure::OffBranch { pressure, branch } => Outcome::OffBranch {
-                t,
-                finger,
-                pressure,
-                branch,
-            },
-        }
-    }
-
-    /// Whether the run reached its horizon.
-    pub fn is_completed(&self) -> bool {
-        matches!(self, Outcome::Completed { .. })
-    }
-    /// The time the run ended at, s: the last sample's for a completed run, the failing
-    /// sample's otherwise.
-    pub fn t(&self) -> f64 {
-        match self {
-            Outcome::Completed { t }
-            | Outcome::Diverged { t, .. }
-            | Outcome::NoLoopSolution { t, .. }
-            | Outcome::SeveralLoopSolutions { t, .. }
-            | Outcome::LoopContinuum { t, .. }
-            | Outcome::OffBranch { t, .. }
-            | Outcome::IntegratorFailure { t, .. } => *t,
-        }
-    }
-    /// A short machine name: `completed`, `diverged`, `no-loop-solution`, … (the table of
-    /// [`OutcomeKind::name`]).
-    pub fn kind(&self) -> &'static str {
-        OutcomeKind::of(self).name()
     }
 }
 

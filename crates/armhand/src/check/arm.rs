@@ -1,14 +1,15 @@
 //! The inner loop's conditions, computed from the operators of [`crate::rcf::arm`].
 
 use super::cert::{self, ArmCertificate};
+use super::lmi;
+use super::region::{self, Envelope, RegionSweep};
 use super::signals::{Family, SignalGen, TestSignal, FAMILIES};
 use super::{l2, CheckSettings, Condition, Item, LoopReport, TrueRun};
-use super::{lmi, region};
 use crate::arm::ArmParams;
 use crate::operator::Operator;
 use crate::rcf::arm::{ArmRcf, TrackingInput, A1};
 use crate::rk4::OdeSystem;
-use crate::scenario::{RegionSpec, Scenario, SineSpec, Tables};
+use crate::scenario::{Scenario, SineSpec, Tables};
 use crate::signal::{Jet, Vec2};
 use crate::stepper::{Rk4Stepper, Stepper};
 use crate::uncertainty::ParamId;
@@ -324,63 +325,6 @@ impl OdeSystem<14> for Eq4<'_> {
     }
 }
 
-/// The extent of the trajectories seen: `θ2` and `w2` range, largest joint speed and
-/// acceleration of the model and of the true arm (rad, rad/s, rad/s²).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Envelope {
-    /// `[min, max]` of `θ2` and `w2`.
-    pub theta2: [f64; 2],
-    /// `max |θ̇_i|, |ẇ_i|`.
-    pub omega: f64,
-    /// `max |θ̈_i|, |ẅ_i|`.
-    pub alpha: f64,
-}
-
-impl Envelope {
-    pub(crate) fn empty() -> Self {
-        Envelope {
-            theta2: [f64::INFINITY, f64::NEG_INFINITY],
-            omega: 0.0,
-            alpha: 0.0,
-        }
-    }
-    fn add(&mut self, x: &X14, dx: &X14) {
-        for v in [x[1], x[9]] {
-            self.theta2[0] = self.theta2[0].min(v);
-            self.theta2[1] = self.theta2[1].max(v);
-        }
-        self.omega = [x[2], x[3], x[10], x[11]]
-            .iter()
-            .fold(self.omega, |a, v| a.max(v.abs()));
-        self.alpha = [dx[2], dx[3], dx[10], dx[11]]
-            .iter()
-            .fold(self.alpha, |a, v| a.max(v.abs()));
-    }
-    fn merge(&mut self, o: &Envelope) {
-        self.theta2[0] = self.theta2[0].min(o.theta2[0]);
-        self.theta2[1] = self.theta2[1].max(o.theta2[1]);
-        self.omega = self.omega.max(o.omega);
-        self.alpha = self.alpha.max(o.alpha);
-    }
-    /// The smallest relative margin to the region's bounds (`1 − used / bound`; for `θ2`, the
-    /// room left relative to the range's width), as [`super::region::RegionProof::margin`].
-    pub fn margin(&self, r: &RegionSpec) -> f64 {
-        let width = r.theta2[1] - r.theta2[0];
-        (1.0 - self.omega / r.omega)
-            .min(1.0 - self.alpha / r.alpha)
-            .min((self.theta2[0] - r.theta2[0]) / width)
-            .min((r.theta2[1] - self.theta2[1]) / width)
-    }
-
-    /// Whether it lies inside the declared region.
-    pub fn inside(&self, r: &RegionSpec) -> bool {
-        self.theta2[0] >= r.theta2[0]
-            && self.theta2[1] <= r.theta2[1]
-            && self.omega <= r.omega
-            && self.alpha <= r.alpha
-    }
-}
-
 /// One evaluation of `Q`: its samples, `w`'s samples, the envelope of the trajectories.
 type Eq4Run = (Vec<Vec2>, Vec<Vec2>, Envelope);
 
@@ -428,7 +372,11 @@ fn eq4_run(sc: &Scenario, truth: ArmParams, p: &[Vec2], disturbance: bool) -> Op
         q.push(out(&x));
         ws.push(v2(&x, 0));
         sys.rhs(k as f64 * h, &x, &mut dx);
-        env.add(&x, &dx);
+        env.widen(
+            [x[1], x[9]],
+            [x[2], x[3], x[10], x[11]],
+            [dx[2], dx[3], dx[10], dx[11]],
+        );
         if k < n {
             let t1 = (k + 1) as f64 * h;
             let Ok(x1) = stepper.advance_to(&sys, t1, |_| t1);
@@ -436,31 +384,6 @@ fn eq4_run(sc: &Scenario, truth: ArmParams, p: &[Vec2], disturbance: bool) -> Op
         }
     }
     Some((q, ws, env))
-}
-
-/// The region confirmed over a sweep of the declared uncertainty set: seeded δ drawn
-/// uniformly from the box's physical part, each true arm driven by the nominal input
-/// `C1(r1)` and the disturbance (the trajectories the region proof speaks of).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct RegionSweep {
-    /// Physical samples run.
-    pub samples: usize,
-    /// Samples whose run diverged (counted outside the region).
-    pub diverged: usize,
-    /// Samples whose fastest mode the run's step cannot resolve (left out, not counted
-    /// either way: [`region::ExtentError::Unresolved`]).
-    pub unresolved: usize,
-    /// The extent of every trajectory of the sweep (model and true arm).
-    pub envelope: Envelope,
-    /// Its smallest relative margin to the region ([`Envelope::margin`]); `-inf` if a run
-    /// diverged.
-    pub margin: f64,
-    /// Whether every sample stayed strictly inside the region.
-    pub holds: bool,
-    /// Of the samples, those inside the certificate's hull (the certified true arms).
-    pub in_hull: usize,
-    /// Whether every sample inside the hull stayed strictly inside the region.
-    pub holds_in_hull: bool,
 }
 
 /// Runs the region sweep (`s.region_samples` physical points, seed `s.seed`), in parallel;

@@ -389,13 +389,13 @@ pub struct ArmCertificate {
     pub region: RegionSpec,
     /// The extent of every trajectory evaluated (reference, disturbance, test pairs, every
     /// uncertainty point).
-    pub region_seen: crate::check::arm::Envelope,
+    pub region_seen: super::region::Envelope,
     /// Whether every trajectory evaluated stayed inside the region.
     pub region_holds: bool,
     /// The region by the bound ([`super::region`]), when the inner loop was certified.
     pub region_proof: Option<super::region::RegionProof>,
     /// The region confirmed over a sweep of the declared δ box (its physical part).
-    pub region_sweep: crate::check::arm::RegionSweep,
+    pub region_sweep: super::region::RegionSweep,
     /// Exponential weight `σ` (1/s) and horizon `T` (s): `U = e^{σT} γ_σ`.
     pub sigma: f64,
     /// The horizon `T` (s).

@@ -47,7 +47,6 @@
 //! cell) up to [`MAX_HALVINGS`] times. Where it still does not close, the region between the
 //! vertices is confirmed by simulation only (`check`'s region sweep of the δ box, [`extent`]).
 
-use super::arm::Envelope;
 use crate::arm::ArmParams;
 use crate::path::JointReference;
 use crate::rcf::arm::A1;
@@ -314,6 +313,86 @@ fn inner_loop_run(
     Ok(())
 }
 
+/// The extent of the trajectories seen: `θ2` and `w2` range, largest joint speed and
+/// acceleration of the model and of the true arm (rad, rad/s, rad/s²).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Envelope {
+    /// `[min, max]` of `θ2` and `w2`.
+    pub theta2: [f64; 2],
+    /// `max |θ̇_i|, |ẇ_i|`.
+    pub omega: f64,
+    /// `max |θ̈_i|, |ẅ_i|`.
+    pub alpha: f64,
+}
+
+impl Envelope {
+    pub(crate) fn empty() -> Self {
+        Envelope {
+            theta2: [f64::INFINITY, f64::NEG_INFINITY],
+            omega: 0.0,
+            alpha: 0.0,
+        }
+    }
+    /// Widened by one node: the elbow angles `θ2` (rad), the joint rates (rad/s) and
+    /// accelerations (rad/s²) seen there, of the true arm and of the model.
+    pub(crate) fn widen(&mut self, theta2: [f64; 2], omega: [f64; 4], alpha: [f64; 4]) {
+        for v in theta2 {
+            self.theta2[0] = self.theta2[0].min(v);
+            self.theta2[1] = self.theta2[1].max(v);
+        }
+        self.omega = omega.iter().fold(self.omega, |a, v| a.max(v.abs()));
+        self.alpha = alpha.iter().fold(self.alpha, |a, v| a.max(v.abs()));
+    }
+    pub(crate) fn merge(&mut self, o: &Envelope) {
+        self.theta2[0] = self.theta2[0].min(o.theta2[0]);
+        self.theta2[1] = self.theta2[1].max(o.theta2[1]);
+        self.omega = self.omega.max(o.omega);
+        self.alpha = self.alpha.max(o.alpha);
+    }
+    /// The smallest relative margin to the region's bounds (`1 − used / bound`; for `θ2`, the
+    /// room left relative to the range's width), as [`RegionProof::margin`].
+    pub fn margin(&self, r: &RegionSpec) -> f64 {
+        let width = r.theta2[1] - r.theta2[0];
+        (1.0 - self.omega / r.omega)
+            .min(1.0 - self.alpha / r.alpha)
+            .min((self.theta2[0] - r.theta2[0]) / width)
+            .min((r.theta2[1] - self.theta2[1]) / width)
+    }
+
+    /// Whether it lies inside the declared region.
+    pub fn inside(&self, r: &RegionSpec) -> bool {
+        self.theta2[0] >= r.theta2[0]
+            && self.theta2[1] <= r.theta2[1]
+            && self.omega <= r.omega
+            && self.alpha <= r.alpha
+    }
+}
+
+/// The region confirmed over a sweep of the declared uncertainty set: seeded δ drawn
+/// uniformly from the box's physical part, each true arm driven by the nominal input
+/// `C1(r1)` and the disturbance (the trajectories the region proof speaks of).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct RegionSweep {
+    /// Physical samples run.
+    pub samples: usize,
+    /// Samples whose run diverged (counted outside the region).
+    pub diverged: usize,
+    /// Samples whose fastest mode the run's step cannot resolve (left out, not counted
+    /// either way: [`ExtentError::Unresolved`]).
+    pub unresolved: usize,
+    /// The extent of every trajectory of the sweep (model and true arm).
+    pub envelope: Envelope,
+    /// Its smallest relative margin to the region ([`Envelope::margin`]); `-inf` if a run
+    /// diverged.
+    pub margin: f64,
+    /// Whether every sample stayed strictly inside the region.
+    pub holds: bool,
+    /// Of the samples, those inside the certificate's hull (the certified true arms).
+    pub in_hull: usize,
+    /// Whether every sample inside the hull stayed strictly inside the region.
+    pub holds_in_hull: bool,
+}
+
 /// Why a true arm's run was not used: its run stopped (`Stopped`, the system's outcome: a
 /// non-finite state), or its fastest mode is beyond what the run's step resolves
 /// (`Unresolved`, the numerics': more than [`MAX_SUBSTEPS`] RK4 steps per scenario step).
@@ -370,15 +449,11 @@ pub fn extent(
 /// `x` widened by one node of a run: the elbow angle `θ2` (rad), the rates (rad/s) and
 /// accelerations (rad/s²) of the true arm, and the model's, `r`.
 fn widen(x: &mut Envelope, theta2: f64, omega: [f64; 2], alpha: [f64; 2], r: &Jet) {
-    for v in [theta2, r.w[1]] {
-        x.theta2 = [x.theta2[0].min(v), x.theta2[1].max(v)];
-    }
-    x.omega = [omega[0], omega[1], r.dw[0], r.dw[1]]
-        .iter()
-        .fold(x.omega, |a, v| a.max(v.abs()));
-    x.alpha = [alpha[0], alpha[1], r.ddw[0], r.ddw[1]]
-        .iter()
-        .fold(x.alpha, |a, v| a.max(v.abs()));
+    x.widen(
+        [theta2, r.w[1]],
+        [omega[0], omega[1], r.dw[0], r.dw[1]],
+        [alpha[0], alpha[1], r.ddw[0], r.ddw[1]],
+    );
 }
 
 /// [`extent`] of each of `truths`, in their order, `lanes` true arms side by side in SIMD

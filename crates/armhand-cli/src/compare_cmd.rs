@@ -26,7 +26,7 @@
 use crate::output::OutputSet;
 use crate::plot_compare::{self, Curve};
 use crate::summary::{Program, PROGRAM};
-use crate::sweep_cmd::{MethodArg, TableFormat};
+use crate::sweep_args::{MethodArg, TableFormat};
 use crate::{scenario_file, Failure};
 use anyhow::anyhow;
 use armhand::baseline::{pi_fingers, tuning_branch, Controller, Loop, PI_LAMBDA_STEPS};
@@ -444,7 +444,7 @@ controller with the arm at rest"
 
 /// The sweep of `armhand sweep` for these arguments (the same construction).
 fn configured(args: &CompareArgs, base: Scenario) -> Result<Sweep, Failure> {
-    crate::sweep_cmd::sweep_of(
+    crate::sweep_args::sweep_of(
         base,
         args.scenario.as_deref(),
         args.method,
@@ -715,7 +715,7 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
         .map_err(|e| Failure::Other(anyhow!("cannot start {threads} threads: {e}")))?;
     // Each sample is a function of the sweep and its index, handed over in index order:
     // the outputs do not depend on the thread count.
-    let bar = crate::sweep_cmd::progress_bar(sweep.len(), 0, args.quiet);
+    let bar = crate::progress::progress_bar(sweep.len(), 0, args.quiet);
     let samples = lib::run_sweep(&sweep, &pool, |_| {
         if let Some(b) = &bar {
             b.inc(1);

@@ -21,11 +21,13 @@ pub mod plot_hysteresis;
 pub mod plot_identify;
 pub mod plot_sweep;
 pub mod plot_tune;
+pub mod progress;
 pub mod report;
 pub mod report_files;
 pub mod run;
 pub mod scenario_file;
 pub mod summary;
+pub mod sweep_args;
 pub mod sweep_cmd;
 pub mod tune_cmd;
 

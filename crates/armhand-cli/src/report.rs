@@ -72,7 +72,7 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
 
     if let Some(sc) = sc.as_ref().filter(|_| args.check) {
         let spin =
-            crate::sweep_cmd::spinner(args.quiet, "report · check (the searches and certificates)");
+            crate::progress::spinner(args.quiet, "report · check (the searches and certificates)");
         let r = run_check(sc, &CheckSettings::default());
         if let Some(s) = spin {
             s.finish_and_clear();

@@ -21,42 +21,19 @@
 //! sweep writes, byte for byte.
 
 use crate::output::{lock_folder, remove_stale_temporaries, Staging};
+use crate::progress::progress_bar;
+use crate::sweep_args::{sweep_of, MethodArg, TableFormat};
 use crate::{parquet_table, plot_sweep, scenario_file, summary, Failure};
 use anyhow::{anyhow, Context as _};
 use armhand::scenario::{Scenario, ScenarioSpec};
 use armhand::sweep::{OutcomeKind, SampleMetrics, SampleRow, Shard, Sweep, SweepReport};
-use armhand::uncertainty::Method;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::fs;
-use std::io::{BufRead, BufReader, BufWriter, IsTerminal, Read as _, Seek, SeekFrom, Write};
+use std::io::{BufRead, BufReader, BufWriter, Read as _, Seek, SeekFrom, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// The sampling methods, as `--method` takes them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum MethodArg {
-    /// Independent seeded draws (`--samples` of them).
-    MonteCarlo,
-    /// A seeded Latin hypercube of `--samples` points.
-    LatinHypercube,
-    /// Every corner of the box of bounds: 2^d samples.
-    Corners,
-    /// A full grid, `levels` values per parameter.
-    Grid,
-}
-
-impl From<MethodArg> for Method {
-    fn from(m: MethodArg) -> Method {
-        match m {
-            MethodArg::MonteCarlo => Method::MonteCarlo,
-            MethodArg::LatinHypercube => Method::LatinHypercube,
-            MethodArg::Corners => Method::Corners,
-            MethodArg::Grid => Method::Grid,
-        }
-    }
-}
 
 /// Arguments of `armhand sweep`.
 #[derive(Debug, clap::Args)]
@@ -104,36 +81,6 @@ pub struct SweepArgs {
     /// tolerances 100 times tighter, write `verified.csv` and say how many verdicts changed.
     #[arg(long)]
     pub verify_failures: bool,
-}
-
-/// The format of a sweep's samples table.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum TableFormat {
-    /// CSV text (`.csv`).
-    Csv,
-    /// Apache Parquet (`.parquet`), the same columns with exact f64 values.
-    Parquet,
-}
-
-impl TableFormat {
-    /// The table's file name.
-    pub fn file(self) -> &'static str {
-        match self {
-            TableFormat::Csv => "samples.csv",
-            TableFormat::Parquet => "samples.parquet",
-        }
-    }
-
-    /// The format of the table in a sweep's output folder (Parquet if only it is there).
-    fn of_dir(dir: &Path) -> Option<TableFormat> {
-        if dir.join("samples.csv").is_file() {
-            Some(TableFormat::Csv)
-        } else if dir.join("samples.parquet").is_file() {
-            Some(TableFormat::Parquet)
-        } else {
-            None
-        }
-    }
 }
 
 /// Arguments of `armhand merge`.
@@ -358,49 +305,6 @@ fn configured(args: &SweepArgs) -> Result<Sweep, Failure> {
         args.samples,
         args.seed,
     )
-}
-
-/// The sweep of a resolved scenario (read from `file`, or the default) with overrides of
-/// its method and levels; shared by `sweep` and `compare --sweep`, so that both run the
-/// same samples.
-pub(crate) fn sweep_of(
-    base: armhand::scenario::Scenario,
-    file: Option<&std::path::Path>,
-    method: Option<MethodArg>,
-    levels: Option<usize>,
-    samples: Option<u64>,
-    seed: u64,
-) -> Result<Sweep, Failure> {
-    let label = file.map_or("the default scenario".to_string(), |p| {
-        p.display().to_string()
-    });
-    let bad = |m: String| Failure::BadInput(m);
-    let mut spec = base.spec().clone();
-    if let Some(m) = method {
-        spec.uncertainty.method = m.into();
-    }
-    if let Some(l) = levels {
-        spec.uncertainty.levels = l;
-    }
-    let base = if spec == *base.spec() {
-        base
-    } else {
-        base.with_spec(spec)
-            .map_err(|e| bad(format!("{label}: invalid scenario: {e}")))?
-    };
-    Sweep::new(base, samples, seed).map_err(|e| bad(format!("{label}: {e}{}", samples_hint(&e))))
-}
-
-/// The command line's words for a sample count the library refused (the library's message
-/// names no flag): which option gives the count.
-pub fn samples_hint(e: &armhand::sweep::SweepError) -> &'static str {
-    use armhand::sampling::SamplingError as S;
-    match e {
-        armhand::sweep::SweepError::Sampling(S::NoSamples { .. }) => " (--samples N)",
-        armhand::sweep::SweepError::Sampling(S::CountMismatch { .. }) => " (leave --samples out)",
-        armhand::sweep::SweepError::Sampling(S::TooManySamples { .. }) => " (--samples)",
-        _ => "",
-    }
 }
 
 fn journal_title(sweep: &Sweep, shard: Shard, range: &Range<u64>) -> String {
@@ -691,63 +595,6 @@ fn journal_has_heading(path: &Path) -> bool {
         }
     }
     true
-}
-
-/// The progress bar of a sweep (and of `compare --sweep`): on stderr when it is a terminal and
-/// `quiet` is off, else none.
-pub(crate) fn progress_bar(total: u64, done: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
-    counting_bar(total, done, quiet, "samples")
-}
-
-/// A progress bar that counts `unit` (`samples`, `candidates`) in whole units per second, on
-/// stderr when it is a terminal and `quiet` is off, else none.
-/// A spinner on standard error naming the work and the time spent (`⠋ tune · validation …
-/// · 00:00:03`), for long work without a count; only on a terminal and without `quiet`, as
-/// [`counting_bar`]. Ticks by itself; `finish_and_clear` when the work ends.
-pub(crate) fn spinner(quiet: bool, what: &str) -> Option<indicatif::ProgressBar> {
-    if quiet || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar =
-        indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} {msg} · {elapsed_precise}")
-            .expect("a valid template"),
-    );
-    bar.set_message(what.to_string());
-    bar.enable_steady_tick(std::time::Duration::from_millis(120));
-    Some(bar)
-}
-
-pub(crate) fn counting_bar(
-    total: u64,
-    done: u64,
-    quiet: bool,
-    unit: &'static str,
-) -> Option<indicatif::ProgressBar> {
-    if quiet || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some(total),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{{elapsed_precise}} [{{wide_bar}}] {{pos}}/{{len}} {unit} · {{rate}} · ETA {{eta}}"
-        ))
-        .expect("a valid template")
-        .with_key(
-            "rate",
-            move |s: &indicatif::ProgressState, w: &mut dyn std::fmt::Write| {
-                let _ = write!(w, "{:.0} {unit}/s", s.per_sec());
-            },
-        )
-        .progress_chars("=> "),
-    );
-    bar.set_position(done);
-    bar.reset_eta();
-    Some(bar)
 }
 
 /// Calls `each` with the rows of a file (after `skip` lines), checking each against the

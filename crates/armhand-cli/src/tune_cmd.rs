@@ -238,7 +238,7 @@ fn tune_locked(
         recorded,
         journal,
         path: path.clone(),
-        bar: crate::sweep_cmd::counting_bar(total, 0, args.quiet, "candidates"),
+        bar: crate::progress::counting_bar(total, 0, args.quiet, "candidates"),
     };
     let started = Instant::now();
     let result = tune(problem, &pool, &mut watch).map_err(|e| Failure::Other(anyhow!("{e}")))?;
@@ -246,7 +246,7 @@ fn tune_locked(
         b.finish_and_clear();
     }
     let elapsed = started.elapsed().as_secs_f64();
-    let spin = crate::sweep_cmd::spinner(
+    let spin = crate::progress::spinner(
         args.quiet,
         &format!(
             "tune · validation on {} and the corners",

@@ -279,7 +279,7 @@ fn inner_loop_run(
     sub: usize,
     inputs: Inputs<'_>,
     mut visit: impl FnMut(f64, &Y6, &Jet, &Vec2),
-) -> Result<(), (f64, String)> {
+) -> Result<(), (f64, RunStop)> {
     let bad = std::cell::Cell::new(None::<f64>);
     let rhs = |t: f64, y: &Y6, dy: &mut Y6| match inputs(t) {
         Some((r, u)) => *dy = inner_rhs(nm, truth, t, &r, &u, y),
@@ -290,14 +290,14 @@ fn inner_loop_run(
     };
     let h = nm.step / sub as f64;
     let n = (nm.horizon / nm.step).round() as usize * sub;
-    let cannot = |t: f64| (t, "the reference cannot be evaluated".to_string());
+    let cannot = |t: f64| (t, RunStop::ReferenceUnavailable);
     let (r0, _) = inputs(0.0).ok_or_else(|| cannot(0.0))?;
     let mut y = Y6::from_column_slice(&[r0.w[0], r0.w[1], r0.dw[0], r0.dw[1], 0.0, 0.0]);
     let mut stepper = Rk4Stepper::new(h, 0.0, y);
     for k in 0..=n {
         let t = k as f64 * h;
         if !y.iter().all(|v| v.is_finite()) {
-            return Err((t, "the nominal run diverged".into()));
+            return Err((t, RunStop::Diverged));
         }
         if let Some(tb) = bad.get() {
             return Err(cannot(tb));
@@ -393,13 +393,31 @@ pub struct RegionSweep {
     pub holds_in_hull: bool,
 }
 
+/// Why a nominal run (a true arm's inner loop on the reference) stopped before its horizon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunStop {
+    /// A state became non-finite.
+    Diverged,
+    /// The reference (or its feedforward) cannot be evaluated at that time.
+    ReferenceUnavailable,
+}
+
+impl core::fmt::Display for RunStop {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            RunStop::Diverged => "the nominal run diverged",
+            RunStop::ReferenceUnavailable => "the reference cannot be evaluated",
+        })
+    }
+}
+
 /// Why a true arm's run was not used: its run stopped (`Stopped`, the system's outcome: a
 /// non-finite state), or its fastest mode is beyond what the run's step resolves
 /// (`Unresolved`, the numerics': more than [`MAX_SUBSTEPS`] RK4 steps per scenario step).
 #[derive(Debug, Clone, PartialEq)]
 pub enum ExtentError {
     /// The run stopped at `t` (s), why.
-    Stopped(f64, String),
+    Stopped(f64, RunStop),
     /// `h · Kd′ / λ_min(M̃)` at [`MAX_SUBSTEPS`] steps per scenario step.
     Unresolved(f64),
 }
@@ -550,7 +568,7 @@ fn extent_in_lanes<T: crate::lanes::Lanes>(
         |y: &[T; 6], k: &[T; 6], h: f64| -> [T; 6] { core::array::from_fn(|c| y[c] + k[c] * s(h)) };
     let h = nm.step / sub as f64;
     let n = (nm.horizon / nm.step).round() as usize * sub;
-    let cannot = |t: f64| ExtentError::Stopped(t, "the reference cannot be evaluated".into());
+    let cannot = |t: f64| ExtentError::Stopped(t, RunStop::ReferenceUnavailable);
     let Some((r0, _)) = inputs(0.0) else {
         return vec![Err(cannot(0.0)); arms];
     };
@@ -566,10 +584,7 @@ fn extent_in_lanes<T: crate::lanes::Lanes>(
                 continue;
             }
             if !y.iter().all(|v| v.lane(i).is_finite()) {
-                *o = Some(Err(ExtentError::Stopped(
-                    t,
-                    "the nominal run diverged".into(),
-                )));
+                *o = Some(Err(ExtentError::Stopped(t, RunStop::Diverged)));
             } else if let Some(tb) = bad {
                 *o = Some(Err(cannot(tb)));
             } else if inp.is_none() {
@@ -712,7 +727,7 @@ pub fn prove_watched(
     // One step for every run (the finest any true arm needs), so that the runs can be
     // combined node by node between the vertices.
     let sub = common_substeps(nominal, truths, region);
-    let runs: Vec<Result<Nodes, (f64, String)>> = if truths.len() > 1 {
+    let runs: Vec<Result<Nodes, (f64, RunStop)>> = if truths.len() > 1 {
         truths
             .par_iter()
             .map(|t| vertex_nodes(nominal, t, sub))
@@ -723,7 +738,7 @@ pub fn prove_watched(
     for (truth, run) in truths.iter().zip(&runs) {
         match run {
             Ok(nodes) => one_truth(nominal, truth, region, bound, nodes, sub, &mut proof),
-            Err((t, why)) => fail(&mut proof, *t, why.clone()),
+            Err((t, why)) => fail(&mut proof, *t, why.to_string()),
         }
     }
     proof.close(region);
@@ -820,7 +835,7 @@ fn between_cell(
     if let Some(held) = held {
         between_vertices(nm, truths, held, region, bound, sub, &mut hull);
     } else {
-        let runs: Result<Vec<Nodes>, (f64, String)> =
+        let runs: Result<Vec<Nodes>, (f64, RunStop)> =
             truths.iter().map(|t| vertex_nodes(nm, t, sub)).collect();
         match runs {
             Ok(runs) => {
@@ -948,7 +963,7 @@ fn common_substeps(nm: &Nominal<'_>, truths: &[ArmParams], region: &RegionSpec) 
 }
 
 /// The run of `truth`'s inner loop (`sub` RK4 steps per scenario step), node by node.
-fn vertex_nodes(nm: &Nominal<'_>, truth: &ArmParams, sub: usize) -> Result<Nodes, (f64, String)> {
+fn vertex_nodes(nm: &Nominal<'_>, truth: &ArmParams, sub: usize) -> Result<Nodes, (f64, RunStop)> {
     let mut nodes: Nodes = Vec::new();
     inner_loop_run(nm, truth, sub, &exact_inputs(nm), |_, y, r, _| {
         nodes.push(std::array::from_fn(|j| {

@@ -26,7 +26,9 @@ use crate::sweep_args::{sweep_of, MethodArg, TableFormat};
 use crate::{parquet_table, plot_sweep, scenario_file, summary, Failure};
 use anyhow::{anyhow, Context as _};
 use armhand::scenario::{Scenario, ScenarioSpec};
-use armhand::sweep::{OutcomeKind, SampleMetrics, SampleRow, Shard, Sweep, SweepReport};
+use armhand::sweep::{
+    shard_coverage, CoverageError, OutcomeKind, SampleMetrics, SampleRow, Shard, Sweep, SweepReport,
+};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::fs;
@@ -1169,18 +1171,17 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
     shards.sort_by_key(|s| (s.range.start, s.range.end));
     let total = sweep.len();
     // Every index exactly once.
-    let mut next = 0u64;
-    let mut gaps: Vec<Range<u64>> = Vec::new();
-    for (i, s) in shards.iter().enumerate() {
-        if s.range.is_empty() {
-            continue;
-        }
-        if s.range.start < next {
-            let other = shards[..i]
-                .iter()
-                .rev()
-                .find(|o| o.range.end > s.range.start)
-                .expect("an earlier shard overlaps");
+    let parts: Vec<(Shard, Range<u64>)> =
+        shards.iter().map(|s| (s.shard, s.range.clone())).collect();
+    let spans = |gaps: &[Range<u64>]| -> Vec<String> {
+        gaps.iter()
+            .map(|g| format!("{}..{}", g.start, g.end))
+            .collect()
+    };
+    match shard_coverage(&parts, total) {
+        Ok(()) => {}
+        Err(CoverageError::Overlap { a, b }) => {
+            let (other, s) = (&shards[a], &shards[b]);
             return Err(bad(format!(
                 "{} (shard {}, samples {}..{}) and {} (shard {}, samples {}..{}) overlap",
                 other.dir.display(),
@@ -1193,57 +1194,36 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
                 s.range.end
             )));
         }
-        if s.range.start > next {
-            gaps.push(next..s.range.start);
-        }
-        next = s.range.end;
-    }
-    if next < total {
-        gaps.push(next..total);
-    }
-    // The same shard twice, even an empty one, is an overlap too.
-    for (i, s) in shards.iter().enumerate() {
-        if let Some(o) = shards[..i].iter().find(|o| o.shard == s.shard) {
+        Err(CoverageError::Twice { a, b }) => {
             return Err(bad(format!(
                 "shard {} is given twice: {} and {}",
-                s.shard,
-                o.dir.display(),
-                s.dir.display()
+                shards[b].shard,
+                shards[a].dir.display(),
+                shards[b].dir.display()
             )));
         }
-    }
-    let n = shards[0].shard.n;
-    if shards.iter().all(|s| s.shard.n == n) && shards.len() as u64 != n {
-        let missing: Vec<String> = (1..=n)
-            .filter(|k| !shards.iter().any(|s| s.shard.k == *k))
-            .map(|k| format!("{k}/{n}"))
-            .collect();
-        let samples: Vec<String> = gaps
-            .iter()
-            .map(|g| format!("{}..{}", g.start, g.end))
-            .collect();
-        return Err(bad(format!(
-            "incomplete set of shards of sweep {}: missing shard{} {}{}",
-            hash,
-            if missing.len() == 1 { "" } else { "s" },
-            missing.join(", "),
-            if samples.is_empty() {
-                String::new()
-            } else {
-                format!(" (samples {})", samples.join(", "))
-            }
-        )));
-    }
-    if !gaps.is_empty() {
-        let samples: Vec<String> = gaps
-            .iter()
-            .map(|g| format!("{}..{}", g.start, g.end))
-            .collect();
-        return Err(bad(format!(
-            "incomplete set of shards of sweep {}: no shard holds samples {}",
-            hash,
-            samples.join(", ")
-        )));
+        Err(CoverageError::Missing { missing, gaps }) => {
+            let samples = spans(&gaps);
+            let missing: Vec<String> = missing.iter().map(|s| s.to_string()).collect();
+            return Err(bad(format!(
+                "incomplete set of shards of sweep {}: missing shard{} {}{}",
+                hash,
+                if missing.len() == 1 { "" } else { "s" },
+                missing.join(", "),
+                if samples.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (samples {})", samples.join(", "))
+                }
+            )));
+        }
+        Err(CoverageError::Gaps { gaps }) => {
+            return Err(bad(format!(
+                "incomplete set of shards of sweep {}: no shard holds samples {}",
+                hash,
+                spans(&gaps).join(", ")
+            )));
+        }
     }
     // Check every shard's rows before anything is written.
     let head = header(&sweep);

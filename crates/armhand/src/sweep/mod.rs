@@ -715,6 +715,94 @@ impl Shard {
     }
 }
 
+/// Why a set of shards does not hold every sample of a sweep exactly once
+/// ([`shard_coverage`]); shards are named by their position in the list given.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum CoverageError {
+    /// Shards `a` and `b` hold some of the same samples.
+    #[error("shards {a} and {b} overlap")]
+    Overlap {
+        /// The earlier shard (by its samples).
+        a: usize,
+        /// The later one.
+        b: usize,
+    },
+    /// The same shard is given twice (an empty one too).
+    #[error("shard {a} is given twice (also as {b})")]
+    Twice {
+        /// Its first position.
+        a: usize,
+        /// Its second.
+        b: usize,
+    },
+    /// Every shard is a part of `n`, but not all `n` are there.
+    #[error("missing shards {missing:?} (samples {gaps:?})")]
+    Missing {
+        /// The parts not given.
+        missing: Vec<Shard>,
+        /// The samples no shard holds.
+        gaps: Vec<Range<u64>>,
+    },
+    /// Some samples are in no shard (shards of different splits).
+    #[error("no shard holds samples {gaps:?}")]
+    Gaps {
+        /// The samples no shard holds.
+        gaps: Vec<Range<u64>>,
+    },
+}
+
+/// Checks that `shards` (each with its samples, [`Shard::range`] of `total`) hold every index
+/// of `0..total` exactly once, as `merge` needs before it joins them: first overlaps (by
+/// samples, in order of their start), then a shard given twice, then missing parts of one
+/// split, then samples that no shard holds.
+pub fn shard_coverage(shards: &[(Shard, Range<u64>)], total: u64) -> Result<(), CoverageError> {
+    let mut order: Vec<usize> = (0..shards.len()).collect();
+    order.sort_by_key(|&i| (shards[i].1.start, shards[i].1.end));
+    let mut next = 0u64;
+    let mut gaps: Vec<Range<u64>> = Vec::new();
+    for (j, &i) in order.iter().enumerate() {
+        let r = &shards[i].1;
+        if r.is_empty() {
+            continue;
+        }
+        if r.start < next {
+            let a = order[..j]
+                .iter()
+                .rev()
+                .copied()
+                .find(|&o| shards[o].1.end > r.start)
+                .expect("an earlier shard reaches past this one's start");
+            return Err(CoverageError::Overlap { a, b: i });
+        }
+        if r.start > next {
+            gaps.push(next..r.start);
+        }
+        next = r.end;
+    }
+    if next < total {
+        gaps.push(next..total);
+    }
+    for (j, &i) in order.iter().enumerate() {
+        if let Some(&a) = order[..j].iter().find(|&&o| shards[o].0 == shards[i].0) {
+            return Err(CoverageError::Twice { a, b: i });
+        }
+    }
+    if let Some((first, _)) = shards.first() {
+        let n = first.n;
+        if shards.iter().all(|(s, _)| s.n == n) && shards.len() as u64 != n {
+            let missing = (1..=n)
+                .filter(|k| !shards.iter().any(|(s, _)| s.k == *k))
+                .map(|k| Shard { k, n })
+                .collect();
+            return Err(CoverageError::Missing { missing, gaps });
+        }
+    }
+    if !gaps.is_empty() {
+        return Err(CoverageError::Gaps { gaps });
+    }
+    Ok(())
+}
+
 impl core::fmt::Display for Shard {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         write!(f, "{}/{}", self.k, self.n)
@@ -731,6 +819,48 @@ impl core::str::FromStr for Shard {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn parts(ks: &[(u64, u64)], total: u64) -> Vec<(Shard, Range<u64>)> {
+        ks.iter()
+            .map(|&(k, n)| {
+                let s = Shard::new(k, n).unwrap();
+                (s, s.range(total))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn shard_coverage_names_overlaps_repeats_missing_parts_and_gaps() {
+        assert_eq!(
+            shard_coverage(&parts(&[(2, 3), (1, 3), (3, 3)], 10), 10),
+            Ok(())
+        );
+        assert_eq!(shard_coverage(&parts(&[(1, 1)], 0), 0), Ok(()));
+        // 1/2 is 0..5, 1/3 is 0..3: they overlap (the later start is the second).
+        assert_eq!(
+            shard_coverage(&parts(&[(1, 2), (2, 2), (2, 3)], 10), 10),
+            Err(CoverageError::Overlap { a: 0, b: 2 })
+        );
+        // Of 2 samples in 3 parts, 1/3 is empty: given twice it is still a repeat.
+        assert_eq!(
+            shard_coverage(&parts(&[(1, 3), (2, 3), (3, 3), (1, 3)], 2), 2),
+            Err(CoverageError::Twice { a: 0, b: 3 })
+        );
+        assert_eq!(
+            shard_coverage(&parts(&[(1, 4), (3, 4)], 8), 8),
+            Err(CoverageError::Missing {
+                missing: vec![Shard { k: 2, n: 4 }, Shard { k: 4, n: 4 }],
+                gaps: vec![2..4, 6..8],
+            })
+        );
+        // Parts of different splits that leave samples out.
+        assert_eq!(
+            shard_coverage(&parts(&[(1, 2), (3, 3)], 9), 9),
+            Err(CoverageError::Gaps {
+                gaps: std::iter::once(4..6).collect()
+            })
+        );
+    }
 
     #[test]
     fn shards_are_disjoint_and_cover() {

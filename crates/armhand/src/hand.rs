@@ -508,6 +508,51 @@ pub struct FingerChannel {
     hysteresis: Option<PrandtlIshlinskii>,
     /// [`FingerLoop::walk_sign`] of `hysteresis`, computed once.
     walk_sign: f64,
+    /// The inverse compensator, if declared.
+    compensator: Option<Compensator>,
+}
+
+/// The inverse compensator `C = Γ_m⁻¹ ∘ a_b` of one finger, realised by the model's
+/// hysteresis `H_m` stepped with the compensator's output (see the module documentation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compensator {
+    /// The model's hysteresis `H_m` (linear weight 0; `Γ_m = a_b I + H_m`): its plays are
+    /// the compensator's memory.
+    pub model: PrandtlIshlinskii,
+    /// The residual's slope sign when one strict sign on every piece, else 0.
+    sigma: f64,
+    /// The slope of the residual outside every band (all plays dragged).
+    outer: f64,
+    /// The merged breakpoints (made once, `2 (n_m + n + 1)` long at most).
+    points: Vec<f64>,
+}
+
+/// The range `[min, max]` of the partial sums `0, w_1, w_1 + w_2, …`.
+fn partial_range(w: &[f64]) -> (f64, f64) {
+    let (mut lo, mut hi, mut s) = (0.0f64, 0.0f64, 0.0);
+    for &x in w {
+        s += x;
+        lo = lo.min(s);
+        hi = hi.max(s);
+    }
+    (lo, hi)
+}
+
+/// Pushes an operator's breakpoints (finite ends of its pieces, shifted by `-shift`).
+fn push_breakpoints(points: &mut Vec<f64>, h: &PrandtlIshlinskii, shift: f64) {
+    if h.is_empty() {
+        return;
+    }
+    for s in h.ascending() {
+        if s.hi.is_finite() {
+            points.push(s.hi - shift);
+        }
+    }
+    for s in h.descending() {
+        if s.lo.is_finite() {
+            points.push(s.lo - shift);
+        }
+    }
 }
 
 impl FingerChannel {
@@ -527,7 +572,193 @@ impl FingerChannel {
             operating,
             hysteresis: None,
             walk_sign: 0.0,
+            compensator: None,
         }
+    }
+
+    /// The same finger with inverse compensation of the model's hysteresis `m` (`H_m`,
+    /// linear weight 0): `v = C[u_p] + u_d`, `C = (a_b I + H_m)⁻¹ ∘ a_b` on the operating
+    /// branch. Without a declared branch the compensator is not applied (the scenario
+    /// refuses that combination).
+    pub fn with_compensation(mut self, m: PrandtlIshlinskii) -> Self {
+        let Some(b) = self.operating else {
+            return self;
+        };
+        let a = self.lp.b2_inverse.model.on(b);
+        let g = self.lp.plant.gains.on(b);
+        let cb = self.lp.b2_inverse.gain_on(b) * self.lp.a2.beta;
+        let (mlo, mhi) = partial_range(m.weights());
+        let (hlo, hhi) = self
+            .hysteresis
+            .as_ref()
+            .map_or((0.0, 0.0), |h| partial_range(h.weights()));
+        let slope = |sm: f64, sh: f64| (a + sm) / a + cb * (g + sh);
+        let corners = [
+            slope(mlo, hlo),
+            slope(mlo, hhi),
+            slope(mhi, hlo),
+            slope(mhi, hhi),
+        ];
+        let sigma = if corners.iter().all(|&x| x > 0.0) {
+            1.0
+        } else if corners.iter().all(|&x| x < 0.0) {
+            -1.0
+        } else {
+            0.0
+        };
+        let msum: f64 = m.weights().iter().sum();
+        let hsum: f64 = self
+            .hysteresis
+            .as_ref()
+            .map_or(0.0, |h| h.weights().iter().sum());
+        let n = 2 * (m.len() + self.hysteresis.as_ref().map_or(0, |h| h.len()) + 1);
+        self.compensator = Some(Compensator {
+            sigma,
+            outer: slope(msum, hsum),
+            points: Vec::with_capacity(n),
+            model: m,
+        });
+        self
+    }
+
+    /// The inverse compensator, if the finger has one (its model's plays are its memory).
+    pub fn compensator(&self) -> Option<&Compensator> {
+        self.compensator.as_ref()
+    }
+
+    /// The compensated loop at one sample (see the module documentation): its solutions,
+    /// and the compensator's output `x` of the unique one.
+    fn solve_compensated(&mut self, r: f64, dhat: f64, ud: f64) -> (LoopSolutions, f64) {
+        let Some(b) = self.operating else {
+            return (LoopSolutions::None, f64::NAN);
+        };
+        let Some(comp) = self.compensator.as_mut() else {
+            return (LoopSolutions::None, f64::NAN);
+        };
+        let lp = &self.lp;
+        let beta = lp.a2.beta;
+        let c = lp.b2_inverse.gain_on(b);
+        let a = lp.b2_inverse.model.on(b);
+        let g = lp.plant.gains.on(b);
+        let h = self.hysteresis.as_ref();
+        let m = &comp.model;
+        let k = c * r - dhat;
+        let force = |x: f64| {
+            let v = x + ud;
+            g * v + h.map_or(0.0, |h| h.trial(v))
+        };
+        let command = |x: f64| (a * x + m.trial(x)) / a;
+        let resid = |x: f64| command(x) + c * beta * force(x) - k;
+        let points = &mut comp.points;
+        points.clear();
+        push_breakpoints(points, m, 0.0);
+        if let Some(h) = h {
+            push_breakpoints(points, h, ud);
+        }
+        if points.is_empty() {
+            points.push(0.0);
+        }
+        points.sort_unstable_by(f64::total_cmp);
+        let point = |x: f64| {
+            let y = force(x);
+            let e = r - beta * y;
+            let up = c * e - dhat;
+            LoopPoint {
+                force: y,
+                error: e,
+                pressure: up,
+                actuator_pressure: x + ud,
+            }
+        };
+        let n = points.len();
+        let s = comp.outer;
+        // The root on [x0, x1] of the affine piece with values f0, f1 there.
+        let between = |x0: f64, x1: f64, f0: f64, f1: f64| {
+            if f0 == f1 {
+                x0
+            } else {
+                x0 + (x1 - x0) * (f0 / (f0 - f1))
+            }
+        };
+        if comp.sigma != 0.0 {
+            let sg = comp.sigma;
+            let (first, last) = (points[0], points[n - 1]);
+            let f_first = resid(first);
+            if sg * f_first > 0.0 {
+                let x = first - f_first / s;
+                return (LoopSolutions::Unique(point(x)), x);
+            }
+            let f_last = resid(last);
+            if sg * f_last < 0.0 {
+                let x = last - f_last / s;
+                return (LoopSolutions::Unique(point(x)), x);
+            }
+            // sg F(points[lo]) ≤ 0 ≤ sg F(points[hi]).
+            let (mut lo, mut hi, mut flo, mut fhi) = (0, n - 1, f_first, f_last);
+            while hi - lo > 1 {
+                let mid = (lo + hi) / 2;
+                let fm = resid(points[mid]);
+                if sg * fm <= 0.0 {
+                    lo = mid;
+                    flo = fm;
+                } else {
+                    hi = mid;
+                    fhi = fm;
+                }
+            }
+            let x = if flo == 0.0 {
+                points[lo]
+            } else if fhi == 0.0 {
+                points[hi]
+            } else {
+                between(points[lo], points[hi], flo, fhi)
+            };
+            return (LoopSolutions::Unique(point(x)), x);
+        }
+        // Not monotone: every piece, the roots counted.
+        let mut acc = Roots::default();
+        let mut xs = [f64::NAN; 4];
+        let mut push = |x: f64, acc: &mut Roots| {
+            if acc.count < 4 {
+                xs[acc.count] = x;
+            }
+            acc.push(point(x));
+        };
+        let mut prev = resid(points[0]);
+        if s != 0.0 {
+            let x = points[0] - prev / s;
+            if x < points[0] {
+                push(x, &mut acc);
+            }
+        } else if prev == 0.0 {
+            return (LoopSolutions::Continuum, f64::NAN);
+        }
+        if prev == 0.0 {
+            push(points[0], &mut acc);
+        }
+        for j in 1..n {
+            let f = resid(points[j]);
+            if f == 0.0 {
+                if prev == 0.0 && points[j] > points[j - 1] {
+                    return (LoopSolutions::Continuum, f64::NAN);
+                }
+                if prev != 0.0 || points[j] > points[j - 1] {
+                    push(points[j], &mut acc);
+                }
+            } else if prev != 0.0 && (f > 0.0) != (prev > 0.0) {
+                push(between(points[j - 1], points[j], prev, f), &mut acc);
+            }
+            prev = f;
+        }
+        if s != 0.0 {
+            let x = points[n - 1] - prev / s;
+            if x > points[n - 1] {
+                push(x, &mut acc);
+            }
+        } else if prev == 0.0 {
+            return (LoopSolutions::Continuum, f64::NAN);
+        }
+        (acc.solutions(), xs[0])
     }
 
     /// The same finger with a hysteretic true plant `y = ã_b(v) v + H[v]` (`h`'s linear
@@ -548,6 +779,9 @@ impl FingerChannel {
     #[inline]
     pub fn step(&mut self, r: f64, ud: f64) -> Result<LoopPoint, FingerFailure> {
         let dhat = self.observer.estimate();
+        if self.compensator.is_some() {
+            return self.step_compensated(r, dhat, ud);
+        }
         let (solutions, piece) = match &self.hysteresis {
             None => (self.lp.solve(r, dhat, ud), None),
             Some(h) => self
@@ -583,11 +817,45 @@ impl FingerChannel {
         Ok(pt)
     }
 
-    /// Returns the observer to `d̂ = 0` (and a hysteretic plant to its initial state).
+    /// [`FingerChannel::step`] with the compensator: the loop solved in the compensator's
+    /// output, then the observer, the compensator's and the plant's plays advanced.
+    fn step_compensated(&mut self, r: f64, dhat: f64, ud: f64) -> Result<LoopPoint, FingerFailure> {
+        let (solutions, x) = self.solve_compensated(r, dhat, ud);
+        let pt = match solutions {
+            LoopSolutions::Unique(pt) => pt,
+            LoopSolutions::None => return Err(FingerFailure::NoSolution),
+            LoopSolutions::Several { count, forces } => {
+                return Err(FingerFailure::SeveralSolutions { count, forces })
+            }
+            LoopSolutions::Continuum => return Err(FingerFailure::Continuum),
+        };
+        if let Some(b) = self.operating {
+            if !b.contains(pt.actuator_pressure) {
+                return Err(FingerFailure::OffBranch {
+                    pressure: pt.actuator_pressure,
+                    branch: b,
+                });
+            }
+        }
+        self.observer.step(&(pt.force, pt.pressure));
+        if let Some(c) = &mut self.compensator {
+            c.model.advance(x);
+        }
+        if let Some(h) = &mut self.hysteresis {
+            h.advance(pt.actuator_pressure);
+        }
+        Ok(pt)
+    }
+
+    /// Returns the observer to `d̂ = 0` (and a hysteretic plant and a compensator to their
+    /// initial states).
     pub fn reset(&mut self) {
         self.observer.reset();
         if let Some(h) = &mut self.hysteresis {
             h.reset();
+        }
+        if let Some(c) = &mut self.compensator {
+            c.model.reset();
         }
     }
 
@@ -739,6 +1007,90 @@ mod tests {
         }
         // The hysteresis did something.
         assert!(widths > 0.01, "{widths}");
+    }
+
+    /// The paper's thumb with `Δ = 0`: the true finger is the model's.
+    fn exact_finger() -> FingerChannel {
+        let model = FingerGains {
+            positive: 0.057468,
+            negative: -0.034316,
+        };
+        FingerChannel::new(model, model, 2.5, BranchRule::Positive)
+    }
+
+    #[test]
+    fn exact_compensation_gives_the_memoryless_loop_and_is_the_closed_form_inverse() {
+        let plain = exact_finger();
+        let mut comp = exact_finger()
+            .with_hysteresis(plays(1.0))
+            .with_compensation(plays(1.0));
+        assert_ne!(comp.compensator().unwrap().sigma, 0.0);
+        let mut bare = plain.clone().with_hysteresis(plays(1.0));
+        let mut memoryless = plain.clone();
+        // The compensator is the closed-form PI inverse of Γ_m = a I + H_m, stepped on a u_p.
+        let a = 0.057468;
+        let gamma =
+            PrandtlIshlinskii::new(a, plays(1.0).thresholds(), plays(1.0).weights(), None).unwrap();
+        let mut inverse = gamma.inverse().unwrap();
+        let (mut worst, mut worst_inv, mut effect) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 0..3000 {
+            let (r, _) = drive(k);
+            let pm = memoryless.step(r, 0.0).unwrap();
+            let pc = comp.step(r, 0.0).unwrap();
+            let pb = bare.step(r, 0.0).unwrap();
+            worst = worst.max((pm.force - pc.force).abs());
+            effect = effect.max((pm.force - pb.force).abs());
+            let x = inverse.step(&(a * pc.pressure));
+            worst_inv = worst_inv.max((x - pc.actuator_pressure).abs());
+        }
+        // Eq. (5) again, to round-off; without the compensator the hysteresis shows.
+        assert!(worst < 1e-13, "compensated − memoryless force: {worst:e} N");
+        assert!(effect > 1e-3, "{effect}");
+        assert!(
+            worst_inv < 1e-10,
+            "closed-form inverse − compensator: {worst_inv:e} kPa"
+        );
+        // A reset returns the compensator to its initial state.
+        comp.reset();
+        assert_eq!(
+            comp.compensator().unwrap().model.plays(),
+            plays(1.0).plays()
+        );
+    }
+
+    #[test]
+    fn the_compensated_bisection_agrees_with_every_piece() {
+        // Mismatched model (width 0.5 of the truth) and the disturbance on: the bisection's
+        // root is the one root every piece finds.
+        let base = finger(BranchRule::Positive)
+            .with_hysteresis(plays(1.0))
+            .with_compensation(plays(0.5));
+        let mut fast = base.clone();
+        let mut every = base.clone();
+        every.compensator.as_mut().unwrap().sigma = 0.0;
+        for k in 0..3000 {
+            let (r, ud) = drive(k);
+            let (pf, pe) = (fast.step(r, ud).unwrap(), every.step(r, ud).unwrap());
+            assert!((pf.force - pe.force).abs() < 1e-12, "k = {k}");
+            // The loop's equations hold: y = ã v + H[v], e = r − β y, Γ_m(x) = a u_p.
+            assert!((pf.error - (r - 2.5 * pf.force)).abs() < 1e-15);
+        }
+        // The same at the compensated finger's loop equation, sample by sample.
+        let mut ch = base.clone();
+        for k in 0..500 {
+            let (r, ud) = drive(k);
+            let comp = ch.compensator().unwrap().model.clone();
+            let h = ch.hysteresis().unwrap().clone();
+            let pt = ch.step(r, ud).unwrap();
+            let x = pt.actuator_pressure - ud;
+            let a = 0.057468;
+            assert!(
+                ((a * x + comp.trial(x)) / a - pt.pressure).abs() < 1e-12,
+                "k = {k}"
+            );
+            let y = 0.077468 * pt.actuator_pressure + h.trial(pt.actuator_pressure);
+            assert!((y - pt.force).abs() < 1e-12, "k = {k}");
+        }
     }
 
     #[test]

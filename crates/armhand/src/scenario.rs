@@ -274,6 +274,104 @@ pub struct FingerSpec {
     /// is eq. (5)'s; the controller's model is eq. (5)'s either way.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hysteresis: Option<HysteresisSpec>,
+    /// Inverse compensation (`[hand.fingers.compensation]`): the PI inverse of the
+    /// hysteresis the controller believes in, put between the controller's pressure command
+    /// and the actuator. Absent (or `enabled = false`): none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compensation: Option<CompensationSpec>,
+}
+
+/// A finger's inverse compensation: the controller believes the finger is
+/// `y = a_b v + ς_m Σ_i w_i^m F_{r_i^m}[v]` (the model gain `a_b` of eq. (5) plus the
+/// *model's* hysteresis `H_m`) and puts `C = Γ_m⁻¹ ∘ a_b`, `Γ_m = a_b I + H_m`, between its
+/// pressure command `u_p` and the actuator: `v = C[u_p] + u2d`. With an exact model (`ã_b =
+/// a_b`, `H_m = H`) and no disturbance the finger is eq. (5) again, `y = a_b u_p`
+/// ([`crate::hand`] for the loop, docs/hysteresis.md for what a mismatch leaves).
+///
+/// The model's thresholds, weights and initial state default to the true finger's
+/// `[hand.fingers.hysteresis]` (the thresholds and weights come together: both or
+/// neither), and its width scale to 1 (not to the true one: the controller's belief is
+/// fixed while a sweep varies the truth).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompensationSpec {
+    /// The switch: `false` keeps the section but runs without the compensator.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// The model's thresholds `r_i^m`, kPa (absent: the true hysteresis's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thresholds: Option<Vec<f64>>,
+    /// The model's weights `w_i^m`, N/kPa (absent: the true hysteresis's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Vec<f64>>,
+    /// The model's plays at `t = 0`, kPa (absent: the true hysteresis's when the thresholds
+    /// are inherited, else the virgin state `0`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<Vec<f64>>,
+    /// The model's width scale `ς_m`, dimensionless, `≥ 0` (default 1).
+    #[serde(default = "one")]
+    pub width_scale: f64,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for CompensationSpec {
+    fn default() -> Self {
+        CompensationSpec {
+            enabled: true,
+            thresholds: None,
+            weights: None,
+            initial: None,
+            width_scale: 1.0,
+        }
+    }
+}
+
+impl CompensationSpec {
+    /// The model's hysteresis `H_m = ς_m Σ w_i^m F_{r_i^m}` (linear weight 0) for a finger
+    /// whose true hysteresis is `truth`, or the field error (its field relative to the
+    /// section, e.g. `weights[2]`).
+    pub fn model_operator(
+        &self,
+        truth: Option<&HysteresisSpec>,
+    ) -> Result<PrandtlIshlinskii, FieldError> {
+        let (r, w, z0) = match (&self.thresholds, &self.weights) {
+            (Some(r), Some(w)) => (r.as_slice(), w.as_slice(), self.initial.as_deref()),
+            (None, None) => match truth {
+                Some(t) => (
+                    t.thresholds.as_slice(),
+                    t.weights.as_slice(),
+                    self.initial.as_deref().or(t.initial.as_deref()),
+                ),
+                None => {
+                    return Err(FieldError::new(
+                        "thresholds",
+                        "absent",
+                        "the model's thresholds and weights are needed when the finger \
+                         declares no [hand.fingers.hysteresis] to inherit them from",
+                    ))
+                }
+            },
+            (Some(_), None) => {
+                return Err(FieldError::new(
+                    "weights",
+                    "absent",
+                    "needed with thresholds (the model's plays come together: both or neither)",
+                ))
+            }
+            (None, Some(_)) => {
+                return Err(FieldError::new(
+                    "thresholds",
+                    "absent",
+                    "needed with weights (the model's plays come together: both or neither)",
+                ))
+            }
+        };
+        let pi = PrandtlIshlinskii::new(0.0, r, w, z0)?;
+        Ok(pi.scaled(self.width_scale))
+    }
 }
 
 /// A finger's hysteresis, true plant only: `y = ã_b(v) v + ς Σ_i w_i F_{r_i}[v]`, a
@@ -336,6 +434,11 @@ impl FingerSpec {
     /// The true finger's hysteresis operator, if it has a valid one.
     pub fn hysteresis_operator(&self) -> Option<PrandtlIshlinskii> {
         self.hysteresis.as_ref()?.operator().ok()
+    }
+    /// The model's hysteresis `H_m` of an enabled, valid `[hand.fingers.compensation]`.
+    pub fn compensation_operator(&self) -> Option<PrandtlIshlinskii> {
+        let c = self.compensation.as_ref().filter(|c| c.enabled)?;
+        c.model_operator(self.hysteresis.as_ref()).ok()
     }
 }
 
@@ -405,6 +508,7 @@ impl Default for HandSpec {
             gains: [a1, a2],
             delta: [0.02, 0.02],
             hysteresis: None,
+            compensation: None,
         };
         HandSpec {
             beta: 2.5,
@@ -654,6 +758,59 @@ fn check_hysteresis(
                     ),
                 ));
             }
+        }
+    }
+    Ok(())
+}
+
+/// A finger's `[hand.fingers.compensation]`: the model operator's own bounds, `width_scale`,
+/// a declared operating branch (the compensator inverts the model on it), and a model force
+/// strictly monotone in the pressure there (`a_b + ς_m Σ_{j ≤ i} w_j^m` keeps the sign of
+/// `a_b`: what makes `Γ_m` invertible). Checked when the section is switched off too.
+fn check_compensation(
+    i: usize,
+    f: &FingerSpec,
+    cs: &CompensationSpec,
+    rule: BranchRule,
+) -> Result<(), ScenarioError> {
+    let at = format!("hand.fingers[{i}].compensation");
+    non_negative(&format!("{at}.width_scale"), cs.width_scale)?;
+    let pi = cs
+        .model_operator(f.hysteresis.as_ref())
+        .map_err(|e| FieldError {
+            field: format!("{at}.{}", e.field),
+            ..e
+        })?;
+    let Some(b) = rule.operating() else {
+        return Err(invalid(
+            format!("{at}.enabled"),
+            cs.enabled,
+            "inverse compensation needs a declared operating branch (hand.branch = \
+             \"positive\" or \"negative\"): the sign-of-error rule has none to invert on",
+        ));
+    };
+    let a = f.model().on(b);
+    for (j, s) in pi.loading_slopes().enumerate().skip(1) {
+        let slope = a + s;
+        if !(slope.is_finite() && slope * a.signum() > 0.0) {
+            let value = match &cs.weights {
+                Some(w) => w[j - 1],
+                None => f.hysteresis.as_ref().map_or(f64::NAN, |h| h.weights[j - 1]),
+            };
+            return Err(invalid(
+                format!("{at}.weights[{}]", j - 1),
+                value,
+                format!(
+                    "the model's loading slope a_b + ς_m Σ_(j ≤ {}) w_j = {slope:?} N/kPa (a_b = \
+                     {a:?}, ς_m = width_scale = {:?}) must be {} 0 on the operating ({}) \
+                     branch: the compensator inverts the model, which must be strictly \
+                     monotone there",
+                    j - 1,
+                    cs.width_scale,
+                    if a > 0.0 { ">" } else { "<" },
+                    b.name()
+                ),
+            ));
         }
     }
     Ok(())
@@ -987,6 +1144,9 @@ impl ScenarioSpec {
             }
             if let Some(hs) = &f.hysteresis {
                 check_hysteresis(i, hs, t, hd.branch)?;
+            }
+            if let Some(cs) = &f.compensation {
+                check_compensation(i, f, cs, hd.branch)?;
             }
         }
         let l = &self.limits;
@@ -1788,8 +1948,12 @@ impl Scenario {
             .iter()
             .map(|f| {
                 let ch = FingerChannel::new(f.model(), f.truth(), h.beta, h.branch);
-                match f.hysteresis_operator() {
+                let ch = match f.hysteresis_operator() {
                     Some(pi) => ch.with_hysteresis(pi),
+                    None => ch,
+                };
+                match f.compensation_operator() {
+                    Some(m) => ch.with_compensation(m),
                     None => ch,
                 }
             })

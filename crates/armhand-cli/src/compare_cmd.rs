@@ -31,7 +31,7 @@ use crate::{scenario_file, Failure};
 use anyhow::anyhow;
 use armhand::baseline::{pi_fingers, tuning_branch, Controller, Loop, PI_LAMBDA_STEPS};
 pub use armhand::compare::MAX_COMPARE_SAMPLES;
-use armhand::compare::{self as lib, Figures, Row, SweepRow, SweepSample};
+use armhand::compare::{self as lib, CompensationRow, Figures, Row, SweepRow, SweepSample};
 use armhand::scenario::Scenario;
 use armhand::summary::OutcomeJson;
 use armhand::sweep::{OutcomeKind, Quantiles, Sweep};
@@ -102,6 +102,7 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
         return compare_sweep(args, sc);
     }
     let rows = lib::compare(&sc);
+    let comp = lib::compensation_rows(&sc, false);
 
     let mut set = OutputSet::default();
     set.add("compare.csv", csv(&rows));
@@ -126,11 +127,14 @@ pub fn compare(args: &CompareArgs) -> Result<(), Failure> {
     let fig = plot_compare::time_figure(&title, &curves(Loop::Arm), &curves(Loop::Hand))?;
     set.add("compare.png", fig.png);
     set.add("compare.svg", fig.svg);
-    let json = json(&sc, &rows, &OUTPUTS);
+    let json = json(&sc, &rows, &comp, &OUTPUTS);
     set.add("compare.json", json);
     set.commit_folder(&args.out, &OUTPUTS)?;
     if !args.quiet {
-        crate::out!("{}", table(&sc, &rows, &args.out.display().to_string()))?;
+        crate::out!(
+            "{}",
+            table(&sc, &rows, &comp, &args.out.display().to_string())
+        )?;
     }
     Ok(())
 }
@@ -153,7 +157,7 @@ pub struct OverlayCurve {
 /// force error over the fingers for a hand row), from the same runs `compare` makes.
 pub fn overlay(sc: &Scenario) -> (String, Vec<OverlayCurve>) {
     let rows = lib::compare(sc);
-    let json = json(sc, &rows, &OUTPUTS);
+    let json = json(sc, &rows, &lib::compensation_rows(sc, false), &OUTPUTS);
     let curves = rows
         .into_iter()
         .map(|r| {
@@ -262,9 +266,41 @@ struct CompareJson<'a> {
     arm_gains: ArmGainsJson,
     pi: PiJson<'a>,
     rows: Vec<RowJson<'a>>,
+    /// The hysteretic hand's rows ([`lib::compensation_rows`]); absent without hysteresis.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    compensation: Option<CompensationJson<'a>>,
     files: Vec<&'a str>,
     scenario: &'a armhand::scenario::ScenarioSpec,
 }
+
+/// `compare.json`'s `compensation`: how the rows are made, and the rows.
+#[derive(Serialize)]
+struct CompensationJson<'a> {
+    rows_are: &'static str,
+    rows: Vec<CompensationRowJson<'a>>,
+}
+
+/// One row of the hysteretic hand's comparison.
+#[derive(Serialize)]
+struct CompensationRowJson<'a> {
+    case: &'static str,
+    label: &'static str,
+    /// The model's width scale as a multiple of the true one; null without compensator.
+    model_width_factor: Option<f64>,
+    /// The case's scenario refused (a field error's text), else null.
+    rejected: Option<String>,
+    outcome: Option<OutcomeJson<'a>>,
+    #[serde(flatten)]
+    figures: Option<Figures>,
+}
+
+/// How the compensation rows are defined, for the JSON and the terminal.
+const COMPENSATION_ROWS_ARE: &str = "the RRCF hand (arm at rest) on the scenario with every \
+hysteretic finger's [hand.fingers.compensation] set to the case: memoryless (no hysteresis, \
+eq. 5), uncompensated, the PI inverse of the true hysteresis (the model's plays and width \
+scale the true ones), and mismatched inverses (the model's width scale 0.5 and 1.5 times the \
+true one); the compensator inverts a_b v + H_m[v] with the model gain a_b, so the exact \
+inverse gives eq. (5) only with Δ = 0 and no pressure disturbance";
 
 /// How the rows are defined, for the JSON and the terminal.
 const ROWS_ARE: &str = "one row per controller, each on its own loop alone: an arm controller \
@@ -335,7 +371,7 @@ fn arm_gains(sc: &Scenario) -> ArmGainsJson {
 /// `compare.json`: the rows, how they are defined, the gains and the PI's tuning, the
 /// files, the scenario. Never NaN or infinity: figures a run did not reach are `null`.
 /// (`files` is the list the command writes, [`OUTPUTS`].)
-pub fn json(sc: &Scenario, rows: &[Row], files: &[&str]) -> String {
+pub fn json(sc: &Scenario, rows: &[Row], comp: &[CompensationRow], files: &[&str]) -> String {
     let spec = sc.spec();
     let s = CompareJson {
         program: PROGRAM,
@@ -357,6 +393,20 @@ pub fn json(sc: &Scenario, rows: &[Row], files: &[&str]) -> String {
                 figures: r.figures,
             })
             .collect(),
+        compensation: (!comp.is_empty()).then(|| CompensationJson {
+            rows_are: COMPENSATION_ROWS_ARE,
+            rows: comp
+                .iter()
+                .map(|c| CompensationRowJson {
+                    case: c.name,
+                    label: c.label,
+                    model_width_factor: c.model_width_factor,
+                    rejected: c.row.as_ref().err().map(|e| e.to_string()),
+                    outcome: c.row.as_ref().ok().map(|r| OutcomeJson::new(&r.outcome)),
+                    figures: c.row.as_ref().ok().map(|r| r.figures),
+                })
+                .collect(),
+        }),
         files: files.to_vec(),
         scenario: spec,
     };
@@ -370,7 +420,7 @@ fn cell(v: Option<f64>, unit: &str) -> String {
 }
 
 /// The table printed on the terminal.
-fn table(sc: &Scenario, rows: &[Row], dir: &str) -> String {
+fn table(sc: &Scenario, rows: &[Row], comp: &[CompensationRow], dir: &str) -> String {
     let spec = sc.spec();
     let mut s = String::new();
     let _ = writeln!(
@@ -429,6 +479,43 @@ controller with the arm at rest"
             f.pressure_peak_kpa
                 .map_or("—".to_string(), |p| format!("{p:.4} kPa")),
             r.outcome
+        );
+    }
+    if !comp.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n  {:<26} {:>14} {:>14} {:>14} {:>11}   outcome",
+            "hysteretic hand (RRCF)",
+            "|F − r2| max",
+            format!("t ≥ {} s", spec.simulation.settle_time),
+            "RMS",
+            "peak |p|"
+        );
+        for c in comp {
+            match &c.row {
+                Ok(r) => {
+                    let f = r.figures;
+                    let _ = writeln!(
+                        s,
+                        "  {:<26} {:>14} {:>14} {:>14} {:>11}   {}",
+                        c.name,
+                        cell(f.force_error_max_n, "N"),
+                        cell(f.force_error_max_settled_n, "N"),
+                        cell(f.force_error_rms_n, "N"),
+                        f.pressure_peak_kpa
+                            .map_or("—".to_string(), |p| format!("{p:.4} kPa")),
+                        r.outcome
+                    );
+                }
+                Err(e) => {
+                    let _ = writeln!(s, "  {:<26} refused: {e}", c.name);
+                }
+            }
+        }
+        let _ = writeln!(
+            s,
+            "  (the compensator inverts the model a_b v + H_m[v]: eq. 5 again only with Δ = 0 and \
+no pressure disturbance; docs/compare.md)"
         );
     }
     let _ = writeln!(s, "\nwrote {}: {}", dir, OUTPUTS.join(", "));

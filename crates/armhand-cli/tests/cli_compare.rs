@@ -312,3 +312,115 @@ fn compare_over_a_sweep_runs_the_samples_of_armhand_sweep() {
         .code(2);
     assert!(!dir.path().join("never").exists());
 }
+
+fn shipped(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios")
+        .join(name)
+}
+
+#[test]
+fn compare_on_a_hysteretic_hand_has_the_compensation_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cmp");
+    let run = armhand()
+        .arg("compare")
+        .arg(shipped("hysteretic-hand.toml"))
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let stdout = String::from_utf8(run.get_output().stdout.clone()).unwrap();
+    let cases = [
+        "memoryless",
+        "uncompensated",
+        "exact-inverse",
+        "inverse-width-0.5",
+        "inverse-width-1.5",
+    ];
+    for name in cases {
+        assert!(
+            stdout
+                .lines()
+                .any(|l| l.trim_start().starts_with(&format!("{name} "))),
+            "{name} missing from the table:\n{stdout}"
+        );
+    }
+    let j = read_json(&out.join("compare.json"));
+    let rows = j["compensation"]["rows"].as_array().unwrap();
+    let got: Vec<&str> = rows.iter().map(|r| r["case"].as_str().unwrap()).collect();
+    assert_eq!(got, cases);
+    for r in rows {
+        assert_eq!(r["outcome"]["kind"], "completed", "{r}");
+        assert!(r["force_error_rms_n"].as_f64().unwrap() > 0.0, "{r}");
+        assert!(r["rejected"].is_null());
+    }
+    assert!(rows[0]["model_width_factor"].is_null());
+    assert_eq!(rows[4]["model_width_factor"], 1.5);
+    // The uncompensated row is the declared scenario's rrcf-hand row.
+    let hand = j["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["controller"] == "rrcf-hand")
+        .unwrap();
+    assert_eq!(hand["force_error_rms_n"], rows[1]["force_error_rms_n"]);
+    // Without hysteresis there is no such key.
+    let out2 = dir.path().join("paper");
+    armhand()
+        .arg("compare")
+        .arg(shipped("beta3.toml"))
+        .arg("--out")
+        .arg(&out2)
+        .assert()
+        .success();
+    assert!(read_json(&out2.join("compare.json"))
+        .get("compensation")
+        .is_none());
+}
+
+#[test]
+fn a_bad_compensation_field_exits_2_naming_field_value_and_bound() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = fs::read_to_string(shipped("hysteretic-hand.toml")).unwrap();
+    for (section, field, value, bound) in [
+        (
+            "width_scale = -1.0",
+            "hand.fingers[0].compensation.width_scale",
+            "-1.0",
+            "≥ 0",
+        ),
+        (
+            "thresholds = [0.5]\nweights = [-0.1]",
+            "hand.fingers[0].compensation.weights[0]",
+            "-0.1",
+            "must be > 0 on the operating (positive) branch",
+        ),
+        ("enabled = \"yes\"", "enabled", "", ""),
+    ] {
+        // The section under the first finger, before the second.
+        let body = text.replacen(
+            "\n[[hand.fingers]]\nname = \"index\"",
+            &format!(
+                "\n[hand.fingers.compensation]\n{section}\n\n[[hand.fingers]]\nname = \"index\""
+            ),
+            1,
+        );
+        let f = dir.path().join("bad.toml");
+        fs::write(&f, body).unwrap();
+        let o = armhand()
+            .arg("compare")
+            .arg(&f)
+            .arg("--out")
+            .arg(dir.path().join("o"))
+            .output()
+            .unwrap();
+        let e = String::from_utf8(o.stderr).unwrap();
+        assert_eq!(o.status.code(), Some(2), "{section}: {e}");
+        assert!(
+            e.contains(field) && e.contains(value) && e.contains(bound),
+            "{section}: {e}"
+        );
+        assert!(!e.contains("panicked"), "{e}");
+    }
+}

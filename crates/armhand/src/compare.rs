@@ -154,6 +154,93 @@ pub fn compare(sc: &Scenario) -> Vec<Row> {
         .collect()
 }
 
+/// The cases of [`compensation_rows`]: the row's name, label and the model's width scale
+/// as a multiple of the true one (`None`: no compensator; the first row also drops the
+/// hysteresis, eq. (5)'s memoryless finger).
+pub const COMPENSATION_CASES: [(&str, &str, Option<f64>); 5] = [
+    ("memoryless", "eq. (5), no hysteresis", None),
+    ("uncompensated", "hysteresis, no compensation", None),
+    (
+        "exact-inverse",
+        "PI inverse of the true hysteresis",
+        Some(1.0),
+    ),
+    (
+        "inverse-width-0.5",
+        "PI inverse, model width 0.5 × true",
+        Some(0.5),
+    ),
+    (
+        "inverse-width-1.5",
+        "PI inverse, model width 1.5 × true",
+        Some(1.5),
+    ),
+];
+
+/// One row of the hysteretic hand's comparison ([`compensation_rows`]).
+#[derive(Debug, Clone)]
+pub struct CompensationRow {
+    /// The case's name in tables and files ([`COMPENSATION_CASES`]).
+    pub name: &'static str,
+    /// A label for legends.
+    pub label: &'static str,
+    /// The model's width scale as a multiple of the true one; `None` without compensator.
+    pub model_width_factor: Option<f64>,
+    /// The RRCF hand row ([`Controller::RrcfHand`]) on the case's scenario, or why the case's
+    /// scenario was refused (a mismatched model that is not monotone, say).
+    pub row: Result<Row, crate::scenario::ScenarioError>,
+}
+
+/// The hysteretic hand without compensation, with the exact PI inverse (the model is the
+/// true hysteresis: its thresholds, weights, initial state and width scale), and with
+/// mismatched inverses (the model's width scale 0.5 and 1.5 times the true one), beside
+/// the memoryless finger of eq. (5): each the RRCF hand row with the arm at rest, on the
+/// scenario with every hysteretic finger's `[hand.fingers.compensation]` set to the case
+/// (a declared section is replaced). Empty when no finger is hysteretic. The exact inverse
+/// makes the finger the controller drives `ã_b C + H C`, which is eq. (5) only when also
+/// `ã_b = a_b` and `u2d = 0` (docs/hysteresis.md): with the paper's `Δ` and disturbance the
+/// rows show what the compensation buys, not an identity.
+pub fn compensation_rows(sc: &Scenario, keep_curves: bool) -> Vec<CompensationRow> {
+    use crate::scenario::CompensationSpec;
+    let spec = sc.spec();
+    if spec.hand.fingers.iter().all(|f| f.hysteresis.is_none()) {
+        return Vec::new();
+    }
+    COMPENSATION_CASES
+        .iter()
+        .enumerate()
+        .map(|(j, &(name, label, factor))| {
+            let mut case = spec.clone();
+            for f in &mut case.hand.fingers {
+                f.compensation = None;
+                let Some(h) = f.hysteresis.clone() else {
+                    continue;
+                };
+                if j == 0 {
+                    f.hysteresis = None;
+                } else if let Some(k) = factor {
+                    f.compensation = Some(CompensationSpec {
+                        enabled: true,
+                        thresholds: Some(h.thresholds),
+                        weights: Some(h.weights),
+                        initial: h.initial,
+                        width_scale: h.width_scale * k,
+                    });
+                }
+            }
+            let row = sc
+                .with_spec(case)
+                .map(|s| Row::run(Controller::RrcfHand, &s, keep_curves));
+            CompensationRow {
+                name,
+                label,
+                model_width_factor: factor,
+                row,
+            }
+        })
+        .collect()
+}
+
 /// One row's result on one sample of a sweep.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SampleResult {

@@ -205,3 +205,163 @@ fn the_pi_baseline_sees_the_same_true_finger() {
     }
     assert_eq!(plain, forces(zero));
 }
+
+/// The hand of scenarios/hysteretic-hand.toml: eight plays per finger.
+fn shipped() -> ScenarioSpec {
+    hysteretic_paper(8)
+}
+
+#[test]
+fn compare_has_the_compensation_rows_and_the_mismatched_ones_are_worse() {
+    // The exact model: Δ = 0 and no pressure disturbance, so that the exact inverse makes
+    // the finger eq. (5) again.
+    let mut spec = shipped();
+    spec.hand.disturbance.bias = 0.0;
+    spec.hand.disturbance.amplitude = 0.0;
+    for f in &mut spec.hand.fingers {
+        f.delta = [0.0, 0.0];
+    }
+    let sc = Scenario::resolve(spec).unwrap();
+    let rows = armhand::compare::compensation_rows(&sc, true);
+    let names: Vec<&str> = rows.iter().map(|r| r.name).collect();
+    assert_eq!(
+        names,
+        [
+            "memoryless",
+            "uncompensated",
+            "exact-inverse",
+            "inverse-width-0.5",
+            "inverse-width-1.5"
+        ]
+    );
+    let row = |j: usize| {
+        let r = rows[j].row.as_ref().unwrap();
+        assert!(
+            matches!(r.outcome, Outcome::Completed { .. }),
+            "{}",
+            r.outcome
+        );
+        r
+    };
+    let rms = |j: usize| row(j).figures.force_error_rms_n.unwrap();
+    let settled = |j: usize| row(j).figures.force_error_max_settled_n.unwrap();
+    // The exact inverse gives the memoryless run's force, sample by sample, to round-off …
+    let (m, e) = (
+        row(0).curves.as_ref().unwrap(),
+        row(2).curves.as_ref().unwrap(),
+    );
+    let worst = m
+        .force_error
+        .iter()
+        .zip(&e.force_error)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-12, "exact inverse − memoryless: {worst:e} N");
+    // … which the hysteresis alone does not …
+    assert!(rms(1) > 2.0 * rms(2), "{} vs {}", rms(1), rms(2));
+    // … and a mismatched inverse is worse than the exact one, both ways.
+    for j in [3, 4] {
+        assert!(
+            rms(j) > 2.0 * rms(2),
+            "{}: {} vs {}",
+            names[j],
+            rms(j),
+            rms(2)
+        );
+        assert!(settled(j) > settled(2), "{}", names[j]);
+    }
+    // The uncompensated row is the scenario as declared.
+    let plain = armhand::compare::Row::run(armhand::baseline::Controller::RrcfHand, &sc, false);
+    assert_eq!(plain.figures, row(1).figures);
+    // No hysteresis, no rows.
+    let paper = Scenario::paper();
+    assert!(armhand::compare::compensation_rows(&paper, false).is_empty());
+}
+
+#[test]
+fn on_the_papers_hand_every_compensation_row_completes() {
+    // With the paper's Δ = 0.02 and disturbance the exact inverse is not eq. (5) (the
+    // compensator inverts a_b, the plant is ã_b); the rows complete, and the figures are
+    // what docs/compare.md reports.
+    let sc = Scenario::resolve(shipped()).unwrap();
+    for r in armhand::compare::compensation_rows(&sc, false) {
+        let row = r.row.unwrap();
+        assert!(
+            matches!(row.outcome, Outcome::Completed { .. }),
+            "{}: {}",
+            r.name,
+            row.outcome
+        );
+        eprintln!(
+            "{}: rms {:e} settled {:e}",
+            r.name,
+            row.figures.force_error_rms_n.unwrap(),
+            row.figures.force_error_max_settled_n.unwrap()
+        );
+    }
+}
+
+#[test]
+fn compensation_bounds_are_field_errors() {
+    use armhand::rcf::hand::BranchRule;
+    use armhand::scenario::CompensationSpec;
+    fn comp(s: &mut ScenarioSpec) -> &mut CompensationSpec {
+        s.hand.fingers[1].compensation.as_mut().unwrap()
+    }
+    let with = |f: &dyn Fn(&mut ScenarioSpec)| {
+        let mut s = shipped();
+        s.hand.fingers[1].compensation = Some(CompensationSpec::default());
+        f(&mut s);
+        s
+    };
+    // The default model is the true hysteresis: valid.
+    assert!(Scenario::resolve(with(&|_| {})).is_ok());
+    let e = field_error(with(&|s| comp(s).width_scale = -0.5));
+    assert_eq!(
+        (e.field.as_str(), e.value.as_str(), e.bound.as_str()),
+        (
+            "hand.fingers[1].compensation.width_scale",
+            "-0.5",
+            "must be ≥ 0"
+        )
+    );
+    let e = field_error(with(&|s| comp(s).width_scale = f64::NAN));
+    assert_eq!(e.field, "hand.fingers[1].compensation.width_scale");
+    let e = field_error(with(&|s| comp(s).thresholds = Some(vec![0.5, 0.25])));
+    assert_eq!(e.field, "hand.fingers[1].compensation.weights");
+    assert!(e.bound.contains("both or neither"), "{e}");
+    let e = field_error(with(&|s| {
+        comp(s).thresholds = Some(vec![0.5, 0.25]);
+        comp(s).weights = Some(vec![0.01, 0.01]);
+    }));
+    assert_eq!(e.field, "hand.fingers[1].compensation.thresholds[1]");
+    assert!(e.bound.contains("ascending"), "{e}");
+    let e = field_error(with(&|s| {
+        comp(s).thresholds = Some(vec![0.5, 1.0]);
+        comp(s).weights = Some(vec![0.01, -0.2]);
+    }));
+    assert_eq!(
+        (e.field.as_str(), e.value.as_str()),
+        ("hand.fingers[1].compensation.weights[1]", "-0.2")
+    );
+    assert!(
+        e.bound.contains("> 0 on the operating (positive) branch"),
+        "{e}"
+    );
+    let e = field_error(with(&|s| comp(s).initial = Some(vec![9.0; 8])));
+    assert_eq!(e.field, "hand.fingers[1].compensation.initial[0]");
+    // Without a true hysteresis to inherit from, the model's plays are needed.
+    let e = field_error(with(&|s| s.hand.fingers[1].hysteresis = None));
+    assert_eq!(
+        (e.field.as_str(), e.value.as_str()),
+        ("hand.fingers[1].compensation.thresholds", "\"absent\"")
+    );
+    // The sign-of-error rule has no branch to invert on.
+    let e = field_error(with(&|s| s.hand.branch = BranchRule::SignOfError));
+    assert_eq!(e.field, "hand.fingers[1].compensation.enabled");
+    // Switched off, the section's bounds still hold and the run is the uncompensated one.
+    let off = with(&|s| comp(s).enabled = false);
+    let (_, m_off, _) = run(off);
+    let (_, m_plain, _) = run(shipped());
+    assert_eq!(m_off.force_error_rms(), m_plain.force_error_rms());
+}

@@ -261,6 +261,48 @@ pub fn table(r: &CheckReport, verbose: bool) -> String {
             }
         }
     }
+    if !r.hysteresis.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nhysteresis: condition (4) with the hysteresis, and the largest width scale ς it \
+certifies (bisection on the bound) beside the largest the simulations tolerate (sweep)"
+        );
+        let _ = writeln!(
+            s,
+            "  {:<12} {:<14} {:>8} {:>9} {:>11}  {:>19} {:>12}",
+            "finger", "", "ς", "figure", "certified", "ς certified", "ς simulated"
+        );
+        let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.4}"));
+        for h in &r.hysteresis {
+            for b in [&h.uncompensated, &h.compensated] {
+                let side = if b.compensated {
+                    format!("inverse ς_m={}", b.model_width_scale.unwrap_or(1.0))
+                } else {
+                    "uncompensated".to_string()
+                };
+                let range = match (b.width_scale_certified_low, b.width_scale_certified) {
+                    (Some(lo), Some(hi)) => format!("[{lo:.4}, {hi:.4}]"),
+                    _ => "none".to_string(),
+                };
+                let _ = writeln!(
+                    s,
+                    "  {:<12} {:<14} {:>8} {:>9.4} {:>11}  {:>19} {:>12}{}",
+                    h.name,
+                    side,
+                    h.width_scale,
+                    b.figure,
+                    if b.certified { "yes" } else { "no" },
+                    range,
+                    opt(b.width_scale_simulated),
+                    if b.consistent {
+                        ""
+                    } else {
+                        "  (below the certified ς: the certificate is not borne out)"
+                    }
+                );
+            }
+        }
+    }
     let counting = r
         .loops
         .iter()

@@ -365,3 +365,95 @@ fn compensation_bounds_are_field_errors() {
     let (_, m_plain, _) = run(shipped());
     assert_eq!(m_off.force_error_rms(), m_plain.force_error_rms());
 }
+
+mod certificate {
+    use super::*;
+    use armhand::check::hysteresis::{finger_hysteresis, hysteresis_figure};
+
+    /// A one-finger hand with a margin: Δ = 0.005 on the thumb (the memoryless figure
+    /// β Δ / a = 0.2175), eight plays of 0.002 N/kPa.
+    fn margin_spec() -> ScenarioSpec {
+        let mut spec = shipped();
+        spec.hand.fingers.truncate(1);
+        let f = &mut spec.hand.fingers[0];
+        f.delta = [0.005, 0.005];
+        f.hysteresis.as_mut().unwrap().weights = vec![0.002; 8];
+        // The declared Δ interval of the operating branch: [−0.005, 0.005].
+        spec.uncertainty.parameters = vec![UncertainParameter::interval(
+            "hand.fingers[0].delta[0]",
+            -0.005,
+            0.005,
+        )];
+        spec.uncertainty.follows_hand = false;
+        spec
+    }
+
+    #[test]
+    fn the_bound_is_the_hand_computed_one_and_bisection_sits_on_the_flip() {
+        let sc = Scenario::resolve(margin_spec()).unwrap();
+        let c = finger_hysteresis(&sc, 0).unwrap();
+        let (a, beta, d, sum) = (0.057468, 2.5, 0.005, 8.0 * 0.002);
+        assert_eq!(c.weights_abs_sum_n_per_kpa, sum);
+        let u = &c.uncompensated;
+        // ς Σ |w| at ς = 1, and condition (4)'s figure β (|Δ| + ς Σ |w|) / a.
+        assert!((u.lipschitz_n_per_kpa - sum).abs() < 1e-15);
+        let want = beta * (d + sum) / a;
+        assert!((u.figure - want).abs() < 1e-12, "{} vs {want}", u.figure);
+        assert_eq!(u.certified, want < 1.0);
+        // The largest certified ς: the closed form (a / β − Δ) / Σ |w| …
+        let star = (a / beta - d) / sum;
+        let got = u.width_scale_certified.unwrap();
+        assert!((got - star).abs() < 1e-9, "{got} vs {star}");
+        assert_eq!(u.width_scale_certified_low, Some(0.0));
+        // … where the condition flips: just below holds, just above fails.
+        let fig = |s: f64, comp: bool| hysteresis_figure(&sc, 0, s, comp).unwrap();
+        assert!(fig(got * (1.0 - 1e-6), false) < 1.0);
+        assert!(fig(got * (1.0 + 1e-6), false) > 1.0);
+        // The compensated interval's ends flip the compensated condition the same way.
+        let k = &c.compensated;
+        let (lo, hi) = (
+            k.width_scale_certified_low.unwrap(),
+            k.width_scale_certified.unwrap(),
+        );
+        assert!(lo < hi, "{lo} {hi}");
+        assert!(fig(hi * (1.0 - 1e-6), true) < 1.0 && fig(hi * (1.0 + 1e-6), true) > 1.0);
+        if lo > 0.0 {
+            assert!(fig(lo * (1.0 + 1e-6), true) < 1.0 && fig(lo * (1.0 - 1e-6), true) > 1.0);
+        }
+        // The compensated bound by hand: L(C) = a L(Γ_m⁻¹) = 2 − a / (a + Σ w) for positive
+        // weights; at ς = (ã / a) ς_m with ã = a + d the Δ = +d end cancels exactly, the
+        // Δ = −d end leaves Σ |w| |(1 + d/a) − (1 − d/a)| = 2 d Σ |w| / a.
+        let lc = 2.0 - a / (a + sum);
+        let cancel = (a + d) / a;
+        let want = beta * (d + 2.0 * d * sum / a * lc) / a;
+        assert!(
+            (fig(cancel, true) - want).abs() < 1e-12,
+            "{} vs {want}",
+            fig(cancel, true)
+        );
+        assert!(lo < cancel && cancel < hi);
+        eprintln!("{c:#?}");
+    }
+
+    #[test]
+    fn the_simulated_width_is_at_least_the_certified_one() {
+        let sc = Scenario::resolve(margin_spec()).unwrap();
+        let c = finger_hysteresis(&sc, 0).unwrap();
+        for side in [&c.uncompensated, &c.compensated] {
+            let cert = side.width_scale_certified.unwrap();
+            let sim = side.width_scale_simulated.unwrap();
+            assert!(
+                sim >= cert,
+                "compensated {}: simulated {sim} < certified {cert}",
+                side.compensated
+            );
+            assert!(side.consistent);
+        }
+    }
+
+    #[test]
+    fn a_memoryless_finger_has_no_certificate() {
+        let sc = Scenario::paper();
+        assert!(finger_hysteresis(&sc, 0).is_none());
+    }
+}

@@ -10,6 +10,7 @@
 pub mod arm;
 pub mod cert;
 pub mod hand;
+pub mod hysteresis;
 pub mod lmi;
 pub mod region;
 pub mod signals;
@@ -145,6 +146,11 @@ pub struct CheckReport {
     /// have certified are estimated only. Empty (and absent from the JSON) without one.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub not_done: Vec<String>,
+    /// Each hysteretic finger's condition (4) with its hysteresis, with and without the
+    /// model's inverse in front, and the largest width scale certified and simulated
+    /// ([`hysteresis`]). Empty (and absent from the JSON) without hysteretic fingers.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub hysteresis: Vec<hysteresis::FingerHysteresis>,
 }
 
 /// Sample sizes and the seed of the estimates.
@@ -182,7 +188,7 @@ impl Default for CheckSettings {
 }
 
 /// Every condition's id with a one-line summary; [`explain`] gives the long text.
-pub const CONDITIONS: [(&str, &str); 12] = [
+pub const CONDITIONS: [(&str, &str); 13] = [
     ("bezout", "A N + B D = T on test signals"),
     ("unimodular", "T invertible, stable, with a stable inverse"),
     (
@@ -215,6 +221,10 @@ pub const CONDITIONS: [(&str, &str); 12] = [
     (
         "branch",
         "the commanded pressure stays on the declared branch over the declared Δ",
+    ),
+    (
+        "robust-stability-hysteresis",
+        "condition (4) with the finger's hysteresis as a Lipschitz-bounded operator",
     ),
 ];
 
@@ -290,6 +300,15 @@ leaves the branch (its first samples or |c| = 1).",
 A2 P2 B2⁻¹ = β a / ((1 − β) a) = −β / (β − 1): for β in (2, 3) it is positive feedback of magnitude \
 1.5 to 2. The loop tracks exactly only while solved as an algebraic equation; with a one-sample delay the \
 iteration y_k = (β y_{k−1} − r) / (β − 1) grows by |β / (β − 1)| per step (findings §3).",
+        "robust-stability-hysteresis" => "Condition (4) for a hysteretic finger (docs/hysteresis.md, \
+docs/check.md): the true finger's deviation from the model is Δ_b I + H, H = ς Σ w_i F_(r_i) \
+Lipschitz with constant ς Σ |w_i| (each play is 1-Lipschitz), so condition (4) holds when \
+β (sup |Δ_b| + ς Σ |w_i|) / |a_b| < 1. With the model's PI inverse C in front, the deviation is \
+Δ_b I + (H − (ã_b/a_b) H_m) C, bounded by sup |Δ_b| + Σ_r |ς w_r − (ã_b/a_b) ς_m w^m_r| L(C), L(C) = |a_b| \
+times the inverse's weight sum. The figure is the declared configuration's (compensated when \
+[hand.fingers.compensation] is on); the items give both, the largest width scale ς each certifies \
+(bisection on the bound) and the largest a sweep of simulations tolerates (runs that complete with \
+the settled force error within 10 % of the reference's span).",
         _ => return None,
     })
 }
@@ -367,6 +386,18 @@ pub fn check_watched(
     for i in 0..sc.spec().hand.fingers.len() {
         loops.push(hand::check_finger(sc, i, settings, &run));
     }
+    let hysteresis: Vec<hysteresis::FingerHysteresis> = (0..sc.spec().hand.fingers.len())
+        .filter_map(|i| hysteresis::finger_hysteresis(sc, i))
+        .collect();
+    for h in &hysteresis {
+        let declared = sc.spec().hand.fingers[h.finger]
+            .compensation
+            .as_ref()
+            .is_some_and(|c| c.enabled);
+        loops[h.finger + 1]
+            .conditions
+            .push(hysteresis::condition(h, declared));
+    }
     let all_hold = loops
         .iter()
         .flat_map(|l| &l.conditions)
@@ -374,6 +405,7 @@ pub fn check_watched(
     let mut not_done = watch.cut.into_inner().unwrap_or_else(|e| e.into_inner());
     not_done.sort();
     CheckReport {
+        hysteresis,
         scenario: sc.spec().name.clone(),
         settings: *settings,
         loops,

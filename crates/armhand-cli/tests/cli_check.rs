@@ -449,3 +449,82 @@ fn check_json_is_the_same_on_either_linear_algebra_backend() {
         ]
     );
 }
+
+/// The names of docs/columns.md's tables (first column, in backticks).
+fn columns_vocabulary() -> std::collections::BTreeSet<String> {
+    let text = fs::read_to_string(root().join("docs/columns.md")).unwrap();
+    let mut names = std::collections::BTreeSet::new();
+    for line in text.lines().filter(|l| l.starts_with("| `")) {
+        let first = line.split(" | ").next().unwrap();
+        for part in first.split('`').skip(1).step_by(2) {
+            names.insert(part.to_string());
+        }
+    }
+    names
+}
+
+#[test]
+fn check_on_a_hysteretic_hand_certifies_the_width_scale_and_sweeps_it() {
+    let text = fs::read_to_string(root().join("scenarios/hysteretic-hand.toml")).unwrap();
+    let (r, code) = check_json(Some(&text));
+    // The declared hysteresis is not certified without compensation: a verdict against.
+    assert_eq!(code, 4);
+    let h = r["hysteresis"].as_array().unwrap();
+    assert_eq!(h.len(), 3);
+    let names = columns_vocabulary();
+    for f in h {
+        for k in f.as_object().unwrap().keys() {
+            assert!(
+                names.contains(k),
+                "hysteresis key {k} not in docs/columns.md"
+            );
+        }
+        for side in ["uncompensated", "compensated"] {
+            for k in f[side].as_object().unwrap().keys() {
+                assert!(names.contains(k), "{side} key {k} not in docs/columns.md");
+            }
+            // The certificate is sufficient: the sweep tolerates at least as much.
+            assert_eq!(f[side]["consistent"], true, "{f}");
+        }
+        // ς Σ |w| at ς = 1, and condition (4)'s figure with it.
+        let u = &f["uncompensated"];
+        let sum = f["weights_abs_sum_n_per_kpa"].as_f64().unwrap();
+        assert!((u["lipschitz_n_per_kpa"].as_f64().unwrap() - sum).abs() < 1e-15);
+        let (a, d) = (
+            f["model_gain_n_per_kpa"].as_f64().unwrap(),
+            f["delta_sup_n_per_kpa"].as_f64().unwrap(),
+        );
+        let want = 2.5 * (d + sum) / a;
+        assert!((u["figure"].as_f64().unwrap() - want).abs() < 1e-12);
+        let star = (a / 2.5 - d) / sum;
+        assert!((u["width_scale_certified"].as_f64().unwrap() - star).abs() < 1e-9);
+    }
+    // The counted condition, per finger, decided by the uncompensated side here.
+    for lp in 1..=3 {
+        let c = condition(&r, lp, "robust-stability-hysteresis");
+        assert_eq!(c["counts"], true);
+        assert_eq!(c["figure"], h[lp - 1]["uncompensated"]["figure"]);
+    }
+    // Without hysteresis, neither the key nor the condition.
+    let (p, _) = check_json(Some(
+        &fs::read_to_string(root().join("scenarios/beta3.toml")).unwrap(),
+    ));
+    assert!(p.get("hysteresis").is_none());
+    assert!(p["loops"][1]["conditions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|c| c["id"] != "robust-stability-hysteresis"));
+    // The terminal shows the table.
+    let out = armhand()
+        .arg("check")
+        .arg(root().join("scenarios/hysteretic-hand.toml"))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        stdout.contains("ς certified") && stdout.contains("ς simulated"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("inverse ς_m=1"), "{stdout}");
+}

@@ -327,8 +327,13 @@ def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pa
     ``armhand check --json`` prints (``program``, ``scenario``, ``settings``, ``all_hold`` — whether every
     counted condition holds —, ``loops`` — the arm's and each finger's conditions, each with
     its figure, bound and verdict —, ``arm_certificate``: the arm's condition (4) with its
-    lower bound, certified upper bound and what it covers; the CLI's ``not_done`` is there only
-    under ``--budget``, which this function does not take). ``seed``, ``pairs``,
+    lower bound, certified upper bound and what it covers; ``hysteresis``, only when a finger is
+    hysteretic: per such finger condition (4) with its hysteresis without and with the model's
+    PI inverse in front — ``uncompensated`` / ``compensated``, each with ``figure``,
+    ``certified``, ``width_scale_certified`` (the largest width scale the bound certifies, by
+    bisection), ``width_scale_certified_low``, ``width_scale_simulated`` (the largest a sweep
+    of simulated runs tolerates) and ``consistent`` (docs/check.md); the CLI's ``not_done`` is
+    there only under ``--budget``, which this function does not take). ``seed``, ``pairs``,
     ``certify_box`` and ``region_samples`` as the CLI's options. Releases the GIL (it takes about 9 s on 2 cores,
     most of it the arm's certificate; minutes with ``certify_box``)."""
     s = scenario or Scenario.default()

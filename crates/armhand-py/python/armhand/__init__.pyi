@@ -56,6 +56,12 @@ class RunResult:
     def to_polars(self) -> Any: ...
 
 def run(scenario: Optional[Scenario] = None) -> RunResult: ...
+# check()'s dict: program, scenario, settings, all_hold, loops, arm_certificate, and, with a
+# hysteretic finger, hysteresis: [{finger, name, model_gain_n_per_kpa, delta_sup_n_per_kpa,
+# width_scale, weights_abs_sum_n_per_kpa, tracking_tolerance_n, uncompensated, compensated}],
+# each side {compensated, model_width_scale?, lipschitz_n_per_kpa, figure, certified,
+# width_scale_certified, width_scale_certified_low, width_scale_simulated, sweep_max,
+# sweep_tolerated, consistent} (docs/columns.md).
 def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pairs: Optional[int] = None, certify_box: bool = False, region_samples: Optional[int] = None) -> Dict[str, Any]: ...
 
 class SweepResult:

@@ -247,7 +247,10 @@ fn hysteresis_effect(sc: &armhand::scenario::Scenario, with: &Metrics) -> Option
     }
     let mut spec = sc.spec().clone();
     for f in &mut spec.hand.fingers {
+        // Eq. (5): no hysteresis and no compensator (a compensator inheriting its model
+        // from the hysteresis would have none).
         f.hysteresis = None;
+        f.compensation = None;
     }
     let plain = sc.with_spec(spec).ok()?;
     let mut without = Metrics::for_scenario(&plain);
@@ -277,6 +280,18 @@ fn hysteresis_effect(sc: &armhand::scenario::Scenario, with: &Metrics) -> Option
     }
     if !o.is_completed() {
         let _ = writeln!(t, "  (without hysteresis the run ends: {o})");
+    }
+    let compensated: Vec<&str> = fingers
+        .iter()
+        .filter(|f| f.compensation.as_ref().is_some_and(|c| c.enabled))
+        .map(|f| f.name.as_str())
+        .collect();
+    if !compensated.is_empty() {
+        let _ = writeln!(
+            t,
+            "  (with: the PI inverse of the model's hysteresis in front of {}; without: eq. 5, no compensator)",
+            compensated.join(", ")
+        );
     }
     Some(t)
 }

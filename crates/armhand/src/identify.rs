@@ -48,9 +48,12 @@
 //! numbers come from ChaCha20 seeded with the seed, drawn in a fixed order (finger, sweep,
 //! `ε`, then one `z` per reading), so a seed gives the same data on every machine.
 
+pub mod pi;
+
 use crate::finger::{Branch, FingerGains};
-use crate::scenario::{Scenario, ScenarioError, ScenarioSpec};
+use crate::scenario::{HysteresisSpec, Scenario, ScenarioError, ScenarioSpec};
 use crate::uncertainty::{ParamId, UncertainParameter};
+pub use pi::{HysteresisModel, LackOfFit, ModelFit, PiFit, PiIntervals, PiSettings};
 use rand::SeedableRng;
 use rand_chacha::ChaCha20Rng;
 use rand_distr::{Distribution as _, StandardNormal};
@@ -149,8 +152,10 @@ pub struct Settings {
     /// default 10⁻⁶.
     pub origin_alpha: f64,
     /// Significance level of the lack-of-fit (residuals within the noise) and drift tests,
-    /// in (0, 1); default 0.01.
+    /// in (0, 1); default 0.01; also the level of the hysteresis models' lack-of-fit tests.
     pub noise_alpha: f64,
+    /// The Prandtl–Ishlinskii fit's grid and bootstrap ([`pi`]).
+    pub pi: PiSettings,
 }
 
 impl Default for Settings {
@@ -160,6 +165,7 @@ impl Default for Settings {
             delta_quantile: 0.95,
             origin_alpha: 1e-6,
             noise_alpha: 0.01,
+            pi: PiSettings::default(),
         }
     }
 }
@@ -520,7 +526,9 @@ pub struct BranchFit {
     pub residual_rms: f64,
     /// `s = √(Σ r² / (n − 1))`, N.
     pub residual_std: f64,
-    /// The through-origin test (passed: a rejected branch is an error).
+    /// The through-origin test (passed: a rejected branch is an error, except on a finger
+    /// whose lack-of-fit test chooses a hysteresis loop, [`FingerFit::pi`]: its branches are
+    /// offset from the origin by the loop, and the rejected test is kept as evidence).
     pub origin: OriginTest,
     /// The per-sweep fits.
     pub sweeps: SweepSpread,
@@ -558,6 +566,9 @@ pub struct FingerFit {
     pub positive: BranchFit,
     /// The negative branch (`v < 0`).
     pub negative: BranchFit,
+    /// The Prandtl–Ishlinskii fit and the three hysteresis models' comparison, when the
+    /// finger has rising and falling readings ([`pi`]).
+    pub pi: Option<PiFit>,
 }
 
 impl FingerFit {
@@ -608,7 +619,7 @@ impl Settings {
         if !(self.noise_alpha > 0.0 && self.noise_alpha < 1.0) {
             return bad("noise_alpha", self.noise_alpha, "must lie in (0, 1)");
         }
-        Ok(())
+        self.pi.validate()
     }
 }
 
@@ -1032,8 +1043,38 @@ pub fn identify(
                 sweep: sel.iter().map(|r| r.sweep).collect(),
             }
         };
-        let positive = fit_branch(label, Branch::Positive, &points(|v| v > 0.0), settings)?;
-        let negative = fit_branch(label, Branch::Negative, &points(|v| v < 0.0), settings)?;
+        let all: Vec<&Reading> = rs.iter().map(|r| r.1).collect();
+        let pi = pi::fit_pi(
+            label,
+            &all,
+            settings.confidence,
+            settings.noise_alpha,
+            &settings.pi,
+        );
+        // A hysteretic finger's branches are not lines through the origin (a play's output
+        // is offset from its input): when the lack-of-fit test chooses a loop, a rejected
+        // through-origin test is kept as evidence, not an error.
+        let hysteretic = pi
+            .as_ref()
+            .is_some_and(|p| p.lack_of_fit.chosen != HysteresisModel::None);
+        let branch = |b: Branch, keep: fn(f64) -> bool| {
+            let p = points(keep);
+            match fit_branch(label, b, &p, settings) {
+                Err(IdentifyError::NotThroughOrigin { evidence, .. }) if hysteretic => {
+                    let off = Settings {
+                        origin_alpha: 0.0,
+                        ..*settings
+                    };
+                    fit_branch(label, b, &p, &off).map(|mut f| {
+                        f.origin = evidence;
+                        f
+                    })
+                }
+                other => other,
+            }
+        };
+        let positive = branch(Branch::Positive, |v| v > 0.0)?;
+        let negative = branch(Branch::Negative, |v| v < 0.0)?;
         let zero: Vec<f64> = rs
             .iter()
             .filter(|r| r.1.pressure == 0.0)
@@ -1058,6 +1099,7 @@ pub fn identify(
             },
             positive,
             negative,
+            pi,
         });
     }
     Ok(Identification {
@@ -1351,6 +1393,25 @@ pub struct SynthError {
 ///
 /// A parameter out of range, a non-finite gain, or more than [`MAX_READINGS`] readings.
 pub fn synthesize(truth: &[FingerGains], spec: &SynthSpec) -> Result<Vec<Reading>, SynthError> {
+    synthesize_pi(truth, &[], spec)
+}
+
+/// As [`synthesize`], with finger `i`'s force also `ς Σ_j w_j F_{r_j}[v]` from
+/// `hysteresis[i]` (a missing or `None` entry: no plays; the section's `initial` is the
+/// run's, not the protocol's, and is not used). With any plays, each sweep has a rising and
+/// a falling pass, and the plays start every sweep at the top of their bands, `z_j = from
+/// + r_j` (as after the previous sweep's falling pass; [`pi`]'s convention). The plays draw
+/// no random numbers: without them the data are [`synthesize`]'s, number for number.
+///
+/// # Errors
+///
+/// As [`synthesize`], and a hysteresis section whose thresholds or weights are not finite,
+/// negative thresholds, or lists of different lengths (`hysteresis`).
+pub fn synthesize_pi(
+    truth: &[FingerGains],
+    hysteresis: &[Option<&HysteresisSpec>],
+    spec: &SynthSpec,
+) -> Result<Vec<Reading>, SynthError> {
     let bad = |field: &'static str, value: String, bound: &str| SynthError {
         field,
         value,
@@ -1385,7 +1446,54 @@ pub fn synthesize(truth: &[FingerGains], spec: &SynthSpec) -> Result<Vec<Reading
     {
         return Err(bad("gains", format!("{truth:?}"), "must be finite"));
     }
-    let passes = if spec.hysteresis.is_some() { 2 } else { 1 };
+    let mut plays: Vec<Vec<(crate::hysteresis::Play, f64)>> = Vec::with_capacity(truth.len());
+    for i in 0..truth.len() {
+        let mut row = Vec::new();
+        if let Some(Some(h)) = hysteresis.get(i) {
+            if h.weights.len() != h.thresholds.len() {
+                return Err(bad(
+                    "hysteresis",
+                    format!("{} weights", h.weights.len()),
+                    &format!(
+                        "finger {}: one weight per threshold ({} thresholds)",
+                        i + 1,
+                        h.thresholds.len()
+                    ),
+                ));
+            }
+            if !(h.width_scale.is_finite() && h.width_scale >= 0.0) {
+                return Err(bad(
+                    "hysteresis",
+                    h.width_scale.to_string(),
+                    "the width scale must be finite and ≥ 0",
+                ));
+            }
+            for (&r, &w) in h.thresholds.iter().zip(&h.weights) {
+                if !w.is_finite() {
+                    return Err(bad("hysteresis", w.to_string(), "a weight must be finite"));
+                }
+                let p = crate::hysteresis::Play::new(
+                    r,
+                    pi::sweep_start(rising[0], Direction::Rising, r),
+                )
+                .map_err(|_| {
+                    bad(
+                        "hysteresis",
+                        r.to_string(),
+                        "a threshold must be finite and ≥ 0 kPa",
+                    )
+                })?;
+                row.push((p, h.width_scale * w));
+            }
+        }
+        plays.push(row);
+    }
+    let any_plays = plays.iter().any(|p| !p.is_empty());
+    let passes = if spec.hysteresis.is_some() || any_plays {
+        2
+    } else {
+        1
+    };
     let total = (truth.len() as f64) * (spec.sweeps as f64) * (passes * rising.len()) as f64;
     if total > MAX_READINGS as f64 {
         return Err(bad(
@@ -1398,24 +1506,32 @@ pub fn synthesize(truth: &[FingerGains], spec: &SynthSpec) -> Result<Vec<Reading
     let mut out = Vec::with_capacity(total as usize);
     let half = 0.5 * spec.hysteresis.unwrap_or(0.0);
     for (i, g) in truth.iter().enumerate() {
+        let finger_plays = &mut plays[i];
         for sweep in 1..=spec.sweeps as u64 {
             let z: f64 = StandardNormal.sample(&mut rng);
             let scale = 1.0 + spec.drift * z;
+            for (p, _) in finger_plays.iter_mut() {
+                crate::operator::CausalOperator::reset(p);
+            }
             let mut pass = |out: &mut Vec<Reading>, v: f64, direction: Direction, offset: f64| {
                 let z: f64 = StandardNormal.sample(&mut rng);
                 let gain = g.on(Branch::of(v)) * scale;
+                let mut h = 0.0;
+                for (p, w) in finger_plays.iter_mut() {
+                    h += *w * crate::operator::CausalOperator::step(p, &v);
+                }
                 out.push(Reading {
                     finger: i as u64 + 1,
                     sweep,
                     direction,
                     pressure: v,
-                    force: gain * v + offset + spec.noise * z,
+                    force: gain * v + h + offset + spec.noise * z,
                 });
             };
             for &v in &rising {
                 pass(&mut out, v, Direction::Rising, -half);
             }
-            if spec.hysteresis.is_some() {
+            if passes == 2 {
                 for &v in rising.iter().rev() {
                     pass(&mut out, v, Direction::Falling, half);
                 }

@@ -12,9 +12,10 @@ use crate::summary::{Program, PROGRAM};
 use crate::{plot_identify, scenario_file, Failure};
 use armhand::finger::Branch;
 use armhand::identify::{
-    apply_to_scenario, identify as fit, infer_directions, synthesize, BranchFit, DeltaChoice,
-    Direction, FTest, FingerFit, Hysteresis, Identification, IdentifyError, NoiseTest, Protocol,
-    Reading, Settings, SynthSpec, TrueDeviation, MIN_BRANCH_PRESSURES, MIN_BRANCH_READINGS,
+    apply_to_scenario, identify as fit, infer_directions, synthesize_pi, BranchFit, DeltaChoice,
+    Direction, FTest, FingerFit, Hysteresis, HysteresisModel, Identification, IdentifyError,
+    NoiseTest, PiFit, PiSettings, Protocol, Reading, Settings, SynthSpec, TrueDeviation,
+    MIN_BRANCH_PRESSURES, MIN_BRANCH_READINGS,
 };
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -87,9 +88,34 @@ pub struct IdentifyArgs {
     /// Significance level of the lack-of-fit (residuals within the noise) and drift tests.
     #[arg(long, default_value_t = 0.01, allow_negative_numbers = true, value_parser = crate::args::level)]
     pub noise_alpha: f64,
+    /// Number of thresholds of the Prandtl–Ishlinskii fit's grid (r_i = i · span · range / n,
+    /// i = 1 … n), 1 ..= 256.
+    #[arg(long, default_value_t = 8, allow_negative_numbers = true, value_parser = crate::args::whole_usize::<1, 256>)]
+    pub pi_thresholds: usize,
+    /// The grid's largest threshold as a fraction of the finger's pressure range, in (0, 1].
+    #[arg(long, default_value_t = 0.25, allow_negative_numbers = true, value_parser = pi_span)]
+    pub pi_span: f64,
+    /// Bootstrap replicates (whole sweeps resampled) of the PI fit's intervals, 1 ..= 100000.
+    #[arg(long, default_value_t = 1000, allow_negative_numbers = true, value_parser = crate::args::whole_usize::<1, 100_000>)]
+    pub bootstrap: usize,
+    /// Seed of the bootstrap's ChaCha20 generator.
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = crate::args::seed)]
+    pub bootstrap_seed: u64,
     /// Print nothing on success.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// `--pi-span`: a real number in (0, 1].
+fn pi_span(s: &str) -> Result<f64, String> {
+    let v = crate::args::real(s)?;
+    if v > 0.0 && v <= 1.0 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "{v} is out of range: must lie in (0, 1] (a fraction of the pressure range)"
+        ))
+    }
 }
 
 /// Arguments of `armhand synth`.
@@ -115,6 +141,12 @@ pub struct SynthArgs {
     /// pass offset by −H/2 and the falling by +H/2.
     #[arg(long, allow_negative_numbers = true)]
     pub hysteresis: Option<f64>,
+    /// Draw each finger's hysteresis from the scenario's `[hand.fingers.hysteresis]`
+    /// (Prandtl–Ishlinskii: force + ς Σ w_i F_{r_i}[p]); each sweep then also has a falling
+    /// pass, and the plays start every sweep at the top of their bands (as after the
+    /// previous sweep's falling pass).
+    #[arg(long)]
+    pub pi: bool,
     /// The CSV file to write (`-`: standard output).
     #[arg(long, default_value = "data.csv")]
     pub out: PathBuf,
@@ -463,6 +495,10 @@ struct Definitions {
     noise_test: &'static str,
     drift_test: &'static str,
     hysteresis: &'static str,
+    pi: &'static str,
+    pi_start: &'static str,
+    pi_intervals: &'static str,
+    lack_of_fit: &'static str,
     direction: &'static str,
 }
 
@@ -478,6 +514,10 @@ const DEFINITIONS: Definitions = Definitions {
     noise_test: "lack-of-fit F-test: readings at equal pressure and direction form a group; F = [Σ n_g (ȳ_g − a p_g)²/(G − 1)] / [ΣΣ(y − ȳ_g)²/(n − G)]; the residuals are within the noise when p ≥ noise_alpha",
     drift_test: "one common slope against one slope per sweep: F = [Σ_k S_k (a_k − a)²/(K − 1)] / [ΣΣ(y − a_k p)²/(n − K)], S_k = Σ_k p²; drift when p < noise_alpha, and then the pooled interval understates the uncertainty",
     hysteresis: "least squares y = a p + (w/2) s, s = −1 rising and +1 falling: w is the loop's width (falling minus rising force, N), interval by Student t with n − 2 degrees of freedom; largest gap = max over pressures of |mean falling − mean rising force|",
+    pi: "Prandtl–Ishlinskii per finger over all its readings: force = a_1 p⁺ + a_2 p⁻ + Σ w_i F_{r_i}[p], thresholds r_i = i · span · (p_max − p_min) / n (i = 1 … n; r = 0 is collinear with the gains), weights w_i ≥ 0 and the gains free by non-negative least squares (Lawson–Hanson); width W = 2 Σ w_i r_i (N), the constant-width equivalent",
+    pi_start: "every sweep starts with every play at the far edge of its band from the sweep's first move: z_i = p_0 + r_i for a rising-first sweep (the state a previous sweep's falling pass leaves), p_0 − r_i for a falling-first one; the plays run over the sweep's readings in file order",
+    pi_intervals: "bootstrap over sweeps: B resamples of the finger's sweeps with replacement (ChaCha20, the seed, stream = finger label), the fit repeated; percentile intervals (linear interpolation) of each weight, gain and W",
+    lack_of_fit: "three nested models by unconstrained least squares on all the finger's readings: none (p⁺, p⁻), width (+ s/2), pi (+ the plays); F = [(RSS_small − RSS_big)/(q_big − q_small)] / [RSS_big/(N − q_big)], q the rank; chosen: pi if pi_vs_width rejects at noise_alpha, else width if width_vs_none rejects, else none",
     direction: "from the direction column, or inferred: a reading is rising when its pressure is above the previous reading's in its sweep, falling when below; at an equal pressure the next change decides",
 };
 
@@ -695,6 +735,49 @@ struct FingerJson<'a> {
     zero_pressure: ZeroJson,
     positive: BranchJson,
     negative: BranchJson,
+    pi: Option<PiJson>,
+}
+
+#[derive(Serialize)]
+struct BootstrapJson {
+    replicates: usize,
+    failed: usize,
+    seed: u64,
+}
+
+#[derive(Serialize)]
+struct ModelJson {
+    model: &'static str,
+    parameters: usize,
+    rss_n2: f64,
+    residual_std_n: f64,
+}
+
+#[derive(Serialize)]
+struct LackOfFitJson {
+    readings: usize,
+    models: Vec<ModelJson>,
+    width_vs_none: FTestJson,
+    pi_vs_width: FTestJson,
+    pi_vs_none: FTestJson,
+    chosen: &'static str,
+}
+
+#[derive(Serialize)]
+struct PiJson {
+    readings: usize,
+    sweeps: usize,
+    thresholds_kpa: Vec<f64>,
+    weights_n_per_kpa: Vec<f64>,
+    weight_intervals_n_per_kpa: Option<Vec<[f64; 2]>>,
+    gains_n_per_kpa: [f64; 2],
+    gain_intervals_n_per_kpa: Option<[[f64; 2]; 2]>,
+    width_n: f64,
+    width_interval_n: Option<[f64; 2]>,
+    active_weights: usize,
+    residual_rms_n: f64,
+    bootstrap: Option<BootstrapJson>,
+    lack_of_fit: LackOfFitJson,
 }
 
 #[derive(Serialize)]
@@ -704,6 +787,7 @@ struct ScenarioJson<'a> {
     delta: &'static str,
     true_delta: &'static str,
     fingers: Vec<[f64; 2]>,
+    hysteresis_written: Vec<bool>,
     delta_bounds_n_per_kpa: Vec<[f64; 2]>,
     true_delta_n_per_kpa: Vec<[f64; 2]>,
     name: &'a str,
@@ -720,6 +804,10 @@ struct IdentifyJson<'a> {
     delta_quantile: f64,
     origin_alpha: f64,
     noise_alpha: f64,
+    pi_thresholds: usize,
+    pi_span: f64,
+    bootstrap: usize,
+    bootstrap_seed: u64,
     definitions: Definitions,
     fingers: Vec<FingerJson<'a>>,
     all_within_noise: bool,
@@ -915,6 +1003,8 @@ fn table(
         );
     }
 
+    pi_table(&mut s, id, names);
+
     // Verdicts, said plainly.
     let _ = writeln!(s);
     let mut misfits = 0;
@@ -937,6 +1027,14 @@ fn table(
                     h.width
                 ),
                 _ => String::new(),
+            };
+            let loop_note = match &id.fingers[i].pi {
+                Some(p) if p.lack_of_fit.chosen == HysteresisModel::PrandtlIshlinskii => format!(
+                    "{loop_note} The Prandtl–Ishlinskii fit (W = {:.3e} N, residual std {:.3e} N) \
+                     is the model the lack-of-fit test chose.",
+                    p.width, p.lack_of_fit.models[2].residual_std
+                ),
+                _ => loop_note,
             };
             let _ = writeln!(
                 s,
@@ -1007,6 +1105,115 @@ fn table(
     s
 }
 
+/// The Prandtl–Ishlinskii fit and the lack-of-fit table of each finger that has one.
+fn pi_table(s: &mut String, id: &Identification, names: &[String]) {
+    let conf = 100.0 * id.settings.confidence;
+    for (f, name) in id.fingers.iter().zip(names) {
+        let Some(p) = &f.pi else { continue };
+        let iv = p.intervals.as_ref();
+        let _ = writeln!(
+            s,
+            "\nPrandtl–Ishlinskii, {name}: force = a₁ p⁺ + a₂ p⁻ + Σ w_i F_r_i[p], w_i ≥ 0; {} \
+             readings, {} sweeps; {}",
+            p.readings,
+            p.sweeps,
+            match iv {
+                Some(i) => format!(
+                    "{conf} % intervals by a bootstrap over sweeps (B = {}, seed {}{})",
+                    i.replicates,
+                    i.seed,
+                    if i.failed > 0 {
+                        format!(", {} failed", i.failed)
+                    } else {
+                        String::new()
+                    }
+                ),
+                None => "no intervals (one sweep)".to_string(),
+            }
+        );
+        let cell = |v: f64, b: Option<[f64; 2]>| match b {
+            Some(b) => format!("{v:>12.4e}   [{:.4e}, {:.4e}]", b[0], b[1]),
+            None => format!("{v:>12.4e}"),
+        };
+        let _ = writeln!(s, "  {:<14} {:>12}   {conf} % interval", "", "estimate");
+        let _ = writeln!(
+            s,
+            "  {:<14} {} N/kPa",
+            "a₁",
+            cell(p.gains.positive, iv.map(|i| i.gains[0]))
+        );
+        let _ = writeln!(
+            s,
+            "  {:<14} {} N/kPa",
+            "a₂",
+            cell(p.gains.negative, iv.map(|i| i.gains[1]))
+        );
+        for (k, (r, w)) in p.thresholds.iter().zip(&p.weights).enumerate() {
+            let _ = writeln!(
+                s,
+                "  {:<14} {} N/kPa",
+                format!("w (r = {r:.4})"),
+                cell(*w, iv.map(|i| i.weights[k]))
+            );
+        }
+        let _ = writeln!(
+            s,
+            "  {:<14} {} N   (2 Σ w_i r_i; {} of {} weights > 0; residual RMS {:.3e} N)",
+            "width W",
+            cell(p.width, iv.map(|i| i.width)),
+            p.active,
+            p.weights.len(),
+            p.residual_rms
+        );
+        let l = &p.lack_of_fit;
+        let _ = writeln!(
+            s,
+            "  lack of fit (nested least squares, α = {}):",
+            id.settings.noise_alpha
+        );
+        let _ = writeln!(
+            s,
+            "    {:<6} {:>6} {:>14} {:>14}   F-test against the model above",
+            "model", "params", "RSS (N²)", "resid. std"
+        );
+        for (k, m) in l.models.iter().enumerate() {
+            let test = match k {
+                1 => Some(&l.width_vs_none),
+                2 => Some(&l.pi_vs_width),
+                _ => None,
+            };
+            let t = test.map_or(String::new(), |t| {
+                format!(
+                    "F = {} on {:?}, {}{}",
+                    t.f.map_or("∞".to_string(), |f| format!("{f:.4}")),
+                    t.dof,
+                    p_text(t.p_value),
+                    if t.rejected { " (better)" } else { "" }
+                )
+            });
+            let _ = writeln!(
+                s,
+                "    {:<6} {:>6} {:>14} {:>14}   {t}",
+                m.model.name(),
+                m.parameters,
+                format!("{:.5e}", m.rss),
+                format!("{:.4e} N", m.residual_std)
+            );
+        }
+        let _ = writeln!(
+            s,
+            "  chosen: {}",
+            match l.chosen {
+                HysteresisModel::None => "none (eq. 5; no loop beyond the noise)",
+                HysteresisModel::ConstantWidth =>
+                    "width (a loop of constant width; the plays add nothing beyond it)",
+                HysteresisModel::PrandtlIshlinskii =>
+                    "pi (the plays explain what a constant width does not)",
+            }
+        );
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // The commands.
 
@@ -1048,6 +1255,12 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
         delta_quantile: args.delta_quantile,
         origin_alpha: args.origin_alpha,
         noise_alpha: args.noise_alpha,
+        pi: PiSettings {
+            thresholds: args.pi_thresholds,
+            span: args.pi_span,
+            bootstrap: args.bootstrap,
+            seed: args.bootstrap_seed,
+        },
     };
     let id = fit(&data.readings, &settings)
         .map_err(|e| Failure::BadInput(explain(&e, &label, &data, &names)))?;
@@ -1083,7 +1296,7 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
              # the data is hand.fingers[k]);\n\
              # hand.fingers[i].delta: {};\n\
              # [uncertainty]: hand.fingers[i].delta[b] in [−Δ, Δ], Δ = {}\n\
-             # (see identify.json).\n",
+             # (see identify.json).{}\n",
             match truth {
                 TrueDeviation::AtBound => "+Δ, the true gains at the edge of the identified set",
                 TrueDeviation::Keep => "as in the base scenario",
@@ -1093,6 +1306,12 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
                 DeltaChoice::Max => "max_k |a_k − a|".to_string(),
                 DeltaChoice::Quantile =>
                     format!("the {} quantile of |a_k − a|", args.delta_quantile),
+            },
+            if id.fingers.iter().any(|f| chose_pi(f)) {
+                "\n# A finger whose lack-of-fit test chose PI has the PI fit's gains and its\n\
+                 # [hand.fingers.hysteresis] (thresholds, weights ≥ 0, initial 0, width_scale 1)."
+            } else {
+                ""
             }
         );
         text.push_str(&scenario_file::commented_toml(&spec));
@@ -1138,6 +1357,10 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
         delta_quantile: settings.delta_quantile,
         origin_alpha: settings.origin_alpha,
         noise_alpha: settings.noise_alpha,
+        pi_thresholds: settings.pi.thresholds,
+        pi_span: settings.pi.span,
+        bootstrap: settings.pi.bootstrap,
+        bootstrap_seed: settings.pi.seed,
         definitions: DEFINITIONS,
         fingers: id
             .fingers
@@ -1162,6 +1385,7 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
                 TrueDeviation::Zero => "zero",
             },
             fingers: spec.hand.fingers.iter().map(|f| f.gains).collect(),
+            hysteresis_written: id.fingers.iter().map(chose_pi).collect(),
             delta_bounds_n_per_kpa: id
                 .fingers
                 .iter()
@@ -1227,6 +1451,52 @@ fn finger_json<'a>(f: &FingerFit, name: &'a str) -> FingerJson<'a> {
         },
         positive: (&f.positive).into(),
         negative: (&f.negative).into(),
+        pi: f.pi.as_ref().map(pi_json),
+    }
+}
+
+/// Whether the finger's lack-of-fit test chose the PI model.
+fn chose_pi(f: &FingerFit) -> bool {
+    f.pi.as_ref()
+        .is_some_and(|p| p.lack_of_fit.chosen == HysteresisModel::PrandtlIshlinskii)
+}
+
+fn pi_json(p: &PiFit) -> PiJson {
+    let l = &p.lack_of_fit;
+    PiJson {
+        readings: p.readings,
+        sweeps: p.sweeps,
+        thresholds_kpa: p.thresholds.clone(),
+        weights_n_per_kpa: p.weights.clone(),
+        weight_intervals_n_per_kpa: p.intervals.as_ref().map(|i| i.weights.clone()),
+        gains_n_per_kpa: [p.gains.positive, p.gains.negative],
+        gain_intervals_n_per_kpa: p.intervals.as_ref().map(|i| i.gains),
+        width_n: p.width,
+        width_interval_n: p.intervals.as_ref().map(|i| i.width),
+        active_weights: p.active,
+        residual_rms_n: p.residual_rms,
+        bootstrap: p.intervals.as_ref().map(|i| BootstrapJson {
+            replicates: i.replicates,
+            failed: i.failed,
+            seed: i.seed,
+        }),
+        lack_of_fit: LackOfFitJson {
+            readings: l.readings,
+            models: l
+                .models
+                .iter()
+                .map(|m| ModelJson {
+                    model: m.model.name(),
+                    parameters: m.parameters,
+                    rss_n2: m.rss,
+                    residual_std_n: m.residual_std,
+                })
+                .collect(),
+            width_vs_none: (&l.width_vs_none).into(),
+            pi_vs_width: (&l.pi_vs_width).into(),
+            pi_vs_none: (&l.pi_vs_none).into(),
+            chosen: l.chosen.name(),
+        },
     }
 }
 
@@ -1251,6 +1521,21 @@ pub fn synth_csv(readings: &[Reading]) -> String {
 pub fn synth(args: &SynthArgs) -> Result<(), Failure> {
     let sc = scenario_file::load(args.scenario.as_deref())?;
     let truth: Vec<_> = sc.spec().hand.fingers.iter().map(|f| f.truth()).collect();
+    let sections: Vec<_> = sc
+        .spec()
+        .hand
+        .fingers
+        .iter()
+        .map(|f| f.hysteresis.as_ref())
+        .collect();
+    if args.pi && sections.iter().all(Option::is_none) {
+        return Err(Failure::BadInput(format!(
+            "synth --pi: scenario \"{}\" has no [hand.fingers.hysteresis] section; declare \
+             one under a [[hand.fingers]] (docs/hysteresis.md)",
+            sc.spec().name
+        )));
+    }
+    let pis: &[Option<&armhand::scenario::HysteresisSpec>] = if args.pi { &sections } else { &[] };
     let spec = SynthSpec {
         protocol: Protocol::PAPER,
         sweeps: usize::try_from(args.sweeps)
@@ -1260,7 +1545,7 @@ pub fn synth(args: &SynthArgs) -> Result<(), Failure> {
         hysteresis: args.hysteresis,
         seed: args.seed,
     };
-    let readings = synthesize(&truth, &spec)
+    let readings = synthesize_pi(&truth, pis, &spec)
         .map_err(|e| Failure::BadInput(format!("synth: --{} {}: {}", e.field, e.value, e.bound)))?;
     if args.out.as_os_str() == "-" {
         // Standard output: the data themselves, nothing else.
@@ -1271,7 +1556,7 @@ pub fn synth(args: &SynthArgs) -> Result<(), Failure> {
     set.add(&name, synth_csv(&readings));
     set.commit(&dir)?;
     if !args.quiet {
-        let passes = if spec.hysteresis.is_some() {
+        let passes = if spec.hysteresis.is_some() || args.pi {
             "a rising pass −16 → 40 kPa and a falling pass 40 → −16 kPa"
         } else {
             "one rising pass −16 → 40 kPa"
@@ -1302,10 +1587,31 @@ pub fn synth(args: &SynthArgs) -> Result<(), Failure> {
                 None => "0".to_string(),
             }
         );
-        for (f, g) in sc.spec().hand.fingers.iter().zip(&truth) {
+        if args.pi {
             let _ = writeln!(
                 s,
-                "  {:<10} true a₁ = {:.6e}, a₂ = {:.6e} N/kPa",
+                "hysteresis: + ς Σ w_i F_r_i[p] from [hand.fingers.hysteresis], the plays at the \
+                 top of their bands at each sweep's start (z_i = −16 kPa + r_i)"
+            );
+        }
+        for (f, g) in sc.spec().hand.fingers.iter().zip(&truth) {
+            let plays = match (&f.hysteresis, args.pi) {
+                (Some(h), true) => format!(
+                    "; {} plays, ς = {}, W = 2 ς Σ w_i r_i = {:.4e} N",
+                    h.thresholds.len(),
+                    h.width_scale,
+                    2.0 * h.width_scale
+                        * h.thresholds
+                            .iter()
+                            .zip(&h.weights)
+                            .map(|(r, w)| r * w)
+                            .sum::<f64>()
+                ),
+                _ => String::new(),
+            };
+            let _ = writeln!(
+                s,
+                "  {:<10} true a₁ = {:.6e}, a₂ = {:.6e} N/kPa{plays}",
                 f.name, g.positive, g.negative
             );
         }
@@ -1350,7 +1656,7 @@ mod tests {
             hysteresis: Some(0.01),
             ..SynthSpec::default()
         };
-        let r = synthesize(&truth, &spec).unwrap();
+        let r = armhand::identify::synthesize(&truth, &spec).unwrap();
         let text = synth_csv(&r);
         let back = parse_data("x.csv", text.as_bytes(), &names()).unwrap();
         assert_eq!(back.readings, r);

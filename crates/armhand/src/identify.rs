@@ -1181,7 +1181,10 @@ pub enum TrueDeviation {
     Zero,
 }
 
-/// `base` with the identified model gains in `hand.fingers[i].gains`, the true-plant
+/// `base` with the identified model gains in `hand.fingers[i].gains` (for a finger whose
+/// lack-of-fit test chooses PI, the PI fit's gains, and its `[hand.fingers.hysteresis]`:
+/// the thresholds, the weights, `initial` the virgin state 0 and `width_scale = 1`; other
+/// fingers keep the base's section), the true-plant
 /// deviations set by `truth`, and, for each gain with `Δ > 0`, the interval `[−Δ, Δ]` for
 /// `hand.fingers[i].delta[b]` in `[uncertainty]` (an entry of the same name is replaced in
 /// place, others are kept, new ones appended; a gain whose `Δ` is round-off, at most
@@ -1209,9 +1212,26 @@ pub fn apply_to_scenario(
     // Declare the set this hand has before editing it.
     spec.uncertainty = spec.uncertainty.for_fingers(spec.hand.fingers.len());
     for (index, (f, fit)) in spec.hand.fingers.iter_mut().zip(&id.fingers).enumerate() {
+        // A finger whose lack-of-fit test chooses PI gets the PI fit's gains (the plays
+        // carry part of the slope) and its `[hand.fingers.hysteresis]`.
+        let pi_fit = fit
+            .pi
+            .as_ref()
+            .filter(|p| p.lack_of_fit.chosen == HysteresisModel::PrandtlIshlinskii);
+        if let Some(p) = pi_fit {
+            f.hysteresis = Some(HysteresisSpec {
+                thresholds: p.thresholds.clone(),
+                weights: p.weights.clone(),
+                initial: Some(vec![0.0; p.thresholds.len()]),
+                width_scale: 1.0,
+            });
+        }
         for (b, branch) in [Branch::Positive, Branch::Negative].into_iter().enumerate() {
             let bf = fit.on(branch);
-            let gain = bf.gain;
+            let gain = match pi_fit {
+                Some(p) => p.gains.on(branch),
+                None => bf.gain,
+            };
             let sign_ok = match branch {
                 Branch::Positive => gain > 0.0,
                 Branch::Negative => gain < 0.0,

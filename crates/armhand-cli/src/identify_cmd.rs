@@ -1307,7 +1307,7 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
                 DeltaChoice::Quantile =>
                     format!("the {} quantile of |a_k − a|", args.delta_quantile),
             },
-            if id.fingers.iter().any(|f| chose_pi(f)) {
+            if id.fingers.iter().any(chose_pi) {
                 "\n# A finger whose lack-of-fit test chose PI has the PI fit's gains and its\n\
                  # [hand.fingers.hysteresis] (thresholds, weights ≥ 0, initial 0, width_scale 1)."
             } else {

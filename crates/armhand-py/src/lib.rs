@@ -531,7 +531,7 @@ fn direction_name(d: Direction) -> &'static str {
 /// Fits eq. (5) to readings given as columns; `direction` may be `None` (inferred per sweep
 /// from the order taken, as the CLI does).
 #[pyfunction]
-#[pyo3(signature = (finger, sweep, pressure, force, direction=None, confidence=0.95, delta_quantile=0.95))]
+#[pyo3(signature = (finger, sweep, pressure, force, direction=None, confidence=0.95, delta_quantile=0.95, pi_thresholds=8, pi_span=0.25, bootstrap=1000, bootstrap_seed=1))]
 #[allow(clippy::too_many_arguments)]
 fn identify_fit(
     py: Python<'_>,
@@ -542,7 +542,31 @@ fn identify_fit(
     direction: Option<Vec<String>>,
     confidence: f64,
     delta_quantile: f64,
+    pi_thresholds: i64,
+    pi_span: f64,
+    bootstrap: i64,
+    bootstrap_seed: u64,
 ) -> PyResult<PyObject> {
+    // Counts arrive as Python ints of any sign: a negative one is named with its bound here
+    // (the library checks the rest).
+    let count = |name: &str, v: i64, hi: usize| -> PyResult<usize> {
+        usize::try_from(v)
+            .ok()
+            .filter(|c| (1..=hi).contains(c))
+            .ok_or_else(|| {
+                InputError::new_err(format!("{name} = {v}: must be a whole number in 1 … {hi}"))
+            })
+    };
+    let pi = identify::PiSettings {
+        thresholds: count(
+            "pi_thresholds",
+            pi_thresholds,
+            armhand::hysteresis::MAX_PLAYS,
+        )?,
+        span: pi_span,
+        bootstrap: count("bootstrap", bootstrap, identify::pi::MAX_BOOTSTRAP)?,
+        seed: bootstrap_seed,
+    };
     let pressure = pressure.as_slice()?.to_vec();
     let force = force.as_slice()?.to_vec();
     let n = pressure.len();
@@ -589,6 +613,7 @@ fn identify_fit(
     let settings = identify::Settings {
         confidence,
         delta_quantile,
+        pi,
         ..identify::Settings::default()
     };
     let fit = py
@@ -614,14 +639,92 @@ fn identify_fit(
             bd.set_item("sweep_gains", b.sweeps.gains.clone())?;
             d.set_item(name, bd)?;
         }
+        d.set_item(
+            "pi",
+            match &f.pi {
+                Some(p) => pi_dict(py, p)?.into_any(),
+                None => py.None().into_bound(py),
+            },
+        )?;
         out.append(d)?;
     }
     Ok(out.into_any().unbind())
 }
 
+/// The Prandtl–Ishlinskii fit of one finger as a dict (the keys of identify.json's
+/// `fingers[].pi`, without unit suffixes: kPa, N/kPa, N).
+fn pi_dict<'py>(py: Python<'py>, p: &identify::PiFit) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("readings", p.readings)?;
+    d.set_item("sweeps", p.sweeps)?;
+    d.set_item("thresholds", p.thresholds.clone())?;
+    d.set_item("weights", p.weights.clone())?;
+    d.set_item("gains", vec![p.gains.positive, p.gains.negative])?;
+    d.set_item("width", p.width)?;
+    d.set_item("active", p.active)?;
+    d.set_item("residual_rms", p.residual_rms)?;
+    match &p.intervals {
+        Some(i) => {
+            d.set_item(
+                "weight_intervals",
+                i.weights.iter().map(|b| b.to_vec()).collect::<Vec<_>>(),
+            )?;
+            d.set_item(
+                "gain_intervals",
+                i.gains.iter().map(|b| b.to_vec()).collect::<Vec<_>>(),
+            )?;
+            d.set_item("width_interval", i.width.to_vec())?;
+            let b = PyDict::new(py);
+            b.set_item("replicates", i.replicates)?;
+            b.set_item("failed", i.failed)?;
+            b.set_item("seed", i.seed)?;
+            d.set_item("bootstrap", b)?;
+        }
+        None => {
+            for k in [
+                "weight_intervals",
+                "gain_intervals",
+                "width_interval",
+                "bootstrap",
+            ] {
+                d.set_item(k, py.None())?;
+            }
+        }
+    }
+    let l = &p.lack_of_fit;
+    let lf = PyDict::new(py);
+    let models = PyList::empty(py);
+    for m in &l.models {
+        let md = PyDict::new(py);
+        md.set_item("model", m.model.name())?;
+        md.set_item("parameters", m.parameters)?;
+        md.set_item("rss", m.rss)?;
+        md.set_item("residual_std", m.residual_std)?;
+        models.append(md)?;
+    }
+    lf.set_item("models", models)?;
+    for (name, t) in [
+        ("width_vs_none", &l.width_vs_none),
+        ("pi_vs_width", &l.pi_vs_width),
+        ("pi_vs_none", &l.pi_vs_none),
+    ] {
+        let td = PyDict::new(py);
+        td.set_item("f", t.f)?;
+        td.set_item("dof", t.dof.to_vec())?;
+        td.set_item("p_value", t.p_value)?;
+        td.set_item("alpha", t.alpha)?;
+        td.set_item("rejected", t.rejected)?;
+        lf.set_item(name, td)?;
+    }
+    lf.set_item("chosen", l.chosen.name())?;
+    d.set_item("lack_of_fit", lf)?;
+    Ok(d)
+}
+
 /// Synthetic readings from a scenario's true gains: the columns of `armhand synth`'s CSV.
 #[pyfunction]
-#[pyo3(signature = (scenario, sweeps=50, seed=1, noise=0.005, drift=0.0, hysteresis=None))]
+#[pyo3(signature = (scenario, sweeps=50, seed=1, noise=0.005, drift=0.0, hysteresis=None, pi=false))]
+#[allow(clippy::too_many_arguments)]
 fn synth<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
@@ -630,7 +733,26 @@ fn synth<'py>(
     noise: f64,
     drift: f64,
     hysteresis: Option<f64>,
+    pi: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let sections: Vec<_> = if pi {
+        let s: Vec<_> = scenario
+            .inner
+            .spec()
+            .hand
+            .fingers
+            .iter()
+            .map(|f| f.hysteresis.clone())
+            .collect();
+        if s.iter().all(Option::is_none) {
+            return Err(InputError::new_err(
+                "pi=True: the scenario has no [hand.fingers.hysteresis] section",
+            ));
+        }
+        s
+    } else {
+        Vec::new()
+    };
     let truth: Vec<_> = scenario
         .inner
         .spec()
@@ -648,7 +770,10 @@ fn synth<'py>(
         ..identify::SynthSpec::default()
     };
     let rs = py
-        .allow_threads(|| identify::synthesize(&truth, &spec))
+        .allow_threads(|| {
+            let refs: Vec<_> = sections.iter().map(Option::as_ref).collect();
+            identify::synthesize_pi(&truth, &refs, &spec)
+        })
         .map_err(|e| InputError::new_err(e.to_string()))?;
     let d = PyDict::new(py);
     d.set_item(

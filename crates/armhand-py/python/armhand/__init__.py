@@ -434,7 +434,16 @@ def _column(table: Any, name: str):
     return col
 
 
-def identify(table: Any, *, confidence: float = 0.95, delta_quantile: float = 0.95) -> List[Dict[str, Any]]:
+def identify(
+    table: Any,
+    *,
+    confidence: float = 0.95,
+    delta_quantile: float = 0.95,
+    pi_thresholds: int = 8,
+    pi_span: float = 0.25,
+    bootstrap: int = 1000,
+    bootstrap_seed: int = 1,
+) -> List[Dict[str, Any]]:
     """Fit eq. (5)'s two gains per finger from force-pressure readings, as
     ``armhand identify`` does.
 
@@ -444,6 +453,15 @@ def identify(table: Any, *, confidence: float = 0.95, delta_quantile: float = 0.
     from the order taken when absent). Returns one dict per finger (by label): ``label``,
     ``readings``, ``sweeps`` and per branch (``positive``, ``negative``) ``gain``,
     ``std_error``, ``interval``, ``delta_max``, ``delta_quantile``, ``residual_rms``, ….
+
+    With rising and falling readings a finger also has ``pi``, the Prandtl–Ishlinskii fit
+    ``force = a₁ p⁺ + a₂ p⁻ + Σ wᵢ F_rᵢ[p]`` (``None`` otherwise): ``thresholds`` (kPa, a
+    grid of ``pi_thresholds`` up to ``pi_span`` of the pressure range), ``weights`` (N/kPa,
+    ≥ 0), ``gains``, ``width`` (``2 Σ wᵢ rᵢ``, N), their percentile intervals from a
+    bootstrap over sweeps (``weight_intervals``, ``gain_intervals``, ``width_interval``;
+    ``bootstrap`` replicates, seeded by ``bootstrap_seed``) and ``lack_of_fit``: the three
+    nested models (``none``, ``width``, ``pi``) with their F-tests and the ``chosen`` one
+    (docs/identify.md).
     """
     cols = {}
     for name in ("finger", "sweep", "pressure_kPa", "force_N"):
@@ -460,6 +478,10 @@ def identify(table: Any, *, confidence: float = 0.95, delta_quantile: float = 0.
         None if direction is None else [str(v) for v in direction],
         confidence,
         delta_quantile,
+        int(pi_thresholds),
+        float(pi_span),
+        int(bootstrap),
+        int(bootstrap_seed),
     )
 
 
@@ -471,12 +493,15 @@ def synth(
     noise: float = 0.005,
     drift: float = 0.0,
     hysteresis: Optional[float] = None,
+    pi: bool = False,
 ) -> Dict[str, Any]:
     """A synthetic force-pressure data set from the scenario's true gains after the paper's
     protocol (−16 to 40 kPa by 1 kPa), as ``armhand synth`` writes it: columns ``finger``,
-    ``sweep``, ``direction``, ``pressure_kPa``, ``force_N``."""
+    ``sweep``, ``direction``, ``pressure_kPa``, ``force_N``. ``hysteresis``: a loop of
+    constant width (N); ``pi=True``: each finger's ``[hand.fingers.hysteresis]``
+    (Prandtl–Ishlinskii), as ``armhand synth --pi``."""
     s = scenario or Scenario.default()
-    return _armhand.synth(s._native, sweeps, seed, noise, drift, hysteresis)
+    return _armhand.synth(s._native, sweeps, seed, noise, drift, hysteresis, pi)
 
 
 def _csv_columns(text: str) -> Dict[str, Any]:

@@ -78,7 +78,16 @@ def sweep(
     progress: Union[bool, Callable[[int, int], None]] = False,
     lanes: Optional[int] = None,
 ) -> SweepResult: ...
-def identify(table: Any, *, confidence: float = 0.95, delta_quantile: float = 0.95) -> List[Dict[str, Any]]: ...
+def identify(
+    table: Any,
+    *,
+    confidence: float = 0.95,
+    delta_quantile: float = 0.95,
+    pi_thresholds: int = 8,
+    pi_span: float = 0.25,
+    bootstrap: int = 1000,
+    bootstrap_seed: int = 1,
+) -> List[Dict[str, Any]]: ...
 def synth(
     scenario: Optional[Scenario] = None,
     *,
@@ -87,6 +96,7 @@ def synth(
     noise: float = 0.005,
     drift: float = 0.0,
     hysteresis: Optional[float] = None,
+    pi: bool = False,
 ) -> Dict[str, Any]: ...
 class CompareResult:
     json: Dict[str, Any]

@@ -1132,7 +1132,10 @@ fn pi_table(s: &mut String, id: &Identification, names: &[String]) {
             }
         );
         let cell = |v: f64, b: Option<[f64; 2]>| match b {
-            Some(b) => format!("{v:>12.4e}   [{:.4e}, {:.4e}]", b[0], b[1]),
+            Some(b) => format!(
+                "{v:>12.4e}{}",
+                format_args!("   [{:.4e}, {:.4e}]", b[0], b[1])
+            ),
             None => format!("{v:>12.4e}"),
         };
         let _ = writeln!(s, "  {:<14} {:>12}   {conf} % interval", "", "estimate");

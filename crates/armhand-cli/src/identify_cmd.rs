@@ -466,7 +466,7 @@ fn explain(e: &IdentifyError, label: &str, data: &Data, names: &ColumnNames) -> 
             data.lines.get(*index).copied().unwrap_or(0)
         ),
         IdentifyError::Empty => format!("{label}: no readings"),
-        IdentifyError::Setting { .. } => format!("{e}"),
+        IdentifyError::Setting { .. } | IdentifyError::PiTooLarge { .. } => format!("{e}"),
     }
 }
 

@@ -265,6 +265,21 @@ pub enum IdentifyError {
         /// The test and its figures.
         evidence: OriginTest,
     },
+    /// The PI fit's per-sweep Gram matrices would be too large.
+    #[error(
+        "finger {finger}: the Prandtl–Ishlinskii fit with {thresholds} thresholds over {sweeps} \
+         sweeps needs {sweeps} × ({thresholds} + 3)² numbers for its bootstrap; at most {} \
+         (256 MiB) are allowed: use fewer thresholds (--pi-thresholds)",
+        pi::MAX_GRAM_NUMBERS
+    )]
+    PiTooLarge {
+        /// The finger's label.
+        finger: u64,
+        /// The grid's thresholds.
+        thresholds: usize,
+        /// The finger's sweeps.
+        sweeps: usize,
+    },
     /// A setting is out of its range.
     #[error("setting `{name}` = {value:?}: {bound}")]
     Setting {
@@ -1050,7 +1065,7 @@ pub fn identify(
             settings.confidence,
             settings.noise_alpha,
             &settings.pi,
-        );
+        )?;
         // A hysteretic finger's branches are not lines through the origin (a play's output
         // is offset from its input): when the lack-of-fit test chooses a loop, a rejected
         // through-origin test is kept as evidence, not an error.

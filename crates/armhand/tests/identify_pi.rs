@@ -4,7 +4,8 @@
 
 use armhand::finger::FingerGains;
 use armhand::identify::{
-    identify, synthesize, synthesize_pi, HysteresisModel, PiSettings, Settings, SynthSpec,
+    identify, synthesize, synthesize_pi, HysteresisModel, IdentifyError, PiSettings, Settings,
+    SynthSpec,
 };
 use armhand::scenario::HysteresisSpec;
 
@@ -165,4 +166,47 @@ fn the_intervals_cover_the_truth_near_95_percent_over_200_seeds() {
             "{what}: coverage {c} outside 0.95 ± {tolerance}"
         );
     }
+}
+
+/// 256 thresholds over 501 sweeps would need 501 · 259² > 2²⁵ numbers of per-sweep Gram
+/// matrices: refused with the figures, before any is made; 500 of the sweeps with 8
+/// thresholds are accepted.
+#[test]
+fn too_large_a_bootstrap_store_is_refused_before_it_is_made() {
+    let h = truth_pi();
+    let s = Settings {
+        pi: PiSettings {
+            thresholds: 256,
+            bootstrap: 1,
+            ..PiSettings::default()
+        },
+        ..Settings::default()
+    };
+    let data = synthesize_pi(
+        &[TRUTH],
+        &[Some(&h)],
+        &SynthSpec {
+            sweeps: 501,
+            ..spec(1)
+        },
+    )
+    .expect("synth");
+    match identify(&data, &s) {
+        Err(e @ IdentifyError::PiTooLarge { .. }) => {
+            let m = e.to_string();
+            assert!(m.contains("256 thresholds over 501 sweeps"), "{m}");
+            assert!(m.contains("--pi-thresholds"), "{m}");
+        }
+        other => panic!("expected PiTooLarge, got {other:?}"),
+    }
+    let fewer: Vec<_> = data.iter().filter(|r| r.sweep <= 500).copied().collect();
+    let eight = Settings {
+        pi: PiSettings {
+            thresholds: 8,
+            ..s.pi
+        },
+        ..s
+    };
+    let fit = identify(&fewer, &eight).expect("500 sweeps, 8 thresholds");
+    assert_eq!(fit.fingers[0].pi.as_ref().map(|p| p.sweeps), Some(500));
 }

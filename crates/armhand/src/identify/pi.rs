@@ -46,7 +46,9 @@
 //! carried into the intervals.
 //!
 //! **Which model.** Three nested linear models on all of the finger's readings, fitted by
-//! unconstrained least squares (SVD, rank by a relative tolerance):
+//! unconstrained least squares (the normal equations scaled to a unit diagonal, rank by
+//! their eigenvalues above 10⁻¹² of the largest; the residual sums of squares summed from
+//! the residuals):
 //! `none` (eq. 5: `p⁺`, `p⁻`), `width` (also `s / 2`, `s = −1` rising, `+1` falling: the
 //! constant-width loop) and `pi` (also the plays). The test's `pi` model keeps the width
 //! column, so the three are nested and each step is an exact F-test for Gaussian noise and
@@ -59,6 +61,7 @@
 use super::{f_test, quantile_linear, Direction, FTest, IdentifyError, Reading};
 use crate::finger::FingerGains;
 use crate::hysteresis::{Play, MAX_PLAYS};
+use crate::operator::CausalOperator;
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng as _, SeedableRng};
 use rand_chacha::ChaCha20Rng;
@@ -226,20 +229,9 @@ pub fn sweep_start(p0: f64, d: Direction, r: f64) -> f64 {
     }
 }
 
-/// The regressors of one reading: `p⁺`, `p⁻`, `s / 2`, then the plays.
-struct Design {
-    /// Row-major, `cols` numbers a reading.
-    x: Vec<f64>,
-    y: Vec<f64>,
-    cols: usize,
-    /// The sweep (index into `sweeps`) of each row.
-    sweep: Vec<usize>,
-    sweeps: usize,
-}
-
-fn design(readings: &[&Reading], r: &[f64]) -> Design {
-    let cols = 3 + r.len();
-    // Sweeps in order of first appearance; readings in data order within each.
+/// The sweeps of a finger's readings: in order of first appearance, each a list of indices
+/// into the readings in data order.
+fn sweeps_of(readings: &[&Reading]) -> Vec<Vec<usize>> {
     let mut index: BTreeMap<u64, usize> = BTreeMap::new();
     let mut order: Vec<Vec<usize>> = Vec::new();
     for (k, rd) in readings.iter().enumerate() {
@@ -250,94 +242,65 @@ fn design(readings: &[&Reading], r: &[f64]) -> Design {
         }
         order[i].push(k);
     }
-    let n = readings.len();
-    let mut x = vec![0.0; n * cols];
-    let mut y = vec![0.0; n];
-    let mut sweep = vec![0; n];
+    order
+}
+
+/// Calls `f(row, y, sweep)` for every reading, sweep by sweep, with `row` its regressors:
+/// `p⁺`, `p⁻`, `s / 2`, then the plays (run along the sweep from its start, module doc). One
+/// row buffer: nothing of the size of the data is made.
+fn for_each_row(
+    readings: &[&Reading],
+    sweeps: &[Vec<usize>],
+    r: &[f64],
+    mut f: impl FnMut(&[f64], f64, usize),
+) {
+    let mut row = vec![0.0; 3 + r.len()];
     let mut plays: Vec<Play> = Vec::with_capacity(r.len());
-    for (si, rows) in order.iter().enumerate() {
+    for (si, rows) in sweeps.iter().enumerate() {
         let first = readings[rows[0]];
         plays.clear();
         for &ri in r {
-            // Thresholds are finite and ≥ 0, the start finite: `new` cannot fail.
             let z0 = sweep_start(first.pressure, first.direction, ri);
-            plays.push(Play::new(ri, z0).unwrap_or_else(|_| Play::new(0.0, 0.0).expect("r = 0")));
+            // The grid's thresholds are finite and ≥ 0 and the start is finite: `new` accepts
+            // them; the fallback (the identity play) is never taken.
+            plays.push(Play::new(ri, z0).unwrap_or(
+                Play::new(0.0, 0.0).unwrap_or_else(|_| {
+                    unreachable!("the play of threshold 0 at state 0 is valid")
+                }),
+            ));
         }
         for &k in rows {
             let rd = readings[k];
             let p = rd.pressure;
-            let row = &mut x[k * cols..(k + 1) * cols];
             row[0] = p.max(0.0);
             row[1] = p.min(0.0);
             row[2] = 0.5 * rd.direction.sign();
             for (j, pl) in plays.iter_mut().enumerate() {
-                row[3 + j] = crate::operator::CausalOperator::step(pl, &p);
+                row[3 + j] = CausalOperator::step(pl, &p);
             }
-            y[k] = rd.force;
-            sweep[k] = si;
+            f(&row, rd.force, si);
         }
-    }
-    Design {
-        x,
-        y,
-        cols,
-        sweep,
-        sweeps: order.len(),
     }
 }
 
-/// Unconstrained least squares on the columns `cols` of the design: rank and RSS.
-fn unconstrained(d: &Design, cols: &[usize]) -> (usize, f64) {
-    let n = d.y.len();
-    let m = cols.len();
-    let mut a = DMatrix::<f64>::zeros(n, m);
-    for k in 0..n {
-        for (j, &c) in cols.iter().enumerate() {
-            a[(k, j)] = d.x[k * d.cols + c];
-        }
-    }
-    // Columns to unit norm, so that one relative tolerance fits all.
-    for j in 0..m {
-        let nrm = a.column(j).norm();
-        if nrm > 0.0 {
-            a.column_mut(j).scale_mut(1.0 / nrm);
-        }
-    }
-    let y = DVector::from_column_slice(&d.y);
-    let svd = a.clone().svd(true, true);
-    let smax = svd.singular_values.max();
-    let tol = 1e-10 * smax.max(f64::MIN_POSITIVE) * (n.max(m) as f64).sqrt();
-    let rank = svd.singular_values.iter().filter(|s| **s > tol).count();
-    let coef = svd.solve(&y, tol).unwrap_or_else(|_| DVector::zeros(m));
-    let rss = (&y - &a * coef).norm_squared();
-    (rank, rss)
-}
-
-/// Per-sweep Gram matrices over the columns `p⁺, p⁻`, plays (`Gᵀ = XᵀX`, `b = Xᵀy`).
+/// Per-sweep Gram matrices over every column (`p⁺, p⁻, s/2`, plays): `G = XᵀX`, `b = Xᵀy`.
 struct Grams {
-    dim: usize,
     g: Vec<DMatrix<f64>>,
     b: Vec<DVector<f64>>,
 }
 
-fn grams(d: &Design) -> Grams {
-    let dim = d.cols - 1;
-    let mut g = vec![DMatrix::<f64>::zeros(dim, dim); d.sweeps];
-    let mut b = vec![DVector::<f64>::zeros(dim); d.sweeps];
-    let mut row = vec![0.0; dim];
-    for k in 0..d.y.len() {
-        let x = &d.x[k * d.cols..(k + 1) * d.cols];
-        row[0] = x[0];
-        row[1] = x[1];
-        row[2..].copy_from_slice(&x[3..]);
-        let s = d.sweep[k];
+fn grams(readings: &[&Reading], sweeps: &[Vec<usize>], r: &[f64]) -> Grams {
+    let dim = 3 + r.len();
+    let mut g = vec![DMatrix::<f64>::zeros(dim, dim); sweeps.len()];
+    let mut b = vec![DVector::<f64>::zeros(dim); sweeps.len()];
+    for_each_row(readings, sweeps, r, |row, y, s| {
         for i in 0..dim {
-            b[s][i] += row[i] * d.y[k];
+            b[s][i] += row[i] * y;
             for j in 0..=i {
                 g[s][(i, j)] += row[i] * row[j];
             }
         }
-    }
+    });
     for m in &mut g {
         for i in 0..dim {
             for j in 0..i {
@@ -345,8 +308,54 @@ fn grams(d: &Design) -> Grams {
             }
         }
     }
-    Grams { dim, g, b }
+    Grams { g, b }
 }
+
+/// The columns of `g`, `b` in `cols`.
+fn select(g: &DMatrix<f64>, b: &DVector<f64>, cols: &[usize]) -> (DMatrix<f64>, DVector<f64>) {
+    let m = cols.len();
+    (
+        DMatrix::from_fn(m, m, |i, j| g[(cols[i], cols[j])]),
+        DVector::from_fn(m, |i, _| b[cols[i]]),
+    )
+}
+
+/// Unconstrained least squares from the normal equations on the columns `cols`: the rank
+/// (eigenvalues of the unit-diagonal Gram above 10⁻¹² of the largest, singular values above
+/// 10⁻⁶ of the largest) and the minimum-norm coefficients (zero for an all-zero column).
+fn unconstrained(g: &DMatrix<f64>, b: &DVector<f64>, cols: &[usize]) -> (usize, DVector<f64>) {
+    let (g, b) = select(g, b, cols);
+    let m = cols.len();
+    let scale: Vec<f64> = (0..m)
+        .map(|i| {
+            let d = g[(i, i)];
+            if d > 0.0 {
+                1.0 / d.sqrt()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let gs = DMatrix::from_fn(m, m, |i, j| g[(i, j)] * scale[i] * scale[j]);
+    let bs = DVector::from_fn(m, |i, _| b[i] * scale[i]);
+    let eig = gs.symmetric_eigen();
+    let lmax = eig.eigenvalues.amax();
+    let tol = 1e-12 * lmax;
+    let mut x = DVector::<f64>::zeros(m);
+    let mut rank = 0;
+    for (k, &l) in eig.eigenvalues.iter().enumerate() {
+        if l > tol && l > 0.0 {
+            rank += 1;
+            let v = eig.eigenvectors.column(k);
+            x += v * (v.dot(&bs) / l);
+        }
+    }
+    (rank, DVector::from_fn(m, |i, _| x[i] * scale[i]))
+}
+
+/// Most numbers the per-sweep Gram matrices of one finger may hold (2²⁵, 256 MiB): the
+/// bootstrap keeps one `(n + 3)²` matrix a sweep.
+pub const MAX_GRAM_NUMBERS: usize = 1 << 25;
 
 /// Solves `min ½ xᵀ G x − bᵀ x` with `x_j ≥ 0` for `j ≥ free` (Lawson–Hanson's active set
 /// on the normal equations, the problem scaled to a unit diagonal). `None` when the free
@@ -441,9 +450,10 @@ pub(crate) fn nnls_gram(g: &DMatrix<f64>, b: &DVector<f64>, free: usize) -> Opti
     Some(DVector::from_fn(n, |i, _| x[i] * scale[i]))
 }
 
-fn solve_counts(gr: &Grams, counts: &[usize]) -> Option<DVector<f64>> {
-    let mut g = DMatrix::<f64>::zeros(gr.dim, gr.dim);
-    let mut b = DVector::<f64>::zeros(gr.dim);
+fn solve_counts(gr: &Grams, counts: &[usize], cols: &[usize]) -> Option<DVector<f64>> {
+    let dim = gr.b.first().map_or(0, |b| b.len());
+    let mut g = DMatrix::<f64>::zeros(dim, dim);
+    let mut b = DVector::<f64>::zeros(dim);
     for (k, &c) in counts.iter().enumerate() {
         if c > 0 {
             let cf = c as f64;
@@ -451,21 +461,27 @@ fn solve_counts(gr: &Grams, counts: &[usize]) -> Option<DVector<f64>> {
             b += &gr.b[k] * cf;
         }
     }
+    let (g, b) = select(&g, &b, cols);
     nnls_gram(&g, &b, 2)
 }
 
-/// The PI fit of one finger's readings (module doc), or `None` when they do not have
-/// both directions or the gains are not determined.
+/// The PI fit of one finger's readings (module doc): `Ok(None)` when they do not have both
+/// directions or the gains are not determined.
+///
+/// # Errors
+///
+/// [`IdentifyError::PiTooLarge`] when the per-sweep Gram matrices would hold more than
+/// [`MAX_GRAM_NUMBERS`] numbers.
 pub(crate) fn fit_pi(
     label: u64,
     readings: &[&Reading],
     confidence: f64,
     alpha: f64,
     s: &PiSettings,
-) -> Option<PiFit> {
+) -> Result<Option<PiFit>, IdentifyError> {
     let has = |d| readings.iter().any(|r| r.direction == d);
     if !has(Direction::Rising) || !has(Direction::Falling) {
-        return None;
+        return Ok(None);
     }
     let lo = readings
         .iter()
@@ -476,40 +492,65 @@ pub(crate) fn fit_pi(
         .map(|r| r.pressure)
         .fold(f64::NEG_INFINITY, f64::max);
     if hi <= lo || !(hi - lo).is_finite() {
-        return None;
+        return Ok(None);
+    }
+    let sweeps = sweeps_of(readings);
+    let dim = 3 + s.thresholds;
+    if (sweeps.len() as f64) * (dim * dim) as f64 > MAX_GRAM_NUMBERS as f64 {
+        return Err(IdentifyError::PiTooLarge {
+            finger: label,
+            thresholds: s.thresholds,
+            sweeps: sweeps.len(),
+        });
     }
     let r = threshold_grid(lo, hi, s);
-    let d = design(readings, &r);
-    let n = d.y.len();
-    let gr = grams(&d);
-    let all = vec![1; d.sweeps];
-    let x = solve_counts(&gr, &all)?;
+    let n = readings.len();
+    let gr = grams(readings, &sweeps, &r);
+    let all = vec![1; sweeps.len()];
+    // The PI estimate's columns: p⁺, p⁻, the plays (no width column).
+    let pi_cols: Vec<usize> = [0, 1].into_iter().chain(3..dim).collect();
+    let Some(x) = solve_counts(&gr, &all, &pi_cols) else {
+        return Ok(None);
+    };
     let weights: Vec<f64> = x.iter().skip(2).copied().collect();
     let width = 2.0 * weights.iter().zip(&r).map(|(w, r)| w * r).sum::<f64>();
-    let mut rss = 0.0;
-    for k in 0..n {
-        let row = &d.x[k * d.cols..(k + 1) * d.cols];
-        let mut f = x[0] * row[0] + x[1] * row[1];
-        for (j, w) in weights.iter().enumerate() {
-            f += w * row[3 + j];
-        }
-        rss += (d.y[k] - f).powi(2);
-    }
 
-    // The lack-of-fit comparison.
-    let scale = d.y.iter().fold(0.0f64, |m, y| m.max(y.abs()));
-    let none_cols = [0, 1];
-    let width_cols = [0, 1, 2];
-    let pi_cols: Vec<usize> = (0..d.cols).collect();
-    let fits: Vec<(usize, f64)> = [&none_cols[..], &width_cols[..], &pi_cols[..]]
+    // The three nested models, unconstrained, from the pooled normal equations; every
+    // residual sum of squares is summed from the residuals themselves (a second pass over
+    // the plays), not as yᵀy − bᵀx, which cancels.
+    let mut g = DMatrix::<f64>::zeros(dim, dim);
+    let mut b = DVector::<f64>::zeros(dim);
+    for k in 0..sweeps.len() {
+        g += &gr.g[k];
+        b += &gr.b[k];
+    }
+    let none_cols = vec![0, 1];
+    let width_cols = vec![0, 1, 2];
+    let all_cols: Vec<usize> = (0..dim).collect();
+    let fits: Vec<(usize, DVector<f64>)> = [&none_cols, &width_cols, &all_cols]
         .iter()
-        .map(|c| unconstrained(&d, c))
+        .map(|c| unconstrained(&g, &b, c))
         .collect();
+    let mut rss = [0.0f64; 4];
+    let mut scale = 0.0f64;
+    for_each_row(readings, &sweeps, &r, |row, y, _| {
+        scale = scale.max(y.abs());
+        for (m, cols) in [&none_cols, &width_cols, &all_cols].iter().enumerate() {
+            let f: f64 = cols
+                .iter()
+                .zip(fits[m].1.iter())
+                .map(|(&c, x)| row[c] * x)
+                .sum();
+            rss[m] += (y - f).powi(2);
+        }
+        let f: f64 = pi_cols.iter().zip(x.iter()).map(|(&c, x)| row[c] * x).sum();
+        rss[3] += (y - f).powi(2);
+    });
     let model = |i: usize, m| ModelFit {
         model: m,
         parameters: fits[i].0,
-        rss: fits[i].1,
-        residual_std: (fits[i].1 / n.saturating_sub(fits[i].0).max(1) as f64).sqrt(),
+        rss: rss[i],
+        residual_std: (rss[i] / n.saturating_sub(fits[i].0).max(1) as f64).sqrt(),
     };
     let models = [
         model(0, HysteresisModel::None),
@@ -533,18 +574,19 @@ pub(crate) fn fit_pi(
     };
 
     // The bootstrap over sweeps.
-    let intervals = (d.sweeps > 1).then(|| {
+    let k = sweeps.len();
+    let intervals = (k > 1).then(|| {
         let mut rng = ChaCha20Rng::seed_from_u64(s.seed);
         rng.set_stream(label);
         let mut draws: Vec<Vec<f64>> = vec![Vec::with_capacity(s.bootstrap); r.len() + 3];
-        let mut counts = vec![0usize; d.sweeps];
+        let mut counts = vec![0usize; k];
         let mut failed = 0;
         for _ in 0..s.bootstrap {
             counts.fill(0);
-            for _ in 0..d.sweeps {
-                counts[rng.random_range(0..d.sweeps)] += 1;
+            for _ in 0..k {
+                counts[rng.random_range(0..k)] += 1;
             }
-            let Some(xb) = solve_counts(&gr, &counts) else {
+            let Some(xb) = solve_counts(&gr, &counts, &pi_cols) else {
                 failed += 1;
                 continue;
             };
@@ -569,9 +611,9 @@ pub(crate) fn fit_pi(
             width: iv(&draws[2]),
         }
     });
-    Some(PiFit {
+    Ok(Some(PiFit {
         readings: n,
-        sweeps: d.sweeps,
+        sweeps: k,
         active: weights.iter().filter(|w| **w > 0.0).count(),
         thresholds: r,
         weights,
@@ -580,7 +622,7 @@ pub(crate) fn fit_pi(
             negative: x[1],
         },
         width,
-        residual_rms: (rss / n as f64).sqrt(),
+        residual_rms: (rss[3] / n as f64).sqrt(),
         intervals,
         lack_of_fit: LackOfFit {
             readings: n,
@@ -590,7 +632,7 @@ pub(crate) fn fit_pi(
             pi_vs_none,
             chosen,
         },
-    })
+    }))
 }
 
 #[cfg(test)]

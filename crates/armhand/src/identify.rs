@@ -32,7 +32,10 @@
 //!   fit of `y = a v + (w / 2) s` with `s = −1` rising, `+1` falling, so `w` (N) is the width of
 //!   the loop (falling minus rising force), with its interval (Student t, `n − 2` degrees of
 //!   freedom), the largest gap between the mean falling and mean rising force at one
-//!   pressure, and the lack-of-fit test of this model.
+//!   pressure, and the lack-of-fit test of this model;
+//! - per finger with both directions, the **Prandtl–Ishlinskii** fit `y = a_b p + Σ w_i
+//!   F_{r_i}[p]` (weights ≥ 0 on a threshold grid, bootstrap intervals over sweeps) and the
+//!   lack-of-fit choice between no loop, a constant width and PI ([`pi`]).
 //!
 //! **Zero pressure.** Readings at `v = 0` carry no information about a slope through the
 //! origin (`a · 0 = 0` on either branch). They are left out of both branches' fits, counts
@@ -47,6 +50,8 @@
 //! hysteresis), `z ~ N(0, 1)` independent per reading, `σ` the force noise (N). The random
 //! numbers come from ChaCha20 seeded with the seed, drawn in a fixed order (finger, sweep,
 //! `ε`, then one `z` per reading), so a seed gives the same data on every machine.
+//! [`synthesize_pi`] adds each finger's PI operator `ς Σ w_i F_{r_i}[v]` (no random numbers
+//! of its own).
 
 pub mod pi;
 

@@ -18,7 +18,7 @@
 //! the state the previous sweep's falling pass leaves in the paper's protocol (−16 → 40 →
 //! −16 kPa) for every `r_i ≤ 28` kPa; for a falling-first sweep `z_i = p_0 − r_i`. So the
 //! readings at `p_0` lie on the descending (ascending) major branch and every sweep starts
-//! from the same state, which the bootstrap over sweeps needs. [`synthesize_pi`] draws data
+//! from the same state, which the bootstrap over sweeps needs. [`super::synthesize_pi`] draws data
 //! from the same convention.
 //!
 //! **The threshold grid.** `r_i = i · span · (p_max − p_min) / n`, `i = 1 … n`: evenly spaced

@@ -830,7 +830,12 @@ fn compare<'py>(
         let rows = armhand::compare::compare(sc);
         (
             compare_cmd::csv(&rows),
-            compare_cmd::json(sc, &rows, &compare_cmd::OUTPUTS),
+            compare_cmd::json(
+                sc,
+                &rows,
+                &armhand::compare::compensation_rows(sc, false),
+                &compare_cmd::OUTPUTS,
+            ),
             rows,
         )
     });

@@ -57,6 +57,7 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
     let csv = report_files::read_text(dir, "run.csv")?;
     let summary = report_files::read_text(dir, "summary.json")?;
     let mut page = report_files::run_page(&csv, &summary, Some(dir))?;
+    page.hysteresis_svg = report_files::hysteresis_file(dir)?;
     let needs_scenario = args.check || args.compare;
     let sc = if needs_scenario {
         let spec = report_files::run_spec(&summary, Some(dir))?;
@@ -133,10 +134,16 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The report of a run from the texts of its `run.csv` and `summary.json`, for
-/// `armhand run --report`.
-pub fn run_report(csv: &str, summary: &str) -> Result<String, Failure> {
-    Ok(html(&report_files::run_page(csv, summary, None)?))
+/// The report of a run from the texts of its `run.csv` and `summary.json` (and of its
+/// `hysteresis.svg`, if it drew one), for `armhand run --report`.
+pub fn run_report(
+    csv: &str,
+    summary: &str,
+    hysteresis_svg: Option<&str>,
+) -> Result<String, Failure> {
+    let mut page = report_files::run_page(csv, summary, None)?;
+    page.hysteresis_svg = hysteresis_svg.map(report_files::hysteresis_image);
+    Ok(html(&page))
 }
 
 /// The page: the template with the style, the scripts and the data inlined.

@@ -213,6 +213,9 @@ pub struct PageData {
     pub compare: Option<CompareData>,
     /// A sweep's histograms and worst sample, when provided.
     pub sweep: Option<SweepData>,
+    /// The fingers' force–pressure loop (`hysteresis.svg`, base64), for a run whose fingers
+    /// are hysteretic.
+    pub hysteresis_svg: Option<String>,
 }
 
 /// One signal.
@@ -598,7 +601,23 @@ pub fn run_page(
         check: None,
         compare: None,
         sweep: None,
+        hysteresis_svg: None,
     })
+}
+
+/// The page's copy of a hysteresis figure's SVG text (base64: the page shows it as an image,
+/// so nothing in the file can act as markup or script on the page).
+pub fn hysteresis_image(svg: &str) -> String {
+    base64::engine::general_purpose::STANDARD.encode(svg.as_bytes())
+}
+
+/// `hysteresis.svg` of a run folder, if the run drew one (its fingers are hysteretic).
+pub fn hysteresis_file(dir: &Path) -> Result<Option<String>, Failure> {
+    const NAME: &str = "hysteresis.svg";
+    if std::fs::symlink_metadata(dir.join(NAME)).is_err() {
+        return Ok(None);
+    }
+    Ok(Some(hysteresis_image(&read_text(dir, NAME)?)))
 }
 
 /// The scenario's scenario spec, from `summary.json` (for `--check` and `--compare`).

@@ -189,7 +189,8 @@ fn write_run(
         stage.write(name, bytes)?;
         names.push(name);
     }
-    if let Some(fh) = crate::plot_hysteresis::hysteresis_figure(&traj, sc)? {
+    let hysteresis = crate::plot_hysteresis::hysteresis_figure(&traj, sc)?;
+    if let Some(fh) = &hysteresis {
         for (name, bytes) in [
             ("hysteresis.png", fh.png.as_slice()),
             ("hysteresis.svg", fh.svg.as_bytes()),
@@ -206,7 +207,8 @@ fn write_run(
     // The page is made from the files' own texts, as `armhand report` reads them.
     let page = if args.report {
         let csv = std::fs::read_to_string(&csv_path).map_err(io)?;
-        Some(report::run_report(&csv, &json)?)
+        let svg = hysteresis.as_ref().map(|f| f.svg.as_str());
+        Some(report::run_report(&csv, &json, svg)?)
     } else {
         None
     };

@@ -173,6 +173,40 @@ fn report_on_a_run_folder_writes_the_same_page_as_run_report() {
     );
 }
 
+/// A run with hysteretic fingers shows their force–pressure loop: the page carries the very
+/// hysteresis.svg the run wrote (as an image), from `run --report` and from `report` alike;
+/// a run without hysteresis has none.
+#[test]
+fn a_hysteretic_run_shows_its_loop_and_a_memoryless_one_does_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let scenario = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/hysteretic-hand.toml"
+    );
+    run_with_report(&out, &[scenario]);
+    let page = html(&out);
+    let data = page_data(&page);
+    let svg = fs::read(out.join("hysteresis.svg")).unwrap();
+    let shown = base64::engine::general_purpose::STANDARD
+        .decode(
+            data["hysteresis_svg"]
+                .as_str()
+                .expect("the loop is on the page"),
+        )
+        .unwrap();
+    assert!(shown == svg, "the page's loop is not hysteresis.svg");
+    assert!(page.contains(r#"id="hysteresis-img""#));
+    fs::remove_file(out.join("report.html")).unwrap();
+    armhand().arg("report").arg(&out).assert().success();
+    assert_eq!(html(&out), page, "report and run --report differ");
+
+    let plain = dir.path().join("plain");
+    run_with_report(&plain, &[]);
+    assert!(!plain.join("hysteresis.svg").exists());
+    assert_eq!(page_data(&html(&plain))["hysteresis_svg"], Value::Null);
+}
+
 #[test]
 fn a_short_run_csv_is_shown_whole() {
     let dir = tempfile::tempdir().unwrap();

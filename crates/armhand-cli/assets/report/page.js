@@ -133,6 +133,12 @@
     body.append(tb);
   }
 
+  // ---------------------------------------------------------------- hysteresis
+  if (D.hysteresis_svg) {
+    $('hysteresis').hidden = false;
+    $('hysteresis-img').src = 'data:image/svg+xml;base64,' + D.hysteresis_svg;
+  }
+
   // ---------------------------------------------------------------- sweep
   if (D.sweep) {
     const S = D.sweep;

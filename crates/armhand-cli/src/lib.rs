@@ -12,6 +12,7 @@
 pub mod args;
 pub mod check_cmd;
 pub mod compare_cmd;
+pub mod compare_files;
 pub mod identify_cmd;
 pub mod output;
 pub mod parquet_table;
@@ -24,6 +25,7 @@ pub mod plot_tune;
 pub mod progress;
 pub mod report;
 pub mod report_files;
+pub mod report_page;
 pub mod run;
 pub mod scenario_file;
 pub mod summary;

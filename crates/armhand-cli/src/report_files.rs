@@ -876,7 +876,10 @@ fn compare_sweep_data(rows: &[Value], source: &str) -> CompareData {
 /// leaves the rest empty). This run's curves
 /// beside them: its endpoint error, and its largest force error over the fingers
 /// `max_i |F_i − F_ref|`, the quantity compare's hand rows show.
-pub fn compare_curves(page: &PageData, rows: &[crate::compare_cmd::OverlayCurve]) -> CompareCurves {
+pub fn compare_curves(
+    page: &PageData,
+    rows: &[crate::compare_files::OverlayCurve],
+) -> CompareCurves {
     let t = column(page, "t").unwrap_or_default();
     let e_xy = column(page, "e_xy").unwrap_or_default();
     let f_ref = column(page, FORCE_REFERENCE.0).unwrap_or_default();

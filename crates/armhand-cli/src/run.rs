@@ -6,7 +6,7 @@
 //! figures from at most [`MAX_PLOT_SAMPLES`] samples (every k-th, and the last).
 
 use crate::output::{csv_header, lock_folder, Staging};
-use crate::{plot, report, scenario_file, summary, Failure, RunArgs};
+use crate::{plot, report_page, scenario_file, summary, Failure, RunArgs};
 use anyhow::anyhow;
 use armhand::sim::{simulate, Metrics, Outcome, Recorder, Sample, Trajectory};
 use std::io::{BufWriter, Write};
@@ -201,14 +201,14 @@ fn write_run(
     }
     names.push("summary.json");
     if args.report {
-        names.push(report::FILE);
+        names.push(report_page::FILE);
     }
     let json = summary::json(sc, &outcome, &metrics, verification.as_ref(), &names);
     // The page is made from the files' own texts, as `armhand report` reads them.
     let page = if args.report {
         let csv = std::fs::read_to_string(&csv_path).map_err(io)?;
         let svg = hysteresis.as_ref().map(|f| f.svg.as_str());
-        Some(report::run_report(&csv, &json, svg)?)
+        Some(report_page::run_report(&csv, &json, svg)?)
     } else {
         None
     };
@@ -222,7 +222,7 @@ fn write_run(
     );
     stage.write("summary.json", json.as_bytes())?;
     if let Some(page) = page {
-        stage.write(report::FILE, page.as_bytes())?;
+        stage.write(report_page::FILE, page.as_bytes())?;
     }
     stage.commit(&OUTPUTS)?;
 

@@ -824,17 +824,17 @@ fn compare<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
 ) -> PyResult<(String, String, Vec<Curve<'py>>)> {
-    use armhand_cli::compare_cmd;
+    use armhand_cli::compare_files;
     let sc = &scenario.inner;
     let (csv, json, rows) = py.allow_threads(|| {
         let rows = armhand::compare::compare(sc);
         (
-            compare_cmd::csv(&rows),
-            compare_cmd::json(
+            compare_files::csv(&rows),
+            compare_files::json(
                 sc,
                 &rows,
                 &armhand::compare::compensation_rows(sc, false),
-                &compare_cmd::OUTPUTS,
+                &compare_files::OUTPUTS,
             ),
             rows,
         )
@@ -868,7 +868,7 @@ fn compare_sweep(
     lanes: Option<usize>,
 ) -> PyResult<(String, String, String)> {
     use armhand::compare::{self as lib, MAX_COMPARE_SAMPLES};
-    use armhand_cli::compare_cmd;
+    use armhand_cli::compare_files;
     let mut sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
     if let Some(l) = lanes {
         sweep = sweep
@@ -891,9 +891,9 @@ fn compare_sweep(
         })?;
         let rows = lib::summarise(&samples);
         Ok((
-            compare_cmd::sweep_csv(&rows, n),
-            compare_cmd::samples_csv(&sweep, &samples),
-            compare_cmd::sweep_json(&sweep, &rows, &compare_cmd::SWEEP_OUTPUTS),
+            compare_files::sweep_csv(&rows, n),
+            compare_files::samples_csv(&sweep, &samples),
+            compare_files::sweep_json(&sweep, &rows, &compare_files::SWEEP_OUTPUTS),
         ))
     })
 }

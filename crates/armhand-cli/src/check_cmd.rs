@@ -31,11 +31,11 @@ pub struct CheckArgs {
     #[arg(long, default_value_t = CheckSettings::default().seed, allow_negative_numbers = true, value_parser = crate::args::seed)]
     pub seed: u64,
     /// Signal pairs per uncertainty point for the arm's Lipschitz estimate.
-    #[arg(long, default_value_t = CheckSettings::default().pairs as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, 9_999>)]
+    #[arg(long, default_value_t = CheckSettings::default().pairs as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, { armhand::check::MAX_PAIRS as u64 }>)]
     pub pairs: u64,
     /// Physical points of the arm's δ box swept to confirm its region by simulation (each
     /// true arm under the nominal input and the disturbance).
-    #[arg(long, default_value_t = CheckSettings::default().region_samples as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, 99_999>)]
+    #[arg(long, default_value_t = CheckSettings::default().region_samples as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, { armhand::check::MAX_REGION_SAMPLES as u64 }>)]
     pub region_samples: u64,
     /// Certify the arm's condition (4) over the declared δ box (its physical corners' convex
     /// hull) instead of at the scenario's δ alone: one larger SDP, minutes rather than seconds.

@@ -338,22 +338,11 @@ fn check(
     if let Some(s) = seed {
         settings.seed = s;
     }
-    if let Some(p) = pairs {
-        if !(1..10_000).contains(&p) {
-            return Err(InputError::new_err(format!(
-                "`pairs` = {p}: must lie in [1, 9999]"
-            )));
-        }
-        settings.pairs = p;
-    }
-    if let Some(n) = region_samples {
-        if !(1..100_000).contains(&n) {
-            return Err(InputError::new_err(format!(
-                "`region_samples` = {n}: must lie in [1, 99999]"
-            )));
-        }
-        settings.region_samples = n;
-    }
+    settings.pairs = pairs.unwrap_or(settings.pairs);
+    settings.region_samples = region_samples.unwrap_or(settings.region_samples);
+    settings
+        .validate()
+        .map_err(|e| InputError::new_err(e.to_string()))?;
     let sc = &scenario.inner;
     let report = py.allow_threads(|| armhand::check::check(sc, &settings));
     #[derive(serde::Serialize)]

@@ -173,6 +173,32 @@ pub struct CheckSettings {
     pub certify_box: bool,
 }
 
+/// Most signal pairs per uncertainty point [`CheckSettings::pairs`] takes.
+pub const MAX_PAIRS: usize = 9_999;
+
+/// Most physical points [`CheckSettings::region_samples`] takes.
+pub const MAX_REGION_SAMPLES: usize = 99_999;
+
+impl CheckSettings {
+    /// The settings' bounds, for every front end that takes them from a user: `pairs` in
+    /// `1 ..= MAX_PAIRS`, `region_samples` in `1 ..= MAX_REGION_SAMPLES`.
+    pub fn validate(&self) -> Result<(), crate::error::FieldError> {
+        for (field, v, max) in [
+            ("pairs", self.pairs, MAX_PAIRS),
+            ("region_samples", self.region_samples, MAX_REGION_SAMPLES),
+        ] {
+            if !(1..=max).contains(&v) {
+                return Err(crate::error::FieldError::new(
+                    field,
+                    v,
+                    format!("must lie in 1 ..= {max}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for CheckSettings {
     fn default() -> Self {
         CheckSettings {
@@ -418,4 +444,31 @@ pub fn check_watched(
 /// `sqrt(Σ |x_k|² Δt)`: the L2[0, T] norm of a sampled signal.
 pub(crate) fn l2<I: IntoIterator<Item = f64>>(squares: I, dt: f64) -> f64 {
     (squares.into_iter().sum::<f64>() * dt).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_outside_their_bounds_name_the_field_and_the_bound() {
+        assert_eq!(CheckSettings::default().validate(), Ok(()));
+        let at = |pairs, region_samples| {
+            CheckSettings {
+                pairs,
+                region_samples,
+                ..CheckSettings::default()
+            }
+            .validate()
+        };
+        assert_eq!(at(MAX_PAIRS, MAX_REGION_SAMPLES), Ok(()));
+        let e = at(0, 64).unwrap_err();
+        assert_eq!((e.field.as_str(), e.value.as_str()), ("pairs", "0"));
+        assert_eq!(e.bound, "must lie in 1 ..= 9999");
+        let e = at(12, MAX_REGION_SAMPLES + 1).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "`region_samples` = 100000: must lie in 1 ..= 99999"
+        );
+    }
 }

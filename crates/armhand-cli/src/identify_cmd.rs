@@ -12,13 +12,12 @@ use crate::summary::{Program, PROGRAM};
 use crate::{plot_identify, scenario_file, Failure};
 use armhand::finger::Branch;
 use armhand::identify::{
-    apply_to_scenario, identify as fit, infer_directions, synthesize_pi, BranchFit, DeltaChoice,
-    Direction, FTest, FingerFit, Hysteresis, HysteresisModel, Identification, IdentifyError,
-    NoiseTest, PiFit, PiSettings, Protocol, Reading, Settings, SynthSpec, TrueDeviation,
-    MIN_BRANCH_PRESSURES, MIN_BRANCH_READINGS,
+    apply_to_scenario, identify as fit, infer_sweep_directions, synthesize_pi, BranchFit,
+    DeltaChoice, Direction, FTest, FingerFit, Hysteresis, HysteresisModel, Identification,
+    IdentifyError, NoiseTest, PiFit, PiSettings, Protocol, Reading, Settings, SynthSpec,
+    TrueDeviation, MIN_BRANCH_PRESSURES, MIN_BRANCH_READINGS,
 };
 use serde::Serialize;
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -325,16 +324,7 @@ pub fn parse_data(label: &str, bytes: &[u8], names: &ColumnNames) -> Result<Data
         ));
     }
     if c_direction.is_none() {
-        let mut sweeps: BTreeMap<(u64, u64), Vec<usize>> = BTreeMap::new();
-        for (k, r) in readings.iter().enumerate() {
-            sweeps.entry((r.finger, r.sweep)).or_default().push(k);
-        }
-        for rows in sweeps.values() {
-            let p: Vec<f64> = rows.iter().map(|&k| readings[k].pressure).collect();
-            for (&k, d) in rows.iter().zip(infer_directions(&p)) {
-                readings[k].direction = d;
-            }
-        }
+        infer_sweep_directions(&mut readings);
     }
     Ok(Data {
         readings,

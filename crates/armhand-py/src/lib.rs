@@ -562,43 +562,37 @@ fn identify_fit(
     if finger.len() != n || sweep.len() != n || force.len() != n {
         return Err(InputError::new_err("the columns must have the same length"));
     }
-    let dirs: Vec<Direction> = match direction {
-        Some(d) => d
-            .iter()
-            .enumerate()
-            .map(|(i, s)| {
-                Direction::parse(s).ok_or_else(|| {
-                    InputError::new_err(format!(
-                        "direction `{s}` of reading {i}: must be rising or falling"
-                    ))
+    let dirs: Option<Vec<Direction>> = direction
+        .map(|d| {
+            d.iter()
+                .enumerate()
+                .map(|(i, s)| {
+                    Direction::parse(s).ok_or_else(|| {
+                        InputError::new_err(format!(
+                            "direction `{s}` of reading {i}: must be rising or falling"
+                        ))
+                    })
                 })
-            })
-            .collect::<PyResult<_>>()?,
-        None => {
-            // Per (finger, sweep), in the order taken.
-            let mut out = vec![Direction::Rising; n];
-            let mut groups: std::collections::BTreeMap<(u64, u64), Vec<usize>> = Default::default();
-            for i in 0..n {
-                groups.entry((finger[i], sweep[i])).or_default().push(i);
-            }
-            for rows in groups.values() {
-                let p: Vec<f64> = rows.iter().map(|&k| pressure[k]).collect();
-                for (&k, d) in rows.iter().zip(identify::infer_directions(&p)) {
-                    out[k] = d;
-                }
-            }
-            out
-        }
-    };
-    let readings: Vec<Reading> = (0..n)
+                .collect::<PyResult<Vec<_>>>()
+        })
+        .transpose()?;
+    if dirs.as_ref().is_some_and(|d| d.len() != n) {
+        return Err(InputError::new_err("the columns must have the same length"));
+    }
+    let mut readings: Vec<Reading> = (0..n)
         .map(|i| Reading {
             finger: finger[i],
             sweep: sweep[i],
-            direction: dirs[i],
+            direction: dirs.as_ref().map_or(Direction::Rising, |d| d[i]),
             pressure: pressure[i],
             force: force[i],
         })
         .collect();
+    if dirs.is_none() {
+        // Per (finger, sweep), in the order taken, as `armhand identify` reads a file
+        // without a direction column.
+        identify::infer_sweep_directions(&mut readings);
+    }
     let settings = identify::Settings {
         confidence,
         delta_quantile,

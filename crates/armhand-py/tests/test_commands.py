@@ -149,6 +149,10 @@ def test_identify_errors():
         armhand.identify({"finger": [], "sweep": [], "pressure_kPa": np.array([]), "force_N": np.array([])})
     with pytest.raises(InputError, match="direction"):
         armhand.identify({"finger": [1], "sweep": [1], "pressure_kPa": [1.0], "force_N": [1.0], "direction": ["up"]})
+    with pytest.raises(InputError, match="same length"):
+        armhand.identify(
+            {"finger": [1, 1], "sweep": [1, 1], "pressure_kPa": [1.0, 2.0], "force_N": [1.0, 2.0], "direction": ["rising"]}
+        )
     with pytest.raises(InputError, match="sweeps"):
         armhand.synth(sweeps=0)
 

@@ -102,6 +102,22 @@ impl Direction {
     }
 }
 
+/// Sets every reading's direction from the pressures of its own sweep ([`infer_directions`]
+/// over the readings of each `(finger, sweep)`, in the order they are in `readings`): for
+/// data without a direction column.
+pub fn infer_sweep_directions(readings: &mut [Reading]) {
+    let mut sweeps: std::collections::BTreeMap<(u64, u64), Vec<usize>> = Default::default();
+    for (k, r) in readings.iter().enumerate() {
+        sweeps.entry((r.finger, r.sweep)).or_default().push(k);
+    }
+    for rows in sweeps.values() {
+        let p: Vec<f64> = rows.iter().map(|&k| readings[k].pressure).collect();
+        for (&k, d) in rows.iter().zip(infer_directions(&p)) {
+            readings[k].direction = d;
+        }
+    }
+}
+
 /// The directions of a sweep's readings from their pressures in the order taken: a reading
 /// is rising when its pressure is above the previous reading's, falling when below; at an
 /// equal pressure (or for the first reading) the step to the next different pressure decides,

@@ -332,9 +332,11 @@ fn simulated(
     (Some(edge), count)
 }
 
-/// Finger `i`'s hysteresis certificate, if it is hysteretic and declares an operating
-/// branch.
-pub fn finger_hysteresis(sc: &Scenario, i: usize) -> Option<FingerHysteresis> {
+/// Finger `i`'s data for the bound (its model gain, the ends of Δ's declared interval, the
+/// true and the model's plays, `L(C)`) and the model the compensator inverts; none for a
+/// finger that is not hysteretic or declares no operating branch. One construction for
+/// [`finger_hysteresis`] and [`hysteresis_figure`].
+fn finger_bound(sc: &Scenario, i: usize) -> Option<(Finger, CompensationSpec)> {
     let spec = sc.spec();
     let fs = &spec.hand.fingers[i];
     let h = fs.hysteresis.as_ref()?;
@@ -372,6 +374,17 @@ pub fn finger_hysteresis(sc: &Scenario, i: usize) -> Option<FingerHysteresis> {
         wm: hm.weights().to_vec(),
         lip_c,
     };
+    Some((f, model))
+}
+
+/// Finger `i`'s hysteresis certificate, if it is hysteretic and declares an operating
+/// branch.
+pub fn finger_hysteresis(sc: &Scenario, i: usize) -> Option<FingerHysteresis> {
+    let (f, model) = finger_bound(sc, i)?;
+    let spec = sc.spec();
+    let fs = &spec.hand.fingers[i];
+    let h = fs.hysteresis.as_ref()?;
+    let (a_gain, delta) = (f.a, f.delta);
     let r = &spec.hand.reference;
     let tol = TRACKING_FRACTION * (r.peak - r.preload).abs().max(f64::MIN_POSITIVE);
     let side = |compensated: bool| {
@@ -402,7 +415,7 @@ pub fn finger_hysteresis(sc: &Scenario, i: usize) -> Option<FingerHysteresis> {
     Some(FingerHysteresis {
         finger: i,
         name: fs.name.clone(),
-        model_gain_n_per_kpa: a,
+        model_gain_n_per_kpa: a_gain,
         delta_sup_n_per_kpa: delta.0.abs().max(delta.1.abs()),
         width_scale: h.width_scale,
         weights_abs_sum_n_per_kpa: h.weights.iter().map(|w| w.abs()).sum(),
@@ -416,41 +429,7 @@ pub fn finger_hysteresis(sc: &Scenario, i: usize) -> Option<FingerHysteresis> {
 /// compensator (what [`finger_hysteresis`] bisects on); none for a finger it does not
 /// cover.
 pub fn hysteresis_figure(sc: &Scenario, i: usize, s: f64, compensated: bool) -> Option<f64> {
-    let spec = sc.spec();
-    let fs = &spec.hand.fingers[i];
-    let h = fs.hysteresis.as_ref()?;
-    let b = spec.hand.branch.operating()?;
-    let bi = (b == Branch::Negative) as usize;
-    let a = fs.model().on(b);
-    let mut delta = (fs.delta[bi], fs.delta[bi]);
-    if let Ok(u) = spec.uncertainty.resolve(spec.hand.fingers.len()) {
-        for p in u {
-            if let ParamId::FingerDelta { finger, branch } = p.id {
-                if finger == i && branch == bi {
-                    delta = p.dist.bounds();
-                }
-            }
-        }
-    }
-    let model = fs
-        .compensation
-        .clone()
-        .map(|c| CompensationSpec { enabled: true, ..c })
-        .unwrap_or_default();
-    let hm = model.model_operator(Some(h)).ok()?;
-    let sg = a.signum();
-    let wpos: Vec<f64> = hm.weights().iter().map(|w| w * sg).collect();
-    let gamma = PrandtlIshlinskii::new(a.abs(), hm.thresholds(), &wpos, None).ok()?;
-    let f = Finger {
-        a,
-        beta: spec.hand.beta,
-        delta,
-        r: h.thresholds.clone(),
-        w: h.weights.clone(),
-        rm: hm.thresholds().to_vec(),
-        wm: hm.weights().to_vec(),
-        lip_c: a.abs() * gamma.inverse().ok()?.lipschitz(),
-    };
+    let (f, _) = finger_bound(sc, i)?;
     Some(f.figure(s, compensated))
 }
 

@@ -130,6 +130,19 @@ fn cell(v: Option<f64>, unit: &str) -> String {
     v.map_or("—".to_string(), |v| format!("{v:.4e} {unit}"))
 }
 
+/// The header line of a table of hand rows titled `title`, settled from `settle` (s).
+fn hand_header(s: &mut String, title: &str, settle: f64) {
+    let _ = writeln!(
+        s,
+        "\n  {:<26} {:>14} {:>14} {:>14} {:>11}   outcome",
+        title,
+        "|F − r2| max",
+        format!("t ≥ {settle} s"),
+        "RMS",
+        "peak |p|"
+    );
+}
+
 /// The table printed on the terminal.
 fn table(sc: &Scenario, rows: &[Row], comp: &[CompensationRow], dir: &str) -> String {
     let spec = sc.spec();
@@ -169,15 +182,7 @@ controller with the arm at rest"
             r.outcome
         );
     }
-    let _ = writeln!(
-        s,
-        "\n  {:<26} {:>14} {:>14} {:>14} {:>11}   outcome",
-        "hand controller",
-        "|F − r2| max",
-        format!("t ≥ {} s", spec.simulation.settle_time),
-        "RMS",
-        "peak |p|"
-    );
+    hand_header(&mut s, "hand controller", spec.simulation.settle_time);
     for r in rows.iter().filter(|r| r.controller.part() == Loop::Hand) {
         let f = r.figures;
         let _ = writeln!(
@@ -193,14 +198,10 @@ controller with the arm at rest"
         );
     }
     if !comp.is_empty() {
-        let _ = writeln!(
-            s,
-            "\n  {:<26} {:>14} {:>14} {:>14} {:>11}   outcome",
+        hand_header(
+            &mut s,
             "hysteretic hand (RRCF)",
-            "|F − r2| max",
-            format!("t ≥ {} s", spec.simulation.settle_time),
-            "RMS",
-            "peak |p|"
+            spec.simulation.settle_time,
         );
         for c in comp {
             match &c.row {

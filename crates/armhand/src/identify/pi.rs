@@ -320,13 +320,11 @@ fn select(g: &DMatrix<f64>, b: &DVector<f64>, cols: &[usize]) -> (DMatrix<f64>, 
     )
 }
 
-/// Unconstrained least squares from the normal equations on the columns `cols`: the rank
-/// (eigenvalues of the unit-diagonal Gram above 10⁻¹² of the largest, singular values above
-/// 10⁻⁶ of the largest) and the minimum-norm coefficients (zero for an all-zero column).
-fn unconstrained(g: &DMatrix<f64>, b: &DVector<f64>, cols: &[usize]) -> (usize, DVector<f64>) {
-    let (g, b) = select(g, b, cols);
-    let m = cols.len();
-    let scale: Vec<f64> = (0..m)
+/// The normal equations scaled to a unit diagonal: `s_i = 1/√G_ii` (0 for an all-zero
+/// column), `S G S` and `S b`.
+fn unit_diagonal(g: &DMatrix<f64>, b: &DVector<f64>) -> (Vec<f64>, DMatrix<f64>, DVector<f64>) {
+    let n = g.nrows();
+    let scale: Vec<f64> = (0..n)
         .map(|i| {
             let d = g[(i, i)];
             if d > 0.0 {
@@ -336,8 +334,18 @@ fn unconstrained(g: &DMatrix<f64>, b: &DVector<f64>, cols: &[usize]) -> (usize, 
             }
         })
         .collect();
-    let gs = DMatrix::from_fn(m, m, |i, j| g[(i, j)] * scale[i] * scale[j]);
-    let bs = DVector::from_fn(m, |i, _| b[i] * scale[i]);
+    let gs = DMatrix::from_fn(n, n, |i, j| g[(i, j)] * scale[i] * scale[j]);
+    let bs = DVector::from_fn(n, |i, _| b[i] * scale[i]);
+    (scale, gs, bs)
+}
+
+/// Unconstrained least squares from the normal equations on the columns `cols`: the rank
+/// (eigenvalues of the unit-diagonal Gram above 10⁻¹² of the largest, singular values above
+/// 10⁻⁶ of the largest) and the minimum-norm coefficients (zero for an all-zero column).
+fn unconstrained(g: &DMatrix<f64>, b: &DVector<f64>, cols: &[usize]) -> (usize, DVector<f64>) {
+    let (g, b) = select(g, b, cols);
+    let m = cols.len();
+    let (scale, gs, bs) = unit_diagonal(&g, &b);
     let eig = gs.symmetric_eigen();
     let lmax = eig.eigenvalues.amax();
     let tol = 1e-12 * lmax;
@@ -362,21 +370,10 @@ pub const MAX_GRAM_NUMBERS: usize = 1 << 25;
 /// variables alone are not determined.
 pub(crate) fn nnls_gram(g: &DMatrix<f64>, b: &DVector<f64>, free: usize) -> Option<DVector<f64>> {
     let n = g.nrows();
-    let scale: Vec<f64> = (0..n)
-        .map(|i| {
-            let d = g[(i, i)];
-            if d > 0.0 {
-                1.0 / d.sqrt()
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let (scale, gs, bs) = unit_diagonal(g, b);
     if scale[..free].contains(&0.0) {
         return None;
     }
-    let gs = DMatrix::from_fn(n, n, |i, j| g[(i, j)] * scale[i] * scale[j]);
-    let bs = DVector::from_fn(n, |i, _| b[i] * scale[i]);
     let bnorm = bs.amax().max(f64::MIN_POSITIVE);
     let tol = 1e-12 * bnorm * n as f64;
     let solve = |set: &[usize]| -> Option<DVector<f64>> {

@@ -37,10 +37,18 @@ pub struct CheckArgs {
     /// true arm under the nominal input and the disturbance).
     #[arg(long, default_value_t = CheckSettings::default().region_samples as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, { armhand::check::MAX_REGION_SAMPLES as u64 }>)]
     pub region_samples: u64,
-    /// Certify the arm's condition (4) over the declared δ box (its physical corners' convex
-    /// hull) instead of at the scenario's δ alone: one larger SDP, minutes rather than seconds.
+    /// Certify the arm's condition (4) over the declared δ box instead of at the scenario's δ
+    /// alone: cell by cell over a cover of the box's physical part (a box of three
+    /// dimensions; else the hull of its physical corners). Minutes rather than seconds.
     #[arg(long)]
     pub certify_box: bool,
+    /// The most cells of --certify-box's cover (each: two SDPs and a region proof).
+    #[arg(long, value_name = "N", requires = "certify_box", default_value_t = armhand::check::DEFAULT_COVER_CELLS as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<12, { armhand::check::cover::MAX_CELLS as u64 }>)]
+    pub cover_cells: u64,
+    /// Write the cover's figure (cover.png, cover.svg: slices of the δ box, the cells
+    /// coloured by margin) into this folder (with --certify-box).
+    #[arg(long, value_name = "DIR", requires = "certify_box")]
+    pub plot: Option<PathBuf>,
     /// A time budget for the long stages (the certificate's SDPs, the proof of the region
     /// cell by cell; with --certify-box, minutes otherwise): past it they stop cleanly and
     /// what they would have certified is reported as estimated (listed under "not done").
@@ -83,12 +91,27 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
         pairs: args.pairs as usize,
         region_samples: args.region_samples as usize,
         certify_box: args.certify_box,
+        cover_cells: args.cover_cells as usize,
         ..CheckSettings::default()
     };
     let watch = Watch::new(args.budget, args.quiet);
     let report = check_watched(&sc, &settings, &watch);
     if let Some(b) = &watch.bar {
         b.finish_and_clear();
+    }
+    if let Some(dir) = &args.plot {
+        let cover = report.arm_certificate.cover.as_ref().ok_or_else(|| {
+            Failure::BadInput(
+                "--plot: the declared δ box is not three-dimensional, so check certifies the hull \
+                 of its physical corners and there is no cover to draw"
+                    .into(),
+            )
+        })?;
+        let fig = crate::plot_cover::cover_figure(cover, cover.delta_box, &sc)?;
+        let mut set = crate::output::OutputSet::default();
+        set.add("cover.png", fig.png);
+        set.add("cover.svg", fig.svg);
+        set.commit_folder(dir, &["cover.png", "cover.svg"])?;
     }
     if args.json && !args.quiet {
         let j = JsonReport {

@@ -18,6 +18,7 @@ pub mod output;
 pub mod parquet_table;
 pub mod plot;
 pub mod plot_compare;
+pub mod plot_cover;
 pub mod plot_hysteresis;
 pub mod plot_identify;
 pub mod plot_sweep;

@@ -168,7 +168,7 @@ fn unimodular(
 
 /// The arm's declared δ box: per Z, `(lo, hi)` from the uncertainty set, or the scenario's
 /// value when not declared.
-fn delta_box(sc: &Scenario) -> [(f64, f64); 3] {
+pub(super) fn delta_box(sc: &Scenario) -> [(f64, f64); 3] {
     let spec = sc.spec();
     let mut b = [(0.0, 0.0); 3];
     for (i, bi) in b.iter_mut().enumerate() {
@@ -184,7 +184,7 @@ fn delta_box(sc: &Scenario) -> [(f64, f64); 3] {
     b
 }
 
-fn corners(b: &[(f64, f64); 3]) -> Vec<[f64; 3]> {
+pub(super) fn corners(b: &[(f64, f64); 3]) -> Vec<[f64; 3]> {
     let mut out: Vec<[f64; 3]> = Vec::new();
     for mask in 0..8 {
         let c = [0, 1, 2].map(|i| if mask >> i & 1 == 1 { b[i].1 } else { b[i].0 });
@@ -448,7 +448,11 @@ fn physical_points(
 type SweepRuns = Vec<([f64; 3], Result<Envelope, region::ExtentError>)>;
 
 /// The region sweep's figures, with `hull` the certificate's vertices.
-fn region_sweep_summary(sc: &Scenario, runs: &SweepRuns, hull: &[[f64; 3]]) -> RegionSweep {
+fn region_sweep_summary(
+    sc: &Scenario,
+    runs: &SweepRuns,
+    covers: &dyn Fn(&[f64; 3]) -> bool,
+) -> RegionSweep {
     let region = sc.spec().arm.region;
     let mut envelope = Envelope::empty();
     let (mut diverged, mut unresolved, mut in_hull, mut holds_in_hull) = (0, 0, 0, true);
@@ -468,7 +472,7 @@ fn region_sweep_summary(sc: &Scenario, runs: &SweepRuns, hull: &[[f64; 3]]) -> R
         if let Some(e) = &e {
             envelope.merge(e);
         }
-        if cert::in_hull(hull, d) {
+        if covers(d) {
             in_hull += 1;
             holds_in_hull &= ok;
         }
@@ -741,6 +745,9 @@ struct Certificates {
     q_c: Option<lmi::GainCertificate>,
     /// The region by the bound.
     region_proof: Option<region::RegionProof>,
+    /// With `certify_box` on a box of three dimensions: the cover of its physical part, cell
+    /// by cell (then the fields above are not used).
+    cover: Option<super::cover::Cover>,
 }
 
 fn certificates(sc: &Scenario, s: &CheckSettings, watch: &dyn super::CheckWatch) -> Certificates {
@@ -755,6 +762,49 @@ fn certificates(sc: &Scenario, s: &CheckSettings, watch: &dyn super::CheckWatch)
     // when the box has no physical corner.
     let b = delta_box(sc);
     let z = sc.arm_model();
+    // A marginal mode (∫θ, not fed back when Ki′ = 0) needs the weighted lemma on [0, T].
+    let sigma = if f.inner.ki.min() > 0.0 {
+        0.0
+    } else {
+        1.0 / horizon
+    };
+    if s.certify_box && b.iter().all(|(lo, hi)| lo < hi) {
+        let model = sc.arm_model();
+        let nominal = region::Nominal::of(sc, &model, &f.inner);
+        let problem = super::cover::Problem {
+            model: &model,
+            a1: &f.rcf.a1,
+            inner: &f.inner,
+            region: &region,
+            sigma,
+            horizon,
+            all_inner,
+            nominal: &nominal,
+        };
+        if let Some(cover) = super::cover::cover(&problem, &b, s.cover_cells, watch) {
+            let mut cert_deltas: Vec<[f64; 3]> = Vec::new();
+            for c in cover
+                .cells
+                .iter()
+                .filter(|c| c.status == super::cover::CellStatus::Certified)
+            {
+                for v in c.vertices {
+                    if !cert_deltas.contains(&v) {
+                        cert_deltas.push(v);
+                    }
+                }
+            }
+            return Certificates {
+                cert_deltas,
+                refusal: None,
+                sigma,
+                inner_c: None,
+                q_c: None,
+                region_proof: None,
+                cover: Some(cover),
+            };
+        }
+    }
     let mut cert_deltas: Vec<[f64; 3]> = if s.certify_box {
         corners(&b)
             .into_iter()
@@ -770,12 +820,6 @@ fn certificates(sc: &Scenario, s: &CheckSettings, watch: &dyn super::CheckWatch)
     let refusal = cert_truths
         .iter()
         .find_map(|t| cert::inner_loop_refusal(t, &f.inner, &region));
-    // A marginal mode (∫θ, not fed back when Ki′ = 0) needs the weighted lemma on [0, T].
-    let sigma = if f.inner.ki.min() > 0.0 {
-        0.0
-    } else {
-        1.0 / horizon
-    };
     let (inner_c, q_c) = if refusal.is_some() {
         (None, None)
     } else {
@@ -820,6 +864,7 @@ fn certificates(sc: &Scenario, s: &CheckSettings, watch: &dyn super::CheckWatch)
         inner_c,
         q_c,
         region_proof,
+        cover: None,
     }
 }
 
@@ -902,19 +947,55 @@ fn robust_stability(
         inner_c,
         q_c,
         region_proof,
+        cover,
     } = certs;
-    let sweep = region_sweep_summary(sc, &sweep_runs, &cert_deltas);
+    // The arms the certificate covers: the hull of its vertices, or the cover's certified
+    // cells.
+    let certified_cells: Vec<[[f64; 3]; 4]> = cover.as_ref().map_or(Vec::new(), |c| {
+        c.cells
+            .iter()
+            .filter(|c| c.status == super::cover::CellStatus::Certified)
+            .map(|c| c.vertices)
+            .collect()
+    });
+    let covers = |d: &[f64; 3]| -> bool {
+        if cover.is_some() {
+            certified_cells.iter().any(|v| super::cover::in_cell(v, d))
+        } else {
+            cert::in_hull(&cert_deltas, d)
+        }
+    };
+    let sweep = region_sweep_summary(sc, &sweep_runs, &covers);
     let b = delta_box(sc);
     let z = sc.arm_model();
     let weight = (sigma * horizon).exp();
     // The inner loop alone is asymptotically stable (σ = 0): its bound holds for every horizon.
-    let inner_gain = inner_c.as_ref().and_then(|c| c.gamma);
+    let certified = || {
+        cover.iter().flat_map(|c| {
+            c.cells
+                .iter()
+                .filter(|c| c.status == super::cover::CellStatus::Certified)
+        })
+    };
+    let largest = |x: &mut dyn Iterator<Item = f64>| x.reduce(f64::max);
+    let inner_gain = if cover.is_some() {
+        largest(&mut certified().filter_map(|c| c.inner_gain))
+    } else {
+        inner_c.as_ref().and_then(|c| c.gamma)
+    };
     let upper = if all_inner {
         inner_gain.map(|_| 0.0)
+    } else if cover.is_some() {
+        largest(&mut certified().filter_map(|c| c.upper_bound))
     } else {
         q_c.as_ref().and_then(|c| c.gamma).map(|g| g * weight)
     };
-    let region_proved = region_proof.as_ref().is_some_and(|p| p.holds);
+    // With the cover: the scenario's own δ in a certified cell.
+    let region_proved = if cover.is_some() {
+        covers(&own)
+    } else {
+        region_proof.as_ref().is_some_and(|p| p.holds)
+    };
     let verdict = if lower.is_none_or(|l| l >= 1.0) {
         cert::Verdict::Fails
     } else if upper.is_some_and(|u| u < 1.0)
@@ -934,12 +1015,13 @@ fn robust_stability(
     // Which of the points evaluated (the scenario's δ first) the certificate covers.
     let mut tested = vec![own];
     tested.extend(est.points.iter().copied().filter(|p| *p != own));
-    let (covered, uncertified): (Vec<[f64; 3]>, Vec<[f64; 3]>) = tested
-        .into_iter()
-        .partition(|p| cert::in_hull(&cert_deltas, p));
+    let (covered, uncertified): (Vec<[f64; 3]>, Vec<[f64; 3]>) =
+        tested.into_iter().partition(|p| covers(p));
     // The share of the box's physical part the hull covers, on a 10³ midpoint grid (the
     // hull is convex and inside the physical part, which is convex: M ≻ 0 is an LMI in Z).
-    let covered_fraction = if s.certify_box {
+    let covered_fraction = if let Some(c) = &cover {
+        Some(c.certified_share)
+    } else if s.certify_box {
         let n = 10;
         let span = |i: usize, k: usize| b[i].0 + (b[i].1 - b[i].0) * (k as f64 + 0.5) / n as f64;
         let physical: Vec<[f64; 3]> = (0..n * n * n)
@@ -977,21 +1059,28 @@ fn robust_stability(
         horizon,
         lmi_margin: q_c.as_ref().map(|c| c.margin),
         inner_lmi_margin: inner_c.as_ref().map(|c| c.margin),
-        solver_status: format!(
-            "Q: {}; inner loop: {}",
-            if all_inner {
-                "not needed (Q ≡ 0)".to_string()
-            } else {
-                status(&q_c)
-            },
-            status(&inner_c)
-        ),
+        solver_status: match &cover {
+            Some(c) => format!(
+                "the cover: {} SDPs (per cell, Q's bound and the inner loop's storage)",
+                c.sdps
+            ),
+            None => format!(
+                "Q: {}; inner loop: {}",
+                if all_inner {
+                    "not needed (Q ≡ 0)".to_string()
+                } else {
+                    status(&q_c)
+                },
+                status(&inner_c)
+            ),
+        },
         refusal: refusal.clone(),
         excluded_corners: excluded,
         certified_vertices: cert_deltas.clone(),
         covered_fraction,
         covered_points: covered,
         uncertified_points: uncertified,
+        cover: cover.clone(),
     };
     items.insert(
         0,
@@ -1023,7 +1112,28 @@ fn robust_stability(
     );
     items.insert(
         2,
-        match &region_proof {
+        match (&cover, &region_proof) {
+            (Some(c), _) => {
+                let m = certified()
+                    .filter_map(|c| c.region_margin)
+                    .reduce(f64::min);
+                let n = certified().count();
+                Item::verdict(
+                    "region, by the bound, cell by cell: the reference, the disturbance and every true arm of each certified cell keep the state inside",
+                    m.unwrap_or(0.0),
+                    region_proved,
+                )
+                .with_note(format!(
+                    "{n} of {} cells proved ({} region cells in all, vertex runs: {} made, {} reused); \
+                     the scenario's δ {} a certified cell (value: smallest relative margin)",
+                    c.cells.len(),
+                    certified().map(|c| c.region_cells).sum::<usize>(),
+                    c.runs_made,
+                    c.runs_reused,
+                    if region_proved { "lies in" } else { "lies in no" }
+                ))
+            }
+            (None, region_proof) => match region_proof {
             Some(p) => Item::verdict(
                 "region, by the bound: the reference, the disturbance and every true arm certified keep the state inside",
                 p.margin,
@@ -1054,6 +1164,7 @@ fn robust_stability(
                 ),
             })),
             None => Item::verdict("region, by the bound: no inner-loop storage to bound it", 0.0, false),
+        },
         },
     );
     let se = sweep.envelope;
@@ -1089,7 +1200,13 @@ fn robust_stability(
         (None, false, Some(u)) => Item::verdict("upper bound U (certified on the region)", u, u < 1.0),
         (None, false, None) => Item::verdict("upper bound U: no certificate", 0.0, false),
     };
-    let cert_set = if s.certify_box && cert_deltas.len() > 1 {
+    let cert_set = if let Some(c) = &cover {
+        format!(
+            "over each cell of the cover of the box's physical part ({} cells, {:.1} % of it certified)",
+            c.cells.len(),
+            100.0 * c.certified_share
+        )
+    } else if s.certify_box && cert_deltas.len() > 1 {
         format!(
             "for every true arm in the hull of the box's {} physical corners",
             cert_deltas.len()
@@ -1098,11 +1215,17 @@ fn robust_stability(
         "at the scenario's δ".to_string()
     };
     if refusal.is_none() && !all_inner {
-        cert_item = cert_item.with_note(format!(
-            "LMI {cert_set}, σ = {sigma:.4} /s; Clarabel: {}; margin {:.3e}",
-            status(&q_c),
-            q_c.as_ref().map_or(0.0, |c| c.margin)
-        ));
+        cert_item = cert_item.with_note(match &cover {
+            Some(_) => format!(
+                "LMI {cert_set}, σ = {sigma:.4} /s; the largest over the certified cells; {}",
+                certificate.solver_status
+            ),
+            None => format!(
+                "LMI {cert_set}, σ = {sigma:.4} /s; Clarabel: {}; margin {:.3e}",
+                status(&q_c),
+                q_c.as_ref().map_or(0.0, |c| c.margin)
+            ),
+        });
     }
     items.insert(3, cert_item);
     let n_points = certificate.covered_points.len() + certificate.uncertified_points.len();
@@ -1117,6 +1240,10 @@ fn robust_stability(
              excluded non-physical corners: {}{}",
             certificate.excluded_corners.len(),
             match certificate.covered_fraction {
+                Some(f) if cover.is_some() => format!(
+                    "; the certified cells hold {:.1} % of the box's physical part",
+                    100.0 * f
+                ),
                 Some(f) => format!(
                     "; the hull holds {:.1} % of the box's physical part (10³ grid)",
                     100.0 * f
@@ -1135,8 +1262,33 @@ fn robust_stability(
             ),
             None => Item::verdict("inner loop: no contraction certificate", 0.0, false),
         }
-        .with_note(format!("Clarabel: {}", status(&inner_c))),
+        .with_note(if cover.is_some() {
+            "the largest over the certified cells (one SDP per cell)".to_string()
+        } else {
+            format!("Clarabel: {}", status(&inner_c))
+        }),
     );
+    if let Some(c) = &cover {
+        items.insert(
+            6,
+            Item::value("the cover: share of the box's physical part certified", c.certified_share)
+                .with_note(format!(
+                    "{} cells (cones from δ = ({:+.3}, {:+.3}, {:+.3})); {:.1} % of the arms the proof resolves \
+                     (λ_min(M̃) ≥ {:.3e} kg·m²); apart: {:.1} % too close to singular, {:.1} % between the cells \
+                     and the curved boundary, {:.1} % in cells not certified, {:.1} % not done",
+                    c.cells.len(),
+                    c.center[0],
+                    c.center[1],
+                    c.center[2],
+                    100.0 * c.certified_share_of_resolved,
+                    c.resolved_inertia,
+                    100.0 * c.singular_share,
+                    100.0 * c.gap_share,
+                    100.0 * c.failed_share,
+                    100.0 * c.not_done_share
+                )),
+        );
+    }
     let figure = if verdict == cert::Verdict::Certified {
         upper
     } else {

@@ -421,6 +421,11 @@ pub struct ArmCertificate {
     pub covered_points: Vec<[f64; 3]>,
     /// The points evaluated outside the hull: condition (4) estimated there, not certified.
     pub uncertified_points: Vec<[f64; 3]>,
+    /// With `certify_box` on a box of three dimensions: the cover of its physical part, cell
+    /// by cell ([`super::cover`]); then `certified_vertices` are the certified cells' vertices,
+    /// `covered_fraction` their share, and the covered points those in a certified cell.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cover: Option<super::cover::Cover>,
 }
 
 /// Whether `p` lies in the convex hull of `vertices` (to 1e-9 in δ): the linear program

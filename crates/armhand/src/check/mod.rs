@@ -9,6 +9,7 @@
 
 pub mod arm;
 pub mod cert;
+pub mod cover;
 pub mod hand;
 pub mod hysteresis;
 pub mod lmi;
@@ -168,9 +169,21 @@ pub struct CheckSettings {
     pub grid: usize,
     /// Physical points of the δ box swept to confirm the arm's region by simulation.
     pub region_samples: usize,
-    /// The arm's certificate for every true arm in the convex hull of the δ box's physical
-    /// corners (one SDP with 4 vertex LMIs per corner), not at the scenario's δ alone (4).
+    /// The arm's certificate over the declared δ box, not at the scenario's δ alone (4): on
+    /// a box of three dimensions, cell by cell over a cover of its physical part
+    /// ([`cover`]); otherwise for the convex hull of its physical corners.
     pub certify_box: bool,
+    /// The most cells of the cover (`certify_box`), in `12 ..= cover::MAX_CELLS`; each costs
+    /// two SDPs and a region proof. Absent from the JSON at its default.
+    #[serde(skip_serializing_if = "is_default_cover_cells")]
+    pub cover_cells: usize,
+}
+
+/// The cover's default number of cells.
+pub const DEFAULT_COVER_CELLS: usize = 24;
+
+fn is_default_cover_cells(n: &usize) -> bool {
+    *n == DEFAULT_COVER_CELLS
 }
 
 /// Most signal pairs per uncertainty point [`CheckSettings::pairs`] takes.
@@ -181,17 +194,20 @@ pub const MAX_REGION_SAMPLES: usize = 99_999;
 
 impl CheckSettings {
     /// The settings' bounds, for every front end that takes them from a user: `pairs` in
-    /// `1 ..= MAX_PAIRS`, `region_samples` in `1 ..= MAX_REGION_SAMPLES`.
+    /// `1 ..= MAX_PAIRS`, `region_samples` in `1 ..= MAX_REGION_SAMPLES`, `cover_cells` in
+    /// `12 ..= cover::MAX_CELLS`.
     pub fn validate(&self) -> Result<(), crate::error::FieldError> {
         for (field, v, max) in [
             ("pairs", self.pairs, MAX_PAIRS),
             ("region_samples", self.region_samples, MAX_REGION_SAMPLES),
+            ("cover_cells", self.cover_cells, cover::MAX_CELLS),
         ] {
-            if !(1..=max).contains(&v) {
+            let min = if field == "cover_cells" { 12 } else { 1 };
+            if !(min..=max).contains(&v) {
                 return Err(crate::error::FieldError::new(
                     field,
                     v,
-                    format!("must lie in 1 ..= {max}"),
+                    format!("must lie in {min} ..= {max}"),
                 ));
             }
         }
@@ -209,6 +225,7 @@ impl Default for CheckSettings {
             grid: 100,
             region_samples: 64,
             certify_box: false,
+            cover_cells: DEFAULT_COVER_CELLS,
         }
     }
 }

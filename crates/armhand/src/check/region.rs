@@ -718,6 +718,28 @@ pub fn prove_watched(
     halvings: usize,
     watch: &dyn super::CheckWatch,
 ) -> RegionProof {
+    prove_cached(
+        nominal,
+        truths,
+        region,
+        bound,
+        halvings,
+        watch,
+        &RunCache::default(),
+    )
+}
+
+/// [`prove_watched`] with the vertices' runs taken from (and kept in) `cache`, which the
+/// cells of a cover share ([`super::cover`]): a run depends only on the true arm and its step.
+pub fn prove_cached(
+    nominal: &Nominal<'_>,
+    truths: &[ArmParams],
+    region: &RegionSpec,
+    bound: &DMatrix<f64>,
+    halvings: usize,
+    watch: &dyn super::CheckWatch,
+    cache: &RunCache,
+) -> RegionProof {
     let mut proof = RegionProof::empty();
     let with_integral = nominal.inner.ki.max() > 0.0;
     if bound.nrows() != if with_integral { 6 } else { 4 } || truths.is_empty() {
@@ -727,37 +749,104 @@ pub fn prove_watched(
     // One step for every run (the finest any true arm needs), so that the runs can be
     // combined node by node between the vertices.
     let sub = common_substeps(nominal, truths, region);
-    let runs: Vec<Result<Nodes, (f64, RunStop)>> = if truths.len() > 1 {
+    let runs: Vec<std::sync::Arc<VertexRun>> = if truths.len() > 1 {
         truths
             .par_iter()
-            .map(|t| vertex_nodes(nominal, t, sub))
+            .map(|t| cache.run(nominal, t, sub))
             .collect()
     } else {
-        vec![vertex_nodes(nominal, &truths[0], sub)]
+        vec![cache.run(nominal, &truths[0], sub)]
     };
     for (truth, run) in truths.iter().zip(&runs) {
-        match run {
+        match run.as_ref() {
             Ok(nodes) => one_truth(nominal, truth, region, bound, nodes, sub, &mut proof),
             Err((t, why)) => fail(&mut proof, *t, why.to_string()),
         }
     }
     proof.close(region);
     if truths.len() > 1 {
-        let held: Option<Vec<&Nodes>> = runs.iter().map(|r| r.as_ref().ok()).collect();
-        let held = held.as_deref();
         let counter = Cells {
             watch,
             done: std::sync::atomic::AtomicU64::new(0),
         };
         let hull = if affinely_independent(truths) {
-            cells(nominal, truths, held, region, bound, halvings, &counter)
+            cells(nominal, truths, cache, region, bound, halvings, &counter)
         } else {
-            between_cell(nominal, truths, held, region, bound)
+            between_cell(nominal, truths, cache, region, bound)
         };
         proof.holds &= hull.holds;
         proof.between = Some(Box::new(hull));
     }
     proof
+}
+
+/// A vertex's run: its nodes, or where and why it stopped.
+type VertexRun = Result<Nodes, (f64, RunStop)>;
+
+/// The vertices' runs, made once per true arm and step and shared (a cover's cells meet at
+/// their vertices, and a halved cell's children at its edges' midpoints). Holds at most
+/// [`MAX_CACHED_NODES`] nodes; past that a run is made and not kept.
+#[derive(Default)]
+pub struct RunCache {
+    runs: std::sync::Mutex<RunMap>,
+    held: std::sync::atomic::AtomicUsize,
+    made: std::sync::atomic::AtomicUsize,
+    reused: std::sync::atomic::AtomicUsize,
+}
+
+type RunMap = std::collections::HashMap<
+    ([u64; 3], usize),
+    std::sync::Arc<std::sync::OnceLock<std::sync::Arc<VertexRun>>>,
+>;
+
+/// The most nodes a [`RunCache`] keeps (48 bytes each: 2.4 GB).
+pub const MAX_CACHED_NODES: usize = 50_000_000;
+
+impl RunCache {
+    /// The run of `truth` at `sub` RK4 steps per scenario step: made, or taken from the cache.
+    fn run(&self, nm: &Nominal<'_>, truth: &ArmParams, sub: usize) -> std::sync::Arc<VertexRun> {
+        use std::sync::atomic::Ordering::Relaxed;
+        let nodes = (nm.horizon / nm.step).round() as usize * sub + 1;
+        let key = (truth.z.map(f64::to_bits), sub);
+        let slot = {
+            let mut map = self.runs.lock().unwrap_or_else(|e| e.into_inner());
+            match map.get(&key) {
+                Some(slot) => Some(slot.clone()),
+                None if self.held.load(Relaxed) + nodes <= MAX_CACHED_NODES => {
+                    self.held.fetch_add(nodes, Relaxed);
+                    let slot = std::sync::Arc::new(std::sync::OnceLock::new());
+                    map.insert(key, slot.clone());
+                    Some(slot)
+                }
+                None => None,
+            }
+        };
+        let mut fresh = false;
+        let mut make = || {
+            fresh = true;
+            std::sync::Arc::new(vertex_nodes(nm, truth, sub))
+        };
+        let run = match slot {
+            Some(slot) => slot.get_or_init(make).clone(),
+            None => make(),
+        };
+        if fresh {
+            self.made.fetch_add(1, Relaxed);
+        } else {
+            self.reused.fetch_add(1, Relaxed);
+        }
+        run
+    }
+
+    /// Runs made.
+    pub fn made(&self) -> usize {
+        self.made.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
+    /// Runs taken from the cache instead of made again.
+    pub fn reused(&self) -> usize {
+        self.reused.load(std::sync::atomic::Ordering::Relaxed)
+    }
 }
 
 /// How many times `check` halves a cell of the hull whose proof does not close (edgewise,
@@ -770,7 +859,7 @@ pub const MAX_HALVINGS: usize = 4;
 fn cells(
     nm: &Nominal<'_>,
     truths: &[ArmParams],
-    held: Option<&[&Nodes]>,
+    cache: &RunCache,
     region: &RegionSpec,
     bound: &DMatrix<f64>,
     halvings: usize,
@@ -782,14 +871,14 @@ fn cells(
         cut.cells = 0;
         return cut;
     }
-    let whole = between_cell(nm, truths, held, region, bound);
+    let whole = between_cell(nm, truths, cache, region, bound);
     counter.proved();
     if whole.holds || halvings == 0 {
         return whole;
     }
     let parts: Vec<RegionProof> = halve(truths)
         .par_iter()
-        .map(|c| cells(nm, c, None, region, bound, halvings - 1, counter))
+        .map(|c| cells(nm, c, cache, region, bound, halvings - 1, counter))
         .collect();
     let mut out = RegionProof::empty();
     out.cells = 0;
@@ -813,12 +902,12 @@ fn cells(
     out
 }
 
-/// The proof between the vertices `truths` over their whole hull (one cell); `held`: their
-/// runs at [`common_substeps`], when already made.
+/// The proof between the vertices `truths` over their whole hull (one cell), their runs at
+/// [`common_substeps`] from `cache`.
 fn between_cell(
     nm: &Nominal<'_>,
     truths: &[ArmParams],
-    held: Option<&[&Nodes]>,
+    cache: &RunCache,
     region: &RegionSpec,
     bound: &DMatrix<f64>,
 ) -> RegionProof {
@@ -832,18 +921,15 @@ fn between_cell(
         ));
         return hull;
     }
-    if let Some(held) = held {
-        between_vertices(nm, truths, held, region, bound, sub, &mut hull);
-    } else {
-        let runs: Result<Vec<Nodes>, (f64, RunStop)> =
-            truths.iter().map(|t| vertex_nodes(nm, t, sub)).collect();
-        match runs {
-            Ok(runs) => {
-                let held: Vec<&Nodes> = runs.iter().collect();
-                between_vertices(nm, truths, &held, region, bound, sub, &mut hull);
-            }
-            Err((t, why)) => fail(&mut hull, t, format!("a vertex's run: {why}")),
-        }
+    let runs: Vec<std::sync::Arc<VertexRun>> =
+        truths.iter().map(|t| cache.run(nm, t, sub)).collect();
+    match runs
+        .iter()
+        .map(|r| r.as_ref().as_ref())
+        .collect::<Result<Vec<&Nodes>, _>>()
+    {
+        Ok(held) => between_vertices(nm, truths, &held, region, bound, sub, &mut hull),
+        Err((t, why)) => fail(&mut hull, *t, format!("a vertex's run: {why}")),
     }
     hull.close(region);
     hull
@@ -950,7 +1036,17 @@ fn fail(proof: &mut RegionProof, t: f64, what: String) {
 /// the transient leaves a residual too large to prove anything.
 fn run_substeps(nm: &Nominal<'_>, truth: &ArmParams, region: &RegionSpec) -> usize {
     let fast = fastest_mode(truth, nm.inner, region);
-    ((nm.step * fast / 0.1).ceil() as usize).clamp(1, 64)
+    ((nm.step * fast / 0.1).ceil() as usize).clamp(1, MAX_RUN_SUBSTEPS)
+}
+
+/// The most RK4 steps per scenario step a run of the proof takes ([`run_substeps`]).
+pub const MAX_RUN_SUBSTEPS: usize = 64;
+
+/// The least `λ_min(M̃)` over the region's elbow range (kg·m²) whose fastest mode the proof's
+/// runs resolve (ten steps per time constant at [`MAX_RUN_SUBSTEPS`] steps per scenario
+/// step): arms below it are too close to singular for the bound to be made.
+pub fn least_resolved_inertia(nm: &Nominal<'_>) -> f64 {
+    nm.inner.kd.max() * nm.step / (0.1 * MAX_RUN_SUBSTEPS as f64)
 }
 
 /// The finest of `truths`' [`run_substeps`]: one step for runs combined node by node.

@@ -239,6 +239,68 @@ fn verdict(c: &Condition) -> &'static str {
 }
 
 /// The terminal tables.
+/// The cover's shares and (verbose) its cells.
+fn cover_table(s: &mut String, c: &armhand::check::cover::Cover, verbose: bool) {
+    use armhand::check::cover::CellStatus;
+    let pc = |x: f64| format!("{:.1} %", 100.0 * x);
+    let _ = writeln!(
+        s,
+        "\narm's cover (--certify-box): {} cells over the δ box's physical part ({} of the box)",
+        c.cells.len(),
+        pc(c.physical_share_of_box)
+    );
+    let _ = writeln!(
+        s,
+        "  certified {}   in cells not certified {}   not done {}   between the cells and the \
+         boundary {}   too close to singular (λ_min(M̃) < {:.3e} kg·m²) {}",
+        pc(c.certified_share),
+        pc(c.failed_share),
+        pc(c.not_done_share),
+        pc(c.gap_share),
+        c.resolved_inertia,
+        pc(c.singular_share)
+    );
+    let _ = writeln!(
+        s,
+        "  of the arms the proof resolves: {} certified; {} SDPs, vertex runs {} made, {} reused",
+        pc(c.certified_share_of_resolved),
+        c.sdps,
+        c.runs_made,
+        c.runs_reused
+    );
+    if !verbose {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "  {:>4} {:>8}  {:<17} {:>8} {:>10} {:>8} {:>6}  why not",
+        "cell", "share", "status", "U", "inner γ", "region", "cells"
+    );
+    let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.4}"));
+    for (k, cell) in c.cells.iter().enumerate() {
+        let status = match cell.status {
+            CellStatus::Certified => "certified",
+            CellStatus::Refused => "refused",
+            CellStatus::BoundFails => "bound fails",
+            CellStatus::InnerLoopFails => "inner loop fails",
+            CellStatus::RegionFails => "region fails",
+            CellStatus::NotDone => "not done",
+        };
+        let _ = writeln!(
+            s,
+            "  {:>4} {:>8}  {:<17} {:>8} {:>10} {:>8} {:>6}  {}",
+            k + 1,
+            format!("{:.2} %", 100.0 * cell.share),
+            status,
+            opt(cell.upper_bound),
+            opt(cell.inner_gain),
+            opt(cell.region_margin),
+            cell.region_cells,
+            cell.why_not.as_deref().unwrap_or("")
+        );
+    }
+}
+
 pub fn table(r: &CheckReport, verbose: bool) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -325,6 +387,9 @@ certifies (bisection on the bound) beside the largest the simulations tolerate (
                 );
             }
         }
+    }
+    if let Some(c) = &r.arm_certificate.cover {
+        cover_table(&mut s, c, verbose);
     }
     let counting = r
         .loops

@@ -23,9 +23,6 @@
 //! quantiles of its loop's figures over the completed samples, `compare_samples.csv` one
 //! row per sample and controller, and the picture shows each controller's distribution.
 
-use crate::compare_files::{
-    csv, headline_names, json, samples_csv, sweep_csv, sweep_json, OUTPUTS, SWEEP_OUTPUTS,
-};
 use crate::output::OutputSet;
 use crate::plot_compare::{self, Curve};
 use crate::summary::PROGRAM;
@@ -37,6 +34,9 @@ pub use armhand::compare::MAX_COMPARE_SAMPLES;
 use armhand::compare::{self as lib, CompensationRow, Row, SweepRow};
 use armhand::scenario::Scenario;
 use armhand::sweep::{OutcomeKind, Sweep};
+use armhand_formats::compare::{
+    csv, headline_names, json, samples_csv, sweep_csv, sweep_json, OUTPUTS, SWEEP_OUTPUTS,
+};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

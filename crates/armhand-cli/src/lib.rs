@@ -12,7 +12,6 @@
 pub mod args;
 pub mod check_cmd;
 pub mod compare_cmd;
-pub mod compare_files;
 pub mod identify_cmd;
 pub mod output;
 pub mod parquet_table;

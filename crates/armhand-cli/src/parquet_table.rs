@@ -7,7 +7,8 @@
 //! stays small), read back with its record reader.
 
 use anyhow::{anyhow, Context as _};
-use armhand::sweep::{OutcomeKind, SampleMetrics, SampleRow};
+use armhand::sweep::{OutcomeKind, SampleRow};
+use armhand_formats::samples::{metrics_from_cells, Cell, SampleColumns};
 use parquet::basic::{Compression, ConvertedType, Repetition, Type as Physical};
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::properties::WriterProperties;
@@ -34,23 +35,23 @@ fn sample_column(name: &str) -> parquet::schema::types::PrimitiveTypeBuilder<'_>
     Type::primitive_type_builder(name, SAMPLE_TYPE).with_repetition(Repetition::REQUIRED)
 }
 
-fn schema(columns: &[String], dims: usize) -> anyhow::Result<TypePtr> {
-    let mut fields = Vec::with_capacity(columns.len());
-    for (c, name) in columns.iter().enumerate() {
-        let o = 1 + dims;
-        let t = if c == 0 {
-            sample_column(name)
-        } else if c == o || c == o + 2 {
-            Type::primitive_type_builder(name, Physical::BYTE_ARRAY)
-                .with_converted_type(ConvertedType::UTF8)
-                .with_repetition(Repetition::REQUIRED)
-        } else {
-            let rep = if c <= dims {
-                Repetition::REQUIRED
-            } else {
-                Repetition::OPTIONAL
-            };
-            Type::primitive_type_builder(name, Physical::DOUBLE).with_repetition(rep)
+fn schema(columns: &SampleColumns) -> anyhow::Result<TypePtr> {
+    let mut fields = Vec::with_capacity(columns.columns().len());
+    for col in columns.columns() {
+        let name = col.name.as_str();
+        let t = match col.cell {
+            Cell::Sample => sample_column(name),
+            Cell::Outcome | Cell::OutcomeDetail => {
+                Type::primitive_type_builder(name, Physical::BYTE_ARRAY)
+                    .with_converted_type(ConvertedType::UTF8)
+                    .with_repetition(Repetition::REQUIRED)
+            }
+            Cell::Parameter(_) => Type::primitive_type_builder(name, Physical::DOUBLE)
+                .with_repetition(Repetition::REQUIRED),
+            Cell::OutcomeT | Cell::Metric(_) => {
+                Type::primitive_type_builder(name, Physical::DOUBLE)
+                    .with_repetition(Repetition::OPTIONAL)
+            }
         };
         fields.push(Arc::new(t.build()?));
     }
@@ -61,47 +62,23 @@ fn schema(columns: &[String], dims: usize) -> anyhow::Result<TypePtr> {
     ))
 }
 
-/// The numeric cells of a row after the outcome columns, in `samples.csv`'s order (`None`
-/// for an empty cell).
-fn metric_cells(row: &SampleRow, fingers: usize) -> Vec<Option<f64>> {
-    let mut v = vec![row.t];
-    match &row.metrics {
-        None => v.extend(std::iter::repeat_n(None, 7 + fingers)),
-        Some(m) => {
-            v.extend([
-                Some(m.endpoint_error_max),
-                Some(m.endpoint_error_rms),
-                Some(m.endpoint_error_final),
-                Some(m.force_error_max),
-                m.force_error_max_settled,
-            ]);
-            v.extend((0..fingers).map(|i| m.finger_force_error_max_settled.get(i).copied()));
-            v.extend(m.torque_peak.map(Some));
-        }
-    }
-    v
-}
-
 /// Writes rows into a Parquet file, one row group per [`ROW_GROUP`] rows.
 pub struct Writer<W: Write + Send> {
     inner: SerializedFileWriter<W>,
-    dims: usize,
-    fingers: usize,
+    columns: SampleColumns,
     rows: Vec<SampleRow>,
 }
 
 impl<W: Write + Send> Writer<W> {
-    /// A writer of a table with `columns` (samples.csv's header), `dims` parameters and
-    /// `fingers` fingers.
-    pub fn new(out: W, columns: &[String], dims: usize, fingers: usize) -> anyhow::Result<Self> {
+    /// A writer of a table with `columns` (samples.csv's).
+    pub fn new(out: W, columns: &SampleColumns) -> anyhow::Result<Self> {
         let props = WriterProperties::builder()
             .set_compression(Compression::SNAPPY)
             .set_created_by(format!("armhand {}", armhand::summary::PROGRAM.version))
             .build();
         Ok(Writer {
-            inner: SerializedFileWriter::new(out, schema(columns, dims)?, Arc::new(props))?,
-            dims,
-            fingers,
+            inner: SerializedFileWriter::new(out, schema(columns)?, Arc::new(props))?,
+            columns: columns.clone(),
             rows: Vec::with_capacity(ROW_GROUP),
         })
     }
@@ -121,48 +98,46 @@ impl<W: Write + Send> Writer<W> {
         }
         let rows = std::mem::take(&mut self.rows);
         let mut rg = self.inner.next_row_group()?;
-        let mut c = 0usize;
-        let o = 1 + self.dims;
-        let cells: Vec<Vec<Option<f64>>> =
-            rows.iter().map(|r| metric_cells(r, self.fingers)).collect();
+        let mut cols = self.columns.columns().iter();
         while let Some(mut col) = rg.next_column()? {
-            if c == 0 {
-                let v: Vec<i64> = rows.iter().map(|r| r.index as i64).collect();
-                col.typed::<Int64Type>().write_batch(&v, None, None)?;
-            } else if c <= self.dims {
-                let v: Vec<f64> = rows.iter().map(|r| r.values[c - 1]).collect();
-                col.typed::<DoubleType>().write_batch(&v, None, None)?;
-            } else if c == o || c == o + 2 {
-                let v: Vec<ByteArray> = rows
-                    .iter()
-                    .map(|r| {
-                        ByteArray::from(if c == o {
-                            r.kind.name()
-                        } else {
-                            r.detail.as_str()
-                        })
-                    })
-                    .collect();
-                col.typed::<ByteArrayType>().write_batch(&v, None, None)?;
-            } else {
-                // outcome_t is cell 0 of metric_cells; the metrics follow outcome_detail.
-                let k = if c == o + 1 { 0 } else { c - (o + 2) };
-                let mut values = Vec::with_capacity(rows.len());
-                let mut defs = Vec::with_capacity(rows.len());
-                for cell in &cells {
-                    match cell[k] {
-                        Some(v) => {
-                            values.push(v);
-                            defs.push(1i16);
-                        }
-                        None => defs.push(0),
-                    }
+            let Some(column) = cols.next() else {
+                return Err(anyhow!(
+                    "the Parquet schema has more columns than the table"
+                ));
+            };
+            match column.cell {
+                Cell::Sample => {
+                    let v: Vec<i64> = rows.iter().map(|r| r.index as i64).collect();
+                    col.typed::<Int64Type>().write_batch(&v, None, None)?;
                 }
-                col.typed::<DoubleType>()
-                    .write_batch(&values, Some(&defs), None)?;
+                Cell::Parameter(i) => {
+                    let v: Vec<f64> = rows.iter().map(|r| r.values[i]).collect();
+                    col.typed::<DoubleType>().write_batch(&v, None, None)?;
+                }
+                Cell::Outcome | Cell::OutcomeDetail => {
+                    let v: Vec<ByteArray> = rows
+                        .iter()
+                        .map(|r| ByteArray::from(column.cell.text(r).unwrap_or_default()))
+                        .collect();
+                    col.typed::<ByteArrayType>().write_batch(&v, None, None)?;
+                }
+                cell @ (Cell::OutcomeT | Cell::Metric(_)) => {
+                    let mut values = Vec::with_capacity(rows.len());
+                    let mut defs = Vec::with_capacity(rows.len());
+                    for r in &rows {
+                        match cell.number(r) {
+                            Some(v) => {
+                                values.push(v);
+                                defs.push(1i16);
+                            }
+                            None => defs.push(0),
+                        }
+                    }
+                    col.typed::<DoubleType>()
+                        .write_batch(&values, Some(&defs), None)?;
+                }
             }
             col.close()?;
-            c += 1;
         }
         rg.close()?;
         Ok(())
@@ -243,21 +218,15 @@ pub fn row_count(path: &Path) -> anyhow::Result<u64> {
 /// panic of the decoder ([`guarded`]), is an error naming the file.
 pub fn read_rows(
     path: &Path,
-    columns: &[String],
-    dims: usize,
-    fingers: usize,
+    columns: &SampleColumns,
     each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
-    guarded(path, || {
-        read_rows_unguarded(path, columns, dims, fingers, each)
-    })
+    guarded(path, || read_rows_unguarded(path, columns, each))
 }
 
 fn read_rows_unguarded(
     path: &Path,
-    columns: &[String],
-    dims: usize,
-    fingers: usize,
+    columns: &SampleColumns,
     each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
     let reader = open(path)?;
@@ -267,14 +236,14 @@ fn read_rows_unguarded(
         .iter()
         .map(|c| c.name().to_string())
         .collect();
-    if names != columns {
+    if names != columns.names() {
         return Err(anyhow!(
             "{}: its columns are not this sweep's",
             path.display()
         ));
     }
     let declared = reader.metadata().file_metadata().num_rows();
-    let o = 1 + dims;
+    let width = columns.columns().len();
     let mut seen = 0i64;
     let rows = reader
         .get_row_iter(None)
@@ -285,12 +254,8 @@ fn read_rows_unguarded(
             row.with_context(|| format!("{} row {}: corrupt Parquet data", path.display(), n + 1))?;
         seen += 1;
         let f: Vec<&Field> = row.get_column_iter().map(|(_, f)| f).collect();
-        if f.len() != columns.len() {
-            return Err(bad(&format!(
-                "{} cells for {} columns",
-                f.len(),
-                columns.len()
-            )));
+        if f.len() != width {
+            return Err(bad(&format!("{} cells for {width} columns", f.len())));
         }
         let num = |x: &Field| -> anyhow::Result<Option<f64>> {
             match x {
@@ -300,54 +265,42 @@ fn read_rows_unguarded(
             }
         };
         let req = |x: &Field| num(x)?.ok_or_else(|| bad("a required number is missing"));
-        let index = match f[0] {
-            Field::ULong(v) => *v,
-            Field::Long(v) => *v as u64,
-            _ => return Err(bad("index is not an integer")),
-        };
-        let values = f[1..=dims]
-            .iter()
-            .map(|x| req(x))
-            .collect::<Result<_, _>>()?;
         let text = |x: &Field| match x {
             Field::Str(s) => Ok(s.clone()),
             _ => Err(bad("a text column holds something else")),
         };
-        let kind_name = text(f[o])?;
-        let kind = OutcomeKind::parse(&kind_name)
-            .ok_or_else(|| bad(&format!("unknown outcome `{kind_name}`")))?;
-        let t = num(f[o + 1])?;
-        let detail = text(f[o + 2])?;
-        let m = o + 3;
-        let metrics = match num(f[m])? {
-            None => None,
-            Some(max) => {
-                let mut fs = Vec::new();
-                for x in &f[m + 5..m + 5 + fingers] {
-                    if let Some(v) = num(x)? {
-                        fs.push(v);
+        let mut row = SampleRow {
+            index: 0,
+            values: Vec::with_capacity(width),
+            kind: OutcomeKind::Completed,
+            t: None,
+            detail: String::new(),
+            metrics: None,
+        };
+        let mut cells = Vec::with_capacity(columns.metrics().len());
+        for (col, x) in columns.columns().iter().zip(&f) {
+            match col.cell {
+                Cell::Sample => {
+                    row.index = match x {
+                        Field::ULong(v) => *v,
+                        Field::Long(v) => *v as u64,
+                        _ => return Err(bad("index is not an integer")),
                     }
                 }
-                let p = m + 5 + fingers;
-                Some(SampleMetrics {
-                    endpoint_error_max: max,
-                    endpoint_error_rms: req(f[m + 1])?,
-                    endpoint_error_final: req(f[m + 2])?,
-                    force_error_max: req(f[m + 3])?,
-                    force_error_max_settled: num(f[m + 4])?,
-                    finger_force_error_max_settled: fs,
-                    torque_peak: [req(f[p])?, req(f[p + 1])?],
-                })
+                Cell::Parameter(_) => row.values.push(req(x)?),
+                Cell::Outcome => {
+                    let kind_name = text(x)?;
+                    row.kind = OutcomeKind::parse(&kind_name)
+                        .ok_or_else(|| bad(&format!("unknown outcome `{kind_name}`")))?;
+                }
+                Cell::OutcomeT => row.t = num(x)?,
+                Cell::OutcomeDetail => row.detail = text(x)?,
+                Cell::Metric(_) => cells.push(num(x)?),
             }
-        };
-        each(SampleRow {
-            index,
-            values,
-            kind,
-            t,
-            detail,
-            metrics,
-        })?;
+        }
+        row.metrics = metrics_from_cells(columns.metrics(), &cells)
+            .map_err(|_| bad("a required number is missing"))?;
+        each(row)?;
     }
     if seen != declared {
         return Err(anyhow!(

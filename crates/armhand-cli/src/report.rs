@@ -11,9 +11,10 @@
 use crate::output::OutputSet;
 use crate::report_files;
 use crate::report_page::{html, FILE};
-use crate::{compare_files, Failure};
+use crate::Failure;
 use armhand::check::{check as run_check, CheckSettings};
 use armhand::scenario::Scenario;
+use armhand_formats::compare as compare_files;
 use std::path::PathBuf;
 
 /// Arguments of `armhand report`.
@@ -86,7 +87,7 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
     }
 
     if let Some(sc) = sc.as_ref().filter(|_| args.compare) {
-        let (json, curves) = compare_files::overlay(sc);
+        let (json, curves) = overlay(sc);
         let v = serde_json::from_str(&json).map_err(anyhow::Error::from)?;
         let mut data = report_files::compare_data(&v, "computed by `armhand report --compare`")?;
         data.curves = Some(report_files::compare_curves(&page, &curves));
@@ -123,4 +124,31 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
         crate::outln!("wrote {}", dir.join(FILE).display())?;
     }
     Ok(())
+}
+
+/// A single comparison for `armhand report --compare`: `compare.json`'s text and each
+/// row's curve (label, loop, time, and the endpoint error for an arm row or the largest
+/// force error over the fingers for a hand row), from the same runs `compare` makes.
+fn overlay(sc: &Scenario) -> (String, Vec<report_files::OverlayCurve>) {
+    let rows = armhand::compare::compare(sc);
+    let json = compare_files::json(
+        sc,
+        &rows,
+        &armhand::compare::compensation_rows(sc, false),
+        &compare_files::OUTPUTS,
+    );
+    let curves = rows
+        .into_iter()
+        .map(|r| {
+            let part = r.controller.part();
+            let c = r.curves.expect("kept by compare");
+            report_files::OverlayCurve {
+                label: r.controller.label().to_string(),
+                part: part.name().to_string(),
+                y: c.of_loop(part).to_vec(),
+                t: c.t,
+            }
+        })
+        .collect();
+    (json, curves)
 }

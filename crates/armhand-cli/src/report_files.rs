@@ -870,16 +870,26 @@ fn compare_sweep_data(rows: &[Value], source: &str) -> CompareData {
     }
 }
 
+/// One row's curve of `report --compare` (`crate::report`'s overlay of compare's rows).
+#[derive(Debug, Clone)]
+pub struct OverlayCurve {
+    /// The controller's label.
+    pub label: String,
+    /// `arm` or `hand`.
+    pub part: String,
+    /// Time at every sample, s.
+    pub t: Vec<f64>,
+    /// The endpoint error (m, an arm row) or the largest force error (N, a hand row).
+    pub y: Vec<f64>,
+}
+
 /// Compare's curves on the page's time base. `rows` are the rows' curves at
 /// every sample of each row's own run, on the scenario's grid `t_k = k h`; the page takes
 /// each of its times from it by sample index, up to the row's end (the page
 /// leaves the rest empty). This run's curves
 /// beside them: its endpoint error, and its largest force error over the fingers
 /// `max_i |F_i − F_ref|`, the quantity compare's hand rows show.
-pub fn compare_curves(
-    page: &PageData,
-    rows: &[crate::compare_files::OverlayCurve],
-) -> CompareCurves {
+pub fn compare_curves(page: &PageData, rows: &[OverlayCurve]) -> CompareCurves {
     let t = column(page, "t").unwrap_or_default();
     let e_xy = column(page, "e_xy").unwrap_or_default();
     let f_ref = column(page, FORCE_REFERENCE.0).unwrap_or_default();

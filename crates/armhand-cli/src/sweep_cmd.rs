@@ -27,8 +27,9 @@ use crate::{parquet_table, plot_sweep, scenario_file, summary, Failure};
 use anyhow::{anyhow, Context as _};
 use armhand::scenario::{Scenario, ScenarioSpec};
 use armhand::sweep::{
-    shard_coverage, CoverageError, OutcomeKind, SampleMetrics, SampleRow, Shard, Sweep, SweepReport,
+    shard_coverage, CoverageError, OutcomeKind, SampleRow, Shard, Sweep, SweepReport,
 };
+use armhand_formats::samples::SampleColumns;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::fs;
@@ -124,142 +125,8 @@ fn bad(m: impl Into<String>) -> Failure {
 // ---------------------------------------------------------------------------------------
 // Rows.
 
-/// The columns of `samples.csv` (and of the journal).
-pub fn header(sweep: &Sweep) -> String {
-    let mut cols = vec!["sample".to_string()];
-    cols.extend(sweep.parameter_names());
-    cols.extend(
-        [
-            "outcome",
-            "outcome_t_s",
-            "outcome_detail",
-            "endpoint_error_max_m",
-            "endpoint_error_rms_m",
-            "endpoint_error_final_m",
-            "force_error_max_n",
-            "force_error_max_settled_n",
-        ]
-        .map(String::from),
-    );
-    let fingers = sweep.base().spec().hand.fingers.len();
-    cols.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled_n")));
-    cols.extend(["joint1_torque_peak_nm", "joint2_torque_peak_nm"].map(String::from));
-    cols.join(",")
-}
-
-/// One row of `samples.csv`, with its line break. Numbers are in their shortest round-trip
-/// form, so a row read back and written again gives the same bytes.
-pub fn format_row(row: &SampleRow, fingers: usize) -> String {
-    let mut b = ryu::Buffer::new();
-    let mut s = String::with_capacity(256);
-    let _ = write!(s, "{}", row.index);
-    for &v in &row.values {
-        s.push(',');
-        s.push_str(b.format(v));
-    }
-    s.push(',');
-    s.push_str(row.kind.name());
-    s.push(',');
-    if let Some(t) = row.t {
-        s.push_str(b.format(t));
-    }
-    s.push(',');
-    s.push_str(&row.detail);
-    match &row.metrics {
-        None => {
-            for _ in 0..(7 + fingers) {
-                s.push(',');
-            }
-        }
-        Some(m) => {
-            for v in [
-                m.endpoint_error_max,
-                m.endpoint_error_rms,
-                m.endpoint_error_final,
-                m.force_error_max,
-            ] {
-                s.push(',');
-                s.push_str(b.format(v));
-            }
-            s.push(',');
-            if let Some(v) = m.force_error_max_settled {
-                s.push_str(b.format(v));
-            }
-            for i in 0..fingers {
-                s.push(',');
-                if let Some(v) = m.finger_force_error_max_settled.get(i) {
-                    s.push_str(b.format(*v));
-                }
-            }
-            for v in m.torque_peak {
-                s.push(',');
-                s.push_str(b.format(v));
-            }
-        }
-    }
-    s.push('\n');
-    s
-}
-
-/// Reads a row written by [`format_row`] (without its line break).
-pub fn parse_row(line: &str, dims: usize, fingers: usize) -> Result<SampleRow, String> {
-    let f: Vec<&str> = line.split(',').collect();
-    let want = 1 + dims + 3 + 5 + fingers + 2;
-    if f.len() != want {
-        return Err(format!("{} fields, expected {want}", f.len()));
-    }
-    let num = |s: &str| {
-        s.parse::<f64>()
-            .map_err(|_| format!("`{s}` is not a number"))
-    };
-    let opt = |s: &str| {
-        if s.is_empty() {
-            Ok(None)
-        } else {
-            num(s).map(Some)
-        }
-    };
-    let index = f[0]
-        .parse::<u64>()
-        .map_err(|_| format!("index `{}` is not a whole number", f[0]))?;
-    let values = f[1..=dims]
-        .iter()
-        .map(|s| num(s))
-        .collect::<Result<_, _>>()?;
-    let o = 1 + dims;
-    let kind = OutcomeKind::parse(f[o]).ok_or_else(|| format!("unknown outcome `{}`", f[o]))?;
-    let t = opt(f[o + 1])?;
-    let detail = f[o + 2].to_string();
-    let m = o + 3;
-    let metrics = if f[m].is_empty() {
-        None
-    } else {
-        let settled = opt(f[m + 4])?;
-        let fingers_settled = f[m + 5..m + 5 + fingers]
-            .iter()
-            .filter(|s| !s.is_empty())
-            .map(|s| num(s))
-            .collect::<Result<Vec<f64>, _>>()?;
-        let p = m + 5 + fingers;
-        Some(SampleMetrics {
-            endpoint_error_max: num(f[m])?,
-            endpoint_error_rms: num(f[m + 1])?,
-            endpoint_error_final: num(f[m + 2])?,
-            force_error_max: num(f[m + 3])?,
-            force_error_max_settled: settled,
-            finger_force_error_max_settled: fingers_settled,
-            torque_peak: [num(f[p])?, num(f[p + 1])?],
-        })
-    };
-    Ok(SampleRow {
-        index,
-        values,
-        kind,
-        t,
-        detail,
-        metrics,
-    })
-}
+// The columns, header, rows' text and their reading are `armhand_formats::samples`'
+// (`SampleColumns`), shared with `samples.parquet` and the Python package.
 
 /// Checks a row (of either format): the expected index and this sweep's parameter values.
 fn check_row(sweep: &Sweep, row: &SampleRow, want: u64) -> Result<(), String> {
@@ -286,9 +153,13 @@ fn check_row(sweep: &Sweep, row: &SampleRow, want: u64) -> Result<(), String> {
 
 /// Parses and checks one row of a sweep: it must parse, carry the expected index, and hold
 /// the parameter values the sweep gives that index.
-fn checked_row(sweep: &Sweep, line: &str, want: u64) -> Result<SampleRow, String> {
-    let fingers = sweep.base().spec().hand.fingers.len();
-    let row = parse_row(line, sweep.parameters().len(), fingers)?;
+fn checked_row(
+    sweep: &Sweep,
+    columns: &SampleColumns,
+    line: &str,
+    want: u64,
+) -> Result<SampleRow, String> {
+    let row = columns.parse_row(line).map_err(|e| e.to_string())?;
     check_row(sweep, &row, want)?;
     Ok(row)
 }
@@ -350,6 +221,7 @@ fn scan_journal(
         }
         offset += n as u64;
     }
+    let columns = SampleColumns::of(sweep);
     let mut done = 0u64;
     loop {
         let n = read_line(&mut r, &mut line)?;
@@ -360,7 +232,8 @@ fn scan_journal(
             break;
         };
         let text = text.strip_suffix('\r').unwrap_or(text);
-        if range.start + done >= range.end || checked_row(sweep, text, range.start + done).is_err()
+        if range.start + done >= range.end
+            || checked_row(sweep, &columns, text, range.start + done).is_err()
         {
             break;
         }
@@ -412,7 +285,8 @@ fn run_locked(
     let out = &args.out;
     let journal = out.join(JOURNAL);
     let title = journal_title(sweep, shard, &range);
-    let head = header(sweep);
+    let columns = SampleColumns::of(sweep);
+    let head = columns.header();
     remove_stale_temporaries(out);
 
     // Decide where to start before anything is written. A journal without its two
@@ -484,12 +358,11 @@ fn run_locked(
 
     let total = range.end - range.start;
     let bar = progress_bar(total, done, args.quiet);
-    let fingers = sweep.base().spec().hand.fingers.len();
     let started = Instant::now();
     let mut w = BufWriter::new(file);
     sweep
         .run_ordered(&pool, range.start + done..range.end, |row| {
-            w.write_all(format_row(&row, fingers).as_bytes())?;
+            w.write_all(columns.format_row(&row).as_bytes())?;
             w.flush()?;
             if let Some(b) = &bar {
                 b.inc(1);
@@ -614,6 +487,7 @@ fn read_rows(
         _ => anyhow!("cannot read {}", path.display()),
     })?;
     let mut r = BufReader::new(file);
+    let columns = SampleColumns::of(sweep);
     let mut buf = Vec::new();
     let mut n = 0usize;
     let mut want = first;
@@ -631,7 +505,7 @@ fn read_rows(
             .map_err(|_| anyhow!("{} line {n}: not UTF-8 text", path.display()))?;
         let line = line.strip_suffix('\n').unwrap_or(line);
         let line = line.strip_suffix('\r').unwrap_or(line);
-        let row = checked_row(sweep, line, want)
+        let row = checked_row(sweep, &columns, line, want)
             .map_err(|e| anyhow!("{} line {n}: {e}", path.display()))?;
         each(row)?;
         want += 1;
@@ -661,29 +535,23 @@ fn finish(
     format: TableFormat,
     rows: &RowSource<'_>,
 ) -> Result<SweepReport, Failure> {
-    let fingers = sweep.base().spec().hand.fingers.len();
+    let columns = SampleColumns::of(sweep);
     let stage = Staging::new(out)?;
     let table_file = format.file();
     let tmp = stage.path().join(table_file);
     let result = (|| -> anyhow::Result<SweepReport> {
         let f =
             fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
-        let head = header(sweep);
         let mut w = match format {
             TableFormat::Csv => {
                 let mut w = BufWriter::new(f);
-                writeln!(w, "{head}")?;
+                writeln!(w, "{}", columns.header())?;
                 TableWriter::Csv(w)
             }
-            TableFormat::Parquet => {
-                let columns: Vec<String> = head.split(',').map(String::from).collect();
-                TableWriter::Parquet(Box::new(parquet_table::Writer::new(
-                    BufWriter::new(f),
-                    &columns,
-                    sweep.parameters().len(),
-                    fingers,
-                )?))
-            }
+            TableFormat::Parquet => TableWriter::Parquet(Box::new(parquet_table::Writer::new(
+                BufWriter::new(f),
+                &columns,
+            )?)),
         };
         let mut agg = armhand::sweep::Aggregate::new();
         let mut ranges = plot_sweep::Ranges::new(sweep);
@@ -699,7 +567,7 @@ fn finish(
             agg.push(&row);
             ranges.observe(&row);
             match &mut w {
-                TableWriter::Csv(w) => w.write_all(format_row(&row, fingers).as_bytes())?,
+                TableWriter::Csv(w) => w.write_all(columns.format_row(&row).as_bytes())?,
                 TableWriter::Parquet(w) => w.push(row)?,
             }
             count += 1;
@@ -1226,17 +1094,15 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
         }
     }
     // Check every shard's rows before anything is written.
-    let head = header(&sweep);
-    let columns: Vec<String> = head.split(',').map(String::from).collect();
-    let dims = sweep.parameters().len();
-    let fingers = sweep.base().spec().hand.fingers.len();
+    let columns = SampleColumns::of(&sweep);
+    let head = columns.header();
     let shard_rows = |s: &ShardDir, each: &mut dyn FnMut(SampleRow) -> anyhow::Result<()>| {
         let path = s.dir.join(s.format.file());
         match s.format {
             TableFormat::Csv => read_rows(&path, 1, &sweep, s.range.start, each),
             TableFormat::Parquet => {
                 let mut want = s.range.start;
-                parquet_table::read_rows(&path, &columns, dims, fingers, &mut |row| {
+                parquet_table::read_rows(&path, &columns, &mut |row| {
                     check_row(&sweep, &row, want)
                         .map_err(|e| anyhow!("{}: {e}", path.display()))?;
                     want += 1;
@@ -1305,7 +1171,7 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
         let mut want = s.range.start;
         let mut n = 2u64;
         while let Some(text) = line(&mut r, n)? {
-            checked_row(&sweep, &text, want)
+            checked_row(&sweep, &columns, &text, want)
                 .map_err(|e| bad(format!("{} line {n}: {e}", path.display())))?;
             want += 1;
             n += 1;

@@ -40,10 +40,12 @@ fn assert_sample_is_int64(path: &Path) {
 
 /// The rows of a Parquet table, written back as samples.csv lines.
 fn parquet_as_csv(path: &Path, header: &str, dims: usize, fingers: usize) -> String {
-    let columns: Vec<String> = header.split(',').map(String::from).collect();
+    let names: Vec<String> = header.split(',').map(String::from).collect();
+    let columns = armhand_formats::samples::SampleColumns::new(&names[1..=dims], fingers);
+    assert_eq!(columns.header(), header);
     let mut out = format!("{header}\n");
-    parquet_table::read_rows(path, &columns, dims, fingers, &mut |row| {
-        out.push_str(&armhand_cli::sweep_cmd::format_row(&row, fingers));
+    parquet_table::read_rows(path, &columns, &mut |row| {
+        out.push_str(&columns.format_row(&row));
         Ok(())
     })
     .unwrap();

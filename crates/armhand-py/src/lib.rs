@@ -1,10 +1,11 @@
 //! `armhand._armhand`: the native part of the Python package `armhand`.
 //!
-//! Every computation is the library's (`armhand`); scenario TOML is read and written by
-//! the command-line crate's `scenario_file` (the library does no TOML), so that messages
-//! are the CLI's. This crate only converts between Python and Rust values, releases the
-//! GIL around long calls, and turns Ctrl-C into `KeyboardInterrupt`. The public API, with
-//! its docstrings, is the pure-Python layer in `python/armhand/__init__.py`.
+//! Every computation is the library's (`armhand`); scenario TOML, compare's files and the
+//! sweep's columns are `armhand-formats`' (the library does no TOML), the crate the
+//! command-line tool writes them with, so that texts and messages are the CLI's. This crate
+//! only converts between Python and Rust values, releases the GIL around long calls, and
+//! turns Ctrl-C into `KeyboardInterrupt`. The public API, with its docstrings, is the
+//! pure-Python layer in `python/armhand/__init__.py`.
 
 use armhand::controller::{Controller, HandLaw, SampledArmLaw};
 use armhand::identify::{self, Direction, Reading};
@@ -13,6 +14,7 @@ use armhand::signal::Vec2;
 use armhand::sim::{simulate, Metrics, Trajectory};
 use armhand::summary::RunSummary;
 use armhand::sweep::Sweep;
+use armhand_formats::samples::{Cell, Column, SampleColumns};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
@@ -173,9 +175,9 @@ impl PyScenario {
     #[staticmethod]
     #[pyo3(signature = (text, label=None))]
     fn from_toml(text: &str, label: Option<&str>) -> PyResult<Self> {
-        let spec = armhand_cli::scenario_file::parse(text).map_err(|e| match label {
+        let spec = armhand_formats::scenario_toml::parse(text).map_err(|e| match label {
             Some(l) => ScenarioError::new_err(format!("{l}: {e}")),
-            None => ScenarioError::new_err(e),
+            None => ScenarioError::new_err(e.to_string()),
         })?;
         let label = label.unwrap_or("the scenario text");
         Scenario::resolve(spec)
@@ -184,7 +186,7 @@ impl PyScenario {
     }
 
     fn to_toml(&self) -> String {
-        armhand_cli::scenario_file::commented_toml(self.inner.spec())
+        armhand_formats::scenario_toml::commented_toml(self.inner.spec())
     }
 
     fn to_json(&self) -> String {
@@ -448,13 +450,20 @@ fn sweep<'py>(
     }
     let pool = thread_pool(threads)?;
     let n = sweep.len();
-    let names = sweep.parameter_names();
-    let fingers = sweep.base().spec().hand.fingers.len();
+    // The columns of samples.csv (`armhand_formats::samples`): the numeric ones after the
+    // outcome (`outcome_t_s` and the figures) are gathered by their cell.
+    let schema = SampleColumns::of(&sweep);
+    let numeric: Vec<&Column> = schema
+        .columns()
+        .iter()
+        .filter(|c| matches!(c.cell, Cell::OutcomeT | Cell::Metric(_)))
+        .collect();
+    let dims = sweep.parameters().len();
     let mut index = Vec::with_capacity(n as usize);
-    let mut values: Vec<Vec<f64>> = vec![Vec::with_capacity(n as usize); names.len()];
+    let mut values: Vec<Vec<f64>> = vec![Vec::with_capacity(n as usize); dims];
     let mut kind = Vec::with_capacity(n as usize);
     let mut detail = Vec::with_capacity(n as usize);
-    let mut num: Vec<Vec<f64>> = vec![Vec::with_capacity(n as usize); 8 + fingers];
+    let mut num: Vec<Vec<f64>> = vec![Vec::with_capacity(n as usize); numeric.len()];
     let result = py.allow_threads(|| {
         sweep.run_ordered(&pool, 0..n, |row| {
             index.push(row.index);
@@ -463,54 +472,38 @@ fn sweep<'py>(
             }
             kind.push(row.kind.name().to_string());
             detail.push(row.detail.clone());
-            num[0].push(opt(row.t));
-            let m = row.metrics.as_ref();
-            num[1].push(opt(m.map(|m| m.endpoint_error_max)));
-            num[2].push(opt(m.map(|m| m.endpoint_error_rms)));
-            num[3].push(opt(m.map(|m| m.endpoint_error_final)));
-            num[4].push(opt(m.map(|m| m.force_error_max)));
-            num[5].push(opt(m.and_then(|m| m.force_error_max_settled)));
-            for i in 0..fingers {
-                num[6 + i].push(opt(
-                    m.and_then(|m| m.finger_force_error_max_settled.get(i).copied())
-                ));
+            for (c, col) in num.iter_mut().zip(&numeric) {
+                c.push(opt(col.cell.number(&row)));
             }
-            num[6 + fingers].push(opt(m.map(|m| m.torque_peak[0])));
-            num[7 + fingers].push(opt(m.map(|m| m.torque_peak[1])));
             tick(index.len() as u64, n, &progress)
         })
     });
     result?;
+    // Set in this order (the index, the parameters, the text columns, the numbers); the
+    // list of names returned is the files' order.
     let d = PyDict::new(py);
-    let mut columns = vec!["sample".to_string()];
-    d.set_item("sample", index.into_pyarray(py))?;
-    for (name, c) in names.iter().zip(values) {
-        d.set_item(name, c.into_pyarray(py))?;
-        columns.push(name.clone());
+    let mut parameters = values.into_iter();
+    for col in schema.columns() {
+        match col.cell {
+            Cell::Sample => d.set_item(&col.name, std::mem::take(&mut index).into_pyarray(py))?,
+            Cell::Parameter(_) => {
+                let c = parameters.next().unwrap_or_default();
+                d.set_item(&col.name, c.into_pyarray(py))?
+            }
+            _ => {}
+        }
     }
-    d.set_item("outcome", kind)?;
-    d.set_item("outcome_detail", detail)?;
-    let mut numeric = vec![
-        "outcome_t_s".to_string(),
-        "endpoint_error_max_m".into(),
-        "endpoint_error_rms_m".into(),
-        "endpoint_error_final_m".into(),
-        "force_error_max_n".into(),
-        "force_error_max_settled_n".into(),
-    ];
-    numeric.extend((1..=fingers).map(|i| format!("finger{i}_force_error_max_settled_n")));
-    numeric.extend([
-        "joint1_torque_peak_nm".to_string(),
-        "joint2_torque_peak_nm".to_string(),
-    ]);
-    for (name, c) in numeric.iter().zip(num) {
-        d.set_item(name, c.into_pyarray(py))?;
+    for col in schema.columns() {
+        match col.cell {
+            Cell::Outcome => d.set_item(&col.name, std::mem::take(&mut kind))?,
+            Cell::OutcomeDetail => d.set_item(&col.name, std::mem::take(&mut detail))?,
+            _ => {}
+        }
     }
-    columns.push("outcome".into());
-    columns.push("outcome_t_s".into());
-    columns.push("outcome_detail".into());
-    columns.extend(numeric.into_iter().skip(1));
-    Ok((d, columns))
+    for (col, c) in numeric.iter().zip(num) {
+        d.set_item(&col.name, c.into_pyarray(py))?;
+    }
+    Ok((d, schema.names()))
 }
 
 fn direction_name(d: Direction) -> &'static str {
@@ -807,7 +800,7 @@ fn compare<'py>(
     py: Python<'py>,
     scenario: &PyScenario,
 ) -> PyResult<(String, String, Vec<Curve<'py>>)> {
-    use armhand_cli::compare_files;
+    use armhand_formats::compare as compare_files;
     let sc = &scenario.inner;
     let (csv, json, rows) = py.allow_threads(|| {
         let rows = armhand::compare::compare(sc);
@@ -851,7 +844,7 @@ fn compare_sweep(
     lanes: Option<usize>,
 ) -> PyResult<(String, String, String)> {
     use armhand::compare::{self as lib, MAX_COMPARE_SAMPLES};
-    use armhand_cli::compare_files;
+    use armhand_formats::compare as compare_files;
     let mut sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
     if let Some(l) = lanes {
         sweep = sweep

@@ -1,13 +1,13 @@
 //! The files of `armhand compare`: compare.csv and compare.json of a single comparison, and
-//! of a comparison over a sweep (with compare_samples.csv), written from the library's rows;
-//! shared by the command, `report` (its compare section) and the Python package, which return
-//! the same bytes.
+//! of a comparison over a sweep (with compare_samples.csv), written from the library's rows
+//! as text; shared by the command, `report` (its compare section) and the Python package,
+//! which return the same bytes.
 
-use crate::summary::{Program, PROGRAM};
 use armhand::baseline::{pi_fingers, tuning_branch, Controller, Loop, PI_LAMBDA_STEPS};
-use armhand::compare::{self as lib, CompensationRow, Figures, Row, SweepRow, SweepSample};
+use armhand::compare::{CompensationRow, Figures, Row, SweepRow, SweepSample};
 use armhand::scenario::Scenario;
 use armhand::summary::OutcomeJson;
+use armhand::summary::{Program, PROGRAM};
 use armhand::sweep::{OutcomeKind, Quantiles, Sweep};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -28,44 +28,6 @@ pub const SWEEP_OUTPUTS: [&str; 5] = [
     "compare.png",
     "compare.svg",
 ];
-
-/// One row's curve, for [`overlay`].
-#[derive(Debug, Clone)]
-pub struct OverlayCurve {
-    /// The controller's label.
-    pub label: String,
-    /// `arm` or `hand`.
-    pub part: String,
-    /// Time at every sample, s.
-    pub t: Vec<f64>,
-    /// The endpoint error (m, an arm row) or the largest force error (N, a hand row).
-    pub y: Vec<f64>,
-}
-
-/// A single comparison for `armhand report --compare`: `compare.json`'s text and each
-/// row's curve (label, loop, time, and the endpoint error for an arm row or the largest
-/// force error over the fingers for a hand row), from the same runs `compare` makes.
-pub fn overlay(sc: &Scenario) -> (String, Vec<OverlayCurve>) {
-    let rows = lib::compare(sc);
-    let json = json(sc, &rows, &lib::compensation_rows(sc, false), &OUTPUTS);
-    let curves = rows
-        .into_iter()
-        .map(|r| {
-            let part = r.controller.part();
-            let c = r.curves.expect("kept by compare");
-            OverlayCurve {
-                label: r.controller.label().to_string(),
-                part: part.name().to_string(),
-                y: c.of_loop(part).to_vec(),
-                t: c.t,
-            }
-        })
-        .collect();
-    (json, curves)
-}
-
-// ---------------------------------------------------------------------------------------
-// Files and terminal.
 
 fn num(buf: &mut ryu::Buffer, v: Option<f64>) -> String {
     match v {
@@ -156,7 +118,7 @@ struct CompareJson<'a> {
     arm_gains: ArmGainsJson,
     pi: PiJson<'a>,
     rows: Vec<RowJson<'a>>,
-    /// The hysteretic hand's rows ([`lib::compensation_rows`]); absent without hysteresis.
+    /// The hysteretic hand's rows ([`armhand::compare::compensation_rows`]); absent without hysteresis.
     #[serde(skip_serializing_if = "Option::is_none")]
     compensation: Option<CompensationJson<'a>>,
     files: Vec<&'a str>,
@@ -481,7 +443,7 @@ the fraction q of the values at or below it",
 }
 
 /// What a loop's two summary figures are, and their unit.
-pub(crate) fn headline_names(part: Loop, settle: f64) -> (String, &'static str, &'static str) {
+pub fn headline_names(part: Loop, settle: f64) -> (String, &'static str, &'static str) {
     match part {
         Loop::Arm => (
             "endpoint error ‖p − p_d‖ max".to_string(),

@@ -1,0 +1,16 @@
+//! armhand's file formats, text in and text out: what the command-line tool writes and
+//! reads and the Python package returns, shared so that both give the same bytes.
+//!
+//! - [`scenario_toml`]: scenario TOML ↔ [`armhand::ScenarioSpec`] (the parse, the default
+//!   uncertainty set filled in for the file's hand, the commented writer);
+//! - [`compare`]: `compare.csv`, `compare.json` and `compare_samples.csv`;
+//! - [`samples`]: the columns of a sweep's sample rows (`samples.csv`, the journal,
+//!   `samples.parquet`, Python's column dictionary): name, unit and value, in one table.
+//!
+//! Like the library, this crate opens no file: reading paths, standard input and output
+//! folders is the front ends' part.
+
+pub mod compare;
+pub mod samples;
+
+pub mod scenario_toml;

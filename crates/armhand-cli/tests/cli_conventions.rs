@@ -243,6 +243,68 @@ fn documented_names() -> std::collections::BTreeSet<String> {
     names
 }
 
+/// The unit docs/columns.md's table gives each name (its second column; `—` for none),
+/// for the rows with one unit for all their names.
+fn documented_units() -> std::collections::BTreeMap<String, String> {
+    let doc = fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/columns.md"),
+    )
+    .unwrap();
+    let mut units = std::collections::BTreeMap::new();
+    for line in doc.lines().filter(|l| l.starts_with("| `")) {
+        let mut cells = line.split('|').skip(1);
+        let (first, unit) = (cells.next().unwrap(), cells.next().unwrap().trim());
+        if unit.contains(',') {
+            continue;
+        }
+        for (i, part) in first.split('`').enumerate() {
+            if i % 2 == 1 {
+                units.insert(part.to_string(), unit.to_string());
+            }
+        }
+    }
+    units
+}
+
+/// The sweep's sample columns as `armhand_formats::samples` defines them (the one table
+/// that samples.csv, the journal, samples.parquet and Python's `sweep` iterate), for hands
+/// of one to five fingers: every name is in docs/columns.md with the unit the schema gives
+/// it. (The test below also reads samples.csv as written; this one needs no run and covers
+/// finger counts the default scenario does not have.)
+#[test]
+fn the_sweep_sample_columns_are_in_the_vocabulary_table_with_their_units() {
+    use armhand_formats::samples::{Cell, SampleColumns};
+    let names = documented_names();
+    let units = documented_units();
+    let parameters = ["arm.delta[0]".to_string(), "hand.beta".to_string()];
+    let mut missing = Vec::new();
+    let mut wrong_unit = Vec::new();
+    for fingers in 1..=5 {
+        let schema = SampleColumns::new(&parameters, fingers);
+        assert_eq!(schema.columns().len(), 1 + 2 + 3 + 5 + fingers + 2);
+        for c in schema.columns() {
+            if matches!(c.cell, Cell::Parameter(_)) {
+                // Named by their scenario field; the table lists them as examples.
+                assert_eq!(c.unit, "the field's", "{}", c.name);
+                continue;
+            }
+            let name = as_documented(&c.name);
+            if !names.contains(&name) {
+                missing.push(c.name.clone());
+                continue;
+            }
+            let unit = if c.unit.is_empty() { "—" } else { c.unit };
+            if units.get(&name).map(String::as_str) != Some(unit) {
+                wrong_unit.push(format!("{}: {unit} vs {:?}", c.name, units.get(&name)));
+            }
+        }
+    }
+    assert!(missing.is_empty(), "not in docs/columns.md: {missing:?}");
+    assert!(wrong_unit.is_empty(), "units differ: {wrong_unit:?}");
+    // The check can fail: a name the table does not have is found missing.
+    assert!(!names.contains(&as_documented("finger2_force_error_rms_settled_n")));
+}
+
 /// A written name as the table lists it: finger K's columns as finger 1's, joint K's as
 /// joint 1's.
 fn as_documented(name: &str) -> String {

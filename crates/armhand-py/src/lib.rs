@@ -324,7 +324,8 @@ fn simulate_seconds(py: Python<'_>, scenario: &PyScenario, repeats: usize) -> f6
 
 /// `armhand check`'s report as JSON text (the CLI's `--json`).
 #[pyfunction]
-#[pyo3(signature = (scenario, seed=None, pairs=None, certify_box=false, region_samples=None))]
+#[pyo3(signature = (scenario, seed=None, pairs=None, certify_box=false, region_samples=None, cover_cells=None, budget=None))]
+#[allow(clippy::too_many_arguments)]
 fn check(
     py: Python<'_>,
     scenario: &PyScenario,
@@ -332,11 +333,26 @@ fn check(
     pairs: Option<usize>,
     certify_box: bool,
     region_samples: Option<usize>,
+    cover_cells: Option<usize>,
+    budget: Option<f64>,
 ) -> PyResult<PyObject> {
     let mut settings = armhand::check::CheckSettings {
         certify_box,
         ..armhand::check::CheckSettings::default()
     };
+    if cover_cells.is_some() && !certify_box {
+        return Err(InputError::new_err(
+            "`cover_cells` is the cover's (certify_box=True): without it there is no cover",
+        ));
+    }
+    settings.cover_cells = cover_cells.unwrap_or(settings.cover_cells);
+    if let Some(b) = budget {
+        if !(b.is_finite() && b > 0.0 && b <= 3.2e7) {
+            return Err(InputError::new_err(format!(
+                "`budget` = {b}: must be a positive number of seconds, at most a year"
+            )));
+        }
+    }
     if let Some(s) = seed {
         settings.seed = s;
     }
@@ -346,7 +362,19 @@ fn check(
         .validate()
         .map_err(|e| InputError::new_err(e.to_string()))?;
     let sc = &scenario.inner;
-    let report = py.allow_threads(|| armhand::check::check(sc, &settings));
+    // The budget's clock is the front end's (the library reads none).
+    struct Deadline(Option<std::time::Instant>);
+    impl armhand::check::CheckWatch for Deadline {
+        fn seconds_left(&self) -> Option<f64> {
+            self.0.map(|d| {
+                d.saturating_duration_since(std::time::Instant::now())
+                    .as_secs_f64()
+            })
+        }
+    }
+    let watch =
+        Deadline(budget.map(|b| std::time::Instant::now() + std::time::Duration::from_secs_f64(b)));
+    let report = py.allow_threads(|| armhand::check::check_watched(sc, &settings, &watch));
     #[derive(serde::Serialize)]
     struct J<'a> {
         program: armhand::summary::Program,

@@ -409,3 +409,87 @@ fn the_region_between_the_vertices_is_proved_on_small_cells_and_not_on_the_whole
     // The vertices themselves are proved: what fails is between them.
     assert!(whole.why_not.is_none(), "{whole:?}");
 }
+
+/// `check --certify-box` on a box of three dimensions: the cover of its physical part, cell
+/// by cell. On a box that is physical throughout, with `A′ = 0` (`Q ≡ 0`: each cell's
+/// obligation is its inner loop's storage and its region), every cell is certified, the
+/// cells fill the box (shares summing to one), every point `check` evaluates lies in a
+/// certified cell, and each cell's arms are its vertices' convex hull inside the box. With
+/// the budget spent before the first cell, nothing is certified and every cell says so.
+#[test]
+fn the_cover_certifies_a_physical_box_cell_by_cell() {
+    use armhand::check::cover::{in_cell, CellStatus};
+    use armhand::check::{check, check_watched, CheckSettings, CheckWatch};
+    use armhand::scenario::{Scenario, ScenarioSpec};
+    use armhand::uncertainty::UncertainParameter;
+    let mut spec = ScenarioSpec::default();
+    spec.simulation.horizon = 2.0;
+    spec.simulation.settle_time = 0.0;
+    spec.arm.factorization.ki = spec.arm.ki;
+    spec.uncertainty.parameters = (0..3)
+        .map(|i| UncertainParameter::interval(&format!("arm.delta[{i}]"), 0.3, 0.5))
+        .collect();
+    spec.uncertainty.follows_hand = false;
+    let sc = Scenario::resolve(spec).unwrap();
+    let settings = CheckSettings {
+        certify_box: true,
+        cover_cells: 12,
+        pairs: 2,
+        region_samples: 16,
+        ..CheckSettings::default()
+    };
+    let c = check(&sc, &settings).arm_certificate;
+    let cover = c
+        .cover
+        .as_ref()
+        .expect("a box of three dimensions has a cover");
+    assert_eq!(cover.cells.len(), 12);
+    assert!(
+        cover
+            .cells
+            .iter()
+            .all(|c| c.status == CellStatus::Certified),
+        "{cover:?}"
+    );
+    let total: f64 = cover.cells.iter().map(|c| c.share).sum();
+    assert!((total - 1.0).abs() < 1e-9, "{total}");
+    assert!((cover.certified_share - 1.0).abs() < 1e-9);
+    assert_eq!((cover.singular_share, cover.failed_share), (0.0, 0.0));
+    assert!(cover.runs_reused > 0, "{cover:?}");
+    assert!(c.uncertified_points.is_empty(), "{c:?}");
+    assert_eq!(c.region_sweep.in_hull, 16);
+    assert_eq!(c.upper_bound, Some(0.0));
+    for cell in &cover.cells {
+        for v in cell.vertices {
+            assert!(
+                v.iter().all(|x| (0.3 - 1e-12..=0.5 + 1e-12).contains(x)),
+                "{v:?}"
+            );
+        }
+        let mid: [f64; 3] =
+            std::array::from_fn(|i| cell.vertices.iter().map(|v| v[i]).sum::<f64>() / 4.0);
+        assert!(in_cell(&cell.vertices, &mid));
+        assert!(cell.margin.is_some_and(|m| m > 0.0));
+    }
+
+    struct Spent;
+    impl CheckWatch for Spent {
+        fn seconds_left(&self) -> Option<f64> {
+            Some(0.0)
+        }
+    }
+    let report = check_watched(&sc, &settings, &Spent);
+    let cover = report.arm_certificate.cover.as_ref().expect("a cover");
+    assert!(cover.cells.iter().all(|c| c.status == CellStatus::NotDone));
+    assert!((cover.not_done_share - 1.0).abs() < 1e-9);
+    assert_eq!(cover.certified_share, 0.0);
+    assert!(
+        report.not_done.iter().any(|w| w.contains("the cover")),
+        "{:?}",
+        report.not_done
+    );
+    assert_ne!(
+        report.arm_certificate.verdict,
+        armhand::check::cert::Verdict::Certified
+    );
+}

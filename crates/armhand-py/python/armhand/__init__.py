@@ -322,22 +322,28 @@ def run(scenario: Optional[Scenario] = None) -> RunResult:
     return RunResult(outcome, summary, traj)
 
 
-def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pairs: Optional[int] = None, certify_box: bool = False, region_samples: Optional[int] = None) -> Dict[str, Any]:
+def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pairs: Optional[int] = None, certify_box: bool = False, region_samples: Optional[int] = None, cover_cells: Optional[int] = None, budget: Optional[float] = None) -> Dict[str, Any]:
     """The paper's conditions computed from the scenario's operators: the dict
     ``armhand check --json`` prints (``program``, ``scenario``, ``settings``, ``all_hold`` — whether every
     counted condition holds —, ``loops`` — the arm's and each finger's conditions, each with
     its figure, bound and verdict —, ``arm_certificate``: the arm's condition (4) with its
-    lower bound, certified upper bound and what it covers; ``hysteresis``, only when a finger is
+    lower bound, certified upper bound and what it covers; with ``certify_box`` on a δ box of
+    three dimensions, ``arm_certificate["cover"]``: the cover of the box's physical part —
+    ``cells`` (each with ``vertices``, ``share``, ``status``, ``upper_bound``, ``inner_gain``,
+    ``region_margin``, ``margin``, ``why_not``) and the shares ``certified_share``,
+    ``failed_share``, ``not_done_share``, ``gap_share``, ``singular_share`` (docs/check.md);
+    ``hysteresis``, only when a finger is
     hysteretic: per such finger condition (4) with its hysteresis without and with the model's
     PI inverse in front — ``uncompensated`` / ``compensated``, each with ``figure``,
     ``certified``, ``width_scale_certified`` (the largest width scale the bound certifies, by
     bisection), ``width_scale_certified_low``, ``width_scale_simulated`` (the largest a sweep
-    of simulated runs tolerates) and ``consistent`` (docs/check.md); the CLI's ``not_done`` is
-    there only under ``--budget``, which this function does not take). ``seed``, ``pairs``,
-    ``certify_box`` and ``region_samples`` as the CLI's options. Releases the GIL (it takes about 9 s on 2 cores,
-    most of it the arm's certificate; minutes with ``certify_box``)."""
+    of simulated runs tolerates) and ``consistent`` (docs/check.md); ``not_done``, only with a
+    ``budget`` it cut: what was left estimated). ``seed``, ``pairs``, ``certify_box``,
+    ``region_samples``, ``cover_cells`` and ``budget`` (seconds) as the CLI's options. Releases
+    the GIL (it takes about 9 s on 2 cores, most of it the arm's certificate; minutes to hours
+    with ``certify_box``: two SDPs and a region proof per cell)."""
     s = scenario or Scenario.default()
-    return _armhand.check(s._native, seed, pairs, certify_box, region_samples)
+    return _armhand.check(s._native, seed, pairs, certify_box, region_samples, cover_cells, budget)
 
 
 class SweepResult:

@@ -797,6 +797,11 @@ fn negative_option_values_name_the_option_and_the_bound() {
             "--budget",
             "seconds",
         ),
+        (
+            &["check", "--certify-box", "--cover-cells", "11"][..],
+            "--cover-cells",
+            "12 ..= 4096",
+        ),
     ] {
         let e = refused(d, args, &[option, "-", bound], "o");
         assert!(!e.contains("tip:"), "{e}");
@@ -825,6 +830,8 @@ fn a_spent_budget_leaves_the_certificate_estimated_and_says_what_was_not_done() 
             "--region-samples",
             "1",
             "--json",
+            "--plot",
+            "fig",
         ],
     );
     // The paper's box fails conditions whatever the budget: a verdict against, not an error.
@@ -840,6 +847,21 @@ fn a_spent_budget_leaves_the_certificate_estimated_and_says_what_was_not_done() 
     let cert = &v["arm_certificate"];
     assert_eq!(cert["verdict"], "estimated-only", "{cert}");
     assert!(cert["upper_bound"].is_null(), "{cert}");
+    // The cover of the box's physical part, nothing of it certified, and its figure.
+    let cover = &cert["cover"];
+    assert_eq!(cover["certified_share"], 0.0, "{cover}");
+    let cells = cover["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 24, "{cover}");
+    assert!(cells.iter().all(|c| c["status"] != "certified"), "{cover}");
+    let png = std::fs::read(t.path().join("fig/cover.png")).unwrap();
+    assert!(png.starts_with(b"\x89PNG"));
+    let svg = std::fs::read_to_string(t.path().join("fig/cover.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("δ3"), "{svg:.200}");
+    // The figure needs the cover.
+    let o = run(t.path(), &["check", "--plot", "fig2"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--certify-box"), "{}", stderr(&o));
+    assert!(!t.path().join("fig2").exists());
     // Without a budget nothing is listed as not done.
     let o = run(
         t.path(),

@@ -38,6 +38,30 @@ use serde::Serialize;
 /// The share of the resolvable set the cells' geometry aims at before they are certified.
 pub const TARGET: f64 = 0.985;
 
+/// How many times a cell whose proof fails is halved at its longest edge (each half then
+/// proved on its own: the bound on `Q` and the region's residual both shrink with the cell).
+pub const MAX_SPLITS: usize = 2;
+
+/// The two halves of the simplex `v` cut at the midpoint of its longest edge.
+fn bisect(v: &[[f64; 3]; 4]) -> [[[f64; 3]; 4]; 2] {
+    let mut best = (0, 1, -1.0);
+    for i in 0..4 {
+        for j in i + 1..4 {
+            let d = sub(&v[i], &v[j]);
+            let l = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            if l > best.2 {
+                best = (i, j, l);
+            }
+        }
+    }
+    let (i, j, _) = best;
+    let m: [f64; 3] = std::array::from_fn(|k| 0.5 * (v[i][k] + v[j][k]));
+    let (mut a, mut b) = (*v, *v);
+    a[i] = m;
+    b[j] = m;
+    [a, b]
+}
+
 /// The most cells a cover may be asked for ([`super::CheckSettings::cover_cells`]).
 pub const MAX_CELLS: usize = 4096;
 
@@ -66,6 +90,8 @@ pub struct CoverCell {
     pub vertices: [[f64; 3]; 4],
     /// Its volume's share of the box's physical part.
     pub share: f64,
+    /// How many times it was halved from a cell of the first geometry (whose proof failed).
+    pub splits: usize,
     /// Whether it is certified, and if not, why not.
     pub status: CellStatus,
     /// The certified bound `U` on `Q` over the cell.
@@ -374,80 +400,139 @@ pub fn cover(
     let weight = (p.sigma * p.horizon).exp();
     let cache = RunCache::default();
     let done = std::sync::atomic::AtomicU64::new(0);
+    let sdps = std::sync::atomic::AtomicU64::new(0);
     // Each cell on its own: its bound on Q and its inner loop's storage (two SDPs, side by
     // side), then its region from that storage; the cells in parallel, largest first.
-    let work: Vec<Option<CellWork>> = geometry
-        .par_iter()
-        .map(|v| {
-            if watch.seconds_left().is_some_and(|s| s <= 0.0) {
-                watch.stopped("the cover: cells not begun within the time budget (estimated)");
-                return None;
-            }
-            let ts: Vec<ArmParams> = v.iter().map(|d| p.model.perturbed(*d)).collect();
-            if let Some(r) = ts
-                .iter()
-                .find_map(|t| cert::inner_loop_refusal(t, p.inner, p.region))
-            {
-                return Some(CellWork {
-                    refusal: Some(r),
-                    upper: None,
-                    bound_why_not: None,
-                    inner: None,
-                    proof: None,
-                });
-            }
-            let (q, inner) = rayon::join(
-                || {
-                    (!p.all_inner).then(|| {
-                        cert::certify_watched(p.model, &ts, p.a1, p.inner, p.region, p.sigma, watch)
-                    })
-                },
-                || cert::certify_inner_loop_watched(&ts, p.inner, p.region, watch),
-            );
-            let (upper, bound_why_not) = match &q {
-                None => (Some(0.0), None),
-                Some(g) => {
-                    let u = g.gamma.map(|g| g * weight);
-                    let why = match u {
-                        Some(u) if u < 1.0 => None,
-                        Some(u) => Some(format!("U = {u:.4} ≥ 1 (Clarabel {})", g.status)),
-                        None => Some(format!("no verified bound on Q (Clarabel {})", g.status)),
-                    };
-                    (u, why)
-                }
-            };
-            // The region only where the rest holds (it is the longest part).
-            let proof = (bound_why_not.is_none() && inner.gamma.is_some()).then(|| {
-                region::prove_cached(
-                    p.nominal,
-                    &ts,
-                    p.region,
-                    &inner.state_bound,
-                    region::MAX_HALVINGS,
-                    watch,
-                    &cache,
-                )
+    // The cells are taken from one queue, largest first, by as many workers as the pool has
+    // threads; a cell that fails for want of size (its bound, its inner loop or its region)
+    // is halved at its longest edge and its two halves queued, up to MAX_SPLITS times.
+    let one = |v: &[[f64; 3]; 4]| -> Option<CellWork> {
+        if watch.seconds_left().is_some_and(|s| s <= 0.0) {
+            watch.stopped("the cover: cells not begun within the time budget (estimated)");
+            return None;
+        }
+        let ts: Vec<ArmParams> = v.iter().map(|d| p.model.perturbed(*d)).collect();
+        if let Some(r) = ts
+            .iter()
+            .find_map(|t| cert::inner_loop_refusal(t, p.inner, p.region))
+        {
+            return Some(CellWork {
+                refusal: Some(r),
+                upper: None,
+                bound_why_not: None,
+                inner: None,
+                proof: None,
             });
-            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            watch.progress("the cover: cells done", k);
-            Some(CellWork {
-                refusal: None,
-                upper,
-                bound_why_not,
-                inner: inner.gamma,
-                proof,
-            })
+        }
+        sdps.fetch_add(
+            1 + !p.all_inner as u64,
+            std::sync::atomic::Ordering::Relaxed,
+        );
+        let (q, inner) = rayon::join(
+            || {
+                (!p.all_inner).then(|| {
+                    cert::certify_watched(p.model, &ts, p.a1, p.inner, p.region, p.sigma, watch)
+                })
+            },
+            || cert::certify_inner_loop_watched(&ts, p.inner, p.region, watch),
+        );
+        let (upper, bound_why_not) = match &q {
+            None => (Some(0.0), None),
+            Some(g) => {
+                let u = g.gamma.map(|g| g * weight);
+                let why = match u {
+                    Some(u) if u < 1.0 => None,
+                    Some(u) => Some(format!("U = {u:.4} ≥ 1 (Clarabel {})", g.status)),
+                    None => Some(format!("no verified bound on Q (Clarabel {})", g.status)),
+                };
+                (u, why)
+            }
+        };
+        // The region only where the rest holds (it is the longest part).
+        let proof = (bound_why_not.is_none() && inner.gamma.is_some()).then(|| {
+            region::prove_cached(
+                p.nominal,
+                &ts,
+                p.region,
+                &inner.state_bound,
+                region::MAX_HALVINGS,
+                watch,
+                &cache,
+            )
+        });
+        let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        watch.progress("the cover: cells done", k);
+        Some(CellWork {
+            refusal: None,
+            upper,
+            bound_why_not,
+            inner: inner.gamma,
+            proof,
         })
-        .collect();
-    let mut cells = Vec::with_capacity(geometry.len());
+    };
+    let queue: std::sync::Mutex<std::collections::VecDeque<([[f64; 3]; 4], usize)>> =
+        std::sync::Mutex::new(geometry.iter().map(|v| (*v, 0)).collect());
+    let busy = std::sync::atomic::AtomicUsize::new(0);
+    let results: std::sync::Mutex<Vec<([[f64; 3]; 4], usize, Option<CellWork>)>> =
+        std::sync::Mutex::new(Vec::new());
+    (0..rayon::current_num_threads().max(1))
+        .into_par_iter()
+        .for_each(|_| loop {
+            use std::sync::atomic::Ordering::SeqCst;
+            let next = {
+                let mut q = queue.lock().unwrap_or_else(|e| e.into_inner());
+                let n = q.pop_front();
+                if n.is_some() {
+                    busy.fetch_add(1, SeqCst);
+                }
+                n
+            };
+            let Some((v, depth)) = next else {
+                if busy.load(SeqCst) == 0 {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(5));
+                continue;
+            };
+            let w = one(&v);
+            let split = depth < MAX_SPLITS
+                && w.as_ref().is_some_and(|w| {
+                    w.refusal.is_none()
+                        && (w.bound_why_not.is_some()
+                            || w.inner.is_none()
+                            || !w.proof.as_ref().is_some_and(|p| p.holds))
+                })
+                && !watch.seconds_left().is_some_and(|s| s <= 0.0);
+            if split {
+                let mut q = queue.lock().unwrap_or_else(|e| e.into_inner());
+                for half in bisect(&v) {
+                    q.push_back((half, depth + 1));
+                }
+            } else {
+                results
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .push((v, depth, w));
+            }
+            busy.fetch_sub(1, SeqCst);
+        });
+    let mut work = results.into_inner().unwrap_or_else(|e| e.into_inner());
+    // In a fixed order (the queue's depends on the threads' timing): largest first, then by
+    // the vertices.
+    work.sort_by(|a, b| {
+        volume(&b.0)
+            .total_cmp(&volume(&a.0))
+            .then_with(|| format!("{:?}", a.0).cmp(&format!("{:?}", b.0)))
+    });
+    let mut cells = Vec::with_capacity(work.len());
     let (mut cert, mut failed, mut undone, mut in_cells) = (0.0, 0.0, 0.0, 0.0);
-    let mut sdps = 0;
-    for (v, w) in geometry.iter().zip(work) {
-        let share = volume(v) / phys_volume;
+    for (v, depth, w) in work {
+        let share = volume(&v) / phys_volume;
         in_cells += share;
         let mut cell = CoverCell {
-            vertices: *v,
+            vertices: v,
             share,
+            splits: depth,
             status: CellStatus::NotDone,
             upper_bound: None,
             inner_gain: None,
@@ -457,7 +542,6 @@ pub fn cover(
             why_not: Some("not begun within the time budget".into()),
         };
         if let Some(w) = w {
-            sdps += w.refusal.is_none() as usize * (1 + !p.all_inner as usize);
             cell.upper_bound = w.upper;
             cell.inner_gain = w.inner;
             if let Some(pr) = &w.proof {
@@ -513,7 +597,7 @@ pub fn cover(
         not_done_share: undone,
         gap_share: (1.0 - singular - in_cells).max(0.0),
         certified_share_of_resolved: cert / (1.0 - singular),
-        sdps,
+        sdps: sdps.into_inner() as usize,
         runs_made: cache.made(),
         runs_reused: cache.reused(),
         cells,

@@ -341,6 +341,9 @@ fn cells(
     out.into_iter().map(|(v, _)| v).collect()
 }
 
+/// A cell, how many times it was halved, and what its certification found.
+type Done = ([[f64; 3]; 4], usize, Option<CellWork>);
+
 /// What one cell's certification found (`None` fields: not reached).
 struct CellWork {
     refusal: Option<String>,
@@ -473,8 +476,7 @@ pub fn cover(
     let queue: std::sync::Mutex<std::collections::VecDeque<([[f64; 3]; 4], usize)>> =
         std::sync::Mutex::new(geometry.iter().map(|v| (*v, 0)).collect());
     let busy = std::sync::atomic::AtomicUsize::new(0);
-    let results: std::sync::Mutex<Vec<([[f64; 3]; 4], usize, Option<CellWork>)>> =
-        std::sync::Mutex::new(Vec::new());
+    let results: std::sync::Mutex<Vec<Done>> = std::sync::Mutex::new(Vec::new());
     (0..rayon::current_num_threads().max(1))
         .into_par_iter()
         .for_each(|_| loop {

@@ -427,7 +427,7 @@ fn the_cover_certifies_a_physical_box_cell_by_cell() {
     spec.simulation.settle_time = 0.0;
     spec.arm.factorization.ki = spec.arm.ki;
     spec.uncertainty.parameters = (0..3)
-        .map(|i| UncertainParameter::interval(&format!("arm.delta[{i}]"), 0.3, 0.5))
+        .map(|i| UncertainParameter::interval(format!("arm.delta[{i}]"), 0.3, 0.5))
         .collect();
     spec.uncertainty.follows_hand = false;
     let sc = Scenario::resolve(spec).unwrap();

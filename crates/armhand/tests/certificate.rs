@@ -493,3 +493,44 @@ fn the_cover_certifies_a_physical_box_cell_by_cell() {
         armhand::check::cert::Verdict::Certified
     );
 }
+
+/// A storage per cell is tighter than one for the whole set: the linear arm of
+/// `one_certificate_covers_the_hull_of_its_true_arms`, its δ segment [0.2, 0.5] cut into
+/// two cells as the cover cuts the box, each with its own storage. Each cell's bound is at
+/// least the closed-form H∞ norm over its own δ (soundness) and no more than the whole
+/// segment's bound; the looseness factor before and after is printed (docs/check.md).
+#[test]
+fn a_storage_per_cell_is_tighter_than_one_for_the_hull() {
+    let model = ArmParams::new([0.4507, 0.0, 0.1530]);
+    let (a1, inner) = ((400.0, 40.0, 2000.0), (400.0, 40.0, 1000.0));
+    let region = RegionSpec::default();
+    let eig = SymmetricEigen::new(model.mass_matrix_cos(1.0)).eigenvalues;
+    let bound = |lo: f64, hi: f64| {
+        let truths = [lo, hi].map(|d| model.perturbed([d; 3]));
+        let q = certify(
+            &model,
+            &truths,
+            &gains(a1.0, a1.1, a1.2),
+            &gains(inner.0, inner.1, inner.2),
+            &region,
+            0.0,
+        );
+        let worst = (0..=30)
+            .map(|k| lo + (hi - lo) * k as f64 / 30.0)
+            .map(|d| hinf_closed_form(eig.as_slice(), d, a1, inner))
+            .fold(0.0, f64::max);
+        (q.gamma.expect("certified"), worst)
+    };
+    let (whole, worst) = bound(0.2, 0.5);
+    let cells = [bound(0.2, 0.35), bound(0.35, 0.5)];
+    let per_cell = cells.iter().map(|c| c.0).fold(0.0, f64::max);
+    for (u, w) in cells {
+        assert!(u >= w * (1.0 - 1e-6), "U = {u} below the cell's H∞ {w}");
+    }
+    eprintln!(
+        "looseness: one storage {:.2}×, a storage per cell {:.2}× (U {whole:.5} → {per_cell:.5}, worst H∞ {worst:.5})",
+        whole / worst,
+        per_cell / worst
+    );
+    assert!(per_cell <= whole * (1.0 + 1e-6), "{per_cell} > {whole}");
+}

@@ -76,6 +76,27 @@ def test_check_errors():
         armhand.check(pairs=0)
     with pytest.raises(InputError, match="`region_samples` = 0"):
         armhand.check(region_samples=0)
+    with pytest.raises(InputError, match="`cover_cells` = 11: must lie in 12"):
+        armhand.check(certify_box=True, cover_cells=11)
+    with pytest.raises(InputError, match="certify_box"):
+        armhand.check(cover_cells=24)
+    with pytest.raises(InputError, match="`budget` = -1"):
+        armhand.check(budget=-1.0)
+
+
+def test_check_certify_box_returns_the_cover_and_what_a_budget_left():
+    # The paper's box under a budget too small for any cell: the cover with its cells and
+    # shares, nothing certified, every cell not done or failed, and what was cut listed.
+    r = armhand.check(certify_box=True, pairs=1, region_samples=1, budget=0.2)
+    cover = r["arm_certificate"]["cover"]
+    assert len(cover["cells"]) == 24
+    assert cover["certified_share"] == 0.0
+    assert all(c["status"] != "certified" for c in cover["cells"])
+    shares = sum(c["share"] for c in cover["cells"])
+    assert abs(shares + cover["gap_share"] + cover["singular_share"] - 1.0) < 1e-9
+    assert 0.09 < cover["singular_share"] < 0.1  # λ_min(M̃) < 6.25e-3 kg·m²
+    assert any("the cover" in w for w in r["not_done"])
+    assert r["arm_certificate"]["verdict"] == "estimated-only"
 
 
 def test_sweep_matches_the_cli_at_every_thread_count(cli, tmp_path):

@@ -439,6 +439,11 @@ pub fn cover(
             },
             || cert::certify_inner_loop_watched(&ts, p.inner, p.region, watch),
         );
+        // An SDP the budget stopped leaves the cell not done, not failed.
+        let stopped = |status: &str| status == "MaxTime";
+        if stopped(&inner.status) || q.as_ref().is_some_and(|g| stopped(&g.status)) {
+            return None;
+        }
         let (upper, bound_why_not) = match &q {
             None => (Some(0.0), None),
             Some(g) => {

@@ -25,7 +25,8 @@
 //! their largest second difference (the chord's error is `Δ² |x″| / 8` with `Δ` the spacing;
 //! this allows twice that). Interval operations are widened outward by two units of
 //! round-off. The true arms are the certificate's vertices (the scenario's δ, or with
-//! `--certify-box` the box's physical corners).
+//! `--certify-box` each cell's vertices, [`super::cover`], or on a box of fewer dimensions
+//! its physical corners).
 //!
 //! Between the vertices (several true arms `Z̃_v`, one storage for their hull): for
 //! `Z̃ = Σ λ_v Z̃_v` the same argument runs around `θ̂ = Σ λ_v θ̂_v`, the same combination of

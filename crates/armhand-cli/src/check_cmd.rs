@@ -86,6 +86,15 @@ pub fn check(args: &CheckArgs) -> Result<(), Failure> {
         return Ok(());
     }
     let sc = scenario_file::load(args.scenario.as_deref())?;
+    // The figure's folder is checked before the work, not after minutes of it.
+    if let Some(dir) = &args.plot {
+        if dir.exists() && !dir.is_dir() {
+            return Err(Failure::BadInput(format!(
+                "--plot {}: not a folder (it is a file; choose a folder)",
+                dir.display()
+            )));
+        }
+    }
     let settings = CheckSettings {
         seed: args.seed,
         pairs: args.pairs as usize,

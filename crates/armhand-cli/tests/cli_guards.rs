@@ -862,6 +862,15 @@ fn a_spent_budget_leaves_the_certificate_estimated_and_says_what_was_not_done() 
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("--certify-box"), "{}", stderr(&o));
     assert!(!t.path().join("fig2").exists());
+    // A file where the figure's folder should be is refused before the work, by its option.
+    std::fs::write(t.path().join("f"), "").unwrap();
+    let o = run(t.path(), &["check", "--certify-box", "--plot", "f"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--plot f: not a folder"),
+        "{}",
+        stderr(&o)
+    );
     // Without a budget nothing is listed as not done.
     let o = run(
         t.path(),

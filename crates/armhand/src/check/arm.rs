@@ -783,11 +783,7 @@ fn certificates(sc: &Scenario, s: &CheckSettings, watch: &dyn super::CheckWatch)
         };
         if let Some(cover) = super::cover::cover(&problem, &b, s.cover_cells, watch) {
             let mut cert_deltas: Vec<[f64; 3]> = Vec::new();
-            for c in cover
-                .cells
-                .iter()
-                .filter(|c| c.status == super::cover::CellStatus::Certified)
-            {
+            for c in cover.certified() {
                 for v in c.vertices {
                     if !cert_deltas.contains(&v) {
                         cert_deltas.push(v);
@@ -951,18 +947,10 @@ fn robust_stability(
     } = certs;
     // The arms the certificate covers: the hull of its vertices, or the cover's certified
     // cells.
-    let certified_cells: Vec<[[f64; 3]; 4]> = cover.as_ref().map_or(Vec::new(), |c| {
-        c.cells
-            .iter()
-            .filter(|c| c.status == super::cover::CellStatus::Certified)
-            .map(|c| c.vertices)
-            .collect()
-    });
     let covers = |d: &[f64; 3]| -> bool {
-        if cover.is_some() {
-            certified_cells.iter().any(|v| super::cover::in_cell(v, d))
-        } else {
-            cert::in_hull(&cert_deltas, d)
+        match &cover {
+            Some(c) => c.certified().any(|c| super::cover::in_cell(&c.vertices, d)),
+            None => cert::in_hull(&cert_deltas, d),
         }
     };
     let sweep = region_sweep_summary(sc, &sweep_runs, &covers);
@@ -970,13 +958,7 @@ fn robust_stability(
     let z = sc.arm_model();
     let weight = (sigma * horizon).exp();
     // The inner loop alone is asymptotically stable (σ = 0): its bound holds for every horizon.
-    let certified = || {
-        cover.iter().flat_map(|c| {
-            c.cells
-                .iter()
-                .filter(|c| c.status == super::cover::CellStatus::Certified)
-        })
-    };
+    let certified = || cover.iter().flat_map(|c| c.certified());
     let largest = |x: &mut dyn Iterator<Item = f64>| x.reduce(f64::max);
     let inner_gain = if cover.is_some() {
         largest(&mut certified().filter_map(|c| c.inner_gain))

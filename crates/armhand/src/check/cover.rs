@@ -141,6 +141,15 @@ pub struct Cover {
     pub cells: Vec<CoverCell>,
 }
 
+impl Cover {
+    /// The certified cells.
+    pub fn certified(&self) -> impl Iterator<Item = &CoverCell> {
+        self.cells
+            .iter()
+            .filter(|c| c.status == CellStatus::Certified)
+    }
+}
+
 /// The fixed parts of the problem: the model, the loop and the run the proof speaks of.
 pub struct Problem<'a> {
     /// The model arm.
@@ -238,6 +247,25 @@ pub fn in_cell(v: &[[f64; 3]; 4], p: &[f64; 3]) -> bool {
     l.iter().all(|x| *x >= -1e-12) && l.sum() <= 1.0 + 1e-12
 }
 
+/// Where the ray from `c` to `p` leaves `set` (the last point of 60 bisection steps inside
+/// it), or `p` itself when it is inside.
+fn exit_point(set: &Set, c: [f64; 3], p: &[f64; 3]) -> [f64; 3] {
+    if set.contains(p) {
+        return *p;
+    }
+    let at = |t: f64| std::array::from_fn(|i| c[i] + t * (p[i] - c[i]));
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let m = 0.5 * (lo + hi);
+        if set.contains(&at(m)) {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    at(lo)
+}
+
 /// The cells' geometry: cones from `c` over the box's surface triangles, moved onto the set.
 fn cells(
     set: &Set,
@@ -246,21 +274,17 @@ fn cells(
     target_volume: f64,
     max_cells: usize,
 ) -> Vec<[[f64; 3]; 4]> {
+    // Each surface point's exit, found once: the triangles' corners and midpoints are shared
+    // by neighbours, and a triangle's children are measured before it is split.
+    let exits = std::cell::RefCell::new(std::collections::HashMap::<[u64; 3], [f64; 3]>::new());
     let exit = |p: &[f64; 3]| -> [f64; 3] {
-        if set.contains(p) {
-            return *p;
+        let key = p.map(f64::to_bits);
+        if let Some(e) = exits.borrow().get(&key) {
+            return *e;
         }
-        let at = |t: f64| std::array::from_fn(|i| c[i] + t * (p[i] - c[i]));
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..60 {
-            let m = 0.5 * (lo + hi);
-            if set.contains(&at(m)) {
-                lo = m;
-            } else {
-                hi = m;
-            }
-        }
-        at(lo)
+        let e = exit_point(set, c, p);
+        exits.borrow_mut().insert(key, e);
+        e
     };
     let cone = |t: &[[f64; 3]; 3]| -> ([[f64; 3]; 4], f64) {
         let v = [c, exit(&t[0]), exit(&t[1]), exit(&t[2])];
@@ -363,17 +387,12 @@ pub fn cover(
     watch: &dyn CheckWatch,
 ) -> Option<Cover> {
     let cos = [p.region.theta2[0].cos(), p.region.theta2[1].cos()];
-    let physical = Set {
-        z: p.model.z,
-        cos,
-        lambda: 0.0,
-    };
     let lambda = region::least_resolved_inertia(p.nominal);
-    let set = Set {
+    let [physical, set] = [0.0, lambda].map(|lambda| Set {
         z: p.model.z,
         cos,
         lambda,
-    };
+    });
     let box_volume = (b[0].1 - b[0].0) * (b[1].1 - b[1].0) * (b[2].1 - b[2].0);
     let phys_share = physical.share_of_box(b);
     let res_share = set.share_of_box(b);
@@ -665,14 +684,19 @@ pub fn cross_section(v: &[[f64; 3]; 4], s: f64) -> Vec<[f64; 2]> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_sets_volume_is_the_grids() {
-        // The exact-in-δ1 integral against a plain 3-D grid count of the same set.
-        let set = Set {
+    /// The paper's model and region, with the proof's `λ_res` at the paper's step and `Kd′`.
+    fn paper_set() -> Set {
+        Set {
             z: [0.4507, 0.1575, 0.153],
             cos: [0.1f64.cos(), 3.0f64.cos()],
             lambda: 0.00625,
-        };
+        }
+    }
+
+    #[test]
+    fn the_sets_volume_is_the_grids() {
+        // The exact-in-δ1 integral against a plain 3-D grid count of the same set.
+        let set = paper_set();
         let b = [(-0.5, 0.5); 3];
         let n = 60;
         let mut inside = 0;
@@ -695,11 +719,7 @@ mod tests {
 
     #[test]
     fn cells_lie_in_the_set_and_fill_it() {
-        let set = Set {
-            z: [0.4507, 0.1575, 0.153],
-            cos: [0.1f64.cos(), 3.0f64.cos()],
-            lambda: 0.00625,
-        };
+        let set = paper_set();
         let b = [(-0.5, 0.5); 3];
         let share = set.share_of_box(&b);
         let c = [0.1, -0.05, 0.05];

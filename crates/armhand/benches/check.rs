@@ -4,11 +4,15 @@
 //! cone: `check/default/armhand-lapack` (the default build) or `check/default/openblas`
 //! (`--features openblas`); run both to compare them.
 //!
+//! `check/cell-bound/4-arms`: one cell of `check --certify-box`'s cover, the bound on `Q` for
+//! the hull of 4 true arms (16 LMIs of 406 rows; the cones kept apart in the KKT system's
+//! ordering, `lmi::structural_zeros`).
+//!
 //! `check/region-sweep/lanes-N`: the region sweep's runs of 64 physical true arms of the
 //! paper's δ box ([`armhand::check::region::extents`]) on one thread, `N` arms side by side
 //! in SIMD lanes (the envelopes are the same to the bit at every width).
 
-use armhand::check::{check, region, CheckSettings};
+use armhand::check::{cert, check, region, CheckSettings};
 use armhand::scenario::{Scenario, ScenarioSpec};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use std::time::Duration;
@@ -33,8 +37,28 @@ fn bench(c: &mut Criterion) {
 
     let model = sc.arm_model();
     let f = sc.arm_factorization();
-    let nm = region::Nominal::of(&sc, &model, &f.inner);
     let region_spec = sc.spec().arm.region;
+    let cell: Vec<_> = [[0.0; 3], [0.2, 0.0, 0.0], [0.0, 0.2, 0.0], [0.0, 0.0, 0.2]]
+        .iter()
+        .map(|d| model.perturbed(*d))
+        .collect();
+    let mut g = c.benchmark_group("check/cell-bound");
+    g.sample_size(10).measurement_time(Duration::from_secs(120));
+    g.bench_function("4-arms", |b| {
+        b.iter(|| {
+            black_box(cert::certify(
+                &model,
+                &cell,
+                &f.rcf.a1,
+                &f.inner,
+                &region_spec,
+                0.0,
+            ))
+        })
+    });
+    g.finish();
+
+    let nm = region::Nominal::of(&sc, &model, &f.inner);
     let truths: Vec<_> = (0..512)
         .map(|k| {
             let d = [k % 8, (k / 8) % 8, k / 64].map(|i| -0.5 + f64::from(i) / 7.0);

@@ -92,6 +92,12 @@ impl Sdp {
     /// [`Sdp::solve`] stopped after `seconds` (Clarabel's time limit; status `MaxTime`),
     /// and not started when `seconds ≤ 0`.
     pub fn solve_within(&self, seconds: Option<f64>) -> SdpSolution {
+        self.solve_ordered(seconds, None)
+    }
+
+    /// [`Sdp::solve_within`]; `apart` overrides whether [`structural_zeros`] keep the cones
+    /// apart in the factorization (by default: above [`MERGED_FRONT_ROWS`] LMI rows).
+    fn solve_ordered(&self, seconds: Option<f64>, apart: Option<bool>) -> SdpSolution {
         if seconds.is_some_and(|s| s <= 0.0) {
             return SdpSolution {
                 status: SolverStatus::MaxTime,
@@ -133,6 +139,10 @@ impl Sdp {
                 row += 1;
             }
             cones.push(SupportedConeT::NonnegativeConeT(self.nonneg.len()));
+        }
+        let cone_rows = row - self.nonneg.len();
+        if apart.unwrap_or(cone_rows > MERGED_FRONT_ROWS) {
+            structural_zeros(&mut cols, cone_rows, n + row);
         }
         let mut colptr = vec![0];
         let (mut rowval, mut nzval) = (Vec::new(), Vec::new());
@@ -193,6 +203,58 @@ impl Sdp {
                 iterations: 0,
             },
         }
+    }
+}
+
+/// Above this many LMI rows (svec entries), [`structural_zeros`] keeps the cones apart in the
+/// factorization. Below it the merged front is cheap (one arm's bound on `Q`: 4 cones, 1,624
+/// rows, 0.2 s an iteration), and the single-arm certificate keeps the committed figures of
+/// `check --json` (tests/fixtures/check-paper.json).
+const MERGED_FRONT_ROWS: usize = 2048;
+
+/// Explicit zeros in every variable's column of `A`, spread over the `cone_rows` LMI rows,
+/// up to the degree at which AMD (Clarabel's fill-reducing ordering of the KKT system, `kkt`
+/// rows) counts a node as dense: `15 √kkt` (AMD's default `10 √n`, which Clarabel scales by
+/// 1.5). AMD orders dense nodes last.
+///
+/// Why: a PSD cone's barrier Hessian is a dense block of its svec size (406 rows for the
+/// arm's 28 × 28 LMI), while a variable the LMIs share (the storage, the multiplier, `γ²`)
+/// touches a few dozen rows of each. AMD, by least degree, eliminates such a variable first,
+/// and the fill of that joins every cone into one dense front: a cell of the cover (4 arms,
+/// 16 cones, 6,496 rows) factored as one 6,500-row block, 5.8 s an iteration (profiled: 70 %
+/// in faer's supernodal LDLᵀ). With the variables ordered after the cones, each cone's block
+/// is factored on its own and only the variables' Schur complement is dense: 0.45 s an
+/// iteration on the same SDP (`cargo bench --bench check`, docs/check.md). The zeros are
+/// values, not constraints: the program is the same; only the pivot order changes, and with
+/// it the round-off.
+fn structural_zeros(cols: &mut [Vec<(usize, f64)>], cone_rows: usize, kkt: usize) {
+    let target = (15.0 * (kkt as f64).sqrt()).ceil() as usize + 8;
+    let mut present = vec![false; cone_rows];
+    for c in cols.iter_mut() {
+        if c.len() >= target {
+            continue;
+        }
+        c.iter()
+            .filter(|e| e.0 < cone_rows)
+            .for_each(|e| present[e.0] = true);
+        let need = (target - c.len()).min(cone_rows);
+        let stride = (cone_rows / (need + c.len()).max(1)).max(1);
+        let (mut r, mut added) = (0, 0);
+        // Every `stride`-th row, then (if those were taken) the rest in order.
+        for pass in 0..2 {
+            while added < need && r < cone_rows {
+                if !present[r] {
+                    present[r] = true;
+                    c.push((r, 0.0));
+                    added += 1;
+                }
+                r += if pass == 0 { stride } else { 1 };
+            }
+            r = 0;
+        }
+        c.iter()
+            .filter(|e| e.0 < cone_rows)
+            .for_each(|e| present[e.0] = false);
     }
 }
 
@@ -932,6 +994,58 @@ mod tests {
         };
         let gamma = certify_gain(&d).gamma.expect("certified");
         assert!((2.0..2.01).contains(&gamma), "{gamma}");
+    }
+}
+
+#[cfg(test)]
+mod ordering {
+    use super::*;
+    use crate::arm::ArmParams;
+    use crate::scenario::Scenario;
+
+    #[test]
+    fn structural_zeros_reach_the_dense_degree_and_keep_every_entry() {
+        let mut cols = vec![vec![(3, 1.5), (7, -2.0)], vec![], vec![(0, 1.0); 0]];
+        cols[2] = (0..500).map(|r| (r, 1.0)).collect();
+        let before = cols.clone();
+        structural_zeros(&mut cols, 400, 1000);
+        let target = (15.0 * 1000f64.sqrt()).ceil() as usize + 8;
+        for (c, b) in cols.iter().zip(&before) {
+            // Every original entry kept, every added one a zero in a new LMI row.
+            assert_eq!(&c[..b.len()], &b[..]);
+            let mut rows: Vec<usize> = c.iter().map(|e| e.0).collect();
+            rows.sort_unstable();
+            rows.dedup();
+            assert_eq!(rows.len(), c.len(), "a row twice");
+            assert!(c[b.len()..].iter().all(|e| e.1 == 0.0 && e.0 < 400));
+            assert_eq!(c.len(), b.len().max(target.min(400)));
+        }
+    }
+
+    #[test]
+    fn keeping_the_cones_apart_solves_the_same_program() {
+        // The bound on Q of the paper's arm (4 LMIs of 406 rows), solved in both orders.
+        let sc = Scenario::paper();
+        let f = sc.arm_factorization();
+        let region = sc.spec().arm.region;
+        let model = sc.arm_model();
+        let truth: ArmParams = model.perturbed(sc.spec().arm.delta);
+        let d =
+            super::super::cert::arm_descriptor(&model, &[truth], &f.rcf.a1, &f.inner, &region, 0.0);
+        let l = lemma(&scaled(&d, true).0);
+        let [a, b] = [false, true].map(|apart| l.sdp.solve_ordered(None, Some(apart)));
+        assert!(usable(&a) && usable(&b), "{:?} {:?}", a.status, b.status);
+        let (ga, gb) = (a.x[0], b.x[0]);
+        // To the solver's accuracy (5e-5 relative at its reduced tolerance); a program the
+        // zeros changed would move γ² by far more.
+        assert!(
+            (ga - gb).abs() <= 1e-5 * ga.abs(),
+            "γ² {ga} merged ({:?}, {} it), {gb} apart ({:?}, {} it)",
+            a.status,
+            a.iterations,
+            b.status,
+            b.iterations
+        );
     }
 }
 

@@ -953,7 +953,7 @@ impl PyController {
     }
 
     fn period(&self) -> Option<f64> {
-        self.inner.arm.period
+        self.inner.arm.period()
     }
 
     fn pressures(&mut self, t: f64, forces: Vec<f64>) -> PyResult<Vec<f64>> {

@@ -43,6 +43,93 @@ impl Operator for RrcfArm {
     }
 }
 
+impl ArmSignals {
+    /// The signals at one instant from the reference `r` (its `iw` unused), the feedforward
+    /// `d1_r = D1(r)`, the measured `(θ, θ̇)` and the integral `∫e` of the tracking error:
+    /// what the simulator's arm ([`crate::sim::ClosedArm`]) and the stepping controller
+    /// ([`crate::controller::DigitalRrcf`]) hand their law.
+    #[inline(always)]
+    pub fn of(r: Jet, d1_r: Vec2, q: Vec2, dq: Vec2, integral: Vec2) -> ArmSignals {
+        let y = Jet {
+            w: q,
+            dw: dq,
+            ddw: Vec2::zeros(),
+            iw: Vec2::zeros(),
+        };
+        let e = Jet {
+            w: r.w - y.w,
+            dw: r.dw - y.dw,
+            ddw: Vec2::zeros(),
+            iw: integral,
+        };
+        ArmSignals { r, y, e, d1_r }
+    }
+}
+
+/// The zero-order hold of a digital arm law: at its sample times the law is evaluated and
+/// its output held until the next. The one hold of `armhand run` with
+/// `simulation.arm_period` ([`crate::sim::Simulator`], at the output times `t_k = k h`)
+/// and of the stepping controller ([`crate::controller::DigitalRrcf`], at the caller's
+/// times).
+///
+/// A call at `t` is a sample time when it is the first, or at least a period after the
+/// last sample, within `10⁻⁶` of the period: so that times computed as `k h` (rounded,
+/// over up to [`crate::scenario::MAX_STEPS`] steps) are sample times exactly when `k` is a
+/// multiple of `T / h` (this module's tests). Without a period, every call is a sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ZeroOrderHold {
+    period: Option<f64>,
+    /// The last sample: its time and the output held since.
+    held: Option<(f64, Vec2)>,
+}
+
+impl ZeroOrderHold {
+    /// The relative tolerance of a sample time.
+    pub const TOLERANCE: f64 = 1e-6;
+
+    /// A hold with sample period `period` (s), nothing held.
+    pub const fn new(period: Option<f64>) -> Self {
+        ZeroOrderHold { period, held: None }
+    }
+
+    /// The sample period (s).
+    pub fn period(&self) -> Option<f64> {
+        self.period
+    }
+
+    /// Whether a call at `t` is a sample time.
+    pub fn is_due(&self, t: f64) -> bool {
+        match (self.held, self.period) {
+            (None, _) | (_, None) => true,
+            (Some((ts, _)), Some(p)) => t - ts >= p * (1.0 - Self::TOLERANCE),
+        }
+    }
+
+    /// The output at `t`: `law()`, sampled and held, when `t` is a sample time (then the
+    /// flag is `true`), else the held output (`law` not called).
+    #[inline]
+    pub fn output(&mut self, t: f64, law: impl FnOnce() -> Vec2) -> (Vec2, bool) {
+        match self.held {
+            Some((_, u)) if !self.is_due(t) => (u, false),
+            _ => {
+                let u = law();
+                self.held = Some((t, u));
+                (u, true)
+            }
+        }
+    }
+
+    /// The output held since the last sample, if there was one.
+    pub fn held(&self) -> Option<Vec2> {
+        self.held.map(|(_, u)| u)
+    }
+
+    /// Nothing held: the next call is a sample.
+    pub fn reset(&mut self) {
+        self.held = None;
+    }
+}
+
 /// The same inner-loop law written in a factorization's own operators:
 /// `τ = u − A_in(y1)` with `u = C′(r1) − A′(y1)`, `C′ = T′ = A′ N′ + B′ D′`.
 ///
@@ -99,5 +186,56 @@ impl CausalOperator for FingerChannel {
     }
     fn reset(&mut self) {
         FingerChannel::reset(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::MAX_STEPS;
+
+    #[test]
+    fn the_hold_samples_the_multiples_of_the_period_over_the_longest_run() {
+        // The simulator calls the hold at t_k = k h for k up to MAX_STEPS; its samples must
+        // be the k that are multiples of m = T / h, also with T off m h by the validation's
+        // 1e-9 and after 10⁷ roundings of k h (where a tolerance of 1e-9 T fails for m = 1).
+        for (h, m) in [(1e-3, 1usize), (1e-4, 1), (1e-3, 2), (2.5e-4, 3), (1e-5, 7)] {
+            for skew in [1.0, 1.0 + 1e-9, 1.0 - 1e-9] {
+                let mut hold = ZeroOrderHold::new(Some(m as f64 * h * skew));
+                let mut calls = 0u64;
+                for k in 0..=MAX_STEPS {
+                    let (_, sampled) = hold.output(k as f64 * h, || {
+                        calls += 1;
+                        Vec2::new(k as f64, 0.0)
+                    });
+                    assert_eq!(
+                        sampled,
+                        k % m == 0,
+                        "h = {h}, m = {m}, skew {skew}, k = {k}"
+                    );
+                }
+                assert_eq!(calls, (MAX_STEPS / m) as u64 + 1);
+                assert_eq!(
+                    hold.held(),
+                    Some(Vec2::new((MAX_STEPS / m * m) as f64, 0.0))
+                );
+            }
+        }
+        // Without a period every call is a sample; reset forgets the held output.
+        let mut hold = ZeroOrderHold::new(None);
+        assert!(hold.output(0.0, || Vec2::new(1.0, 2.0)).1);
+        assert_eq!(
+            hold.output(1e-12, || Vec2::new(3.0, 4.0)),
+            (Vec2::new(3.0, 4.0), true)
+        );
+        let mut hold = ZeroOrderHold::new(Some(0.5));
+        hold.output(0.0, || Vec2::new(1.0, 1.0));
+        assert_eq!(
+            hold.output(0.25, || unreachable!()),
+            (Vec2::new(1.0, 1.0), false)
+        );
+        hold.reset();
+        assert_eq!(hold.held(), None);
+        assert!(hold.is_due(0.25));
     }
 }

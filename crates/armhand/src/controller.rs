@@ -8,7 +8,8 @@
 //!   at its sample times `t_k = k T` (`T` the scenario's `arm_period`; without one, every
 //!   call is a sample) it evaluates `τ_k = D1(r1(t_k)) + Kp e_k + Kd ė_k + Ki I(t_k)` with
 //!   `e = θd − θ`, `ė = θ̇d − θ̇`, `I(t) = ∫₀ᵗ e`, and holds `τ_k` until `t_{k+1}` (zero-order
-//!   hold); a call between two sample times returns the held torque.
+//!   hold); a call between two sample times returns the held torque. The law and the hold
+//!   are the simulator's own: [`RrcfArm`] on [`ArmSignals::of`] through [`ZeroOrderHold`].
 //!
 //!   The simulator integrates `I` as a state of the arm's ODE, from the continuous error
 //!   between samples. A stepping controller sees the plant only at its calls, so it cannot
@@ -34,6 +35,7 @@
 //!   gives the law as `u_p = c − g y` for that) reproduces `armhand run`. A force measured
 //!   one sample late makes the iteration of findings §3, which diverges for β in (2, 3).
 
+use crate::control::{ArmSignals, RrcfArm, ZeroOrderHold};
 use crate::hand::FingerChannel;
 use crate::observer::R;
 use crate::operator::Operator;
@@ -136,13 +138,11 @@ pub struct DigitalRrcf {
     pub d1: D1,
     /// The joint reference `r1` (the scenario's: its tanh path, or the one supplied).
     pub joint_reference: Arc<dyn JointReference>,
-    /// The sample period `T` (s); `None`: every call is a sample.
-    pub period: Option<f64>,
     integral: Vec2,
     /// The last call: its time, error and error rate.
     last: Option<(f64, Vec2, Vec2)>,
-    /// The last sample: its time and the torque held since.
-    held: Option<(f64, Vec2)>,
+    /// The simulator's zero-order hold (its period `T`, s; `None`: every call is a sample).
+    hold: ZeroOrderHold,
 }
 
 /// `∫` over `[0, Δ]` of the cubic with values `e0`, `e1` and slopes `de0`, `de1` at the
@@ -159,11 +159,15 @@ impl DigitalRrcf {
             a1: rcf.a1,
             d1: rcf.d1,
             joint_reference: sc.joint_reference_arc(),
-            period: sc.spec().simulation.arm_period,
             integral: Vec2::zeros(),
             last: None,
-            held: None,
+            hold: ZeroOrderHold::new(sc.spec().simulation.arm_period),
         }
+    }
+
+    /// The sample period `T` (s); `None`: every call is a sample.
+    pub fn period(&self) -> Option<f64> {
+        self.hold.period()
     }
 
     /// The joint reference `r1(t)`.
@@ -173,15 +177,6 @@ impl DigitalRrcf {
     /// The path point out of reach or singular.
     pub fn reference(&self, t: f64) -> Result<Jet, ReferenceError> {
         self.joint_reference.at(t)
-    }
-
-    /// Whether a call at `t` is a sample time: the first call, or one at least a period
-    /// after the last sample (within 10⁻⁹ T, for times computed as `k h`).
-    fn sample_due(&self, t: f64) -> bool {
-        match (self.held, self.period) {
-            (None, _) | (_, None) => true,
-            (Some((ts, _)), Some(p)) => t - ts >= p * (1.0 - 1e-9),
-        }
     }
 
     fn step(
@@ -216,19 +211,11 @@ impl DigitalRrcf {
             (None, Some((t0, e0, de0))) => self.integral + hermite_integral(t - t0, e0, de0, e, de),
             (None, None) => Vec2::zeros(),
         };
-        let tau = if self.sample_due(t) {
-            let err = Jet {
-                w: e,
-                dw: de,
-                ddw: Vec2::zeros(),
-                iw: integral,
-            };
-            let tau = self.d1.apply(&r) + self.a1.apply(&err);
-            self.held = Some((t, tau));
-            tau
-        } else {
-            self.held.expect("held since the first call").1
-        };
+        // The simulator's law (`RrcfArm` on `ArmSignals::of`) through its hold.
+        let (law, d1) = (RrcfArm { a1: self.a1 }, &self.d1);
+        let (tau, _) = self.hold.output(t, || {
+            law.apply(&ArmSignals::of(r, d1.apply(&r), q, dq, integral))
+        });
         self.integral = integral;
         self.last = Some((t, e, de));
         Ok(tau)
@@ -262,7 +249,7 @@ impl SampledArmLaw for DigitalRrcf {
     fn reset(&mut self) {
         self.integral = Vec2::zeros();
         self.last = None;
-        self.held = None;
+        self.hold.reset();
     }
 }
 
@@ -630,8 +617,15 @@ mod tests {
         // Measured 3.3e-16 rad and 1.0e-13 N·m.
         assert!(dq < 1e-14, "θ differs by {dq:e} rad");
         assert!(dtau < 1e-12, "τ differs by {dtau:e} N·m");
-        // The torque is held over the period: calls between two sample times return it.
+        // One hold in both: the torque is held over the period (calls between two sample
+        // times return it), and the simulator's samples are the controller's.
+        let held = |tau: &[Vec2]| -> Vec<usize> {
+            (1..tau.len()).filter(|&k| tau[k] == tau[k - 1]).collect()
+        };
         assert!(tau.chunks(2).all(|p| p.len() < 2 || p[0] == p[1]));
+        assert!(tr.tau.chunks(2).all(|p| p.len() < 2 || p[0] == p[1]));
+        assert_eq!(held(&tau), held(&tr.tau));
+        assert_eq!(held(&tau), (1..tau.len()).step_by(2).collect::<Vec<_>>());
     }
 
     #[test]

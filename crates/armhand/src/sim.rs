@@ -18,7 +18,7 @@
 //!   [`Metrics`] keeps the summary figures, [`Trajectory`] every signal.
 
 use crate::arm::ArmParams;
-use crate::control::{ArmSignals, FingerLaw, RrcfArm};
+use crate::control::{ArmSignals, FingerLaw, RrcfArm, ZeroOrderHold};
 use crate::dopri5::{stages, Dopri5, Dopri5Failure, StepCounts, Try, Verdict};
 use crate::hand::FingerChannel;
 use crate::lanes::Lanes;
@@ -98,19 +98,13 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
     /// The control torque for the reference `r`, feedforward `d1_r` and state `x` (N·m).
     #[inline]
     fn torque_with(&self, r: Jet, d1_r: Vec2, x: &ArmState) -> Vec2 {
-        let y = Jet {
-            w: Vec2::new(x[0], x[1]),
-            dw: Vec2::new(x[2], x[3]),
-            ddw: Vec2::zeros(),
-            iw: Vec2::zeros(),
-        };
-        let e = Jet {
-            w: r.w - y.w,
-            dw: r.dw - y.dw,
-            ddw: Vec2::zeros(),
-            iw: Vec2::new(x[4], x[5]),
-        };
-        self.law.apply(&ArmSignals { r, y, e, d1_r })
+        self.law.apply(&ArmSignals::of(
+            r,
+            d1_r,
+            Vec2::new(x[0], x[1]),
+            Vec2::new(x[2], x[3]),
+            Vec2::new(x[4], x[5]),
+        ))
     }
 
     /// The control torque at time `t` (N·m): the held torque of a digital law, or the law
@@ -266,6 +260,8 @@ impl Recorder for Discard {
 pub struct Simulator<'a, L = RrcfArm, F = FingerChannel> {
     scenario: &'a Scenario,
     arm: ClosedArm<'a, L>,
+    /// The digital arm law's hold (`simulation.arm_period`; unused by a continuous law).
+    hold: ZeroOrderHold,
     x: ArmState,
     k: usize,
     fingers: Vec<F>,
@@ -332,6 +328,7 @@ where
                 reference: scenario.reference_evaluation(),
                 held: None,
             },
+            hold: ZeroOrderHold::new(scenario.spec().simulation.arm_period),
             x: ArmState::new(q0[0], q0[1], 0.0, 0.0, 0.0, 0.0),
             k: 0,
             fingers,
@@ -351,6 +348,7 @@ where
         self.done = None;
         self.stepper = None;
         self.arm.held = None;
+        self.hold.reset();
         for f in &mut self.fingers {
             f.reset();
         }
@@ -441,15 +439,20 @@ where
         let j = 2 * k;
         let arm_every = sc.arm_every();
         let tau = match arm_every {
-            Some(m) if k % m == 0 => {
-                let u = self.arm.torque_at(j, &self.x);
-                self.arm.held = Some(u);
-                if let Some(d) = self.stepper.as_mut() {
-                    d.restart(&self.arm, t, self.x);
+            Some(_) => {
+                // The digital law through the controller's zero-order hold: sampled at the
+                // multiples of the period, held in between (the integration below stops
+                // at each sample).
+                let (arm, x) = (&self.arm, &self.x);
+                let (u, sampled) = self.hold.output(t, || arm.torque_at(j, x));
+                if sampled {
+                    self.arm.held = Some(u);
+                    if let Some(d) = self.stepper.as_mut() {
+                        d.restart(&self.arm, t, self.x);
+                    }
                 }
                 u
             }
-            Some(_) => self.arm.held.expect("held since sample 0"),
             None => self.arm.torque_at(j, &self.x),
         };
         for (c, name) in [(0, "tau_1"), (1, "tau_2")] {

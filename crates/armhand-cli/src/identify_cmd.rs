@@ -17,6 +17,7 @@ use armhand::identify::{
     IdentifyError, NoiseTest, PiFit, PiSettings, Protocol, Reading, Settings, SynthSpec,
     TrueDeviation, MIN_BRANCH_PRESSURES, MIN_BRANCH_READINGS,
 };
+use armhand_formats::identify::chose_pi;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -1283,31 +1284,15 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
         let spec = apply_to_scenario(base.spec(), &id, delta_choice, truth)
             .map_err(|e| Failure::BadInput(format!("{label} into {base_label}: {e}")))?;
         finger_names = spec.hand.fingers.iter().map(|f| f.name.clone()).collect();
-        let mut text = format!(
-            "# Written by `armhand identify {label}` from {base_label}.\n\
-             # hand.fingers[i].gains: the identified gains (the k-th smallest finger label of\n\
-             # the data is hand.fingers[k]);\n\
-             # hand.fingers[i].delta: {};\n\
-             # [uncertainty]: hand.fingers[i].delta[b] in [−Δ, Δ], Δ = {}\n\
-             # (see identify.json).{}\n",
-            match truth {
-                TrueDeviation::AtBound => "+Δ, the true gains at the edge of the identified set",
-                TrueDeviation::Keep => "as in the base scenario",
-                TrueDeviation::Zero => "0, the true plant is the model",
-            },
-            match delta_choice {
-                DeltaChoice::Max => "max_k |a_k − a|".to_string(),
-                DeltaChoice::Quantile =>
-                    format!("the {} quantile of |a_k − a|", args.delta_quantile),
-            },
-            if id.fingers.iter().any(chose_pi) {
-                "\n# A finger whose lack-of-fit test chose PI has the PI fit's gains and its\n\
-                 # [hand.fingers.hysteresis] (thresholds, weights ≥ 0, initial 0, width_scale 1)."
-            } else {
-                ""
-            }
+        let text = armhand_formats::identify::identified_scenario_toml(
+            &format!("armhand identify {label}"),
+            &base_label,
+            &spec,
+            &id,
+            delta_choice,
+            truth,
+            args.delta_quantile,
         );
-        text.push_str(&scenario_file::commented_toml(&spec));
         if same_file(target, &args.data) {
             return Err(Failure::BadInput(format!(
                 "--write {}: that is the data file being read; choose another file name",
@@ -1446,12 +1431,6 @@ fn finger_json<'a>(f: &FingerFit, name: &'a str) -> FingerJson<'a> {
         negative: (&f.negative).into(),
         pi: f.pi.as_ref().map(pi_json),
     }
-}
-
-/// Whether the finger's lack-of-fit test chose the PI model.
-fn chose_pi(f: &FingerFit) -> bool {
-    f.pi.as_ref()
-        .is_some_and(|p| p.lack_of_fit.chosen == HysteresisModel::PrandtlIshlinskii)
 }
 
 fn pi_json(p: &PiFit) -> PiJson {

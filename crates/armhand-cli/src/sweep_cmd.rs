@@ -29,6 +29,7 @@ use armhand::scenario::{Scenario, ScenarioSpec};
 use armhand::sweep::{
     shard_coverage, CoverageError, OutcomeKind, SampleRow, Shard, Sweep, SweepReport,
 };
+use armhand_formats::journal::{check_row, checked_row, Journal};
 use armhand_formats::samples::SampleColumns;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -128,42 +129,6 @@ fn bad(m: impl Into<String>) -> Failure {
 // The columns, header, rows' text and their reading are `armhand_formats::samples`'
 // (`SampleColumns`), shared with `samples.parquet` and the Python package.
 
-/// Checks a row (of either format): the expected index and this sweep's parameter values.
-fn check_row(sweep: &Sweep, row: &SampleRow, want: u64) -> Result<(), String> {
-    if row.index != want {
-        return Err(format!(
-            "sample {} where sample {want} was expected",
-            row.index
-        ));
-    }
-    let point = sweep.point(want);
-    if row
-        .values
-        .iter()
-        .map(|v| v.to_bits())
-        .ne(point.iter().map(|v| v.to_bits()))
-    {
-        return Err(format!(
-            "sample {want}'s parameters are not this sweep's ({:?} instead of {:?})",
-            row.values, point
-        ));
-    }
-    Ok(())
-}
-
-/// Parses and checks one row of a sweep: it must parse, carry the expected index, and hold
-/// the parameter values the sweep gives that index.
-fn checked_row(
-    sweep: &Sweep,
-    columns: &SampleColumns,
-    line: &str,
-    want: u64,
-) -> Result<SampleRow, String> {
-    let row = columns.parse_row(line).map_err(|e| e.to_string())?;
-    check_row(sweep, &row, want)?;
-    Ok(row)
-}
-
 // ---------------------------------------------------------------------------------------
 // Sweep.
 
@@ -180,25 +145,9 @@ fn configured(args: &SweepArgs) -> Result<Sweep, Failure> {
     )
 }
 
-fn journal_title(sweep: &Sweep, shard: Shard, range: &Range<u64>) -> String {
-    format!(
-        "# armhand sweep journal · hash {:016x} · shard {shard} · samples {}..{} of {}",
-        sweep.hash(),
-        range.start,
-        range.end,
-        sweep.len()
-    )
-}
-
 /// Reads the journal's valid prefix: returns how many samples it holds and its length in
 /// bytes up to the end of the last whole, valid row.
-fn scan_journal(
-    path: &Path,
-    title: &str,
-    header: &str,
-    sweep: &Sweep,
-    range: &Range<u64>,
-) -> Result<(u64, u64), Failure> {
+fn scan_journal(path: &Path, journal: &Journal) -> Result<(u64, u64), Failure> {
     let file = crate::output::open_input(path, "sweep journal", u64::MAX)?;
     let mut r = BufReader::new(file);
     let mut line = Vec::new();
@@ -207,34 +156,27 @@ fn scan_journal(
             .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))
     };
     let mut offset = 0u64;
-    for (expected, what) in [(title, "title"), (header, "columns")] {
+    for heading in 0..2 {
         let n = read_line(&mut r, &mut line)?;
         let text = String::from_utf8_lossy(&line);
-        if text.trim_end_matches('\n').trim_end_matches('\r') != expected {
+        if let Err(m) = journal.check_heading(heading, &text) {
             return Err(bad(format!(
-                "{} belongs to another sweep or shard: its {what} line is\n  {}\nbut this sweep's is\n  {expected}\n\
+                "{} belongs to another sweep or shard: its {} line is\n  {}\nbut this sweep's is\n  {}\n\
                  (resume with the same scenario, --samples, --seed, --method, --levels and --shard, \
                  or remove the journal to start again)",
                 path.display(),
-                text.trim_end()
+                m.what,
+                m.found,
+                m.expected
             )));
         }
         offset += n as u64;
     }
-    let columns = SampleColumns::of(sweep);
     let mut done = 0u64;
     loop {
         let n = read_line(&mut r, &mut line)?;
-        if n == 0 || line.last() != Some(&b'\n') {
-            break; // the end, or a line torn by the interruption
-        }
-        let Ok(text) = std::str::from_utf8(&line[..n - 1]) else {
-            break;
-        };
-        let text = text.strip_suffix('\r').unwrap_or(text);
-        if range.start + done >= range.end
-            || checked_row(sweep, &columns, text, range.start + done).is_err()
-        {
+        // The end, a line torn by the interruption, or one that is not the next sample.
+        if n == 0 || journal.row(&line[..n], done).is_none() {
             break;
         }
         done += 1;
@@ -284,9 +226,8 @@ fn run_locked(
 ) -> Result<(), Failure> {
     let out = &args.out;
     let journal = out.join(JOURNAL);
-    let title = journal_title(sweep, shard, &range);
-    let columns = SampleColumns::of(sweep);
-    let head = columns.header();
+    let book = Journal::new(sweep, shard);
+    let columns = book.columns();
     remove_stale_temporaries(out);
 
     // Decide where to start before anything is written. A journal without its two
@@ -298,7 +239,7 @@ fn run_locked(
                 journal.display()
             )));
         }
-        Some(scan_journal(&journal, &title, &head, sweep, &range)?)
+        Some(scan_journal(&journal, &book)?)
     } else {
         if args.resume {
             match finished_here(out, sweep, shard) {
@@ -350,8 +291,7 @@ fn run_locked(
                 ))
             })?;
             let mut f = fs::File::create(&journal).map_err(io)?;
-            f.write_all(format!("{title}\n{head}\n").as_bytes())
-                .map_err(io)?;
+            f.write_all(book.heading().as_bytes()).map_err(io)?;
             (0, f)
         }
     };

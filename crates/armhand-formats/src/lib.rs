@@ -5,12 +5,17 @@
 //!   uncertainty set filled in for the file's hand, the commented writer);
 //! - [`compare`]: `compare.csv`, `compare.json` and `compare_samples.csv`;
 //! - [`samples`]: the columns of a sweep's sample rows (`samples.csv`, the journal,
-//!   `samples.parquet`, Python's column dictionary): name, unit and value, in one table.
+//!   `samples.parquet`, Python's column dictionary): name, unit and value, in one table;
+//! - [`journal`]: a running sweep's journal (its heading, the reading of its valid
+//!   prefix), shared so that either face resumes the other's;
+//! - [`identify`]: the scenario that identification writes (`identify --write`).
 //!
 //! Like the library, this crate opens no file: reading paths, standard input and output
 //! folders is the front ends' part.
 
 pub mod compare;
+pub mod identify;
+pub mod journal;
 pub mod samples;
 
 pub mod scenario_toml;

@@ -13,8 +13,9 @@ use armhand::scenario::{Scenario, ScenarioSpec};
 use armhand::signal::Vec2;
 use armhand::sim::{simulate, Metrics, Trajectory};
 use armhand::summary::RunSummary;
-use armhand::sweep::Sweep;
-use armhand_formats::samples::{Cell, Column, SampleColumns};
+use armhand::sweep::{SampleRow, Shard, Sweep};
+use armhand_formats::journal::Journal;
+use armhand_formats::samples::{Cell, Column};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyTypeError, PyValueError};
@@ -455,9 +456,91 @@ fn tick(done: u64, total: u64, progress: &Option<PyObject>) -> PyResult<()> {
     Ok(())
 }
 
-/// Runs a sweep: samples.csv's columns (`None` cells as NaN / empty strings).
+/// The shard `shard` names: `"K/N"`, or `None` for the whole sweep.
+fn shard_of(shard: Option<&str>) -> PyResult<Shard> {
+    match shard {
+        None => Ok(Shard::WHOLE),
+        Some(s) => {
+            Shard::parse(s).map_err(|e| InputError::new_err(format!("`shard` = {s:?}: {e}")))
+        }
+    }
+}
+
+/// A journal opened to continue: the rows it holds (its valid prefix) and the file, cut
+/// after them and positioned at its end; or a new journal with its heading.
+fn open_journal(
+    path: &std::path::Path,
+    journal: &Journal<'_>,
+    resume: bool,
+) -> PyResult<(Vec<SampleRow>, std::fs::File)> {
+    use std::io::{Seek, SeekFrom, Write};
+    let io = |what: &str, e: std::io::Error| {
+        pyo3::exceptions::PyOSError::new_err(format!("cannot {what} {}: {e}", path.display()))
+    };
+    let bytes = match std::fs::read(path) {
+        Ok(b) => Some(b),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => return Err(io("read", e)),
+    };
+    // Lines with their line breaks; a journal without its two whole heading lines (a kill
+    // at the start) holds no sample: it is no journal, as for `armhand sweep`.
+    let lines: Vec<&[u8]> = bytes
+        .as_deref()
+        .map(|b| b.split_inclusive(|&c| c == b'\n').collect())
+        .unwrap_or_default();
+    let headed = lines.len() >= 2 && lines[..2].iter().all(|l| l.ends_with(b"\n"));
+    if headed {
+        if !resume {
+            return Err(InputError::new_err(format!(
+                "{} holds an interrupted sweep: continue it with resume=True, or remove it to start again",
+                path.display()
+            )));
+        }
+        let mut offset = 0usize;
+        for (n, l) in lines[..2].iter().enumerate() {
+            let text = String::from_utf8_lossy(l);
+            if let Err(m) = journal.check_heading(n, &text) {
+                return Err(InputError::new_err(format!(
+                    "{} belongs to another sweep or shard: its {} line is\n  {}\nbut this sweep's is\n  {}\n\
+                     (resume with the same scenario, samples, seed, method, levels and shard, \
+                     or remove the journal to start again)",
+                    path.display(),
+                    m.what,
+                    m.found,
+                    m.expected
+                )));
+            }
+            offset += l.len();
+        }
+        let mut rows = Vec::new();
+        for l in &lines[2..] {
+            match journal.row(l, rows.len() as u64) {
+                Some(row) => rows.push(row),
+                None => break,
+            }
+            offset += l.len();
+        }
+        let mut f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .map_err(|e| io("open", e))?;
+        f.set_len(offset as u64).map_err(|e| io("cut", e))?;
+        f.seek(SeekFrom::End(0)).map_err(|e| io("seek in", e))?;
+        Ok((rows, f))
+    } else {
+        let mut f = std::fs::File::create(path).map_err(|e| io("create", e))?;
+        f.write_all(journal.heading().as_bytes())
+            .and_then(|()| f.flush())
+            .map_err(|e| io("write", e))?;
+        Ok((Vec::new(), f))
+    }
+}
+
+/// Runs a sweep (or one shard of it): samples.csv's columns (`None` cells as NaN / empty
+/// strings). With a journal, every finished sample is appended to it as `armhand sweep`
+/// does, and `resume` continues from the rows it holds.
 #[pyfunction]
-#[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None, lanes=None))]
+#[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None, lanes=None, shard=None, journal=None, resume=false))]
 #[allow(clippy::too_many_arguments)]
 fn sweep<'py>(
     py: Python<'py>,
@@ -469,6 +552,9 @@ fn sweep<'py>(
     threads: Option<usize>,
     progress: Option<PyObject>,
     lanes: Option<usize>,
+    shard: Option<&str>,
+    journal: Option<std::path::PathBuf>,
+    resume: bool,
 ) -> PyResult<(Bound<'py, PyDict>, Vec<String>)> {
     let mut sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
     if let Some(l) = lanes {
@@ -476,11 +562,26 @@ fn sweep<'py>(
             .with_lanes(l)
             .map_err(|e| InputError::new_err(format!("`lanes` = {l}: {e}")))?;
     }
+    let shard = shard_of(shard)?;
+    if resume && journal.is_none() {
+        return Err(InputError::new_err(
+            "resume=True continues a journal: give journal=PATH",
+        ));
+    }
     let pool = thread_pool(threads)?;
-    let n = sweep.len();
+    let book = Journal::new(&sweep, shard);
+    let range = book.range();
+    let (done, mut file) = match &journal {
+        Some(path) => {
+            let (rows, f) = open_journal(path, &book, resume)?;
+            (rows, Some(std::io::BufWriter::new(f)))
+        }
+        None => (Vec::new(), None),
+    };
+    let n = range.end - range.start;
     // The columns of samples.csv (`armhand_formats::samples`): the numeric ones after the
     // outcome (`outcome_t_s` and the figures) are gathered by their cell.
-    let schema = SampleColumns::of(&sweep);
+    let schema = book.columns().clone();
     let numeric: Vec<&Column> = schema
         .columns()
         .iter()
@@ -492,21 +593,49 @@ fn sweep<'py>(
     let mut kind = Vec::with_capacity(n as usize);
     let mut detail = Vec::with_capacity(n as usize);
     let mut num: Vec<Vec<f64>> = vec![Vec::with_capacity(n as usize); numeric.len()];
+    let mut take = |row: &SampleRow| {
+        index.push(row.index);
+        for (c, v) in values.iter_mut().zip(&row.values) {
+            c.push(*v);
+        }
+        kind.push(row.kind.name().to_string());
+        detail.push(row.detail.clone());
+        for (c, col) in num.iter_mut().zip(&numeric) {
+            c.push(opt(col.cell.number(row)));
+        }
+    };
+    let first = range.start + done.len() as u64;
+    for row in &done {
+        take(row);
+    }
+    let had = done.len() as u64;
     let result = py.allow_threads(|| {
-        sweep.run_ordered(&pool, 0..n, |row| {
-            index.push(row.index);
-            for (c, v) in values.iter_mut().zip(&row.values) {
-                c.push(*v);
+        let mut ran = 0u64;
+        sweep.run_ordered(&pool, first..range.end, |row| {
+            if let Some(w) = file.as_mut() {
+                use std::io::Write;
+                w.write_all(book.line(&row).as_bytes())
+                    .and_then(|()| w.flush())
+                    .map_err(|e| {
+                        pyo3::exceptions::PyOSError::new_err(format!(
+                            "cannot write the journal: {e}"
+                        ))
+                    })?;
             }
-            kind.push(row.kind.name().to_string());
-            detail.push(row.detail.clone());
-            for (c, col) in num.iter_mut().zip(&numeric) {
-                c.push(opt(col.cell.number(&row)));
-            }
-            tick(index.len() as u64, n, &progress)
+            take(&row);
+            ran += 1;
+            tick(had + ran, n, &progress)
         })
     });
     result?;
+    if let Some(w) = file {
+        w.into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|f| f.sync_all())
+            .map_err(|e| {
+                pyo3::exceptions::PyOSError::new_err(format!("cannot write the journal: {e}"))
+            })?;
+    }
     // Set in this order (the index, the parameters, the text columns, the numbers); the
     // list of names returned is the files' order.
     let d = PyDict::new(py);
@@ -541,7 +670,7 @@ fn direction_name(d: Direction) -> &'static str {
 /// Fits eq. (5) to readings given as columns; `direction` may be `None` (inferred per sweep
 /// from the order taken, as the CLI does).
 #[pyfunction]
-#[pyo3(signature = (finger, sweep, pressure, force, direction=None, confidence=0.95, delta_quantile=0.95, pi_thresholds=8, pi_span=0.25, bootstrap=1000, bootstrap_seed=1))]
+#[pyo3(signature = (finger, sweep, pressure, force, direction=None, confidence=0.95, delta_quantile=0.95, pi_thresholds=8, pi_span=0.25, bootstrap=1000, bootstrap_seed=1, origin_alpha=1e-6, noise_alpha=0.01, scenario=None, write=None, delta="max", true_delta="bound"))]
 #[allow(clippy::too_many_arguments)]
 fn identify_fit(
     py: Python<'_>,
@@ -556,7 +685,38 @@ fn identify_fit(
     pi_span: f64,
     bootstrap: i64,
     bootstrap_seed: u64,
+    origin_alpha: f64,
+    noise_alpha: f64,
+    scenario: Option<PyRef<'_, PyScenario>>,
+    write: Option<std::path::PathBuf>,
+    delta: &str,
+    true_delta: &str,
 ) -> PyResult<PyObject> {
+    // The written scenario's choices, named as `armhand identify --delta` / `--true-delta`.
+    let choice = match delta {
+        "max" => identify::DeltaChoice::Max,
+        "quantile" => identify::DeltaChoice::Quantile,
+        other => {
+            return Err(InputError::new_err(format!(
+                "delta = {other:?}: must be \"max\" or \"quantile\""
+            )))
+        }
+    };
+    let truth = match true_delta {
+        "bound" => identify::TrueDeviation::AtBound,
+        "keep" => identify::TrueDeviation::Keep,
+        "zero" => identify::TrueDeviation::Zero,
+        other => {
+            return Err(InputError::new_err(format!(
+                "true_delta = {other:?}: must be \"bound\", \"keep\" or \"zero\""
+            )))
+        }
+    };
+    if scenario.is_some() && write.is_none() {
+        return Err(InputError::new_err(
+            "scenario= is the base of the written scenario: give write=PATH too",
+        ));
+    }
     // Counts arrive as Python ints of any sign: a negative one is named with its bound here
     // (the library checks the rest).
     let count = |name: &str, v: i64, hi: usize| -> PyResult<usize> {
@@ -617,12 +777,34 @@ fn identify_fit(
     let settings = identify::Settings {
         confidence,
         delta_quantile,
+        origin_alpha,
+        noise_alpha,
         pi,
-        ..identify::Settings::default()
     };
     let fit = py
         .allow_threads(|| identify::identify(&readings, &settings))
         .map_err(|e| InputError::new_err(e.to_string()))?;
+    if let Some(path) = &write {
+        // The scenario `armhand identify --write` writes, from the same text function.
+        let (base, base_label) = match &scenario {
+            Some(s) => (s.inner.spec().clone(), "the given scenario"),
+            None => (ScenarioSpec::default(), "the default scenario"),
+        };
+        let spec = identify::apply_to_scenario(&base, &fit, choice, truth)
+            .map_err(|e| InputError::new_err(format!("the readings into {base_label}: {e}")))?;
+        let text = armhand_formats::identify::identified_scenario_toml(
+            "armhand.identify",
+            base_label,
+            &spec,
+            &fit,
+            choice,
+            truth,
+            delta_quantile,
+        );
+        std::fs::write(path, text).map_err(|e| {
+            pyo3::exceptions::PyOSError::new_err(format!("cannot write {}: {e}", path.display()))
+        })?;
+    }
     let out = PyList::empty(py);
     for f in &fit.fingers {
         let d = PyDict::new(py);
@@ -641,6 +823,10 @@ fn identify_fit(
             bd.set_item("delta_max", b.delta.max)?;
             bd.set_item("delta_quantile", b.delta.quantile)?;
             bd.set_item("sweep_gains", b.sweeps.gains.clone())?;
+            bd.set_item("within_noise", b.noise.within_noise())?;
+            bd.set_item("through_origin_rejected", b.origin.rejected)?;
+            bd.set_item("drift_detected", b.sweeps.drift.map(|d| d.rejected))?;
+            bd.set_item("hysteresis_width", b.hysteresis.as_ref().map(|h| h.width))?;
             d.set_item(name, bd)?;
         }
         d.set_item(

@@ -23,7 +23,7 @@ from __future__ import annotations
 import json as _json
 import os
 import sys
-from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Union
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
@@ -409,6 +409,9 @@ def sweep(
     threads: Optional[int] = None,
     progress: Union[bool, Callable[[int, int], None]] = False,
     lanes: Optional[int] = None,
+    shard: Union[None, str, Tuple[int, int]] = None,
+    journal: Union[None, str, "os.PathLike[str]"] = None,
+    resume: bool = False,
 ) -> SweepResult:
     """Run the scenario across its declared uncertainty set, as ``armhand sweep`` does, and
     return the samples table (the same rows and numbers as samples.csv for the same seed,
@@ -425,13 +428,32 @@ def sweep(
         progress: ``True`` for a bar on stderr, or a callable ``(done, total)``.
         lanes: samples side by side in SIMD lanes, 1, 2 or 4 (``armhand sweep --lanes``;
             the rows are the same to the bit whatever the width).
+        shard: ``"K/N"`` or ``(K, N)``: only part ``K`` of ``N`` of the samples
+            (``armhand sweep --shard K/N``: the same indices and rows as that shard's
+            samples.csv).
+        journal: a file that every finished sample is appended to, one flushed line in
+            index order, as ``armhand sweep`` writes its ``journal.csv`` (the same bytes).
+            It is kept when the sweep ends.
+        resume: continue the sweep whose journal is ``journal`` (``armhand sweep
+            --resume``): the journal must be this sweep's and shard's (the same scenario,
+            samples, seed, method, levels and shard); its rows up to the first torn or
+            invalid line are kept, the rest run. A journal of ``armhand sweep`` (an
+            interrupted ``OUT/journal.csv``) resumes here, and this one there. Without
+            ``resume``, an existing journal is refused.
 
     The GIL is released while samples run; Ctrl-C stops the workers (they are joined before
-    ``KeyboardInterrupt`` is raised).
+    ``KeyboardInterrupt`` is raised; the journal keeps every sample finished before).
     """
     s = scenario or Scenario.default()
     cb = _bar if progress is True else (progress or None)
-    table, columns = _armhand.sweep(s._native, samples, seed, method, levels, threads, cb, lanes)
+    if isinstance(shard, tuple):
+        if len(shard) != 2:
+            raise InputError(f"`shard` = {shard!r}: must be (K, N) or \"K/N\"")
+        shard = f"{int(shard[0])}/{int(shard[1])}"
+    path = None if journal is None else os.fspath(journal)
+    table, columns = _armhand.sweep(
+        s._native, samples, seed, method, levels, threads, cb, lanes, shard, path, bool(resume)
+    )
     return SweepResult(table, columns)
 
 
@@ -448,22 +470,44 @@ def _column(table: Any, name: str):
 def identify(
     table: Any,
     *,
+    finger_col: str = "finger",
+    sweep_col: str = "sweep",
+    pressure_col: str = "pressure_kPa",
+    force_col: str = "force_N",
+    direction_col: Optional[str] = None,
     confidence: float = 0.95,
     delta_quantile: float = 0.95,
+    origin_alpha: float = 1e-6,
+    noise_alpha: float = 0.01,
     pi_thresholds: int = 8,
     pi_span: float = 0.25,
     bootstrap: int = 1000,
     bootstrap_seed: int = 1,
+    write: Union[None, str, "os.PathLike[str]"] = None,
+    scenario: Optional[Scenario] = None,
+    delta: str = "max",
+    true_delta: str = "bound",
 ) -> List[Dict[str, Any]]:
     """Fit eq. (5)'s two gains per finger from force-pressure readings, as
-    ``armhand identify`` does.
+    ``armhand identify`` does, with its options.
 
     ``table`` is anything indexable by column name (a dict of arrays, a pandas or polars
-    DataFrame, :func:`synth`'s result) with ``finger``, ``sweep``, ``pressure_kPa``,
-    ``force_N`` and optionally ``direction`` (``rising``/``falling``; inferred per sweep
-    from the order taken when absent). Returns one dict per finger (by label): ``label``,
-    ``readings``, ``sweeps`` and per branch (``positive``, ``negative``) ``gain``,
-    ``std_error``, ``interval``, ``delta_max``, ``delta_quantile``, ``residual_rms``, ….
+    DataFrame, :func:`synth`'s result) with the finger label, sweep label, pressure (kPa)
+    and force (N) columns, by default ``finger``, ``sweep``, ``pressure_kPa``, ``force_N``
+    (``finger_col=`` … ``force_col=`` name others, as ``--finger-col`` … ``--force-col``),
+    and optionally a direction column (``rising``/``falling``): ``direction_col=`` names
+    it (then it must exist), else a column ``direction`` is used when present; without
+    one the direction is inferred per sweep from the order taken.
+
+    ``origin_alpha`` (0 switches the through-origin test off) and ``noise_alpha`` (the
+    lack-of-fit and drift tests) are ``--origin-alpha`` and ``--noise-alpha``.
+
+    Returns one dict per finger (by label): ``label``, ``readings``, ``sweeps`` and per
+    branch (``positive``, ``negative``) ``gain``, ``std_error``, ``interval``,
+    ``delta_max``, ``delta_quantile``, ``residual_rms``, ``within_noise`` (the lack-of-fit
+    test's verdict, ``None`` when untestable), ``through_origin_rejected``,
+    ``drift_detected`` (``None`` with one sweep), ``hysteresis_width`` (N, ``None``
+    without both directions), ….
 
     With rising and falling readings a finger also has ``pi``, the Prandtl–Ishlinskii fit
     ``force = a₁ p⁺ + a₂ p⁻ + Σ wᵢ F_rᵢ[p]`` (``None`` otherwise): ``thresholds`` (kPa, a
@@ -473,26 +517,45 @@ def identify(
     ``bootstrap`` replicates, seeded by ``bootstrap_seed``) and ``lack_of_fit``: the three
     nested models (``none``, ``width``, ``pi``) with their F-tests and the ``chosen`` one
     (docs/identify.md).
+
+    ``write=PATH`` writes the base scenario (``scenario``, default the embedded one) with
+    the identified gains and Δ intervals, as ``armhand identify --write PATH [--scenario
+    FILE] --delta --true-delta`` does: the same text from the same function (its first
+    line names ``armhand.identify`` and "the given scenario" where the CLI names its
+    command and files). ``delta``: ``"max"`` or ``"quantile"``; ``true_delta``:
+    ``"bound"``, ``"keep"`` or ``"zero"``.
     """
+    names = {"finger": finger_col, "sweep": sweep_col, "pressure": pressure_col, "force": force_col}
     cols = {}
-    for name in ("finger", "sweep", "pressure_kPa", "force_N"):
+    for what, name in names.items():
         c = _column(table, name)
         if c is None:
-            raise InputError(f"the table has no column `{name}`")
-        cols[name] = c
-    direction = _column(table, "direction")
+            raise InputError(f"the table has no column `{name}` (the {what}; {what}_col= names another)")
+        cols[what] = c
+    if direction_col is not None:
+        direction = _column(table, direction_col)
+        if direction is None:
+            raise InputError(f"the table has no column `{direction_col}` (direction_col=, rising or falling)")
+    else:
+        direction = _column(table, "direction")
     return _armhand.identify_fit(
         [int(v) for v in cols["finger"]],
         [int(v) for v in cols["sweep"]],
-        np.ascontiguousarray(cols["pressure_kPa"], dtype=np.float64),
-        np.ascontiguousarray(cols["force_N"], dtype=np.float64),
+        np.ascontiguousarray(cols["pressure"], dtype=np.float64),
+        np.ascontiguousarray(cols["force"], dtype=np.float64),
         None if direction is None else [str(v) for v in direction],
-        confidence,
-        delta_quantile,
+        float(confidence),
+        float(delta_quantile),
         int(pi_thresholds),
         float(pi_span),
         int(bootstrap),
         int(bootstrap_seed),
+        float(origin_alpha),
+        float(noise_alpha),
+        None if scenario is None else scenario._native,
+        None if write is None else os.fspath(write),
+        delta,
+        true_delta,
     )
 
 

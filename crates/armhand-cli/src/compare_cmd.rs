@@ -35,7 +35,8 @@ use armhand::compare::{self as lib, CompensationRow, Row, SweepRow};
 use armhand::scenario::Scenario;
 use armhand::sweep::{OutcomeKind, Sweep};
 use armhand_formats::compare::{
-    csv, headline_names, json, samples_csv, sweep_csv, sweep_json, OUTPUTS, SWEEP_OUTPUTS,
+    csv, headline_names, json, samples_csv, samples_table, sweep_csv, sweep_json, OUTPUTS,
+    SWEEP_OUTPUTS,
 };
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -334,16 +335,16 @@ fn compare_sweep(args: &CompareArgs, base: Scenario) -> Result<(), Failure> {
 
     let mut set = OutputSet::default();
     set.add("compare.csv", sweep_csv(&rows, sweep.len()));
-    let table = samples_csv(&sweep, &samples);
     let table_file = match args.format {
         TableFormat::Csv => {
-            set.add("compare_samples.csv", table);
+            set.add("compare_samples.csv", samples_csv(&sweep, &samples));
             "compare_samples.csv"
         }
         TableFormat::Parquet => {
             set.add(
                 "compare_samples.parquet",
-                crate::parquet_table::from_csv(&table).map_err(Failure::Other)?,
+                crate::parquet_table::from_table(&samples_table(&sweep, &samples))
+                    .map_err(Failure::Other)?,
             );
             "compare_samples.parquet"
         }

@@ -24,6 +24,7 @@
 use crate::Failure;
 use anyhow::anyhow;
 use armhand::sim::Trajectory;
+use armhand_formats::run_csv::RunColumns;
 use std::fs;
 use std::io::{Read as _, Write as _};
 use std::path::{Path, PathBuf};
@@ -734,60 +735,21 @@ impl OutputSet {
 
 /// The columns of `run.csv` for `fingers` fingers (scenario.md's list for three).
 pub fn csv_header(fingers: usize) -> String {
-    let mut cols: Vec<String> = [
-        "t", "q1", "q2", "q1_ref", "q2_ref", "x", "y", "x_ref", "y_ref", "e_xy", "tau1", "tau2",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    cols.extend((1..=fingers).map(|i| format!("F{i}")));
-    cols.push("F_ref".into());
-    cols.extend((1..=fingers).map(|i| format!("p{i}")));
-    cols.join(",")
+    RunColumns::new(fingers).header()
 }
 
 /// `run.csv`: the header and one row per `every`-th recorded sample (the last sample is
-/// always included). Numbers are written in their shortest round-trip form (`ryu`), so the
-/// same run gives the same bytes.
+/// always included), through the columns' schema ([`RunColumns`]). Numbers are written in
+/// their shortest round-trip form (`ryu`), so the same run gives the same bytes.
 pub fn csv(traj: &Trajectory, every: usize) -> String {
-    let fingers = traj.force.len();
+    let columns = RunColumns::new(traj.force.len());
     let n = traj.len();
-    let mut out = String::with_capacity(n / every.max(1) * (20 + 4 * fingers) * 12 + 256);
-    out.push_str(&csv_header(fingers));
-    out.push('\n');
-    let mut buf = ryu::Buffer::new();
-    let mut push = |out: &mut String, v: f64, first: bool| {
-        if !first {
-            out.push(',');
-        }
-        out.push_str(buf.format_finite(v));
-    };
     let every = every.max(1);
+    let mut out = String::with_capacity(n / every * columns.columns().len() * 12 + 256);
+    out.push_str(&columns.header());
+    out.push('\n');
     for k in (0..n).filter(|&k| k % every == 0 || k + 1 == n) {
-        push(&mut out, traj.t[k], true);
-        for v in [
-            traj.q[k][0],
-            traj.q[k][1],
-            traj.q_ref[k][0],
-            traj.q_ref[k][1],
-            traj.p[k][0],
-            traj.p[k][1],
-            traj.p_ref[k][0],
-            traj.p_ref[k][1],
-            traj.e_xy[k],
-            traj.tau[k][0],
-            traj.tau[k][1],
-        ] {
-            push(&mut out, v, false);
-        }
-        for f in &traj.force {
-            push(&mut out, f[k], false);
-        }
-        push(&mut out, traj.f_ref[k], false);
-        for p in &traj.pressure {
-            push(&mut out, p[k], false);
-        }
-        out.push('\n');
+        out.push_str(&columns.format_trajectory_row(traj, k));
     }
     out
 }

@@ -8,6 +8,7 @@
 
 use anyhow::{anyhow, Context as _};
 use armhand::sweep::{OutcomeKind, SampleRow};
+use armhand_formats::compare::{Data, Table};
 use armhand_formats::samples::{metrics_from_cells, Cell, SampleColumns};
 use parquet::basic::{Compression, ConvertedType, Repetition, Type as Physical};
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
@@ -311,7 +312,7 @@ fn read_rows_unguarded(
     Ok(())
 }
 
-/// A Parquet table as the plain CSV text [`from_csv`] reads (a header line; numbers in
+/// A Parquet table as plain CSV text (a header line; numbers in
 /// shortest round-trip form, an empty cell for a null; text as is), for readers of either
 /// format (`report --sweep`). Guarded as [`read_rows`]; at most `max_bytes` of text.
 pub fn to_csv(path: &Path, max_bytes: usize) -> anyhow::Result<String> {
@@ -364,54 +365,22 @@ pub fn to_csv(path: &Path, max_bytes: usize) -> anyhow::Result<String> {
     })
 }
 
-/// A plain CSV table (a header line, no quoting, empty cells for missing values, numbers in
-/// shortest round-trip form, as this crate writes them) as Parquet with the same columns:
-/// `index` as an unsigned integer, a column whose cells are all numbers (or empty) as a
-/// nullable double holding the exact values, any other as UTF-8 text. For tables such as
-/// `compare_samples.csv` whose rows are not [`SampleRow`]s.
-pub fn from_csv(text: &str) -> anyhow::Result<Vec<u8>> {
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    if let Some((n, r)) = rows
+/// A table of `armhand_formats::compare` ([`Table`], e.g. `compare_samples.csv`'s, whose
+/// rows are not [`SampleRow`]s) as Parquet with the same columns, built from the rows through
+/// their column schema: a [`Data::Index`] column (`sample`) as a plain INT64
+/// ([`SAMPLE_TYPE`]), a number column as a nullable double holding the exact values (null
+/// where the CSV cell is empty), a label column as UTF-8 text.
+pub fn from_table(table: &Table) -> anyhow::Result<Vec<u8>> {
+    let fields = table
+        .columns
         .iter()
-        .enumerate()
-        .find(|(_, r)| r.len() != header.len())
-    {
-        return Err(anyhow!(
-            "row {} has {} cells for {} columns",
-            n + 1,
-            r.len(),
-            header.len()
-        ));
-    }
-    #[derive(Clone, Copy, PartialEq)]
-    enum Kind {
-        Index,
-        Number,
-        Text,
-    }
-    let kinds: Vec<Kind> = (0..header.len())
-        .map(|c| {
-            let cells = || rows.iter().map(|r| r[c]);
-            if header[c] == "sample" && cells().all(|s| s.parse::<i64>().is_ok_and(|v| v >= 0)) {
-                Kind::Index
-            } else if cells().all(|s| s.is_empty() || s.parse::<f64>().is_ok()) {
-                Kind::Number
-            } else {
-                Kind::Text
-            }
-        })
-        .collect();
-    let fields = header
-        .iter()
-        .zip(&kinds)
-        .map(|(name, k)| {
-            let t = match k {
-                Kind::Index => sample_column(name),
-                Kind::Number => Type::primitive_type_builder(name, Physical::DOUBLE)
+        .map(|col| {
+            let name = col.name.as_str();
+            let t = match col.data {
+                Data::Index(_) => sample_column(name),
+                Data::Number(_) => Type::primitive_type_builder(name, Physical::DOUBLE)
                     .with_repetition(Repetition::OPTIONAL),
-                Kind::Text => Type::primitive_type_builder(name, Physical::BYTE_ARRAY)
+                Data::Text(_) => Type::primitive_type_builder(name, Physical::BYTE_ARRAY)
                     .with_converted_type(ConvertedType::UTF8)
                     .with_repetition(Repetition::REQUIRED),
             };
@@ -428,39 +397,44 @@ pub fn from_csv(text: &str) -> anyhow::Result<Vec<u8>> {
         .set_created_by(format!("armhand {}", armhand::summary::PROGRAM.version))
         .build();
     let mut w = SerializedFileWriter::new(Vec::new(), schema, Arc::new(props))?;
-    for chunk in rows.chunks(ROW_GROUP) {
+    let rows = table.columns.first().map_or(0, |c| match &c.data {
+        Data::Index(v) => v.len(),
+        Data::Number(v) => v.len(),
+        Data::Text(v) => v.len(),
+    });
+    let mut start = 0;
+    while start < rows {
+        let end = (start + ROW_GROUP).min(rows);
         let mut rg = w.next_row_group()?;
-        let mut c = 0usize;
+        let mut cols = table.columns.iter();
         while let Some(mut col) = rg.next_column()? {
-            let cells = chunk.iter().map(|r| r[c]);
-            match kinds[c] {
-                Kind::Index => {
-                    let v: Vec<i64> = cells.map(|s| s.parse::<i64>()).collect::<Result<_, _>>()?;
+            let Some(column) = cols.next() else {
+                return Err(anyhow!(
+                    "the Parquet schema has more columns than the table"
+                ));
+            };
+            match &column.data {
+                Data::Index(v) => {
+                    let v: Vec<i64> = v[start..end].iter().map(|&i| i as i64).collect();
                     col.typed::<Int64Type>().write_batch(&v, None, None)?;
                 }
-                Kind::Number => {
-                    let mut values = Vec::with_capacity(chunk.len());
-                    let mut defs = Vec::with_capacity(chunk.len());
-                    for s in cells {
-                        if s.is_empty() {
-                            defs.push(0i16);
-                        } else {
-                            values.push(s.parse::<f64>()?);
-                            defs.push(1);
-                        }
-                    }
+                Data::Number(v) => {
+                    let cells = &v[start..end];
+                    let values: Vec<f64> = cells.iter().flatten().copied().collect();
+                    let defs: Vec<i16> = cells.iter().map(|c| i16::from(c.is_some())).collect();
                     col.typed::<DoubleType>()
                         .write_batch(&values, Some(&defs), None)?;
                 }
-                Kind::Text => {
-                    let v: Vec<ByteArray> = cells.map(ByteArray::from).collect();
+                Data::Text(v) => {
+                    let v: Vec<ByteArray> =
+                        v[start..end].iter().map(|&s| ByteArray::from(s)).collect();
                     col.typed::<ByteArrayType>().write_batch(&v, None, None)?;
                 }
             }
             col.close()?;
-            c += 1;
         }
         rg.close()?;
+        start = end;
     }
     Ok(w.into_inner()?)
 }

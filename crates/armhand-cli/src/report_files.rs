@@ -17,29 +17,19 @@ use std::path::Path;
 // ---------------------------------------------------------------------------------------
 // The mapping tables.
 
-/// The page's name of each `run.csv` column and the names the file may give it (`{i}` is
-/// the 1-based finger). The first accepted name is the current one.
-const RUN_COLUMNS: &[(&str, &[&str])] = &[
-    ("t", &["t", "t_s"]),
-    ("q1", &["q1", "q1_rad"]),
-    ("q2", &["q2", "q2_rad"]),
-    ("q1_ref", &["q1_ref", "q1_ref_rad"]),
-    ("q2_ref", &["q2_ref", "q2_ref_rad"]),
-    ("x", &["x", "x_m"]),
-    ("y", &["y", "y_m"]),
-    ("x_ref", &["x_ref", "x_ref_m"]),
-    ("y_ref", &["y_ref", "y_ref_m"]),
-    ("e_xy", &["e_xy", "e_xy_m"]),
-    ("tau1", &["tau1", "tau1_nm"]),
-    ("tau2", &["tau2", "tau2_nm"]),
-];
-/// Per finger: the page's name and the accepted file names.
-const FINGER_COLUMNS: &[(&str, &[&str])] = &[
-    ("F{i}", &["F{i}", "F{i}_n"]),
-    ("p{i}", &["p{i}", "p{i}_kpa"]),
-];
-/// The force reference, after the fingers' forces.
-const FORCE_REFERENCE: (&str, &[&str]) = ("F_ref", &["F_ref", "F_ref_n"]);
+/// The names a file may give a `run.csv` column of the schema
+/// ([`armhand_formats::run_csv::RunColumns`], whose name is the page's and the current
+/// one): its name, and the name with its unit's suffix that earlier versions wrote
+/// (`t_s`, `q1_rad`, `tau1_nm`, `F1_n`, `p1_kpa`, …).
+fn accepted_run_names(column: &armhand_formats::run_csv::RunColumn) -> [String; 2] {
+    let suffix = match column.unit {
+        "N·m" => "nm".to_string(),
+        unit => unit.to_lowercase(),
+    };
+    [column.name.clone(), format!("{}_{suffix}", column.name)]
+}
+/// The force reference's column (the page's name).
+const FORCE_REFERENCE: &str = "F_ref";
 
 /// `summary.json` of a run: where each thing the page needs is.
 mod run_keys {
@@ -492,29 +482,10 @@ pub fn run_page(
             })
     };
     let mut wanted: Vec<(String, usize)> = Vec::new();
-    for (name, accepted) in RUN_COLUMNS {
-        wanted.push((name.to_string(), find(accepted)?));
-    }
-    for (name, accepted) in FINGER_COLUMNS.iter().take(1) {
-        for i in 1..=fingers.len() {
-            let acc: Vec<String> = accepted
-                .iter()
-                .map(|a| a.replace("{i}", &i.to_string()))
-                .collect();
-            let acc: Vec<&str> = acc.iter().map(String::as_str).collect();
-            wanted.push((name.replace("{i}", &i.to_string()), find(&acc)?));
-        }
-    }
-    wanted.push((FORCE_REFERENCE.0.to_string(), find(FORCE_REFERENCE.1)?));
-    for (name, accepted) in FINGER_COLUMNS.iter().skip(1) {
-        for i in 1..=fingers.len() {
-            let acc: Vec<String> = accepted
-                .iter()
-                .map(|a| a.replace("{i}", &i.to_string()))
-                .collect();
-            let acc: Vec<&str> = acc.iter().map(String::as_str).collect();
-            wanted.push((name.replace("{i}", &i.to_string()), find(&acc)?));
-        }
+    for col in armhand_formats::run_csv::RunColumns::new(fingers.len()).columns() {
+        let accepted = accepted_run_names(col);
+        let accepted: Vec<&str> = accepted.iter().map(String::as_str).collect();
+        wanted.push((col.name.clone(), find(&accepted)?));
     }
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); wanted.len()];
     for (line, rec) in reader.records().enumerate() {
@@ -892,7 +863,7 @@ pub struct OverlayCurve {
 pub fn compare_curves(page: &PageData, rows: &[OverlayCurve]) -> CompareCurves {
     let t = column(page, "t").unwrap_or_default();
     let e_xy = column(page, "e_xy").unwrap_or_default();
-    let f_ref = column(page, FORCE_REFERENCE.0).unwrap_or_default();
+    let f_ref = column(page, FORCE_REFERENCE).unwrap_or_default();
     let forces: Vec<Vec<f64>> = (1..=page.fingers.len())
         .filter_map(|i| column(page, &format!("F{i}")))
         .collect();

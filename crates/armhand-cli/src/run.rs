@@ -9,6 +9,7 @@ use crate::output::{csv_header, lock_folder, Staging};
 use crate::{plot, report_page, scenario_file, summary, Failure, RunArgs};
 use anyhow::anyhow;
 use armhand::sim::{simulate, Metrics, Outcome, Recorder, Sample, Trajectory};
+use armhand_formats::run_csv::RunColumns;
 use std::io::{BufWriter, Write};
 
 /// Most samples the figures are drawn from; a longer run is decimated (every k-th sample,
@@ -31,35 +32,15 @@ pub const OUTPUTS: [&str; 9] = [
 /// Writes `run.csv` rows as the samples come: every `every`-th sample, and the last.
 struct CsvStream<W: Write> {
     w: W,
+    columns: RunColumns,
     every: usize,
     pending: Option<String>,
     err: Option<std::io::Error>,
 }
 
 impl<W: Write> CsvStream<W> {
-    fn row(s: &Sample<'_>) -> String {
-        let mut b = ryu::Buffer::new();
-        let mut out = String::with_capacity(32 * (16 + 2 * s.fingers.len()));
-        out.push_str(b.format_finite(s.t));
-        for v in [
-            s.q[0], s.q[1], s.q_ref[0], s.q_ref[1], s.p[0], s.p[1], s.p_ref[0], s.p_ref[1], s.e_xy,
-            s.tau[0], s.tau[1],
-        ] {
-            out.push(',');
-            out.push_str(b.format_finite(v));
-        }
-        for f in s.fingers {
-            out.push(',');
-            out.push_str(b.format_finite(f.force));
-        }
-        out.push(',');
-        out.push_str(b.format_finite(s.f_ref));
-        for f in s.fingers {
-            out.push(',');
-            out.push_str(b.format_finite(f.pressure));
-        }
-        out.push('\n');
-        out
+    fn row(&self, s: &Sample<'_>) -> String {
+        self.columns.format_sample(s)
     }
     fn put(&mut self, text: &str) {
         if self.err.is_none() {
@@ -72,7 +53,7 @@ impl<W: Write> CsvStream<W> {
 
 impl<W: Write> Recorder for CsvStream<W> {
     fn record(&mut self, s: &Sample<'_>) {
-        let row = Self::row(s);
+        let row = self.row(s);
         if s.k % self.every == 0 {
             self.pending = None;
             self.put(&row);
@@ -153,6 +134,7 @@ fn write_run(
             },
             CsvStream {
                 w,
+                columns: RunColumns::new(fingers),
                 every,
                 pending: None,
                 err: None,

@@ -305,6 +305,77 @@ fn the_sweep_sample_columns_are_in_the_vocabulary_table_with_their_units() {
     assert!(!names.contains(&as_documented("finger2_force_error_rms_settled_n")));
 }
 
+/// The columns of compare's tables (compare.csv, compare.csv over a sweep,
+/// compare_samples.csv) and of run.csv as `armhand_formats` defines them (the schemas their
+/// CSV writers, compare's Parquet table, Python's column dictionaries and `report`'s run.csv
+/// reader iterate), run.csv for hands of one to five fingers: every written name is in
+/// docs/columns.md with the unit the schema gives it.
+#[test]
+fn the_compare_and_run_columns_are_in_the_vocabulary_table_with_their_units() {
+    use armhand_formats::compare::{columns, samples_columns, sweep_columns};
+    use armhand_formats::run_csv::RunColumns;
+    let names = documented_names();
+    let units = documented_units();
+    let mut written: Vec<(String, String, &'static str)> = Vec::new();
+    for c in columns() {
+        written.push(("compare.csv".into(), c.name, c.unit));
+    }
+    for c in sweep_columns() {
+        written.push(("compare.csv of --sweep".into(), c.name, c.unit));
+    }
+    let parameters = ["arm.delta[0]".to_string()];
+    for c in samples_columns(&parameters) {
+        if c.unit == "the field's" {
+            // Named by their scenario field; the table lists them as examples.
+            continue;
+        }
+        written.push(("compare_samples.csv".into(), c.name, c.unit));
+    }
+    for fingers in 1..=5 {
+        let run = RunColumns::new(fingers);
+        assert_eq!(run.columns().len(), 13 + 2 * fingers);
+        for c in run.columns() {
+            written.push(("run.csv".into(), c.name.clone(), c.unit));
+        }
+    }
+    let mut missing = Vec::new();
+    let mut wrong_unit = Vec::new();
+    for (file, name, unit) in &written {
+        let doc = as_documented(&run_as_documented(name));
+        if !names.contains(&doc) {
+            missing.push(format!("{file}: {name}"));
+            continue;
+        }
+        // A quantile's unit is its row's `unit` column.
+        let unit = match *unit {
+            "" => "—",
+            "the row's" => "the row's `unit`",
+            u => u,
+        };
+        if units.get(&doc).map(String::as_str) != Some(unit) {
+            wrong_unit.push(format!("{file}: {name}: {unit} vs {:?}", units.get(&doc)));
+        }
+    }
+    assert!(missing.is_empty(), "not in docs/columns.md: {missing:?}");
+    assert!(wrong_unit.is_empty(), "units differ: {wrong_unit:?}");
+    // The check can fail: a name the table does not have is found missing.
+    assert!(!names.contains(&as_documented(&run_as_documented("F_refs"))));
+    assert!(!names.contains(&as_documented("force_error_rms_settled_n")));
+}
+
+/// A run.csv name as the table lists it: finger K's force `FK` and pressure `pK` as finger
+/// 1's.
+fn run_as_documented(name: &str) -> String {
+    for part in ["F", "p"] {
+        if let Some(k) = name.strip_prefix(part) {
+            if k.parse::<u32>().is_ok() {
+                return format!("{part}1");
+            }
+        }
+    }
+    name.to_string()
+}
+
 /// A written name as the table lists it: finger K's columns as finger 1's, joint K's as
 /// joint 1's.
 fn as_documented(name: &str) -> String {

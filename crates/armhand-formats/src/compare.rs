@@ -15,11 +15,6 @@ use std::collections::BTreeMap;
 /// The files of a single comparison, in the order they are listed.
 pub const OUTPUTS: [&str; 4] = ["compare.csv", "compare.json", "compare.png", "compare.svg"];
 
-/// The columns of `compare.csv`.
-pub const CSV_HEADER: &str = "controller,loop,outcome,outcome_t_s,endpoint_error_max_m,\
-endpoint_error_rms_m,joint1_torque_peak_nm,joint2_torque_peak_nm,force_error_max_n,\
-force_error_max_settled_n,force_error_rms_n,pressure_peak_kpa";
-
 /// The files of a comparison over a sweep, in the order they are listed.
 pub const SWEEP_OUTPUTS: [&str; 5] = [
     "compare.csv",
@@ -29,45 +24,307 @@ pub const SWEEP_OUTPUTS: [&str; 5] = [
     "compare.svg",
 ];
 
-fn num(buf: &mut ryu::Buffer, v: Option<f64>) -> String {
-    match v {
-        Some(v) if v.is_finite() => buf.format_finite(v).to_string(),
-        _ => String::new(),
+/// What a column's cells are: a whole number, a number (an empty cell or a null where
+/// absent or not finite) or a label.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A whole number (`sample`, a count).
+    Index,
+    /// A number, possibly absent.
+    Number,
+    /// A label (a controller's, a loop's, an outcome's or a unit's name).
+    Text,
+}
+
+/// One cell's value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    /// A whole number.
+    Index(u64),
+    /// A number; `None` (or a value that is not finite) is an empty cell.
+    Number(Option<f64>),
+    /// A label.
+    Text(&'static str),
+}
+
+impl Value {
+    /// The cell as [`Kind`] says.
+    pub fn kind(self) -> Kind {
+        match self {
+            Value::Index(_) => Kind::Index,
+            Value::Number(_) => Kind::Number,
+            Value::Text(_) => Kind::Text,
+        }
+    }
+
+    fn number(self) -> Option<f64> {
+        match self {
+            Value::Number(v) => v.filter(|v| v.is_finite()),
+            _ => None,
+        }
+    }
+
+    fn push_csv(self, b: &mut ryu::Buffer, out: &mut String) {
+        match self {
+            Value::Index(i) => out.push_str(&i.to_string()),
+            Value::Text(s) => out.push_str(s),
+            Value::Number(_) => {
+                if let Some(v) = self.number() {
+                    out.push_str(b.format_finite(v));
+                }
+            }
+        }
     }
 }
 
-/// The figure cells of a CSV row, in [`CSV_HEADER`]'s order after `outcome_t_s`.
-fn figure_cells(b: &mut ryu::Buffer, f: &Figures) -> [String; 8] {
-    [
-        num(b, f.endpoint_error_max_m),
-        num(b, f.endpoint_error_rms_m),
-        num(b, f.torque_peak_nm.map(|t| t[0])),
-        num(b, f.torque_peak_nm.map(|t| t[1])),
-        num(b, f.force_error_max_n),
-        num(b, f.force_error_max_settled_n),
-        num(b, f.force_error_rms_n),
-        num(b, f.pressure_peak_kpa),
-    ]
+/// One column: its name as every file and Python's dictionary spell it, its unit (empty
+/// for a count or a label; `the field's` for a swept parameter; `the row's` for a quantile
+/// over a sweep, whose unit is the row's `unit`) and what it holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column<C> {
+    /// The column's name.
+    pub name: String,
+    /// Its unit.
+    pub unit: &'static str,
+    /// What it holds.
+    pub cell: C,
 }
 
-/// `compare.csv`: [`CSV_HEADER`] and one row per controller; numbers in their shortest
-/// round-trip form, empty cells for the other loop's figures.
-pub fn csv(rows: &[Row]) -> String {
-    let mut out = String::from(CSV_HEADER);
+impl<C> Column<C> {
+    fn new(name: impl Into<String>, unit: &'static str, cell: C) -> Column<C> {
+        Column {
+            name: name.into(),
+            unit,
+            cell,
+        }
+    }
+}
+
+/// A table by columns: each column's name, unit and cells (for Parquet and Python).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// The columns, in the files' order.
+    pub columns: Vec<TableColumn>,
+}
+
+/// One column of a [`Table`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableColumn {
+    /// The column's name.
+    pub name: String,
+    /// Its unit.
+    pub unit: &'static str,
+    /// Its cells.
+    pub data: Data,
+}
+
+/// A column's cells.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Data {
+    /// Whole numbers.
+    Index(Vec<u64>),
+    /// Numbers; `None` where a CSV cell is empty.
+    Number(Vec<Option<f64>>),
+    /// Labels.
+    Text(Vec<&'static str>),
+}
+
+/// The CSV text of `rows` under `columns`, each cell from `get`: a header line and one line
+/// per row; numbers in their shortest round-trip form.
+fn csv_of<C: Copy, R>(columns: &[Column<C>], rows: &[R], get: impl Fn(C, &R) -> Value) -> String {
+    let mut out = header(columns);
     out.push('\n');
     let mut b = ryu::Buffer::new();
     for r in rows {
-        let mut cells = vec![
-            r.controller.name().to_string(),
-            r.controller.part().name().to_string(),
-            r.outcome.kind().to_string(),
-            num(&mut b, Some(r.outcome.t())),
-        ];
-        cells.extend(figure_cells(&mut b, &r.figures));
-        out.push_str(&cells.join(","));
+        for (c, col) in columns.iter().enumerate() {
+            if c > 0 {
+                out.push(',');
+            }
+            get(col.cell, r).push_csv(&mut b, &mut out);
+        }
         out.push('\n');
     }
     out
+}
+
+/// The columns' names joined by commas (a CSV header, without its line break).
+pub fn header<C>(columns: &[Column<C>]) -> String {
+    let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
+    names.join(",")
+}
+
+/// `rows` under `columns` by column, each cell from `get`; a column's kind is that of
+/// `kind(cell)`.
+fn table_of<C: Copy, R>(
+    columns: &[Column<C>],
+    rows: &[R],
+    kind: impl Fn(C) -> Kind,
+    get: impl Fn(C, &R) -> Value,
+) -> Table {
+    Table {
+        columns: columns
+            .iter()
+            .map(|col| {
+                let cells = rows.iter().map(|r| get(col.cell, r));
+                let data = match kind(col.cell) {
+                    Kind::Index => Data::Index(
+                        cells
+                            .map(|v| match v {
+                                Value::Index(i) => i,
+                                _ => 0,
+                            })
+                            .collect(),
+                    ),
+                    Kind::Number => Data::Number(cells.map(Value::number).collect()),
+                    Kind::Text => Data::Text(
+                        cells
+                            .map(|v| match v {
+                                Value::Text(s) => s,
+                                _ => "",
+                            })
+                            .collect(),
+                    ),
+                };
+                TableColumn {
+                    name: col.name.clone(),
+                    unit: col.unit,
+                    data,
+                }
+            })
+            .collect(),
+    }
+}
+
+/// A figure of a row ([`Figures`]), one column each, in the files' order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Figure {
+    /// `endpoint_error_max_m`.
+    EndpointErrorMax,
+    /// `endpoint_error_rms_m`.
+    EndpointErrorRms,
+    /// `jointK_torque_peak_nm` of joint `K = j + 1`.
+    TorquePeak(usize),
+    /// `force_error_max_n`.
+    ForceErrorMax,
+    /// `force_error_max_settled_n`.
+    ForceErrorMaxSettled,
+    /// `force_error_rms_n`.
+    ForceErrorRms,
+    /// `pressure_peak_kpa`.
+    PressurePeak,
+}
+
+impl Figure {
+    /// Every figure, in the files' order.
+    pub const ALL: [Figure; 8] = [
+        Figure::EndpointErrorMax,
+        Figure::EndpointErrorRms,
+        Figure::TorquePeak(0),
+        Figure::TorquePeak(1),
+        Figure::ForceErrorMax,
+        Figure::ForceErrorMaxSettled,
+        Figure::ForceErrorRms,
+        Figure::PressurePeak,
+    ];
+
+    /// The column's name (docs/columns.md).
+    pub fn name(self) -> String {
+        match self {
+            Figure::EndpointErrorMax => "endpoint_error_max_m".into(),
+            Figure::EndpointErrorRms => "endpoint_error_rms_m".into(),
+            Figure::TorquePeak(j) => format!("joint{}_torque_peak_nm", j + 1),
+            Figure::ForceErrorMax => "force_error_max_n".into(),
+            Figure::ForceErrorMaxSettled => "force_error_max_settled_n".into(),
+            Figure::ForceErrorRms => "force_error_rms_n".into(),
+            Figure::PressurePeak => "pressure_peak_kpa".into(),
+        }
+    }
+
+    /// The figure's unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Figure::EndpointErrorMax | Figure::EndpointErrorRms => "m",
+            Figure::TorquePeak(_) => "N·m",
+            Figure::ForceErrorMax | Figure::ForceErrorMaxSettled | Figure::ForceErrorRms => "N",
+            Figure::PressurePeak => "kPa",
+        }
+    }
+
+    /// The figure of `f`, if the row has it.
+    pub fn get(self, f: &Figures) -> Option<f64> {
+        match self {
+            Figure::EndpointErrorMax => f.endpoint_error_max_m,
+            Figure::EndpointErrorRms => f.endpoint_error_rms_m,
+            Figure::TorquePeak(j) => f.torque_peak_nm.map(|t| t[j.min(1)]),
+            Figure::ForceErrorMax => f.force_error_max_n,
+            Figure::ForceErrorMaxSettled => f.force_error_max_settled_n,
+            Figure::ForceErrorRms => f.force_error_rms_n,
+            Figure::PressurePeak => f.pressure_peak_kpa,
+        }
+    }
+}
+
+/// What a column of `compare.csv` holds (and, after the sample's columns, of
+/// `compare_samples.csv`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowCell {
+    /// `controller`: the controller's name.
+    Controller,
+    /// `loop`: `arm` or `hand`.
+    Loop,
+    /// `outcome`: how its run ended.
+    Outcome,
+    /// `outcome_t_s`: when its run ended, s.
+    OutcomeT,
+    /// A figure of its run (empty for the other loop's).
+    Figure(Figure),
+}
+
+impl RowCell {
+    /// What the column's cells are.
+    pub fn kind(self) -> Kind {
+        match self {
+            RowCell::Controller | RowCell::Loop | RowCell::Outcome => Kind::Text,
+            RowCell::OutcomeT | RowCell::Figure(_) => Kind::Number,
+        }
+    }
+
+    fn value(self, r: &Row) -> Value {
+        match self {
+            RowCell::Controller => Value::Text(r.controller.name()),
+            RowCell::Loop => Value::Text(r.controller.part().name()),
+            RowCell::Outcome => Value::Text(r.outcome.kind()),
+            RowCell::OutcomeT => Value::Number(Some(r.outcome.t())),
+            RowCell::Figure(k) => Value::Number(k.get(&r.figures)),
+        }
+    }
+}
+
+/// The columns of `compare.csv` (one row per controller).
+pub fn columns() -> Vec<Column<RowCell>> {
+    let mut v = vec![
+        Column::new("controller", "", RowCell::Controller),
+        Column::new("loop", "", RowCell::Loop),
+        Column::new("outcome", "", RowCell::Outcome),
+        Column::new("outcome_t_s", "s", RowCell::OutcomeT),
+    ];
+    v.extend(
+        Figure::ALL
+            .iter()
+            .map(|&k| Column::new(k.name(), k.unit(), RowCell::Figure(k))),
+    );
+    v
+}
+
+/// `compare.csv`: [`columns`] and one row per controller; numbers in their shortest
+/// round-trip form, empty cells for the other loop's figures.
+pub fn csv(rows: &[Row]) -> String {
+    csv_of(&columns(), rows, |c, r| c.value(r))
+}
+
+/// `compare.csv`'s table by column.
+pub fn table(rows: &[Row]) -> Table {
+    table_of(&columns(), rows, RowCell::kind, |c, r| c.value(r))
 }
 
 #[derive(Serialize)]
@@ -267,80 +524,227 @@ pub fn json(sc: &Scenario, rows: &[Row], comp: &[CompensationRow], files: &[&str
     text
 }
 
-/// The columns of `compare.csv` over a sweep.
-pub const SWEEP_CSV_HEADER: &str = "controller,loop,samples,completed,failed,skipped,unit,\
-error_max_median,error_max_p95,error_max_p99,error_max_max,\
-error_rms_median,error_rms_p95,error_rms_p99,error_rms_max";
+/// A statistic of a sweep row's figure over the completed samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stat {
+    /// `median`.
+    Median,
+    /// `p95`.
+    P95,
+    /// `p99`.
+    P99,
+    /// `max`.
+    Max,
+}
 
-/// `compare.csv` over a sweep: [`SWEEP_CSV_HEADER`] and one row per controller, of `total`
+impl Stat {
+    /// Every statistic, in the files' order.
+    pub const ALL: [Stat; 4] = [Stat::Median, Stat::P95, Stat::P99, Stat::Max];
+
+    fn name(self) -> &'static str {
+        match self {
+            Stat::Median => "median",
+            Stat::P95 => "p95",
+            Stat::P99 => "p99",
+            Stat::Max => "max",
+        }
+    }
+
+    fn of(self, q: &Quantiles) -> f64 {
+        match self {
+            Stat::Median => q.median,
+            Stat::P95 => q.p95,
+            Stat::P99 => q.p99,
+            Stat::Max => q.max,
+        }
+    }
+}
+
+/// What a column of `compare.csv` over a sweep holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SweepCell {
+    /// `controller`.
+    Controller,
+    /// `loop`.
+    Loop,
+    /// `samples`: the sweep's samples.
+    Samples,
+    /// `completed`: the samples the controller's run completed.
+    Completed,
+    /// `failed`: those whose run failed.
+    Failed,
+    /// `skipped`: those not run (non-physical or invalid).
+    Skipped,
+    /// `unit`: the unit of the row's `error_*` columns.
+    Unit,
+    /// `error_max_<stat>`: a quantile of the row's largest error.
+    ErrorMax(Stat),
+    /// `error_rms_<stat>`: a quantile of the row's RMS error.
+    ErrorRms(Stat),
+}
+
+impl SweepCell {
+    /// What the column's cells are.
+    pub fn kind(self) -> Kind {
+        match self {
+            SweepCell::Controller | SweepCell::Loop | SweepCell::Unit => Kind::Text,
+            SweepCell::Samples | SweepCell::Completed | SweepCell::Failed | SweepCell::Skipped => {
+                Kind::Index
+            }
+            SweepCell::ErrorMax(_) | SweepCell::ErrorRms(_) => Kind::Number,
+        }
+    }
+
+    fn value(self, (r, total): &(&SweepRow, u64)) -> Value {
+        let part = r.controller.part();
+        match self {
+            SweepCell::Controller => Value::Text(r.controller.name()),
+            SweepCell::Loop => Value::Text(part.name()),
+            SweepCell::Samples => Value::Index(*total),
+            SweepCell::Completed => Value::Index(r.count(|k| k == OutcomeKind::Completed)),
+            SweepCell::Failed => Value::Index(r.count(OutcomeKind::is_failure)),
+            SweepCell::Skipped => Value::Index(r.count(OutcomeKind::is_skipped)),
+            SweepCell::Unit => Value::Text(headline_names(part, 0.0).2),
+            SweepCell::ErrorMax(s) => Value::Number(r.error_max.map(|q| s.of(&q))),
+            SweepCell::ErrorRms(s) => Value::Number(r.error_rms.map(|q| s.of(&q))),
+        }
+    }
+}
+
+/// The columns of `compare.csv` over a sweep (one row per controller).
+pub fn sweep_columns() -> Vec<Column<SweepCell>> {
+    let mut v = vec![
+        Column::new("controller", "", SweepCell::Controller),
+        Column::new("loop", "", SweepCell::Loop),
+        Column::new("samples", "", SweepCell::Samples),
+        Column::new("completed", "", SweepCell::Completed),
+        Column::new("failed", "", SweepCell::Failed),
+        Column::new("skipped", "", SweepCell::Skipped),
+        Column::new("unit", "", SweepCell::Unit),
+    ];
+    for (figure, cell) in [
+        ("error_max", SweepCell::ErrorMax as fn(Stat) -> SweepCell),
+        ("error_rms", SweepCell::ErrorRms),
+    ] {
+        v.extend(
+            Stat::ALL
+                .iter()
+                .map(|&s| Column::new(format!("{figure}_{}", s.name()), "the row's", cell(s))),
+        );
+    }
+    v
+}
+
+fn sweep_lines(rows: &[SweepRow], total: u64) -> Vec<(&SweepRow, u64)> {
+    rows.iter().map(|r| (r, total)).collect()
+}
+
+/// `compare.csv` over a sweep: [`sweep_columns`] and one row per controller, of `total`
 /// samples.
 pub fn sweep_csv(rows: &[SweepRow], total: u64) -> String {
-    let mut out = String::from(SWEEP_CSV_HEADER);
-    out.push('\n');
-    let mut b = ryu::Buffer::new();
-    for r in rows {
-        let part = r.controller.part();
-        let mut cells = vec![
-            r.controller.name().to_string(),
-            part.name().to_string(),
-            total.to_string(),
-            r.count(|k| k == OutcomeKind::Completed).to_string(),
-            r.count(OutcomeKind::is_failure).to_string(),
-            r.count(OutcomeKind::is_skipped).to_string(),
-            headline_names(part, 0.0).2.to_string(),
-        ];
-        for q in [&r.error_max, &r.error_rms] {
-            for v in [
-                q.map(|q| q.median),
-                q.map(|q| q.p95),
-                q.map(|q| q.p99),
-                q.map(|q| q.max),
-            ] {
-                cells.push(num(&mut b, v));
+    csv_of(&sweep_columns(), &sweep_lines(rows, total), |c, r| {
+        c.value(r)
+    })
+}
+
+/// `compare.csv` over a sweep by column.
+pub fn sweep_table(rows: &[SweepRow], total: u64) -> Table {
+    table_of(
+        &sweep_columns(),
+        &sweep_lines(rows, total),
+        SweepCell::kind,
+        |c, r| c.value(r),
+    )
+}
+
+/// What a column of `compare_samples.csv` holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SampleCell {
+    /// `sample`: the sample's number.
+    Sample,
+    /// A swept parameter's value, by its position in the declaration.
+    Parameter(usize),
+    /// A column of the controller's row, as in `compare.csv`.
+    Row(RowCell),
+}
+
+impl SampleCell {
+    /// What the column's cells are.
+    pub fn kind(self) -> Kind {
+        match self {
+            SampleCell::Sample => Kind::Index,
+            SampleCell::Parameter(_) => Kind::Number,
+            SampleCell::Row(c) => c.kind(),
+        }
+    }
+
+    fn value(self, (s, j): &(&SweepSample, usize)) -> Value {
+        let c = Controller::ALL[*j];
+        let result = match (s.skipped, s.rows.get(*j)) {
+            (None, Some(r)) => Some(r),
+            _ => None,
+        };
+        match self {
+            SampleCell::Sample => Value::Index(s.index),
+            SampleCell::Parameter(i) => Value::Number(s.values.get(i).copied()),
+            SampleCell::Row(RowCell::Controller) => Value::Text(c.name()),
+            SampleCell::Row(RowCell::Loop) => Value::Text(c.part().name()),
+            SampleCell::Row(RowCell::Outcome) => Value::Text(
+                result
+                    .map_or(s.skipped.unwrap_or(OutcomeKind::Invalid), |r| r.kind)
+                    .name(),
+            ),
+            SampleCell::Row(RowCell::OutcomeT) => Value::Number(result.map(|r| r.t_end)),
+            SampleCell::Row(RowCell::Figure(k)) => {
+                Value::Number(result.and_then(|r| k.get(&r.figures)))
             }
         }
-        out.push_str(&cells.join(","));
-        out.push('\n');
     }
-    out
+}
+
+/// The columns of `compare_samples.csv` of a sweep over the parameters `parameter_names`:
+/// `sample`, the parameters (by their scenario field), then [`columns`].
+pub fn samples_columns(parameter_names: &[String]) -> Vec<Column<SampleCell>> {
+    let mut v = vec![Column::new("sample", "", SampleCell::Sample)];
+    v.extend(
+        parameter_names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| Column::new(n.clone(), "the field's", SampleCell::Parameter(i))),
+    );
+    v.extend(
+        columns()
+            .into_iter()
+            .map(|c| Column::new(c.name, c.unit, SampleCell::Row(c.cell))),
+    );
+    v
+}
+
+fn sample_lines(samples: &[SweepSample]) -> Vec<(&SweepSample, usize)> {
+    samples
+        .iter()
+        .flat_map(|s| (0..Controller::ALL.len()).map(move |j| (s, j)))
+        .collect()
 }
 
 /// `compare_samples.csv`: one row per sample and controller: the sample's index and
-/// parameter values, the controller, its outcome and the figures of [`CSV_HEADER`].
+/// parameter values, the controller, its outcome and its figures ([`samples_columns`]).
 pub fn samples_csv(sweep: &Sweep, samples: &[SweepSample]) -> String {
-    let mut head = vec!["sample".to_string()];
-    head.extend(sweep.parameter_names());
-    let rest: Vec<&str> = CSV_HEADER.split(',').collect();
-    head.extend(rest.iter().map(|s| s.to_string()));
-    let mut out = head.join(",");
-    out.push('\n');
-    let mut b = ryu::Buffer::new();
-    for s in samples {
-        let mut lead = vec![s.index.to_string()];
-        for &v in &s.values {
-            lead.push(num(&mut b, Some(v)));
-        }
-        for (j, c) in Controller::ALL.iter().enumerate() {
-            let mut cells = lead.clone();
-            cells.push(c.name().to_string());
-            cells.push(c.part().name().to_string());
-            match (s.skipped, s.rows.get(j)) {
-                (None, Some(r)) => {
-                    cells.push(r.kind.name().to_string());
-                    cells.push(num(&mut b, Some(r.t_end)));
-                    cells.extend(figure_cells(&mut b, &r.figures));
-                }
-                (skipped, _) => {
-                    let kind = skipped.unwrap_or(OutcomeKind::Invalid);
-                    cells.push(kind.name().to_string());
-                    cells.extend(vec![String::new(); 9]);
-                }
-            }
-            out.push_str(&cells.join(","));
-            out.push('\n');
-        }
-    }
-    out
+    csv_of(
+        &samples_columns(&sweep.parameter_names()),
+        &sample_lines(samples),
+        |c, r| c.value(r),
+    )
+}
+
+/// `compare_samples.csv` by column (its Parquet file and Python's dictionary).
+pub fn samples_table(sweep: &Sweep, samples: &[SweepSample]) -> Table {
+    table_of(
+        &samples_columns(&sweep.parameter_names()),
+        &sample_lines(samples),
+        SampleCell::kind,
+        |c, r| c.value(r),
+    )
 }
 
 #[derive(Serialize)]

@@ -4,6 +4,7 @@
 //! - [`scenario_toml`]: scenario TOML ↔ [`armhand::ScenarioSpec`] (the parse, the default
 //!   uncertainty set filled in for the file's hand, the commented writer);
 //! - [`compare`]: `compare.csv`, `compare.json` and `compare_samples.csv`;
+//! - [`run_csv`]: the columns of `run.csv` (the run's trajectory), name, unit and value;
 //! - [`samples`]: the columns of a sweep's sample rows (`samples.csv`, the journal,
 //!   `samples.parquet`, Python's column dictionary): name, unit and value, in one table.
 //!
@@ -11,6 +12,7 @@
 //! folders is the front ends' part.
 
 pub mod compare;
+pub mod run_csv;
 pub mod samples;
 
 pub mod scenario_toml;

@@ -244,42 +244,15 @@ fn json_loads(py: Python<'_>, text: &str) -> PyResult<PyObject> {
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
 }
 
-fn vec2_columns<'py>(
-    py: Python<'py>,
-    v: &[Vec2],
-) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
-    let a: Vec<f64> = v.iter().map(|x| x[0]).collect();
-    let b: Vec<f64> = v.iter().map(|x| x[1]).collect();
-    (a.into_pyarray(py), b.into_pyarray(py))
-}
-
-/// run.csv's columns as numpy arrays, in run.csv's order (scalar series are handed over
-/// without a copy; the two-vector series are split into their components).
+/// run.csv's columns as numpy arrays, in run.csv's order: the columns' schema
+/// ([`armhand_formats::run_csv::RunColumns`]) iterated, each column's values read from the
+/// trajectory by its cell.
 fn trajectory_dict<'py>(py: Python<'py>, tr: Trajectory) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let (q1, q2) = vec2_columns(py, &tr.q);
-    let (q1r, q2r) = vec2_columns(py, &tr.q_ref);
-    let (x, y) = vec2_columns(py, &tr.p);
-    let (xr, yr) = vec2_columns(py, &tr.p_ref);
-    let (t1, t2) = vec2_columns(py, &tr.tau);
-    d.set_item("t", tr.t.into_pyarray(py))?;
-    d.set_item("q1", q1)?;
-    d.set_item("q2", q2)?;
-    d.set_item("q1_ref", q1r)?;
-    d.set_item("q2_ref", q2r)?;
-    d.set_item("x", x)?;
-    d.set_item("y", y)?;
-    d.set_item("x_ref", xr)?;
-    d.set_item("y_ref", yr)?;
-    d.set_item("e_xy", tr.e_xy.into_pyarray(py))?;
-    d.set_item("tau1", t1)?;
-    d.set_item("tau2", t2)?;
-    for (i, f) in tr.force.into_iter().enumerate() {
-        d.set_item(format!("F{}", i + 1), f.into_pyarray(py))?;
-    }
-    d.set_item("F_ref", tr.f_ref.into_pyarray(py))?;
-    for (i, p) in tr.pressure.into_iter().enumerate() {
-        d.set_item(format!("p{}", i + 1), p.into_pyarray(py))?;
+    let n = tr.len();
+    for col in armhand_formats::run_csv::RunColumns::new(tr.force.len()).columns() {
+        let v: Vec<f64> = (0..n).map(|k| col.cell.of_trajectory(&tr, k)).collect();
+        d.set_item(&col.name, v.into_pyarray(py))?;
     }
     Ok(d)
 }
@@ -820,17 +793,49 @@ fn synth<'py>(
 /// One row's curve `(t, y)` as numpy arrays.
 type Curve<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// `armhand compare` on the scenario (the GIL released): the texts of compare.csv and
-/// compare.json it writes, and each row's curve `(t, y)` (the endpoint error for an arm
-/// row, the largest force error for a hand row).
-#[pyfunction]
-fn compare<'py>(
+/// A table of compare's ([`armhand_formats::compare::Table`]) as Python's column
+/// dictionary, iterating its columns: numbers (whole numbers too) as float64 arrays with NaN
+/// for an empty cell, labels as lists of str.
+fn table_dict<'py>(
     py: Python<'py>,
-    scenario: &PyScenario,
-) -> PyResult<(String, String, Vec<Curve<'py>>)> {
+    table: &armhand_formats::compare::Table,
+) -> PyResult<Bound<'py, PyDict>> {
+    use armhand_formats::compare::Data;
+    let d = PyDict::new(py);
+    for col in &table.columns {
+        match &col.data {
+            Data::Index(v) => d.set_item(
+                &col.name,
+                v.iter()
+                    .map(|&i| i as f64)
+                    .collect::<Vec<_>>()
+                    .into_pyarray(py),
+            )?,
+            Data::Number(v) => d.set_item(
+                &col.name,
+                v.iter()
+                    .map(|c| c.unwrap_or(f64::NAN))
+                    .collect::<Vec<_>>()
+                    .into_pyarray(py),
+            )?,
+            Data::Text(v) => d.set_item(&col.name, v.to_vec())?,
+        }
+    }
+    Ok(d)
+}
+
+/// The texts of compare.csv and compare.json, compare.csv's columns and each row's curve.
+type CompareOut<'py> = (String, String, Bound<'py, PyDict>, Vec<Curve<'py>>);
+
+/// `armhand compare` on the scenario (the GIL released): the texts of compare.csv and
+/// compare.json it writes, compare.csv's columns (a dict, from the rows through the
+/// columns' schema), and each row's curve `(t, y)` (the endpoint error for an arm row, the
+/// largest force error for a hand row).
+#[pyfunction]
+fn compare<'py>(py: Python<'py>, scenario: &PyScenario) -> PyResult<CompareOut<'py>> {
     use armhand_formats::compare as compare_files;
     let sc = &scenario.inner;
-    let (csv, json, rows) = py.allow_threads(|| {
+    let (csv, json, table, rows) = py.allow_threads(|| {
         let rows = armhand::compare::compare(sc);
         (
             compare_files::csv(&rows),
@@ -840,6 +845,7 @@ fn compare<'py>(
                 &armhand::compare::compensation_rows(sc, false),
                 &compare_files::OUTPUTS,
             ),
+            compare_files::table(&rows),
             rows,
         )
     });
@@ -852,16 +858,27 @@ fn compare<'py>(
             (c.t.into_pyarray(py), y.into_pyarray(py))
         })
         .collect();
-    Ok((csv, json, curves))
+    Ok((csv, json, table_dict(py, &table)?, curves))
 }
 
+/// The texts of compare.csv, compare_samples.csv and compare.json over a sweep, and the
+/// two tables' columns.
+type CompareSweepOut<'py> = (
+    String,
+    String,
+    String,
+    Bound<'py, PyDict>,
+    Bound<'py, PyDict>,
+);
+
 /// `armhand compare --sweep` (the GIL released, Ctrl-C stops the workers): the texts of
-/// compare.csv, compare_samples.csv and compare.json it writes.
+/// compare.csv, compare_samples.csv and compare.json it writes, and the columns of
+/// compare.csv and compare_samples.csv (dicts, from the rows through the columns' schemas).
 #[pyfunction]
 #[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None, lanes=None))]
 #[allow(clippy::too_many_arguments)]
-fn compare_sweep(
-    py: Python<'_>,
+fn compare_sweep<'py>(
+    py: Python<'py>,
     scenario: &PyScenario,
     samples: Option<u64>,
     seed: u64,
@@ -870,7 +887,7 @@ fn compare_sweep(
     threads: Option<usize>,
     progress: Option<PyObject>,
     lanes: Option<usize>,
-) -> PyResult<(String, String, String)> {
+) -> PyResult<CompareSweepOut<'py>> {
     use armhand::compare::{self as lib, MAX_COMPARE_SAMPLES};
     use armhand_formats::compare as compare_files;
     let mut sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
@@ -887,19 +904,28 @@ fn compare_sweep(
     }
     let pool = thread_pool(threads)?;
     let n = sweep.len();
-    py.allow_threads(|| {
+    let (csv, samples_csv, json, table, samples_table) = py.allow_threads(|| {
         let mut done = 0u64;
         let samples = lib::run_sweep(&sweep, &pool, |_| {
             done += 1;
             tick(done, n, &progress)
         })?;
         let rows = lib::summarise(&samples);
-        Ok((
+        Ok::<_, PyErr>((
             compare_files::sweep_csv(&rows, n),
             compare_files::samples_csv(&sweep, &samples),
             compare_files::sweep_json(&sweep, &rows, &compare_files::SWEEP_OUTPUTS),
+            compare_files::sweep_table(&rows, n),
+            compare_files::samples_table(&sweep, &samples),
         ))
-    })
+    })?;
+    Ok((
+        csv,
+        samples_csv,
+        json,
+        table_dict(py, &table)?,
+        table_dict(py, &samples_table)?,
+    ))
 }
 
 /// The scenario's arm law and hand loops, stepped by the caller.

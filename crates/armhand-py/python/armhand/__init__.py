@@ -515,23 +515,6 @@ def synth(
     return _armhand.synth(s._native, sweeps, seed, noise, drift, hysteresis, pi)
 
 
-def _csv_columns(text: str) -> Dict[str, Any]:
-    """A CSV text the CLI writes as columns: numbers as float64 arrays (empty cells NaN;
-    the CLI writes shortest round-trip numbers, which ``float`` reads back exactly), text
-    columns as lists of str."""
-    lines = text.splitlines()
-    header = lines[0].split(",")
-    rows = [ln.split(",") for ln in lines[1:]]
-    out: Dict[str, Any] = {}
-    for i, name in enumerate(header):
-        cells = [r[i] for r in rows]
-        try:
-            out[name] = np.array([float(c) if c != "" else np.nan for c in cells], dtype=np.float64)
-        except ValueError:
-            out[name] = cells
-    return out
-
-
 class CompareResult:
     """What ``armhand compare`` writes, as Python objects.
 
@@ -552,14 +535,22 @@ class CompareResult:
 
     __slots__ = ("json", "table", "csv", "json_text", "curves", "samples", "samples_csv")
 
-    def __init__(self, csv: str, json_text: str, curves=None, samples_csv: Optional[str] = None) -> None:
+    def __init__(
+        self,
+        csv: str,
+        json_text: str,
+        table: Dict[str, Any],
+        curves=None,
+        samples_csv: Optional[str] = None,
+        samples: Optional[Dict[str, Any]] = None,
+    ) -> None:
         self.csv = csv
         self.json_text = json_text
         self.json = _json.loads(json_text)
-        self.table = _csv_columns(csv)
+        self.table = table
         self.curves = curves
         self.samples_csv = samples_csv
-        self.samples = None if samples_csv is None else _csv_columns(samples_csv)
+        self.samples = samples
 
     @property
     def rows(self) -> List[Dict[str, Any]]:
@@ -616,14 +607,13 @@ def compare(
             raise InputError(
                 "samples, seed, method, levels, threads, lanes and progress need sweep=True"
             )
-        csv, json_text, curves = _armhand.compare(s._native)
-        names = [r["controller"] for r in _json.loads(json_text)["rows"]]
-        return CompareResult(csv, json_text, curves=dict(zip(names, curves)))
+        csv, json_text, table, curves = _armhand.compare(s._native)
+        return CompareResult(csv, json_text, table, curves=dict(zip(table["controller"], curves)))
     cb = _bar if progress is True else (progress or None)
-    csv, samples_csv, json_text = _armhand.compare_sweep(
+    csv, samples_csv, json_text, table, samples_table = _armhand.compare_sweep(
         s._native, samples, seed, method, levels, threads, cb, lanes
     )
-    return CompareResult(csv, json_text, samples_csv=samples_csv)
+    return CompareResult(csv, json_text, table, samples_csv=samples_csv, samples=samples_table)
 
 
 class Controller:

@@ -16,10 +16,9 @@
 use crate::output::OutputSet;
 use crate::{plot_tune, scenario_file, Failure};
 use anyhow::anyhow;
-use armhand::sweep::{fnv1a64, OutcomeKind};
+use armhand::sweep::fnv1a64;
 use armhand::tune::validation::Validation;
 use armhand::tune::{tune, Evaluation, TuneError, TuneObserver, TuneProblem, TuneResult};
-use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::fs;
 use std::io::{BufReader, Write};
@@ -267,7 +266,7 @@ fn tune_locked(
     set.add("tuned.toml", scenario_file::commented_toml(&spec));
     set.add(
         "tune.json",
-        format!("{:#}\n", tune_json(problem, &result, &validation)),
+        armhand_formats::tune::TuneJson::new(problem, &result, &validation).text(),
     );
     let fig = plot_tune::figure(problem, &result).map_err(Failure::Other)?;
     set.add("tune.png", fig.png);
@@ -298,79 +297,6 @@ fn tune_locked(
         )));
     }
     Ok(())
-}
-
-fn jnum(v: Option<f64>) -> Value {
-    match v {
-        Some(v) if v.is_finite() => json!(v),
-        _ => Value::Null,
-    }
-}
-
-fn eval_json(p: &TuneProblem, e: &Evaluation) -> Value {
-    let names = p.names();
-    let params: serde_json::Map<String, Value> = names
-        .iter()
-        .zip(&e.x)
-        .map(|(n, v)| (n.clone(), json!(v)))
-        .collect();
-    let counts: serde_json::Map<String, Value> = OutcomeKind::ALL
-        .iter()
-        .zip(&e.counts)
-        .map(|(k, c)| (k.name().to_string(), json!(c)))
-        .collect();
-    json!({
-        "evaluation": e.index,
-        "parameters": params,
-        "objective": jnum(e.objective),
-        "terms": p.spec().objective.iter().zip(&e.terms).map(|(t, v)| json!({"term": t.label(), "value": jnum(*v)})).collect::<Vec<_>>(),
-        "feasible": e.feasible,
-        "violation": e.violation,
-        "constraints": e.constraints.iter().map(|c| json!({
-            "name": c.name, "value": jnum(c.value), "bound": c.bound, "holds": c.holds, "violation": c.violation
-        })).collect::<Vec<_>>(),
-        "counts": counts,
-        "endpoint_error_q99_m": jnum(e.endpoint_error_q99),
-        "torque_peak_max_nm": jnum(e.torque_peak_max),
-    })
-}
-
-fn tune_json(p: &TuneProblem, r: &TuneResult, v: &Validation) -> Value {
-    let s = p.spec();
-    json!({
-        "tune": {
-            "solver": s.solver.name(),
-            "evaluations": s.evaluations,
-            "samples": s.samples,
-            "seed": s.seed,
-            "particles": s.particles,
-            "validation_samples": s.validation_samples,
-            "validation_seed": s.validation_seed,
-            "parameters": p.names().iter().zip(p.lower().iter().zip(p.upper())).map(|(n, (lo, hi))| json!({"name": n, "bounds": [lo, hi]})).collect::<Vec<_>>(),
-            "objective": s.objective.iter().map(|t| json!({"term": t.label(), "weight": t.weight})).collect::<Vec<_>>(),
-        },
-        "status": r.status.name(),
-        "stop": r.stop,
-        "best": eval_json(p, r.best()),
-        "start": eval_json(p, &r.evaluations[0]),
-        "validation": {
-            "rows": v.rows.iter().map(|row| json!({
-                "figure": row.label,
-                "unit": row.unit,
-                "start_validation": jnum(row.base_validation),
-                "tuned_in_sample": jnum(row.tuned_in_sample),
-                "tuned_validation": jnum(row.tuned_validation),
-                "tuned_corners": jnum(row.tuned_corners),
-                "z": jnum(row.z),
-                "warning": row.warn,
-            })).collect::<Vec<_>>(),
-            "start_feasible_on_validation": v.base.validation.evaluation.feasible,
-            "tuned_feasible_on_validation": v.tuned.validation.evaluation.feasible,
-            "tuned_feasible_on_corners": v.tuned.corners.evaluation.feasible,
-        },
-        "evaluations": r.evaluations.iter().map(|e| eval_json(p, e)).collect::<Vec<_>>(),
-        "files": ["tuned.toml", "tune.json", "tune.png", "tune.svg"],
-    })
 }
 
 fn fig(v: Option<f64>) -> String {

@@ -5,6 +5,7 @@
 //!   uncertainty set filled in for the file's hand, the commented writer);
 //! - [`compare`]: `compare.csv`, `compare.json` and `compare_samples.csv`;
 //! - [`run_csv`]: the columns of `run.csv` (the run's trajectory), name, unit and value;
+//! - [`tune`]: `tune.json`, a typed document;
 //! - [`samples`]: the columns of a sweep's sample rows (`samples.csv`, the journal,
 //!   `samples.parquet`, Python's column dictionary): name, unit and value, in one table.
 //!
@@ -16,3 +17,4 @@ pub mod run_csv;
 pub mod samples;
 
 pub mod scenario_toml;
+pub mod tune;

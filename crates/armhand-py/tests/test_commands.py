@@ -214,6 +214,19 @@ def test_compare_sweep_is_what_the_cli_writes(cli, tmp_path):
     for c in ("endpoint_error_max_m", "force_error_rms_n", "pressure_peak_kpa"):
         assert same(r.samples[c], floats(f[c])), c
     assert r.curves is None and r.json["sweep"]["samples"] == 12
+    # compare.csv over the sweep, column by column (its counts as numbers, its labels as str)
+    f = read_csv(d / "compare.csv")
+    assert list(r.table) == list(f)
+    for c in f:
+        if c in ("controller", "loop", "unit"):
+            assert r.table[c] == f[c], c
+        else:
+            assert same(r.table[c], floats(f[c])), c
+    assert r.table["samples"].dtype == np.float64 and list(r.table["samples"]) == [12.0] * len(r.rows)
+    f = read_csv(d / "compare_samples.csv")
+    for c in ("controller", "loop", "outcome"):
+        assert r.samples[c] == f[c], c
+    assert same(r.samples["sample"], floats(f["sample"]))
     # whatever the thread count and the lane width
     assert armhand.compare(sweep=True, samples=12, seed=4, threads=2).samples_csv == r.samples_csv
     four = armhand.compare(sweep=True, samples=12, seed=4, threads=2, lanes=4)

@@ -18,7 +18,9 @@ use crate::{plot_tune, scenario_file, Failure};
 use anyhow::anyhow;
 use armhand::sweep::{fnv1a64, OutcomeKind};
 use armhand::tune::validation::Validation;
-use armhand::tune::{tune, Evaluation, TuneError, TuneObserver, TuneProblem, TuneResult};
+use armhand::tune::{
+    tune, Evaluation, ObserverError, TuneError, TuneObserver, TuneProblem, TuneResult,
+};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::fs;
@@ -65,6 +67,26 @@ fn title(hash: u64) -> String {
     format!("# armhand tune journal · hash {hash:016x}")
 }
 
+/// A journal line that could not be written: the tune stops with it
+/// ([`armhand::tune::TuneError::Observer`]).
+#[derive(Debug)]
+struct JournalWrite {
+    path: PathBuf,
+    source: std::io::Error,
+}
+
+impl std::fmt::Display for JournalWrite {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "cannot write {}: {}", self.path.display(), self.source)
+    }
+}
+
+impl std::error::Error for JournalWrite {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&self.source)
+    }
+}
+
 /// Progress bar and journal.
 struct Watch {
     recorded: Vec<Evaluation>,
@@ -77,12 +99,17 @@ impl TuneObserver for Watch {
     fn recorded(&mut self, index: u64) -> Option<Evaluation> {
         self.recorded.get(index as usize).cloned()
     }
-    fn evaluated(&mut self, e: &Evaluation, replayed: bool) -> Result<(), String> {
+    fn evaluated(&mut self, e: &Evaluation, replayed: bool) -> Result<(), ObserverError> {
         if !replayed {
-            let line = serde_json::to_string(e).map_err(|x| x.to_string())?;
+            let line = serde_json::to_string(e).map_err(ObserverError::new)?;
             writeln!(self.journal, "{line}")
                 .and_then(|()| self.journal.flush())
-                .map_err(|x| format!("cannot write {}: {x}", self.path.display()))?;
+                .map_err(|source| {
+                    ObserverError::new(JournalWrite {
+                        path: self.path.clone(),
+                        source,
+                    })
+                })?;
         }
         if let Some(b) = &self.bar {
             b.inc(1);
@@ -350,7 +377,7 @@ fn tune_json(p: &TuneProblem, r: &TuneResult, v: &Validation) -> Value {
             "objective": s.objective.iter().map(|t| json!({"term": t.label(), "weight": t.weight})).collect::<Vec<_>>(),
         },
         "status": r.status.name(),
-        "stop": r.stop,
+        "stop": r.stop.to_string(),
         "best": eval_json(p, r.best()),
         "start": eval_json(p, &r.evaluations[0]),
         "validation": {

@@ -1,7 +1,7 @@
 //! The arm's certificate: known answers.
 
 use armhand::arm::ArmParams;
-use armhand::check::cert::{certify, certify_inner_loop, inner_loop_refusal};
+use armhand::check::cert::{certify, certify_inner_loop, inner_loop_refusal, InnerLoopRefusal};
 use armhand::rcf::arm::A1;
 use armhand::scenario::RegionSpec;
 use armhand::signal::Vec2;
@@ -81,9 +81,14 @@ fn linear_arm_bound_is_its_hinf_norm() {
 fn a_negative_inner_kd_is_refused() {
     let truth = ArmParams::new([0.4507, 0.1575, 0.1530]).perturbed([0.5; 3]);
     let r = inner_loop_refusal(&truth, &gains(400.0, -10.0, 0.0), &RegionSpec::default());
-    assert!(
-        r.as_deref().is_some_and(|m| m.contains("not stable")),
-        "{r:?}"
+    assert_eq!(
+        r,
+        Some(InnerLoopRefusal::Gains {
+            joint: 1,
+            kp: 400.0,
+            kd: -10.0,
+            ki: 0.0
+        })
     );
     assert!(inner_loop_refusal(&truth, &gains(400.0, 40.0, 0.0), &RegionSpec::default()).is_none());
 }

@@ -354,7 +354,11 @@ impl TuneObserver for Replay {
     fn recorded(&mut self, index: u64) -> Option<Evaluation> {
         self.have.get(index as usize).cloned()
     }
-    fn evaluated(&mut self, e: &Evaluation, replayed: bool) -> Result<(), String> {
+    fn evaluated(
+        &mut self,
+        e: &Evaluation,
+        replayed: bool,
+    ) -> Result<(), armhand::tune::ObserverError> {
         self.seen.push((e.index, replayed));
         Ok(())
     }
@@ -474,4 +478,37 @@ fn bad_tune_declarations_name_the_field() {
         .parameters
         .push(UncertainParameter::interval("hand.beta", 2.0, 2.5));
     assert_eq!(field_of(s), "tune.parameters[0].name");
+}
+
+/// An observer whose every call fails, with an error of its own type.
+struct Refuses;
+#[derive(Debug, PartialEq)]
+struct Full(u64);
+impl std::fmt::Display for Full {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "no room for evaluation {}", self.0)
+    }
+}
+impl std::error::Error for Full {}
+impl TuneObserver for Refuses {
+    fn evaluated(
+        &mut self,
+        e: &Evaluation,
+        _replayed: bool,
+    ) -> Result<(), armhand::tune::ObserverError> {
+        Err(armhand::tune::ObserverError::new(Full(e.index)))
+    }
+}
+
+#[test]
+fn an_observers_error_stops_the_tune_and_is_handed_back_whole() {
+    let sc = paper_tune(4);
+    let p = TuneProblem::new(&sc).unwrap();
+    let Err(armhand::tune::TuneError::Observer(e)) = tune(&p, &pool(1), &mut Refuses) else {
+        panic!("the observer's error is not the tune's");
+    };
+    // The first evaluation (the scenario's own design) is refused: the error is the
+    // observer's own value, shown as it shows itself.
+    assert_eq!(e.source_ref().downcast_ref::<Full>(), Some(&Full(0)));
+    assert_eq!(e.to_string(), "no room for evaluation 0");
 }

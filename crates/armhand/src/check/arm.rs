@@ -736,7 +736,7 @@ struct Certificates {
     /// The δ of the true arms the LMIs are written for.
     cert_deltas: Vec<[f64; 3]>,
     /// Why the inner loop was refused before the LMI.
-    refusal: Option<String>,
+    refusal: Option<cert::InnerLoopRefusal>,
     /// The exponential weight of `Q`'s lemma (1/s).
     sigma: f64,
     /// The true inner loop's certificate.
@@ -1018,10 +1018,7 @@ fn robust_stability(
     } else {
         None
     };
-    let status = |c: &Option<lmi::GainCertificate>| {
-        c.as_ref()
-            .map_or("not run".to_string(), |c| c.status.clone())
-    };
+    let status = |c: &Option<lmi::GainCertificate>| cert::SdpRun::of(c.as_ref());
     let certificate = ArmCertificate {
         verdict,
         factorization: inner_gains,
@@ -1042,21 +1039,17 @@ fn robust_stability(
         lmi_margin: q_c.as_ref().map(|c| c.margin),
         inner_lmi_margin: inner_c.as_ref().map(|c| c.margin),
         solver_status: match &cover {
-            Some(c) => format!(
-                "the cover: {} SDPs (per cell, Q's bound and the inner loop's storage)",
-                c.sdps
-            ),
-            None => format!(
-                "Q: {}; inner loop: {}",
-                if all_inner {
-                    "not needed (Q ≡ 0)".to_string()
+            Some(c) => cert::CertificateStatus::Cover { sdps: c.sdps },
+            None => cert::CertificateStatus::Lmi {
+                q: if all_inner {
+                    cert::SdpRun::NotNeeded
                 } else {
                     status(&q_c)
                 },
-                status(&inner_c)
-            ),
+                inner: status(&inner_c),
+            },
         },
-        refusal: refusal.clone(),
+        refusal,
         excluded_corners: excluded,
         certified_vertices: cert_deltas.clone(),
         covered_fraction,
@@ -1175,7 +1168,9 @@ fn robust_stability(
         )),
     );
     let mut cert_item = match (&refusal, all_inner, upper) {
-        (Some(r), _, _) => Item::verdict("upper bound U: refused", 0.0, false).with_note(r.clone()),
+        (Some(r), _, _) => {
+            Item::verdict("upper bound U: refused", 0.0, false).with_note(r.to_string())
+        }
         (None, true, _) => Item::value("upper bound U: Q ≡ 0 (A′ = 0)", 0.0).with_note(
             "condition (4) is vacuous: the obligation lies wholly in the inner loop (its certificate below)",
         ),

@@ -32,7 +32,7 @@
 //! the nominal trajectories from the inner loop's storage ([`super::region`]) and confirmed by
 //! simulation for every trajectory `check` evaluates.
 
-use super::lmi::{certify_gain, certify_gain_watched, Descriptor, GainCertificate};
+use super::lmi::{certify_gain, certify_gain_watched, Descriptor, GainCertificate, SdpStatus};
 use crate::arm::ArmParams;
 use crate::rcf::arm::A1;
 use crate::scenario::RegionSpec;
@@ -188,18 +188,73 @@ pub fn arm_descriptor(
     }
 }
 
+/// Why the true inner loop cannot be certified, found before the LMI ([`inner_loop_refusal`]).
+/// Written (and shown) as its message.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum InnerLoopRefusal {
+    /// A joint's gains make `λ s² + Kd′ s + Kp′ (+ Ki′/s)` not Hurwitz for any `λ > 0`
+    /// (`Kd′ ≤ 0`, a negative gain, or `Ki′ > 0` with `Kp′ = 0`).
+    #[error(
+        "the true inner loop is not stable: inner gains Kp′ = {kp}, Kd′ = {kd}, Ki′ = {ki} \
+         (joint {joint}) — λ s² + Kd′ s + Kp′ (+ Ki′/s) is not Hurwitz"
+    )]
+    Gains {
+        /// The joint (1 or 2).
+        joint: usize,
+        /// Its `Kp′`.
+        kp: f64,
+        /// Its `Kd′`.
+        kd: f64,
+        /// Its `Ki′`.
+        ki: f64,
+    },
+    /// At a posture of the region, the joint's frozen loop fails Routh–Hurwitz:
+    /// `Kd′ Kp′ ≤ λ_max(M̃(θ2)) Ki′`.
+    #[error(
+        "the true inner loop is not stable at θ2 = {theta2:.3} rad: \
+         Kd′ Kp′ = {} ≤ λ_max(M̃) Ki′ = {}",
+        .kd * .kp,
+        .lambda_max * .ki
+    )]
+    Posture {
+        /// The joint (1 or 2).
+        joint: usize,
+        /// The posture (rad).
+        theta2: f64,
+        /// Its `Kp′`.
+        kp: f64,
+        /// Its `Kd′`.
+        kd: f64,
+        /// Its `Ki′`.
+        ki: f64,
+        /// `λ_max(M̃)` at `θ2` (kg·m²).
+        lambda_max: f64,
+    },
+}
+
+impl serde::Serialize for InnerLoopRefusal {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 /// Why the true inner loop cannot be certified, found before the LMI: frozen at any posture
 /// of the region, `M̃ s² + Kd′ s + Kp′` (with `+ Ki′/s`) must be Hurwitz for every eigenvalue
 /// of `M̃` — a necessary condition (Routh-Hurwitz, exact for the frozen linearisation).
-pub fn inner_loop_refusal(truth: &ArmParams, inner: &A1, region: &RegionSpec) -> Option<String> {
+pub fn inner_loop_refusal(
+    truth: &ArmParams,
+    inner: &A1,
+    region: &RegionSpec,
+) -> Option<InnerLoopRefusal> {
     for j in 0..2 {
         let (kp, kd, ki) = (inner.kp[j], inner.kd[j], inner.ki[j]);
         if kd <= 0.0 || kp < 0.0 || ki < 0.0 || (kp == 0.0 && ki > 0.0) {
-            return Some(format!(
-                "the true inner loop is not stable: inner gains Kp′ = {kp}, Kd′ = {kd}, Ki′ = {ki} \
-                 (joint {}) — λ s² + Kd′ s + Kp′ (+ Ki′/s) is not Hurwitz",
-                j + 1
-            ));
+            return Some(InnerLoopRefusal::Gains {
+                joint: j + 1,
+                kp,
+                kd,
+                ki,
+            });
         }
         if ki > 0.0 {
             let [lo, hi] = region.theta2;
@@ -209,12 +264,14 @@ pub fn inner_loop_refusal(truth: &ArmParams, inner: &A1, region: &RegionSpec) ->
                     .eigenvalues
                     .max();
                 if kd * kp <= lam * ki {
-                    return Some(format!(
-                        "the true inner loop is not stable at θ2 = {th:.3} rad: \
-                         Kd′ Kp′ = {} ≤ λ_max(M̃) Ki′ = {}",
-                        kd * kp,
-                        lam * ki
-                    ));
+                    return Some(InnerLoopRefusal::Posture {
+                        joint: j + 1,
+                        theta2: th,
+                        kp,
+                        kd,
+                        ki,
+                        lambda_max: lam,
+                    });
                 }
             }
         }
@@ -361,6 +418,72 @@ pub enum Verdict {
     Fails,
 }
 
+/// One SDP behind the arm's certificate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SdpRun {
+    /// Not needed: `Q ≡ 0` (`A′ = 0`) needs no bound (used for `Q` only).
+    NotNeeded,
+    /// Not run (the inner loop was refused before the LMI).
+    NotRun,
+    /// Run: Clarabel's status.
+    Ran(SdpStatus),
+}
+
+impl SdpRun {
+    /// The certificate's SDP as it was run, or not.
+    pub fn of(c: Option<&GainCertificate>) -> SdpRun {
+        c.map_or(SdpRun::NotRun, |c| SdpRun::Ran(c.status))
+    }
+}
+
+impl std::fmt::Display for SdpRun {
+    /// `not needed (Q ≡ 0)`, `not run`, or the status's name.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SdpRun::NotNeeded => f.write_str("not needed (Q ≡ 0)"),
+            SdpRun::NotRun => f.write_str("not run"),
+            SdpRun::Ran(s) => write!(f, "{s}"),
+        }
+    }
+}
+
+/// Clarabel's part in the arm's certificate ([`ArmCertificate::solver_status`]); written (and
+/// shown) as a sentence: `Q: Solved; inner loop: Solved`, or, with a cover,
+/// `the cover: 24 SDPs (per cell, Q's bound and the inner loop's storage)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CertificateStatus {
+    /// One certificate for the set of true arms: the bound on `Q`'s SDP and the inner loop's.
+    Lmi {
+        /// The bound on `Q`.
+        q: SdpRun,
+        /// The true inner loop's storage.
+        inner: SdpRun,
+    },
+    /// The cover's cells, each with its own SDPs: how many were solved in all.
+    Cover {
+        /// SDPs solved over the cells.
+        sdps: usize,
+    },
+}
+
+impl std::fmt::Display for CertificateStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CertificateStatus::Lmi { q, inner } => write!(f, "Q: {q}; inner loop: {inner}"),
+            CertificateStatus::Cover { sdps } => write!(
+                f,
+                "the cover: {sdps} SDPs (per cell, Q's bound and the inner loop's storage)"
+            ),
+        }
+    }
+}
+
+impl serde::Serialize for CertificateStatus {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
 /// What `check` reports about the arm's condition (4) and its certificate.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ArmCertificate {
@@ -405,9 +528,9 @@ pub struct ArmCertificate {
     /// The inner loop certificate's LMI margin.
     pub inner_lmi_margin: Option<f64>,
     /// Clarabel's status for the bound on `Q` and for the inner loop.
-    pub solver_status: String,
+    pub solver_status: CertificateStatus,
     /// Why a certificate was refused before the LMI, if it was.
-    pub refusal: Option<String>,
+    pub refusal: Option<InnerLoopRefusal>,
     /// Corners of the uncertainty box left out as non-physical.
     pub excluded_corners: Vec<[f64; 3]>,
     /// The δ of the true arms the LMI was written for (the box's physical corners): the
@@ -493,4 +616,53 @@ pub fn in_hull(vertices: &[[f64; 3]], p: &[f64; 3]) -> bool {
             / sum;
         (x - p[i]).abs() <= 1e-9
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_refusal_and_a_status_are_written_as_their_sentences() {
+        let g = InnerLoopRefusal::Gains {
+            joint: 2,
+            kp: 400.0,
+            kd: -10.0,
+            ki: 0.0,
+        };
+        assert_eq!(
+            serde_json::to_value(g).unwrap(),
+            "the true inner loop is not stable: inner gains Kp′ = 400, Kd′ = -10, Ki′ = 0 \
+             (joint 2) — λ s² + Kd′ s + Kp′ (+ Ki′/s) is not Hurwitz"
+        );
+        let p = InnerLoopRefusal::Posture {
+            joint: 1,
+            theta2: 1.23456,
+            kp: 2.0,
+            kd: 3.0,
+            ki: 4.0,
+            lambda_max: 5.0,
+        };
+        assert_eq!(
+            p.to_string(),
+            "the true inner loop is not stable at θ2 = 1.235 rad: Kd′ Kp′ = 6 ≤ λ_max(M̃) Ki′ = 20"
+        );
+        let s = CertificateStatus::Lmi {
+            q: SdpRun::Ran(SdpStatus::AlmostSolved),
+            inner: SdpRun::Ran(SdpStatus::Solved),
+        };
+        assert_eq!(
+            serde_json::to_value(s).unwrap(),
+            "Q: AlmostSolved; inner loop: Solved"
+        );
+        let s = CertificateStatus::Lmi {
+            q: SdpRun::NotNeeded,
+            inner: SdpRun::NotRun,
+        };
+        assert_eq!(s.to_string(), "Q: not needed (Q ≡ 0); inner loop: not run");
+        assert_eq!(
+            CertificateStatus::Cover { sdps: 24 }.to_string(),
+            "the cover: 24 SDPs (per cell, Q's bound and the inner loop's storage)"
+        );
+    }
 }

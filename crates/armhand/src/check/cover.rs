@@ -439,7 +439,7 @@ pub fn cover(
             .find_map(|t| cert::inner_loop_refusal(t, p.inner, p.region))
         {
             return Some(CellWork {
-                refusal: Some(r),
+                refusal: Some(r.to_string()),
                 upper: None,
                 bound_why_not: None,
                 inner: None,
@@ -459,8 +459,8 @@ pub fn cover(
             || cert::certify_inner_loop_watched(&ts, p.inner, p.region, watch),
         );
         // An SDP the budget stopped leaves the cell not done, not failed.
-        let stopped = |status: &str| status == "MaxTime";
-        if stopped(&inner.status) || q.as_ref().is_some_and(|g| stopped(&g.status)) {
+        let stopped = |s: super::lmi::SdpStatus| s == super::lmi::SdpStatus::MaxTime;
+        if stopped(inner.status) || q.as_ref().is_some_and(|g| stopped(g.status)) {
             return None;
         }
         let (upper, bound_why_not) = match &q {

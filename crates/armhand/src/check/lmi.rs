@@ -4,7 +4,8 @@
 //! An [`Sdp`] is `minimise cᵀx` subject to `F_l(x) = F_l0 + Σ_i x_i F_li ⪯ 0` for each LMI
 //! `l` and `x_i ≥ 0` for the listed variables. Clarabel solves `A x + s = b`, `s ∈ K`; the
 //! LMI is `s = svec(−F(x))` in the PSD triangle cone (upper triangle by columns, off-diagonal
-//! entries scaled by √2). An infeasible problem is a [`SolverStatus`], not an error.
+//! entries scaled by √2). An infeasible problem is a [`SolverStatus`], not an error; a
+//! certificate keeps it as an [`SdpStatus`] (the same variants, serializable).
 //!
 //! [`certify_gain`] is the bounded real lemma used by the arm's certificate: see its doc.
 
@@ -14,6 +15,62 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+/// Clarabel's [`SolverStatus`], mirrored variant for variant so that a certificate can be
+/// serialized: written (and shown) as the variant's name, `Solved`, `PrimalInfeasible`, ….
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum SdpStatus {
+    /// The solver has not run.
+    Unsolved,
+    /// A solution.
+    Solved,
+    /// Primal infeasible (the solution is a certificate of it).
+    PrimalInfeasible,
+    /// Dual infeasible (the solution is a certificate of it).
+    DualInfeasible,
+    /// A solution of reduced accuracy.
+    AlmostSolved,
+    /// Primal infeasible, to reduced accuracy.
+    AlmostPrimalInfeasible,
+    /// Dual infeasible, to reduced accuracy.
+    AlmostDualInfeasible,
+    /// The iteration limit was reached first.
+    MaxIterations,
+    /// The time limit was reached first (a budget stopped the solve).
+    MaxTime,
+    /// A numerical error.
+    NumericalError,
+    /// No progress.
+    InsufficientProgress,
+    /// Stopped by a callback.
+    CallbackTerminated,
+}
+
+impl From<SolverStatus> for SdpStatus {
+    fn from(s: SolverStatus) -> SdpStatus {
+        match s {
+            SolverStatus::Unsolved => SdpStatus::Unsolved,
+            SolverStatus::Solved => SdpStatus::Solved,
+            SolverStatus::PrimalInfeasible => SdpStatus::PrimalInfeasible,
+            SolverStatus::DualInfeasible => SdpStatus::DualInfeasible,
+            SolverStatus::AlmostSolved => SdpStatus::AlmostSolved,
+            SolverStatus::AlmostPrimalInfeasible => SdpStatus::AlmostPrimalInfeasible,
+            SolverStatus::AlmostDualInfeasible => SdpStatus::AlmostDualInfeasible,
+            SolverStatus::MaxIterations => SdpStatus::MaxIterations,
+            SolverStatus::MaxTime => SdpStatus::MaxTime,
+            SolverStatus::NumericalError => SdpStatus::NumericalError,
+            SolverStatus::InsufficientProgress => SdpStatus::InsufficientProgress,
+            SolverStatus::CallbackTerminated => SdpStatus::CallbackTerminated,
+        }
+    }
+}
+
+impl std::fmt::Display for SdpStatus {
+    /// The variant's name, as Clarabel's `Debug` writes it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(self, f)
+    }
+}
 
 /// `F(x) = f0 + Σ x_i f[i]`, symmetric, constrained `⪯ 0`.
 #[derive(Debug, Clone)]
@@ -235,9 +292,8 @@ pub struct Descriptor {
 /// The result of [`certify_gain`].
 #[derive(Debug, Clone)]
 pub struct GainCertificate {
-    /// Clarabel's status, as text (`Solved`, `PrimalInfeasible`, …), of the solve whose point
-    /// was verified (or of the last one).
-    pub status: String,
+    /// Clarabel's status of the solve whose point was verified (or of the last one).
+    pub status: SdpStatus,
     /// Interior-point iterations, all solves together.
     pub iterations: u32,
     /// The certified gain `γ`, only when the returned point passed the independent check.
@@ -731,7 +787,7 @@ pub fn certify_gain(d: &Descriptor) -> GainCertificate {
 /// it stops gives no certificate (status `MaxTime`), reported to `watch`.
 pub fn certify_gain_watched(d: &Descriptor, watch: &dyn CheckWatch) -> GainCertificate {
     let c = certify_gain_in(d, watch);
-    if c.status == format!("{:?}", SolverStatus::MaxTime) {
+    if c.status == SdpStatus::MaxTime {
         watch.stopped("an SDP of the certificate (no certificate: estimated)");
     }
     c
@@ -816,7 +872,7 @@ fn finish(f: FirstSolve, retry: bool, watch: &dyn CheckWatch) -> GainCertificate
     } = f;
     if !usable(&first) {
         return GainCertificate {
-            status: format!("{:?}", first.status),
+            status: first.status.into(),
             iterations: first.iterations,
             gamma: None,
             gamma_solver: None,
@@ -853,7 +909,7 @@ fn finish(f: FirstSolve, retry: bool, watch: &dyn CheckWatch) -> GainCertificate
         ..
     } = best;
     GainCertificate {
-        status: format!("{status:?}"),
+        status: status.into(),
         iterations,
         gamma: g2v.map(|g2v| g2v.sqrt() * c0),
         gamma_solver: Some(g2.sqrt() * c0),
@@ -867,6 +923,29 @@ fn finish(f: FirstSolve, retry: bool, watch: &dyn CheckWatch) -> GainCertificate
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_status_is_written_as_clarabels_name() {
+        use SolverStatus as C;
+        for c in [
+            C::Unsolved,
+            C::Solved,
+            C::PrimalInfeasible,
+            C::DualInfeasible,
+            C::AlmostSolved,
+            C::AlmostPrimalInfeasible,
+            C::AlmostDualInfeasible,
+            C::MaxIterations,
+            C::MaxTime,
+            C::NumericalError,
+            C::InsufficientProgress,
+            C::CallbackTerminated,
+        ] {
+            let s = SdpStatus::from(c);
+            assert_eq!(s.to_string(), format!("{c:?}"));
+            assert_eq!(serde_json::to_value(s).unwrap(), format!("{c:?}"));
+        }
+    }
 
     #[test]
     fn first_order_lag_has_its_dc_gain() {

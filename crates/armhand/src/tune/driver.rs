@@ -10,9 +10,12 @@
 //! point, so the whole sequence of evaluations is the same for any thread count, and a
 //! replayed prefix gives the same decisions as the original run.
 
-use super::problem::{Evaluation, TuneError, TuneProblem};
+use super::problem::{Evaluation, ObserverError, SolverError, SolverStage, TuneError, TuneProblem};
 use super::spec::SolverKind;
-use argmin::core::{CostFunction, IterState, PopulationState, Problem, Solver, State};
+use argmin::core::{
+    CostFunction, IterState, PopulationState, Problem, Solver, State, TerminationReason,
+    TerminationStatus,
+};
 use argmin::solver::neldermead::NelderMead;
 use argmin::solver::particleswarm::{Particle, ParticleSwarm};
 use rand::SeedableRng;
@@ -27,14 +30,15 @@ pub trait TuneObserver {
         None
     }
     /// Called once per evaluation, in index order; `replayed` when it came from
-    /// [`TuneObserver::recorded`].
-    fn evaluated(&mut self, e: &Evaluation, replayed: bool) -> Result<(), String>;
+    /// [`TuneObserver::recorded`]. An error stops the tune
+    /// ([`TuneError::Observer`], the error kept whole).
+    fn evaluated(&mut self, e: &Evaluation, replayed: bool) -> Result<(), ObserverError>;
 }
 
 /// An observer that watches nothing.
 pub struct Silent;
 impl TuneObserver for Silent {
-    fn evaluated(&mut self, _e: &Evaluation, _replayed: bool) -> Result<(), String> {
+    fn evaluated(&mut self, _e: &Evaluation, _replayed: bool) -> Result<(), ObserverError> {
         Ok(())
     }
 }
@@ -58,6 +62,25 @@ impl TuneStatus {
     }
 }
 
+/// Why a tune stopped.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum TuneStop {
+    /// The evaluation budget was spent.
+    Budget,
+    /// The solver stopped by itself, for argmin's reason.
+    Solver(TerminationReason),
+}
+
+impl std::fmt::Display for TuneStop {
+    /// `evaluation budget reached`, `the solver stopped: Solver converged`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TuneStop::Budget => f.write_str("evaluation budget reached"),
+            TuneStop::Solver(r) => write!(f, "the solver stopped: {r}"),
+        }
+    }
+}
+
 /// What a tune found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TuneResult {
@@ -69,7 +92,7 @@ pub struct TuneResult {
     /// Feasible or not.
     pub status: TuneStatus,
     /// Why the solver stopped.
-    pub stop: String,
+    pub stop: TuneStop,
     /// Evaluations taken from the observer's record.
     pub replayed: u64,
 }
@@ -207,28 +230,35 @@ impl CostFunction for Cost<'_, '_> {
     }
 }
 
-/// Steps `solver` from `state` until the budget is spent or the solver stops by itself.
+/// Steps `solver` (the declared `kind`) from `state` until the budget is spent or the solver
+/// stops by itself.
 fn drive<S, St>(
+    kind: SolverKind,
     mut solver: S,
     problem: &mut Problem<Cost<'_, '_>>,
     state: St,
-) -> Result<String, TuneError>
+) -> Result<TuneStop, TuneError>
 where
     S: for<'a, 'o> Solver<Cost<'a, 'o>, St>,
     St: State,
 {
-    let err = |e: argmin::core::Error| TuneError::Solver(e.to_string());
-    let (mut state, _) = solver.init(problem, state).map_err(err)?;
+    let err = |stage| {
+        move |e: argmin::core::Error| TuneError::Solver(SolverError::from_argmin(kind, stage, &e))
+    };
+    let (mut state, _) = solver
+        .init(problem, state)
+        .map_err(err(SolverStage::Init))?;
     loop {
         let cost = problem.problem.as_ref().expect("the problem is in place");
         if cost.exhausted() {
-            return Ok("evaluation budget reached".into());
+            return Ok(TuneStop::Budget);
         }
-        let status = solver.terminate(&state);
-        if status.terminated() {
-            return Ok(format!("the solver stopped: {status}"));
+        if let TerminationStatus::Terminated(reason) = solver.terminate(&state) {
+            return Ok(TuneStop::Solver(reason));
         }
-        let (next, _) = solver.next_iter(problem, state).map_err(err)?;
+        let (next, _) = solver
+            .next_iter(problem, state)
+            .map_err(err(SolverStage::Iterate))?;
         state = next;
     }
 }
@@ -261,6 +291,7 @@ pub fn tune(
             let swarm = ParticleSwarm::new((vec![0.0; d], vec![1.0; d]), spec.particles as usize)
                 .with_rng_generator(ChaCha8Rng::seed_from_u64(spec.seed));
             drive::<_, PopulationState<Particle<Vec<f64>, f64>, f64>>(
+                spec.solver,
                 swarm,
                 &mut argmin_problem,
                 PopulationState::new(),
@@ -280,8 +311,15 @@ pub fn tune(
             }
             let nm = NelderMead::new(simplex)
                 .with_sd_tolerance(1e-12)
-                .map_err(|e| TuneError::Solver(e.to_string()))?;
+                .map_err(|e| {
+                    TuneError::Solver(SolverError::from_argmin(
+                        spec.solver,
+                        SolverStage::Setup,
+                        &e,
+                    ))
+                })?;
             drive::<_, IterState<Vec<f64>, (), (), (), (), f64>>(
+                spec.solver,
                 nm,
                 &mut argmin_problem,
                 IterState::new(),
@@ -309,4 +347,18 @@ pub fn tune(
         stop,
         replayed: log.replayed,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stop_is_shown_as_before() {
+        assert_eq!(TuneStop::Budget.to_string(), "evaluation budget reached");
+        assert_eq!(
+            TuneStop::Solver(TerminationReason::SolverConverged).to_string(),
+            "the solver stopped: Solver converged"
+        );
+    }
 }

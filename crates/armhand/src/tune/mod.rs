@@ -22,8 +22,11 @@ mod problem;
 mod spec;
 pub mod validation;
 
-pub use driver::{best_of, tune, Silent, TuneObserver, TuneResult, TuneStatus};
-pub use problem::{branch_constraint, ConstraintValue, Evaluation, SetRun, TuneError, TuneProblem};
+pub use driver::{best_of, tune, Silent, TuneObserver, TuneResult, TuneStatus, TuneStop};
+pub use problem::{
+    branch_constraint, ConstraintValue, Evaluation, ObserverError, SetRun, SolverError,
+    SolverErrorKind, SolverStage, TuneError, TuneProblem,
+};
 pub use spec::{
     ConstraintSpec, DesignParameter, Metric, ObjectiveTerm, RequiredCondition, SolverKind,
     Statistic, StatisticKind, TuneSpec, MAX_BATCH_RUNS, MAX_EVALUATIONS, MAX_RUNS, MAX_SAMPLES,

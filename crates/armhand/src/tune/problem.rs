@@ -1,7 +1,7 @@
 //! The problem: a design point `x` in the box, evaluated on a fixed set of uncertainty
 //! samples through the sweep's runner in lanes ([`Sweep::run_block`]).
 
-use super::spec::{Metric, RequiredCondition, Statistic, TuneSpec};
+use super::spec::{Metric, RequiredCondition, SolverKind, Statistic, TuneSpec};
 use crate::check::{self, CheckSettings};
 use crate::scenario::{Scenario, ScenarioError, ScenarioSpec};
 use crate::sim::Metrics;
@@ -9,6 +9,7 @@ use crate::sweep::{OutcomeKind, SampleRow, Sweep, SweepError};
 use crate::uncertainty::{Method, ParamId};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a tune cannot start, or stopped.
@@ -33,12 +34,121 @@ pub enum TuneError {
         /// The point asked for.
         asked: String,
     },
-    /// The observer failed (for instance, writing a journal).
+    /// The observer failed (for instance, writing a journal): its own error, kept whole.
     #[error("{0}")]
-    Observer(String),
+    Observer(ObserverError),
     /// The solver reported an error.
     #[error("solver: {0}")]
-    Solver(String),
+    Solver(SolverError),
+}
+
+/// An observer's error ([`super::TuneObserver::evaluated`]), of the observer's own type:
+/// [`ObserverError::source_ref`] hands it back for a downcast. Shown as that error. Two are
+/// equal when they are the same error (one `Arc`).
+#[derive(Debug, Clone)]
+pub struct ObserverError(Arc<dyn std::error::Error + Send + Sync>);
+
+impl ObserverError {
+    /// Wraps the observer's error.
+    pub fn new(e: impl std::error::Error + Send + Sync + 'static) -> ObserverError {
+        ObserverError(Arc::new(e))
+    }
+    /// The observer's error (`downcast_ref` it to its type).
+    pub fn source_ref(&self) -> &(dyn std::error::Error + Send + Sync + 'static) {
+        &*self.0
+    }
+}
+
+impl std::fmt::Display for ObserverError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for ObserverError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&*self.0)
+    }
+}
+
+impl PartialEq for ObserverError {
+    fn eq(&self, other: &ObserverError) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+/// Where in the solver's run an error arose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverStage {
+    /// Building the solver from the tune's settings (Nelder–Mead's simplex, its tolerance).
+    Setup,
+    /// The solver's first step (`init`: the swarm, the simplex evaluated).
+    Init,
+    /// A later iteration.
+    Iterate,
+}
+
+/// The kind of argmin's error ([`argmin::core::ArgminError`], mirrored: argmin's is
+/// neither `Clone` nor `PartialEq`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverErrorKind {
+    /// A parameter the solver refuses.
+    InvalidParameter,
+    /// A function the solver does not implement.
+    NotImplemented,
+    /// Something used before it was initialised.
+    NotInitialized,
+    /// A condition the solver requires does not hold.
+    ConditionViolated,
+    /// A checkpoint was not found.
+    CheckpointNotFound,
+    /// A likely bug in argmin.
+    PotentialBug,
+    /// An error argmin deems impossible.
+    Impossible,
+    /// An error of another type (none of argmin's).
+    Other,
+}
+
+/// The solver's error: which solver, at which stage, of which kind, and argmin's message.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("{message}")]
+pub struct SolverError {
+    /// The declared solver.
+    pub solver: SolverKind,
+    /// Where it failed.
+    pub stage: SolverStage,
+    /// argmin's kind of error.
+    pub kind: SolverErrorKind,
+    /// argmin's message, as it shows it.
+    pub message: String,
+}
+
+impl SolverError {
+    /// argmin's error `e`, raised by `solver` at `stage`.
+    pub fn from_argmin(
+        solver: SolverKind,
+        stage: SolverStage,
+        e: &argmin::core::Error,
+    ) -> SolverError {
+        use argmin::core::ArgminError as A;
+        let kind = match e.downcast_ref::<A>() {
+            Some(A::InvalidParameter { .. }) => SolverErrorKind::InvalidParameter,
+            Some(A::NotImplemented { .. }) => SolverErrorKind::NotImplemented,
+            Some(A::NotInitialized { .. }) => SolverErrorKind::NotInitialized,
+            Some(A::ConditionViolated { .. }) => SolverErrorKind::ConditionViolated,
+            Some(A::CheckpointNotFound { .. }) => SolverErrorKind::CheckpointNotFound,
+            Some(A::PotentialBug { .. }) => SolverErrorKind::PotentialBug,
+            Some(A::ImpossibleError { .. }) => SolverErrorKind::Impossible,
+            Some(_) | None => SolverErrorKind::Other,
+        };
+        SolverError {
+            solver,
+            stage,
+            kind,
+            message: e.to_string(),
+        }
+    }
 }
 
 /// One constraint's value for one candidate.
@@ -515,5 +625,28 @@ pub fn branch_constraint(sc: &Scenario, i: usize) -> ConstraintValue {
         bound: c.bound.clone(),
         holds: c.holds,
         violation,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_argmin_error_keeps_its_kind_stage_and_message() {
+        let e: argmin::core::Error = argmin::core::ArgminError::InvalidParameter {
+            text: "`Nelder-Mead`: sd_tolerance must be >= 0.".into(),
+        }
+        .into();
+        let s = SolverError::from_argmin(SolverKind::NelderMead, SolverStage::Setup, &e);
+        assert_eq!(s.kind, SolverErrorKind::InvalidParameter);
+        assert_eq!(s.stage, SolverStage::Setup);
+        assert_eq!(s.solver, SolverKind::NelderMead);
+        // Shown as before: argmin's own message after `solver: `.
+        assert_eq!(TuneError::Solver(s).to_string(), format!("solver: {e}"));
+        let other = argmin::core::Error::msg("a cost that failed");
+        let s = SolverError::from_argmin(SolverKind::ParticleSwarm, SolverStage::Iterate, &other);
+        assert_eq!(s.kind, SolverErrorKind::Other);
+        assert_eq!(s.message, "a cost that failed");
     }
 }

@@ -2,6 +2,7 @@
 //! `armhand scenario` prints (shipped as `scenarios/paper.toml`) and Python's `to_toml`
 //! returns ([`commented_toml`]). Reading a file or standard input is the front end's.
 
+use armhand::scenario::fields::{self as doc, FieldDoc};
 use armhand::scenario::{ScenarioSpec, SineSpec};
 use armhand::uncertainty::Method;
 use std::fmt::{self, Write as _};
@@ -77,10 +78,18 @@ impl Section<'_> {
         let pad = 24usize.saturating_sub(line.chars().count()).max(2);
         let _ = writeln!(self.out, "{line}{:pad$}# {doc}", "");
     }
-    fn sine(&mut self, s: &SineSpec, unit: &str) {
-        self.field("bias", num(s.bias), unit);
-        self.field("amplitude", num(s.amplitude), unit);
-        self.field("frequency", num(s.frequency), "Hz");
+    /// A field of the table ([`doc::FIELDS`]): its name and its comment.
+    fn doc(&mut self, f: &FieldDoc, value: String) {
+        self.field(f.name(), value, &f.comment());
+    }
+    /// An optional field left out: commented out, with `example` as its value.
+    fn absent(&mut self, f: &FieldDoc, example: String) {
+        self.field(&format!("# {}", f.name()), example, &f.comment_absent());
+    }
+    fn sine(&mut self, s: &SineSpec, [bias, amplitude, frequency]: [&FieldDoc; 3]) {
+        self.doc(bias, num(s.bias));
+        self.doc(amplitude, num(s.amplitude));
+        self.doc(frequency, num(s.frequency));
     }
 }
 
@@ -95,40 +104,27 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
          # uncertainty set is declared for the fingers the file has.\n\n",
     );
     let mut w = Section { out: &mut out };
-    w.field("name", quote(&s.name), "a name for reports");
+    w.doc(&doc::NAME, quote(&s.name));
 
     w.out
         .push_str("\n# The two-link arm, M(θ) θ̈ + H(θ̇, θ) = τ + τ_d (paper eqs. 1-2).\n[arm]\n");
     let a = &s.arm;
-    w.field("l1", num(a.l1), "length of link 1, m (> 0)");
-    w.field("l2", num(a.l2), "length of link 2, m (> 0)");
-    w.field(
-        "z",
-        arr(&a.z),
-        "model Z1, Z2, Z3 (what the controller knows), kg·m²",
-    );
-    w.field(
-        "delta",
-        arr(&a.delta),
-        "true plant Z̃ = (1 + δ) Z per parameter; must stay physical",
-    );
-    w.field(
-        "kp",
-        num(a.kp),
-        "A1 proportional gain, both joints, N·m/rad",
-    );
-    w.field(
-        "kd",
-        num(a.kd),
-        "A1 derivative gain, both joints, N·m·s/rad",
-    );
-    w.field(
-        "ki",
-        num(a.ki),
-        "A1 integral gain, both joints, N·m/(rad·s)",
-    );
+    w.doc(&doc::ARM_L1, num(a.l1));
+    w.doc(&doc::ARM_L2, num(a.l2));
+    w.doc(&doc::ARM_Z, arr(&a.z));
+    w.doc(&doc::ARM_DELTA, arr(&a.delta));
+    w.doc(&doc::ARM_KP, num(a.kp));
+    w.doc(&doc::ARM_KD, num(a.kd));
+    w.doc(&doc::ARM_KI, num(a.ki));
     w.out.push_str("\n# Disturbance torque on both joints: bias + amplitude sin(2π frequency t).\n[arm.disturbance]\n");
-    w.sine(&a.disturbance, "N·m");
+    w.sine(
+        &a.disturbance,
+        [
+            &doc::ARM_DISTURBANCE_BIAS,
+            &doc::ARM_DISTURBANCE_AMPLITUDE,
+            &doc::ARM_DISTURBANCE_FREQUENCY,
+        ],
+    );
     w.out.push_str(
         "\n# The factorization `armhand check` analyses: the part A_in(y) = kp y + kd ẏ + ki ∫y of A1\n\
          # moved inside the plant (τ = u − A_in(θ)); the controller and the closed loop are the\n\
@@ -138,21 +134,9 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
          [arm.factorization]\n",
     );
     let f = &a.factorization;
-    w.field(
-        "kp",
-        num(f.kp),
-        "inner proportional gain, both joints, N·m/rad",
-    );
-    w.field(
-        "kd",
-        num(f.kd),
-        "inner derivative gain, both joints, N·m·s/rad",
-    );
-    w.field(
-        "ki",
-        num(f.ki),
-        "inner integral gain, both joints, N·m/(rad·s)",
-    );
+    w.doc(&doc::FACTORIZATION_KP, num(f.kp));
+    w.doc(&doc::FACTORIZATION_KD, num(f.kd));
+    w.doc(&doc::FACTORIZATION_KI, num(f.ki));
     w.out.push_str(
         "\n# The region on which `armhand check` certifies the inner loop: every trajectory it\n\
          # speaks of keeps θ2 in theta2, |θ̇_i| ≤ omega and |θ̈_i| ≤ alpha (proved by the bound for\n\
@@ -160,30 +144,22 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
          [arm.region]\n",
     );
     let r = &a.region;
-    w.field(
-        "theta2",
-        arr(&r.theta2),
-        "elbow angle range, rad, inside [0, π]",
-    );
-    w.field("omega", num(r.omega), "joint speed bound, rad/s (> 0)");
-    w.field(
-        "alpha",
-        num(r.alpha),
-        "joint acceleration bound, rad/s² (> 0)",
-    );
+    w.doc(&doc::REGION_THETA2, arr(&r.theta2));
+    w.doc(&doc::REGION_OMEGA, num(r.omega));
+    w.doc(&doc::REGION_ALPHA, num(r.alpha));
 
     let p = &s.path;
     w.out.push_str(
         "\n# Endpoint path y = scale (tanh(steepness (centre − x) + phase) + 1), x from x_start to\n\
          # x_end along the quintic time law s(t / t_move) = 10τ³ − 15τ⁴ + 6τ⁵.\n[path]\n",
     );
-    w.field("scale", num(p.scale), "m");
-    w.field("steepness", num(p.steepness), "1/m");
-    w.field("centre", num(p.centre), "m");
-    w.field("phase", num(p.phase), "dimensionless");
-    w.field("x_start", num(p.x_start), "m");
-    w.field("x_end", num(p.x_end), "m");
-    w.field("t_move", num(p.t_move), "duration of the motion, s (> 0)");
+    w.doc(&doc::PATH_SCALE, num(p.scale));
+    w.doc(&doc::PATH_STEEPNESS, num(p.steepness));
+    w.doc(&doc::PATH_CENTRE, num(p.centre));
+    w.doc(&doc::PATH_PHASE, num(p.phase));
+    w.doc(&doc::PATH_X_START, num(p.x_start));
+    w.doc(&doc::PATH_X_END, num(p.x_end));
+    w.doc(&doc::PATH_T_MOVE, num(p.t_move));
 
     let m = &s.simulation;
     w.out.push_str(
@@ -193,132 +169,82 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
          # arm is integrated by dopri5 (error-controlled, read on the grid by dense output) or\n\
          # rk4 (fixed step = step, the original integrator).\n[simulation]\n",
     );
-    w.field(
-        "step",
-        num(m.step),
-        "output grid h, s (> 0); also the RK4 step",
-    );
-    w.field("horizon", num(m.horizon), "s, a whole multiple of step");
-    w.field(
-        "settle_time",
-        num(m.settle_time),
-        "force errors are also summarised for t ≥ this, s",
-    );
+    w.doc(&doc::SIM_STEP, num(m.step));
+    w.doc(&doc::SIM_HORIZON, num(m.horizon));
+    w.doc(&doc::SIM_SETTLE_TIME, num(m.settle_time));
     match m.hand_period {
-        Some(v) => w.field("hand_period", num(v), "the hand's sample period, s"),
-        None => w.field(
-            "# hand_period",
-            num(m.step),
-            "the hand's sample period, s; absent: step",
-        ),
+        Some(v) => w.doc(&doc::SIM_HAND_PERIOD, num(v)),
+        None => w.absent(&doc::SIM_HAND_PERIOD, num(m.step)),
     }
     match m.arm_period {
-        Some(v) => w.field("arm_period", num(v), "digital arm law (zero-order hold), s"),
-        None => w.field(
-            "# arm_period",
-            num(0.002),
-            "digital arm law (zero-order hold), s; absent: continuous law",
-        ),
+        Some(v) => w.doc(&doc::SIM_ARM_PERIOD, num(v)),
+        None => w.absent(&doc::SIM_ARM_PERIOD, num(0.002)),
     }
-    w.field(
-        "method",
-        quote(m.method.name()),
-        "\"dopri5\" (error-controlled) or \"rk4\" (fixed step)",
-    );
-    w.field(
-        "rtol",
-        num(m.rtol),
-        "dopri5 relative tolerance (0 < rtol < 1)",
-    );
-    w.field("atol", num(m.atol), "dopri5 absolute tolerance (> 0)");
-    w.field("max_step", num(m.max_step), "dopri5 largest step, s (> 0)");
-    w.field(
-        "min_step",
-        num(m.min_step),
-        "dopri5 step floor, s: below it the run ends as an integrator failure",
-    );
-    w.field(
-        "max_rejections",
-        m.max_rejections.to_string(),
-        "dopri5 rejected steps in a row before an integrator failure (≥ 1)",
-    );
+    w.doc(&doc::SIM_METHOD, quote(m.method.name()));
+    w.doc(&doc::SIM_RTOL, num(m.rtol));
+    w.doc(&doc::SIM_ATOL, num(m.atol));
+    w.doc(&doc::SIM_MAX_STEP, num(m.max_step));
+    w.doc(&doc::SIM_MIN_STEP, num(m.min_step));
+    w.doc(&doc::SIM_MAX_REJECTIONS, m.max_rejections.to_string());
 
     let h = &s.hand;
     w.out
         .push_str("\n# The micro-hand's force loops (paper eqs. 5-20).\n[hand]\n");
-    w.field(
-        "beta",
-        num(h.beta),
-        "A2(y) = β y, dimensionless, ≠ 1 (the paper: 2 < β < 3)",
-    );
-    w.field(
-        "branch",
+    w.doc(&doc::HAND_BETA, num(h.beta));
+    w.doc(
+        &doc::HAND_BRANCH,
         quote(match h.branch {
             armhand::rcf::hand::BranchRule::Positive => "positive",
             armhand::rcf::hand::BranchRule::Negative => "negative",
             armhand::rcf::hand::BranchRule::SignOfError => "sign-of-error",
         }),
-        "operating branch: \"positive\", \"negative\" or \"sign-of-error\" (eq. 12 as printed)",
     );
     w.out.push_str("\n# Pressure disturbance at the actuator: bias + amplitude sin(2π frequency t).\n[hand.disturbance]\n");
-    w.sine(&h.disturbance, "kPa");
+    w.sine(
+        &h.disturbance,
+        [
+            &doc::HAND_DISTURBANCE_BIAS,
+            &doc::HAND_DISTURBANCE_AMPLITUDE,
+            &doc::HAND_DISTURBANCE_FREQUENCY,
+        ],
+    );
     let r = &h.reference;
     w.out.push_str(
         "\n# Force reference, every finger: preload + (peak − preload)(s((t − rise_start)/rise_time)\n\
          # − s((t − fall_start)/fall_time)), s the quintic clamped to [0, 1].\n[hand.reference]\n",
     );
-    w.field("preload", num(r.preload), "N");
-    w.field("peak", num(r.peak), "N");
-    w.field("rise_start", num(r.rise_start), "s");
-    w.field("rise_time", num(r.rise_time), "s (> 0)");
-    w.field("fall_start", num(r.fall_start), "s");
-    w.field("fall_time", num(r.fall_time), "s (> 0)");
+    w.doc(&doc::REFERENCE_PRELOAD, num(r.preload));
+    w.doc(&doc::REFERENCE_PEAK, num(r.peak));
+    w.doc(&doc::REFERENCE_RISE_START, num(r.rise_start));
+    w.doc(&doc::REFERENCE_RISE_TIME, num(r.rise_time));
+    w.doc(&doc::REFERENCE_FALL_START, num(r.fall_start));
+    w.doc(&doc::REFERENCE_FALL_TIME, num(r.fall_time));
     for f in &h.fingers {
         w.out.push_str("\n# A finger: force = a v, a = gains[0] for pressure v ≥ 0, gains[1] for v < 0 (eq. 5).\n[[hand.fingers]]\n");
-        w.field("name", quote(&f.name), "for tables and legends");
-        w.field("gains", arr(&f.gains), "model [a_1 > 0, a_2 < 0], N/kPa");
-        w.field(
-            "delta",
-            arr(&f.delta),
-            "true gains a + Δ, N/kPa; signs must stay",
-        );
+        w.doc(&doc::FINGER_NAME, quote(&f.name));
+        w.doc(&doc::FINGER_GAINS, arr(&f.gains));
+        w.doc(&doc::FINGER_DELTA, arr(&f.delta));
         if let Some(hy) = &f.hysteresis {
             w.out.push_str(
                 "# The true finger's hysteresis (the controller's model stays eq. 5): force =\n\
                  # a v + width_scale Σ weights[i] F_i[v], F_i the play (backlash) of half-width\n\
                  # thresholds[i] (docs/hysteresis.md).\n[hand.fingers.hysteresis]\n",
             );
-            w.field(
-                "thresholds",
-                arr(&hy.thresholds),
-                "kPa, ≥ 0, strictly ascending, at most 256",
-            );
-            w.field(
-                "weights",
-                arr(&hy.weights),
-                "N/kPa, one per threshold; the force must stay monotone",
-            );
+            w.doc(&doc::HYSTERESIS_THRESHOLDS, arr(&hy.thresholds));
+            w.doc(&doc::HYSTERESIS_WEIGHTS, arr(&hy.weights));
             if let Some(z) = &hy.initial {
-                w.field(
-                    "initial",
-                    arr(z),
-                    "the plays' outputs at t = 0, kPa, |initial[i]| ≤ thresholds[i]",
-                );
+                w.doc(&doc::HYSTERESIS_INITIAL, arr(z));
             }
-            w.field(
-                "width_scale",
-                num(hy.width_scale),
-                "scales the weights (the loop's width in force), ≥ 0",
-            );
+            w.doc(&doc::HYSTERESIS_WIDTH_SCALE, num(hy.width_scale));
         }
     }
 
     let l = &s.limits;
     w.out
         .push_str("\n# A run whose state passes these is reported as diverged.\n[limits]\n");
-    w.field("max_joint_speed", num(l.max_joint_speed), "|θ̇_i|, rad/s");
-    w.field("max_force", num(l.max_force), "|F_i|, N");
-    w.field("max_pressure", num(l.max_pressure), "|p_i|, kPa");
+    w.doc(&doc::LIMITS_MAX_JOINT_SPEED, num(l.max_joint_speed));
+    w.doc(&doc::LIMITS_MAX_FORCE, num(l.max_force));
+    w.doc(&doc::LIMITS_MAX_PRESSURE, num(l.max_pressure));
 
     let u = &s.uncertainty;
     w.out.push_str(
@@ -330,21 +256,16 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
          # arm.disturbance.bias/amplitude, hand.disturbance.bias/amplitude, arm.kp/kd/ki, hand.beta.\n\
          [uncertainty]\n",
     );
-    w.field(
-        "method",
+    w.doc(
+        &doc::UNCERTAINTY_METHOD,
         quote(match u.method {
             Method::MonteCarlo => "monte-carlo",
             Method::LatinHypercube => "latin-hypercube",
             Method::Corners => "corners",
             Method::Grid => "grid",
         }),
-        "sweep sampling: \"monte-carlo\", \"latin-hypercube\", \"corners\", \"grid\"",
     );
-    w.field(
-        "levels",
-        u.levels.to_string(),
-        "values per parameter for \"grid\" (≥ 2)",
-    );
+    w.doc(&doc::UNCERTAINTY_LEVELS, u.levels.to_string());
     w.out.push_str("parameters = [\n");
     for p in &u.parameters {
         let mut item = format!("  {{ name = {}", quote(&p.name));

@@ -38,19 +38,26 @@ pub fn quintic(tau: f64) -> (f64, f64, f64) {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TanhPath {
-    /// Height scale `a`, m.
+    /// Height scale `a`.
+    #[doc = crate::scenario::fields::field_doc!(PATH_SCALE)]
     pub scale: f64,
-    /// Steepness `k`, 1/m.
+    /// Steepness `k`.
+    #[doc = crate::scenario::fields::field_doc!(PATH_STEEPNESS)]
     pub steepness: f64,
-    /// Centre of the step `x_c`, m.
+    /// Centre of the step `x_c`.
+    #[doc = crate::scenario::fields::field_doc!(PATH_CENTRE)]
     pub centre: f64,
-    /// Phase `φ` inside the tanh, dimensionless.
+    /// Phase `φ` inside the tanh.
+    #[doc = crate::scenario::fields::field_doc!(PATH_PHASE)]
     pub phase: f64,
-    /// Start abscissa `x_0`, m.
+    /// Start abscissa `x_0`.
+    #[doc = crate::scenario::fields::field_doc!(PATH_X_START)]
     pub x_start: f64,
-    /// End abscissa `x_1`, m.
+    /// End abscissa `x_1`.
+    #[doc = crate::scenario::fields::field_doc!(PATH_X_END)]
     pub x_end: f64,
-    /// Duration of the motion `T_move`, s.
+    /// Duration of the motion `T_move`.
+    #[doc = crate::scenario::fields::field_doc!(PATH_T_MOVE)]
     pub t_move: f64,
 }
 

@@ -9,6 +9,8 @@
 //! reference), and fails before anything runs if the path leaves the workspace or passes a
 //! singular configuration.
 
+pub mod fields;
+
 use crate::arm::ArmParams;
 use crate::error::{FieldError, Inequality, PhysicalityError};
 use crate::finger::FingerGains;
@@ -61,21 +63,22 @@ impl SineSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ArmSpec {
-    /// Length of link 1, m.
+    #[doc = crate::scenario::fields::field_doc!(ARM_L1)]
     pub l1: f64,
-    /// Length of link 2, m.
+    #[doc = crate::scenario::fields::field_doc!(ARM_L2)]
     pub l2: f64,
-    /// Model structural parameters `(Z1, Z2, Z3)` (what the controller knows), kg·m².
+    #[doc = crate::scenario::fields::field_doc!(ARM_Z)]
     #[serde(deserialize_with = "exact::array")]
     pub z: [f64; 3],
-    /// Relative deviation `δ` of the true plant, `Z̃_i = (1 + δ_i) Z_i` (dimensionless).
+    /// Relative deviation of the true plant, `Z̃_i = (1 + δ_i) Z_i`.
+    #[doc = crate::scenario::fields::field_doc!(ARM_DELTA)]
     #[serde(deserialize_with = "exact::array")]
     pub delta: [f64; 3],
-    /// Proportional gain `Kp` of `A1`, both joints, N·m/rad.
+    #[doc = crate::scenario::fields::field_doc!(ARM_KP)]
     pub kp: f64,
-    /// Derivative gain `Kd` of `A1`, both joints, N·m·s/rad.
+    #[doc = crate::scenario::fields::field_doc!(ARM_KD)]
     pub kd: f64,
-    /// Integral gain `Ki` of `A1`, both joints, N·m/(rad·s).
+    #[doc = crate::scenario::fields::field_doc!(ARM_KI)]
     pub ki: f64,
     /// Disturbance torque `τ_d(t)` on both joints, N·m (frequency in Hz).
     pub disturbance: SineSpec,
@@ -98,11 +101,14 @@ pub struct ArmSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FactorizationSpec {
-    /// Inner proportional gain `Kp′`, both joints, N·m/rad.
+    /// `Kp′`.
+    #[doc = crate::scenario::fields::field_doc!(FACTORIZATION_KP)]
     pub kp: f64,
-    /// Inner derivative gain `Kd′`, both joints, N·m·s/rad.
+    /// `Kd′`.
+    #[doc = crate::scenario::fields::field_doc!(FACTORIZATION_KD)]
     pub kd: f64,
-    /// Inner integral gain `Ki′`, both joints, N·m/(rad·s).
+    /// `Ki′`.
+    #[doc = crate::scenario::fields::field_doc!(FACTORIZATION_KI)]
     pub ki: f64,
 }
 
@@ -122,12 +128,15 @@ impl Default for FactorizationSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RegionSpec {
-    /// Elbow angle range `[θ2_min, θ2_max]`, rad, inside `[0, π]`.
+    /// `[θ2_min, θ2_max]`.
+    #[doc = crate::scenario::fields::field_doc!(REGION_THETA2)]
     #[serde(deserialize_with = "exact::array")]
     pub theta2: [f64; 2],
-    /// Joint speed bound `ω̄`, rad/s.
+    /// `ω̄`.
+    #[doc = crate::scenario::fields::field_doc!(REGION_OMEGA)]
     pub omega: f64,
-    /// Joint acceleration bound `ᾱ`, rad/s².
+    /// `ᾱ`.
+    #[doc = crate::scenario::fields::field_doc!(REGION_ALPHA)]
     pub alpha: f64,
 }
 
@@ -198,31 +207,32 @@ impl IntegrationMethod {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationSpec {
-    /// Output grid `h` (and the RK4 step), s.
+    #[doc = crate::scenario::fields::field_doc!(SIM_STEP)]
     pub step: f64,
-    /// Horizon, s; a whole multiple of `step`.
+    #[doc = crate::scenario::fields::field_doc!(SIM_HORIZON)]
     pub horizon: f64,
-    /// Force errors are also summarised over `t ≥ settle_time`, s.
+    #[doc = crate::scenario::fields::field_doc!(SIM_SETTLE_TIME)]
     pub settle_time: f64,
-    /// The hand's sample period, s; a whole multiple of `step`. Absent: `step`.
+    /// A whole multiple of `step`.
+    #[doc = crate::scenario::fields::field_doc!(SIM_HAND_PERIOD)]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hand_period: Option<f64>,
-    /// The arm law's sample period (zero-order hold), s; a whole multiple of `step`.
-    /// Absent: the law is continuous, evaluated at every integrator stage.
+    /// A whole multiple of `step`; absent, the law is evaluated at every integrator stage.
+    #[doc = crate::scenario::fields::field_doc!(SIM_ARM_PERIOD)]
     #[serde(skip_serializing_if = "Option::is_none")]
     pub arm_period: Option<f64>,
-    /// The arm's integrator: `"dopri5"` or `"rk4"`.
+    #[doc = crate::scenario::fields::field_doc!(SIM_METHOD)]
     pub method: IntegrationMethod,
-    /// Relative tolerance of `dopri5` (dimensionless).
+    #[doc = crate::scenario::fields::field_doc!(SIM_RTOL)]
     pub rtol: f64,
-    /// Absolute tolerance of `dopri5` (rad, rad/s, rad·s).
+    /// In the state's units: rad, rad/s, rad·s.
+    #[doc = crate::scenario::fields::field_doc!(SIM_ATOL)]
     pub atol: f64,
-    /// Largest step of `dopri5`, s.
+    #[doc = crate::scenario::fields::field_doc!(SIM_MAX_STEP)]
     pub max_step: f64,
-    /// Smallest step of `dopri5`, s: a step the tolerance needs below it ends the run with
-    /// an integrator failure.
+    #[doc = crate::scenario::fields::field_doc!(SIM_MIN_STEP)]
     pub min_step: f64,
-    /// Rejected steps in a row after which `dopri5` gives up (an integrator failure).
+    #[doc = crate::scenario::fields::field_doc!(SIM_MAX_REJECTIONS)]
     pub max_rejections: u32,
 }
 
@@ -261,13 +271,14 @@ impl SimulationSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FingerSpec {
-    /// Name, for tables and legends.
+    #[doc = crate::scenario::fields::field_doc!(FINGER_NAME)]
     pub name: String,
-    /// Model gains `[a_1, a_2]` of eq. (5): positive branch (> 0) and negative branch
-    /// (< 0), N/kPa.
+    /// Eq. (5)'s positive and negative branch.
+    #[doc = crate::scenario::fields::field_doc!(FINGER_GAINS)]
     #[serde(deserialize_with = "exact::array")]
     pub gains: [f64; 2],
-    /// Deviation `[Δ_1, Δ_2]` of the true gains, `ã = a + Δ`, N/kPa.
+    /// `[Δ_1, Δ_2]`, `ã = a + Δ`.
+    #[doc = crate::scenario::fields::field_doc!(FINGER_DELTA)]
     #[serde(deserialize_with = "exact::array")]
     pub delta: [f64; 2],
     /// The true finger's hysteresis (`[hand.fingers.hysteresis]`): absent, the true finger
@@ -380,20 +391,21 @@ impl CompensationSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HysteresisSpec {
-    /// The plays' thresholds `r_i`, kPa: finite, `≥ 0`, strictly ascending; at most
-    /// [`crate::hysteresis::MAX_PLAYS`].
+    /// The plays' thresholds `r_i`, finite.
+    #[doc = crate::scenario::fields::field_doc!(HYSTERESIS_THRESHOLDS)]
     pub thresholds: Vec<f64>,
-    /// The plays' weights `w_i`, N/kPa, one per threshold; negative ones are allowed while
-    /// the force stays monotone in the pressure on the operating branch.
+    /// The plays' weights `w_i`; negative ones are allowed while the force stays monotone
+    /// in the pressure on the operating branch.
+    #[doc = crate::scenario::fields::field_doc!(HYSTERESIS_WEIGHTS)]
     pub weights: Vec<f64>,
-    /// The plays' outputs at `t = 0`, kPa (absent: the virgin state `0`): within each play's
-    /// band around the resting pressure 0, `|z_i| ≤ r_i`, and `|z_i − z_{i−1}| ≤ r_i −
-    /// r_{i−1}` (a state some pressure history reaches).
+    /// Absent: the virgin state `0`. Also `|z_i − z_{i−1}| ≤ r_i − r_{i−1}` (a state some
+    /// pressure history reaches).
+    #[doc = crate::scenario::fields::field_doc!(HYSTERESIS_INITIAL)]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub initial: Option<Vec<f64>>,
-    /// `ς`, dimensionless, `≥ 0`: scales the weights, so the loop's width in force (the gap
-    /// between the rising and falling branches at a pressure) scales with it; `0` removes
-    /// the hysteresis. Uncertain as `hand.fingers[i].hysteresis.width_scale`.
+    /// `ς`: the gap between the rising and falling branches at a pressure scales with it;
+    /// `0` removes the hysteresis. Uncertain as `hand.fingers[i].hysteresis.width_scale`.
+    #[doc = crate::scenario::fields::field_doc!(HYSTERESIS_WIDTH_SCALE)]
     #[serde(default = "one")]
     pub width_scale: f64,
 }
@@ -448,17 +460,23 @@ impl FingerSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ForceReferenceSpec {
-    /// Preload force `F0`, N.
+    /// Preload force `F0`.
+    #[doc = crate::scenario::fields::field_doc!(REFERENCE_PRELOAD)]
     pub preload: f64,
-    /// Grasp force `F1`, N.
+    /// Grasp force `F1`.
+    #[doc = crate::scenario::fields::field_doc!(REFERENCE_PEAK)]
     pub peak: f64,
-    /// Start of the rise, s.
+    /// Start of the rise.
+    #[doc = crate::scenario::fields::field_doc!(REFERENCE_RISE_START)]
     pub rise_start: f64,
-    /// Duration of the rise, s.
+    /// Duration of the rise.
+    #[doc = crate::scenario::fields::field_doc!(REFERENCE_RISE_TIME)]
     pub rise_time: f64,
-    /// Start of the fall, s.
+    /// Start of the fall.
+    #[doc = crate::scenario::fields::field_doc!(REFERENCE_FALL_START)]
     pub fall_start: f64,
-    /// Duration of the fall, s.
+    /// Duration of the fall.
+    #[doc = crate::scenario::fields::field_doc!(REFERENCE_FALL_TIME)]
     pub fall_time: f64,
 }
 
@@ -488,10 +506,11 @@ impl ForceReferenceSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HandSpec {
-    /// Design parameter `β` of `A2(y) = β y`, dimensionless, `≠ 1` (the paper: in (2, 3)).
+    /// Design parameter `β`.
+    #[doc = crate::scenario::fields::field_doc!(HAND_BETA)]
     pub beta: f64,
-    /// Operating branch of `B2⁻¹` and `R`: `"positive"`, `"negative"`, or `"sign-of-error"`
-    /// (eq. 12 as printed; ill-posed, reported as an outcome).
+    /// Of `B2⁻¹` and `R`; eq. 12 as printed is ill-posed, reported as an outcome.
+    #[doc = crate::scenario::fields::field_doc!(HAND_BRANCH)]
     pub branch: BranchRule,
     /// Pressure disturbance `u2d(t)` at the actuator, kPa (frequency in Hz).
     pub disturbance: SineSpec,
@@ -532,11 +551,14 @@ impl Default for HandSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LimitsSpec {
-    /// Largest joint speed `|θ̇_i|`, rad/s.
+    /// Largest joint speed.
+    #[doc = crate::scenario::fields::field_doc!(LIMITS_MAX_JOINT_SPEED)]
     pub max_joint_speed: f64,
-    /// Largest finger force `|F_i|`, N.
+    /// Largest finger force.
+    #[doc = crate::scenario::fields::field_doc!(LIMITS_MAX_FORCE)]
     pub max_force: f64,
-    /// Largest commanded pressure `|p_i|`, kPa.
+    /// Largest commanded pressure.
+    #[doc = crate::scenario::fields::field_doc!(LIMITS_MAX_PRESSURE)]
     pub max_pressure: f64,
 }
 
@@ -554,7 +576,7 @@ impl Default for LimitsSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScenarioSpec {
-    /// A name for reports.
+    #[doc = crate::scenario::fields::field_doc!(NAME)]
     pub name: String,
     /// The arm.
     pub arm: ArmSpec,

@@ -234,9 +234,9 @@ pub enum Method {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct UncertaintySpec {
-    /// How a sweep samples the set: `"monte-carlo"`, `"latin-hypercube"`, `"corners"`, `"grid"`.
+    #[doc = crate::scenario::fields::field_doc!(UNCERTAINTY_METHOD)]
     pub method: Method,
-    /// Values per parameter for `"grid"` (≥ 2).
+    #[doc = crate::scenario::fields::field_doc!(UNCERTAINTY_LEVELS)]
     pub levels: usize,
     /// The uncertain parameters.
     pub parameters: Vec<UncertainParameter>,

@@ -155,8 +155,8 @@ impl Cost<'_, '_> {
                 Some(e) => {
                     log.error = Some(TuneError::Replay {
                         index,
-                        recorded: format!("{:?}", e.x),
-                        asked: format!("{x:?}"),
+                        recorded: e.x,
+                        asked: x.clone(),
                     });
                     return vec![f64::INFINITY; xs.len()];
                 }

@@ -25,14 +25,14 @@ pub enum TuneError {
     #[error("{0}")]
     Sweep(#[from] SweepError),
     /// A recorded evaluation does not match the one the solver asks for.
-    #[error("recorded evaluation {index} was made at another design point ({recorded}) than the solver asks for now ({asked}): the journal belongs to another tune")]
+    #[error("recorded evaluation {index} was made at another design point ({recorded:?}) than the solver asks for now ({asked:?}): the journal belongs to another tune")]
     Replay {
         /// The evaluation's index.
         index: u64,
         /// The recorded point.
-        recorded: String,
+        recorded: Vec<f64>,
         /// The point asked for.
-        asked: String,
+        asked: Vec<f64>,
     },
     /// The observer failed (for instance, writing a journal): its own error, kept whole.
     #[error("{0}")]
@@ -631,6 +631,20 @@ pub fn branch_constraint(sc: &Scenario, i: usize) -> ConstraintValue {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_replay_mismatch_keeps_both_points() {
+        let e = TuneError::Replay {
+            index: 2,
+            recorded: vec![400.0, 2.5],
+            asked: vec![401.0, 2.5],
+        };
+        assert_eq!(
+            e.to_string(),
+            "recorded evaluation 2 was made at another design point ([400.0, 2.5]) than the \
+             solver asks for now ([401.0, 2.5]): the journal belongs to another tune"
+        );
+    }
 
     #[test]
     fn an_argmin_error_keeps_its_kind_stage_and_message() {

@@ -187,7 +187,7 @@ pub struct ValidationJson {
 
 /// `tune.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TuneJson<'a> {
+pub struct TuneJson {
     /// The best evaluation.
     pub best: EvaluationJson,
     /// Every evaluation, in order.
@@ -199,16 +199,16 @@ pub struct TuneJson<'a> {
     /// The result's status.
     pub status: &'static str,
     /// Why the solver stopped.
-    pub stop: &'a str,
+    pub stop: String,
     /// The settings.
     pub tune: SettingsJson,
     /// The validation.
     pub validation: ValidationJson,
 }
 
-impl<'a> TuneJson<'a> {
+impl TuneJson {
     /// The document of problem `p`'s result `r` and its validation `v`.
-    pub fn new(p: &TuneProblem, r: &'a TuneResult, v: &Validation) -> TuneJson<'a> {
+    pub fn new(p: &TuneProblem, r: &TuneResult, v: &Validation) -> TuneJson {
         let s = p.spec();
         TuneJson {
             best: EvaluationJson::new(p, r.best()),
@@ -220,7 +220,7 @@ impl<'a> TuneJson<'a> {
             files: FILES,
             start: EvaluationJson::new(p, &r.evaluations[0]),
             status: r.status.name(),
-            stop: &r.stop,
+            stop: r.stop.to_string(),
             tune: SettingsJson {
                 evaluations: s.evaluations,
                 objective: s

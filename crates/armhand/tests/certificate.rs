@@ -539,3 +539,61 @@ fn a_storage_per_cell_is_tighter_than_one_for_the_hull() {
     );
     assert!(per_cell <= whole * (1.0 + 1e-6), "{per_cell} > {whole}");
 }
+
+/// A storage that decays (`cert::certify_inner_loop_decaying`): at the scenario's δ the
+/// paper's inner loop (slowest frozen rate 5 /s) takes α = 2 /s (0.4 of it, at a gain of
+/// 0.0087 against 0.0046 without decay), its region proof holds and is sound against the
+/// simulated extent, and by forgetting the start's transient its largest deviation bound is
+/// less than half the non-decaying storage's (measured 2.1e-7 against 6.0e-7 rad).
+#[test]
+fn a_decaying_storage_forgets_the_start_and_stays_sound() {
+    use armhand::check::cert::{certify_inner_loop_decaying, slowest_rate};
+    use armhand::check::region::{extent, prove, prove_watched, Nominal};
+    use armhand::check::Unwatched;
+    use armhand::scenario::{Scenario, ScenarioSpec};
+    let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
+    let f = sc.arm_factorization();
+    let (model, truth) = (sc.arm_model(), sc.arm_truth());
+    let nominal = Nominal::of(&sc, &model, &f.inner);
+    let region = sc.spec().arm.region;
+    assert!((slowest_rate(&f.inner) - 5.0).abs() < 1e-12);
+    let plain = certify_inner_loop(&[truth], &f.inner, &region);
+    let (c, alpha) = certify_inner_loop_decaying(&[truth], &f.inner, &region, &Unwatched);
+    assert_eq!(alpha, 2.0);
+    let (g0, g) = (plain.gamma.unwrap(), c.gamma.unwrap());
+    assert!(g > g0 && g <= 2.0 * g0, "{g} {g0}");
+    let p0 = prove(&nominal, &[truth], &region, &plain.state_bound, 0);
+    let p = prove_watched(
+        &nominal,
+        &[truth],
+        &region,
+        &c.state_bound,
+        alpha,
+        0,
+        &Unwatched,
+    );
+    assert!(p0.holds && p.holds, "{p0:?} {p:?}");
+    assert!(
+        p.deviation < 0.5 * p0.deviation,
+        "{} {}",
+        p.deviation,
+        p0.deviation
+    );
+    let x = extent(&nominal, sc.tables(), &truth, &region).unwrap();
+    assert!(
+        x.theta2[0] >= p.theta2[0] && x.theta2[1] <= p.theta2[1],
+        "{x:?} {p:?}"
+    );
+    assert!(x.omega <= p.omega && x.alpha <= p.alpha, "{x:?} {p:?}");
+    // The same storage read as if it never forgot is the same bound or wider.
+    let q = prove_watched(
+        &nominal,
+        &[truth],
+        &region,
+        &c.state_bound,
+        0.0,
+        0,
+        &Unwatched,
+    );
+    assert!(q.deviation > p.deviation, "{} {}", q.deviation, p.deviation);
+}

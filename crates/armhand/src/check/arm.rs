@@ -849,6 +849,7 @@ fn certificates(sc: &Scenario, s: &CheckSettings, watch: &dyn super::CheckWatch)
             &cert_truths,
             &region,
             &c.state_bound,
+            0.0,
             region::MAX_HALVINGS,
             watch,
         )

@@ -315,6 +315,18 @@ pub fn certify_watched(
 /// the true inner loop's incremental stability (contraction) on the region, the obligation
 /// condition (4) rests on; its storage bounds the state pointwise ([`super::region`]).
 pub fn inner_loop_descriptor(truths: &[ArmParams], inner: &A1, region: &RegionSpec) -> Descriptor {
+    decaying_inner_loop_descriptor(truths, inner, region, 0.0)
+}
+
+/// [`inner_loop_descriptor`] with a storage that decays at rate `decay` = `α ≥ 0` (1/s): the
+/// lemma on `e^{αt}`-weighted signals (`σ = −α`), so that `V̇ ≤ −2αV + γ²|δf|² − |δθ|²` and the
+/// state bound holds with `E(t) = ∫₀ᵗ e^{−2α(t−s)} |δf(s)|² ds`.
+fn decaying_inner_loop_descriptor(
+    truths: &[ArmParams],
+    inner: &A1,
+    region: &RegionSpec,
+    decay: f64,
+) -> Descriptor {
     let with_integral = inner.ki.max() > 0.0;
     let n = if with_integral { 6 } else { 4 };
     let mut s = DMatrix::zeros(n, n);
@@ -379,7 +391,7 @@ pub fn inner_loop_descriptor(truths: &[ArmParams], inner: &A1, region: &RegionSp
         vertices,
         uncertain,
         nv: 2,
-        sigma: 0.0,
+        sigma: -decay,
         x_scale,
         a_scale: vec![w0 * w0; 2],
     }
@@ -402,6 +414,73 @@ pub fn certify_inner_loop_watched(
     watch: &dyn super::CheckWatch,
 ) -> GainCertificate {
     certify_gain_watched(&inner_loop_descriptor(truths, inner, region), watch)
+}
+
+/// The fractions of the inner loop's slowest rate ([`slowest_rate`]) tried as the decay rate of
+/// its storage, largest first ([`certify_inner_loop_decaying`]).
+pub const DECAY_FRACTIONS: [f64; 2] = [0.4, 0.2];
+
+/// How much larger than the non-decaying storage's gain a decaying one's may be and still be
+/// taken: near the start, where nothing has decayed yet, its bound is that much wider.
+pub const DECAY_GAIN_RATIO: f64 = 2.0;
+
+/// The slowest decay rate (1/s) of the inner loop's frozen linearisation in the limit of no
+/// inertia, per joint `Kd′ s² + Kp′ s + Ki′` (or `Kd′ s + Kp′` without an integral), the least
+/// `|Re s|` over the joints; 0 when a joint has no restoring gain.
+pub fn slowest_rate(inner: &A1) -> f64 {
+    (0..2)
+        .map(|j| {
+            let (kp, kd, ki) = (inner.kp[j], inner.kd[j], inner.ki[j]);
+            if kd <= 0.0 {
+                0.0
+            } else if ki > 0.0 {
+                let disc = kp * kp - 4.0 * kd * ki;
+                if disc < 0.0 {
+                    kp / (2.0 * kd)
+                } else {
+                    (kp - disc.sqrt()) / (2.0 * kd)
+                }
+            } else {
+                kp.max(0.0) / kd
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
+        .max(0.0)
+}
+
+/// The inner loop's storage for the region proof, with a decay rate where one pays: the
+/// non-decaying certificate, then the rates [`DECAY_FRACTIONS`] × [`slowest_rate`] largest
+/// first; the first that verifies with a gain at most [`DECAY_GAIN_RATIO`] times the
+/// non-decaying one's is taken (a storage that forgets the start's transient: on a cell of the
+/// paper's box 0.3 wide, with α = 1 /s, the region between its vertices closes in 8 cells
+/// instead of 71, 23 s instead of 74 s). Returns the certificate
+/// and its decay rate `α` (0: the non-decaying one, also when it alone verifies).
+pub fn certify_inner_loop_decaying(
+    truths: &[ArmParams],
+    inner: &A1,
+    region: &RegionSpec,
+    watch: &dyn super::CheckWatch,
+) -> (GainCertificate, f64) {
+    let plain = certify_inner_loop_watched(truths, inner, region, watch);
+    let Some(g0) = plain.gamma else {
+        return (plain, 0.0);
+    };
+    let rate = slowest_rate(inner);
+    for f in DECAY_FRACTIONS {
+        let alpha = f * rate;
+        if alpha <= 0.0 {
+            break;
+        }
+        let c = certify_gain_watched(
+            &decaying_inner_loop_descriptor(truths, inner, region, alpha),
+            watch,
+        );
+        if c.gamma.is_some_and(|g| g <= DECAY_GAIN_RATIO * g0) {
+            let iterations = plain.iterations + c.iterations;
+            return (GainCertificate { iterations, ..c }, alpha);
+        }
+    }
+    (plain, 0.0)
 }
 
 /// The three-way verdict on the arm's condition (4).

@@ -98,6 +98,9 @@ pub struct CoverCell {
     pub upper_bound: Option<f64>,
     /// The certified incremental gain of the true inner loop over the cell (rad/(N·m)).
     pub inner_gain: Option<f64>,
+    /// The decay rate `α` (1/s) of the inner loop's storage the region proof used
+    /// ([`cert::certify_inner_loop_decaying`]; 0: a storage that never forgets).
+    pub storage_decay: Option<f64>,
     /// The region proof's smallest relative margin (when it holds) and its cells.
     pub region_margin: Option<f64>,
     /// The region proof's cells (halvings where one piece does not close).
@@ -374,6 +377,7 @@ struct CellWork {
     upper: Option<f64>,
     bound_why_not: Option<String>,
     inner: Option<f64>,
+    decay: f64,
     proof: Option<RegionProof>,
 }
 
@@ -443,6 +447,7 @@ pub fn cover(
                 upper: None,
                 bound_why_not: None,
                 inner: None,
+                decay: 0.0,
                 proof: None,
             });
         }
@@ -450,13 +455,13 @@ pub fn cover(
             1 + !p.all_inner as u64,
             std::sync::atomic::Ordering::Relaxed,
         );
-        let (q, inner) = rayon::join(
+        let (q, (inner, decay)) = rayon::join(
             || {
                 (!p.all_inner).then(|| {
                     cert::certify_watched(p.model, &ts, p.a1, p.inner, p.region, p.sigma, watch)
                 })
             },
-            || cert::certify_inner_loop_watched(&ts, p.inner, p.region, watch),
+            || cert::certify_inner_loop_decaying(&ts, p.inner, p.region, watch),
         );
         // An SDP the budget stopped leaves the cell not done, not failed.
         let stopped = |s: super::lmi::SdpStatus| s == super::lmi::SdpStatus::MaxTime;
@@ -481,7 +486,10 @@ pub fn cover(
                 p.nominal,
                 &ts,
                 p.region,
-                &inner.state_bound,
+                region::Storage {
+                    bound: &inner.state_bound,
+                    decay,
+                },
                 region::MAX_HALVINGS,
                 watch,
                 &cache,
@@ -494,6 +502,7 @@ pub fn cover(
             upper,
             bound_why_not,
             inner: inner.gamma,
+            decay,
             proof,
         })
     };
@@ -562,6 +571,7 @@ pub fn cover(
             status: CellStatus::NotDone,
             upper_bound: None,
             inner_gain: None,
+            storage_decay: None,
             region_margin: None,
             region_cells: 0,
             margin: None,
@@ -570,6 +580,7 @@ pub fn cover(
         if let Some(w) = w {
             cell.upper_bound = w.upper;
             cell.inner_gain = w.inner;
+            cell.storage_decay = w.inner.map(|_| w.decay);
             if let Some(pr) = &w.proof {
                 cell.region_cells = pr.between.as_ref().map_or(pr.cells, |b| b.cells);
                 cell.region_margin = pr.holds.then_some(pr.margin);

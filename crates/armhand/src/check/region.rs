@@ -13,7 +13,9 @@
 //! `s = 1`; `∂x_s/∂s` solves the variational system certified for the inner loop
 //! ([`super::cert::inner_loop_descriptor`]) with the torque `δf = ρ`, from zero, as long as `θ_s`
 //! stays in the region, and its storage bounds it: `(cᵀ(x_1 − x̂))(t)² ≤ cᵀ W c · E(t)`,
-//! `E(t) = ∫₀ᵗ |ρ(s)|² ds`. Continuity closes the argument: if these bounds put
+//! `E(t) = ∫₀ᵗ e^{−2α(t−s)} |ρ(s)|² ds` with the storage's decay rate `α ≥ 0`
+//! (`V̇ ≤ −2αV + γ²|δf|² − |δθ|²`: the start's transient is forgotten at rate `2α`;
+//! [`super::cert::certify_inner_loop_decaying`]). Continuity closes the argument: if these bounds put
 //! every `θ_s` strictly inside the region at every `t ≤ T`, no `θ_s` can leave it first.
 //! The error of the integration is not assumed small: it is what `ρ` measures.
 //!
@@ -671,7 +673,8 @@ type Y6 = SVector<f64, 6>;
 /// ([`RegionProof::between`]; a simplex of arms is halved up to `halvings` times where the
 /// proof over a cell does not close, other hulls are taken whole). `bound`: the inner loop certificate's state bound
 /// ([`super::lmi::GainCertificate::state_bound`], states `δθ, δθ̇` and, when `Ki′ > 0`,
-/// `∫δθ`; the certificate has no exponential weight), written for the hull of `truths`.
+/// `∫δθ`; the certificate has no exponential weight: decay 0), written for the hull of
+/// `truths`; [`prove_watched`] takes a decaying storage.
 pub fn prove(
     nominal: &Nominal<'_>,
     truths: &[ArmParams],
@@ -679,7 +682,26 @@ pub fn prove(
     bound: &DMatrix<f64>,
     halvings: usize,
 ) -> RegionProof {
-    prove_watched(nominal, truths, region, bound, halvings, &super::Unwatched)
+    prove_watched(
+        nominal,
+        truths,
+        region,
+        bound,
+        0.0,
+        halvings,
+        &super::Unwatched,
+    )
+}
+
+/// The inner loop's storage as the region proof reads it: the state bound `W`
+/// ([`super::lmi::GainCertificate::state_bound`]) and its decay rate `α` (1/s; 0 for a storage
+/// that never forgets, [`super::cert::certify_inner_loop_decaying`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Storage<'a> {
+    /// `W`.
+    pub bound: &'a DMatrix<f64>,
+    /// `α`.
+    pub decay: f64,
 }
 
 /// What a cell the time budget cut says ([`prove_watched`]).
@@ -710,12 +732,14 @@ impl Cells<'_> {
 
 /// [`prove`] watched: the halving stops where the budget of `watch` is spent (each cell not
 /// begun then does not hold, with [`BUDGET_CUT`] as its reason, so the region is estimated,
-/// not certified), and each cell proved is reported as progress.
+/// not certified), and each cell proved is reported as progress. `bound` and `decay`: the
+/// inner loop's storage ([`Storage`]).
 pub fn prove_watched(
     nominal: &Nominal<'_>,
     truths: &[ArmParams],
     region: &RegionSpec,
     bound: &DMatrix<f64>,
+    decay: f64,
     halvings: usize,
     watch: &dyn super::CheckWatch,
 ) -> RegionProof {
@@ -723,7 +747,7 @@ pub fn prove_watched(
         nominal,
         truths,
         region,
-        bound,
+        Storage { bound, decay },
         halvings,
         watch,
         &RunCache::default(),
@@ -736,14 +760,14 @@ pub fn prove_cached(
     nominal: &Nominal<'_>,
     truths: &[ArmParams],
     region: &RegionSpec,
-    bound: &DMatrix<f64>,
+    storage: Storage<'_>,
     halvings: usize,
     watch: &dyn super::CheckWatch,
     cache: &RunCache,
 ) -> RegionProof {
     let mut proof = RegionProof::empty();
     let with_integral = nominal.inner.ki.max() > 0.0;
-    if bound.nrows() != if with_integral { 6 } else { 4 } || truths.is_empty() {
+    if storage.bound.nrows() != if with_integral { 6 } else { 4 } || truths.is_empty() {
         proof.why_not = Some("no verified storage of the inner loop".into());
         return proof;
     }
@@ -760,7 +784,7 @@ pub fn prove_cached(
     };
     for (truth, run) in truths.iter().zip(&runs) {
         match run.as_ref() {
-            Ok(nodes) => one_truth(nominal, truth, region, bound, nodes, sub, &mut proof),
+            Ok(nodes) => one_truth(nominal, truth, region, storage, nodes, sub, &mut proof),
             Err((t, why)) => fail(&mut proof, *t, why.to_string()),
         }
     }
@@ -771,9 +795,9 @@ pub fn prove_cached(
             done: std::sync::atomic::AtomicU64::new(0),
         };
         let hull = if affinely_independent(truths) {
-            cells(nominal, truths, cache, region, bound, halvings, &counter)
+            cells(nominal, truths, cache, region, storage, halvings, &counter)
         } else {
-            between_cell(nominal, truths, cache, region, bound)
+            between_cell(nominal, truths, cache, region, storage)
         };
         proof.holds &= hull.holds;
         proof.between = Some(Box::new(hull));
@@ -862,7 +886,7 @@ fn cells(
     truths: &[ArmParams],
     cache: &RunCache,
     region: &RegionSpec,
-    bound: &DMatrix<f64>,
+    storage: Storage<'_>,
     halvings: usize,
     counter: &Cells<'_>,
 ) -> RegionProof {
@@ -872,14 +896,14 @@ fn cells(
         cut.cells = 0;
         return cut;
     }
-    let whole = between_cell(nm, truths, cache, region, bound);
+    let whole = between_cell(nm, truths, cache, region, storage);
     counter.proved();
     if whole.holds || halvings == 0 {
         return whole;
     }
     let parts: Vec<RegionProof> = halve(truths)
         .par_iter()
-        .map(|c| cells(nm, c, cache, region, bound, halvings - 1, counter))
+        .map(|c| cells(nm, c, cache, region, storage, halvings - 1, counter))
         .collect();
     let mut out = RegionProof::empty();
     out.cells = 0;
@@ -910,7 +934,7 @@ fn between_cell(
     truths: &[ArmParams],
     cache: &RunCache,
     region: &RegionSpec,
-    bound: &DMatrix<f64>,
+    storage: Storage<'_>,
 ) -> RegionProof {
     let mut hull = RegionProof::empty();
     let sub = common_substeps(nm, truths, region);
@@ -929,7 +953,7 @@ fn between_cell(
         .map(|r| r.as_ref().as_ref())
         .collect::<Result<Vec<&Nodes>, _>>()
     {
-        Ok(held) => between_vertices(nm, truths, &held, region, bound, sub, &mut hull),
+        Ok(held) => between_vertices(nm, truths, &held, region, storage, sub, &mut hull),
         Err((t, why)) => fail(&mut hull, *t, format!("a vertex's run: {why}")),
     }
     hull.close(region);
@@ -1128,9 +1152,12 @@ fn sample(
 struct Gains {
     ain: [f64; 2],
     state: Vec<f64>,
+    /// The storage's decay rate `α` (1/s): its bound holds with `E(t) = ∫₀ᵗ e^{−2α(t−s)} |ρ|² ds`.
+    decay: f64,
 }
 
-fn gains(nm: &Nominal<'_>, bound: &DMatrix<f64>) -> Gains {
+fn gains(nm: &Nominal<'_>, storage: Storage<'_>) -> Gains {
+    let (bound, decay) = (storage.bound, storage.decay);
     let inner = nm.inner;
     let ain = std::array::from_fn(|j| {
         let mut c = DVector::zeros(bound.nrows());
@@ -1144,7 +1171,7 @@ fn gains(nm: &Nominal<'_>, bound: &DMatrix<f64>) -> Gains {
     let state = (0..bound.nrows())
         .map(|i| bound[(i, i)].max(0.0).sqrt())
         .collect();
-    Gains { ain, state }
+    Gains { ain, state, decay }
 }
 
 /// One step of the storage's bound: the residual `rho`'s energy over `len` seconds added to
@@ -1159,8 +1186,12 @@ fn storage_step(
     proof: &mut RegionProof,
 ) -> (f64, [f64; 2], [f64; 2]) {
     proof.residual = proof.residual.max(rho[0].mag()).max(rho[1].mag());
-    *energy += len * (rho[0].sq_sup() + rho[1].sq_sup());
-    let amp = energy.sqrt() * (1.0 + 1e-12);
+    // On the step, `E ≤ E(t_k) + ∫|ρ|²` (the kernel `e^{−2α(t−s)}` is at most 1); at its end
+    // the past has decayed: `E(t_{k+1}) ≤ e^{−2α len} E(t_k) + ∫|ρ|²` (the exponential rounded
+    // up by a relative 1e-12, far above its error).
+    let add = len * (rho[0].sq_sup() + rho[1].sq_sup());
+    let amp = (*energy + add).sqrt() * (1.0 + 1e-12);
+    *energy = *energy * ((-2.0 * g.decay * len).exp() * (1.0 + 1e-12)).min(1.0) + add;
     let dev = [g.state[0] * amp, g.state[1] * amp];
     let ddev = [g.state[2] * amp, g.state[3] * amp];
     proof.deviation = proof.deviation.max(dev[0]).max(dev[1]);
@@ -1234,7 +1265,7 @@ fn one_truth(
     nm: &Nominal<'_>,
     truth: &ArmParams,
     region: &RegionSpec,
-    bound: &DMatrix<f64>,
+    storage: Storage<'_>,
     nodes: &Nodes,
     sub: usize,
     proof: &mut RegionProof,
@@ -1243,7 +1274,7 @@ fn one_truth(
     let n = nodes.len() - 1;
     let zt = truth.z.map(Iv::pt);
     let mut energy = 0.0;
-    let g = gains(nm, bound);
+    let g = gains(nm, storage);
     for k in 0..n {
         // Five samples of the interpolant, the reference, the residual.
         let mut smp = [[0.0; 5]; 14];
@@ -1338,13 +1369,13 @@ fn between_vertices(
     truths: &[ArmParams],
     runs: &[&Nodes],
     region: &RegionSpec,
-    bound: &DMatrix<f64>,
+    storage: Storage<'_>,
     sub: usize,
     proof: &mut RegionProof,
 ) {
     let h = nm.step / sub as f64;
     let n = runs[0].len() - 1;
-    let g = gains(nm, bound);
+    let g = gains(nm, storage);
     let zbox: [Iv; 3] = std::array::from_fn(|i| Iv::span(truths.iter().map(|t| t.z[i])));
     let z2 = zbox[1];
     let mut energy = 0.0;

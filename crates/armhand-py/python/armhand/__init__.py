@@ -329,7 +329,7 @@ def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pa
     its figure, bound and verdict —, ``arm_certificate``: the arm's condition (4) with its
     lower bound, certified upper bound and what it covers; with ``certify_box`` on a δ box of
     three dimensions, ``arm_certificate["cover"]``: the cover of the box's physical part —
-    ``cells`` (each with ``vertices``, ``share``, ``status``, ``upper_bound``, ``inner_gain``,
+    ``cells`` (each with ``vertices``, ``share``, ``status``, ``upper_bound``, ``inner_gain``, ``storage_decay``,
     ``region_margin``, ``margin``, ``why_not``) and the shares ``certified_share``,
     ``failed_share``, ``not_done_share``, ``gap_share``, ``singular_share`` (docs/check.md);
     ``hysteresis``, only when a finger is

@@ -31,7 +31,8 @@ use armhand::sweep::{
 };
 use armhand_formats::journal::{check_row, checked_row, Journal};
 use armhand_formats::samples::SampleColumns;
-use serde_json::{json, Value};
+use armhand_formats::sweep_json::SweepSummaryJson;
+use serde_json::Value;
 use std::fmt::Write as _;
 use std::fs;
 use std::io::{BufRead, BufReader, BufWriter, Read as _, Seek, SeekFrom, Write};
@@ -632,48 +633,6 @@ pub fn rerun_command(out: &Path) -> String {
     format!("armhand run {toml} --out {dir}")
 }
 
-fn quantiles_json(q: Option<armhand::sweep::Quantiles>) -> Value {
-    q.map_or(Value::Null, |q| {
-        serde_json::to_value(q).expect("serializes")
-    })
-}
-
-/// A JSON number, or `null` for a non-finite value (JSON has none).
-fn jnum(v: f64) -> Value {
-    serde_json::Number::from_f64(v).map_or(Value::Null, Value::Number)
-}
-
-fn row_json(sweep: &Sweep, row: &SampleRow) -> Value {
-    let params: Vec<Value> = sweep
-        .parameter_names()
-        .into_iter()
-        .zip(&row.values)
-        .map(|(name, &v)| json!({ "name": name, "value": jnum(v) }))
-        .collect();
-    let metrics = row.metrics.as_ref().map_or(Value::Null, |m| {
-        json!({
-            "endpoint_error_max_m": jnum(m.endpoint_error_max),
-            "endpoint_error_rms_m": jnum(m.endpoint_error_rms),
-            "endpoint_error_final_m": jnum(m.endpoint_error_final),
-            "force_error_max_n": jnum(m.force_error_max),
-            "force_error_max_settled_n": m.force_error_max_settled.map_or(Value::Null, jnum),
-            "finger_force_error_max_settled_n":
-                m.finger_force_error_max_settled.iter().map(|&v| jnum(v)).collect::<Vec<_>>(),
-            "torque_peak_nm": [jnum(m.torque_peak[0]), jnum(m.torque_peak[1])],
-        })
-    });
-    json!({
-        "sample": row.index,
-        "parameters": params,
-        "outcome": {
-            "kind": row.kind.name(),
-            "t_s": row.t.map_or(Value::Null, jnum),
-            "detail": row.detail,
-        },
-        "metrics": metrics,
-    })
-}
-
 /// `summary.json` of a sweep or shard.
 fn summary_json(
     sweep: &Sweep,
@@ -682,66 +641,15 @@ fn summary_json(
     report: &SweepReport,
     files: &[&str],
 ) -> String {
-    let spec = sweep.base().spec();
-    let mut counts = serde_json::Map::new();
-    counts.insert("total".into(), json!(report.total));
-    for (k, c) in &report.counts {
-        counts.insert(k.name().into(), json!(c));
-    }
-    let (failed, skipped) = (report.failed(), report.skipped());
-    counts.insert("failed".into(), json!(failed));
-    counts.insert("unresolved".into(), json!(report.unresolved()));
-    counts.insert("skipped".into(), json!(skipped));
-    let worst = report.worst().map_or(Value::Null, |w| {
-        let mut v = row_json(sweep, w);
-        let why = if w.kind.is_failure() {
-            "the first run (lowest index) that did not complete"
-        } else {
-            "the completed sample with the largest endpoint error (no run failed)"
-        };
-        v["why"] = json!(why);
-        v["scenario_file"] = json!("worst.toml");
-        v["command"] = json!(rerun_command(Path::new("")));
-        v["command_dir"] = json!("the folder of this summary.json");
-        v
-    });
-    let extreme = |r: &Option<SampleRow>| r.as_ref().map_or(Value::Null, |r| row_json(sweep, r));
-    let shard_json = if shard.is_whole() {
-        Value::Null
-    } else {
-        json!({ "k": shard.k, "n": shard.n, "first": range.start, "end": range.end })
-    };
-    let s = json!({
-        "program": summary::PROGRAM,
-        "sweep": {
-            "hash": format!("{:016x}", sweep.hash()),
-            "method": sweep.method_name(),
-            "samples": sweep.len(),
-            "seed": sweep.seed(),
-            "levels": spec.uncertainty.levels,
-            "parameters": sweep.parameter_names(),
-            "shard": shard_json,
-        },
-        "counts": counts,
-        "quantiles": {
-            "over": "completed samples",
-            "rule": "nearest rank: the smallest value with at least the fraction q of the values at or below it",
-            "endpoint_error_max_m": quantiles_json(report.endpoint_error_max),
-            "endpoint_error_rms_m": quantiles_json(report.endpoint_error_rms),
-            "force_error_max_n": quantiles_json(report.force_error_max),
-            "force_error_max_settled_n": quantiles_json(report.force_error_max_settled),
-        },
-        "worst": worst,
-        "first_failure": extreme(&report.first_failure),
-        "worst_failure": extreme(&report.worst_failure),
-        "largest_endpoint_error": extreme(&report.worst_endpoint),
-        "largest_force_error_settled": extreme(&report.worst_force),
-        "files": files,
-        "scenario": spec,
-    });
-    let mut text = serde_json::to_string_pretty(&s).expect("summary serializes");
-    text.push('\n');
-    text
+    SweepSummaryJson::new(
+        sweep,
+        shard,
+        range,
+        report,
+        files,
+        rerun_command(Path::new("")),
+    )
+    .text()
 }
 
 /// The lines printed after a sweep or merge.

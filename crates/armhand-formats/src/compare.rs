@@ -328,79 +328,79 @@ pub fn table(rows: &[Row]) -> Table {
 }
 
 #[derive(Serialize)]
-struct RowJson<'a> {
-    controller: &'static str,
+pub struct RowJson<'a> {
+    pub controller: &'static str,
     #[serde(rename = "loop")]
-    part: &'static str,
-    label: &'static str,
-    law: &'static str,
-    pressure_disturbance: bool,
-    outcome: OutcomeJson<'a>,
+    pub part: &'static str,
+    pub label: &'static str,
+    pub law: &'static str,
+    pub pressure_disturbance: bool,
+    pub outcome: OutcomeJson<'a>,
     #[serde(flatten)]
-    figures: Figures,
+    pub figures: Figures,
 }
 
 #[derive(Serialize)]
-struct PiFingerJson<'a> {
-    name: &'a str,
-    model_gain_n_per_kpa: f64,
-    kp_kpa_per_n: f64,
-    ki_kpa_per_n_s: f64,
-    model_poles: [f64; 2],
+pub struct PiFingerJson<'a> {
+    pub name: &'a str,
+    pub model_gain_n_per_kpa: f64,
+    pub kp_kpa_per_n: f64,
+    pub ki_kpa_per_n_s: f64,
+    pub model_poles: [f64; 2],
 }
 
 #[derive(Serialize)]
-struct PiJson<'a> {
-    rule: &'static str,
-    branch: &'static str,
-    lambda_s: f64,
-    fingers: Vec<PiFingerJson<'a>>,
+pub struct PiJson<'a> {
+    pub rule: &'static str,
+    pub branch: &'static str,
+    pub lambda_s: f64,
+    pub fingers: Vec<PiFingerJson<'a>>,
 }
 
 #[derive(Serialize)]
-struct ArmGainsJson {
-    kp: f64,
-    kd: f64,
-    ki: f64,
-    units: &'static str,
+pub struct ArmGainsJson {
+    pub kp: f64,
+    pub kd: f64,
+    pub ki: f64,
+    pub units: &'static str,
 }
 
 #[derive(Serialize)]
-struct CompareJson<'a> {
-    program: Program,
-    rows_are: &'static str,
-    samples: usize,
-    step_s: f64,
-    settle_time_s: f64,
-    arm_gains: ArmGainsJson,
-    pi: PiJson<'a>,
-    rows: Vec<RowJson<'a>>,
+pub struct CompareJson<'a> {
+    pub program: Program,
+    pub rows_are: &'static str,
+    pub samples: usize,
+    pub step_s: f64,
+    pub settle_time_s: f64,
+    pub arm_gains: ArmGainsJson,
+    pub pi: PiJson<'a>,
+    pub rows: Vec<RowJson<'a>>,
     /// The hysteretic hand's rows ([`armhand::compare::compensation_rows`]); absent without hysteresis.
     #[serde(skip_serializing_if = "Option::is_none")]
-    compensation: Option<CompensationJson<'a>>,
-    files: Vec<&'a str>,
-    scenario: &'a armhand::scenario::ScenarioSpec,
+    pub compensation: Option<CompensationJson<'a>>,
+    pub files: Vec<&'a str>,
+    pub scenario: &'a armhand::scenario::ScenarioSpec,
 }
 
 /// `compare.json`'s `compensation`: how the rows are made, and the rows.
 #[derive(Serialize)]
-struct CompensationJson<'a> {
-    rows_are: &'static str,
-    rows: Vec<CompensationRowJson<'a>>,
+pub struct CompensationJson<'a> {
+    pub rows_are: &'static str,
+    pub rows: Vec<CompensationRowJson<'a>>,
 }
 
 /// One row of the hysteretic hand's comparison.
 #[derive(Serialize)]
-struct CompensationRowJson<'a> {
-    case: &'static str,
-    label: &'static str,
+pub struct CompensationRowJson<'a> {
+    pub case: &'static str,
+    pub label: &'static str,
     /// The model's width scale as a multiple of the true one; null without compensator.
-    model_width_factor: Option<f64>,
+    pub model_width_factor: Option<f64>,
     /// The case's scenario refused (a field error's text), else null.
-    rejected: Option<String>,
-    outcome: Option<OutcomeJson<'a>>,
+    pub rejected: Option<String>,
+    pub outcome: Option<OutcomeJson<'a>>,
     #[serde(flatten)]
-    figures: Option<Figures>,
+    pub figures: Option<Figures>,
 }
 
 /// How the compensation rows are defined, for the JSON and the terminal.
@@ -481,47 +481,64 @@ fn arm_gains(sc: &Scenario) -> ArmGainsJson {
 /// files, the scenario. Never NaN or infinity: figures a run did not reach are `null`.
 /// (`files` is the list the command writes, [`OUTPUTS`].)
 pub fn json(sc: &Scenario, rows: &[Row], comp: &[CompensationRow], files: &[&str]) -> String {
-    let spec = sc.spec();
-    let s = CompareJson {
-        program: PROGRAM,
-        rows_are: ROWS_ARE,
-        samples: sc.samples(),
-        step_s: sc.step(),
-        settle_time_s: spec.simulation.settle_time,
-        arm_gains: arm_gains(sc),
-        pi: pi_json(sc),
-        rows: rows
-            .iter()
-            .map(|r| RowJson {
-                controller: r.controller.name(),
-                part: r.controller.part().name(),
-                label: r.controller.label(),
-                law: law(r.controller),
-                pressure_disturbance: !r.controller.undisturbed(),
-                outcome: OutcomeJson::new(&r.outcome),
-                figures: r.figures,
-            })
-            .collect(),
-        compensation: (!comp.is_empty()).then(|| CompensationJson {
-            rows_are: COMPENSATION_ROWS_ARE,
-            rows: comp
+    CompareJson::new(sc, rows, comp, files).text()
+}
+
+impl<'a> CompareJson<'a> {
+    /// The document of scenario `sc`'s rows `rows` and compensation rows `comp` (empty
+    /// without hysteresis), naming `files`.
+    pub fn new(
+        sc: &'a Scenario,
+        rows: &'a [Row],
+        comp: &'a [CompensationRow],
+        files: &[&'a str],
+    ) -> CompareJson<'a> {
+        let spec = sc.spec();
+        CompareJson {
+            program: PROGRAM,
+            rows_are: ROWS_ARE,
+            samples: sc.samples(),
+            step_s: sc.step(),
+            settle_time_s: spec.simulation.settle_time,
+            arm_gains: arm_gains(sc),
+            pi: pi_json(sc),
+            rows: rows
                 .iter()
-                .map(|c| CompensationRowJson {
-                    case: c.name,
-                    label: c.label,
-                    model_width_factor: c.model_width_factor,
-                    rejected: c.row.as_ref().err().map(|e| e.to_string()),
-                    outcome: c.row.as_ref().ok().map(|r| OutcomeJson::new(&r.outcome)),
-                    figures: c.row.as_ref().ok().map(|r| r.figures),
+                .map(|r| RowJson {
+                    controller: r.controller.name(),
+                    part: r.controller.part().name(),
+                    label: r.controller.label(),
+                    law: law(r.controller),
+                    pressure_disturbance: !r.controller.undisturbed(),
+                    outcome: OutcomeJson::new(&r.outcome),
+                    figures: r.figures,
                 })
                 .collect(),
-        }),
-        files: files.to_vec(),
-        scenario: spec,
-    };
-    let mut text = serde_json::to_string_pretty(&s).expect("the comparison serializes");
-    text.push('\n');
-    text
+            compensation: (!comp.is_empty()).then(|| CompensationJson {
+                rows_are: COMPENSATION_ROWS_ARE,
+                rows: comp
+                    .iter()
+                    .map(|c| CompensationRowJson {
+                        case: c.name,
+                        label: c.label,
+                        model_width_factor: c.model_width_factor,
+                        rejected: c.row.as_ref().err().map(|e| e.to_string()),
+                        outcome: c.row.as_ref().ok().map(|r| OutcomeJson::new(&r.outcome)),
+                        figures: c.row.as_ref().ok().map(|r| r.figures),
+                    })
+                    .collect(),
+            }),
+            files: files.to_vec(),
+            scenario: spec,
+        }
+    }
+
+    /// The file's text: pretty-printed, with a final line break.
+    pub fn text(&self) -> String {
+        let mut text = serde_json::to_string_pretty(self).expect("the comparison serializes");
+        text.push('\n');
+        text
+    }
 }
 
 /// A statistic of a sweep row's figure over the completed samples.
@@ -748,102 +765,114 @@ pub fn samples_table(sweep: &Sweep, samples: &[SweepSample]) -> Table {
 }
 
 #[derive(Serialize)]
-struct QuantilesJson {
-    figure: String,
-    unit: &'static str,
-    over: &'static str,
+pub struct QuantilesJson {
+    pub figure: String,
+    pub unit: &'static str,
+    pub over: &'static str,
     #[serde(flatten)]
-    quantiles: Quantiles,
+    pub quantiles: Quantiles,
 }
 
 #[derive(Serialize)]
-struct SweepRowJson {
-    controller: &'static str,
+pub struct SweepRowJson {
+    pub controller: &'static str,
     #[serde(rename = "loop")]
-    part: &'static str,
-    label: &'static str,
-    law: &'static str,
-    pressure_disturbance: bool,
-    counts: BTreeMap<&'static str, u64>,
-    error_max: Option<QuantilesJson>,
-    error_rms: Option<QuantilesJson>,
+    pub part: &'static str,
+    pub label: &'static str,
+    pub law: &'static str,
+    pub pressure_disturbance: bool,
+    pub counts: BTreeMap<&'static str, u64>,
+    pub error_max: Option<QuantilesJson>,
+    pub error_rms: Option<QuantilesJson>,
 }
 
 #[derive(Serialize)]
-struct SweepJson {
-    hash: String,
-    method: &'static str,
-    samples: u64,
-    seed: u64,
-    levels: usize,
-    parameters: Vec<String>,
+pub struct SweepJson {
+    pub hash: String,
+    pub method: &'static str,
+    pub samples: u64,
+    pub seed: u64,
+    pub levels: usize,
+    pub parameters: Vec<String>,
 }
 
 #[derive(Serialize)]
-struct CompareSweepJson<'a> {
-    program: Program,
-    rows_are: &'static str,
-    sweep: SweepJson,
-    quantiles: &'static str,
-    arm_gains: ArmGainsJson,
-    pi: PiJson<'a>,
-    rows: Vec<SweepRowJson>,
-    files: Vec<&'a str>,
-    scenario: &'a armhand::scenario::ScenarioSpec,
+pub struct CompareSweepJson<'a> {
+    pub program: Program,
+    pub rows_are: &'static str,
+    pub sweep: SweepJson,
+    pub quantiles: &'static str,
+    pub arm_gains: ArmGainsJson,
+    pub pi: PiJson<'a>,
+    pub rows: Vec<SweepRowJson>,
+    pub files: Vec<&'a str>,
+    pub scenario: &'a armhand::scenario::ScenarioSpec,
 }
 
 /// `compare.json` over a sweep: the sweep, the rows' counts and quantiles, the gains, the
 /// PI's tuning, the files (`files`, [`SWEEP_OUTPUTS`] with the table's format), the scenario.
 pub fn sweep_json(sweep: &Sweep, rows: &[SweepRow], files: &[&str]) -> String {
-    let sc = sweep.base();
-    let spec = sc.spec();
-    let settle = spec.simulation.settle_time;
-    let s = CompareSweepJson {
-        program: PROGRAM,
-        rows_are: ROWS_ARE,
-        sweep: SweepJson {
-            hash: format!("{:016x}", sweep.hash()),
-            method: sweep.method_name(),
-            samples: sweep.len(),
-            seed: sweep.seed(),
-            levels: spec.uncertainty.levels,
-            parameters: sweep.parameter_names(),
-        },
-        quantiles: "over the completed samples, nearest rank: the smallest value with at least \
+    CompareSweepJson::new(sweep, rows, files).text()
+}
+
+impl<'a> CompareSweepJson<'a> {
+    /// The document of `sweep`'s rows `rows`, naming `files`.
+    pub fn new(sweep: &'a Sweep, rows: &[SweepRow], files: &[&'a str]) -> CompareSweepJson<'a> {
+        let sc = sweep.base();
+        let spec = sc.spec();
+        let settle = spec.simulation.settle_time;
+        CompareSweepJson {
+            program: PROGRAM,
+            rows_are: ROWS_ARE,
+            sweep: SweepJson {
+                hash: format!("{:016x}", sweep.hash()),
+                method: sweep.method_name(),
+                samples: sweep.len(),
+                seed: sweep.seed(),
+                levels: spec.uncertainty.levels,
+                parameters: sweep.parameter_names(),
+            },
+            quantiles:
+                "over the completed samples, nearest rank: the smallest value with at least \
 the fraction q of the values at or below it",
-        arm_gains: arm_gains(sc),
-        pi: pi_json(sc),
-        rows: rows
-            .iter()
-            .map(|r| {
-                let part = r.controller.part();
-                let (max_name, rms_name, unit) = headline_names(part, settle);
-                let q = |q: &Option<Quantiles>, figure: String| {
-                    q.map(|quantiles| QuantilesJson {
-                        figure,
-                        unit,
-                        over: "completed samples",
-                        quantiles,
-                    })
-                };
-                SweepRowJson {
-                    controller: r.controller.name(),
-                    part: part.name(),
-                    label: r.controller.label(),
-                    law: law(r.controller),
-                    pressure_disturbance: !r.controller.undisturbed(),
-                    counts: r.counts.iter().map(|(k, n)| (k.name(), *n)).collect(),
-                    error_max: q(&r.error_max, max_name),
-                    error_rms: q(&r.error_rms, rms_name.to_string()),
-                }
-            })
-            .collect(),
-        files: files.to_vec(),
-        scenario: spec,
-    };
-    let mut text = serde_json::to_string_pretty(&s).expect("the comparison serializes");
-    text.push('\n');
-    text
+            arm_gains: arm_gains(sc),
+            pi: pi_json(sc),
+            rows: rows
+                .iter()
+                .map(|r| {
+                    let part = r.controller.part();
+                    let (max_name, rms_name, unit) = headline_names(part, settle);
+                    let q = |q: &Option<Quantiles>, figure: String| {
+                        q.map(|quantiles| QuantilesJson {
+                            figure,
+                            unit,
+                            over: "completed samples",
+                            quantiles,
+                        })
+                    };
+                    SweepRowJson {
+                        controller: r.controller.name(),
+                        part: part.name(),
+                        label: r.controller.label(),
+                        law: law(r.controller),
+                        pressure_disturbance: !r.controller.undisturbed(),
+                        counts: r.counts.iter().map(|(k, n)| (k.name(), *n)).collect(),
+                        error_max: q(&r.error_max, max_name),
+                        error_rms: q(&r.error_rms, rms_name.to_string()),
+                    }
+                })
+                .collect(),
+            files: files.to_vec(),
+            scenario: spec,
+        }
+    }
+
+    /// The file's text: pretty-printed, with a final line break.
+    pub fn text(&self) -> String {
+        let mut text = serde_json::to_string_pretty(self).expect("the comparison serializes");
+        text.push('\n');
+        text
+    }
 }
 
 /// What a loop's two summary figures are, and their unit.

@@ -6,6 +6,7 @@
 //! - [`compare`]: `compare.csv`, `compare.json` and `compare_samples.csv`;
 //! - [`run_csv`]: the columns of `run.csv` (the run's trajectory), name, unit and value;
 //! - [`tune`]: `tune.json`, a typed document;
+//! - [`sweep_json`]: `summary.json` of a sweep, shard or merge, a typed document;
 //! - [`samples`]: the columns of a sweep's sample rows (`samples.csv`, the journal,
 //!   `samples.parquet`, Python's column dictionary): name, unit and value, in one table;
 //! - [`journal`]: a running sweep's journal (its heading, the reading of its valid
@@ -21,4 +22,5 @@ pub mod journal;
 pub mod run_csv;
 pub mod samples;
 pub mod scenario_toml;
+pub mod sweep_json;
 pub mod tune;

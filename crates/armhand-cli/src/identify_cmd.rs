@@ -8,17 +8,16 @@
 //! [`armhand::identify`].
 
 use crate::output::OutputSet;
-use crate::summary::{Program, PROGRAM};
+use crate::summary::PROGRAM;
 use crate::{plot_identify, scenario_file, Failure};
 use armhand::finger::Branch;
 use armhand::identify::{
     apply_to_scenario, identify as fit, infer_sweep_directions, synthesize_pi, BranchFit,
-    DeltaChoice, Direction, FTest, FingerFit, Hysteresis, HysteresisModel, Identification,
-    IdentifyError, NoiseTest, PiFit, PiSettings, Protocol, Reading, Settings, SynthSpec,
-    TrueDeviation, MIN_BRANCH_PRESSURES, MIN_BRANCH_READINGS,
+    DeltaChoice, Direction, HysteresisModel, Identification, IdentifyError, NoiseTest, PiSettings,
+    Protocol, Reading, Settings, SynthSpec, TrueDeviation, MIN_BRANCH_PRESSURES,
+    MIN_BRANCH_READINGS,
 };
-use armhand_formats::identify::chose_pi;
-use serde::Serialize;
+use armhand_formats::identify_json::{Columns, IdentifyJson, ScenarioJson};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -459,351 +458,6 @@ fn explain(e: &IdentifyError, label: &str, data: &Data, names: &ColumnNames) -> 
         IdentifyError::Empty => format!("{label}: no readings"),
         IdentifyError::Setting { .. } | IdentifyError::PiTooLarge { .. } => format!("{e}"),
     }
-}
-
-// ---------------------------------------------------------------------------------------
-// identify.json.
-
-#[derive(Serialize)]
-struct Columns<'a> {
-    finger: &'a str,
-    sweep: &'a str,
-    pressure: &'a str,
-    force: &'a str,
-    direction: Option<&'a str>,
-}
-
-#[derive(Serialize)]
-struct Definitions {
-    model: &'static str,
-    zero_pressure: &'static str,
-    interval: &'static str,
-    residual_rms: &'static str,
-    per_sweep: &'static str,
-    delta_max: &'static str,
-    delta_quantile: &'static str,
-    through_origin_test: &'static str,
-    noise_test: &'static str,
-    drift_test: &'static str,
-    hysteresis: &'static str,
-    pi: &'static str,
-    pi_start: &'static str,
-    pi_intervals: &'static str,
-    lack_of_fit: &'static str,
-    direction: &'static str,
-}
-
-const DEFINITIONS: Definitions = Definitions {
-    model: "eq. (5): force = a_1 p for p > 0 (a_1 > 0), a_2 p for p < 0 (a_2 < 0); p in kPa, force in N",
-    zero_pressure: "readings at p = 0 carry no slope information and are left out of both branches' fits, counts and degrees of freedom; they are summarised on their own",
-    interval: "pooled least squares through the origin over all sweeps: a = Σpy/Σp², s² = Σ(y − a p)²/(n − 1), interval a ± t(1 − α/2, n − 1) s/√Σp² (Student t; assumes independent readings)",
-    residual_rms: "√(Σ(y − a p)²/n)",
-    per_sweep: "the same fit on each sweep's readings alone: a_k; mean, sample std, min, max over the sweeps; between-sweep interval mean ± t(1 − α/2, K − 1) std/√K",
-    delta_max: "Δ_max = max_k |a_k − a|: the largest deviation of a per-sweep fit from the pooled fit",
-    delta_quantile: "Δ_q = the q-quantile of |a_k − a| over the sweeps (linear interpolation between order statistics)",
-    through_origin_test: "best unconstrained line y = c + b p; rejected when |c|/se(c) exceeds the two-sided 1 − origin_alpha quantile of Student t with n − 2 degrees of freedom (intercepts below 1e-9 of the largest force are round-off)",
-    noise_test: "lack-of-fit F-test: readings at equal pressure and direction form a group; F = [Σ n_g (ȳ_g − a p_g)²/(G − 1)] / [ΣΣ(y − ȳ_g)²/(n − G)]; the residuals are within the noise when p ≥ noise_alpha",
-    drift_test: "one common slope against one slope per sweep: F = [Σ_k S_k (a_k − a)²/(K − 1)] / [ΣΣ(y − a_k p)²/(n − K)], S_k = Σ_k p²; drift when p < noise_alpha, and then the pooled interval understates the uncertainty",
-    hysteresis: "least squares y = a p + (w/2) s, s = −1 rising and +1 falling: w is the loop's width (falling minus rising force, N), interval by Student t with n − 2 degrees of freedom; largest gap = max over pressures of |mean falling − mean rising force|",
-    pi: "Prandtl–Ishlinskii per finger over all its readings: force = a_1 p⁺ + a_2 p⁻ + Σ w_i F_{r_i}[p], thresholds r_i = i · span · (p_max − p_min) / n (i = 1 … n; r = 0 is collinear with the gains), weights w_i ≥ 0 and the gains free by non-negative least squares (Lawson–Hanson); width W = 2 Σ w_i r_i (N), the constant-width equivalent",
-    pi_start: "every sweep starts with every play at the far edge of its band from the sweep's first move: z_i = p_0 + r_i for a rising-first sweep (the state a previous sweep's falling pass leaves), p_0 − r_i for a falling-first one; the plays run over the sweep's readings in file order",
-    pi_intervals: "bootstrap over sweeps: B resamples of the finger's sweeps with replacement (ChaCha20, the seed, stream = finger label), the fit repeated; percentile intervals (linear interpolation) of each weight, gain and W",
-    lack_of_fit: "three nested models by unconstrained least squares on all the finger's readings: none (p⁺, p⁻), width (+ s/2), pi (+ the plays); F = [(RSS_small − RSS_big)/(q_big − q_small)] / [RSS_big/(N − q_big)], q the rank; chosen: pi if pi_vs_width rejects at noise_alpha, else width if width_vs_none rejects, else none",
-    direction: "from the direction column, or inferred: a reading is rising when its pressure is above the previous reading's in its sweep, falling when below; at an equal pressure the next change decides",
-};
-
-#[derive(Serialize)]
-struct FTestJson {
-    f: Option<f64>,
-    dof: [usize; 2],
-    p_value: f64,
-    numerator_std_n: f64,
-    denominator_std_n: f64,
-    alpha: f64,
-    rejected: bool,
-}
-
-impl From<&FTest> for FTestJson {
-    fn from(t: &FTest) -> Self {
-        FTestJson {
-            f: t.f,
-            dof: t.dof,
-            p_value: t.p_value,
-            numerator_std_n: t.numerator_std,
-            denominator_std_n: t.denominator_std,
-            alpha: t.alpha,
-            rejected: t.rejected,
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct NoiseJson {
-    tested: bool,
-    within_noise: Option<bool>,
-    groups: Option<usize>,
-    replicate_std_n: Option<f64>,
-    residual_to_replicate_ratio: Option<f64>,
-    f_test: Option<FTestJson>,
-    note: Option<&'static str>,
-}
-
-impl From<&NoiseTest> for NoiseJson {
-    fn from(n: &NoiseTest) -> Self {
-        match n {
-            NoiseTest::Tested {
-                test,
-                groups,
-                ratio,
-                within_noise,
-            } => NoiseJson {
-                tested: true,
-                within_noise: Some(*within_noise),
-                groups: Some(*groups),
-                replicate_std_n: Some(test.denominator_std),
-                residual_to_replicate_ratio: *ratio,
-                f_test: Some(test.into()),
-                note: None,
-            },
-            NoiseTest::Untested { reason } => NoiseJson {
-                tested: false,
-                within_noise: None,
-                groups: None,
-                replicate_std_n: None,
-                residual_to_replicate_ratio: None,
-                f_test: None,
-                note: Some(reason),
-            },
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct OriginJson {
-    intercept_n: f64,
-    intercept_std_error_n: f64,
-    t: f64,
-    threshold: Option<f64>,
-    alpha: f64,
-    best_line_slope_n_per_kpa: f64,
-    best_line_residual_rms_n: f64,
-    through_origin_residual_rms_n: f64,
-    rejected: bool,
-}
-
-#[derive(Serialize)]
-struct SweepsJson {
-    sweeps: usize,
-    mean_n_per_kpa: f64,
-    std_n_per_kpa: Option<f64>,
-    min_n_per_kpa: f64,
-    max_n_per_kpa: f64,
-    between_sweep_interval_n_per_kpa: Option<[f64; 2]>,
-    drift_test: Option<FTestJson>,
-    drift_detected: Option<bool>,
-    gains_n_per_kpa: Vec<f64>,
-}
-
-#[derive(Serialize)]
-struct DeltaJson {
-    max_n_per_kpa: f64,
-    quantile_n_per_kpa: f64,
-    quantile: f64,
-}
-
-#[derive(Serialize)]
-struct HysteresisJson {
-    rising_readings: usize,
-    falling_readings: usize,
-    width_n: f64,
-    std_error_n: f64,
-    interval_n: [f64; 2],
-    significant: bool,
-    gain_n_per_kpa: f64,
-    common_pressures: usize,
-    largest_gap_n: Option<f64>,
-    largest_gap_at_kpa: Option<f64>,
-    noise_test: NoiseJson,
-}
-
-impl From<&Hysteresis> for HysteresisJson {
-    fn from(h: &Hysteresis) -> Self {
-        HysteresisJson {
-            rising_readings: h.rising,
-            falling_readings: h.falling,
-            width_n: h.width,
-            std_error_n: h.std_error,
-            interval_n: h.interval,
-            significant: h.significant,
-            gain_n_per_kpa: h.gain,
-            common_pressures: h.common_pressures,
-            largest_gap_n: h.max_gap,
-            largest_gap_at_kpa: h.max_gap_at,
-            noise_test: (&h.noise).into(),
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct BranchJson {
-    readings: usize,
-    pressures: usize,
-    pressure_range_kpa: [f64; 2],
-    gain_n_per_kpa: f64,
-    std_error_n_per_kpa: f64,
-    interval_n_per_kpa: [f64; 2],
-    dof: usize,
-    t_quantile: f64,
-    residual_rms_n: f64,
-    residual_std_n: f64,
-    through_origin_test: OriginJson,
-    per_sweep: SweepsJson,
-    delta: DeltaJson,
-    noise_test: NoiseJson,
-    hysteresis: Option<HysteresisJson>,
-}
-
-impl From<&BranchFit> for BranchJson {
-    fn from(b: &BranchFit) -> Self {
-        let o = &b.origin;
-        BranchJson {
-            readings: b.readings,
-            pressures: b.pressures,
-            pressure_range_kpa: b.pressure_range,
-            gain_n_per_kpa: b.gain,
-            std_error_n_per_kpa: b.std_error,
-            interval_n_per_kpa: b.interval,
-            dof: b.dof,
-            t_quantile: b.t_quantile,
-            residual_rms_n: b.residual_rms,
-            residual_std_n: b.residual_std,
-            through_origin_test: OriginJson {
-                intercept_n: o.intercept,
-                intercept_std_error_n: o.intercept_std_error,
-                t: o.t,
-                threshold: o.threshold.is_finite().then_some(o.threshold),
-                alpha: o.alpha,
-                best_line_slope_n_per_kpa: o.slope,
-                best_line_residual_rms_n: o.line_residual_rms,
-                through_origin_residual_rms_n: o.origin_residual_rms,
-                rejected: o.rejected,
-            },
-            per_sweep: SweepsJson {
-                sweeps: b.sweeps.sweeps,
-                mean_n_per_kpa: b.sweeps.mean,
-                std_n_per_kpa: b.sweeps.std,
-                min_n_per_kpa: b.sweeps.min,
-                max_n_per_kpa: b.sweeps.max,
-                between_sweep_interval_n_per_kpa: b.sweeps.interval,
-                drift_test: b.sweeps.drift.as_ref().map(Into::into),
-                drift_detected: b.sweeps.drift.map(|d| d.rejected),
-                gains_n_per_kpa: b.sweeps.gains.clone(),
-            },
-            delta: DeltaJson {
-                max_n_per_kpa: b.delta.max,
-                quantile_n_per_kpa: b.delta.quantile,
-                quantile: b.delta.level,
-            },
-            noise_test: (&b.noise).into(),
-            hysteresis: b.hysteresis.as_ref().map(Into::into),
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct ZeroJson {
-    readings: usize,
-    mean_force_n: Option<f64>,
-    std_force_n: Option<f64>,
-}
-
-#[derive(Serialize)]
-struct FingerJson<'a> {
-    label: u64,
-    name: &'a str,
-    readings: usize,
-    sweeps: usize,
-    zero_pressure: ZeroJson,
-    positive: BranchJson,
-    negative: BranchJson,
-    pi: Option<PiJson>,
-}
-
-#[derive(Serialize)]
-struct BootstrapJson {
-    replicates: usize,
-    failed: usize,
-    seed: u64,
-}
-
-#[derive(Serialize)]
-struct ModelJson {
-    model: &'static str,
-    parameters: usize,
-    rss_n2: f64,
-    residual_std_n: f64,
-}
-
-#[derive(Serialize)]
-struct LackOfFitJson {
-    readings: usize,
-    models: Vec<ModelJson>,
-    width_vs_none: FTestJson,
-    pi_vs_width: FTestJson,
-    pi_vs_none: FTestJson,
-    chosen: &'static str,
-}
-
-#[derive(Serialize)]
-struct PiJson {
-    readings: usize,
-    sweeps: usize,
-    thresholds_kpa: Vec<f64>,
-    weights_n_per_kpa: Vec<f64>,
-    weight_intervals_n_per_kpa: Option<Vec<[f64; 2]>>,
-    gains_n_per_kpa: [f64; 2],
-    gain_intervals_n_per_kpa: Option<[[f64; 2]; 2]>,
-    width_n: f64,
-    width_interval_n: Option<[f64; 2]>,
-    active_weights: usize,
-    residual_rms_n: f64,
-    bootstrap: Option<BootstrapJson>,
-    lack_of_fit: LackOfFitJson,
-}
-
-#[derive(Serialize)]
-struct ScenarioJson<'a> {
-    base: String,
-    written: String,
-    delta: &'static str,
-    true_delta: &'static str,
-    fingers: Vec<[f64; 2]>,
-    hysteresis_written: Vec<bool>,
-    delta_bounds_n_per_kpa: Vec<[f64; 2]>,
-    true_delta_n_per_kpa: Vec<[f64; 2]>,
-    name: &'a str,
-}
-
-#[derive(Serialize)]
-struct IdentifyJson<'a> {
-    program: Program,
-    data: String,
-    readings: usize,
-    columns: Columns<'a>,
-    direction_source: &'static str,
-    confidence: f64,
-    delta_quantile: f64,
-    origin_alpha: f64,
-    noise_alpha: f64,
-    pi_thresholds: usize,
-    pi_span: f64,
-    bootstrap: usize,
-    bootstrap_seed: u64,
-    definitions: Definitions,
-    fingers: Vec<FingerJson<'a>>,
-    all_within_noise: bool,
-    scenario: Option<ScenarioJson<'a>>,
-    files: Vec<&'a str>,
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1311,77 +965,33 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
     set.add("identify.svg", fig.svg);
     let mut files: Vec<&str> = set.names().collect();
     files.push("identify.json");
-    let all_within_noise = id.fingers.iter().all(|f| {
-        f.positive.noise.within_noise() == Some(true)
-            && f.negative.noise.within_noise() == Some(true)
-    });
-    let json = IdentifyJson {
-        program: PROGRAM,
-        data: label.clone(),
-        readings: id.readings,
-        columns: Columns {
+    let json = IdentifyJson::new(
+        label.clone(),
+        &id,
+        Columns {
             finger: &names.finger,
             sweep: &names.sweep,
             pressure: &names.pressure,
             force: &names.force,
             direction: data.direction_column.as_deref(),
         },
-        direction_source: if data.direction_column.is_some() {
-            "column"
-        } else {
-            "inferred from the order within each sweep"
-        },
-        confidence: settings.confidence,
-        delta_quantile: settings.delta_quantile,
-        origin_alpha: settings.origin_alpha,
-        noise_alpha: settings.noise_alpha,
-        pi_thresholds: settings.pi.thresholds,
-        pi_span: settings.pi.span,
-        bootstrap: settings.pi.bootstrap,
-        bootstrap_seed: settings.pi.seed,
-        definitions: DEFINITIONS,
-        fingers: id
-            .fingers
-            .iter()
-            .zip(&finger_names)
-            .map(|(f, name)| finger_json(f, name))
-            .collect(),
-        all_within_noise,
-        scenario: scenario_out.as_ref().map(|(_, _, _, spec)| ScenarioJson {
-            base: args
-                .scenario
-                .as_deref()
-                .map_or("the default scenario".to_string(), path_label),
-            written: args.write.as_deref().map(path_label).unwrap_or_default(),
-            delta: match delta_choice {
-                DeltaChoice::Max => "max",
-                DeltaChoice::Quantile => "quantile",
-            },
-            true_delta: match truth {
-                TrueDeviation::AtBound => "bound",
-                TrueDeviation::Keep => "keep",
-                TrueDeviation::Zero => "zero",
-            },
-            fingers: spec.hand.fingers.iter().map(|f| f.gains).collect(),
-            hysteresis_written: id.fingers.iter().map(chose_pi).collect(),
-            delta_bounds_n_per_kpa: id
-                .fingers
-                .iter()
-                .map(|f| {
-                    [
-                        f.positive.delta.get(delta_choice),
-                        f.negative.delta.get(delta_choice),
-                    ]
-                })
-                .collect(),
-            true_delta_n_per_kpa: spec.hand.fingers.iter().map(|f| f.delta).collect(),
-            name: &spec.name,
+        &settings,
+        &finger_names,
+        scenario_out.as_ref().map(|(_, _, _, spec)| {
+            ScenarioJson::new(
+                args.scenario
+                    .as_deref()
+                    .map_or("the default scenario".to_string(), path_label),
+                args.write.as_deref().map(path_label).unwrap_or_default(),
+                spec,
+                &id,
+                delta_choice,
+                truth,
+            )
         }),
-        files: files.clone(),
-    };
-    let mut text = serde_json::to_string_pretty(&json)
-        .map_err(|e| Failure::Other(anyhow::anyhow!("identify.json: {e}")))?;
-    text.push('\n');
+        files.clone(),
+    );
+    let text = json.text();
     let mut written = vec![format!(
         "\nwrote {}: {}",
         args.out.display(),
@@ -1414,62 +1024,6 @@ pub fn identify(args: &IdentifyArgs) -> Result<(), Failure> {
         crate::out!("{}", table(&label, &id, &data, &finger_names, &written))?;
     }
     Ok(())
-}
-
-fn finger_json<'a>(f: &FingerFit, name: &'a str) -> FingerJson<'a> {
-    FingerJson {
-        label: f.label,
-        name,
-        readings: f.readings,
-        sweeps: f.sweeps,
-        zero_pressure: ZeroJson {
-            readings: f.zero.readings,
-            mean_force_n: f.zero.mean,
-            std_force_n: f.zero.std,
-        },
-        positive: (&f.positive).into(),
-        negative: (&f.negative).into(),
-        pi: f.pi.as_ref().map(pi_json),
-    }
-}
-
-fn pi_json(p: &PiFit) -> PiJson {
-    let l = &p.lack_of_fit;
-    PiJson {
-        readings: p.readings,
-        sweeps: p.sweeps,
-        thresholds_kpa: p.thresholds.clone(),
-        weights_n_per_kpa: p.weights.clone(),
-        weight_intervals_n_per_kpa: p.intervals.as_ref().map(|i| i.weights.clone()),
-        gains_n_per_kpa: [p.gains.positive, p.gains.negative],
-        gain_intervals_n_per_kpa: p.intervals.as_ref().map(|i| i.gains),
-        width_n: p.width,
-        width_interval_n: p.intervals.as_ref().map(|i| i.width),
-        active_weights: p.active,
-        residual_rms_n: p.residual_rms,
-        bootstrap: p.intervals.as_ref().map(|i| BootstrapJson {
-            replicates: i.replicates,
-            failed: i.failed,
-            seed: i.seed,
-        }),
-        lack_of_fit: LackOfFitJson {
-            readings: l.readings,
-            models: l
-                .models
-                .iter()
-                .map(|m| ModelJson {
-                    model: m.model.name(),
-                    parameters: m.parameters,
-                    rss_n2: m.rss,
-                    residual_std_n: m.residual_std,
-                })
-                .collect(),
-            width_vs_none: (&l.width_vs_none).into(),
-            pi_vs_width: (&l.pi_vs_width).into(),
-            pi_vs_none: (&l.pi_vs_none).into(),
-            chosen: l.chosen.name(),
-        },
-    }
 }
 
 /// The CSV that `synth` writes: [`SYNTH_HEADER`], then one row per reading, numbers in

@@ -11,13 +11,15 @@
 //!   `samples.parquet`, Python's column dictionary): name, unit and value, in one table;
 //! - [`journal`]: a running sweep's journal (its heading, the reading of its valid
 //!   prefix), shared so that either face resumes the other's;
-//! - [`identify`]: the scenario that identification writes (`identify --write`).
+//! - [`identify`]: the scenario that identification writes (`identify --write`);
+//! - [`identify_json`]: `identify.json`, a typed document.
 //!
 //! Like the library, this crate opens no file: reading paths, standard input and output
 //! folders is the front ends' part.
 
 pub mod compare;
 pub mod identify;
+pub mod identify_json;
 pub mod journal;
 pub mod run_csv;
 pub mod samples;

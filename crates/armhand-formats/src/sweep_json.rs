@@ -313,3 +313,91 @@ impl<'a> SweepSummaryJson<'a> {
         text
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use armhand::scenario::{Scenario, ScenarioSpec};
+    use armhand::sweep::{Aggregate, OutcomeKind, SampleMetrics};
+
+    fn row(index: u64, kind: OutcomeKind, error: f64) -> SampleRow {
+        let completed = kind == OutcomeKind::Completed;
+        SampleRow {
+            index,
+            values: vec![0.125, f64::NAN],
+            kind,
+            t: (kind != OutcomeKind::NonPhysical).then_some(1.5),
+            detail: if completed { "" } else { "joint 1" }.to_string(),
+            metrics: (kind != OutcomeKind::NonPhysical).then(|| SampleMetrics {
+                endpoint_error_max: error,
+                endpoint_error_rms: error / 2.0,
+                endpoint_error_final: error / 4.0,
+                force_error_max: 0.03,
+                force_error_max_settled: completed.then_some(0.002),
+                finger_force_error_max_settled: vec![0.002, f64::INFINITY],
+                torque_peak: [12.25, 3.5],
+            }),
+        }
+    }
+
+    /// The document as the file was built before it was typed: through a
+    /// `serde_json::Value`, whose maps sort their keys. Equal text means every struct's
+    /// fields are declared in sorted order, at every depth, so the bytes did not change.
+    #[test]
+    fn fields_are_in_the_files_sorted_order() {
+        let sweep = Sweep::new(
+            Scenario::resolve(ScenarioSpec::default()).unwrap(),
+            Some(8),
+            7,
+        )
+        .unwrap();
+        for (rows, shard) in [
+            (
+                vec![
+                    row(3, OutcomeKind::Completed, 0.01),
+                    row(4, OutcomeKind::Diverged, 0.5),
+                    row(5, OutcomeKind::NonPhysical, 0.0),
+                ],
+                Shard::new(2, 2).unwrap(),
+            ),
+            (vec![row(0, OutcomeKind::Completed, 0.01)], Shard::WHOLE),
+            (Vec::new(), Shard::WHOLE),
+        ] {
+            let mut agg = Aggregate::new();
+            for r in &rows {
+                agg.push(r);
+            }
+            let report = agg.finish();
+            let range = shard.range(sweep.len());
+            let doc = SweepSummaryJson::new(
+                &sweep,
+                shard,
+                &range,
+                &report,
+                &["samples.csv", "summary.json"],
+                "armhand run worst.toml --out worst".to_string(),
+            );
+            let text = doc.text();
+            let value = serde_json::to_value(&doc).unwrap();
+            assert_eq!(text, serde_json::to_string_pretty(&value).unwrap() + "\n");
+            assert_eq!(value["counts"]["total"], rows.len() as u64);
+            assert_eq!(value["sweep"]["shard"].is_null(), shard.is_whole());
+            match rows.len() {
+                3 => {
+                    assert_eq!(value["worst"]["why"], WORST_FAILED);
+                    assert_eq!(value["worst"]["sample"], 4);
+                    assert_eq!(value["counts"]["failed"], 1);
+                    assert_eq!(value["counts"]["skipped"], 1);
+                    assert_eq!(value["sweep"]["shard"]["first"], range.start);
+                    // Not finite: null, as JSON has no NaN.
+                    assert!(value["worst"]["parameters"][1]["value"].is_null());
+                }
+                1 => assert_eq!(value["worst"]["why"], WORST_COMPLETED),
+                _ => assert!(
+                    value["worst"].is_null()
+                        && value["quantiles"]["endpoint_error_max_m"].is_null()
+                ),
+            }
+        }
+    }
+}

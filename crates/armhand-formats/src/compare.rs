@@ -535,9 +535,7 @@ impl<'a> CompareJson<'a> {
 
     /// The file's text: pretty-printed, with a final line break.
     pub fn text(&self) -> String {
-        let mut text = serde_json::to_string_pretty(self).expect("the comparison serializes");
-        text.push('\n');
-        text
+        crate::pretty_json(self)
     }
 }
 
@@ -869,9 +867,7 @@ the fraction q of the values at or below it",
 
     /// The file's text: pretty-printed, with a final line break.
     pub fn text(&self) -> String {
-        let mut text = serde_json::to_string_pretty(self).expect("the comparison serializes");
-        text.push('\n');
-        text
+        crate::pretty_json(self)
     }
 }
 

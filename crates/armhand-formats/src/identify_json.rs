@@ -518,8 +518,6 @@ impl<'a> IdentifyJson<'a> {
 
     /// The file's text: pretty-printed, with a final line break.
     pub fn text(&self) -> String {
-        let mut text = serde_json::to_string_pretty(self).expect("identify.json serializes");
-        text.push('\n');
-        text
+        crate::pretty_json(self)
     }
 }

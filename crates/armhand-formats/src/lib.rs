@@ -26,3 +26,11 @@ pub mod samples;
 pub mod scenario_toml;
 pub mod sweep_json;
 pub mod tune;
+
+/// A typed document's file text: pretty-printed JSON with a final line break (every document's
+/// `text()`). The documents are plain structs with string keys, which serialize infallibly.
+pub(crate) fn pretty_json<T: serde::Serialize>(doc: &T) -> String {
+    let mut text = serde_json::to_string_pretty(doc).expect("a typed document serializes");
+    text.push('\n');
+    text
+}

@@ -308,9 +308,7 @@ impl<'a> SweepSummaryJson<'a> {
 
     /// The file's text: pretty-printed, with a final line break.
     pub fn text(&self) -> String {
-        let mut text = serde_json::to_string_pretty(self).expect("summary serializes");
-        text.push('\n');
-        text
+        crate::pretty_json(self)
     }
 }
 

@@ -271,8 +271,6 @@ impl TuneJson {
 
     /// The file's text: pretty-printed, with a final line break.
     pub fn text(&self) -> String {
-        let mut text = serde_json::to_string_pretty(self).expect("tune.json serializes");
-        text.push('\n');
-        text
+        crate::pretty_json(self)
     }
 }

@@ -2,7 +2,7 @@
 """Reference values for the two-link arm (paper eqs. 1-2) from two independent rigid-body
 libraries, Pinocchio (`pin`) and MuJoCo (`mujoco`), written as JSON test fixtures.
 
-The Rust test `crates/armhand/tests/references.rs` compares `armhand::arm::ArmParams`
+The Rust test `crates/armhand/tests/references.rs` compares `armhand::model::arm::ArmParams`
 against these fixtures; it needs no Python. This script only regenerates them:
 
     python3 -m venv /tmp/refvenv
@@ -64,7 +64,7 @@ torque is written into `qfrc_applied` by a control callback (`mujoco.set_mjcb_co
 which MuJoCo's RK4 calls at each of its four stage evaluations with `d.time` set to the
 stage time (t, t + h/2, t + h/2, t + h; the script records and checks these times). So
 MuJoCo integrates exactly the classic RK4 of the ODE with the time-varying torque, the
-same scheme as `armhand::rk4::Rk4`. The fixture also stores, for the tolerance in the
+same scheme as `armhand::numerics::rk4::Rk4`. The fixture also stores, for the tolerance in the
 Rust test:
 * `richardson_error_estimate`: max over samples of |x_h - x_{h/2}| * 16/15 per state
   component, from a second MuJoCo run at h/2: an estimate of the global truncation error

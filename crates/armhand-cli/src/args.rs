@@ -63,14 +63,14 @@ pub fn threads(s: &str) -> Result<usize, String> {
     }
 }
 
-/// A lane width of `sweep --lanes`: one of [`armhand::lanes::SUPPORTED_WIDTHS`].
+/// A lane width of `sweep --lanes`: one of [`armhand::numerics::lanes::SUPPORTED_WIDTHS`].
 pub fn lanes(s: &str) -> Result<usize, String> {
     let t = s.trim();
     match t.parse::<usize>() {
-        Ok(v) if armhand::lanes::SUPPORTED_WIDTHS.contains(&v) => Ok(v),
+        Ok(v) if armhand::numerics::lanes::SUPPORTED_WIDTHS.contains(&v) => Ok(v),
         _ => Err(format!(
             "--lanes {t}: must be one of {:?} (samples run side by side)",
-            armhand::lanes::SUPPORTED_WIDTHS
+            armhand::numerics::lanes::SUPPORTED_WIDTHS
         )),
     }
 }

@@ -1,7 +1,7 @@
 //! `armhand check`: the paper's conditions, computed from a scenario's operators.
 
 use crate::{scenario_file, summary::PROGRAM, Failure};
-use armhand::check::{
+use armhand::analysis::check::{
     check as run_check, check_watched, explain, CheckReport, CheckSettings, CheckWatch, Condition,
     CONDITIONS,
 };
@@ -31,11 +31,11 @@ pub struct CheckArgs {
     #[arg(long, default_value_t = CheckSettings::default().seed, allow_negative_numbers = true, value_parser = crate::args::seed)]
     pub seed: u64,
     /// Signal pairs per uncertainty point for the arm's Lipschitz estimate.
-    #[arg(long, default_value_t = CheckSettings::default().pairs as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, { armhand::check::MAX_PAIRS as u64 }>)]
+    #[arg(long, default_value_t = CheckSettings::default().pairs as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, { armhand::analysis::check::MAX_PAIRS as u64 }>)]
     pub pairs: u64,
     /// Physical points of the arm's δ box swept to confirm its region by simulation (each
     /// true arm under the nominal input and the disturbance).
-    #[arg(long, default_value_t = CheckSettings::default().region_samples as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, { armhand::check::MAX_REGION_SAMPLES as u64 }>)]
+    #[arg(long, default_value_t = CheckSettings::default().region_samples as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<1, { armhand::analysis::check::MAX_REGION_SAMPLES as u64 }>)]
     pub region_samples: u64,
     /// Certify the arm's condition (4) over the declared δ box instead of at the scenario's δ
     /// alone: cell by cell over a cover of the box's physical part (a box of three
@@ -43,7 +43,7 @@ pub struct CheckArgs {
     #[arg(long)]
     pub certify_box: bool,
     /// The most cells of --certify-box's cover (each: two SDPs and a region proof).
-    #[arg(long, value_name = "N", requires = "certify_box", default_value_t = armhand::check::DEFAULT_COVER_CELLS as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<12, { armhand::check::cover::MAX_CELLS as u64 }>)]
+    #[arg(long, value_name = "N", requires = "certify_box", default_value_t = armhand::analysis::check::DEFAULT_COVER_CELLS as u64, allow_negative_numbers = true, value_parser = crate::args::whole::<12, { armhand::analysis::check::cover::MAX_CELLS as u64 }>)]
     pub cover_cells: u64,
     /// Write the cover's figure (cover.png, cover.svg: slices of the δ box, the cells
     /// coloured by margin) into this folder (with --certify-box).
@@ -249,8 +249,8 @@ fn verdict(c: &Condition) -> &'static str {
 
 /// The terminal tables.
 /// The cover's shares and (verbose) its cells.
-fn cover_table(s: &mut String, c: &armhand::check::cover::Cover, verbose: bool) {
-    use armhand::check::cover::CellStatus;
+fn cover_table(s: &mut String, c: &armhand::analysis::check::cover::Cover, verbose: bool) {
+    use armhand::analysis::check::cover::CellStatus;
     let pc = |x: f64| format!("{:.1} %", 100.0 * x);
     let _ = writeln!(
         s,

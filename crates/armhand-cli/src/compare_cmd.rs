@@ -4,12 +4,12 @@
 //! and the hand controllers (RRCF, PI, each with and without the pressure disturbance).
 //! Each row runs its own loop alone ([`Controller::run`]): an arm controller without the
 //! hand, a hand controller with the arm at rest. The runs, their figures, the skipped
-//! samples and the quantiles over a sweep are [`armhand::compare`]'s; this module writes
+//! samples and the quantiles over a sweep are [`armhand::analysis::compare`]'s; this module writes
 //! and prints them. The loops do not interact in the model,
 //! so these are the figures each loop has in the whole system, and one loop's failure
 //! cannot end the other's rows. A row's figures are its own loop's, the other loop's cells
 //! are empty, and its outcome is its own. The laws, their gains and the PI's tuning rule
-//! are those of [`armhand::baseline`].
+//! are those of [`armhand::analysis::baseline`].
 //!
 //! Outputs (written together, all or none): `compare.csv` and `compare.json` (one row per
 //! controller), `compare.png` / `compare.svg` (the overlays of [`crate::plot_compare`]).
@@ -29,11 +29,11 @@ use crate::summary::PROGRAM;
 use crate::sweep_args::{MethodArg, TableFormat};
 use crate::{scenario_file, Failure};
 use anyhow::anyhow;
-use armhand::baseline::Loop;
-pub use armhand::compare::MAX_COMPARE_SAMPLES;
-use armhand::compare::{self as lib, CompensationRow, Row, SweepRow};
+use armhand::analysis::baseline::Loop;
+pub use armhand::analysis::compare::MAX_COMPARE_SAMPLES;
+use armhand::analysis::compare::{self as lib, CompensationRow, Row, SweepRow};
+use armhand::analysis::sweep::{OutcomeKind, Sweep};
 use armhand::scenario::Scenario;
-use armhand::sweep::{OutcomeKind, Sweep};
 use armhand_formats::compare::{
     csv, headline_names, json, samples_csv, samples_table, sweep_csv, sweep_json, OUTPUTS,
     SWEEP_OUTPUTS,
@@ -72,7 +72,7 @@ pub struct CompareArgs {
     pub threads: Option<usize>,
     /// With --sweep: samples run side by side in SIMD lanes, 1, 2 or 4, as `armhand sweep
     /// --lanes`. The rows are the same to the bit whatever the width; only the time differs.
-    #[arg(long, requires = "sweep", default_value_t = armhand::lanes::DEFAULT_WIDTH, allow_negative_numbers = true, value_parser = crate::args::lanes)]
+    #[arg(long, requires = "sweep", default_value_t = armhand::numerics::lanes::DEFAULT_WIDTH, allow_negative_numbers = true, value_parser = crate::args::lanes)]
     pub lanes: usize,
     /// With --sweep: format of the per-sample table, `compare_samples.csv` or
     /// `compare_samples.parquet` (the same columns, exact f64 values).

@@ -5,18 +5,18 @@
 //! force_N` and optionally `direction` (`rising` or `falling`; without the column the
 //! direction is inferred from the order of each sweep's rows). Other columns are ignored;
 //! the names can be mapped by flags. The figures, tests and definitions are those of
-//! [`armhand::identify`].
+//! [`armhand::analysis::identify`].
 
 use crate::output::OutputSet;
 use crate::summary::PROGRAM;
 use crate::{plot_identify, scenario_file, Failure};
-use armhand::finger::Branch;
-use armhand::identify::{
+use armhand::analysis::identify::{
     apply_to_scenario, identify as fit, infer_sweep_directions, synthesize_pi, BranchFit,
     DeltaChoice, Direction, HysteresisModel, Identification, IdentifyError, NoiseTest, PiSettings,
     Protocol, Reading, Settings, SynthSpec, TrueDeviation, MIN_BRANCH_PRESSURES,
     MIN_BRANCH_READINGS,
 };
+use armhand::model::finger::Branch;
 use armhand_formats::identify_json::{Columns, IdentifyJson, ScenarioJson};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -435,7 +435,7 @@ fn explain(e: &IdentifyError, label: &str, data: &Data, names: &ColumnNames) -> 
                 "{label}: line {}, column `{col}`: {value:e} is too large: |value| must be ≤ {:e} \
                  (sums of squares must stay finite)",
                 data.lines.get(*index).copied().unwrap_or(0),
-                armhand::identify::MAX_READING_MAGNITUDE
+                armhand::analysis::identify::MAX_READING_MAGNITUDE
             )
         }
         IdentifyError::TooManyFingers { count, max } => format!(
@@ -1173,7 +1173,7 @@ mod tests {
 
     #[test]
     fn synth_csv_reads_back() {
-        let truth = [armhand::finger::FingerGains {
+        let truth = [armhand::model::finger::FingerGains {
             positive: 0.07,
             negative: -0.02,
         }];
@@ -1182,7 +1182,7 @@ mod tests {
             hysteresis: Some(0.01),
             ..SynthSpec::default()
         };
-        let r = armhand::identify::synthesize(&truth, &spec).unwrap();
+        let r = armhand::analysis::identify::synthesize(&truth, &spec).unwrap();
         let text = synth_csv(&r);
         let back = parse_data("x.csv", text.as_bytes(), &names()).unwrap();
         assert_eq!(back.readings, r);

@@ -23,7 +23,7 @@
 
 use crate::Failure;
 use anyhow::anyhow;
-use armhand::sim::Trajectory;
+use armhand::simulation::Trajectory;
 use armhand_formats::run_csv::RunColumns;
 use std::fs;
 use std::io::{Read as _, Write as _};

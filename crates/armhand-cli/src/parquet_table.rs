@@ -7,7 +7,7 @@
 //! stays small), read back with its record reader.
 
 use anyhow::{anyhow, Context as _};
-use armhand::sweep::{OutcomeKind, SampleRow};
+use armhand::analysis::sweep::{OutcomeKind, SampleRow};
 use armhand_formats::compare::{Data, Table};
 use armhand_formats::samples::{metrics_from_cells, Cell, SampleColumns};
 use parquet::basic::{Compression, ConvertedType, Repetition, Type as Physical};
@@ -28,7 +28,7 @@ pub const ROW_GROUP: usize = 65_536;
 /// The physical type of the `sample` column: a plain (signed) INT64, no unsigned annotation.
 /// CSV readers (polars, pandas, Arrow's) infer a column of whole numbers as Int64, so the same
 /// table read from `samples.csv` or `samples.parquet` has one type, and a join or a concat of
-/// the two needs no cast. Sample numbers are below `armhand::sampling::MAX_SAMPLES` (10⁹), far
+/// the two needs no cast. Sample numbers are below `armhand::analysis::sweep::sampling::MAX_SAMPLES` (10⁹), far
 /// inside `i64`. (Files of earlier versions annotated it UINT_64; they still read.)
 pub const SAMPLE_TYPE: Physical = Physical::INT64;
 
@@ -75,7 +75,10 @@ impl<W: Write + Send> Writer<W> {
     pub fn new(out: W, columns: &SampleColumns) -> anyhow::Result<Self> {
         let props = WriterProperties::builder()
             .set_compression(Compression::SNAPPY)
-            .set_created_by(format!("armhand {}", armhand::summary::PROGRAM.version))
+            .set_created_by(format!(
+                "armhand {}",
+                armhand::simulation::summary::PROGRAM.version
+            ))
             .build();
         Ok(Writer {
             inner: SerializedFileWriter::new(out, schema(columns)?, Arc::new(props))?,
@@ -394,7 +397,10 @@ pub fn from_table(table: &Table) -> anyhow::Result<Vec<u8>> {
     );
     let props = WriterProperties::builder()
         .set_compression(Compression::SNAPPY)
-        .set_created_by(format!("armhand {}", armhand::summary::PROGRAM.version))
+        .set_created_by(format!(
+            "armhand {}",
+            armhand::simulation::summary::PROGRAM.version
+        ))
         .build();
     let mut w = SerializedFileWriter::new(Vec::new(), schema, Arc::new(props))?;
     let rows = table.columns.first().map_or(0, |c| match &c.data {

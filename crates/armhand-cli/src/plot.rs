@@ -10,7 +10,7 @@
 
 use anyhow::{anyhow, Result};
 use armhand::scenario::{Scenario, MAX_FINGERS};
-use armhand::sim::Trajectory;
+use armhand::simulation::Trajectory;
 use plotters::chart::MeshStyle;
 use plotters::coord::combinators::{IntoLogRange, LogCoord};
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint, ValueFormatter};
@@ -1445,7 +1445,7 @@ fn thin_xy(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use armhand::sim::{simulate, Trajectory};
+    use armhand::simulation::{simulate, Trajectory};
 
     /// The default scenario and its run, simulated once for all tests.
     fn paper_run() -> &'static (Scenario, Trajectory) {
@@ -1521,7 +1521,7 @@ mod tests {
         assert!(fig.svg.contains(&format!("font-family=\"{FONT}\"")));
         // Huge values do not break the layout.
         let mut huge = truncated(traj, 100);
-        huge.tau[50] = armhand::signal::Vec2::new(1e300, -1e300);
+        huge.tau[50] = armhand::operators::signal::Vec2::new(1e300, -1e300);
         assert!(fig5(&huge, sc).is_ok());
         assert!(!fig.svg.contains("run stopped"));
     }
@@ -1586,7 +1586,7 @@ mod tests {
         odd.e_xy.iter_mut().for_each(|v| *v = 0.0);
         odd.tau
             .iter_mut()
-            .for_each(|v| *v = armhand::signal::Vec2::new(1.0, 1.0));
+            .for_each(|v| *v = armhand::operators::signal::Vec2::new(1.0, 1.0));
         let f5 = fig5(&odd, sc).unwrap();
         assert!(f5.svg.contains("endpoint error (m)"));
         // Fingers beyond the scenario's are named by number; the figure grows.

@@ -21,7 +21,7 @@ use crate::plot::{
     Ticks, BLUE, GREEN, LEGEND_PX, MARGIN, PURPLE, RED, X_LABEL_H,
 };
 use anyhow::Result;
-use armhand::baseline::Controller;
+use armhand::analysis::baseline::Controller;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -6,7 +6,7 @@
 
 use crate::plot::{font, render, styled_mesh, title_strip, Draw, DrawResult, Figure, MARGIN, RED};
 use anyhow::Result;
-use armhand::check::cover::{cross_section, least_delta1, CellStatus, Cover};
+use armhand::analysis::check::cover::{cross_section, least_delta1, CellStatus, Cover};
 use armhand::scenario::Scenario;
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -10,7 +10,7 @@ use crate::plot::{
 };
 use anyhow::Result;
 use armhand::scenario::Scenario;
-use armhand::sim::Trajectory;
+use armhand::simulation::Trajectory;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

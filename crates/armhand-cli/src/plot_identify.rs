@@ -11,8 +11,8 @@ use crate::plot::{
     Figure, Ticks, BLUE, CAPTION_H, DESC_PX, LEGEND_PX, MARGIN, RED, TICK_PX, TITLE_H, X_LABEL_H,
 };
 use anyhow::{anyhow, Result};
-use armhand::finger::Branch;
-use armhand::identify::{Direction, FingerFit, Identification, Reading};
+use armhand::analysis::identify::{Direction, FingerFit, Identification, Reading};
+use armhand::model::finger::Branch;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::collections::BTreeSet;
@@ -393,8 +393,8 @@ impl Row {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use armhand::finger::FingerGains;
-    use armhand::identify::{identify, synthesize, Settings, SynthSpec};
+    use armhand::analysis::identify::{identify, synthesize, Settings, SynthSpec};
+    use armhand::model::finger::FingerGains;
 
     fn data(hysteresis: Option<f64>) -> (Identification, Vec<Reading>) {
         let truth = [

@@ -21,8 +21,8 @@ use crate::plot::{
     PURPLE, RED, TITLE_H, X_LABEL_H,
 };
 use anyhow::Result;
-use armhand::sweep::{OutcomeKind, SampleRow, Shard, Sweep, SweepReport};
-use armhand::uncertainty::ParamId;
+use armhand::analysis::sweep::{OutcomeKind, SampleRow, Shard, Sweep, SweepReport};
+use armhand::scenario::uncertainty::ParamId;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -206,7 +206,7 @@ impl SweepPlot {
             sweep.seed(),
             report.outcome_counts(),
         );
-        let marks = |q: Option<armhand::sweep::Quantiles>, unit: &str| {
+        let marks = |q: Option<armhand::analysis::sweep::Quantiles>, unit: &str| {
             q.map_or(Vec::new(), |q| {
                 vec![
                     (
@@ -222,7 +222,7 @@ impl SweepPlot {
         let settle = spec.simulation.settle_time;
         // A few outliers far above the 99 % quantile would squash the histogram into one
         // bin: it then spans 1.5 × the 99 % quantile and counts the rest in its caption.
-        let span = |q: Option<armhand::sweep::Quantiles>, m: Metric| match q {
+        let span = |q: Option<armhand::analysis::sweep::Quantiles>, m: Metric| match q {
             Some(q) if q.p99 > 0.0 && q.max > 5.0 * q.p99 => 1.5 * q.p99,
             _ => ranges.top(m),
         };

@@ -12,8 +12,8 @@ use crate::plot::{
     Ticks, BLUE, CAPTION_PX, GREEN, MARGIN, RED, X_LABEL_H,
 };
 use anyhow::Result;
-use armhand::tune::{Evaluation, TuneProblem, TuneResult};
-use armhand::uncertainty::ParamId;
+use armhand::analysis::tune::{Evaluation, TuneProblem, TuneResult};
+use armhand::scenario::uncertainty::ParamId;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

@@ -12,7 +12,7 @@ use crate::output::OutputSet;
 use crate::report_files;
 use crate::report_page::{html, FILE};
 use crate::Failure;
-use armhand::check::{check as run_check, CheckSettings};
+use armhand::analysis::check::{check as run_check, CheckSettings};
 use armhand::scenario::Scenario;
 use armhand_formats::compare as compare_files;
 use std::path::PathBuf;
@@ -130,11 +130,11 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
 /// row's curve (label, loop, time, and the endpoint error for an arm row or the largest
 /// force error over the fingers for a hand row), from the same runs `compare` makes.
 fn overlay(sc: &Scenario) -> (String, Vec<report_files::OverlayCurve>) {
-    let rows = armhand::compare::compare(sc);
+    let rows = armhand::analysis::compare::compare(sc);
     let json = compare_files::json(
         sc,
         &rows,
-        &armhand::compare::compensation_rows(sc, false),
+        &armhand::analysis::compare::compensation_rows(sc, false),
         &compare_files::OUTPUTS,
     );
     let curves = rows

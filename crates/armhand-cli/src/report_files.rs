@@ -688,7 +688,9 @@ pub fn check_data(report: &Value, source: &str) -> Result<CheckData, Failure> {
                                 None => "—".into(),
                             };
                             CheckCondition {
-                                explain: armhand::check::explain(&id).unwrap_or("").to_string(),
+                                explain: armhand::analysis::check::explain(&id)
+                                    .unwrap_or("")
+                                    .to_string(),
                                 id,
                                 title: text(c.get(k::TITLE)),
                                 figure,

@@ -8,7 +8,7 @@
 use crate::output::{csv_header, lock_folder, Staging};
 use crate::{plot, report_page, scenario_file, summary, Failure, RunArgs};
 use anyhow::anyhow;
-use armhand::sim::{simulate, Metrics, Outcome, Recorder, Sample, Trajectory};
+use armhand::simulation::{simulate, Metrics, Outcome, Recorder, Sample, Trajectory};
 use armhand_formats::run_csv::RunColumns;
 use std::io::{BufWriter, Write};
 
@@ -152,8 +152,13 @@ fn write_run(
     let traj = dec.traj;
     let verification = if args.verify {
         Some(
-            armhand::verify::verify(sc, &outcome, &metrics, armhand::verify::DEFAULT_FACTOR)
-                .map_err(|e| Failure::BadInput(e.to_string()))?,
+            armhand::simulation::verify::verify(
+                sc,
+                &outcome,
+                &metrics,
+                armhand::simulation::verify::DEFAULT_FACTOR,
+            )
+            .map_err(|e| Failure::BadInput(e.to_string()))?,
         )
     } else {
         None

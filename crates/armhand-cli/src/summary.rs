@@ -1,10 +1,10 @@
 //! `summary.json` and the terminal summary of a run.
 
 use armhand::scenario::Scenario;
-use armhand::sim::{Metrics, Outcome};
-use armhand::summary::{accuracy, outcome_reached, RunSummary};
-pub use armhand::summary::{Program, PROGRAM};
-use armhand::verify::Verification;
+use armhand::simulation::summary::{accuracy, outcome_reached, RunSummary};
+pub use armhand::simulation::summary::{Program, PROGRAM};
+use armhand::simulation::verify::Verification;
+use armhand::simulation::{Metrics, Outcome};
 use std::fmt::Write as _;
 
 /// `summary.json`: outcome, metrics, accuracy, the files written, the scenario as resolved,

@@ -3,8 +3,8 @@
 //! format, and the sweep of a resolved scenario with those overrides.
 
 use crate::Failure;
-use armhand::sweep::Sweep;
-use armhand::uncertainty::Method;
+use armhand::analysis::sweep::Sweep;
+use armhand::scenario::uncertainty::Method;
 use std::path::Path;
 
 /// The sampling methods, as `--method` takes them.
@@ -94,12 +94,14 @@ pub(crate) fn sweep_of(
 
 /// The command line's words for a sample count the library refused (the library's message
 /// names no flag): which option gives the count.
-pub fn samples_hint(e: &armhand::sweep::SweepError) -> &'static str {
-    use armhand::sampling::SamplingError as S;
+pub fn samples_hint(e: &armhand::analysis::sweep::SweepError) -> &'static str {
+    use armhand::analysis::sweep::sampling::SamplingError as S;
     match e {
-        armhand::sweep::SweepError::Sampling(S::NoSamples { .. }) => " (--samples N)",
-        armhand::sweep::SweepError::Sampling(S::CountMismatch { .. }) => " (leave --samples out)",
-        armhand::sweep::SweepError::Sampling(S::TooManySamples { .. }) => " (--samples)",
+        armhand::analysis::sweep::SweepError::Sampling(S::NoSamples { .. }) => " (--samples N)",
+        armhand::analysis::sweep::SweepError::Sampling(S::CountMismatch { .. }) => {
+            " (leave --samples out)"
+        }
+        armhand::analysis::sweep::SweepError::Sampling(S::TooManySamples { .. }) => " (--samples)",
         _ => "",
     }
 }

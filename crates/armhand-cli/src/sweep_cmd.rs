@@ -25,10 +25,10 @@ use crate::progress::progress_bar;
 use crate::sweep_args::{sweep_of, MethodArg, TableFormat};
 use crate::{parquet_table, plot_sweep, scenario_file, summary, Failure};
 use anyhow::{anyhow, Context as _};
-use armhand::scenario::{Scenario, ScenarioSpec};
-use armhand::sweep::{
+use armhand::analysis::sweep::{
     shard_coverage, CoverageError, OutcomeKind, SampleRow, Shard, Sweep, SweepReport,
 };
+use armhand::scenario::{Scenario, ScenarioSpec};
 use armhand_formats::journal::{check_row, checked_row, Journal};
 use armhand_formats::samples::SampleColumns;
 use armhand_formats::sweep_json::SweepSummaryJson;
@@ -67,7 +67,7 @@ pub struct SweepArgs {
     pub threads: Option<usize>,
     /// Samples run side by side in SIMD lanes: 1, 2 or 4. The rows are the same to the bit
     /// whatever the width (docs/numerics.md); only the time differs.
-    #[arg(long, default_value_t = armhand::lanes::DEFAULT_WIDTH, allow_negative_numbers = true, value_parser = crate::args::lanes)]
+    #[arg(long, default_value_t = armhand::numerics::lanes::DEFAULT_WIDTH, allow_negative_numbers = true, value_parser = crate::args::lanes)]
     pub lanes: usize,
     /// Continue the interrupted sweep whose journal is in the output folder.
     #[arg(long)]
@@ -494,7 +494,7 @@ fn finish(
                 &columns,
             )?)),
         };
-        let mut agg = armhand::sweep::Aggregate::new();
+        let mut agg = armhand::analysis::sweep::Aggregate::new();
         let mut ranges = plot_sweep::Ranges::new(sweep);
         let mut count = 0u64;
         rows(&mut |row| {
@@ -574,7 +574,7 @@ fn finish(
 
 /// Reruns every sample of the sweep's journal (`path`, rows after `skip` heading lines) that
 /// did not complete (a failure of the system or of the integrator) at tolerances
-/// [`armhand::verify::DEFAULT_FACTOR`] times tighter; returns the line that says how many
+/// [`armhand::simulation::verify::DEFAULT_FACTOR`] times tighter; returns the line that says how many
 /// verdicts changed and the text of `verified.csv` (`sample,outcome,verified_outcome,changed`).
 fn verify_failures(
     path: &Path,
@@ -592,7 +592,7 @@ fn verify_failures(
         Ok(())
     })
     .map_err(Failure::Other)?;
-    let factor = armhand::verify::DEFAULT_FACTOR;
+    let factor = armhand::simulation::verify::DEFAULT_FACTOR;
     let again: Vec<OutcomeKind> = pool.install(|| {
         rerun
             .par_iter()
@@ -719,7 +719,7 @@ fn table(
                 .map(|(n, v)| format!("{n} = {v}"))
                 .collect();
             let t = w.t.map_or(String::new(), |t| {
-                format!(" at t = {} s", armhand::outcome::Seconds(t))
+                format!(" at t = {} s", armhand::simulation::outcome::Seconds(t))
             });
             let what = if w.kind.is_failure() {
                 format!("{}{t} ({})", w.kind.name(), w.detail)

@@ -1,5 +1,5 @@
 //! `armhand tune`: the scenario's `[tune]` problem solved by the library
-//! ([`armhand::tune`]), re-evaluated out of sample, written to the output folder:
+//! ([`armhand::analysis::tune`]), re-evaluated out of sample, written to the output folder:
 //!
 //! | file | content |
 //! |---|---|
@@ -16,9 +16,9 @@
 use crate::output::OutputSet;
 use crate::{plot_tune, scenario_file, Failure};
 use anyhow::anyhow;
-use armhand::sweep::fnv1a64;
-use armhand::tune::validation::Validation;
-use armhand::tune::{
+use armhand::analysis::sweep::fnv1a64;
+use armhand::analysis::tune::validation::Validation;
+use armhand::analysis::tune::{
     tune, Evaluation, ObserverError, TuneError, TuneObserver, TuneProblem, TuneResult,
 };
 use std::fmt::Write as _;
@@ -67,7 +67,7 @@ fn title(hash: u64) -> String {
 }
 
 /// A journal line that could not be written: the tune stops with it
-/// ([`armhand::tune::TuneError::Observer`]).
+/// ([`armhand::analysis::tune::TuneError::Observer`]).
 #[derive(Debug)]
 struct JournalWrite {
     path: PathBuf,
@@ -316,7 +316,7 @@ fn tune_locked(
             crate::count(threads as u128, "thread")
         )?;
     }
-    if result.status == armhand::tune::TuneStatus::Infeasible {
+    if result.status == armhand::analysis::tune::TuneStatus::Infeasible {
         return Err(Failure::Fails(format!(
             "infeasible: no candidate meets every constraint (outputs written to {}; exit {})",
             out.display(),
@@ -364,7 +364,7 @@ fn table(p: &TuneProblem, r: &TuneResult, v: &Validation, out: &Path) -> String 
             p.upper()[i]
         );
     }
-    if r.status == armhand::tune::TuneStatus::Infeasible {
+    if r.status == armhand::analysis::tune::TuneStatus::Infeasible {
         let _ = writeln!(t, "\ninfeasible: no candidate meets every constraint; the least violated (evaluation {}):", best.index);
         for c in best.constraints.iter().filter(|c| !c.holds) {
             let _ = writeln!(
@@ -424,7 +424,7 @@ fn table(p: &TuneProblem, r: &TuneResult, v: &Validation, out: &Path) -> String 
         let _ = writeln!(
             t,
             "\nwarning: in-sample and validation figures disagree beyond the sampling error (|z| > {}) for: {}",
-            armhand::tune::validation::WARN_Z,
+            armhand::analysis::tune::validation::WARN_Z,
             warnings.iter().map(|r| r.label.as_str()).collect::<Vec<_>>().join(", ")
         );
     }

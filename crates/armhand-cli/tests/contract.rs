@@ -6,10 +6,10 @@
 //! sweep runs it (the base scenario's shared tables), so the contract covers `sweep`, `tune`,
 //! `compare --sweep` and Python's `sweep`, which all run samples through `Sweep`.
 
+use armhand::analysis::sweep::Sweep;
 use armhand::scenario::{Scenario, ScenarioSpec};
-use armhand::sim::{simulate, Metrics, Outcome, Trajectory};
-use armhand::sweep::Sweep;
-use armhand::verify::{converged_run, metric_breaches, trajectory_breaches, Breach};
+use armhand::simulation::verify::{converged_run, metric_breaches, trajectory_breaches, Breach};
+use armhand::simulation::{simulate, Metrics, Outcome, Trajectory};
 use std::path::Path;
 
 fn recorders(sc: &Scenario) -> (Metrics, Trajectory) {

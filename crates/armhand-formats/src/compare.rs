@@ -3,12 +3,12 @@
 //! as text; shared by the command, `report` (its compare section) and the Python package,
 //! which return the same bytes.
 
-use armhand::baseline::{pi_fingers, tuning_branch, Controller, Loop, PI_LAMBDA_STEPS};
-use armhand::compare::{CompensationRow, Figures, Row, SweepRow, SweepSample};
+use armhand::analysis::baseline::{pi_fingers, tuning_branch, Controller, Loop, PI_LAMBDA_STEPS};
+use armhand::analysis::compare::{CompensationRow, Figures, Row, SweepRow, SweepSample};
+use armhand::analysis::sweep::{OutcomeKind, Quantiles, Sweep};
 use armhand::scenario::Scenario;
-use armhand::summary::OutcomeJson;
-use armhand::summary::{Program, PROGRAM};
-use armhand::sweep::{OutcomeKind, Quantiles, Sweep};
+use armhand::simulation::summary::OutcomeJson;
+use armhand::simulation::summary::{Program, PROGRAM};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
@@ -375,7 +375,7 @@ pub struct CompareJson<'a> {
     pub arm_gains: ArmGainsJson,
     pub pi: PiJson<'a>,
     pub rows: Vec<RowJson<'a>>,
-    /// The hysteretic hand's rows ([`armhand::compare::compensation_rows`]); absent without hysteresis.
+    /// The hysteretic hand's rows ([`armhand::analysis::compare::compensation_rows`]); absent without hysteresis.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub compensation: Option<CompensationJson<'a>>,
     pub files: Vec<&'a str>,

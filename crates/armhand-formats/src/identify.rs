@@ -1,10 +1,12 @@
 //! The scenario that identification writes (`armhand identify --write`, Python's
 //! `identify(write=…)`): a heading saying what was applied, then the commented TOML of the
 //! base scenario with the identified gains and Δ intervals
-//! ([`armhand::identify::apply_to_scenario`]).
+//! ([`armhand::analysis::identify::apply_to_scenario`]).
 
 use crate::scenario_toml::commented_toml;
-use armhand::identify::{DeltaChoice, FingerFit, HysteresisModel, Identification, TrueDeviation};
+use armhand::analysis::identify::{
+    DeltaChoice, FingerFit, HysteresisModel, Identification, TrueDeviation,
+};
 use armhand::scenario::ScenarioSpec;
 
 /// Whether the finger's lack-of-fit test chose the Prandtl–Ishlinskii model (its

@@ -1,19 +1,19 @@
 //! `identify.json`, the document `armhand identify` writes: the data, the settings, how
 //! every figure is defined, each finger's fits and tests, the written scenario and the
 //! files, as typed serde structs built from the library's
-//! [`armhand::identify::Identification`] (like [`armhand::summary::RunSummary`] for a run).
+//! [`armhand::analysis::identify::Identification`] (like [`armhand::simulation::summary::RunSummary`] for a run).
 //!
 //! Fields are declared in the order the file has them, so the bytes are the ones written
 //! before the document moved here. Python's `armhand.identify` returns its own, shorter
 //! dictionaries (keys without unit suffixes), not this document.
 
 use crate::identify::chose_pi;
-use armhand::identify::{
+use armhand::analysis::identify::{
     BranchFit, DeltaChoice, FTest, FingerFit, Hysteresis, Identification, NoiseTest, PiFit,
     Settings, TrueDeviation,
 };
 use armhand::scenario::ScenarioSpec;
-use armhand::summary::{Program, PROGRAM};
+use armhand::simulation::summary::{Program, PROGRAM};
 use serde::Serialize;
 
 #[derive(Debug, Clone, Serialize)]

@@ -7,7 +7,7 @@
 //! one, and either face resumes the other's journal.
 
 use crate::samples::{RowError, SampleColumns};
-use armhand::sweep::{SampleRow, Shard, Sweep};
+use armhand::analysis::sweep::{SampleRow, Shard, Sweep};
 use std::fmt;
 use std::ops::Range;
 

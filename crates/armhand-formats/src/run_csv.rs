@@ -1,6 +1,6 @@
 //! The columns of `run.csv`, the per-sample trajectory `armhand run` streams: one table of
 //! name, unit and value, iterated by the streaming writer (from each [`Sample`] a
-//! [`Recorder`](armhand::sim::Recorder) sees), by the writer from a whole [`Trajectory`],
+//! [`Recorder`](armhand::simulation::Recorder) sees), by the writer from a whole [`Trajectory`],
 //! by Python's `run` dictionary and by `report`'s reader, so a column is named once.
 //!
 //! The names are the short signal names fixed by the design (`t`, `q1`, …, `F1`, `F_ref`,
@@ -8,7 +8,7 @@
 //! reference, the endpoint and its reference, the endpoint error, the torques, each
 //! finger's force, the force reference, each finger's pressure.
 
-use armhand::sim::{Sample, Trajectory};
+use armhand::simulation::{Sample, Trajectory};
 
 /// What a column of `run.csv` holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -175,7 +175,7 @@ mod tests {
     #[test]
     fn every_cell_reads_its_own_series() {
         let mut tr = Trajectory::with_capacity(2, 2);
-        let v2 = |a: f64, b: f64| armhand::signal::Vec2::new(a, b);
+        let v2 = |a: f64, b: f64| armhand::operators::signal::Vec2::new(a, b);
         for k in 0..2 {
             let o = 100.0 * k as f64;
             tr.t.push(o + 0.5);

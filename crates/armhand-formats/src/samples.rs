@@ -7,7 +7,7 @@
 //! The order: `sample`, the swept parameters (by their scenario field), `outcome`,
 //! `outcome_t_s`, `outcome_detail`, then the run's figures ([`Metric::all`]).
 
-use armhand::sweep::{OutcomeKind, SampleMetrics, SampleRow, Sweep};
+use armhand::analysis::sweep::{OutcomeKind, SampleMetrics, SampleRow, Sweep};
 use std::fmt;
 
 /// A figure of a sample's run ([`SampleMetrics`]), one column each.

@@ -3,8 +3,8 @@
 //! returns ([`commented_toml`]). Reading a file or standard input is the front end's.
 
 use armhand::scenario::fields::{self as doc, FieldDoc};
+use armhand::scenario::uncertainty::Method;
 use armhand::scenario::{ScenarioSpec, SineSpec};
-use armhand::uncertainty::Method;
 use std::fmt::{self, Write as _};
 
 /// Why scenario TOML does not read as a [`ScenarioSpec`]: a TOML syntax error, a field of
@@ -298,10 +298,10 @@ pub fn commented_toml(s: &ScenarioSpec) -> String {
 
 /// The `[tune]` section (what `armhand tune` may change, what it minimises, the
 /// constraints) as TOML, after a comment line.
-fn tune_toml(t: &armhand::tune::TuneSpec) -> String {
+fn tune_toml(t: &armhand::analysis::tune::TuneSpec) -> String {
     #[derive(serde::Serialize)]
     struct Wrap<'a> {
-        tune: &'a armhand::tune::TuneSpec,
+        tune: &'a armhand::analysis::tune::TuneSpec,
     }
     let mut s = String::from(
         "\n# What `armhand tune` may change, what it minimises, and the constraints.\n",
@@ -378,7 +378,7 @@ mod tests {
         s.uncertainty.levels = 4;
         s.uncertainty.parameters.truncate(4);
         s.uncertainty.parameters[1].interval = None;
-        s.uncertainty.parameters[1].normal = Some(armhand::uncertainty::NormalSpec {
+        s.uncertainty.parameters[1].normal = Some(armhand::scenario::uncertainty::NormalSpec {
             mean: 0.1,
             std: 0.2,
             min: -0.4,

@@ -1,7 +1,7 @@
 //! `summary.json` of `armhand sweep` (a whole sweep or one shard) and of `armhand merge`:
 //! the sweep's settings, the counts per outcome, the quantiles over the completed samples,
 //! the samples to look at first, the files and the scenario, as typed serde structs built
-//! from the library's [`SweepReport`] (like [`armhand::summary::RunSummary`] for a run).
+//! from the library's [`SweepReport`] (like [`armhand::simulation::summary::RunSummary`] for a run).
 //!
 //! Fields are declared in the order the file has always had them (by name: the document
 //! was once built as a `serde_json::Value`, whose maps sort their keys), so the bytes are
@@ -9,8 +9,8 @@
 //! value with its keys sorted. Never NaN or infinity: a figure that is not finite is
 //! `null` (serde_json writes a non-finite `f64` so).
 
-use armhand::summary::{Program, PROGRAM};
-use armhand::sweep::{Quantiles, SampleRow, Shard, Sweep, SweepReport};
+use armhand::analysis::sweep::{Quantiles, SampleRow, Shard, Sweep, SweepReport};
+use armhand::simulation::summary::{Program, PROGRAM};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -315,8 +315,8 @@ impl<'a> SweepSummaryJson<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use armhand::analysis::sweep::{Aggregate, OutcomeKind, SampleMetrics};
     use armhand::scenario::{Scenario, ScenarioSpec};
-    use armhand::sweep::{Aggregate, OutcomeKind, SampleMetrics};
 
     fn row(index: u64, kind: OutcomeKind, error: f64) -> SampleRow {
         let completed = kind == OutcomeKind::Completed;

@@ -1,15 +1,15 @@
 //! `tune.json`, the document `armhand tune` writes: the settings, every evaluation, the
 //! best, the status and the validation rows, as typed serde structs built from the
-//! library's result (like [`armhand::summary::RunSummary`] for a run).
+//! library's result (like [`armhand::simulation::summary::RunSummary`] for a run).
 //!
 //! An evaluation's fields ([`EvaluationJson`]) are the vocabulary of docs/columns.md's
 //! `tune.json` table. Fields are declared in the order the file has always had them (by
 //! name), so the bytes are the ones written before the document was typed. Never NaN or
 //! infinity: a figure that is not finite is `null`.
 
-use armhand::sweep::OutcomeKind;
-use armhand::tune::validation::Validation;
-use armhand::tune::{Evaluation, TuneProblem, TuneResult};
+use armhand::analysis::sweep::OutcomeKind;
+use armhand::analysis::tune::validation::Validation;
+use armhand::analysis::tune::{Evaluation, TuneProblem, TuneResult};
 use serde::Serialize;
 use std::collections::BTreeMap;
 

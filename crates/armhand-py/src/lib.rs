@@ -7,13 +7,13 @@
 //! turns Ctrl-C into `KeyboardInterrupt`. The public API, with its docstrings, is the
 //! pure-Python layer in `python/armhand/__init__.py`.
 
-use armhand::controller::{Controller, HandLaw, SampledArmLaw};
-use armhand::identify::{self, Direction, Reading};
+use armhand::analysis::identify::{self, Direction, Reading};
+use armhand::analysis::sweep::{SampleRow, Shard, Sweep};
+use armhand::operators::signal::Vec2;
 use armhand::scenario::{Scenario, ScenarioSpec};
-use armhand::signal::Vec2;
-use armhand::sim::{simulate, Metrics, Trajectory};
-use armhand::summary::RunSummary;
-use armhand::sweep::{SampleRow, Shard, Sweep};
+use armhand::simulation::controller::{Controller, HandLaw, SampledArmLaw};
+use armhand::simulation::summary::RunSummary;
+use armhand::simulation::{simulate, Metrics, Trajectory};
 use armhand_formats::journal::Journal;
 use armhand_formats::samples::{Cell, Column};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
@@ -310,9 +310,9 @@ fn check(
     cover_cells: Option<usize>,
     budget: Option<f64>,
 ) -> PyResult<PyObject> {
-    let mut settings = armhand::check::CheckSettings {
+    let mut settings = armhand::analysis::check::CheckSettings {
         certify_box,
-        ..armhand::check::CheckSettings::default()
+        ..armhand::analysis::check::CheckSettings::default()
     };
     if cover_cells.is_some() && !certify_box {
         return Err(InputError::new_err(
@@ -338,7 +338,7 @@ fn check(
     let sc = &scenario.inner;
     // The budget's clock is the front end's (the library reads none).
     struct Deadline(Option<std::time::Instant>);
-    impl armhand::check::CheckWatch for Deadline {
+    impl armhand::analysis::check::CheckWatch for Deadline {
         fn seconds_left(&self) -> Option<f64> {
             self.0.map(|d| {
                 d.saturating_duration_since(std::time::Instant::now())
@@ -348,15 +348,16 @@ fn check(
     }
     let watch =
         Deadline(budget.map(|b| std::time::Instant::now() + std::time::Duration::from_secs_f64(b)));
-    let report = py.allow_threads(|| armhand::check::check_watched(sc, &settings, &watch));
+    let report =
+        py.allow_threads(|| armhand::analysis::check::check_watched(sc, &settings, &watch));
     #[derive(serde::Serialize)]
     struct J<'a> {
-        program: armhand::summary::Program,
+        program: armhand::simulation::summary::Program,
         #[serde(flatten)]
-        report: &'a armhand::check::CheckReport,
+        report: &'a armhand::analysis::check::CheckReport,
     }
     let text = serde_json::to_string(&J {
-        program: armhand::summary::PROGRAM,
+        program: armhand::simulation::summary::PROGRAM,
         report: &report,
     })
     .expect("report serializes");
@@ -390,13 +391,15 @@ fn build_sweep(
     }
     Sweep::new(base.inner, samples, seed).map_err(|e| {
         // The library's message names no option: Python's words for the count.
-        use armhand::sampling::SamplingError as S;
+        use armhand::analysis::sweep::sampling::SamplingError as S;
         let hint = match &e {
-            armhand::sweep::SweepError::Sampling(S::NoSamples { .. }) => " (samples=N)",
-            armhand::sweep::SweepError::Sampling(S::CountMismatch { .. }) => {
+            armhand::analysis::sweep::SweepError::Sampling(S::NoSamples { .. }) => " (samples=N)",
+            armhand::analysis::sweep::SweepError::Sampling(S::CountMismatch { .. }) => {
                 " (leave samples=None)"
             }
-            armhand::sweep::SweepError::Sampling(S::TooManySamples { .. }) => " (samples=)",
+            armhand::analysis::sweep::SweepError::Sampling(S::TooManySamples { .. }) => {
+                " (samples=)"
+            }
             _ => "",
         };
         InputError::new_err(format!("{e}{hint}"))
@@ -704,7 +707,7 @@ fn identify_fit(
         thresholds: count(
             "pi_thresholds",
             pi_thresholds,
-            armhand::hysteresis::MAX_PLAYS,
+            armhand::model::hysteresis::MAX_PLAYS,
         )?,
         span: pi_span,
         bootstrap: count("bootstrap", bootstrap, identify::pi::MAX_BOOTSTRAP)?,
@@ -1022,13 +1025,13 @@ fn compare<'py>(py: Python<'py>, scenario: &PyScenario) -> PyResult<CompareOut<'
     use armhand_formats::compare as compare_files;
     let sc = &scenario.inner;
     let (csv, json, table, rows) = py.allow_threads(|| {
-        let rows = armhand::compare::compare(sc);
+        let rows = armhand::analysis::compare::compare(sc);
         (
             compare_files::csv(&rows),
             compare_files::json(
                 sc,
                 &rows,
-                &armhand::compare::compensation_rows(sc, false),
+                &armhand::analysis::compare::compensation_rows(sc, false),
                 &compare_files::OUTPUTS,
             ),
             compare_files::table(&rows),
@@ -1074,7 +1077,7 @@ fn compare_sweep<'py>(
     progress: Option<PyObject>,
     lanes: Option<usize>,
 ) -> PyResult<CompareSweepOut<'py>> {
-    use armhand::compare::{self as lib, MAX_COMPARE_SAMPLES};
+    use armhand::analysis::compare::{self as lib, MAX_COMPARE_SAMPLES};
     use armhand_formats::compare as compare_files;
     let mut sweep = build_sweep(py, scenario, samples, seed, method, levels)?;
     if let Some(l) = lanes {
@@ -1121,9 +1124,9 @@ struct PyController {
     out: Vec<f64>,
 }
 
-fn controller_err(e: armhand::controller::ControllerError) -> PyErr {
+fn controller_err(e: armhand::simulation::controller::ControllerError) -> PyErr {
     match e {
-        armhand::controller::ControllerError::OffBranch { .. } => {
+        armhand::simulation::controller::ControllerError::OffBranch { .. } => {
             OffBranchError::new_err(e.to_string())
         }
         e => InputError::new_err(e.to_string()),
@@ -1213,11 +1216,11 @@ impl PyController {
 
 /// The scenario's true plant, for a loop driven from Python.
 /// The generalized Prandtl–Ishlinskii operator `Γ[v] = gain·v + Σ w_i F_{r_i}[v]`
-/// (`armhand::hysteresis`, docs/hysteresis.md), stepped one input at a time: the hysteresis
+/// (`armhand::model::hysteresis`, docs/hysteresis.md), stepped one input at a time: the hysteresis
 /// a hysteretic finger adds to eq. (5).
 #[pyclass(module = "armhand", name = "PrandtlIshlinskii")]
 struct PyPrandtlIshlinskii {
-    inner: armhand::hysteresis::PrandtlIshlinskii,
+    inner: armhand::model::hysteresis::PrandtlIshlinskii,
 }
 
 #[pymethods]
@@ -1233,9 +1236,14 @@ impl PyPrandtlIshlinskii {
         weights: Vec<f64>,
         initial: Option<Vec<f64>>,
     ) -> PyResult<Self> {
-        armhand::hysteresis::PrandtlIshlinskii::new(gain, &thresholds, &weights, initial.as_deref())
-            .map(|inner| PyPrandtlIshlinskii { inner })
-            .map_err(|e| InputError::new_err(e.to_string()))
+        armhand::model::hysteresis::PrandtlIshlinskii::new(
+            gain,
+            &thresholds,
+            &weights,
+            initial.as_deref(),
+        )
+        .map(|inner| PyPrandtlIshlinskii { inner })
+        .map_err(|e| InputError::new_err(e.to_string()))
     }
 
     /// The output for the next input `v`.
@@ -1259,7 +1267,7 @@ impl PyPrandtlIshlinskii {
 
     /// Back to the initial state.
     fn reset(&mut self) {
-        armhand::operator::CausalOperator::reset(&mut self.inner);
+        armhand::operators::CausalOperator::reset(&mut self.inner);
     }
 
     /// The exact inverse (a Prandtl–Ishlinskii operator of its own), from the current state;
@@ -1357,14 +1365,14 @@ impl PyPlant {
 
     /// The true force of finger `i` (0-based) at actuator pressure `v` (kPa), N.
     fn finger_force(&self, i: usize, v: f64) -> PyResult<f64> {
-        use armhand::operator::Operator;
+        use armhand::operators::Operator;
         let f = self.sc.spec().hand.fingers.get(i).ok_or_else(|| {
             InputError::new_err(format!(
                 "finger index {i}: the scenario has {} fingers",
                 self.sc.spec().hand.fingers.len()
             ))
         })?;
-        Ok(armhand::finger::ForceModel { gains: f.truth() }.apply(&v))
+        Ok(armhand::model::finger::ForceModel { gains: f.truth() }.apply(&v))
     }
 
     fn true_gains(&self) -> Vec<(f64, f64)> {
@@ -1398,7 +1406,7 @@ fn _armhand(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add("InputError", m.py().get_type::<InputError>())?;
     m.add("OffBranchError", m.py().get_type::<OffBranchError>())?;
-    m.add("__version__", armhand::summary::PROGRAM.version)?;
+    m.add("__version__", armhand::simulation::summary::PROGRAM.version)?;
     m.add_class::<PyScenario>()?;
     m.add_class::<PyController>()?;
     m.add_class::<PyPlant>()?;

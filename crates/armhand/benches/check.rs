@@ -9,10 +9,10 @@
 //! ordering, `lmi::structural_zeros`).
 //!
 //! `check/region-sweep/lanes-N`: the region sweep's runs of 64 physical true arms of the
-//! paper's δ box ([`armhand::check::region::extents`]) on one thread, `N` arms side by side
+//! paper's δ box ([`armhand::analysis::check::region::extents`]) on one thread, `N` arms side by side
 //! in SIMD lanes (the envelopes are the same to the bit at every width).
 
-use armhand::check::{cert, check, region, CheckSettings};
+use armhand::analysis::check::{cert, check, region, CheckSettings};
 use armhand::scenario::{Scenario, ScenarioSpec};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use std::time::Duration;

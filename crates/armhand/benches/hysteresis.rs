@@ -6,9 +6,9 @@
 //! `hysteresis/hand-only/…` steps the three fingers' loops alone over the run's samples
 //! (no arm), which is where the difference lies.
 
-use armhand::known::hysteretic_paper;
 use armhand::scenario::{Scenario, ScenarioSpec};
-use armhand::sim::{simulate, Metrics};
+use armhand::simulation::known::hysteretic_paper;
+use armhand::simulation::{simulate, Metrics};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 fn benches(c: &mut Criterion) {

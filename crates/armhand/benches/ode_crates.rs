@@ -19,10 +19,10 @@
 //! ends as well as on the grid (its dense output).
 
 use armhand::control::RrcfArm;
-use armhand::dopri5::{Dopri5, Dopri5Settings};
-use armhand::rk4::OdeSystem;
+use armhand::numerics::dopri5::{Dopri5, Dopri5Settings};
+use armhand::numerics::rk4::OdeSystem;
 use armhand::scenario::Scenario;
-use armhand::sim::{ArmState, ClosedArm, ReferenceEvaluation};
+use armhand::simulation::{ArmState, ClosedArm, ReferenceEvaluation};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::SVector;
 

@@ -5,10 +5,10 @@
 //! divided by 1,000 is ns per evaluation (printed at the end with the ratio).
 
 use armhand::control::RrcfArm;
-use armhand::rk4::OdeSystem;
+use armhand::numerics::rk4::OdeSystem;
+use armhand::operators::signal::Vec2;
 use armhand::scenario::Scenario;
-use armhand::signal::Vec2;
-use armhand::sim::{ArmState, ClosedArm};
+use armhand::simulation::{ArmState, ClosedArm};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use std::time::Instant;
 

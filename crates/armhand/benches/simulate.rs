@@ -8,10 +8,10 @@
 //! kinematics and the feedforward `D1(r1)` on the 24,001 RK4 stage times, the disturbance
 //! and force tables); `resolve+simulate` is both.
 
-use armhand::known::FreeArm;
-use armhand::rk4::Rk4;
+use armhand::numerics::rk4::Rk4;
 use armhand::scenario::{Scenario, ScenarioSpec};
-use armhand::sim::{simulate, Metrics, Trajectory};
+use armhand::simulation::known::FreeArm;
+use armhand::simulation::{simulate, Metrics, Trajectory};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::SVector;
 

@@ -13,8 +13,8 @@
 //!   and 4 samples side by side in SIMD lanes ([`Sweep::with_lanes`]; the rows are the same
 //!   to the bit).
 
+use armhand::analysis::sweep::{OutcomeKind, Sweep};
 use armhand::scenario::Scenario;
-use armhand::sweep::{OutcomeKind, Sweep};
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 
 const BATCH: u64 = 128;
@@ -25,8 +25,8 @@ fn steps_per_sample(sweep: &Sweep, n: u64) {
     let mut steps: Vec<u64> = (0..n)
         .filter_map(|i| {
             let sc = sweep.base().with_spec(sweep.spec_at(i)).ok()?;
-            let mut m = armhand::sim::Metrics::for_scenario(&sc);
-            let o = armhand::sim::simulate(&sc, &mut m);
+            let mut m = armhand::simulation::Metrics::for_scenario(&sc);
+            let o = armhand::simulation::simulate(&sc, &mut m);
             o.is_completed()
                 .then_some(m.work.accepted + m.work.rejected)
         })
@@ -84,7 +84,7 @@ fn benches(c: &mut Criterion) {
             b.iter(|| ordered_batch(&sweep, &pool))
         });
     }
-    for lanes in armhand::lanes::SUPPORTED_WIDTHS {
+    for lanes in armhand::numerics::lanes::SUPPORTED_WIDTHS {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
             .build()

@@ -5,11 +5,11 @@
 //! evaluations/s). A 400 × 256 tune is 20 iterations of 20 candidates on 256 samples, 160
 //! times this batch's runs, plus the validation's 2 × 1792 runs.
 
-use armhand::scenario::{Scenario, ScenarioSpec};
-use armhand::tune::{
+use armhand::analysis::tune::{
     ConstraintSpec, DesignParameter, Metric, ObjectiveTerm, RequiredCondition, StatisticKind,
     TuneProblem, TuneSpec,
 };
+use armhand::scenario::{Scenario, ScenarioSpec};
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 
 const CANDIDATES: usize = 20;

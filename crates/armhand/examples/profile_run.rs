@@ -1,6 +1,6 @@
 //! Runs the default scenario many times (for profilers): `cargo run --release --example profile_run`.
 use armhand::scenario::Scenario;
-use armhand::sim::{simulate, Metrics};
+use armhand::simulation::{simulate, Metrics};
 
 fn main() {
     let sc = Scenario::paper();

@@ -34,7 +34,7 @@ impl FieldError {
 }
 
 /// One of the inequalities of physical realisability of `Z = (Z1, Z2, Z3)` (findings.md §4,
-/// [`crate::arm::Physicality`]), in the order they are checked. A scenario's own bounds
+/// [`crate::model::arm::Physicality`]), in the order they are checked. A scenario's own bounds
 /// (`Z_i > 0`, `δ_i > −1`) already give `Z3 > 0`, and with `Z2 > 0` the second gives the
 /// third (`Z2² < Z3 (Z1 − Z3) ≤ Z1² / 4`), so a scenario fails on the second; the others
 /// are named for parameters checked without those bounds.

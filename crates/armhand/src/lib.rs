@@ -10,9 +10,9 @@
 //!
 //! **Operators.** A plant or controller is an operator `Q: X → Y` between signal spaces.
 //! Here every operator is causal and can be evaluated one sample at a time
-//! ([`operator::Operator`], [`operator::CausalOperator`]); sums and compositions are
-//! operators too ([`operator::Sum`], [`operator::Compose`]), and an invertible operator
-//! evaluates its inverse exactly ([`operator::Invertible`]). The same objects run the
+//! ([`operators::Operator`], [`operators::CausalOperator`]); sums and compositions are
+//! operators too ([`operators::Sum`], [`operators::Compose`]), and an invertible operator
+//! evaluates its inverse exactly ([`operators::Invertible`]). The same objects run the
 //! whole-signal identity checks, and the simulation's hot loop is proven equal to them
 //! (tests/operators.rs).
 //!
@@ -24,38 +24,38 @@
 //! if `‖(A(N + ΔN) − A N) M⁻¹‖ < 1` with `M = A N + B D` — eq. (4), *robust* RCF. A
 //! tracking controller `C` with `N T⁻¹ C = I` makes the output follow the reference.
 //!
-//! **The two loops.** The inner loop ([`rcf::arm`]) makes the arm ([`arm`], eqs. 1-2) follow
-//! the joint reference `r1` that inverse kinematics ([`kinematics`]) makes of the endpoint
-//! path ([`path`]). The outer loop ([`rcf::hand`], [`hand`]) makes each finger's force
-//! ([`finger`], eq. 5) follow `r2` with the observers `S`, `R` ([`observer`], Fig. 4(b)).
-//! [`sim`] integrates the arm with [`dopri5`] (error-controlled, the default) or [`rk4`] and
+//! **The two loops.** The inner loop ([`rcf::arm`]) makes the arm ([`model::arm`], eqs. 1-2) follow
+//! the joint reference `r1` that inverse kinematics ([`model::kinematics`]) makes of the endpoint
+//! path ([`scenario::path`]). The outer loop ([`rcf::hand`], [`control::finger_loop`]) makes each finger's force
+//! ([`model::finger`], eq. 5) follow `r2` with the observers `S`, `R` ([`rcf::observer`], Fig. 4(b)).
+//! [`simulation`] integrates the arm with [`numerics::dopri5`] (error-controlled, the default) or [`numerics::rk4`] and
 //! solves each finger's algebraic loop exactly at every sample; a run ends with an
-//! [`sim::Outcome`], never a panic or a NaN. An embedder may give the arm its own joint
-//! reference ([`path::JointReference`], [`scenario::Scenario::resolve_with_reference`]) and
-//! start it from its own state ([`sim::Simulator::starting_from`]).
+//! [`simulation::Outcome`], never a panic or a NaN. An embedder may give the arm its own joint
+//! reference ([`scenario::path::JointReference`], [`scenario::Scenario::resolve_with_reference`]) and
+//! start it from its own state ([`simulation::Simulator::starting_from`]).
 //! [`scenario`] holds every number, with its default, unit and bound.
 //!
 //! ## Paper symbols and code names
 //!
 //! | paper | meaning | code |
 //! |---|---|---|
-//! | `θ`, `θ̇`, `θ̈` | joint angles and derivatives | [`signal::Jet`] `w`, `dw`, `ddw`; [`sim::ArmState`] |
-//! | `M(θ)`, `H(θ̇, θ)` (eq. 2) | inertia matrix, Coriolis-centrifugal vector | [`arm::ArmParams::mass_matrix`], [`arm::ArmParams::coriolis`] |
-//! | `Z1, Z2, Z3` | structural parameters | [`arm::ArmParams`] `z`; `arm.z` in a scenario |
-//! | `Z̃ = Z ± ΔZ` | true arm | [`arm::ArmParams::perturbed`]; `arm.delta` |
-//! | `τ`, `τ_d` | torque, disturbance torque | [`sim::ClosedArm::torque`]; `arm.disturbance` |
-//! | `r1 = (θ1d, θ2d)` | joint reference | [`path::joint_reference`] |
+//! | `θ`, `θ̇`, `θ̈` | joint angles and derivatives | [`operators::signal::Jet`] `w`, `dw`, `ddw`; [`simulation::ArmState`] |
+//! | `M(θ)`, `H(θ̇, θ)` (eq. 2) | inertia matrix, Coriolis-centrifugal vector | [`model::arm::ArmParams::mass_matrix`], [`model::arm::ArmParams::coriolis`] |
+//! | `Z1, Z2, Z3` | structural parameters | [`model::arm::ArmParams`] `z`; `arm.z` in a scenario |
+//! | `Z̃ = Z ± ΔZ` | true arm | [`model::arm::ArmParams::perturbed`]; `arm.delta` |
+//! | `τ`, `τ_d` | torque, disturbance torque | [`simulation::ClosedArm::torque`]; `arm.disturbance` |
+//! | `r1 = (θ1d, θ2d)` | joint reference | [`scenario::path::joint_reference`] |
 //! | `N1, D1, A1, B1, T1, C1` | inner loop factorization and controllers | [`rcf::arm`] |
-//! | `y2 = P2(u2)` (eq. 5) | finger force model | [`finger::ForceModel`] |
-//! | `α_{i1}, α_{i2}`, `Δ_{i1}, Δ_{i2}` | finger gains and their uncertainty | [`finger::FingerGains`]; `hand.fingers[i].gains`, `.delta` |
+//! | `y2 = P2(u2)` (eq. 5) | finger force model | [`model::finger::ForceModel`] |
+//! | `α_{i1}, α_{i2}`, `Δ_{i1}, Δ_{i2}` | finger gains and their uncertainty | [`model::finger::FingerGains`]; `hand.fingers[i].gains`, `.delta` |
 //! | `D2` (eq. 6), `N2` (eq. 7) | finger factorization | [`rcf::hand::D2`], [`rcf::hand::N2`] |
 //! | `A2` (eq. 11), `B2⁻¹` (eq. 12), `β` | finger controllers | [`rcf::hand::A2`], [`rcf::hand::B2Inverse`]; `hand.beta` |
 //! | `T = A2 N2 + B2 D2` (eq. 13) | Bezout operator of a finger | [`rcf::hand::T2`], [`rcf::hand::T2OnBranch`] |
 //! | `C2 = I` (eq. 20) | tracking controller | [`rcf::hand::C2`] |
-//! | `S`, `R` (eqs. 16, 18, 19) | observers | [`observer::S`], [`observer::R`], [`observer::DisturbanceObserver`] |
+//! | `S`, `R` (eqs. 16, 18, 19) | observers | [`rcf::observer::S`], [`rcf::observer::R`], [`rcf::observer::DisturbanceObserver`] |
 //! | `u_{2d}` | pressure disturbance | `hand.disturbance` |
 //! | `r2 = (F1d, F2d, F3d)` | force reference | [`scenario::ForceReferenceSpec`] |
-//! | `sgn(·)` branch choice | operating branch | [`finger::Branch`], [`rcf::hand::BranchRule`] |
+//! | `sgn(·)` branch choice | operating branch | [`model::finger::Branch`], [`rcf::hand::BranchRule`] |
 //!
 //! ## What is the paper's and what is reconstructed
 //!
@@ -67,7 +67,7 @@
 //! equations fail when taken literally (a non-injective `N2`, the sign-of-error branch
 //! choice, condition (15) without the normalisation by `M⁻¹`, a partly non-physical
 //! uncertainty box), the code follows the repaired form and keeps the printed one
-//! available for analysis ([`rcf::hand::BranchRule::SignOfError`], [`hand::FingerLoop::solve_full`]).
+//! available for analysis ([`rcf::hand::BranchRule::SignOfError`], [`control::finger_loop::FingerLoop::solve_full`]).
 //!
 //! ## Example
 //!
@@ -92,7 +92,7 @@
 //! assert!(simulate(&sc, &mut m).is_completed());
 //!
 //! // A custom arm law in the same loop: any operator from `ArmSignals` to the torque.
-//! use armhand::signal::Vec2;
+//! use armhand::operators::signal::Vec2;
 //! use armhand::{ArmSignals, Operator, Simulator};
 //! /// Model feedforward `D1(r1)` plus a PD on the tracking error (N·m).
 //! struct FeedforwardPd;
@@ -117,51 +117,31 @@
 #[cfg(not(feature = "openblas"))]
 use armhand_lapack as _;
 
-pub mod arm;
-pub mod baseline;
-pub mod check;
-pub mod compare;
+// The modules stand in layers, each using only those above it in this list (the house drawn
+// from the imports has no circle and no arrow back up):
+pub mod analysis;
 pub mod control;
-pub mod controller;
-pub mod dopri5;
 pub mod error;
-pub mod finger;
-pub mod hand;
-pub mod hysteresis;
-pub mod identify;
-pub mod kinematics;
-pub mod lanes;
-// Problems with known answers (the free arm, a scalar test equation) for this crate's tests
-// and benchmarks, which reach it as `armhand::known`; not part of the API.
-#[doc(hidden)]
-pub mod known;
-pub mod observer;
-pub mod operator;
-pub mod outcome;
-pub mod path;
+pub mod model;
+pub mod numerics;
+pub mod operators;
 pub mod rcf;
-pub mod rk4;
 pub mod scenario;
-pub mod signal;
-pub mod sim;
-pub mod stepper;
-pub mod summary;
-pub mod sweep;
-/// The sweep's sampling of the uncertainty set, also at its former path `armhand::sampling`.
-pub use sweep::sampling;
-pub mod tune;
-pub mod uncertainty;
-pub mod verify;
+pub mod simulation;
 
-pub use check::{check, CheckReport, CheckSettings};
+pub use analysis::check::{check, CheckReport, CheckSettings};
+pub use analysis::sweep::{
+    Aggregate, SampleMetrics, SampleRow, Shard, Sweep, SweepError, SweepReport,
+};
+pub use control::finger_loop::FingerChannel;
 pub use control::{ArmSignals, FingerLaw, RrcfArm};
-pub use controller::{Controller, ControllerError, DigitalRrcf, HandLaw, SampledArmLaw};
 pub use error::{FieldError, Inequality, PhysicalityError};
-pub use hand::FingerChannel;
-pub use operator::{CausalOperator, Invertible, Operator, OperatorExt};
-pub use outcome::OutcomeKind;
+pub use operators::{CausalOperator, Invertible, Operator, OperatorExt};
+pub use scenario::uncertainty::UncertaintySpec;
 pub use scenario::{Scenario, ScenarioError, ScenarioSpec};
-pub use sim::{simulate, Metrics, Outcome, Recorder, Simulator, Trajectory};
-pub use summary::RunSummary;
-pub use sweep::{Aggregate, SampleMetrics, SampleRow, Shard, Sweep, SweepError, SweepReport};
-pub use uncertainty::UncertaintySpec;
+pub use simulation::controller::{
+    Controller, ControllerError, DigitalRrcf, HandLaw, SampledArmLaw,
+};
+pub use simulation::outcome::OutcomeKind;
+pub use simulation::summary::RunSummary;
+pub use simulation::{simulate, Metrics, Outcome, Recorder, Simulator, Trajectory};

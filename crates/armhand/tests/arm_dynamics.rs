@@ -1,9 +1,9 @@
 //! The arm model (eqs. 1-2): energy, skew-symmetry, positive definiteness.
 
-use armhand::arm::ArmParams;
-use armhand::known::FreeArm;
-use armhand::rk4::Rk4;
-use armhand::signal::Vec2;
+use armhand::model::arm::ArmParams;
+use armhand::numerics::rk4::Rk4;
+use armhand::operators::signal::Vec2;
+use armhand::simulation::known::FreeArm;
 use nalgebra::{SVector, SymmetricEigen};
 use proptest::prelude::*;
 

@@ -1,15 +1,15 @@
 //! The classical baselines reproduce their textbook properties, run through the same
 //! simulator as the RRCF design.
 
-use armhand::baseline::{
+use armhand::analysis::baseline::{
     computed_torque, pd, pi_fingers, pid, Controller, Loop, PiFinger, PiTuning, PI_LAMBDA_STEPS,
 };
 use armhand::control::ArmSignals;
-use armhand::finger::FingerGains;
-use armhand::operator::{CausalOperator, Operator};
+use armhand::model::finger::FingerGains;
+use armhand::operators::signal::Vec2;
+use armhand::operators::{CausalOperator, Operator};
 use armhand::scenario::{IntegrationMethod, Scenario, ScenarioSpec};
-use armhand::signal::Vec2;
-use armhand::sim::{simulate, Metrics, Simulator, Trajectory};
+use armhand::simulation::{simulate, Metrics, Simulator, Trajectory};
 
 /// A regulation task: the path starts where it ends (constant joint reference, no motion),
 /// under the constant disturbance torque `τ_d = bias` on both joints, with the true arm

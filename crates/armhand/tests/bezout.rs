@@ -1,13 +1,13 @@
 //! The Bezout identities and the tracking condition, checked on signals by applying the
 //! operators themselves.
 
-use armhand::finger::{Branch, FingerGains};
-use armhand::operator::{Invertible, Operator};
-use armhand::path::joint_reference;
+use armhand::model::finger::{Branch, FingerGains};
+use armhand::operators::signal::{Sinusoids, Vec2};
+use armhand::operators::{Invertible, Operator};
 use armhand::rcf::arm::{ArmRcf, TrackingInput};
 use armhand::rcf::hand::FingerRcf;
+use armhand::scenario::path::joint_reference;
 use armhand::scenario::Scenario;
-use armhand::signal::{Sinusoids, Vec2};
 use proptest::prelude::*;
 
 fn term() -> impl Strategy<Value = (f64, f64, f64)> {

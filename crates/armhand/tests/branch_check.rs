@@ -1,8 +1,8 @@
 //! `check`'s branch condition predicts the sweep's off-branch runs on the same set.
 
-use armhand::check::check_finger_branch_boundary;
+use armhand::analysis::check::check_finger_branch_boundary;
+use armhand::analysis::sweep::{OutcomeKind, Sweep};
 use armhand::scenario::{Scenario, ScenarioSpec};
-use armhand::sweep::{OutcomeKind, Sweep};
 
 /// A sweep of the paper's set over a short horizon (the branch is left at the first update,
 /// t = 1 ms) and `check` on the same scenario: every run the check predicts off-branch (the
@@ -22,7 +22,7 @@ fn the_branch_condition_and_the_sweep_agree() {
     let thumb = boundaries[0].expect("the thumb has a boundary");
     assert!((-0.0150..-0.0140).contains(&thumb), "{thumb}");
     assert!(boundaries[1].is_some() && boundaries[2].is_none());
-    let report = armhand::check::check(&sc, &Default::default());
+    let report = armhand::analysis::check::check(&sc, &Default::default());
     let verdict = |i: usize| report.loops[i + 1].get("branch").unwrap().holds;
     assert!(!verdict(0) && !verdict(1) && verdict(2));
 

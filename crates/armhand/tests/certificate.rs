@@ -1,10 +1,12 @@
 //! The arm's certificate: known answers.
 
-use armhand::arm::ArmParams;
-use armhand::check::cert::{certify, certify_inner_loop, inner_loop_refusal, InnerLoopRefusal};
+use armhand::analysis::check::cert::{
+    certify, certify_inner_loop, inner_loop_refusal, InnerLoopRefusal,
+};
+use armhand::model::arm::ArmParams;
+use armhand::operators::signal::Vec2;
 use armhand::rcf::arm::A1;
 use armhand::scenario::RegionSpec;
-use armhand::signal::Vec2;
 use nalgebra::{Complex, SymmetricEigen};
 
 fn gains(kp: f64, kd: f64, ki: f64) -> A1 {
@@ -97,7 +99,7 @@ fn a_negative_inner_kd_is_refused() {
 fn the_closed_loop_is_the_same_whichever_factorization() {
     use armhand::control::{FactoredArm, RrcfArm};
     use armhand::scenario::{FactorizationSpec, IntegrationMethod, Scenario, ScenarioSpec};
-    use armhand::sim::{Recorder, Sample, Simulator};
+    use armhand::simulation::{Recorder, Sample, Simulator};
     struct Rec(Vec<(Vec2, Vec2)>);
     impl Recorder for Rec {
         fn record(&mut self, s: &Sample<'_>) {
@@ -176,9 +178,12 @@ fn one_certificate_covers_the_hull_of_its_true_arms() {
     assert!(u <= 8.0 * worst, "U = {u}, worst H∞ = {worst}");
     // and the points the hull covers
     let v = [[0.2; 3], [0.5; 3]];
-    assert!(armhand::check::cert::in_hull(&v, &[0.3; 3]));
-    assert!(!armhand::check::cert::in_hull(&v, &[0.3, 0.3, 0.31]));
-    assert!(!armhand::check::cert::in_hull(&v, &[0.6; 3]));
+    assert!(armhand::analysis::check::cert::in_hull(&v, &[0.3; 3]));
+    assert!(!armhand::analysis::check::cert::in_hull(
+        &v,
+        &[0.3, 0.3, 0.31]
+    ));
+    assert!(!armhand::analysis::check::cert::in_hull(&v, &[0.6; 3]));
 }
 
 /// `check --certify-box` end to end on a box that is a segment of δ₁ (the other two fixed at
@@ -187,9 +192,9 @@ fn one_certificate_covers_the_hull_of_its_true_arms() {
 /// scenario's own δ is: the other points evaluated are reported as uncertified.
 #[test]
 fn certify_box_covers_the_box_when_the_box_is_its_hull() {
-    use armhand::check::{check, CheckSettings};
+    use armhand::analysis::check::{check, CheckSettings};
+    use armhand::scenario::uncertainty::UncertainParameter;
     use armhand::scenario::{Scenario, ScenarioSpec};
-    use armhand::uncertainty::UncertainParameter;
     let mut spec = ScenarioSpec::default();
     spec.simulation.horizon = 2.0;
     spec.simulation.settle_time = 0.0;
@@ -242,8 +247,8 @@ fn certify_box_covers_the_box_when_the_box_is_its_hull() {
 /// whose speed bound the reference itself exceeds is not proved, and the reason says so.
 #[test]
 fn the_region_is_proved_around_the_nominal_run() {
-    use armhand::check::region::{prove, Nominal};
-    use armhand::check::TrueRun;
+    use armhand::analysis::check::region::{prove, Nominal};
+    use armhand::analysis::check::TrueRun;
     use armhand::scenario::{Scenario, ScenarioSpec};
     let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
     let f = sc.arm_factorization();
@@ -289,7 +294,7 @@ fn the_region_is_proved_around_the_nominal_run() {
 /// divergence of the system.
 #[test]
 fn the_region_sweep_runs_agree_with_the_bound_and_name_what_they_cannot_resolve() {
-    use armhand::check::region::{extent, prove, ExtentError, Nominal};
+    use armhand::analysis::check::region::{extent, prove, ExtentError, Nominal};
     use armhand::scenario::{Scenario, ScenarioSpec};
     let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
     let f = sc.arm_factorization();
@@ -348,7 +353,7 @@ fn the_region_sweep_runs_agree_with_the_bound_and_name_what_they_cannot_resolve(
 /// not proved, and the reason names the acceleration.
 #[test]
 fn the_region_between_the_vertices_is_proved_on_small_cells_and_not_on_the_whole_box() {
-    use armhand::check::region::{extent, prove, Nominal};
+    use armhand::analysis::check::region::{extent, prove, Nominal};
     use armhand::scenario::{Scenario, ScenarioSpec};
     let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
     let f = sc.arm_factorization();
@@ -423,10 +428,10 @@ fn the_region_between_the_vertices_is_proved_on_small_cells_and_not_on_the_whole
 /// the budget spent before the first cell, nothing is certified and every cell says so.
 #[test]
 fn the_cover_certifies_a_physical_box_cell_by_cell() {
-    use armhand::check::cover::{in_cell, CellStatus};
-    use armhand::check::{check, check_watched, CheckSettings, CheckWatch};
+    use armhand::analysis::check::cover::{in_cell, CellStatus};
+    use armhand::analysis::check::{check, check_watched, CheckSettings, CheckWatch};
+    use armhand::scenario::uncertainty::UncertainParameter;
     use armhand::scenario::{Scenario, ScenarioSpec};
-    use armhand::uncertainty::UncertainParameter;
     let mut spec = ScenarioSpec::default();
     spec.simulation.horizon = 2.0;
     spec.simulation.settle_time = 0.0;
@@ -495,7 +500,7 @@ fn the_cover_certifies_a_physical_box_cell_by_cell() {
     );
     assert_ne!(
         report.arm_certificate.verdict,
-        armhand::check::cert::Verdict::Certified
+        armhand::analysis::check::cert::Verdict::Certified
     );
 }
 
@@ -547,9 +552,9 @@ fn a_storage_per_cell_is_tighter_than_one_for_the_hull() {
 /// less than half the non-decaying storage's (measured 2.1e-7 against 6.0e-7 rad).
 #[test]
 fn a_decaying_storage_forgets_the_start_and_stays_sound() {
-    use armhand::check::cert::{certify_inner_loop_decaying, slowest_rate};
-    use armhand::check::region::{extent, prove, prove_watched, Nominal};
-    use armhand::check::Unwatched;
+    use armhand::analysis::check::cert::{certify_inner_loop_decaying, slowest_rate};
+    use armhand::analysis::check::region::{extent, prove, prove_watched, Nominal};
+    use armhand::analysis::check::Unwatched;
     use armhand::scenario::{Scenario, ScenarioSpec};
     let sc = Scenario::resolve(ScenarioSpec::default()).unwrap();
     let f = sc.arm_factorization();

@@ -3,10 +3,10 @@
 //! on `[hand.fingers.hysteresis]` are field errors, and the width scale is an uncertain
 //! parameter.
 
-use armhand::known::hysteretic_paper;
+use armhand::scenario::uncertainty::{ParamId, UncertainParameter};
 use armhand::scenario::{HysteresisSpec, Scenario, ScenarioError, ScenarioSpec};
-use armhand::sim::{simulate, Metrics, Outcome, Trajectory};
-use armhand::uncertainty::{ParamId, UncertainParameter};
+use armhand::simulation::known::hysteretic_paper;
+use armhand::simulation::{simulate, Metrics, Outcome, Trajectory};
 
 fn run(spec: ScenarioSpec) -> (Outcome, Metrics, Trajectory) {
     let sc = Scenario::resolve(spec).unwrap();
@@ -182,8 +182,8 @@ fn the_width_scale_is_an_uncertain_parameter() {
 /// bit for bit).
 #[test]
 fn the_pi_baseline_sees_the_same_true_finger() {
-    use armhand::baseline::pi_fingers;
-    use armhand::operator::CausalOperator;
+    use armhand::analysis::baseline::pi_fingers;
+    use armhand::operators::CausalOperator;
     let forces = |spec: ScenarioSpec| -> Vec<u64> {
         let sc = Scenario::resolve(spec).unwrap();
         let mut laws = pi_fingers(&sc);
@@ -222,7 +222,7 @@ fn compare_has_the_compensation_rows_and_the_mismatched_ones_are_worse() {
         f.delta = [0.0, 0.0];
     }
     let sc = Scenario::resolve(spec).unwrap();
-    let rows = armhand::compare::compensation_rows(&sc, true);
+    let rows = armhand::analysis::compare::compensation_rows(&sc, true);
     let names: Vec<&str> = rows.iter().map(|r| r.name).collect();
     assert_eq!(
         names,
@@ -271,11 +271,15 @@ fn compare_has_the_compensation_rows_and_the_mismatched_ones_are_worse() {
         assert!(settled(j) > settled(2), "{}", names[j]);
     }
     // The uncompensated row is the scenario as declared.
-    let plain = armhand::compare::Row::run(armhand::baseline::Controller::RrcfHand, &sc, false);
+    let plain = armhand::analysis::compare::Row::run(
+        armhand::analysis::baseline::Controller::RrcfHand,
+        &sc,
+        false,
+    );
     assert_eq!(plain.figures, row(1).figures);
     // No hysteresis, no rows.
     let paper = Scenario::paper();
-    assert!(armhand::compare::compensation_rows(&paper, false).is_empty());
+    assert!(armhand::analysis::compare::compensation_rows(&paper, false).is_empty());
 }
 
 #[test]
@@ -284,7 +288,7 @@ fn on_the_papers_hand_every_compensation_row_completes() {
     // compensator inverts a_b, the plant is ã_b); the rows complete, and the figures are
     // what docs/compare.md reports.
     let sc = Scenario::resolve(shipped()).unwrap();
-    for r in armhand::compare::compensation_rows(&sc, false) {
+    for r in armhand::analysis::compare::compensation_rows(&sc, false) {
         let row = r.row.unwrap();
         assert!(
             matches!(row.outcome, Outcome::Completed { .. }),
@@ -368,7 +372,7 @@ fn compensation_bounds_are_field_errors() {
 
 mod certificate {
     use super::*;
-    use armhand::check::hysteresis::{finger_hysteresis, hysteresis_figure};
+    use armhand::analysis::check::hysteresis::{finger_hysteresis, hysteresis_figure};
 
     /// A one-finger hand with a margin: Δ = 0.005 on the thumb (the memoryless figure
     /// β Δ / a = 0.2175), eight plays of 0.002 N/kPa.

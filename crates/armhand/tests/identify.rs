@@ -2,14 +2,14 @@
 //! protocol: recovery, interval coverage over many seeds, the tests' calibration, the
 //! hysteresis fit, bad data, and writing the result into a scenario.
 
-use armhand::finger::{Branch, FingerGains};
-use armhand::identify::{
+use armhand::analysis::identify::{
     apply_to_scenario, identify, infer_directions, synthesize, ApplyError, DeltaChoice, Direction,
     Identification, IdentifyError, NoiseTest, Protocol, Reading, Settings, SynthSpec,
     TrueDeviation,
 };
+use armhand::model::finger::{Branch, FingerGains};
+use armhand::scenario::uncertainty::UncertainParameter;
 use armhand::scenario::ScenarioSpec;
-use armhand::uncertainty::UncertainParameter;
 use statrs::distribution::{Binomial, DiscreteCDF};
 
 /// The default scenario's true gains (model + 0.02 N/kPa).

@@ -2,11 +2,11 @@
 //! from synthesized data inside its bootstrap intervals, their coverage over 200 seeds, and
 //! the lack-of-fit choice between no hysteresis, a constant width and PI.
 
-use armhand::finger::FingerGains;
-use armhand::identify::{
+use armhand::analysis::identify::{
     identify, synthesize, synthesize_pi, HysteresisModel, IdentifyError, PiSettings, Settings,
     SynthSpec,
 };
+use armhand::model::finger::FingerGains;
 use armhand::scenario::HysteresisSpec;
 
 const TRUTH: FingerGains = FingerGains {

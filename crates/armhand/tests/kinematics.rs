@@ -1,9 +1,9 @@
 //! Forward and inverse kinematics, Jacobians, and the joint reference along the path.
 
-use armhand::kinematics::Links;
-use armhand::path::{joint_reference, TanhPath};
+use armhand::model::kinematics::Links;
+use armhand::operators::signal::Vec2;
+use armhand::scenario::path::{joint_reference, TanhPath};
 use armhand::scenario::Scenario;
-use armhand::signal::Vec2;
 use proptest::prelude::*;
 
 fn setup() -> (Links, TanhPath) {

@@ -2,11 +2,11 @@
 //! lane-mates, how the samples are cut into blocks or the number of threads — they are the
 //! scalar run's, to the bit (docs/numerics.md).
 
-use armhand::baseline::Controller;
-use armhand::compare::{self, Row};
+use armhand::analysis::baseline::Controller;
+use armhand::analysis::compare::{self, Row};
+use armhand::analysis::sweep::{OutcomeKind, SampleRow, Sweep, SweepError};
 use armhand::scenario::{IntegrationMethod, Scenario, ScenarioSpec};
-use armhand::sim::Metrics;
-use armhand::sweep::{OutcomeKind, SampleRow, Sweep, SweepError};
+use armhand::simulation::Metrics;
 use std::collections::BTreeSet;
 
 fn sweep(spec: ScenarioSpec, samples: u64, seed: u64) -> Sweep {
@@ -185,5 +185,5 @@ fn an_unsupported_lane_width_is_refused() {
     for w in [0, 3, 8] {
         assert_eq!(sw.clone().with_lanes(w).unwrap_err(), SweepError::Lanes(w));
     }
-    assert_eq!(sw.lanes(), armhand::lanes::DEFAULT_WIDTH);
+    assert_eq!(sw.lanes(), armhand::numerics::lanes::DEFAULT_WIDTH);
 }

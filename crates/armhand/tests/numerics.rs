@@ -1,9 +1,9 @@
 //! The error-controlled default against the fixed-step RK4 it replaces, integrator failures
 //! as their own outcome, and the digital (sampled, zero-order-hold) arm law.
 
+use armhand::operators::signal::Vec2;
 use armhand::scenario::{IntegrationMethod, Scenario, ScenarioSpec};
-use armhand::signal::Vec2;
-use armhand::sim::{simulate, Metrics, Outcome, Trajectory};
+use armhand::simulation::{simulate, Metrics, Outcome, Trajectory};
 
 fn run(spec: ScenarioSpec) -> (Outcome, Metrics, Trajectory) {
     let sc = Scenario::resolve(spec).unwrap();
@@ -290,8 +290,8 @@ fn a_continuous_time_divergence_converges_with_the_tolerance() {
 /// output grid, and the sweep finds the sampled-data loop's limit between the periods.
 #[test]
 fn the_arm_period_can_be_swept() {
-    use armhand::sweep::{OutcomeKind, Sweep};
-    use armhand::uncertainty::{Method, UncertainParameter, UncertaintySpec};
+    use armhand::analysis::sweep::{OutcomeKind, Sweep};
+    use armhand::scenario::uncertainty::{Method, UncertainParameter, UncertaintySpec};
     let mut spec = ScenarioSpec::default();
     spec.path.x_end = spec.path.x_start;
     spec.arm.ki = 0.0;
@@ -343,8 +343,8 @@ fn the_arm_period_can_be_swept() {
 /// figures to 1e-11 relative.
 #[test]
 fn the_interpolated_reference_is_the_reference() {
-    use armhand::operator::Operator;
-    use armhand::sim::{ReferenceEvaluation, Simulator};
+    use armhand::operators::Operator;
+    use armhand::simulation::{ReferenceEvaluation, Simulator};
     let mut spec = ScenarioSpec::default();
     // The end of the motion between two nodes of the half-step grid.
     spec.path.t_move = 7.99987;
@@ -411,7 +411,7 @@ fn the_piecewise_polynomials_are_the_stencil_interpolation() {
     spec.path.t_move = 7.99987;
     let sc = Scenario::resolve(spec).unwrap();
     let tb = sc.tables();
-    let channels = |r: &armhand::signal::Jet, f: &Vec2| {
+    let channels = |r: &armhand::operators::signal::Jet, f: &Vec2| {
         [
             r.w[0], r.w[1], r.dw[0], r.dw[1], r.ddw[0], r.ddw[1], f[0], f[1],
         ]
@@ -467,7 +467,7 @@ fn the_piecewise_polynomials_are_the_stencil_interpolation() {
 /// and says so.
 #[test]
 fn a_coarse_table_falls_back_to_the_functions() {
-    use armhand::sim::ReferenceEvaluation;
+    use armhand::simulation::ReferenceEvaluation;
     let mut spec = ScenarioSpec::default();
     spec.simulation.step = 0.02;
     spec.path.t_move = 0.5;
@@ -482,7 +482,7 @@ fn a_coarse_table_falls_back_to_the_functions() {
         sc.reference_evaluation(),
         ReferenceEvaluation::Exact(_)
     ));
-    let acc = armhand::summary::accuracy(&sc, &Metrics::for_scenario(&sc), None);
+    let acc = armhand::simulation::summary::accuracy(&sc, &Metrics::for_scenario(&sc), None);
     assert_eq!(acc.reference, "exact");
     assert!(acc.reference_interpolation_error.is_none());
     let mut m = Metrics::for_scenario(&sc);

@@ -4,15 +4,15 @@
 //! equation (`FingerChannel`) against `A2`, `B2⁻¹`, the plant, `R`, and `T2⁻¹`, `N2` from
 //! `rcf::hand`.
 
+use armhand::control::finger_loop::FingerChannel;
 use armhand::control::{ArmSignals, RrcfArm};
-use armhand::finger::{Branch, FingerGains, ForceModel};
-use armhand::hand::FingerChannel;
-use armhand::observer::R;
-use armhand::operator::{CausalOperator, Invertible, Operator};
+use armhand::model::finger::{Branch, FingerGains, ForceModel};
+use armhand::operators::signal::{Jet, Vec2};
+use armhand::operators::{CausalOperator, Invertible, Operator};
 use armhand::rcf::arm::{ArmRcf, A1, D1};
 use armhand::rcf::hand::{BranchRule, FingerRcf};
+use armhand::rcf::observer::R;
 use armhand::scenario::Scenario;
-use armhand::signal::{Jet, Vec2};
 use proptest::prelude::*;
 use std::sync::LazyLock;
 

@@ -2,7 +2,7 @@
 //! shows"), and nothing is tied to the default.
 
 use armhand::scenario::{Scenario, ScenarioSpec};
-use armhand::sim::{simulate, Metrics, Outcome};
+use armhand::simulation::{simulate, Metrics, Outcome};
 
 /// `value` rounds to `expected` at `expected`'s printed significant digits.
 fn same_digits(value: f64, expected: &str) {

@@ -12,10 +12,10 @@
 //!   to within MuJoCo's truncation error, estimated in the fixture by Richardson
 //!   extrapolation.
 
-use armhand::arm::ArmParams;
-use armhand::rk4::Rk4;
+use armhand::model::arm::ArmParams;
+use armhand::numerics::rk4::Rk4;
+use armhand::operators::signal::Vec2;
 use armhand::scenario::Scenario;
-use armhand::signal::Vec2;
 use nalgebra::{Matrix2, SVector};
 use serde::Deserialize;
 

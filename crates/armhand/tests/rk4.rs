@@ -1,7 +1,7 @@
 //! RK4 converges at fourth order.
 
-use armhand::known::ExpSin;
-use armhand::rk4::Rk4;
+use armhand::numerics::rk4::Rk4;
+use armhand::simulation::known::ExpSin;
 use nalgebra::SVector;
 
 #[test]

@@ -2,7 +2,7 @@
 //! anything runs.
 
 use armhand::error::{FieldError, Inequality, PhysicalityError};
-use armhand::path::ReferenceError;
+use armhand::scenario::path::ReferenceError;
 use armhand::scenario::{Scenario, ScenarioError, ScenarioSpec};
 
 fn invalid(edit: impl FnOnce(&mut ScenarioSpec)) -> (String, String, String) {
@@ -129,8 +129,8 @@ fn with_spec_shares_tables_only_when_they_would_be_the_same() {
     // sharing gives the same run as resolving from scratch
     let fresh = Scenario::resolve(s.clone()).unwrap();
     let run = |sc: &Scenario| {
-        let mut m = armhand::sim::Metrics::for_scenario(sc);
-        armhand::sim::simulate(sc, &mut m);
+        let mut m = armhand::simulation::Metrics::for_scenario(sc);
+        armhand::simulation::simulate(sc, &mut m);
         m
     };
     assert_eq!(run(&v), run(&fresh));

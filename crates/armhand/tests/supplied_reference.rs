@@ -3,14 +3,14 @@
 //! like the paper's, a reference that gives no finite value is refused naming the time, and
 //! a run can start away from the reference.
 
-use armhand::kinematics::Links;
-use armhand::path::{JointReference, ReferenceError, TanhReference};
+use armhand::model::kinematics::Links;
+use armhand::operators::signal::{Jet, Vec2};
+use armhand::scenario::path::{JointReference, ReferenceError, TanhReference};
 use armhand::scenario::{IntegrationMethod, Scenario, ScenarioError, ScenarioSpec};
-use armhand::signal::{Jet, Vec2};
-use armhand::sim::{simulate, ArmState, Metrics, Simulator, Trajectory};
+use armhand::simulation::{simulate, ArmState, Metrics, Simulator, Trajectory};
 use std::sync::Arc;
 
-fn run(sc: &Scenario) -> (armhand::sim::Outcome, Metrics, Trajectory) {
+fn run(sc: &Scenario) -> (armhand::simulation::Outcome, Metrics, Trajectory) {
     let mut rec = (Metrics::for_scenario(sc), Trajectory::for_scenario(sc));
     let o = simulate(sc, &mut rec);
     (o, rec.0, rec.1)

@@ -1,11 +1,13 @@
 //! Sweeps across the uncertainty set: determinism across threads and shards, skipped
 //! non-physical samples, reports of sweeps that fail, bad settings.
 
-use armhand::sampling::SamplingError;
+use armhand::analysis::sweep::sampling::SamplingError;
+use armhand::analysis::sweep::{
+    Aggregate, OutcomeKind, SampleMetrics, SampleRow, Shard, Sweep, SweepError,
+};
+use armhand::scenario::uncertainty::{Method, UncertainParameter};
 use armhand::scenario::{Scenario, ScenarioSpec};
-use armhand::sim::{simulate, Metrics};
-use armhand::sweep::{Aggregate, OutcomeKind, SampleMetrics, SampleRow, Shard, Sweep, SweepError};
-use armhand::uncertainty::{Method, UncertainParameter};
+use armhand::simulation::{simulate, Metrics};
 
 /// The paper's scenario and uncertainty set on a short horizon (the set, and which of its
 /// samples are physical, do not depend on the horizon).

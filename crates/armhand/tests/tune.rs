@@ -1,13 +1,13 @@
 //! `tune`: known answers, infeasibility as a status, determinism, common random numbers,
 //! replay of recorded evaluations, and validation of the `[tune]` declaration.
 
-use armhand::scenario::{Scenario, ScenarioError, ScenarioSpec};
-use armhand::sweep::OutcomeKind;
-use armhand::tune::{
+use armhand::analysis::sweep::OutcomeKind;
+use armhand::analysis::tune::{
     tune, DesignParameter, Evaluation, Metric, ObjectiveTerm, RequiredCondition, Silent,
     SolverKind, StatisticKind, TuneObserver, TuneProblem, TuneSpec, TuneStatus,
 };
-use armhand::uncertainty::UncertainParameter;
+use armhand::scenario::uncertainty::UncertainParameter;
+use armhand::scenario::{Scenario, ScenarioError, ScenarioSpec};
 
 fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
@@ -241,11 +241,11 @@ fn the_branch_constraint_is_checks_branch_condition_in_closed_form() {
         let mut d = p.design_spec(&e.x);
         d.tune = None;
         let dsc = Scenario::resolve(d).unwrap();
-        let report = armhand::check::hand::check_finger(
+        let report = armhand::analysis::check::hand::check_finger(
             &dsc,
             0,
-            &armhand::check::CheckSettings::default(),
-            &armhand::check::TrueRun::of(&dsc),
+            &armhand::analysis::check::CheckSettings::default(),
+            &armhand::analysis::check::TrueRun::of(&dsc),
         );
         let cond = report.get("branch").unwrap();
         assert_eq!((cond.figure, cond.holds), (c.value, c.holds));
@@ -322,7 +322,7 @@ fn paper_tune(evaluations: u64) -> Scenario {
             q: Some(0.9),
             weight: 1000.0,
         }],
-        constraints: armhand::tune::ConstraintSpec {
+        constraints: armhand::analysis::tune::ConstraintSpec {
             completed: 0.5,
             ..Default::default()
         },
@@ -358,7 +358,7 @@ impl TuneObserver for Replay {
         &mut self,
         e: &Evaluation,
         replayed: bool,
-    ) -> Result<(), armhand::tune::ObserverError> {
+    ) -> Result<(), armhand::analysis::tune::ObserverError> {
         self.seen.push((e.index, replayed));
         Ok(())
     }
@@ -386,7 +386,7 @@ fn a_replayed_prefix_gives_the_same_tune() {
     };
     assert!(matches!(
         tune(&p, &pool(1), &mut obs),
-        Err(armhand::tune::TuneError::Replay { index: 2, .. })
+        Err(armhand::analysis::tune::TuneError::Replay { index: 2, .. })
     ));
 }
 
@@ -495,8 +495,8 @@ impl TuneObserver for Refuses {
         &mut self,
         e: &Evaluation,
         _replayed: bool,
-    ) -> Result<(), armhand::tune::ObserverError> {
-        Err(armhand::tune::ObserverError::new(Full(e.index)))
+    ) -> Result<(), armhand::analysis::tune::ObserverError> {
+        Err(armhand::analysis::tune::ObserverError::new(Full(e.index)))
     }
 }
 
@@ -504,7 +504,8 @@ impl TuneObserver for Refuses {
 fn an_observers_error_stops_the_tune_and_is_handed_back_whole() {
     let sc = paper_tune(4);
     let p = TuneProblem::new(&sc).unwrap();
-    let Err(armhand::tune::TuneError::Observer(e)) = tune(&p, &pool(1), &mut Refuses) else {
+    let Err(armhand::analysis::tune::TuneError::Observer(e)) = tune(&p, &pool(1), &mut Refuses)
+    else {
         panic!("the observer's error is not the tune's");
     };
     // The first evaluation (the scenario's own design) is refused: the error is the

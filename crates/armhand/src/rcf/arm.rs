@@ -13,10 +13,10 @@
 //! `τ = D1(r1) + A1(r1 − y1)`: the simulation integrates the tracking error
 //! `∫(θd − θ)` as a state and applies `A1` to the error jet.
 
-use crate::arm::ArmParams;
-use crate::operator::{Compose, Identity, Operator, OperatorExt, Sum};
-use crate::signal::{Jet, Vec2};
-use crate::stepper::{Rk4Stepper, Stepper};
+use crate::model::arm::ArmParams;
+use crate::numerics::stepper::{Rk4Stepper, Stepper};
+use crate::operators::signal::{Jet, Vec2};
+use crate::operators::{Compose, Identity, Operator, OperatorExt, Sum};
 use nalgebra::SVector;
 
 /// `N1(w) = w`: the arm's output is its quasi-state (joint angles).

@@ -7,8 +7,8 @@
 //! * `T2 = A2 N2 + B2 D2`, equal to `a_b w` for `w` on branch `b` (eq. 13);
 //! * `C2 = I` (eq. 20).
 
-use crate::finger::{Branch, FingerGains, ForceModel};
-use crate::operator::{Compose, Identity, Invertible, Operator, OperatorExt, Sum};
+use crate::model::finger::{Branch, FingerGains, ForceModel};
+use crate::operators::{Compose, Identity, Invertible, Operator, OperatorExt, Sum};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 

@@ -4,7 +4,7 @@
 //! [`super::ScenarioSpec`]'s sections take their rustdoc from the same entries
 //! (`field_doc!`), so a unit or bound is written in one place.
 
-use crate::hysteresis::MAX_PLAYS;
+use crate::model::hysteresis::MAX_PLAYS;
 
 /// A field's bound as the scenario's comment states it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

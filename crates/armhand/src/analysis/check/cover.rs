@@ -1,0 +1,791 @@
+//! The cover of the δ box's physical part (`check --certify-box`): simplices of true arms,
+//! each certified on its own — condition (4)'s bound `U` from a storage function and
+//! multiplier that hold at the cell's four vertices (so on their hull), the true inner loop's
+//! storage, and the region by the bound between the cell's vertices ([`super::region`]).
+//!
+//! **The set.** The arms the cover aims at are the physical ones (`M̃(θ) ≻ 0` for every `θ`)
+//! whose fastest inner mode the proof's runs resolve: `λ_min(M̃(θ2)) ≥ λ_res` at both ends of
+//! the region's elbow range ([`super::region::least_resolved_inertia`]). Both are convex in
+//! `Z̃` (LMIs), so in `δ`, and for fixed `(δ2, δ3)` each is a lower bound on `δ1` (the
+//! matrices are affine in `Z̃1` with a positive coefficient): the volumes are integrals over
+//! `(δ2, δ3)` of an interval's length, taken on a 400² midpoint grid. The physical arms below
+//! `λ_res` (the singular layer) are reported apart, not counted either way.
+//!
+//! **The cells.** Cones from one interior arm `c` (the set's centroid): the box's surface is
+//! cut into triangles (two per face, then halved four ways where it pays) and each surface
+//! point `p` is moved along the ray from `c` to the set's boundary (bisection), so every
+//! vertex is in the set and, by convexity, every cell too; the triangles with the largest
+//! gain in volume are refined first until the cells hold [`TARGET`] of the set or there are
+//! the cells asked for. On the box's flat faces the cells are exact; the gap is the curved boundary's
+//! chord error, named as `gap_share`.
+//!
+//! **Work done once.** The vertices' runs of the region proof are made once per arm and step
+//! and shared between the cells (and a halved cell's children) through one
+//! [`region::RunCache`]. Each cell solves its own two SDPs: a storage and multiplier found for
+//! one cell, carried over to a neighbour and checked at its vertices, did not verify on the
+//! paper's arm (the lemma's optimum leaves a relative margin of 1e-7 to 1e-11, measured), so
+//! nothing of an SDP is shared. A time budget ([`super::CheckWatch`]) stops the work between
+//! cells (and an SDP within its limit): those not begun are `not done`.
+
+use super::region::{self, RegionProof, RunCache};
+use super::{cert, CheckWatch};
+use crate::model::arm::ArmParams;
+use crate::rcf::arm::A1;
+use crate::scenario::RegionSpec;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// The share of the resolvable set the cells' geometry aims at before they are certified.
+pub const TARGET: f64 = 0.985;
+
+/// How many times a cell whose proof fails is halved at its longest edge (each half then
+/// proved on its own: the bound on `Q` and the region's residual both shrink with the cell).
+pub const MAX_SPLITS: usize = 2;
+
+/// The two halves of the simplex `v` cut at the midpoint of its longest edge.
+fn bisect(v: &[[f64; 3]; 4]) -> [[[f64; 3]; 4]; 2] {
+    let mut best = (0, 1, -1.0);
+    for i in 0..4 {
+        for j in i + 1..4 {
+            let d = sub(&v[i], &v[j]);
+            let l = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            if l > best.2 {
+                best = (i, j, l);
+            }
+        }
+    }
+    let (i, j, _) = best;
+    let m: [f64; 3] = std::array::from_fn(|k| 0.5 * (v[i][k] + v[j][k]));
+    let (mut a, mut b) = (*v, *v);
+    a[i] = m;
+    b[j] = m;
+    [a, b]
+}
+
+/// The most cells a cover may be asked for ([`super::CheckSettings::cover_cells`]).
+pub const MAX_CELLS: usize = 4096;
+
+/// Where a cell stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CellStatus {
+    /// `U < 1`, the inner loop and the region proved for every arm of the cell.
+    Certified,
+    /// Refused before the LMI (an inner loop not stable frozen at some posture).
+    Refused,
+    /// No verified bound on `Q` below 1.
+    BoundFails,
+    /// No verified storage of the inner loop.
+    InnerLoopFails,
+    /// The region not proved by the bound.
+    RegionFails,
+    /// Not begun within the time budget.
+    NotDone,
+}
+
+/// One cell of the cover: a simplex of true arms.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CoverCell {
+    /// Its vertices' `δ`.
+    pub vertices: [[f64; 3]; 4],
+    /// Its volume's share of the box's physical part.
+    pub share: f64,
+    /// How many times it was halved from a cell of the first geometry (whose proof failed).
+    pub splits: usize,
+    /// Whether it is certified, and if not, why not.
+    pub status: CellStatus,
+    /// The certified bound `U` on `Q` over the cell.
+    pub upper_bound: Option<f64>,
+    /// The certified incremental gain of the true inner loop over the cell (rad/(N·m)).
+    pub inner_gain: Option<f64>,
+    /// The decay rate `α` (1/s) of the inner loop's storage the region proof used
+    /// ([`cert::certify_inner_loop_decaying`]; 0: a storage that never forgets).
+    pub storage_decay: Option<f64>,
+    /// The region proof's smallest relative margin (when it holds) and its cells.
+    pub region_margin: Option<f64>,
+    /// The region proof's cells (halvings where one piece does not close).
+    pub region_cells: usize,
+    /// `min(1 − U, region margin)` for a certified cell: how far it is from failing.
+    pub margin: Option<f64>,
+    /// Why not, in words (the bound's value, the solver's status, the proof's reason).
+    pub why_not: Option<String>,
+}
+
+/// The cover and its shares (each of the box's physical part).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Cover {
+    /// The declared δ box, `(lo, hi)` per parameter.
+    pub delta_box: [(f64, f64); 3],
+    /// The physical part's share of the box's volume.
+    pub physical_share_of_box: f64,
+    /// `λ_res` (kg·m²): the least `λ_min(M̃)` the proof resolves.
+    pub resolved_inertia: f64,
+    /// Physical arms with `λ_min(M̃) < λ_res`: too close to singular, reported apart.
+    pub singular_share: f64,
+    /// The cones' apex.
+    pub center: [f64; 3],
+    /// Certified.
+    pub certified_share: f64,
+    /// In cells that are not certified (refused, failed).
+    pub failed_share: f64,
+    /// In cells the budget left undone.
+    pub not_done_share: f64,
+    /// Resolvable arms outside every cell (the chord error at the curved boundary).
+    pub gap_share: f64,
+    /// `certified_share / (1 − singular_share)`: of the arms the proof can resolve.
+    pub certified_share_of_resolved: f64,
+    /// SDPs solved (the bound on `Q` and the inner loop's storage, per cell).
+    pub sdps: usize,
+    /// The region proof's vertex runs made, and taken from the cache.
+    pub runs_made: usize,
+    /// Vertex runs reused from the cache.
+    pub runs_reused: usize,
+    /// The cells, largest first.
+    pub cells: Vec<CoverCell>,
+}
+
+impl Cover {
+    /// The certified cells.
+    pub fn certified(&self) -> impl Iterator<Item = &CoverCell> {
+        self.cells
+            .iter()
+            .filter(|c| c.status == CellStatus::Certified)
+    }
+}
+
+/// The fixed parts of the problem: the model, the loop and the run the proof speaks of.
+pub struct Problem<'a> {
+    /// The model arm.
+    pub model: &'a ArmParams,
+    /// `A1`.
+    pub a1: &'a A1,
+    /// The inner part of `A1`.
+    pub inner: &'a A1,
+    /// The region.
+    pub region: &'a RegionSpec,
+    /// `Q`'s exponential weight (1/s) and the horizon (s).
+    pub sigma: f64,
+    /// The horizon (s).
+    pub horizon: f64,
+    /// `Q ≡ 0` (no bound on `Q` needed).
+    pub all_inner: bool,
+    /// The nominal run of the region proof.
+    pub nominal: &'a region::Nominal<'a>,
+}
+
+/// The arms the cover aims at: for fixed `(δ2, δ3)`, the least `δ1` (`None`: none).
+struct Set {
+    z: [f64; 3],
+    /// The two ends of `cos θ2` over the region.
+    cos: [f64; 2],
+    /// `λ_res` (0 for the physical part itself).
+    lambda: f64,
+}
+
+impl Set {
+    /// The least `Z̃1` for `(Z̃2, Z̃3)`: `Z̃3 > 0`, `Z̃3 (Z̃1 − Z̃3) > Z̃2²`, `Z̃1 > 2 Z̃2`, and with
+    /// `λ > 0`, `M̃(c) − λ I ⪰ 0` at both ends `c`.
+    fn z1_floor(&self, z2: f64, z3: f64) -> Option<f64> {
+        if z3 <= self.lambda || z3 <= 0.0 {
+            return None;
+        }
+        let mut f = (z3 + z2 * z2 / z3).max(2.0 * z2);
+        if self.lambda > 0.0 {
+            for c in self.cos {
+                let m12 = z3 + z2 * c;
+                f = f.max(self.lambda - 2.0 * z2 * c + m12 * m12 / (z3 - self.lambda));
+            }
+        }
+        Some(f)
+    }
+
+    /// The least `δ1` at `(δ2, δ3)` (`Z1 > 0` for a physical model).
+    fn d1_floor(&self, d2: f64, d3: f64) -> Option<f64> {
+        self.z1_floor(self.z[1] * (1.0 + d2), self.z[2] * (1.0 + d3))
+            .map(|f| f / self.z[0] - 1.0)
+    }
+
+    fn contains(&self, d: &[f64; 3]) -> bool {
+        self.d1_floor(d[1], d[2]).is_some_and(|f| d[0] > f)
+    }
+
+    /// Its volume inside the box `b`, as a share of the box's.
+    fn share_of_box(&self, b: &[(f64, f64); 3]) -> f64 {
+        const N: usize = 400;
+        let w = [b[1].1 - b[1].0, b[2].1 - b[2].0];
+        let mut sum = 0.0;
+        for i in 0..N {
+            let d2 = b[1].0 + w[0] * (i as f64 + 0.5) / N as f64;
+            for j in 0..N {
+                let d3 = b[2].0 + w[1] * (j as f64 + 0.5) / N as f64;
+                if let Some(f) = self.d1_floor(d2, d3) {
+                    sum += (b[0].1 - f.max(b[0].0)).max(0.0);
+                }
+            }
+        }
+        sum / (N * N) as f64 / (b[0].1 - b[0].0)
+    }
+}
+
+fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// The volume of the simplex `v`.
+fn volume(v: &[[f64; 3]; 4]) -> f64 {
+    let (a, b, c) = (sub(&v[1], &v[0]), sub(&v[2], &v[0]), sub(&v[3], &v[0]));
+    (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+        + a[2] * (b[0] * c[1] - b[1] * c[0]))
+        .abs()
+        / 6.0
+}
+
+/// Whether `p` lies in the simplex `v` (barycentric coordinates ≥ −1e-12).
+pub fn in_cell(v: &[[f64; 3]; 4], p: &[f64; 3]) -> bool {
+    let m = nalgebra::Matrix3::from_fn(|i, j| v[j + 1][i] - v[0][i]);
+    let Some(inv) = m.try_inverse() else {
+        return false;
+    };
+    let l = inv * nalgebra::Vector3::from(sub(p, &v[0]));
+    l.iter().all(|x| *x >= -1e-12) && l.sum() <= 1.0 + 1e-12
+}
+
+/// Where the ray from `c` to `p` leaves `set` (the last point of 60 bisection steps inside
+/// it), or `p` itself when it is inside.
+fn exit_point(set: &Set, c: [f64; 3], p: &[f64; 3]) -> [f64; 3] {
+    if set.contains(p) {
+        return *p;
+    }
+    let at = |t: f64| std::array::from_fn(|i| c[i] + t * (p[i] - c[i]));
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let m = 0.5 * (lo + hi);
+        if set.contains(&at(m)) {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    at(lo)
+}
+
+/// The cells' geometry: cones from `c` over the box's surface triangles, moved onto the set.
+fn cells(
+    set: &Set,
+    b: &[(f64, f64); 3],
+    c: [f64; 3],
+    target_volume: f64,
+    max_cells: usize,
+) -> Vec<[[f64; 3]; 4]> {
+    // Each surface point's exit, found once: the triangles' corners and midpoints are shared
+    // by neighbours, and a triangle's children are measured before it is split.
+    let exits = std::cell::RefCell::new(std::collections::HashMap::<[u64; 3], [f64; 3]>::new());
+    let exit = |p: &[f64; 3]| -> [f64; 3] {
+        let key = p.map(f64::to_bits);
+        if let Some(e) = exits.borrow().get(&key) {
+            return *e;
+        }
+        let e = exit_point(set, c, p);
+        exits.borrow_mut().insert(key, e);
+        e
+    };
+    let cone = |t: &[[f64; 3]; 3]| -> ([[f64; 3]; 4], f64) {
+        let v = [c, exit(&t[0]), exit(&t[1]), exit(&t[2])];
+        let vol = volume(&v);
+        (v, vol)
+    };
+    let mid = |a: &[f64; 3], b: &[f64; 3]| std::array::from_fn(|i| 0.5 * (a[i] + b[i]));
+    let split = |t: &[[f64; 3]; 3]| -> [[[f64; 3]; 3]; 4] {
+        let (m01, m12, m20) = (mid(&t[0], &t[1]), mid(&t[1], &t[2]), mid(&t[2], &t[0]));
+        [
+            [t[0], m01, m20],
+            [m01, t[1], m12],
+            [m20, m12, t[2]],
+            [m01, m12, m20],
+        ]
+    };
+    // Two triangles per face of the box.
+    let mut tris: Vec<[[f64; 3]; 3]> = Vec::new();
+    for ax in 0..3 {
+        let (o1, o2) = ((ax + 1) % 3, (ax + 2) % 3);
+        for s in [b[ax].0, b[ax].1] {
+            let q = |u: usize, w: usize| {
+                let mut x = [0.0; 3];
+                x[ax] = s;
+                x[o1] = if u == 0 { b[o1].0 } else { b[o1].1 };
+                x[o2] = if w == 0 { b[o2].0 } else { b[o2].1 };
+                x
+            };
+            tris.push([q(0, 0), q(1, 0), q(1, 1)]);
+            tris.push([q(0, 0), q(1, 1), q(0, 1)]);
+        }
+    }
+    // Refine the triangle whose four children gain the most volume, until the target.
+    struct Tri {
+        t: [[f64; 3]; 3],
+        vol: f64,
+        gain: f64,
+    }
+    let make = |t: [[f64; 3]; 3]| {
+        let vol = cone(&t).1;
+        let kids: f64 = split(&t).iter().map(|k| cone(k).1).sum();
+        Tri {
+            t,
+            vol,
+            gain: kids - vol,
+        }
+    };
+    let mut live: Vec<Tri> = tris.into_iter().map(make).collect();
+    loop {
+        let total: f64 = live.iter().map(|t| t.vol).sum();
+        if total >= target_volume || live.len() + 3 > max_cells {
+            break;
+        }
+        let Some((i, best)) = live
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.gain.total_cmp(&b.1.gain))
+        else {
+            break;
+        };
+        if best.gain <= 1e-15 * target_volume {
+            break;
+        }
+        let t = live.swap_remove(i).t;
+        live.extend(split(&t).into_iter().map(make));
+    }
+    let tiny = 1e-12 * (b[0].1 - b[0].0) * (b[1].1 - b[1].0) * (b[2].1 - b[2].0);
+    let mut out: Vec<([[f64; 3]; 4], f64)> = live
+        .iter()
+        .map(|t| cone(&t.t))
+        .filter(|(_, v)| *v > tiny)
+        .collect();
+    // Largest first (what a budget leaves undone is the smallest); ties by their vertices.
+    out.sort_by(|a, b| {
+        b.1.total_cmp(&a.1)
+            .then_with(|| format!("{:?}", a.0).cmp(&format!("{:?}", b.0)))
+    });
+    out.into_iter().map(|(v, _)| v).collect()
+}
+
+/// A cell, how many times it was halved, and what its certification found.
+type Done = ([[f64; 3]; 4], usize, Option<CellWork>);
+
+/// What one cell's certification found (`None` fields: not reached).
+struct CellWork {
+    refusal: Option<String>,
+    upper: Option<f64>,
+    bound_why_not: Option<String>,
+    inner: Option<f64>,
+    decay: f64,
+    proof: Option<RegionProof>,
+}
+
+/// Builds and certifies the cover of the box `b` (every side of positive width) with at most
+/// `max_cells` cells (at least the box's twelve surface triangles), `None` when the box has no
+/// resolvable interior arm. `watch`: progress and the budget.
+pub fn cover(
+    p: &Problem<'_>,
+    b: &[(f64, f64); 3],
+    max_cells: usize,
+    watch: &dyn CheckWatch,
+) -> Option<Cover> {
+    let cos = [p.region.theta2[0].cos(), p.region.theta2[1].cos()];
+    let lambda = region::least_resolved_inertia(p.nominal);
+    let [physical, set] = [0.0, lambda].map(|lambda| Set {
+        z: p.model.z,
+        cos,
+        lambda,
+    });
+    let box_volume = (b[0].1 - b[0].0) * (b[1].1 - b[1].0) * (b[2].1 - b[2].0);
+    let phys_share = physical.share_of_box(b);
+    let res_share = set.share_of_box(b);
+    if box_volume.is_nan() || box_volume <= 0.0 || res_share <= 0.0 {
+        return None;
+    }
+    let phys_volume = phys_share * box_volume;
+    // The apex: the centroid of the set's points of a 24³ midpoint grid.
+    const G: usize = 24;
+    let span = |i: usize, k: usize| b[i].0 + (b[i].1 - b[i].0) * (k as f64 + 0.5) / G as f64;
+    let (mut sum, mut n) = ([0.0; 3], 0usize);
+    for k in 0..G * G * G {
+        let d = [span(0, k / (G * G)), span(1, k / G % G), span(2, k % G)];
+        if set.contains(&d) {
+            (0..3).for_each(|i| sum[i] += d[i]);
+            n += 1;
+        }
+    }
+    if n == 0 {
+        return None;
+    }
+    let center = sum.map(|s| s / n as f64);
+    if !set.contains(&center) {
+        return None;
+    }
+    let geometry = cells(&set, b, center, TARGET * res_share * box_volume, max_cells);
+    let weight = (p.sigma * p.horizon).exp();
+    let cache = RunCache::default();
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let sdps = std::sync::atomic::AtomicU64::new(0);
+    // Each cell on its own: its bound on Q and its inner loop's storage (two SDPs, side by
+    // side), then its region from that storage; the cells in parallel, largest first.
+    // The cells are taken from one queue, largest first, by as many workers as the pool has
+    // threads; a cell that fails for want of size (its bound, its inner loop or its region)
+    // is halved at its longest edge and its two halves queued, up to MAX_SPLITS times.
+    let one = |v: &[[f64; 3]; 4]| -> Option<CellWork> {
+        if watch.seconds_left().is_some_and(|s| s <= 0.0) {
+            watch.stopped("the cover: cells not begun within the time budget (estimated)");
+            return None;
+        }
+        let ts: Vec<ArmParams> = v.iter().map(|d| p.model.perturbed(*d)).collect();
+        if let Some(r) = ts
+            .iter()
+            .find_map(|t| cert::inner_loop_refusal(t, p.inner, p.region))
+        {
+            return Some(CellWork {
+                refusal: Some(r.to_string()),
+                upper: None,
+                bound_why_not: None,
+                inner: None,
+                decay: 0.0,
+                proof: None,
+            });
+        }
+        sdps.fetch_add(
+            1 + !p.all_inner as u64,
+            std::sync::atomic::Ordering::Relaxed,
+        );
+        let (q, (inner, decay)) = rayon::join(
+            || {
+                (!p.all_inner).then(|| {
+                    cert::certify_watched(p.model, &ts, p.a1, p.inner, p.region, p.sigma, watch)
+                })
+            },
+            || cert::certify_inner_loop_decaying(&ts, p.inner, p.region, watch),
+        );
+        // An SDP the budget stopped leaves the cell not done, not failed.
+        let stopped = |s: super::lmi::SdpStatus| s == super::lmi::SdpStatus::MaxTime;
+        if stopped(inner.status) || q.as_ref().is_some_and(|g| stopped(g.status)) {
+            return None;
+        }
+        let (upper, bound_why_not) = match &q {
+            None => (Some(0.0), None),
+            Some(g) => {
+                let u = g.gamma.map(|g| g * weight);
+                let why = match u {
+                    Some(u) if u < 1.0 => None,
+                    Some(u) => Some(format!("U = {u:.4} ≥ 1 (Clarabel {})", g.status)),
+                    None => Some(format!("no verified bound on Q (Clarabel {})", g.status)),
+                };
+                (u, why)
+            }
+        };
+        // The region only where the rest holds (it is the longest part).
+        let proof = (bound_why_not.is_none() && inner.gamma.is_some()).then(|| {
+            region::prove_cached(
+                p.nominal,
+                &ts,
+                p.region,
+                region::Storage {
+                    bound: &inner.state_bound,
+                    decay,
+                },
+                region::MAX_HALVINGS,
+                watch,
+                &cache,
+            )
+        });
+        let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        watch.progress("the cover: cells done", k);
+        Some(CellWork {
+            refusal: None,
+            upper,
+            bound_why_not,
+            inner: inner.gamma,
+            decay,
+            proof,
+        })
+    };
+    let queue: std::sync::Mutex<std::collections::VecDeque<([[f64; 3]; 4], usize)>> =
+        std::sync::Mutex::new(geometry.iter().map(|v| (*v, 0)).collect());
+    let busy = std::sync::atomic::AtomicUsize::new(0);
+    let results: std::sync::Mutex<Vec<Done>> = std::sync::Mutex::new(Vec::new());
+    (0..rayon::current_num_threads().max(1))
+        .into_par_iter()
+        .for_each(|_| loop {
+            use std::sync::atomic::Ordering::SeqCst;
+            let next = {
+                let mut q = queue.lock().unwrap_or_else(|e| e.into_inner());
+                let n = q.pop_front();
+                if n.is_some() {
+                    busy.fetch_add(1, SeqCst);
+                }
+                n
+            };
+            let Some((v, depth)) = next else {
+                if busy.load(SeqCst) == 0 {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(5));
+                continue;
+            };
+            let w = one(&v);
+            let split = depth < MAX_SPLITS
+                && w.as_ref().is_some_and(|w| {
+                    w.refusal.is_none()
+                        && (w.bound_why_not.is_some()
+                            || w.inner.is_none()
+                            || !w.proof.as_ref().is_some_and(|p| p.holds))
+                })
+                && !watch.seconds_left().is_some_and(|s| s <= 0.0);
+            if split {
+                let mut q = queue.lock().unwrap_or_else(|e| e.into_inner());
+                for half in bisect(&v) {
+                    q.push_back((half, depth + 1));
+                }
+            } else {
+                results
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .push((v, depth, w));
+            }
+            busy.fetch_sub(1, SeqCst);
+        });
+    let mut work = results.into_inner().unwrap_or_else(|e| e.into_inner());
+    // In a fixed order (the queue's depends on the threads' timing): largest first, then by
+    // the vertices.
+    work.sort_by(|a, b| {
+        volume(&b.0)
+            .total_cmp(&volume(&a.0))
+            .then_with(|| format!("{:?}", a.0).cmp(&format!("{:?}", b.0)))
+    });
+    let mut cells = Vec::with_capacity(work.len());
+    let (mut cert, mut failed, mut undone, mut in_cells) = (0.0, 0.0, 0.0, 0.0);
+    for (v, depth, w) in work {
+        let share = volume(&v) / phys_volume;
+        in_cells += share;
+        let mut cell = CoverCell {
+            vertices: v,
+            share,
+            splits: depth,
+            status: CellStatus::NotDone,
+            upper_bound: None,
+            inner_gain: None,
+            storage_decay: None,
+            region_margin: None,
+            region_cells: 0,
+            margin: None,
+            why_not: Some("not begun within the time budget".into()),
+        };
+        if let Some(w) = w {
+            cell.upper_bound = w.upper;
+            cell.inner_gain = w.inner;
+            cell.storage_decay = w.inner.map(|_| w.decay);
+            if let Some(pr) = &w.proof {
+                cell.region_cells = pr.between.as_ref().map_or(pr.cells, |b| b.cells);
+                cell.region_margin = pr.holds.then_some(pr.margin);
+            }
+            let (status, why) = if let Some(r) = w.refusal {
+                (CellStatus::Refused, Some(r))
+            } else if let Some(why) = w.bound_why_not {
+                (CellStatus::BoundFails, Some(why))
+            } else if w.inner.is_none() {
+                (
+                    CellStatus::InnerLoopFails,
+                    Some("no verified storage of the inner loop".to_string()),
+                )
+            } else {
+                match w.proof {
+                    Some(pr) if pr.holds => (CellStatus::Certified, None),
+                    Some(pr) => (
+                        CellStatus::RegionFails,
+                        pr.why_not
+                            .or_else(|| pr.between.and_then(|b| b.why_not))
+                            .or(Some("the region's margin is not positive".into())),
+                    ),
+                    None => (CellStatus::RegionFails, Some("no region proof".into())),
+                }
+            };
+            cell.status = status;
+            cell.why_not = why;
+        }
+        match cell.status {
+            CellStatus::Certified => {
+                cert += share;
+                cell.margin = cell
+                    .upper_bound
+                    .zip(cell.region_margin)
+                    .map(|(u, m)| (1.0 - u).min(m));
+            }
+            CellStatus::NotDone => undone += share,
+            _ => failed += share,
+        }
+        cells.push(cell);
+    }
+    let singular = (phys_share - res_share).max(0.0) / phys_share;
+    Some(Cover {
+        delta_box: *b,
+        physical_share_of_box: phys_share.min(1.0),
+        resolved_inertia: lambda,
+        singular_share: singular,
+        center,
+        certified_share: cert,
+        failed_share: failed,
+        not_done_share: undone,
+        gap_share: (1.0 - singular - in_cells).max(0.0),
+        certified_share_of_resolved: cert / (1.0 - singular),
+        sdps: sdps.into_inner() as usize,
+        runs_made: cache.made(),
+        runs_reused: cache.reused(),
+        cells,
+    })
+}
+
+/// The least `δ1` of the arms at `(δ2, δ3)` that are physical (`lambda = 0`) or that the
+/// proof resolves (`lambda` = [`Cover::resolved_inertia`]), for the scenario's model and
+/// region: the boundary a figure of the cover draws. `None`: no such arm at `(δ2, δ3)`.
+pub fn least_delta1(sc: &crate::scenario::Scenario, lambda: f64, d2: f64, d3: f64) -> Option<f64> {
+    let r = sc.spec().arm.region;
+    Set {
+        z: sc.arm_model().z,
+        cos: [r.theta2[0].cos(), r.theta2[1].cos()],
+        lambda,
+    }
+    .d1_floor(d2, d3)
+}
+
+/// The cross-section of the cell `v` with the plane `δ3 = s`: a convex polygon in `(δ1, δ2)`,
+/// its corners in order (empty when the plane misses the cell).
+pub fn cross_section(v: &[[f64; 3]; 4], s: f64) -> Vec<[f64; 2]> {
+    let mut pts: Vec<[f64; 2]> = Vec::new();
+    for i in 0..4 {
+        for j in i + 1..4 {
+            let (a, b) = (v[i], v[j]);
+            let (da, db) = (a[2] - s, b[2] - s);
+            if da == 0.0 {
+                pts.push([a[0], a[1]]);
+            }
+            if (da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0) {
+                let t = da / (da - db);
+                pts.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+            }
+        }
+    }
+    if v[3][2] == s {
+        pts.push([v[3][0], v[3][1]]);
+    }
+    if pts.len() < 3 {
+        return Vec::new();
+    }
+    let n = pts.len() as f64;
+    let c = [
+        pts.iter().map(|p| p[0]).sum::<f64>() / n,
+        pts.iter().map(|p| p[1]).sum::<f64>() / n,
+    ];
+    pts.sort_by(|p, q| {
+        let a = (p[1] - c[1]).atan2(p[0] - c[0]);
+        let b = (q[1] - c[1]).atan2(q[0] - c[0]);
+        a.total_cmp(&b)
+    });
+    pts.dedup_by(|p, q| (p[0] - q[0]).abs() < 1e-14 && (p[1] - q[1]).abs() < 1e-14);
+    pts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's model and region, with the proof's `λ_res` at the paper's step and `Kd′`.
+    fn paper_set() -> Set {
+        Set {
+            z: [0.4507, 0.1575, 0.153],
+            cos: [0.1f64.cos(), 3.0f64.cos()],
+            lambda: 0.00625,
+        }
+    }
+
+    #[test]
+    fn the_sets_volume_is_the_grids() {
+        // The exact-in-δ1 integral against a plain 3-D grid count of the same set.
+        let set = paper_set();
+        let b = [(-0.5, 0.5); 3];
+        let n = 60;
+        let mut inside = 0;
+        for k in 0..n * n * n {
+            let g = |i: usize| -0.5 + (i as f64 + 0.5) / n as f64;
+            inside += set.contains(&[g(k / (n * n)), g(k / n % n), g(k % n)]) as usize;
+        }
+        let grid = inside as f64 / (n * n * n) as f64;
+        let exact = set.share_of_box(&b);
+        assert!((grid - exact).abs() < 5e-3, "{grid} {exact}");
+        // Each point of the set has λ_min ≥ λ at both ends of cos θ2, and is physical.
+        let a = ArmParams::new(set.z).perturbed([0.4, 0.1, 0.3]);
+        assert!(set.contains(&[0.4, 0.1, 0.3]));
+        for c in set.cos {
+            let m = a.mass_matrix_cos(c);
+            assert!(nalgebra::SymmetricEigen::new(m).eigenvalues.min() >= set.lambda);
+        }
+        assert!(a.physicality().holds());
+    }
+
+    #[test]
+    fn cells_lie_in_the_set_and_fill_it() {
+        let set = paper_set();
+        let b = [(-0.5, 0.5); 3];
+        let share = set.share_of_box(&b);
+        let c = [0.1, -0.05, 0.05];
+        assert!(set.contains(&c));
+        let cs = cells(&set, &b, c, 0.97 * share, 400);
+        let total: f64 = cs.iter().map(volume).sum();
+        assert!(
+            total >= 0.97 * share && total <= share * (1.0 + 1e-9),
+            "{total} {share}"
+        );
+        // Every vertex in the set (so every cell, the set being convex); cells do not overlap:
+        // random points lie in at most one cell's interior.
+        for v in &cs {
+            for d in &v[1..] {
+                assert!(set.contains(d), "{d:?}");
+            }
+        }
+        let mut g = crate::analysis::check::signals::SignalGen::new(7);
+        for _ in 0..2000 {
+            let p = [
+                g.uniform(-0.5, 0.5),
+                g.uniform(-0.5, 0.5),
+                g.uniform(-0.5, 0.5),
+            ];
+            let n = cs.iter().filter(|v| in_cell(v, &p)).count();
+            assert!(n <= 1 || cs.iter().any(|v| on_face(v, &p)), "{p:?} in {n}");
+        }
+    }
+
+    #[test]
+    fn a_cross_section_is_the_cells_slice() {
+        let v = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        // At δ3 = 0.5: the triangle (0, 0), (0.5, 0), (0, 0.5), area 1/8.
+        let p = cross_section(&v, 0.5);
+        assert_eq!(p.len(), 3, "{p:?}");
+        let area: f64 = (0..p.len())
+            .map(|i| {
+                let (a, b) = (p[i], p[(i + 1) % p.len()]);
+                a[0] * b[1] - a[1] * b[0]
+            })
+            .sum::<f64>()
+            * 0.5;
+        assert!((area - 0.125).abs() < 1e-12, "{area}");
+        assert!(cross_section(&v, 1.5).is_empty());
+    }
+
+    /// Whether `p` is within 1e-9 of a face of `v` (points shared by two cells).
+    fn on_face(v: &[[f64; 3]; 4], p: &[f64; 3]) -> bool {
+        let m = nalgebra::Matrix3::from_fn(|i, j| v[j + 1][i] - v[0][i]);
+        let l = m.try_inverse().unwrap() * nalgebra::Vector3::from(sub(p, &v[0]));
+        l.iter().any(|x| x.abs() < 1e-9) || (1.0 - l.sum()).abs() < 1e-9
+    }
+}

@@ -9,15 +9,24 @@
 #
 #   tools/same-bytes.sh REV_A [REV_B]     (REV_B defaults to the working tree's HEAD)
 #
-# The builds share this checkout's target/ folder (only the workspace crates are rebuilt).
+# The working tree's HEAD, when it is clean, is built in place in this checkout's target
+# folder ($CARGO_TARGET_DIR, else target/). Any other revision is checked out in a worktree
+# under $SAME_BYTES_DIR and built in a target folder of its own
+# ($SAME_BYTES_DIR/target-worktree, kept between runs so only the workspace crates are
+# rebuilt), never in the checkout's: cargo judges a path crate fresh by its files' times, and
+# a worktree's freshly checked-out files built into the shared folder could leave the
+# checkout's own binary judged fresh when it is not, so that one binary was compared with
+# itself.
 # Timings that a command prints (e.g. wall-clock seconds) are not written to files and are
 # not compared; stdout of `run`/`sweep` is therefore not compared, only their files.
 set -euo pipefail
 root=$(git rev-parse --show-toplevel)
-rev_a=$(git -C "$root" rev-parse "${1:?usage: tools/same-bytes.sh REV_A [REV_B]}")
+rev_a=$(git -C "$root" rev-parse "${1:?usage: tools/same-bytes.sh REV_A [REV_B] (a revision other than a clean HEAD is built in a worktree, in the target folder \$SAME_BYTES_DIR/target-worktree of its own)}")
 rev_b=$(git -C "$root" rev-parse "${2:-HEAD}")
 work=${SAME_BYTES_DIR:-/tmp/same-bytes}
 target=${CARGO_TARGET_DIR:-$root/target}
+# The worktrees' own target folder: never the checkout's.
+worktree_target=$work/target-worktree
 mkdir -p "$work"
 
 build() { # rev -> path of the binary
@@ -29,8 +38,8 @@ build() { # rev -> path of the binary
   elif [[ ! -x $bin ]]; then
     local src=$work/src-$rev
     [[ -d $src ]] || git -C "$root" worktree add --detach "$src" "$rev" >/dev/null 2>&1
-    (cd "$src" && cargo build --release --locked -q -p armhand-cli --target-dir "$target")
-    cp "$target/release/armhand" "$bin"
+    (cd "$src" && cargo build --release --locked -q -p armhand-cli --target-dir "$worktree_target")
+    cp "$worktree_target/release/armhand" "$bin"
     git -C "$root" worktree remove --force "$src"
   fi
   echo "$bin"
@@ -93,6 +102,9 @@ outputs() { # bin out-dir: every command's files under out-dir
 
 bin_a=$(build "$rev_a")
 bin_b=$(build "$rev_b")
+if [[ $rev_a != "$rev_b" ]] && cmp -s "$bin_a" "$bin_b"; then
+  echo "note: the binaries of ${rev_a:0:10} and ${rev_b:0:10} are identical (the revisions differ in no compiled code?)" >&2
+fi
 outputs "$bin_a" "$work/out-a"
 outputs "$bin_b" "$work/out-b"
 if diff -r "$work/out-a" "$work/out-b"; then

@@ -7,8 +7,9 @@
 //! | `tune.json` | the settings, every evaluation (parameters, objective, terms, constraints, outcome counts), the best, the status, the validation rows |
 //! | `tune.png`, `tune.svg` | objective and best-so-far against evaluation; each parameter against evaluation; endpoint error against peak torque over the feasible candidates, the non-dominated ones marked |
 //!
-//! While it runs, every evaluation is appended (one flushed JSON line) to
-//! `DIR/journal.jsonl`, after a title line with the tune's hash. `--resume` replays the
+//! While it runs, every evaluation is appended (one flushed JSON line of the fields
+//! [`armhand_formats::tune::EVALUATION_FIELDS`] names) to `DIR/journal.jsonl`, after a title
+//! line with the tune's hash. `--resume` replays the
 //! journal's evaluations to the solver instead of running them again — the solver is
 //! deterministic, so it asks for the same points in the same order — and the outputs are the
 //! same bytes as an uninterrupted tune. The journal is removed at the end.
@@ -100,7 +101,7 @@ impl TuneObserver for Watch {
     }
     fn evaluated(&mut self, e: &Evaluation, replayed: bool) -> Result<(), ObserverError> {
         if !replayed {
-            let line = serde_json::to_string(e).map_err(ObserverError::new)?;
+            let line = armhand_formats::tune::journal_line(e);
             writeln!(self.journal, "{line}")
                 .and_then(|()| self.journal.flush())
                 .map_err(|source| {
@@ -166,7 +167,7 @@ fn read_journal(path: &Path, want_title: &str) -> Result<(Vec<Evaluation>, u64),
         let Ok(line) = std::str::from_utf8(&buf[..n - 1]) else {
             break;
         };
-        match serde_json::from_str::<Evaluation>(line) {
+        match armhand_formats::tune::parse_journal_line(line) {
             Ok(e) if e.index == evals.len() as u64 => {
                 len += n as u64;
                 evals.push(e);

@@ -243,14 +243,15 @@ fn documented_names() -> std::collections::BTreeSet<String> {
     names
 }
 
-/// The unit docs/columns.md's table gives each name (its second column; `—` for none),
-/// for the rows with one unit for all their names.
-fn documented_units() -> std::collections::BTreeMap<String, String> {
+/// The units docs/columns.md's tables give each name (its second column; `—` for none),
+/// for the rows with one unit for all their names: a set, as one name may be in two files
+/// with two meanings (`x`: run.csv's endpoint, m; the tune journal's parameters).
+fn documented_units() -> std::collections::BTreeMap<String, std::collections::BTreeSet<String>> {
     let doc = fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/columns.md"),
     )
     .unwrap();
-    let mut units = std::collections::BTreeMap::new();
+    let mut units = std::collections::BTreeMap::<String, std::collections::BTreeSet<String>>::new();
     for line in doc.lines().filter(|l| l.starts_with("| `")) {
         let mut cells = line.split('|').skip(1);
         let (first, unit) = (cells.next().unwrap(), cells.next().unwrap().trim());
@@ -259,7 +260,10 @@ fn documented_units() -> std::collections::BTreeMap<String, String> {
         }
         for (i, part) in first.split('`').enumerate() {
             if i % 2 == 1 {
-                units.insert(part.to_string(), unit.to_string());
+                units
+                    .entry(part.to_string())
+                    .or_default()
+                    .insert(unit.to_string());
             }
         }
     }
@@ -294,7 +298,7 @@ fn the_sweep_sample_columns_are_in_the_vocabulary_table_with_their_units() {
                 continue;
             }
             let unit = if c.unit.is_empty() { "—" } else { c.unit };
-            if units.get(&name).map(String::as_str) != Some(unit) {
+            if !units.get(&name).is_some_and(|u| u.contains(unit)) {
                 wrong_unit.push(format!("{}: {unit} vs {:?}", c.name, units.get(&name)));
             }
         }
@@ -306,14 +310,16 @@ fn the_sweep_sample_columns_are_in_the_vocabulary_table_with_their_units() {
 }
 
 /// The columns of compare's tables (compare.csv, compare.csv over a sweep,
-/// compare_samples.csv) and of run.csv as `armhand_formats` defines them (the schemas their
-/// CSV writers, compare's Parquet table, Python's column dictionaries and `report`'s run.csv
-/// reader iterate), run.csv for hands of one to five fingers: every written name is in
-/// docs/columns.md with the unit the schema gives it.
+/// compare_samples.csv), of run.csv and of a tune's evaluations (tune.json's and the
+/// journal's names) as `armhand_formats` defines them (the schemas their CSV writers,
+/// compare's Parquet table, Python's column dictionaries, `report`'s run.csv reader and the
+/// tune journal's writer and reader iterate), run.csv for hands of one to five fingers:
+/// every written name is in docs/columns.md with the unit the schema gives it.
 #[test]
-fn the_compare_and_run_columns_are_in_the_vocabulary_table_with_their_units() {
+fn the_compare_run_and_tune_columns_are_in_the_vocabulary_table_with_their_units() {
     use armhand_formats::compare::{columns, samples_columns, sweep_columns};
     use armhand_formats::run_csv::RunColumns;
+    use armhand_formats::tune::EVALUATION_FIELDS;
     let names = documented_names();
     let units = documented_units();
     let mut written: Vec<(String, String, &'static str)> = Vec::new();
@@ -338,6 +344,10 @@ fn the_compare_and_run_columns_are_in_the_vocabulary_table_with_their_units() {
             written.push(("run.csv".into(), c.name.clone(), c.unit));
         }
     }
+    for f in &EVALUATION_FIELDS {
+        written.push(("tune.json evaluations".into(), f.name.into(), f.unit));
+        written.push(("tune journal.jsonl".into(), f.journal.into(), f.unit));
+    }
     let mut missing = Vec::new();
     let mut wrong_unit = Vec::new();
     for (file, name, unit) in &written {
@@ -352,7 +362,7 @@ fn the_compare_and_run_columns_are_in_the_vocabulary_table_with_their_units() {
             "the row's" => "the row's `unit`",
             u => u,
         };
-        if units.get(&doc).map(String::as_str) != Some(unit) {
+        if !units.get(&doc).is_some_and(|u| u.contains(unit)) {
             wrong_unit.push(format!("{file}: {name}: {unit} vs {:?}", units.get(&doc)));
         }
     }
@@ -361,6 +371,8 @@ fn the_compare_and_run_columns_are_in_the_vocabulary_table_with_their_units() {
     // The check can fail: a name the table does not have is found missing.
     assert!(!names.contains(&as_documented(&run_as_documented("F_refs"))));
     assert!(!names.contains(&as_documented("force_error_rms_settled_n")));
+    assert!(!names.contains("parameter_values"));
+    assert!(!units["x"].contains("N·m"));
 }
 
 /// A run.csv name as the table lists it: finger K's force `FK` and pressure `pK` as finger

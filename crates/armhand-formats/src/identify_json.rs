@@ -4,8 +4,8 @@
 //! [`armhand::identify::Identification`] (like [`armhand::summary::RunSummary`] for a run).
 //!
 //! Fields are declared in the order the file has them, so the bytes are the ones written
-//! before the document moved here. Python's `armhand.identify` returns its own, shorter
-//! dictionaries (keys without unit suffixes), not this document.
+//! before the document moved here. Python's `armhand.identify` returns this document too
+//! (as Python objects, built from it, not from its text).
 
 use crate::identify::chose_pi;
 use armhand::identify::{

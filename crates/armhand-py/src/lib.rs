@@ -14,6 +14,7 @@ use armhand::signal::Vec2;
 use armhand::sim::{simulate, Metrics, Trajectory};
 use armhand::summary::RunSummary;
 use armhand::sweep::{SampleRow, Shard, Sweep};
+use armhand_formats::identify_json::{Columns, IdentifyJson, ScenarioJson};
 use armhand_formats::journal::Journal;
 use armhand_formats::samples::{Cell, Column};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
@@ -243,6 +244,43 @@ impl PyScenario {
 
 fn json_loads(py: Python<'_>, text: &str) -> PyResult<PyObject> {
     Ok(py.import("json")?.call_method1("loads", (text,))?.unbind())
+}
+
+/// A typed document of `armhand_formats` (compare.json, identify.json) as the Python object
+/// `json.load` gives of its file, built from the document itself (serde → Python through
+/// `pythonize`), not from its text: dicts with the file's keys in the file's order, lists,
+/// ints, floats, str, bool and `None`. Two of pythonize's choices are not the JSON data
+/// model's and are undone here: a fixed-size array (`[f64; 2]`) becomes a tuple there and is
+/// a list in the file, and a figure that is not finite stays a float there and is `null` in
+/// the file (serde_json's rule).
+fn document<'py, T: serde::Serialize>(py: Python<'py>, doc: &T) -> PyResult<Bound<'py, PyAny>> {
+    let obj = pythonize::pythonize(py, doc).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    as_json_model(py, obj)
+}
+
+fn as_json_model<'py>(py: Python<'py>, obj: Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    if let Ok(t) = obj.downcast::<PyTuple>() {
+        let items = t
+            .iter()
+            .map(|x| as_json_model(py, x))
+            .collect::<PyResult<Vec<_>>>()?;
+        return Ok(PyList::new(py, items)?.into_any());
+    }
+    if let Ok(l) = obj.downcast::<PyList>() {
+        for i in 0..l.len() {
+            l.set_item(i, as_json_model(py, l.get_item(i)?)?)?;
+        }
+    } else if let Ok(d) = obj.downcast::<PyDict>() {
+        let items: Vec<_> = d.iter().collect();
+        for (k, v) in items {
+            d.set_item(k, as_json_model(py, v)?)?;
+        }
+    } else if let Ok(f) = obj.downcast::<PyFloat>() {
+        if !f.value().is_finite() {
+            return Ok(py.None().into_bound(py));
+        }
+    }
+    Ok(obj)
 }
 
 /// run.csv's columns as numpy arrays, in run.csv's order: the columns' schema
@@ -641,9 +679,13 @@ fn direction_name(d: Direction) -> &'static str {
 }
 
 /// Fits eq. (5) to readings given as columns; `direction` may be `None` (inferred per sweep
-/// from the order taken, as the CLI does).
+/// from the order taken, as the CLI does). Returns identify.json's document
+/// ([`armhand_formats::identify_json::IdentifyJson`], the one `armhand identify` writes) as
+/// Python objects: its `data` is `the table`, its `columns` the names the columns were
+/// taken by (`columns`: finger, sweep, pressure, force, direction or `None`), its `files`
+/// empty (nothing but the `write` scenario is written, which `scenario` names).
 #[pyfunction]
-#[pyo3(signature = (finger, sweep, pressure, force, direction=None, confidence=0.95, delta_quantile=0.95, pi_thresholds=8, pi_span=0.25, bootstrap=1000, bootstrap_seed=1, origin_alpha=1e-6, noise_alpha=0.01, scenario=None, write=None, delta="max", true_delta="bound"))]
+#[pyo3(signature = (finger, sweep, pressure, force, direction=None, confidence=0.95, delta_quantile=0.95, pi_thresholds=8, pi_span=0.25, bootstrap=1000, bootstrap_seed=1, origin_alpha=1e-6, noise_alpha=0.01, scenario=None, write=None, delta="max", true_delta="bound", columns=None))]
 #[allow(clippy::too_many_arguments)]
 fn identify_fit(
     py: Python<'_>,
@@ -664,6 +706,7 @@ fn identify_fit(
     write: Option<std::path::PathBuf>,
     delta: &str,
     true_delta: &str,
+    columns: Option<(String, String, String, String, Option<String>)>,
 ) -> PyResult<PyObject> {
     // The written scenario's choices, named as `armhand identify --delta` / `--true-delta`.
     let choice = match delta {
@@ -757,8 +800,9 @@ fn identify_fit(
     let fit = py
         .allow_threads(|| identify::identify(&readings, &settings))
         .map_err(|e| InputError::new_err(e.to_string()))?;
+    // The scenario `armhand identify --write` writes, from the same text function.
+    let mut written: Option<(ScenarioSpec, &str)> = None;
     if let Some(path) = &write {
-        // The scenario `armhand identify --write` writes, from the same text function.
         let (base, base_label) = match &scenario {
             Some(s) => (s.inner.spec().clone(), "the given scenario"),
             None => (ScenarioSpec::default(), "the default scenario"),
@@ -777,111 +821,56 @@ fn identify_fit(
         std::fs::write(path, text).map_err(|e| {
             pyo3::exceptions::PyOSError::new_err(format!("cannot write {}: {e}", path.display()))
         })?;
+        written = Some((spec, base_label));
     }
-    let out = PyList::empty(py);
-    for f in &fit.fingers {
-        let d = PyDict::new(py);
-        d.set_item("label", f.label)?;
-        d.set_item("readings", f.readings)?;
-        d.set_item("sweeps", f.sweeps)?;
-        for (name, b) in [("positive", &f.positive), ("negative", &f.negative)] {
-            let bd = PyDict::new(py);
-            bd.set_item("gain", b.gain)?;
-            bd.set_item("std_error", b.std_error)?;
-            bd.set_item("interval", b.interval.to_vec())?;
-            bd.set_item("readings", b.readings)?;
-            bd.set_item("dof", b.dof)?;
-            bd.set_item("residual_rms", b.residual_rms)?;
-            bd.set_item("residual_std", b.residual_std)?;
-            bd.set_item("delta_max", b.delta.max)?;
-            bd.set_item("delta_quantile", b.delta.quantile)?;
-            bd.set_item("sweep_gains", b.sweeps.gains.clone())?;
-            bd.set_item("within_noise", b.noise.within_noise())?;
-            bd.set_item("through_origin_rejected", b.origin.rejected)?;
-            bd.set_item("drift_detected", b.sweeps.drift.map(|d| d.rejected))?;
-            bd.set_item("hysteresis_width", b.hysteresis.as_ref().map(|h| h.width))?;
-            d.set_item(name, bd)?;
-        }
-        d.set_item(
-            "pi",
-            match &f.pi {
-                Some(p) => pi_dict(py, p)?.into_any(),
-                None => py.None().into_bound(py),
-            },
-        )?;
-        out.append(d)?;
-    }
-    Ok(out.into_any().unbind())
-}
-
-/// The Prandtl–Ishlinskii fit of one finger as a dict (the keys of identify.json's
-/// `fingers[].pi`, without unit suffixes: kPa, N/kPa, N).
-fn pi_dict<'py>(py: Python<'py>, p: &identify::PiFit) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("readings", p.readings)?;
-    d.set_item("sweeps", p.sweeps)?;
-    d.set_item("thresholds", p.thresholds.clone())?;
-    d.set_item("weights", p.weights.clone())?;
-    d.set_item("gains", vec![p.gains.positive, p.gains.negative])?;
-    d.set_item("width", p.width)?;
-    d.set_item("active", p.active)?;
-    d.set_item("residual_rms", p.residual_rms)?;
-    match &p.intervals {
-        Some(i) => {
-            d.set_item(
-                "weight_intervals",
-                i.weights.iter().map(|b| b.to_vec()).collect::<Vec<_>>(),
-            )?;
-            d.set_item(
-                "gain_intervals",
-                i.gains.iter().map(|b| b.to_vec()).collect::<Vec<_>>(),
-            )?;
-            d.set_item("width_interval", i.width.to_vec())?;
-            let b = PyDict::new(py);
-            b.set_item("replicates", i.replicates)?;
-            b.set_item("failed", i.failed)?;
-            b.set_item("seed", i.seed)?;
-            d.set_item("bootstrap", b)?;
-        }
-        None => {
-            for k in [
-                "weight_intervals",
-                "gain_intervals",
-                "width_interval",
-                "bootstrap",
-            ] {
-                d.set_item(k, py.None())?;
-            }
-        }
-    }
-    let l = &p.lack_of_fit;
-    let lf = PyDict::new(py);
-    let models = PyList::empty(py);
-    for m in &l.models {
-        let md = PyDict::new(py);
-        md.set_item("model", m.model.name())?;
-        md.set_item("parameters", m.parameters)?;
-        md.set_item("rss", m.rss)?;
-        md.set_item("residual_std", m.residual_std)?;
-        models.append(md)?;
-    }
-    lf.set_item("models", models)?;
-    for (name, t) in [
-        ("width_vs_none", &l.width_vs_none),
-        ("pi_vs_width", &l.pi_vs_width),
-        ("pi_vs_none", &l.pi_vs_none),
-    ] {
-        let td = PyDict::new(py);
-        td.set_item("f", t.f)?;
-        td.set_item("dof", t.dof.to_vec())?;
-        td.set_item("p_value", t.p_value)?;
-        td.set_item("alpha", t.alpha)?;
-        td.set_item("rejected", t.rejected)?;
-        lf.set_item(name, td)?;
-    }
-    lf.set_item("chosen", l.chosen.name())?;
-    d.set_item("lack_of_fit", lf)?;
-    Ok(d)
+    // The fingers are named as `armhand identify` names them: by the written scenario's
+    // fingers, else by their labels.
+    let finger_names: Vec<String> = match &written {
+        Some((spec, _)) => spec.hand.fingers.iter().map(|f| f.name.clone()).collect(),
+        None => fit
+            .fingers
+            .iter()
+            .map(|f| format!("finger {}", f.label))
+            .collect(),
+    };
+    let (fc, sc, pc, yc, dc) = columns.unwrap_or_else(|| {
+        let name = |s: &str| s.to_string();
+        (
+            name("finger"),
+            name("sweep"),
+            name("pressure_kPa"),
+            name("force_N"),
+            dirs.is_some().then(|| name("direction")),
+        )
+    });
+    let doc = IdentifyJson::new(
+        "the table".to_string(),
+        &fit,
+        Columns {
+            finger: &fc,
+            sweep: &sc,
+            pressure: &pc,
+            force: &yc,
+            direction: if dirs.is_some() { dc.as_deref() } else { None },
+        },
+        &settings,
+        &finger_names,
+        written.as_ref().map(|(spec, base_label)| {
+            ScenarioJson::new(
+                base_label.to_string(),
+                write
+                    .as_deref()
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_default(),
+                spec,
+                &fit,
+                choice,
+                truth,
+            )
+        }),
+        Vec::new(),
+    );
+    Ok(document(py, &doc)?.unbind())
 }
 
 /// Synthetic readings from a scenario's true gains: the columns of `armhand synth`'s CSV.
@@ -1010,31 +999,37 @@ fn table_dict<'py>(
     Ok(d)
 }
 
-/// The texts of compare.csv and compare.json, compare.csv's columns and each row's curve.
-type CompareOut<'py> = (String, String, Bound<'py, PyDict>, Vec<Curve<'py>>);
+/// The texts of compare.csv and compare.json, compare.json's document, compare.csv's
+/// columns and each row's curve.
+type CompareOut<'py> = (
+    String,
+    String,
+    Bound<'py, PyAny>,
+    Bound<'py, PyDict>,
+    Vec<Curve<'py>>,
+);
 
 /// `armhand compare` on the scenario (the GIL released): the texts of compare.csv and
-/// compare.json it writes, compare.csv's columns (a dict, from the rows through the
-/// columns' schema), and each row's curve `(t, y)` (the endpoint error for an arm row, the
-/// largest force error for a hand row).
+/// compare.json it writes, compare.json's document as Python objects (from the typed
+/// document that the text is printed from), compare.csv's columns (a dict, from the rows
+/// through the columns' schema), and each row's curve `(t, y)` (the endpoint error for an
+/// arm row, the largest force error for a hand row).
 #[pyfunction]
 fn compare<'py>(py: Python<'py>, scenario: &PyScenario) -> PyResult<CompareOut<'py>> {
     use armhand_formats::compare as compare_files;
     let sc = &scenario.inner;
-    let (csv, json, table, rows) = py.allow_threads(|| {
+    let (csv, table, rows, comp) = py.allow_threads(|| {
         let rows = armhand::compare::compare(sc);
+        let comp = armhand::compare::compensation_rows(sc, false);
         (
             compare_files::csv(&rows),
-            compare_files::json(
-                sc,
-                &rows,
-                &armhand::compare::compensation_rows(sc, false),
-                &compare_files::OUTPUTS,
-            ),
             compare_files::table(&rows),
             rows,
+            comp,
         )
     });
+    let doc = compare_files::CompareJson::new(sc, &rows, &comp, &compare_files::OUTPUTS);
+    let (json, obj) = (doc.text(), document(py, &doc)?);
     let curves = rows
         .into_iter()
         .map(|r| {
@@ -1044,21 +1039,23 @@ fn compare<'py>(py: Python<'py>, scenario: &PyScenario) -> PyResult<CompareOut<'
             (c.t.into_pyarray(py), y.into_pyarray(py))
         })
         .collect();
-    Ok((csv, json, table_dict(py, &table)?, curves))
+    Ok((csv, json, obj, table_dict(py, &table)?, curves))
 }
 
-/// The texts of compare.csv, compare_samples.csv and compare.json over a sweep, and the
-/// two tables' columns.
+/// The texts of compare.csv, compare_samples.csv and compare.json over a sweep,
+/// compare.json's document, and the two tables' columns.
 type CompareSweepOut<'py> = (
     String,
     String,
     String,
+    Bound<'py, PyAny>,
     Bound<'py, PyDict>,
     Bound<'py, PyDict>,
 );
 
 /// `armhand compare --sweep` (the GIL released, Ctrl-C stops the workers): the texts of
-/// compare.csv, compare_samples.csv and compare.json it writes, and the columns of
+/// compare.csv, compare_samples.csv and compare.json it writes, compare.json's document as
+/// Python objects (from the typed document the text is printed from), and the columns of
 /// compare.csv and compare_samples.csv (dicts, from the rows through the columns' schemas).
 #[pyfunction]
 #[pyo3(signature = (scenario, samples=None, seed=0, method=None, levels=None, threads=None, progress=None, lanes=None))]
@@ -1090,7 +1087,7 @@ fn compare_sweep<'py>(
     }
     let pool = thread_pool(threads)?;
     let n = sweep.len();
-    let (csv, samples_csv, json, table, samples_table) = py.allow_threads(|| {
+    let (csv, samples_csv, table, samples_table, rows) = py.allow_threads(|| {
         let mut done = 0u64;
         let samples = lib::run_sweep(&sweep, &pool, |_| {
             done += 1;
@@ -1100,15 +1097,17 @@ fn compare_sweep<'py>(
         Ok::<_, PyErr>((
             compare_files::sweep_csv(&rows, n),
             compare_files::samples_csv(&sweep, &samples),
-            compare_files::sweep_json(&sweep, &rows, &compare_files::SWEEP_OUTPUTS),
             compare_files::sweep_table(&rows, n),
             compare_files::samples_table(&sweep, &samples),
+            rows,
         ))
     })?;
+    let doc = compare_files::CompareSweepJson::new(&sweep, &rows, &compare_files::SWEEP_OUTPUTS);
     Ok((
         csv,
         samples_csv,
-        json,
+        doc.text(),
+        document(py, &doc)?,
         table_dict(py, &table)?,
         table_dict(py, &samples_table)?,
     ))

@@ -58,3 +58,20 @@ def same(a, b):
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     return a.shape == b.shape and bool(np.all((a == b) | (np.isnan(a) & np.isnan(b))))
+
+
+def same_document(a, b, where="$"):
+    """`a == b` for two JSON documents as Python objects, and more: the same types at every
+    place (a list is no tuple, an int no float) and every dict's keys in the same order (the
+    file's), so that a document built in Rust reads as `json.load` of the file."""
+    assert type(a) is type(b), (where, type(a), type(b))
+    if isinstance(a, dict):
+        assert list(a) == list(b), (where, list(a), list(b))
+        for k in a:
+            same_document(a[k], b[k], f"{where}.{k}")
+    elif isinstance(a, list):
+        assert len(a) == len(b), (where, len(a), len(b))
+        for i, (x, y) in enumerate(zip(a, b)):
+            same_document(x, y, f"{where}[{i}]")
+    else:
+        assert a == b, (where, a, b)

@@ -8,7 +8,7 @@ import pytest
 
 import armhand
 from armhand import InputError, Scenario
-from conftest import floats, read_csv, same
+from conftest import floats, read_csv, same, same_document
 
 
 def test_run_matches_the_cli(cli, tmp_path):
@@ -151,16 +151,23 @@ def test_synth_and_identify_match_the_cli(cli, tmp_path):
             assert same(d[c], floats(csv[c])), c
     cli("identify", "d.csv", "--out", "id", "--quiet", check=0)
     j = json.loads((tmp_path / "id" / "identify.json").read_text())
+    # Python's identify is the document the CLI writes, value for value (types and key
+    # order too), but for the two fields that name the input and the outputs.
+    fit = armhand.identify(d)
+    assert fit["data"] == "the table" and fit["files"] == []
+    assert j["data"] == "d.csv" and "identify.json" in j["files"]
+    same_document({**fit, "data": j["data"], "files": j["files"]}, j)
     pd = pytest.importorskip("pandas")
-    for table in (d, pd.read_csv(tmp_path / "d.csv"), pd.read_csv(tmp_path / "d.csv").drop(columns=["direction"])):
-        fit = armhand.identify(table)
-        assert [f["label"] for f in fit] == [f["label"] for f in j["fingers"]]
-        for f, jf in zip(fit, j["fingers"]):
-            for b in ("positive", "negative"):
-                assert f[b]["gain"] == jf[b]["gain_n_per_kpa"]
-                assert f[b]["std_error"] == jf[b]["std_error_n_per_kpa"]
-                assert f[b]["interval"] == jf[b]["interval_n_per_kpa"]
-                assert f[b]["residual_rms"] == jf[b]["residual_rms_n"]
+    same_document(armhand.identify(pd.read_csv(tmp_path / "d.csv")), fit)
+    # Without the direction column it is inferred, and the document says so.
+    inferred = armhand.identify(pd.read_csv(tmp_path / "d.csv").drop(columns=["direction"]))
+    assert inferred["columns"]["direction"] is None and j["columns"]["direction"] == "direction"
+    assert inferred["direction_source"] == "inferred from the order within each sweep"
+    assert [f["label"] for f in inferred["fingers"]] == [f["label"] for f in j["fingers"]]
+    for f, jf in zip(inferred["fingers"], j["fingers"]):
+        for b in ("positive", "negative"):
+            for k in ("gain_n_per_kpa", "std_error_n_per_kpa", "interval_n_per_kpa", "residual_rms_n"):
+                assert f[b][k] == jf[b][k], (b, k)
 
 
 def test_identify_errors():
@@ -184,7 +191,9 @@ def test_compare_is_what_the_cli_writes(cli, tmp_path):
     # the same bytes as compare.csv and compare.json
     assert r.csv == (tmp_path / "cmp" / "compare.csv").read_text()
     assert r.json_text == (tmp_path / "cmp" / "compare.json").read_text()
-    assert r.json == json.loads((tmp_path / "cmp" / "compare.json").read_text())
+    # compare.json's document, built from the typed document, not parsed from the text:
+    # equal to json.load of the file, types and key order included
+    same_document(r.json, json.loads((tmp_path / "cmp" / "compare.json").read_text()))
     # and the same numbers, column by column (force-error RMS and peak pressure included)
     f = read_csv(tmp_path / "cmp" / "compare.csv")
     assert list(r.table) == list(f)
@@ -209,6 +218,7 @@ def test_compare_sweep_is_what_the_cli_writes(cli, tmp_path):
     assert r.csv == (d / "compare.csv").read_text()
     assert r.samples_csv == (d / "compare_samples.csv").read_text()
     assert r.json_text == (d / "compare.json").read_text()
+    same_document(r.json, json.loads((d / "compare.json").read_text()))
     f = read_csv(d / "compare_samples.csv")
     assert list(r.samples) == list(f)
     for c in ("endpoint_error_max_m", "force_error_rms_n", "pressure_peak_kpa"):

@@ -8,6 +8,7 @@ import pytest
 
 import armhand
 from armhand import InputError, Scenario
+from conftest import same_document
 
 THUMB = """name = "thumb-pi"
 [[hand.fingers]]
@@ -25,33 +26,30 @@ def test_pi_fit_recovers_a_known_model_and_matches_the_cli(cli, tmp_path):
     (tmp_path / "thumb.toml").write_text(THUMB)
     d = armhand.synth(Scenario.loads(THUMB), sweeps=20, seed=3, pi=True)
     assert set(d["direction"]) == {"rising", "falling"}
-    (fit,) = armhand.identify(d, pi_thresholds=4, bootstrap=300)
+    (fit,) = armhand.identify(d, pi_thresholds=4, bootstrap=300)["fingers"]
     pi = fit["pi"]
-    assert pi["thresholds"] == [3.5, 7.0, 10.5, 14.0]
+    assert pi["thresholds_kpa"] == [3.5, 7.0, 10.5, 14.0]
     assert pi["lack_of_fit"]["chosen"] == "pi"
     assert [m["model"] for m in pi["lack_of_fit"]["models"]] == ["none", "width", "pi"]
     assert pi["lack_of_fit"]["pi_vs_width"]["rejected"]
-    for w, (lo, hi) in zip(WEIGHTS, pi["weight_intervals"]):
+    for w, (lo, hi) in zip(WEIGHTS, pi["weight_intervals_n_per_kpa"]):
         assert lo <= w <= hi
-    width = 2 * sum(r * w for r, w in zip(pi["thresholds"], WEIGHTS))
-    lo, hi = pi["width_interval"]
+    width = 2 * sum(r * w for r, w in zip(pi["thresholds_kpa"], WEIGHTS))
+    lo, hi = pi["width_interval_n"]
     assert lo <= width <= hi
     assert pi["bootstrap"]["replicates"] == 300
     # The CLI on the same data gives the same numbers.
     cli("synth", "thumb.toml", "--pi", "--sweeps", "20", "--seed", "3", "--out", "d.csv", "--quiet", check=0)
     cli("identify", "d.csv", "--pi-thresholds", "4", "--bootstrap", "300", "--out", "id", "--quiet", check=0)
     j = json.loads((tmp_path / "id" / "identify.json").read_text())["fingers"][0]["pi"]
-    assert j["weights_n_per_kpa"] == pi["weights"]
-    assert j["weight_intervals_n_per_kpa"] == pi["weight_intervals"]
-    assert j["width_interval_n"] == pi["width_interval"]
-    assert j["lack_of_fit"]["chosen"] == pi["lack_of_fit"]["chosen"]
+    same_document(pi, j)
 
 
 def test_memoryless_data_choose_none_and_one_direction_has_no_pi():
     s = Scenario.default()
-    (f, *_) = armhand.identify(armhand.synth(s, sweeps=10, hysteresis=0.0), bootstrap=50)
+    (f, *_) = armhand.identify(armhand.synth(s, sweeps=10, hysteresis=0.0), bootstrap=50)["fingers"]
     assert f["pi"]["lack_of_fit"]["chosen"] == "none"
-    (f, *_) = armhand.identify(armhand.synth(s, sweeps=10))
+    (f, *_) = armhand.identify(armhand.synth(s, sweeps=10))["fingers"]
     assert f["pi"] is None
 
 

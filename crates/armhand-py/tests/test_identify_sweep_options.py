@@ -8,15 +8,16 @@ import pytest
 
 import armhand
 from armhand import InputError, Scenario
-from conftest import floats, read_csv, same
+from conftest import floats, read_csv, same, same_document
 
 
 def _fits_equal(a, b):
-    assert len(a) == len(b)
-    for fa, fb in zip(a, b):
+    """Two identify documents' fingers are the same fits."""
+    assert len(a["fingers"]) == len(b["fingers"])
+    for fa, fb in zip(a["fingers"], b["fingers"]):
         assert fa["label"] == fb["label"]
         for br in ("positive", "negative"):
-            for k in ("gain", "std_error", "interval", "delta_max", "delta_quantile", "within_noise"):
+            for k in ("gain_n_per_kpa", "std_error_n_per_kpa", "interval_n_per_kpa", "delta", "noise_test"):
                 assert fa[br][k] == fb[br][k], (br, k)
 
 
@@ -34,6 +35,10 @@ def test_identify_column_names_are_the_clis_options(data):
     renamed = {"F": data["finger"], "S": data["sweep"], "p": data["pressure_kPa"], "y": data["force_N"], "dir": data["direction"]}
     mapped = armhand.identify(renamed, finger_col="F", sweep_col="S", pressure_col="p", force_col="y", direction_col="dir", bootstrap=20)
     _fits_equal(plain, mapped)
+    # The document names the columns it read, as identify.json does.
+    assert mapped["columns"] == {"finger": "F", "sweep": "S", "pressure": "p", "force": "y", "direction": "dir"}
+    assert plain["columns"]["pressure"] == "pressure_kPa" and plain["direction_source"] == "column"
+    assert mapped == {**plain, "columns": mapped["columns"]}
     # Without a direction column the direction is inferred (synth's sweeps rise only, so
     # the inference gives the same fit).
     del renamed["dir"]
@@ -49,17 +54,14 @@ def test_identify_alphas_give_the_clis_verdicts(cli, tmp_path, data):
         cli("identify", "d.csv", "--out", "id", "--bootstrap", "20", *opts, "--quiet", check=0)
         j = json.loads((tmp_path / "id" / "identify.json").read_text())
         fit = armhand.identify(data, bootstrap=20, **kw)
+        # The CLI's document, but for the names of the input and the outputs.
+        same_document({**fit, "data": j["data"], "files": j["files"]}, j)
         verdicts = []
-        for f, jf in zip(fit, j["fingers"]):
+        for f in fit["fingers"]:
             for b in ("positive", "negative"):
-                jb = jf[b]
-                assert f[b]["gain"] == jb["gain_n_per_kpa"]
-                assert f[b]["within_noise"] == jb["noise_test"]["within_noise"]
-                assert f[b]["through_origin_rejected"] == jb["through_origin_test"]["rejected"]
-                assert f[b]["drift_detected"] == jb["per_sweep"]["drift_detected"]
-                assert f[b]["hysteresis_width"] is None and jb["hysteresis"] is None
-                verdicts.append(f[b]["drift_detected"])
-        assert j["noise_alpha"] == kw.get("noise_alpha", 0.01)
+                assert f[b]["hysteresis"] is None
+                verdicts.append(f[b]["per_sweep"]["drift_detected"])
+        assert fit["noise_alpha"] == j["noise_alpha"] == kw.get("noise_alpha", 0.01)
     # The drift test at α = 0.5 rejects somewhere: the option reached the fit.
     assert any(verdicts)
     with pytest.raises(InputError, match="origin_alpha"):
@@ -76,7 +78,13 @@ def test_identify_writes_the_clis_scenario(cli, tmp_path, data):
     for opts, kw in cases:
         cli("identify", "d.csv", "--out", "id", "--bootstrap", "20", "--write", "cli.toml", *opts, "--quiet", check=0)
         py = tmp_path / "py.toml"
-        armhand.identify(data, bootstrap=20, write=py, **kw)
+        fit = armhand.identify(data, bootstrap=20, write=py, **kw)
+        # The document's `scenario` is the CLI's but for the files it names.
+        j = json.loads((tmp_path / "id" / "identify.json").read_text())
+        assert fit["scenario"]["base"] == j["scenario"]["base"] == "the default scenario"
+        assert (fit["scenario"]["written"], j["scenario"]["written"]) == (str(py), "cli.toml")
+        same_document({**fit["scenario"], "written": "cli.toml"}, j["scenario"])
+        same_document({**fit, "data": j["data"], "files": j["files"], "scenario": j["scenario"]}, j)
         a = (tmp_path / "cli.toml").read_text().splitlines(keepends=True)
         b = py.read_text().splitlines(keepends=True)
         # The first line names the writer; every other byte is the CLI's.
@@ -96,7 +104,9 @@ def test_identify_writes_the_clis_scenario(cli, tmp_path, data):
     written = Scenario.load(tmp_path / "py.toml")
     assert written["arm.kp"] == 321.0
     fit = armhand.identify(data, bootstrap=20)
-    assert written["hand.fingers[0].gains"] == [fit[0]["positive"]["gain"], fit[0]["negative"]["gain"]]
+    f = fit["fingers"][0]
+    assert written["hand.fingers[0].gains"] == [f["positive"]["gain_n_per_kpa"], f["negative"]["gain_n_per_kpa"]]
+    assert fit["scenario"] is None
 
 
 def test_identify_write_errors(data, tmp_path):

@@ -20,7 +20,6 @@ See docs/python.md.
 
 from __future__ import annotations
 
-import json as _json
 import os
 import sys
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple, Union
@@ -487,9 +486,10 @@ def identify(
     scenario: Optional[Scenario] = None,
     delta: str = "max",
     true_delta: str = "bound",
-) -> List[Dict[str, Any]]:
+) -> Dict[str, Any]:
     """Fit eq. (5)'s two gains per finger from force-pressure readings, as
-    ``armhand identify`` does, with its options.
+    ``armhand identify`` does, with its options; returns the document it writes as
+    identify.json.
 
     ``table`` is anything indexable by column name (a dict of arrays, a pandas or polars
     DataFrame, :func:`synth`'s result) with the finger label, sweep label, pressure (kPa)
@@ -502,21 +502,31 @@ def identify(
     ``origin_alpha`` (0 switches the through-origin test off) and ``noise_alpha`` (the
     lack-of-fit and drift tests) are ``--origin-alpha`` and ``--noise-alpha``.
 
-    Returns one dict per finger (by label): ``label``, ``readings``, ``sweeps`` and per
-    branch (``positive``, ``negative``) ``gain``, ``std_error``, ``interval``,
-    ``delta_max``, ``delta_quantile``, ``residual_rms``, ``within_noise`` (the lack-of-fit
-    test's verdict, ``None`` when untestable), ``through_origin_rejected``,
-    ``drift_detected`` (``None`` with one sweep), ``hysteresis_width`` (N, ``None``
-    without both directions), ….
+    Returns identify.json's document, the same dict as ``json.load`` of the file
+    ``armhand identify`` writes for the same readings and options (built from the same typed
+    document; docs/identify.md and docs/columns.md name its fields, with their units as
+    suffixes): the settings (``confidence``, ``delta_quantile``, ``origin_alpha``, …), the
+    ``definitions`` of every figure in words, ``all_within_noise``, and ``fingers``, one
+    dict per finger by label with ``label``, ``name``, ``readings``, ``sweeps``,
+    ``zero_pressure`` and per branch (``positive``, ``negative``) ``gain_n_per_kpa``,
+    ``std_error_n_per_kpa``, ``interval_n_per_kpa``, ``residual_rms_n``, ``delta``
+    (``max_n_per_kpa``, ``quantile_n_per_kpa``), ``noise_test`` (``within_noise``: the
+    lack-of-fit test's verdict, ``None`` when untestable), ``through_origin_test``
+    (``rejected``), ``per_sweep`` (``gains_n_per_kpa``, ``drift_detected``: ``None`` with
+    one sweep), ``hysteresis`` (``width_n``; ``None`` without both directions), ….
+    Where the CLI names its input and outputs, this names the call's: ``data`` is
+    ``"the table"``, ``columns`` the column names used, ``files`` is empty, and
+    ``scenario`` (``None`` without ``write``) names ``"the default scenario"`` or
+    ``"the given scenario"`` and the written path.
 
-    With rising and falling readings a finger also has ``pi``, the Prandtl–Ishlinskii fit
-    ``force = a₁ p⁺ + a₂ p⁻ + Σ wᵢ F_rᵢ[p]`` (``None`` otherwise): ``thresholds`` (kPa, a
-    grid of ``pi_thresholds`` up to ``pi_span`` of the pressure range), ``weights`` (N/kPa,
-    ≥ 0), ``gains``, ``width`` (``2 Σ wᵢ rᵢ``, N), their percentile intervals from a
-    bootstrap over sweeps (``weight_intervals``, ``gain_intervals``, ``width_interval``;
-    ``bootstrap`` replicates, seeded by ``bootstrap_seed``) and ``lack_of_fit``: the three
-    nested models (``none``, ``width``, ``pi``) with their F-tests and the ``chosen`` one
-    (docs/identify.md).
+    With rising and falling readings a finger's ``pi`` is the Prandtl–Ishlinskii fit
+    ``force = a₁ p⁺ + a₂ p⁻ + Σ wᵢ F_rᵢ[p]`` (``None`` otherwise): ``thresholds_kpa`` (a
+    grid of ``pi_thresholds`` up to ``pi_span`` of the pressure range),
+    ``weights_n_per_kpa`` (≥ 0), ``gains_n_per_kpa``, ``width_n`` (``2 Σ wᵢ rᵢ``), their
+    percentile intervals from a bootstrap over sweeps (``weight_intervals_n_per_kpa``,
+    ``gain_intervals_n_per_kpa``, ``width_interval_n``; ``bootstrap`` replicates, seeded
+    by ``bootstrap_seed``) and ``lack_of_fit``: the three nested models (``none``,
+    ``width``, ``pi``) with their F-tests and the ``chosen`` one (docs/identify.md).
 
     ``write=PATH`` writes the base scenario (``scenario``, default the embedded one) with
     the identified gains and Δ intervals, as ``armhand identify --write PATH [--scenario
@@ -538,6 +548,7 @@ def identify(
             raise InputError(f"the table has no column `{direction_col}` (direction_col=, rising or falling)")
     else:
         direction = _column(table, "direction")
+        direction_col = None if direction is None else "direction"
     return _armhand.identify_fit(
         [int(v) for v in cols["finger"]],
         [int(v) for v in cols["sweep"]],
@@ -556,6 +567,7 @@ def identify(
         None if write is None else os.fspath(write),
         delta,
         true_delta,
+        (finger_col, sweep_col, pressure_col, force_col, direction_col),
     )
 
 
@@ -583,7 +595,9 @@ class CompareResult:
 
     Attributes:
         json: compare.json's content (a dict): the rows with their outcomes and figures,
-            how the rows are defined, the gains, the PI's tuning, the scenario.
+            how the rows are defined, the gains, the PI's tuning, the scenario; built from
+            the typed document that compare.json's text is printed from, equal to
+            ``json.load`` of the file (keys in its order, lists, ``None`` for ``null``).
         table: compare.csv's columns (dict of column name → float64 array or list of str):
             one row per controller, the same numbers as the file.
         csv: compare.csv's text, byte for byte.
@@ -602,6 +616,7 @@ class CompareResult:
         self,
         csv: str,
         json_text: str,
+        json: Dict[str, Any],
         table: Dict[str, Any],
         curves=None,
         samples_csv: Optional[str] = None,
@@ -609,7 +624,7 @@ class CompareResult:
     ) -> None:
         self.csv = csv
         self.json_text = json_text
-        self.json = _json.loads(json_text)
+        self.json = json
         self.table = table
         self.curves = curves
         self.samples_csv = samples_csv
@@ -670,13 +685,13 @@ def compare(
             raise InputError(
                 "samples, seed, method, levels, threads, lanes and progress need sweep=True"
             )
-        csv, json_text, table, curves = _armhand.compare(s._native)
-        return CompareResult(csv, json_text, table, curves=dict(zip(table["controller"], curves)))
+        csv, json_text, doc, table, curves = _armhand.compare(s._native)
+        return CompareResult(csv, json_text, doc, table, curves=dict(zip(table["controller"], curves)))
     cb = _bar if progress is True else (progress or None)
-    csv, samples_csv, json_text, table, samples_table = _armhand.compare_sweep(
+    csv, samples_csv, json_text, doc, table, samples_table = _armhand.compare_sweep(
         s._native, samples, seed, method, levels, threads, cb, lanes
     )
-    return CompareResult(csv, json_text, table, samples_csv=samples_csv, samples=samples_table)
+    return CompareResult(csv, json_text, doc, table, samples_csv=samples_csv, samples=samples_table)
 
 
 class Controller:

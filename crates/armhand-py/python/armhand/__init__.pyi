@@ -107,7 +107,7 @@ def identify(
     scenario: Optional[Scenario] = None,
     delta: str = "max",
     true_delta: str = "bound",
-) -> List[Dict[str, Any]]: ...
+) -> Dict[str, Any]: ...
 def synth(
     scenario: Optional[Scenario] = None,
     *,

@@ -24,7 +24,8 @@ pub struct ReportArgs {
     /// written into it.
     pub dir: PathBuf,
     /// Compute `check` on the run's scenario and show its table (without this flag, a
-    /// check.json in the folder, from `armhand check --json > DIR/check.json`, is shown).
+    /// check.json in the folder, from `armhand check --json > DIR/check.json`, is shown,
+    /// with the cover's shares, cells and figure when it is `check --certify-box`'s).
     #[arg(long)]
     pub check: bool,
     /// Run `compare`'s controllers on the run's scenario and overlay their curves (without
@@ -84,6 +85,28 @@ pub fn report(args: &ReportArgs) -> Result<(), Failure> {
             ))
         })?;
         page.check = Some(report_files::check_data(&v, "check.json")?);
+        // The cover of `check --certify-box`: its figure, drawn over the run's scenario
+        // (the boundaries of its physical and resolved arms) as `check --plot` draws it.
+        if let Some(cover) = report_files::cover_of(&v, "check.json")? {
+            let resolved;
+            let sc = match sc.as_ref() {
+                Some(sc) => sc,
+                None => {
+                    let spec = report_files::run_spec(&summary, Some(dir))?;
+                    resolved = Scenario::resolve(spec).map_err(|e| {
+                        Failure::BadInput(format!(
+                            "{}: invalid scenario: {e}",
+                            dir.join("summary.json").display()
+                        ))
+                    })?;
+                    &resolved
+                }
+            };
+            let fig = crate::plot_cover::cover_figure(&cover, cover.delta_box, sc)?;
+            if let Some(c) = page.check.as_mut().and_then(|c| c.cover.as_mut()) {
+                c.svg = Some(report_files::cover_image(&fig.svg));
+            }
+        }
     }
 
     if let Some(sc) = sc.as_ref().filter(|_| args.compare) {

@@ -78,6 +78,8 @@ mod check_keys {
     pub const VALUE: &str = "value";
     pub const NOTE: &str = "note";
     pub const ALL_HOLD: &str = "all_hold";
+    pub const ARM_CERTIFICATE: &str = "arm_certificate";
+    pub const COVER: &str = "cover";
 }
 
 /// `compare.json` of a single comparison.
@@ -256,6 +258,40 @@ pub struct CheckData {
     pub all_hold: bool,
     /// The arm, then each finger.
     pub loops: Vec<CheckLoop>,
+    /// The cover of `check --certify-box`, when the check made one.
+    pub cover: Option<CoverData>,
+}
+
+/// The cover of `check --certify-box` on the page: its shares, its cells and its figure.
+#[derive(Debug, Clone, Serialize)]
+pub struct CoverData {
+    /// Each share of the box's physical part: what, and the percentage as text.
+    pub shares: Vec<(String, String)>,
+    /// The work: SDPs, vertex runs.
+    pub work: String,
+    /// The cells, largest first.
+    pub cells: Vec<CoverRow>,
+    /// The figure (`check --plot`'s `cover.svg`, drawn for the run's scenario), base64.
+    pub svg: Option<String>,
+}
+
+/// One cell of the cover.
+#[derive(Debug, Clone, Serialize)]
+pub struct CoverRow {
+    /// Its share of the physical part, as text.
+    pub share: String,
+    /// How many times it was halved.
+    pub splits: usize,
+    /// `certified`, `bound-fails`, … (the JSON's).
+    pub status: String,
+    /// Its bound `U` on `Q`, its margin, its region proof's cells: text, `—` where none.
+    pub upper_bound: String,
+    /// `min(1 − U, region margin)`.
+    pub margin: String,
+    /// The region proof's cells.
+    pub region_cells: usize,
+    /// Why not, in words (empty when certified).
+    pub why_not: String,
 }
 
 /// One loop of `check`.
@@ -733,14 +769,93 @@ pub fn check_data(report: &Value, source: &str) -> Result<CheckData, Failure> {
                 .unwrap_or_default(),
         })
         .collect();
+    let cover = cover_of(report, source)?.map(|c| cover_data(&c));
     Ok(CheckData {
         source: source.to_string(),
+        cover,
         all_hold: report
             .get(k::ALL_HOLD)
             .and_then(Value::as_bool)
             .unwrap_or(false),
         loops,
     })
+}
+
+/// The cover of `check --certify-box` in a check's JSON (`arm_certificate.cover`), if it has
+/// one.
+pub fn cover_of(
+    report: &Value,
+    source: &str,
+) -> Result<Option<armhand::check::cover::Cover>, Failure> {
+    use check_keys as k;
+    match path(report, &[k::ARM_CERTIFICATE, k::COVER]) {
+        None | Some(Value::Null) => Ok(None),
+        Some(c) => serde_json::from_value(c.clone()).map(Some).map_err(|e| {
+            bad(format!(
+                "{source}: `{}.{}`: {e}",
+                k::ARM_CERTIFICATE,
+                k::COVER
+            ))
+        }),
+    }
+}
+
+/// The cover's shares and cells for the page (its figure is drawn apart, from the scenario).
+fn cover_data(c: &armhand::check::cover::Cover) -> CoverData {
+    let pc = |x: f64| format!("{:.1} %", 100.0 * x);
+    let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.4}"));
+    CoverData {
+        shares: vec![
+            ("certified".into(), pc(c.certified_share)),
+            ("in cells not certified".into(), pc(c.failed_share)),
+            ("not done (the budget)".into(), pc(c.not_done_share)),
+            ("between the cells and the boundary".into(), pc(c.gap_share)),
+            (
+                format!(
+                    "too close to singular (λ_min(M̃) < {:.3e} kg·m²)",
+                    c.resolved_inertia
+                ),
+                pc(c.singular_share),
+            ),
+            (
+                "certified, of the arms the proof resolves".into(),
+                pc(c.certified_share_of_resolved),
+            ),
+            (
+                "the physical part, of the δ box".into(),
+                pc(c.physical_share_of_box),
+            ),
+        ],
+        work: format!(
+            "{} cells, {} SDPs, vertex runs {} made, {} reused",
+            c.cells.len(),
+            c.sdps,
+            c.runs_made,
+            c.runs_reused
+        ),
+        cells: c
+            .cells
+            .iter()
+            .map(|cell| CoverRow {
+                share: pc(cell.share),
+                splits: cell.splits,
+                status: serde_json::to_value(cell.status)
+                    .ok()
+                    .and_then(|v| v.as_str().map(str::to_string))
+                    .unwrap_or_default(),
+                upper_bound: opt(cell.upper_bound),
+                margin: opt(cell.margin),
+                region_cells: cell.region_cells,
+                why_not: cell.why_not.clone().unwrap_or_default(),
+            })
+            .collect(),
+        svg: None,
+    }
+}
+
+/// The page's copy of the cover's figure (base64, shown as an image like the hysteresis').
+pub fn cover_image(svg: &str) -> String {
+    hysteresis_image(svg)
 }
 
 /// `compare`'s rows for the page, from `compare.json`.

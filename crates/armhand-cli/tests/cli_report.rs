@@ -207,6 +207,79 @@ fn a_hysteretic_run_shows_its_loop_and_a_memoryless_one_does_not() {
     assert_eq!(page_data(&html(&plain))["hysteresis_svg"], Value::Null);
 }
 
+/// A check.json of `check --certify-box` shows its cover: the shares, every cell, and the
+/// figure `check --plot` draws (the same SVG). A cover that is not one is refused by name.
+#[test]
+fn a_check_json_with_a_cover_shows_the_cover() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    armhand()
+        .args(["run", "-q", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let fig = dir.path().join("fig");
+    // A budget too small for any cell: every cell not done, quickly.
+    let check = armhand()
+        .args(["check", "--certify-box", "--budget", "0.5", "--pairs", "1"])
+        .args(["--region-samples", "1", "--json", "--plot"])
+        .arg(&fig)
+        .output()
+        .unwrap();
+    assert_eq!(check.status.code(), Some(4));
+    let v: Value = serde_json::from_slice(&check.stdout).unwrap();
+    let cells = v["arm_certificate"]["cover"]["cells"].as_array().unwrap();
+    fs::write(out.join("check.json"), &check.stdout).unwrap();
+    armhand()
+        .arg("report")
+        .arg(&out)
+        .arg("-q")
+        .assert()
+        .success();
+    let page = html(&out);
+    let data = page_data(&page);
+    let cover = &data["check"]["cover"];
+    assert_eq!(cover["cells"].as_array().unwrap().len(), cells.len());
+    assert!(
+        cover["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|c| c["status"] == "not-done"),
+        "{cover}"
+    );
+    let shares = cover["shares"].as_array().unwrap();
+    assert_eq!(shares[0], serde_json::json!(["certified", "0.0 %"]));
+    assert_eq!(shares[2][0], "not done (the budget)");
+    let shown = base64::engine::general_purpose::STANDARD
+        .decode(
+            cover["svg"]
+                .as_str()
+                .expect("the cover's figure is on the page"),
+        )
+        .unwrap();
+    let drawn = fs::read(fig.join("cover.svg")).unwrap();
+    assert!(
+        shown == drawn,
+        "the page's cover is not check --plot's cover.svg"
+    );
+    assert!(page.contains("cover-img"));
+
+    // A cover the report cannot read: an error naming the file and the key, nothing written.
+    let mut bad = v.clone();
+    bad["arm_certificate"]["cover"]["cells"] = Value::from("none");
+    fs::write(out.join("check.json"), bad.to_string()).unwrap();
+    fs::remove_file(out.join("report.html")).unwrap();
+    let o = armhand().arg("report").arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("check.json") && err.contains("`arm_certificate.cover`"),
+        "{err}"
+    );
+    assert!(!out.join("report.html").exists());
+}
+
 #[test]
 fn a_short_run_csv_is_shown_whole() {
     let dir = tempfile::tempdir().unwrap();
@@ -374,6 +447,8 @@ fn a_check_json_in_the_folder_is_shown() {
     let data = page_data(&html(&out));
     assert_eq!(data["check"]["source"], "check.json");
     assert_eq!(data["check"]["loops"].as_array().unwrap().len(), 4);
+    // A check at the scenario's δ alone has no cover.
+    assert!(data["check"]["cover"].is_null());
     assert!(data["compare"].is_null());
     assert!(data["sweep"].is_null());
 }

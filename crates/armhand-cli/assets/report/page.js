@@ -119,6 +119,23 @@
       }
       body.append(tb);
     }
+    const C = D.check.cover;
+    if (C) {
+      body.append(el('h3', { text: 'The cover of the δ box’s physical part (check --certify-box)' }));
+      body.append(el('p', { class: 'note', text: 'Each share is of the box’s physical part; ' + C.work + '. A cell is certified when its bound U on Q is below 1, its inner loop’s storage is verified and its region is proved between its vertices (docs/check.md).' }));
+      if (C.svg) {
+        body.append(el('img', { id: 'cover-img', src: 'data:image/svg+xml;base64,' + C.svg, alt: 'The cover’s cells in three slices of the δ box, shaded by margin; the physical and resolved boundaries' }));
+      }
+      const st = el('table', { id: 'cover-shares' });
+      for (const [what, share] of C.shares) st.append(el('tr', null, el('td', { text: what }), el('td', { class: 'num', text: share })));
+      body.append(st);
+      const ct = el('table', { id: 'cover-cells', class: 'check-table' });
+      ct.append(el('tr', null, ...['cell', 'share', 'halved', 'status', 'U', 'margin', 'region cells', 'why not'].map((h) => el('th', { text: h }))));
+      C.cells.forEach((c, k) => ct.append(el('tr', null, el('td', { class: 'num', text: String(k + 1) }), el('td', { class: 'num', text: c.share }), el('td', { class: 'num', text: String(c.splits) }),
+        el('td', { class: c.status === 'certified' ? 'holds' : (c.status === 'not-done' ? 'shown' : 'fails'), text: c.status }), el('td', { class: 'num', text: c.upper_bound }),
+        el('td', { class: 'num', text: c.margin }), el('td', { class: 'num', text: String(c.region_cells) }), el('td', { text: c.why_not }))));
+      body.append(ct);
+    }
   }
 
   // ---------------------------------------------------------------- compare

@@ -33,7 +33,7 @@ use crate::arm::ArmParams;
 use crate::rcf::arm::A1;
 use crate::scenario::RegionSpec;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The share of the resolvable set the cells' geometry aims at before they are certified.
 pub const TARGET: f64 = 0.985;
@@ -66,7 +66,7 @@ fn bisect(v: &[[f64; 3]; 4]) -> [[[f64; 3]; 4]; 2] {
 pub const MAX_CELLS: usize = 4096;
 
 /// Where a cell stands.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CellStatus {
     /// `U < 1`, the inner loop and the region proved for every arm of the cell.
@@ -84,7 +84,7 @@ pub enum CellStatus {
 }
 
 /// One cell of the cover: a simplex of true arms.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CoverCell {
     /// Its vertices' `δ`.
     pub vertices: [[f64; 3]; 4],
@@ -111,8 +111,9 @@ pub struct CoverCell {
     pub why_not: Option<String>,
 }
 
-/// The cover and its shares (each of the box's physical part).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// The cover and its shares (each of the box's physical part); read back from a check's
+/// JSON by `armhand report`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cover {
     /// The declared δ box, `(lo, hi)` per parameter.
     pub delta_box: [(f64, f64); 3],
@@ -368,6 +369,96 @@ fn cells(
     out.into_iter().map(|(v, _)| v).collect()
 }
 
+/// `λ_min(M̃)` of the arm `a` at the worse of the region's two ends of `cos θ2` (kg·m²): how
+/// far it is from the singular boundary.
+fn least_inertia(a: &ArmParams, cos: &[f64; 2]) -> f64 {
+    cos.iter()
+        .map(|c| {
+            nalgebra::SymmetricEigen::new(a.mass_matrix_cos(*c))
+                .eigenvalues
+                .min()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// A cell waiting in the [`WorkQueue`].
+#[derive(Debug, Clone, Copy)]
+struct Queued {
+    v: [[f64; 3]; 4],
+    /// How many times it was halved.
+    depth: usize,
+    /// Its place in the first geometry (largest first); halves: 0.
+    rank: usize,
+    /// The bound `U` its failed parent reached (∞: none verified); 0 for the first geometry.
+    parent_u: f64,
+    /// The least `λ_min(M̃)` over its vertices (kg·m²).
+    inertia: f64,
+}
+
+impl Queued {
+    fn initial(v: [[f64; 3]; 4], rank: usize) -> Self {
+        Queued {
+            v,
+            depth: 0,
+            rank,
+            parent_u: 0.0,
+            inertia: 0.0,
+        }
+    }
+
+    fn half(v: [[f64; 3]; 4], depth: usize, parent_u: f64, inertia: f64) -> Self {
+        Queued {
+            v,
+            depth,
+            rank: 0,
+            parent_u,
+            inertia,
+        }
+    }
+
+    /// Which of two cells is taken first: every cell of the first geometry before any half,
+    /// in the geometry's order (largest first); then the halves whose failed parent came
+    /// nearest to `U < 1` (a region that failed under `U < 1` first, a bound that was never
+    /// verified last), then the one farther from the singular boundary (the larger least
+    /// `λ_min(M̃)` of its vertices: `U` grows as it falls), then the larger, then by the
+    /// vertices' bits (a total order: the same cells are taken in the same order whatever
+    /// the threads' timing).
+    fn first(&self, o: &Self) -> std::cmp::Ordering {
+        let bits = |q: &Self| q.v.map(|p| p.map(f64::to_bits));
+        (self.depth > 0)
+            .cmp(&(o.depth > 0))
+            .then(self.rank.cmp(&o.rank))
+            .then(self.parent_u.total_cmp(&o.parent_u))
+            .then(o.inertia.total_cmp(&self.inertia))
+            .then(volume(&o.v).total_cmp(&volume(&self.v)))
+            .then_with(|| bits(self).cmp(&bits(o)))
+    }
+}
+
+/// The cells waiting to be certified, taken in [`Queued::first`]'s order.
+///
+/// The budget goes where a cell can succeed: a cell of the first geometry not yet tried is
+/// larger than any half and as likely to hold, so all of them come first; a half of a cell
+/// whose `U` missed 1 by little (or whose region failed under `U < 1`) needs less of the
+/// shrinking a halving brings than a half of one far above 1, and the halves next to the
+/// singular boundary (where one arm alone has `U ≥ 1` below `λ_min ≈ 5e-3 kg·m²`) come last
+/// among equals. Before (2026-12-24) the halves were taken in the order their parents
+/// failed, which the threads' timing sets.
+#[derive(Default)]
+struct WorkQueue(Vec<Queued>);
+
+impl WorkQueue {
+    fn push(&mut self, q: Queued) {
+        self.0.push(q);
+    }
+
+    /// The first cell by [`Queued::first`] (a scan: the queue holds at most a few hundred).
+    fn pop(&mut self) -> Option<Queued> {
+        let i = (0..self.0.len()).min_by(|&a, &b| self.0[a].first(&self.0[b]))?;
+        Some(self.0.swap_remove(i))
+    }
+}
+
 /// A cell, how many times it was halved, and what its certification found.
 type Done = ([[f64; 3]; 4], usize, Option<CellWork>);
 
@@ -428,10 +519,11 @@ pub fn cover(
     let done = std::sync::atomic::AtomicU64::new(0);
     let sdps = std::sync::atomic::AtomicU64::new(0);
     // Each cell on its own: its bound on Q and its inner loop's storage (two SDPs, side by
-    // side), then its region from that storage; the cells in parallel, largest first.
-    // The cells are taken from one queue, largest first, by as many workers as the pool has
-    // threads; a cell that fails for want of size (its bound, its inner loop or its region)
-    // is halved at its longest edge and its two halves queued, up to MAX_SPLITS times.
+    // side), then its region from that storage. The cells are taken from one queue
+    // ([`WorkQueue`]: every cell of the first geometry, largest first, then the halves by
+    // their estimate of success) by as many workers as the pool has threads; a cell that
+    // fails for want of size (its bound, its inner loop or its region) is halved at its
+    // longest edge and its two halves queued, up to MAX_SPLITS times.
     let one = |v: &[[f64; 3]; 4]| -> Option<CellWork> {
         if watch.seconds_left().is_some_and(|s| s <= 0.0) {
             watch.stopped("the cover: cells not begun within the time budget (estimated)");
@@ -506,8 +598,18 @@ pub fn cover(
             proof,
         })
     };
-    let queue: std::sync::Mutex<std::collections::VecDeque<([[f64; 3]; 4], usize)>> =
-        std::sync::Mutex::new(geometry.iter().map(|v| (*v, 0)).collect());
+    let queue = std::sync::Mutex::new(WorkQueue::default());
+    {
+        let mut q = queue.lock().unwrap_or_else(|e| e.into_inner());
+        for (rank, v) in geometry.iter().enumerate() {
+            q.push(Queued::initial(*v, rank));
+        }
+    }
+    let least_inertia = |v: &[[f64; 3]; 4]| {
+        v.iter()
+            .map(|d| least_inertia(&p.model.perturbed(*d), &cos))
+            .fold(f64::INFINITY, f64::min)
+    };
     let busy = std::sync::atomic::AtomicUsize::new(0);
     let results: std::sync::Mutex<Vec<Done>> = std::sync::Mutex::new(Vec::new());
     (0..rayon::current_num_threads().max(1))
@@ -516,13 +618,13 @@ pub fn cover(
             use std::sync::atomic::Ordering::SeqCst;
             let next = {
                 let mut q = queue.lock().unwrap_or_else(|e| e.into_inner());
-                let n = q.pop_front();
+                let n = q.pop();
                 if n.is_some() {
                     busy.fetch_add(1, SeqCst);
                 }
                 n
             };
-            let Some((v, depth)) = next else {
+            let Some(Queued { v, depth, .. }) = next else {
                 if busy.load(SeqCst) == 0 {
                     break;
                 }
@@ -539,9 +641,12 @@ pub fn cover(
                 })
                 && !watch.seconds_left().is_some_and(|s| s <= 0.0);
             if split {
+                let parent_u = w.as_ref().and_then(|w| w.upper).unwrap_or(f64::INFINITY);
+                let halves =
+                    bisect(&v).map(|h| Queued::half(h, depth + 1, parent_u, least_inertia(&h)));
                 let mut q = queue.lock().unwrap_or_else(|e| e.into_inner());
-                for half in bisect(&v) {
-                    q.push_back((half, depth + 1));
+                for h in halves {
+                    q.push(h);
                 }
             } else {
                 results
@@ -780,6 +885,54 @@ mod tests {
             * 0.5;
         assert!((area - 0.125).abs() < 1e-12, "{area}");
         assert!(cross_section(&v, 1.5).is_empty());
+    }
+
+    #[test]
+    fn the_queue_takes_the_first_geometry_then_the_halves_likeliest_to_hold() {
+        // Cells told apart by their first vertex; pushed in the order parents might fail.
+        let cell = |x: f64, size: f64| {
+            [
+                [x, 0.0, 0.0],
+                [x + size, 0.0, 0.0],
+                [x, size, 0.0],
+                [x, 0.0, size],
+            ]
+        };
+        let pushed = [
+            Queued::half(cell(1.0, 0.1), 1, 1.345, 0.02),
+            Queued::half(cell(2.0, 0.1), 2, 1.02, 0.02),
+            Queued::half(cell(3.0, 0.1), 1, 1.02, 0.007),
+            Queued::half(cell(4.0, 0.1), 1, f64::INFINITY, 0.05),
+            Queued::initial(cell(5.0, 0.2), 1),
+            Queued::half(cell(6.0, 0.1), 1, 0.9, 0.01),
+            Queued::half(cell(7.0, 0.2), 1, 1.02, 0.007),
+            Queued::initial(cell(8.0, 0.3), 0),
+        ];
+        // The first geometry in its order, then the halves: a region that failed under
+        // U < 1, the near misses (farther from singular first, then larger, whatever their
+        // depth), a bound far above 1, none verified.
+        let expected = [8.0, 5.0, 6.0, 2.0, 7.0, 3.0, 1.0, 4.0];
+        // The same order whatever the order of the pushes (the threads' timing).
+        for rotate in 0..pushed.len() {
+            let mut q = WorkQueue::default();
+            let mut order = pushed;
+            order.rotate_left(rotate);
+            order.iter().for_each(|c| q.push(*c));
+            let taken: Vec<f64> = std::iter::from_fn(|| q.pop()).map(|c| c.v[0][0]).collect();
+            assert_eq!(taken, expected, "pushed rotated by {rotate}");
+        }
+    }
+
+    #[test]
+    fn a_cells_least_inertia_is_the_mass_matrixs_at_the_worse_end() {
+        let set = paper_set();
+        let model = ArmParams::new(set.z);
+        // On the resolved set's boundary λ_min is λ_res at one end of cos θ2, above at the other.
+        let d1 = set.d1_floor(-0.3, 0.2).unwrap();
+        let at = least_inertia(&model.perturbed([d1, -0.3, 0.2]), &set.cos);
+        assert!((at - set.lambda).abs() < 1e-9, "{at}");
+        let inside = least_inertia(&model.perturbed([d1 + 0.2, -0.3, 0.2]), &set.cos);
+        assert!(inside > set.lambda + 1e-3, "{inside}");
     }
 
     /// Whether `p` is within 1e-9 of a face of `v` (points shared by two cells).

@@ -416,17 +416,17 @@ impl Queued {
         }
     }
 
-    /// Which of two cells is taken first: every cell of the first geometry before any half,
-    /// in the geometry's order (largest first); then the halves whose failed parent came
-    /// nearest to `U < 1` (a region that failed under `U < 1` first, a bound that was never
-    /// verified last), then the one farther from the singular boundary (the larger least
-    /// `λ_min(M̃)` of its vertices: `U` grows as it falls), then the larger, then by the
-    /// vertices' bits (a total order: the same cells are taken in the same order whatever
-    /// the threads' timing).
+    /// Which of two cells is taken first: level by level (every cell of the first geometry,
+    /// in its order, largest first; then every half, then every quarter); within a level,
+    /// the cell whose failed parent came nearest to `U < 1` (a region that failed under
+    /// `U < 1` first, a bound that was never verified last), then the one farther from the
+    /// singular boundary (the larger least `λ_min(M̃)` of its vertices: `U` grows as it
+    /// falls), then the larger, then by the vertices' bits (a total order: the same cells
+    /// are taken in the same order whatever the threads' timing).
     fn first(&self, o: &Self) -> std::cmp::Ordering {
         let bits = |q: &Self| q.v.map(|p| p.map(f64::to_bits));
-        (self.depth > 0)
-            .cmp(&(o.depth > 0))
+        self.depth
+            .cmp(&o.depth)
             .then(self.rank.cmp(&o.rank))
             .then(self.parent_u.total_cmp(&o.parent_u))
             .then(o.inertia.total_cmp(&self.inertia))
@@ -437,13 +437,15 @@ impl Queued {
 
 /// The cells waiting to be certified, taken in [`Queued::first`]'s order.
 ///
-/// The budget goes where a cell can succeed: a cell of the first geometry not yet tried is
-/// larger than any half and as likely to hold, so all of them come first; a half of a cell
-/// whose `U` missed 1 by little (or whose region failed under `U < 1`) needs less of the
-/// shrinking a halving brings than a half of one far above 1, and the halves next to the
-/// singular boundary (where one arm alone has `U ≥ 1` below `λ_min ≈ 5e-3 kg·m²`) come last
-/// among equals. Before (2026-12-24) the halves were taken in the order their parents
-/// failed, which the threads' timing sets.
+/// The budget goes where a cell can succeed: a cell not yet tried at a level is twice the
+/// size of one of the next level, so a level is finished before the next (taking the
+/// quarters of a near miss before the halves of the other failures, tried on the paper's
+/// box, spent the budget on cells of 0.7 % that missed again at `U = 1.01`); within a
+/// level, a half of a cell whose `U` missed 1 by little (or whose region failed under
+/// `U < 1`) needs less of the shrinking a halving brings than a half of one far above 1, and
+/// the cells next to the singular boundary (where one arm alone has `U ≥ 1` below
+/// `λ_min ≈ 5e-3 kg·m²`) come after those farther from it. Before (2026-12-24) the halves
+/// were taken in the order their parents failed, which the threads' timing sets.
 #[derive(Default)]
 struct WorkQueue(Vec<Queued>);
 
@@ -520,7 +522,7 @@ pub fn cover(
     let sdps = std::sync::atomic::AtomicU64::new(0);
     // Each cell on its own: its bound on Q and its inner loop's storage (two SDPs, side by
     // side), then its region from that storage. The cells are taken from one queue
-    // ([`WorkQueue`]: every cell of the first geometry, largest first, then the halves by
+    // ([`WorkQueue`]: level by level, the first geometry largest first, then the halves by
     // their estimate of success) by as many workers as the pool has threads; a cell that
     // fails for want of size (its bound, its inner loop or its region) is halved at its
     // longest edge and its two halves queued, up to MAX_SPLITS times.
@@ -901,7 +903,7 @@ mod tests {
         let pushed = [
             Queued::half(cell(1.0, 0.1), 1, 1.345, 0.02),
             Queued::half(cell(2.0, 0.1), 2, 1.02, 0.02),
-            Queued::half(cell(3.0, 0.1), 1, 1.02, 0.007),
+            Queued::half(cell(3.0, 0.1), 1, 1.02, 0.02),
             Queued::half(cell(4.0, 0.1), 1, f64::INFINITY, 0.05),
             Queued::initial(cell(5.0, 0.2), 1),
             Queued::half(cell(6.0, 0.1), 1, 0.9, 0.01),
@@ -909,9 +911,9 @@ mod tests {
             Queued::initial(cell(8.0, 0.3), 0),
         ];
         // The first geometry in its order, then the halves: a region that failed under
-        // U < 1, the near misses (farther from singular first, then larger, whatever their
-        // depth), a bound far above 1, none verified.
-        let expected = [8.0, 5.0, 6.0, 2.0, 7.0, 3.0, 1.0, 4.0];
+        // U < 1, the near misses (farther from singular first, then larger), a bound far
+        // above 1, none verified; then the quarters.
+        let expected = [8.0, 5.0, 6.0, 3.0, 7.0, 1.0, 4.0, 2.0];
         // The same order whatever the order of the pushes (the threads' timing).
         for rotate in 0..pushed.len() {
             let mut q = WorkQueue::default();

@@ -418,34 +418,38 @@ impl Queued {
 
     /// Which of two cells is taken first: level by level (every cell of the first geometry,
     /// in its order, largest first; then every half, then every quarter); within a level,
-    /// the cell whose failed parent came nearest to `U < 1` (a region that failed under
-    /// `U < 1` first, a bound that was never verified last), then the one farther from the
+    /// the larger (the share at stake), then the one whose failed parent came nearest to
+    /// `U < 1` (a bound that was never verified last), then the one farther from the
     /// singular boundary (the larger least `λ_min(M̃)` of its vertices: `U` grows as it
-    /// falls), then the larger, then by the vertices' bits (a total order: the same cells
-    /// are taken in the same order whatever the threads' timing).
+    /// falls; the two halves of one cell are told apart by it), then by the vertices' bits
+    /// (a total order of the cells alone: the same cells are taken in the same order
+    /// whatever the threads' timing).
     fn first(&self, o: &Self) -> std::cmp::Ordering {
         let bits = |q: &Self| q.v.map(|p| p.map(f64::to_bits));
+        // The volume to 1e-6 in its logarithm: two halves of one cell are equal.
+        let size = |q: &Self| (volume(&q.v).log2() * 1e6).round() as i64;
         self.depth
             .cmp(&o.depth)
             .then(self.rank.cmp(&o.rank))
+            .then(size(o).cmp(&size(self)))
             .then(self.parent_u.total_cmp(&o.parent_u))
             .then(o.inertia.total_cmp(&self.inertia))
-            .then(volume(&o.v).total_cmp(&volume(&self.v)))
             .then_with(|| bits(self).cmp(&bits(o)))
     }
 }
 
 /// The cells waiting to be certified, taken in [`Queued::first`]'s order.
 ///
-/// The budget goes where a cell can succeed: a cell not yet tried at a level is twice the
-/// size of one of the next level, so a level is finished before the next (taking the
-/// quarters of a near miss before the halves of the other failures, tried on the paper's
-/// box, spent the budget on cells of 0.7 % that missed again at `U = 1.01`); within a
-/// level, a half of a cell whose `U` missed 1 by little (or whose region failed under
-/// `U < 1`) needs less of the shrinking a halving brings than a half of one far above 1, and
-/// the cells next to the singular boundary (where one arm alone has `U ≥ 1` below
-/// `λ_min ≈ 5e-3 kg·m²`) come after those farther from it. Before (2026-12-24) the halves
-/// were taken in the order their parents failed, which the threads' timing sets.
+/// The budget goes where a cell can succeed, measured on the paper's box (docs/check.md): a
+/// cell not yet tried at a level is twice the size of one of the next level, so a level is
+/// finished before the next (taking the quarters of a near miss before the halves of the
+/// other failures spent the budget on cells of 0.7 % that missed again at `U = 1.01`);
+/// within a level the larger first (ordering the halves by their parent's `U` alone took a
+/// half of 0.2 % before halves of 4.5 %, and certified less at the same CPU time); among
+/// equals, a half of a cell whose `U` missed 1 by little before a half of one far above 1,
+/// and the half farther from the singular boundary (where one arm alone has `U ≥ 1` below
+/// `λ_min ≈ 5e-3 kg·m²`) first. Before (2026-12-24) the halves were taken in the order their
+/// parents failed, which the threads' timing sets.
 #[derive(Default)]
 struct WorkQueue(Vec<Queued>);
 
@@ -909,11 +913,12 @@ mod tests {
             Queued::half(cell(6.0, 0.1), 1, 0.9, 0.01),
             Queued::half(cell(7.0, 0.2), 1, 1.02, 0.007),
             Queued::initial(cell(8.0, 0.3), 0),
+            Queued::half(cell(9.0, 0.1), 1, 1.02, 0.03),
         ];
-        // The first geometry in its order, then the halves: a region that failed under
-        // U < 1, the near misses (farther from singular first, then larger), a bound far
-        // above 1, none verified; then the quarters.
-        let expected = [8.0, 5.0, 6.0, 3.0, 7.0, 1.0, 4.0, 2.0];
+        // The first geometry in its order, then the halves: the larger first; among equal
+        // sizes a region that failed under U < 1, a near miss (the one farther from
+        // singular first), a bound far above 1, none verified; then the quarters.
+        let expected = [8.0, 5.0, 7.0, 6.0, 9.0, 3.0, 1.0, 4.0, 2.0];
         // The same order whatever the order of the pushes (the threads' timing).
         for rotate in 0..pushed.len() {
             let mut q = WorkQueue::default();

@@ -788,7 +788,7 @@ pub fn check_data(report: &Value, source: &str) -> Result<CheckData, Failure> {
 pub fn cover_of(
     report: &Value,
     source: &str,
-) -> Result<Option<armhand::check::cover::Cover>, Failure> {
+) -> Result<Option<armhand::analysis::check::cover::Cover>, Failure> {
     use check_keys as k;
     match path(report, &[k::ARM_CERTIFICATE, k::COVER]) {
         None | Some(Value::Null) => Ok(None),
@@ -803,7 +803,7 @@ pub fn cover_of(
 }
 
 /// The cover's shares and cells for the page (its figure is drawn apart, from the scenario).
-fn cover_data(c: &armhand::check::cover::Cover) -> CoverData {
+fn cover_data(c: &armhand::analysis::check::cover::Cover) -> CoverData {
     let pc = |x: f64| format!("{:.1} %", 100.0 * x);
     let opt = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.4}"));
     CoverData {

@@ -500,7 +500,7 @@ fn the_cover_certifies_a_physical_box_cell_by_cell() {
     );
     assert_ne!(
         report.arm_certificate.verdict,
-        armhand::analysis::check::cert::Verdict::Certified
+        armhand::analysis::check::certificate::Verdict::Certified
     );
 }
 

@@ -1,6 +1,7 @@
 //! The inner loop's conditions, computed from the operators of [`crate::rcf::arm`].
 
-use super::cert::{self, ArmCertificate};
+use super::cert;
+use super::certificate::{self, ArmCertificate};
 use super::lmi;
 use super::region::{self, Envelope, RegionSweep};
 use super::signals::{Family, SignalGen, TestSignal, FAMILIES};
@@ -980,16 +981,16 @@ fn robust_stability(
         region_proof.as_ref().is_some_and(|p| p.holds)
     };
     let verdict = if lower.is_none_or(|l| l >= 1.0) {
-        cert::Verdict::Fails
+        certificate::Verdict::Fails
     } else if upper.is_some_and(|u| u < 1.0)
         && inner_gain.is_some()
         && region_holds
         && region_proved
         && sweep.holds_in_hull
     {
-        cert::Verdict::Certified
+        certificate::Verdict::Certified
     } else {
-        cert::Verdict::EstimatedOnly
+        certificate::Verdict::EstimatedOnly
     };
     let excluded: Vec<[f64; 3]> = corners(&b)
         .into_iter()
@@ -1019,7 +1020,7 @@ fn robust_stability(
     } else {
         None
     };
-    let status = |c: &Option<lmi::GainCertificate>| cert::SdpRun::of(c.as_ref());
+    let status = |c: &Option<lmi::GainCertificate>| certificate::SdpRun::of(c.as_ref());
     let certificate = ArmCertificate {
         verdict,
         factorization: inner_gains,
@@ -1040,10 +1041,10 @@ fn robust_stability(
         lmi_margin: q_c.as_ref().map(|c| c.margin),
         inner_lmi_margin: inner_c.as_ref().map(|c| c.margin),
         solver_status: match &cover {
-            Some(c) => cert::CertificateStatus::Cover { sdps: c.sdps },
-            None => cert::CertificateStatus::Lmi {
+            Some(c) => certificate::CertificateStatus::Cover { sdps: c.sdps },
+            None => certificate::CertificateStatus::Lmi {
                 q: if all_inner {
-                    cert::SdpRun::NotNeeded
+                    certificate::SdpRun::NotNeeded
                 } else {
                     status(&q_c)
                 },
@@ -1267,15 +1268,15 @@ fn robust_stability(
                 )),
         );
     }
-    let figure = if verdict == cert::Verdict::Certified {
+    let figure = if verdict == certificate::Verdict::Certified {
         upper
     } else {
         lower
     };
     let verdict_text = match verdict {
-        cert::Verdict::Certified => "holds (certified: U < 1)",
-        cert::Verdict::EstimatedOnly => "holds (estimated only: L < 1, no certificate)",
-        cert::Verdict::Fails => "fails",
+        certificate::Verdict::Certified => "holds (certified: U < 1)",
+        certificate::Verdict::EstimatedOnly => "holds (estimated only: L < 1, no certificate)",
+        certificate::Verdict::Fails => "fails",
     };
     let cond = Condition {
         id: "robust-stability",
@@ -1286,7 +1287,7 @@ fn robust_stability(
         figure,
         unit: "",
         bound: "< 1".into(),
-        holds: verdict != cert::Verdict::Fails,
+        holds: verdict != certificate::Verdict::Fails,
         counts: true,
         method: format!(
             "lower bound L: Lipschitz ratio ‖Q(va) − Q(vb)‖ / ‖va − vb‖ in L2[0, {horizon} s], Q = A′ ΔN′ T′⁻¹, \

@@ -9,6 +9,7 @@
 
 pub mod arm;
 pub mod cert;
+pub mod certificate;
 pub mod cover;
 pub mod hand;
 pub mod hysteresis;
@@ -142,7 +143,7 @@ pub struct CheckReport {
     pub all_hold: bool,
     /// The arm's condition (4): verdict, lower and upper bounds, region, LMI margin, solver
     /// status.
-    pub arm_certificate: cert::ArmCertificate,
+    pub arm_certificate: certificate::ArmCertificate,
     /// What a time budget ([`CheckWatch::seconds_left`]) cut short: the conditions it would
     /// have certified are estimated only. Empty (and absent from the JSON) without one.
     #[serde(skip_serializing_if = "Vec::is_empty")]

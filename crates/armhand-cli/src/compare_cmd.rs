@@ -1,8 +1,8 @@
 //! `armhand compare`: the paper's RRCF design and classical baselines on the same task.
 //!
-//! The rows are [`Controller::ALL`]: the arm controllers (RRCF, PD, PID, computed torque)
+//! The rows are [`armhand::analysis::baseline::Controller::ALL`]: the arm controllers (RRCF, PD, PID, computed torque)
 //! and the hand controllers (RRCF, PI, each with and without the pressure disturbance).
-//! Each row runs its own loop alone ([`Controller::run`]): an arm controller without the
+//! Each row runs its own loop alone ([`armhand::analysis::baseline::Controller::run`]): an arm controller without the
 //! hand, a hand controller with the arm at rest. The runs, their figures, the skipped
 //! samples and the quantiles over a sweep are [`armhand::analysis::compare`]'s; this module writes
 //! and prints them. The loops do not interact in the model,

@@ -4,7 +4,7 @@
 //! evaluations are red crosses on the top edge of (a) and red in (b). A panel with nothing
 //! to draw (no feasible candidate) says so, and why, instead of an empty frame.
 //!
-//! Every tick is labelled ([`Ticks`]): evaluation numbers as whole numbers, logarithmic
+//! Every tick is labelled (`plot::Ticks`): evaluation numbers as whole numbers, logarithmic
 //! axes with their decades (or 1, 2, 5 × 10ᵏ on a short range), one format per axis.
 
 use crate::plot::{

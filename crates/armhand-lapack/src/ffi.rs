@@ -81,7 +81,7 @@ pub unsafe fn slice<'a, T>(p: *const T, len: usize) -> Option<&'a [T]> {
     Some(unsafe { std::slice::from_raw_parts(p, len) })
 }
 
-/// A mutable slice of `len` elements at `p`, as [`slice`].
+/// A mutable slice of `len` elements at `p`, as [`slice()`].
 ///
 /// # Safety
 ///

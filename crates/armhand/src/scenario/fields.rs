@@ -150,7 +150,7 @@ macro_rules! scenario_fields {
                         "`", $key, "`"
                         $(, ": ", $doc)?
                         $(, "; ", $unit)?
-                        $(, "; ", $bound)?
+                        $(, "; `", $bound, "`")?
                         $(, " (", $pbound, ")")?
                         $(, " `", stringify!($limit), "`")?
                         $(, $note)?

@@ -130,7 +130,7 @@ impl<L: Operator<Input = ArmSignals, Output = Vec2>> ClosedArm<'_, L> {
 }
 
 impl<L: Operator<Input = ArmSignals, Output = Vec2>> OdeSystem<6> for ClosedArm<'_, L> {
-    /// [`ClosedArm::rhs_lanes`] on one lane: the one right-hand side of the closed arm.
+    /// `ClosedArm::rhs_lanes` on one lane: the one right-hand side of the closed arm.
     #[inline]
     fn rhs(&self, t: f64, x: &ArmState, dx: &mut ArmState) {
         *dx = ArmState::from(Self::rhs_lanes::<f64>(&[self], t, &(*x).into()));

@@ -758,7 +758,7 @@ fn branch(f: &Finger, sc: &Scenario) -> Condition {
     }
 }
 
-/// The Δ at which finger `i`'s first samples leave the branch, from [`branch`].
+/// The Δ at which finger `i`'s first samples leave the branch, from `branch`.
 pub fn branch_boundary(sc: &Scenario, i: usize) -> Option<f64> {
     let f = Finger::of(sc, i);
     branch(&f, sc)

@@ -838,7 +838,7 @@ struct Verified {
 /// [`Descriptor::x_scale`]) so that the dynamic rows are of order one, the output either
 /// normalised before the state scaling or, if that point does not verify, after it; the minimum `γ̃²` is found, then a second
 /// solve at `γ̃²` 1 % above it maximises the storage's strict decrease; the `γ` that this
-/// storage proves is then recomputed and **verified independently** ([`verify`]: largest
+/// storage proves is then recomputed and **verified independently** (`verify`: largest
 /// eigenvalue of every vertex LMI, with an explicit multiplier, in `f64` below minus a
 /// floating-point error bound; `P ⪰ 0`). `gamma` is `Some` only for a verified point.
 pub fn certify_gain(d: &Descriptor) -> GainCertificate {

@@ -43,7 +43,7 @@
 //! bound, `ΔH̃`, `ΔM̃` by the mean value over the box it allows, `‖M̃⁻¹‖` from the least
 //! eigenvalue at the vertices and the ends of `cos θ2` (`M̃` affine in both, `λ_min`
 //! concave). The check runs on every RK4 sub-step over the start's transient and on whole
-//! scenario steps after it ([`check_intervals`]). Where a hull does not close in one piece
+//! scenario steps after it (`check_intervals`). Where a hull does not close in one piece
 //! (on the paper's ±0.5 box the vertices' accelerations differ by about 1 rad/s² at `t = 0`: a
 //! residual bound of 1.1 N·m), a simplex of arms is halved edgewise (Freudenthal, `2^d`
 //! cells, each proved around its own vertices' runs; the storage is the hull's, valid in every
@@ -1064,7 +1064,7 @@ fn run_substeps(nm: &Nominal<'_>, truth: &ArmParams, region: &RegionSpec) -> usi
     ((nm.step * fast / 0.1).ceil() as usize).clamp(1, MAX_RUN_SUBSTEPS)
 }
 
-/// The most RK4 steps per scenario step a run of the proof takes ([`run_substeps`]).
+/// The most RK4 steps per scenario step a run of the proof takes (`run_substeps`).
 pub const MAX_RUN_SUBSTEPS: usize = 64;
 
 /// The least `λ_min(M̃)` over the region's elbow range (kg·m²) whose fastest mode the proof's

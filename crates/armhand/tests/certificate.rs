@@ -508,7 +508,9 @@ fn the_cover_certifies_a_physical_box_cell_by_cell() {
 /// `one_certificate_covers_the_hull_of_its_true_arms`, its δ segment [0.2, 0.5] cut into
 /// two cells as the cover cuts the box, each with its own storage. Each cell's bound is at
 /// least the closed-form H∞ norm over its own δ (soundness) and no more than the whole
-/// segment's bound; the looseness factor before and after is printed (docs/check.md).
+/// segment's bound; the looseness factor before and after is printed (docs/check.md). The
+/// storage is affine in δ (one per true arm at the ends): the whole segment's bound is
+/// within 1.5× of the worst H∞ (measured 1.25×; 7.73× with one storage for both ends).
 #[test]
 fn a_storage_per_cell_is_tighter_than_one_for_the_hull() {
     let model = ArmParams::new([0.4507, 0.0, 0.1530]);
@@ -543,6 +545,10 @@ fn a_storage_per_cell_is_tighter_than_one_for_the_hull() {
         per_cell / worst
     );
     assert!(per_cell <= whole * (1.0 + 1e-6), "{per_cell} > {whole}");
+    assert!(
+        whole < 1.5 * worst,
+        "U = {whole} against the worst H∞ {worst}"
+    );
 }
 
 /// A storage that decays (`cert::certify_inner_loop_decaying`): at the scenario's δ the

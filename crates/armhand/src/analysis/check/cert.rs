@@ -112,9 +112,12 @@ pub fn arm_descriptor(
     let [lo, hi] = region.theta2;
     let cos_vertices = [lo.cos(), hi.cos()];
     let mut vertices = Vec::new();
+    let mut storage = Vec::new();
     // Every true arm given (the vertices of a set of them: the LMI is affine in `M̃`, which
-    // is linear in `Z̃`) × the two postures of each arm.
-    for truth in truths {
+    // is linear in `Z̃`) × the two postures of each arm; a storage per true arm (the true arm
+    // is constant, the postures vary in time), so that the storage is affine in `Z̃` over
+    // the hull ([`Descriptor::storage`]).
+    for (ti, truth) in truths.iter().enumerate() {
         for &cw in &cos_vertices {
             for &ct in &cos_vertices {
                 let mut g = DMatrix::zeros(4, n + 4 + 2);
@@ -137,6 +140,7 @@ pub fn arm_descriptor(
                     g[(2 + j, 10 + j)] = -inner.ki[j] * kappa;
                 }
                 vertices.push(g);
+                storage.push(ti);
             }
         }
     }
@@ -181,6 +185,7 @@ pub fn arm_descriptor(
         c,
         vertices,
         uncertain,
+        storage,
         nv: 2,
         sigma,
         x_scale,
@@ -390,6 +395,7 @@ fn decaying_inner_loop_descriptor(
         c,
         vertices,
         uncertain,
+        storage: Vec::new(),
         nv: 2,
         sigma: -decay,
         x_scale,

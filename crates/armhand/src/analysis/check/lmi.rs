@@ -335,6 +335,17 @@ pub struct Descriptor {
     pub vertices: Vec<DMatrix<f64>>,
     /// `(l_k, r_k, b_k)`: `l_k` (nr), `r_k` (n), bound `b_k ≥ 0`.
     pub uncertain: Vec<(DVector<f64>, DVector<f64>, f64)>,
+    /// The storage each vertex uses (one entry per vertex; vertices with the same value share
+    /// one storage `P_g` and one set of S-procedure multipliers `τ_g`); empty (or of another
+    /// length): one storage for all. A storage per group is sound when the groups are the
+    /// vertices of *constant* parameters and each group lists the vertices of the
+    /// time-varying ones: the system at constant weights `α` and time-varying postures is
+    /// `G(t) = Σ_g α_g G_g(t)`, `G_g(t)` in the hull of group `g`'s vertices. Then the storage
+    /// `Σ_g α_g P_g` — affine in the constant parameters, constant in time — proves the bound
+    /// there, with the multipliers `Σ_g α_g τ_g ≥ 0` and the common Finsler multiplier `X`
+    /// (the vertex LMIs averaged with the weights are the LMI at that point: it is affine in
+    /// `(P, τ)` and, for fixed `(P, τ, X)`, in `G`).
+    pub storage: Vec<usize>,
     /// Input dimension `nv`.
     pub nv: usize,
     /// Exponential weight `σ ≥ 0` (1/s): the lemma is applied to `e^{−σt}`-weighted signals,
@@ -365,14 +376,16 @@ pub struct GainCertificate {
     /// `−max_v λ_max(LMI_v)` at the verified point, relative to the LMIs' magnitude (positive:
     /// every vertex LMI holds strictly, by more than the floating-point error bound).
     pub margin: f64,
-    /// `λ_min(P)` of the storage function `V = δxᵀ P δx` (scaled coordinates).
+    /// `λ_min(P)` of the storage function `V = δxᵀ P δx` (scaled coordinates; the least over
+    /// the storage groups).
     pub p_min: f64,
-    /// `λ_max(P)`.
+    /// `λ_max(P)` (the largest over the groups).
     pub p_max: f64,
     /// `W` (n × n, original coordinates) with `(cᵀ δx(t))² ≤ cᵀ W c · E(t)` for every
     /// functional `c`, `E(t) = ∫₀ᵗ e^{2σ(t−s)} |δv(s)|² ds`, from `δx(0) = 0`: the storage
     /// bounds the state pointwise (`V̇ ≤ 2σ V + γ² |δv|²`, so `V(t) ≤ γ² E(t)`, and
-    /// `(cᵀ x)² ≤ V cᵀ P⁻¹ c`); `W = γ² P⁻¹` in these coordinates, from the eigenvalues of `P`
+    /// `(cᵀ x)² ≤ V cᵀ P⁻¹ c`); `W = γ² P⁻¹` in these coordinates (`γ² Σ_g P_g⁻¹` with storage
+    /// groups, which bounds every storage of the hull), from the eigenvalues of `P`
     /// less a bound on their floating-point error (empty without a verified point).
     pub state_bound: DMatrix<f64>,
 }
@@ -456,6 +469,7 @@ fn scaled(d: &Descriptor, c_unscaled: bool) -> (Descriptor, f64) {
         c,
         vertices,
         uncertain,
+        storage: d.storage.clone(),
         nv: d.nv,
         sigma: d.sigma,
         x_scale: Vec::new(),
@@ -464,7 +478,30 @@ fn scaled(d: &Descriptor, c_unscaled: bool) -> (Descriptor, f64) {
     (ds, c0)
 }
 
-/// The LMIs of the lemma for a (scaled) descriptor: variables `x = (γ², svec P, τ, X)`.
+/// Each vertex's storage group ([`Descriptor::storage`]), numbered in order of first
+/// appearance, and the number of groups (one when `storage` does not name every vertex).
+fn storage_groups(d: &Descriptor) -> (Vec<usize>, usize) {
+    let nvert = d.vertices.len();
+    if d.storage.len() != nvert || nvert == 0 {
+        return (vec![0; nvert], 1);
+    }
+    let mut seen: Vec<usize> = Vec::new();
+    let group = d
+        .storage
+        .iter()
+        .map(|s| {
+            seen.iter().position(|x| x == s).unwrap_or_else(|| {
+                seen.push(*s);
+                seen.len() - 1
+            })
+        })
+        .collect();
+    (group, seen.len())
+}
+
+/// The LMIs of the lemma for a (scaled) descriptor: variables
+/// `x = (γ², svec P_0, …, svec P_{ng−1}, τ_0, …, τ_{ng−1}, X)`, one storage and one set of
+/// multipliers per storage group ([`Descriptor::storage`]).
 struct Lemma {
     sdp: Sdp,
     /// `[G_v, L]` of every vertex (nr × nz).
@@ -476,6 +513,8 @@ struct Lemma {
     n: usize,
     np: usize,
     nk: usize,
+    /// The number of storage groups.
+    ng: usize,
 }
 
 fn lemma(d: &Descriptor) -> Lemma {
@@ -486,7 +525,9 @@ fn lemma(d: &Descriptor) -> Lemma {
     let nr = d.vertices.first().map_or(0, |g| g.nrows());
     let nz = n + na + nv + nk;
     let np = n * (n + 1) / 2;
-    let nvars = 1 + np + nk + nz * nr;
+    let (group, ng) = storage_groups(d);
+    let x_at = 1 + ng * (np + nk);
+    let nvars = x_at + nz * nr;
     let mut pi = DMatrix::zeros(n, nz);
     for i in 0..n {
         pi[(i, i)] = 1.0;
@@ -501,31 +542,40 @@ fn lemma(d: &Descriptor) -> Lemma {
     }
     let ctc = pi.transpose() * d.c.transpose() * &d.c * &pi;
     let sym = |a: DMatrix<f64>| &a + a.transpose();
-    let mut base: Vec<DMatrix<f64>> = Vec::with_capacity(1 + np + nk);
-    base.push(-(pv.transpose() * &pv));
+    // The storage's terms (one per entry of `P`), then the bounded terms' (one per `τ_k`):
+    // the same in every group, at the group's place among the variables.
+    let mut storage_terms: Vec<DMatrix<f64>> = Vec::with_capacity(np);
     for j in 0..n {
         for i in 0..=j {
             let mut e = DMatrix::zeros(n, n);
             e[(i, j)] = 1.0;
             e[(j, i)] = 1.0;
-            base.push(sym(pi.transpose() * e * &k));
+            storage_terms.push(sym(pi.transpose() * e * &k));
         }
     }
+    let mut bounded_terms: Vec<DMatrix<f64>> = Vec::with_capacity(nk);
     for (kk, (_, r, b)) in d.uncertain.iter().enumerate() {
         let rp = r.transpose() * &pi;
         let mut m = rp.transpose() * rp * (b * b);
         m[(n + na + nv + kk, n + na + nv + kk)] -= 1.0;
-        base.push(m);
+        bounded_terms.push(m);
     }
     let mut lmis = Vec::new();
     let mut gs = Vec::new();
-    for g in &d.vertices {
+    for (g, &grp) in d.vertices.iter().zip(&group) {
         let mut gf = DMatrix::zeros(nr, nz);
         gf.view_mut((0, 0), (nr, n + na + nv)).copy_from(g);
         for (kk, (l, _, _)) in d.uncertain.iter().enumerate() {
             gf.view_mut((0, n + na + nv + kk), (nr, 1)).copy_from(l);
         }
-        let mut f = base.clone();
+        let mut f = vec![DMatrix::zeros(nz, nz); x_at];
+        f[0] = -(pv.transpose() * &pv);
+        for (i, m) in storage_terms.iter().enumerate() {
+            f[1 + grp * np + i] = m.clone();
+        }
+        for (kk, m) in bounded_terms.iter().enumerate() {
+            f[1 + ng * np + grp * nk + kk] = m.clone();
+        }
         for a in 0..nz {
             for bb in 0..nr {
                 let mut m = DMatrix::zeros(nz, nz);
@@ -536,21 +586,23 @@ fn lemma(d: &Descriptor) -> Lemma {
         lmis.push(Lmi { f0: ctc.clone(), f });
         gs.push(gf);
     }
-    // P ⪰ 0.
-    let mut fp = vec![DMatrix::zeros(n, n)];
-    for j in 0..n {
-        for i in 0..=j {
-            let mut e = DMatrix::zeros(n, n);
-            e[(i, j)] = -1.0;
-            e[(j, i)] = -1.0;
-            fp.push(e);
+    // P_g ⪰ 0.
+    for grp in 0..ng {
+        let mut fp = vec![DMatrix::zeros(n, n); 1 + grp * np];
+        for j in 0..n {
+            for i in 0..=j {
+                let mut e = DMatrix::zeros(n, n);
+                e[(i, j)] = -1.0;
+                e[(j, i)] = -1.0;
+                fp.push(e);
+            }
         }
+        fp.resize(nvars, DMatrix::zeros(n, n));
+        lmis.push(Lmi {
+            f0: DMatrix::zeros(n, n),
+            f: fp,
+        });
     }
-    fp.resize(nvars, DMatrix::zeros(n, n));
-    lmis.push(Lmi {
-        f0: DMatrix::zeros(n, n),
-        f: fp,
-    });
     let mut c = vec![0.0; nvars];
     c[0] = 1.0;
     let nvert = d.vertices.len();
@@ -561,14 +613,15 @@ fn lemma(d: &Descriptor) -> Lemma {
         sdp: Sdp {
             c,
             lmis,
-            nonneg: std::iter::once(0).chain((1 + np)..(1 + np + nk)).collect(),
+            nonneg: std::iter::once(0).chain((1 + ng * np)..x_at).collect(),
             // X is undetermined along `Gᵀ A`, `A` skew (no effect on the LMI).
-            reg: ((1 + np + nk)..nvars).map(|i| (i, 1e-7)).collect(),
+            reg: (x_at..nvars).map(|i| (i, 1e-7)).collect(),
         },
         nvert,
         n,
         np,
         nk,
+        ng,
     }
 }
 
@@ -632,37 +685,47 @@ fn with_margin(l: &Lemma, g2: f64, watch: &dyn CheckWatch) -> SdpSolution {
 /// λ_max(P))`, `γ²` only if verified.
 fn verify(l: &Lemma, x: &[f64], g2_hint: f64) -> Verified {
     let n = l.n;
-    let mut p = DMatrix::zeros(n, n);
-    let mut v = 1;
-    for j in 0..n {
-        for i in 0..=j {
-            p[(i, j)] = x[v];
-            p[(j, i)] = x[v];
-            v += 1;
+    // Each group's storage, made positive definite by its own shift `μ_g`.
+    let mut ps = Vec::with_capacity(l.ng);
+    let mut mus = Vec::with_capacity(l.ng);
+    let (mut p_min, mut p_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    for grp in 0..l.ng {
+        let mut p = DMatrix::zeros(n, n);
+        let mut v = 1 + grp * l.np;
+        for j in 0..n {
+            for i in 0..=j {
+                p[(i, j)] = x[v];
+                p[(j, i)] = x[v];
+                v += 1;
+            }
         }
+        let pe = SymmetricEigen::new(p.clone()).eigenvalues;
+        let pmag = p.iter().map(|e| e.abs()).fold(0.0, f64::max).max(1e-300);
+        mus.push((-pe.min()).max(0.0) + 1e-9 * pmag);
+        p_min = p_min.min(pe.min());
+        p_max = p_max.max(pe.max());
+        ps.push(p);
     }
-    let pe = SymmetricEigen::new(p.clone()).eigenvalues;
-    let (p_min, p_max) = (pe.min(), pe.max());
-    let pmag = p.iter().map(|e| e.abs()).fold(0.0, f64::max).max(1e-300);
-    let mu = (-p_min).max(0.0) + 1e-9 * pmag;
     // With one distinct vertex the kernel of its rows is the exact constraint (Finsler's
     // multiplier is not needed, so not trusted); with several, the hull argument needs the
     // solver's common multiplier `X`, and the check is made on the whole space with it.
     let one_vertex = l.g.iter().all(|g| g == &l.g[0]);
     let nfixed = if one_vertex {
-        1 + l.np + l.nk
+        1 + l.ng * (l.np + l.nk)
     } else {
         l.sdp.c.len()
     };
     let mut x: Vec<f64> = x[..nfixed].to_vec();
     x.resize(l.sdp.c.len(), 0.0);
-    let mut v = 1;
-    for j in 0..n {
-        for i in 0..=j {
-            if i == j {
-                x[v] += mu;
+    for (grp, mu) in mus.iter().enumerate() {
+        let mut v = 1 + grp * l.np;
+        for j in 0..n {
+            for i in 0..=j {
+                if i == j {
+                    x[v] += mu;
+                }
+                v += 1;
             }
-            v += 1;
         }
     }
     let u = f64::EPSILON / 2.0;
@@ -729,7 +792,7 @@ fn verify(l: &Lemma, x: &[f64], g2_hint: f64) -> Verified {
         margin: -1.0,
         p_min,
         p_max,
-        p: DMatrix::zeros(0, 0),
+        p: Vec::new(),
     };
     let mut hi = g2_hint.max(1e-300);
     let mut k = 0;
@@ -775,63 +838,73 @@ fn verify(l: &Lemma, x: &[f64], g2_hint: f64) -> Verified {
         }
         margin = margin.min(-bound / mag.norm().max(1e-300));
     }
-    let mut pv = p;
-    for i in 0..n {
-        pv[(i, i)] += mu;
+    for (p, mu) in ps.iter_mut().zip(&mus) {
+        for i in 0..n {
+            p[(i, i)] += mu;
+        }
     }
     Verified {
         g2: Some(g2),
         margin,
         p_min,
         p_max,
-        p: pv,
+        p: ps,
     }
 }
 
-/// `W = γ² D P⁻¹ D` (see [`GainCertificate::state_bound`]): `P = Σ λ_k v_k v_kᵀ`,
+/// `W = γ² D (Σ_g P_g⁻¹) D` (see [`GainCertificate::state_bound`]; one term per storage
+/// group, which bounds `γ² P(α)⁻¹` for every storage `P(α) = Σ_g α_g P_g` of the hull, since
+/// the inverse is operator convex and each `P_g⁻¹ ⪰ 0`): `P = Σ λ_k v_k v_kᵀ`,
 /// `P⁻¹ = Σ_k v_k v_kᵀ / λ_k`, each `λ_k` lowered by `4 n ε ‖P‖_F` (the eigen-solver's
 /// backward error, generously), and the result raised by 1e-12 relative: empty if a
 /// lowered `λ_k ≤ 0`.
-fn state_bound(p: &DMatrix<f64>, g2: f64, xs: &[f64]) -> DMatrix<f64> {
-    let n = p.nrows();
-    if n == 0 || xs.len() != n {
+fn state_bound(ps: &[DMatrix<f64>], g2: f64, xs: &[f64]) -> DMatrix<f64> {
+    let n = xs.len();
+    if n == 0 || ps.is_empty() || ps.iter().any(|p| p.nrows() != n) {
         return DMatrix::zeros(0, 0);
     }
-    let e = SymmetricEigen::new(p.clone());
-    let pad = 4.0 * n as f64 * f64::EPSILON * p.norm();
-    if e.eigenvalues.iter().any(|l| *l - pad <= 0.0) {
-        return DMatrix::zeros(0, 0);
+    let mut w = DMatrix::zeros(n, n);
+    for p in ps {
+        let e = SymmetricEigen::new(p.clone());
+        let pad = 4.0 * n as f64 * f64::EPSILON * p.norm();
+        if e.eigenvalues.iter().any(|l| *l - pad <= 0.0) {
+            return DMatrix::zeros(0, 0);
+        }
+        w += DMatrix::from_fn(n, n, |i, j| {
+            let inv: f64 = (0..n)
+                .map(|k| e.eigenvectors[(i, k)] * e.eigenvectors[(j, k)] / (e.eigenvalues[k] - pad))
+                .sum();
+            g2 * xs[i] * xs[j] * inv * (1.0 + 1e-12)
+        });
     }
-    DMatrix::from_fn(n, n, |i, j| {
-        let inv: f64 = (0..n)
-            .map(|k| e.eigenvectors[(i, k)] * e.eigenvectors[(j, k)] / (e.eigenvalues[k] - pad))
-            .sum();
-        g2 * xs[i] * xs[j] * inv * (1.0 + 1e-12)
-    })
+    w
 }
 
 /// What [`verify`] found: the verified `γ²` (scaled), the relative margin, `λ_min(P)`,
-/// `λ_max(P)` of the solver's `P`, and the storage matrix verified (`P + μ I`; empty if not).
+/// `λ_max(P)` of the solver's storages, and the storage matrices verified (`P_g + μ_g I`, one
+/// per group; empty if not).
 #[derive(Debug, Clone)]
 struct Verified {
     g2: Option<f64>,
     margin: f64,
     p_min: f64,
     p_max: f64,
-    p: DMatrix<f64>,
+    p: Vec<DMatrix<f64>>,
 }
 
-/// Finds a common quadratic storage `V = δxᵀ P δx`, `P ⪰ 0`, with
+/// Finds a quadratic storage `V = δxᵀ P δx`, `P ⪰ 0`, with
 /// `V̇ + |z|² − γ² |δv|² ≤ 0` along every solution of the [`Descriptor`] system, and the
-/// smallest such `γ` (bounded real lemma).
+/// smallest such `γ` (bounded real lemma). `P` is common to every vertex, or, with
+/// [`Descriptor::storage`], one `P_g` per group: the storage of a point of the hull is then
+/// the groups' storages averaged with its weights (affine in the constant parameters).
 ///
 /// With `ζ = (δx, a, δv, q)` the requirement is a quadratic form `ζᵀ Θ ζ ≤ 0` on the subspace
 /// `[G_v, L] ζ = 0`; it is imposed, for every vertex, by Finsler's lemma with one constant
 /// multiplier `X` (`Θ + X [G_v, L] + (·)ᵀ ⪯ 0`: sufficient, since the added term vanishes on
 /// the subspace, and lossless for a strict inequality), and the bounded terms by the
-/// S-procedure (`τ_k (b_k² (r_kᵀ δx)² − q_k²) ≥ 0`, `τ_k ≥ 0`). The LMI is affine in the
-/// scheduling parameters for fixed `(P, X, τ, γ²)`, so holding at the vertices it holds on
-/// their convex hull. Integrating over `[0, T]` from `δx(0) = 0`: `‖z‖ ≤ γ ‖δv‖` in
+/// S-procedure (`τ_k (b_k² (r_kᵀ δx)² − q_k²) ≥ 0`, `τ_k ≥ 0`, per group). The LMI is
+/// affine in the scheduling parameters for fixed `(P, X, τ, γ²)` and in `(P, τ)`, so holding
+/// at the vertices it holds on their convex hull. Integrating over `[0, T]` from `δx(0) = 0`: `‖z‖ ≤ γ ‖δv‖` in
 /// `L2[0, T]` for every `T`.
 ///
 /// Numerics, by construction: the system is rescaled exactly (powers of two, see
@@ -903,7 +976,7 @@ fn first_solve(d: &Descriptor, c_unscaled: bool, watch: &dyn CheckWatch) -> Firs
             margin: -1.0,
             p_min: 0.0,
             p_max: 0.0,
-            p: DMatrix::zeros(0, 0),
+            p: Vec::new(),
         }
     };
     let xs = (0..d.s.nrows())
@@ -1018,6 +1091,7 @@ mod tests {
             c: DMatrix::identity(1, 1),
             vertices: vec![DMatrix::from_row_slice(1, 3, &[-1.0, -1.0, 1.0])],
             uncertain: vec![],
+            storage: vec![],
             nv: 1,
             sigma: 0.0,
             x_scale: vec![],
@@ -1044,6 +1118,7 @@ mod tests {
             c: DMatrix::identity(1, 1),
             vertices: vec![DMatrix::from_row_slice(1, 3, &[1.0, -1.0, 1.0])],
             uncertain: vec![],
+            storage: vec![],
             nv: 1,
             sigma: 0.0,
             x_scale: vec![],
@@ -1066,6 +1141,7 @@ mod tests {
                 DVector::from_element(1, 1.0),
                 0.5,
             )],
+            storage: vec![],
             nv: 1,
             sigma: 0.0,
             x_scale: vec![],
@@ -1147,6 +1223,7 @@ mod second_order {
             c,
             vertices: vec![DMatrix::from_row_slice(1, 4, &[-1.0, -1.0, -1.0, 1.0])],
             uncertain: vec![],
+            storage: vec![],
             nv: 1,
             sigma: 0.0,
             x_scale: vec![],
@@ -1158,5 +1235,59 @@ mod second_order {
             (1.1547005..1.1547005 * 1.005).contains(&gamma),
             "{gamma} {g:?}"
         );
+    }
+
+    /// `a + c ẋ + k x = v` with a constant but unknown stiffness `k ∈ [1, k_hi]`: its energy
+    /// `(k x² + ẋ²) / 2` is affine in `k`, so a storage per vertex (affine in `k` over the
+    /// segment) proves the worst gain, `1 / (c √(k − c²/4))` at `k = 1`, to the solver's
+    /// accuracy. One storage for both vertices is loose on `[1, 2]` (measured 10.06 against
+    /// 2.073) and finds none on `[1, 10]`.
+    #[test]
+    fn a_storage_per_vertex_of_a_constant_parameter_proves_the_worst_gain() {
+        let c_damp = 0.5;
+        let peak = |k: f64| 1.0 / (c_damp * (k - c_damp * c_damp / 4.0).sqrt());
+        let mut s = DMatrix::zeros(2, 2);
+        s[(0, 1)] = 1.0;
+        let mut t = DMatrix::zeros(2, 1);
+        t[(1, 0)] = 1.0;
+        let mut c = DMatrix::zeros(1, 2);
+        c[(0, 0)] = 1.0;
+        let gain = |k_hi: f64, storage: Vec<usize>| {
+            let d = Descriptor {
+                s: s.clone(),
+                t: t.clone(),
+                c: c.clone(),
+                vertices: [1.0, k_hi]
+                    .map(|k| DMatrix::from_row_slice(1, 4, &[-k, -c_damp, -1.0, 1.0]))
+                    .to_vec(),
+                uncertain: vec![],
+                storage,
+                nv: 1,
+                sigma: 0.0,
+                x_scale: vec![],
+                a_scale: vec![],
+            };
+            certify_gain(&d).gamma
+        };
+        for k_hi in [2.0, 10.0] {
+            let worst = (0..=90)
+                .map(|i| peak(1.0 + i as f64 * (k_hi - 1.0) / 90.0))
+                .fold(0.0, f64::max);
+            assert!((peak(1.0) - worst).abs() < 1e-12);
+            // The groups' labels are any numbers: the vertices with the same one share.
+            let per_vertex = gain(k_hi, vec![7, 3]).expect("certified");
+            assert!(
+                (worst..worst * 1.005).contains(&per_vertex),
+                "[1, {k_hi}]: per vertex {per_vertex}, worst {worst}"
+            );
+            assert_eq!(gain(k_hi, vec![4, 4]), gain(k_hi, vec![]));
+            match gain(k_hi, vec![]) {
+                Some(common) => {
+                    assert!(common >= worst * (1.0 - 1e-9), "common {common} < {worst}");
+                    assert!(k_hi < 5.0 && common > 2.0 * per_vertex, "common {common}");
+                }
+                None => assert!(k_hi > 5.0, "[1, {k_hi}]: no common storage"),
+            }
+        }
     }
 }

@@ -260,10 +260,12 @@ fn cover_table(s: &mut String, c: &armhand::analysis::check::cover::Cover, verbo
     );
     let _ = writeln!(
         s,
-        "  certified {}   in cells not certified {}   not done {}   between the cells and the \
-         boundary {}   too close to singular (λ_min(M̃) < {:.3e} kg·m²) {}",
+        "  certified {}   in cells not certified {} ({} holding an arm whose own U ≥ 1)   not \
+         done {}   between the cells and the boundary {}   too close to singular \
+         (λ_min(M̃) < {:.3e} kg·m²) {}",
         pc(c.certified_share),
         pc(c.failed_share),
+        pc(c.failed_at_an_arm_share),
         pc(c.not_done_share),
         pc(c.gap_share),
         c.resolved_inertia,

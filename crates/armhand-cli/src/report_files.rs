@@ -810,6 +810,10 @@ fn cover_data(c: &armhand::analysis::check::cover::Cover) -> CoverData {
         shares: vec![
             ("certified".into(), pc(c.certified_share)),
             ("in cells not certified".into(), pc(c.failed_share)),
+            (
+                "of them, holding an arm whose own U ≥ 1".into(),
+                pc(c.failed_at_an_arm_share),
+            ),
             ("not done (the budget)".into(), pc(c.not_done_share)),
             ("between the cells and the boundary".into(), pc(c.gap_share)),
             (

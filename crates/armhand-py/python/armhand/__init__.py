@@ -329,8 +329,9 @@ def check(scenario: Optional[Scenario] = None, *, seed: Optional[int] = None, pa
     lower bound, certified upper bound and what it covers; with ``certify_box`` on a δ box of
     three dimensions, ``arm_certificate["cover"]``: the cover of the box's physical part —
     ``cells`` (each with ``vertices``, ``share``, ``status``, ``upper_bound``, ``inner_gain``, ``storage_decay``,
-    ``region_margin``, ``margin``, ``why_not``) and the shares ``certified_share``,
-    ``failed_share``, ``not_done_share``, ``gap_share``, ``singular_share`` (docs/check.md);
+    ``region_margin``, ``margin``, ``why_not``, ``vertex_bound``) and the shares ``certified_share``,
+    ``failed_share``, ``failed_at_an_arm_share``, ``not_done_share``, ``gap_share``, ``singular_share``
+    (docs/check.md);
     ``hysteresis``, only when a finger is
     hysteretic: per such finger condition (4) with its hysteresis without and with the model's
     PI inverse in front — ``uncompensated`` / ``compensated``, each with ``figure``,

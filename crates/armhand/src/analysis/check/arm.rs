@@ -1254,7 +1254,8 @@ fn robust_stability(
                 .with_note(format!(
                     "{} cells (cones from δ = ({:+.3}, {:+.3}, {:+.3})); {:.1} % of the arms the proof resolves \
                      (λ_min(M̃) ≥ {:.3e} kg·m²); apart: {:.1} % too close to singular, {:.1} % between the cells \
-                     and the curved boundary, {:.1} % in cells not certified, {:.1} % not done",
+                     and the curved boundary, {:.1} % in cells not certified ({:.1} % holding an arm whose own \
+                     bound is ≥ 1), {:.1} % not done",
                     c.cells.len(),
                     c.center[0],
                     c.center[1],
@@ -1264,6 +1265,7 @@ fn robust_stability(
                     100.0 * c.singular_share,
                     100.0 * c.gap_share,
                     100.0 * c.failed_share,
+                    100.0 * c.failed_at_an_arm_share,
                     100.0 * c.not_done_share
                 )),
         );

@@ -1,7 +1,8 @@
 //! The cover of the δ box's physical part (`check --certify-box`): simplices of true arms,
-//! each certified on its own — condition (4)'s bound `U` from a storage function and
-//! multiplier that hold at the cell's four vertices (so on their hull), the true inner loop's
-//! storage, and the region by the bound between the cell's vertices ([`super::region`]).
+//! each certified on its own — condition (4)'s bound `U` from a storage affine in δ over the
+//! cell and one multiplier, written at its four vertices (so holding on their hull), the true
+//! inner loop's storage, and the region by the bound between the cell's vertices
+//! ([`super::region`]).
 //!
 //! **The set.** The arms the cover aims at are the physical ones (`M̃(θ) ≻ 0` for every `θ`)
 //! whose fastest inner mode the proof's runs resolve: `λ_min(M̃(θ2)) ≥ λ_res` at both ends of
@@ -21,10 +22,13 @@
 //!
 //! **Work done once.** The vertices' runs of the region proof are made once per arm and step
 //! and shared between the cells (and a halved cell's children) through one
-//! [`region::RunCache`]. Each cell solves its own two SDPs: a storage and multiplier found for
-//! one cell, carried over to a neighbour and checked at its vertices, did not verify on the
-//! paper's arm (the lemma's optimum leaves a relative margin of 1e-7 to 1e-11, measured), so
-//! nothing of an SDP is shared. A time budget ([`super::CheckWatch`]) stops the work between
+//! [`region::RunCache`]. So are the bounds of single arms: when a cell's bound fails, each of
+//! its vertices' own bound on `Q` is solved once per arm; a vertex whose bound is `≥ 1` cannot
+//! be in any certified cell, so the cell is halved toward it ([`MAX_SPLITS_TOWARD_AN_ARM`])
+//! and the half that keeps it fails without an SDP. Each cell solves its own two SDPs: a
+//! storage and multiplier found for one cell, carried over to a neighbour and checked at its
+//! vertices, did not verify on the paper's arm (the lemma's optimum leaves a relative margin
+//! of 1e-7 to 1e-11, measured), so no cell's SDP is shared. A time budget ([`super::CheckWatch`]) stops the work between
 //! cells (and an SDP within its limit): those not begun are `not done`.
 
 use super::region::{self, RegionProof, RunCache};
@@ -42,11 +46,22 @@ pub const TARGET: f64 = 0.985;
 /// proved on its own: the bound on `Q` and the region's residual both shrink with the cell).
 pub const MAX_SPLITS: usize = 2;
 
-/// The two halves of the simplex `v` cut at the midpoint of its longest edge.
-fn bisect(v: &[[f64; 3]; 4]) -> [[[f64; 3]; 4]; 2] {
+/// How many times a cell that holds an arm whose own bound on `Q` is `≥ 1` (a vertex) is
+/// halved toward that arm: at the longest of the edges that meet there, so that one half is
+/// free of it. The half that keeps it fails without an SDP (the cell's bound is at least the
+/// arm's), so each halving costs one cell's SDPs: the failed volume around such an arm is
+/// `2^−MAX_SPLITS_TOWARD_AN_ARM` of its first cell's.
+pub const MAX_SPLITS_TOWARD_AN_ARM: usize = 4;
+
+/// The two halves of the simplex `v` cut at the midpoint of its longest edge (with `at`, of
+/// the longest of the edges that meet at vertex `at`).
+fn bisect(v: &[[f64; 3]; 4], at: Option<usize>) -> [[[f64; 3]; 4]; 2] {
     let mut best = (0, 1, -1.0);
     for i in 0..4 {
         for j in i + 1..4 {
+            if at.is_some_and(|a| a != i && a != j) {
+                continue;
+            }
             let d = sub(&v[i], &v[j]);
             let l = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
             if l > best.2 {
@@ -109,6 +124,11 @@ pub struct CoverCell {
     pub margin: Option<f64>,
     /// Why not, in words (the bound's value, the solver's status, the proof's reason).
     pub why_not: Option<String>,
+    /// After a failed bound on `Q`: the largest of its vertices' own bounds (each arm alone;
+    /// `≥ 1`: no cell holding that arm is certified by this bound, however small). `None`:
+    /// not computed (the bound held, or the cell was refused) or not verified (`why_not`).
+    #[serde(default)]
+    pub vertex_bound: Option<f64>,
 }
 
 /// The cover and its shares (each of the box's physical part); read back from a check's
@@ -129,13 +149,18 @@ pub struct Cover {
     pub certified_share: f64,
     /// In cells that are not certified (refused, failed).
     pub failed_share: f64,
+    /// Of `failed_share`: in cells that hold an arm whose own bound on `Q` is `≥ 1` (or did
+    /// not verify): where this bound fails at a point, not for want of a smaller cell.
+    #[serde(default)]
+    pub failed_at_an_arm_share: f64,
     /// In cells the budget left undone.
     pub not_done_share: f64,
     /// Resolvable arms outside every cell (the chord error at the curved boundary).
     pub gap_share: f64,
     /// `certified_share / (1 − singular_share)`: of the arms the proof can resolve.
     pub certified_share_of_resolved: f64,
-    /// SDPs solved (the bound on `Q` and the inner loop's storage, per cell).
+    /// SDPs solved (the bound on `Q` and the inner loop's storage per cell, and the bound of
+    /// each vertex of a cell whose bound failed, once per arm).
     pub sdps: usize,
     /// The region proof's vertex runs made, and taken from the cache.
     pub runs_made: usize,
@@ -393,7 +418,13 @@ struct Queued {
     parent_u: f64,
     /// The least `λ_min(M̃)` over its vertices (kg·m²).
     inertia: f64,
+    /// A vertex whose own bound on `Q` is `≥ 1` (`None`: not verified), found when its parent
+    /// failed: the cell fails without an SDP.
+    arm: Option<ArmBound>,
 }
+
+/// An arm (a vertex) and its own bound on `Q`, `None` when no bound verified.
+type ArmBound = ([f64; 3], Option<f64>);
 
 impl Queued {
     fn initial(v: [[f64; 3]; 4], rank: usize) -> Self {
@@ -403,6 +434,7 @@ impl Queued {
             rank,
             parent_u: 0.0,
             inertia: 0.0,
+            arm: None,
         }
     }
 
@@ -413,7 +445,14 @@ impl Queued {
             rank: 0,
             parent_u,
             inertia,
+            arm: None,
         }
+    }
+
+    /// The same cell, known to hold `arm` when it holds it as a vertex.
+    fn holding(mut self, arm: Option<ArmBound>) -> Self {
+        self.arm = arm.filter(|(d, _)| self.v.contains(d));
+        self
     }
 
     /// Which of two cells is taken first: level by level (every cell of the first geometry,
@@ -473,6 +512,9 @@ struct CellWork {
     refusal: Option<String>,
     upper: Option<f64>,
     bound_why_not: Option<String>,
+    /// After a failed bound: its worst vertex's own bound (the vertex, `≥ 1` or unverified),
+    /// or `Some((_, Some(u)))` with `u < 1` the largest when every vertex holds alone.
+    arm: Option<(usize, ArmBound)>,
     inner: Option<f64>,
     decay: f64,
     proof: Option<RegionProof>,
@@ -530,7 +572,42 @@ pub fn cover(
     // their estimate of success) by as many workers as the pool has threads; a cell that
     // fails for want of size (its bound, its inner loop or its region) is halved at its
     // longest edge and its two halves queued, up to MAX_SPLITS times.
-    let one = |v: &[[f64; 3]; 4]| -> Option<CellWork> {
+    // Each arm's own bound on `Q` (the certificate of that true arm alone), once per arm,
+    // solved at the vertices of a cell whose bound fails: it tells an arm no cell holding it
+    // can certify (its own bound `≥ 1`: a cell's is at least its vertices') from a hull the
+    // cell's storage is too loose on. `Err`: the budget stopped its SDP.
+    let arms: std::sync::Mutex<std::collections::HashMap<[u64; 3], Option<f64>>> =
+        Default::default();
+    let arm_bound = |d: &[f64; 3]| -> Result<Option<f64>, ()> {
+        let key = d.map(f64::to_bits);
+        if let Some(u) = arms.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+            return Ok(*u);
+        }
+        let t = [p.model.perturbed(*d)];
+        let g = cert::certify_watched(p.model, &t, p.a1, p.inner, p.region, p.sigma, watch);
+        if g.status == super::lmi::SdpStatus::MaxTime {
+            return Err(());
+        }
+        let u = g.gamma.map(|g| g * weight);
+        arms.lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(key, u);
+        Ok(u)
+    };
+    let arm_words = |(d, u): &ArmBound| {
+        let at = format!(
+            "the arm at its vertex δ = ({:.3}, {:.3}, {:.3})",
+            d[0], d[1], d[2]
+        );
+        match u {
+            Some(u) => format!(
+                "{at} alone has U = {u:.4} ≥ 1: no cell holding it is certified by this bound"
+            ),
+            None => format!("{at} alone has no verified bound on Q"),
+        }
+    };
+    let one = |q: &Queued| -> Option<CellWork> {
+        let v = &q.v;
         if watch.seconds_left().is_some_and(|s| s <= 0.0) {
             watch.stopped("the cover: cells not begun within the time budget (estimated)");
             return None;
@@ -544,6 +621,21 @@ pub fn cover(
                 refusal: Some(r.to_string()),
                 upper: None,
                 bound_why_not: None,
+                arm: None,
+                inner: None,
+                decay: 0.0,
+                proof: None,
+            });
+        }
+        // A vertex its parent found failing alone: no SDP.
+        if let Some(arm) = q.arm {
+            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            watch.progress("the cover: cells done", k);
+            return Some(CellWork {
+                refusal: None,
+                upper: None,
+                bound_why_not: Some(arm_words(&arm)),
+                arm: v.iter().position(|d| *d == arm.0).map(|i| (i, arm)),
                 inner: None,
                 decay: 0.0,
                 proof: None,
@@ -553,7 +645,7 @@ pub fn cover(
             1 + !p.all_inner as u64,
             std::sync::atomic::Ordering::Relaxed,
         );
-        let (q, (inner, decay)) = rayon::join(
+        let (bound, (inner, decay)) = rayon::join(
             || {
                 (!p.all_inner).then(|| {
                     cert::certify_watched(p.model, &ts, p.a1, p.inner, p.region, p.sigma, watch)
@@ -563,10 +655,10 @@ pub fn cover(
         );
         // An SDP the budget stopped leaves the cell not done, not failed.
         let stopped = |s: super::lmi::SdpStatus| s == super::lmi::SdpStatus::MaxTime;
-        if stopped(inner.status) || q.as_ref().is_some_and(|g| stopped(g.status)) {
+        if stopped(inner.status) || bound.as_ref().is_some_and(|g| stopped(g.status)) {
             return None;
         }
-        let (upper, bound_why_not) = match &q {
+        let (upper, mut bound_why_not) = match &bound {
             None => (Some(0.0), None),
             Some(g) => {
                 let u = g.gamma.map(|g| g * weight);
@@ -578,6 +670,31 @@ pub fn cover(
                 (u, why)
             }
         };
+        // A failed bound: its vertices alone, the worst first (unverified worst, then the
+        // larger `U`, then the first vertex).
+        let mut arm = None;
+        if let Some(why) = bound_why_not.as_mut() {
+            let mut worst: Option<(usize, ArmBound)> = None;
+            for (i, d) in v.iter().enumerate() {
+                let u = arm_bound(d).ok()?;
+                let key = |u: Option<f64>| u.unwrap_or(f64::INFINITY);
+                if worst.is_none_or(|(_, (_, w))| key(u) > key(w)) {
+                    worst = Some((i, (*d, u)));
+                }
+            }
+            if let Some((_, a)) = &worst {
+                match a.1 {
+                    Some(u) if u < 1.0 => why.push_str(&format!(
+                        "; each vertex alone has U < 1 (at most {u:.4}): the hull's bound is loose"
+                    )),
+                    _ => {
+                        why.push_str("; ");
+                        why.push_str(&arm_words(a));
+                    }
+                }
+            }
+            arm = worst;
+        }
         // The region only where the rest holds (it is the longest part).
         let proof = (bound_why_not.is_none() && inner.gamma.is_some()).then(|| {
             region::prove_cached(
@@ -599,6 +716,7 @@ pub fn cover(
             refusal: None,
             upper,
             bound_why_not,
+            arm,
             inner: inner.gamma,
             decay,
             proof,
@@ -630,15 +748,26 @@ pub fn cover(
                 }
                 n
             };
-            let Some(Queued { v, depth, .. }) = next else {
+            let Some(queued) = next else {
                 if busy.load(SeqCst) == 0 {
                     break;
                 }
                 std::thread::sleep(std::time::Duration::from_millis(5));
                 continue;
             };
-            let w = one(&v);
-            let split = depth < MAX_SPLITS
+            let (v, depth) = (queued.v, queued.depth);
+            let w = one(&queued);
+            // Toward a vertex that fails alone, or at the longest edge.
+            let toward = w
+                .as_ref()
+                .and_then(|w| w.arm)
+                .filter(|(_, (_, u))| u.is_none_or(|u| u >= 1.0));
+            let most = if toward.is_some() {
+                MAX_SPLITS_TOWARD_AN_ARM
+            } else {
+                MAX_SPLITS
+            };
+            let split = depth < most
                 && w.as_ref().is_some_and(|w| {
                     w.refusal.is_none()
                         && (w.bound_why_not.is_some()
@@ -648,8 +777,10 @@ pub fn cover(
                 && !watch.seconds_left().is_some_and(|s| s <= 0.0);
             if split {
                 let parent_u = w.as_ref().and_then(|w| w.upper).unwrap_or(f64::INFINITY);
-                let halves =
-                    bisect(&v).map(|h| Queued::half(h, depth + 1, parent_u, least_inertia(&h)));
+                let halves = bisect(&v, toward.map(|t| t.0)).map(|h| {
+                    Queued::half(h, depth + 1, parent_u, least_inertia(&h))
+                        .holding(toward.map(|t| t.1))
+                });
                 let mut q = queue.lock().unwrap_or_else(|e| e.into_inner());
                 for h in halves {
                     q.push(h);
@@ -672,6 +803,7 @@ pub fn cover(
     });
     let mut cells = Vec::with_capacity(work.len());
     let (mut cert, mut failed, mut undone, mut in_cells) = (0.0, 0.0, 0.0, 0.0);
+    let mut at_an_arm = 0.0;
     for (v, depth, w) in work {
         let share = volume(&v) / phys_volume;
         in_cells += share;
@@ -687,9 +819,14 @@ pub fn cover(
             region_cells: 0,
             margin: None,
             why_not: Some("not begun within the time budget".into()),
+            vertex_bound: None,
         };
         if let Some(w) = w {
             cell.upper_bound = w.upper;
+            cell.vertex_bound = w.arm.and_then(|(_, (_, u))| u);
+            if w.arm.is_some_and(|(_, (_, u))| u.is_none_or(|u| u >= 1.0)) {
+                at_an_arm += share;
+            }
             cell.inner_gain = w.inner;
             cell.storage_decay = w.inner.map(|_| w.decay);
             if let Some(pr) = &w.proof {
@@ -734,6 +871,7 @@ pub fn cover(
         cells.push(cell);
     }
     let singular = (phys_share - res_share).max(0.0) / phys_share;
+    let arm_sdps = arms.lock().unwrap_or_else(|e| e.into_inner()).len();
     Some(Cover {
         delta_box: *b,
         physical_share_of_box: phys_share.min(1.0),
@@ -742,10 +880,11 @@ pub fn cover(
         center,
         certified_share: cert,
         failed_share: failed,
+        failed_at_an_arm_share: at_an_arm,
         not_done_share: undone,
         gap_share: (1.0 - singular - in_cells).max(0.0),
         certified_share_of_resolved: cert / (1.0 - singular),
-        sdps: sdps.into_inner() as usize,
+        sdps: sdps.into_inner() as usize + arm_sdps,
         runs_made: cache.made(),
         runs_reused: cache.reused(),
         cells,
@@ -940,6 +1079,39 @@ mod tests {
         assert!((at - set.lambda).abs() < 1e-9, "{at}");
         let inside = least_inertia(&model.perturbed([d1 + 0.2, -0.3, 0.2]), &set.cos);
         assert!(inside > set.lambda + 1e-3, "{inside}");
+    }
+
+    /// Halving toward an arm that fails alone: the cut is the longest edge that meets at it
+    /// (not the cell's longest), so one half is free of the arm and the other keeps it, and
+    /// only that half is known to hold it.
+    #[test]
+    fn a_cell_is_halved_toward_an_arm_that_fails_alone() {
+        // The longest edge is v1–v2 (length 4); at v0 the longest is v0–v3 (length 3).
+        let v = [
+            [0.0, 0.0, 0.0],
+            [2.0, -1.0, 0.0],
+            [-2.0, -1.0, 0.0],
+            [0.0, 0.0, 3.0],
+        ];
+        let [a, b] = bisect(&v, None);
+        assert!(a.contains(&v[0]) && b.contains(&v[0]), "the longest edge");
+        let halves = bisect(&v, Some(0));
+        let m = [0.0, 0.0, 1.5];
+        let with: Vec<_> = halves.iter().filter(|h| h.contains(&v[0])).collect();
+        assert_eq!(with.len(), 1);
+        for h in &halves {
+            assert!(h.contains(&m), "cut at the midpoint of v0–v3: {h:?}");
+            assert!((volume(h) - 0.5 * volume(&v)).abs() < 1e-12);
+        }
+        let arm = Some((v[0], Some(1.31)));
+        let known: Vec<_> = halves
+            .iter()
+            .map(|h| Queued::half(*h, 1, 1.31, 0.0).holding(arm).arm)
+            .collect();
+        assert_eq!(known.iter().filter(|a| a.is_some()).count(), 1);
+        for (h, k) in halves.iter().zip(&known) {
+            assert_eq!(k.is_some(), h.contains(&v[0]));
+        }
     }
 
     /// Whether `p` is within 1e-9 of a face of `v` (points shared by two cells).

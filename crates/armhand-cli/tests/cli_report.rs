@@ -250,7 +250,8 @@ fn a_check_json_with_a_cover_shows_the_cover() {
     );
     let shares = cover["shares"].as_array().unwrap();
     assert_eq!(shares[0], serde_json::json!(["certified", "0.0 %"]));
-    assert_eq!(shares[2][0], "not done (the budget)");
+    assert_eq!(shares[2][0], "of them, holding an arm whose own U ≥ 1");
+    assert_eq!(shares[3][0], "not done (the budget)");
     let shown = base64::engine::general_purpose::STANDARD
         .decode(
             cover["svg"]

@@ -1208,15 +1208,22 @@ mod ordering {
 mod second_order {
     use super::*;
 
-    #[test]
-    fn mass_spring_damper_has_its_resonance_peak() {
-        // a + ẋ + x = v, z = x: H∞ = 1 / √(1/4 + 1/2) = 1.1547 at ω² = 1/2.
+    /// The kinematic rows and output of a second-order system: state `(x, ẋ)`, `a = ẍ`,
+    /// `z = x`.
+    fn second_order_rows() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let mut s = DMatrix::zeros(2, 2);
         s[(0, 1)] = 1.0;
         let mut t = DMatrix::zeros(2, 1);
         t[(1, 0)] = 1.0;
         let mut c = DMatrix::zeros(1, 2);
         c[(0, 0)] = 1.0;
+        (s, t, c)
+    }
+
+    #[test]
+    fn mass_spring_damper_has_its_resonance_peak() {
+        // a + ẋ + x = v, z = x: H∞ = 1 / √(1/4 + 1/2) = 1.1547 at ω² = 1/2.
+        let (s, t, c) = second_order_rows();
         let d = Descriptor {
             s,
             t,
@@ -1246,12 +1253,7 @@ mod second_order {
     fn a_storage_per_vertex_of_a_constant_parameter_proves_the_worst_gain() {
         let c_damp = 0.5;
         let peak = |k: f64| 1.0 / (c_damp * (k - c_damp * c_damp / 4.0).sqrt());
-        let mut s = DMatrix::zeros(2, 2);
-        s[(0, 1)] = 1.0;
-        let mut t = DMatrix::zeros(2, 1);
-        t[(1, 0)] = 1.0;
-        let mut c = DMatrix::zeros(1, 2);
-        c[(0, 0)] = 1.0;
+        let (s, t, c) = second_order_rows();
         let gain = |k_hi: f64, storage: Vec<usize>| {
             let d = Descriptor {
                 s: s.clone(),

@@ -28,8 +28,9 @@
 //! and the half that keeps it fails without an SDP. Each cell solves its own two SDPs: a
 //! storage and multiplier found for one cell, carried over to a neighbour and checked at its
 //! vertices, did not verify on the paper's arm (the lemma's optimum leaves a relative margin
-//! of 1e-7 to 1e-11, measured), so no cell's SDP is shared. A time budget ([`super::CheckWatch`]) stops the work between
-//! cells (and an SDP within its limit): those not begun are `not done`.
+//! of 1e-7 to 1e-11, measured), so no cell's SDP is shared. A time budget
+//! ([`super::CheckWatch`]) stops the work between cells (and an SDP within its limit): those
+//! not begun are `not done`.
 
 use super::region::{self, RegionProof, RunCache};
 use super::{cert, CheckWatch};
@@ -426,6 +427,12 @@ struct Queued {
 /// An arm (a vertex) and its own bound on `Q`, `None` when no bound verified.
 type ArmBound = ([f64; 3], Option<f64>);
 
+/// Whether an arm's own bound on `Q` fails (`≥ 1`, or none verified): no cell holding it is
+/// certified.
+fn fails_alone(u: Option<f64>) -> bool {
+    u.is_none_or(|u| u >= 1.0)
+}
+
 impl Queued {
     fn initial(v: [[f64; 3]; 4], rank: usize) -> Self {
         Queued {
@@ -674,23 +681,21 @@ pub fn cover(
         // larger `U`, then the first vertex).
         let mut arm = None;
         if let Some(why) = bound_why_not.as_mut() {
+            let key = |u: Option<f64>| u.unwrap_or(f64::INFINITY);
             let mut worst: Option<(usize, ArmBound)> = None;
             for (i, d) in v.iter().enumerate() {
                 let u = arm_bound(d).ok()?;
-                let key = |u: Option<f64>| u.unwrap_or(f64::INFINITY);
                 if worst.is_none_or(|(_, (_, w))| key(u) > key(w)) {
                     worst = Some((i, (*d, u)));
                 }
             }
             if let Some((_, a)) = &worst {
+                why.push_str("; ");
                 match a.1 {
-                    Some(u) if u < 1.0 => why.push_str(&format!(
-                        "; each vertex alone has U < 1 (at most {u:.4}): the hull's bound is loose"
+                    Some(u) if !fails_alone(a.1) => why.push_str(&format!(
+                        "each vertex alone has U < 1 (at most {u:.4}): the hull's bound is loose"
                     )),
-                    _ => {
-                        why.push_str("; ");
-                        why.push_str(&arm_words(a));
-                    }
+                    _ => why.push_str(&arm_words(a)),
                 }
             }
             arm = worst;
@@ -761,7 +766,7 @@ pub fn cover(
             let toward = w
                 .as_ref()
                 .and_then(|w| w.arm)
-                .filter(|(_, (_, u))| u.is_none_or(|u| u >= 1.0));
+                .filter(|(_, (_, u))| fails_alone(*u));
             let most = if toward.is_some() {
                 MAX_SPLITS_TOWARD_AN_ARM
             } else {
@@ -824,7 +829,7 @@ pub fn cover(
         if let Some(w) = w {
             cell.upper_bound = w.upper;
             cell.vertex_bound = w.arm.and_then(|(_, (_, u))| u);
-            if w.arm.is_some_and(|(_, (_, u))| u.is_none_or(|u| u >= 1.0)) {
+            if w.arm.is_some_and(|(_, (_, u))| fails_alone(u)) {
                 at_an_arm += share;
             }
             cell.inner_gain = w.inner;
